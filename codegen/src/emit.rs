@@ -1,0 +1,630 @@
+//! Emission of the derivation as plain Rust: straight-line code with shared
+//! subexpressions, loop-invariant hoisting (parameters → time node → tail node),
+//! and the quadrature rules as bit-exact constants.
+
+use std::collections::HashMap;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+use symbolica::atom::AtomView;
+use symbolica::coefficient::CoefficientView;
+
+use crate::derive::Derivation;
+use crate::gait::Gait;
+use crate::quadrature;
+use crate::symbols::{dot_name, CHORD_FUNCTIONS, ARC, OMEGA0, PHASE};
+
+/// Scope of a value: where in the loop nest it can first be computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+enum Scope {
+    Params,
+    Time,
+    Arc,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum Node {
+    Const(u64),
+    Input(String),
+    Add(Vec<usize>),
+    Mul(Vec<usize>),
+    Powi(usize, i32),
+    Sqrt(usize),
+    Call(&'static str, usize),
+    Chord(usize),
+    Field(usize, &'static str),
+}
+
+#[derive(Default)]
+struct Dag {
+    nodes: Vec<Node>,
+    scope: Vec<Scope>,
+    index: HashMap<Node, usize>,
+    inputs: HashMap<String, (usize, Scope)>,
+}
+
+impl Dag {
+    fn intern(&mut self, node: Node, scope: Scope) -> usize {
+        if let Some(&i) = self.index.get(&node) {
+            return i;
+        }
+        let i = self.nodes.len();
+        self.nodes.push(node.clone());
+        self.scope.push(scope);
+        self.index.insert(node, i);
+        i
+    }
+
+    fn input(&mut self, name: &str, rust: &str, scope: Scope) -> usize {
+        let id = self.intern(Node::Input(rust.to_string()), scope);
+        self.inputs.insert(name.to_string(), (id, scope));
+        id
+    }
+
+    fn alias(&mut self, name: &str, id: usize) {
+        let s = self.scope[id];
+        self.inputs.insert(name.to_string(), (id, s));
+    }
+
+    fn constant(&mut self, x: f64) -> usize {
+        self.intern(Node::Const(x.to_bits()), Scope::Params)
+    }
+
+    fn combine(&mut self, node: Node, children: &[usize]) -> usize {
+        let scope = children.iter().map(|&c| self.scope[c]).max().unwrap_or(Scope::Params);
+        self.intern(node, scope)
+    }
+
+    fn add_atom(&mut self, v: AtomView<'_>) -> usize {
+        match v {
+            AtomView::Num(n) => self.constant(number(n.get_coeff_view())),
+            AtomView::Var(x) => {
+                let name = x.get_symbol().get_stripped_name().to_string();
+                let name = name.as_str();
+                self.inputs.get(name).map(|x| x.0).unwrap_or_else(|| panic!("internal: no input bound for symbol `{name}`"))
+            }
+            AtomView::Fun(f) => {
+                let name = f.get_symbol().get_stripped_name().to_string();
+                let arg = self.add_atom(f.get(0));
+                if let Some((_, field)) = CHORD_FUNCTIONS.iter().find(|(n, _)| *n == name) {
+                    let ch = self.combine(Node::Chord(arg), &[arg]);
+                    return self.combine(Node::Field(ch, field), &[ch]);
+                }
+                let fname: &'static str = match name.as_str() {
+                    "sin" => "sin",
+                    "cos" => "cos",
+                    "exp" => "exp",
+                    "log" => "ln",
+                    "sqrt" => return self.combine(Node::Sqrt(arg), &[arg]),
+                    other => panic!("internal: unknown function `{other}`"),
+                };
+                self.combine(Node::Call(fname, arg), &[arg])
+            }
+            AtomView::Pow(p) => {
+                let (b, e) = p.get_base_exp();
+                let base = self.add_atom(b);
+                match e {
+                    AtomView::Num(n) => match n.get_coeff_view() {
+                        CoefficientView::Natural(k, 1, 0, _) => self.combine(Node::Powi(base, k as i32), &[base]),
+                        CoefficientView::Natural(1, 2, 0, _) => self.combine(Node::Sqrt(base), &[base]),
+                        CoefficientView::Natural(-1, 2, 0, _) => {
+                            let s = self.combine(Node::Sqrt(base), &[base]);
+                            self.combine(Node::Powi(s, -1), &[s])
+                        }
+                        other => panic!("internal: unsupported exponent {other:?}"),
+                    },
+                    _ => panic!("internal: symbolic exponents are not supported"),
+                }
+            }
+            AtomView::Mul(m) => {
+                let mut ch: Vec<usize> = m.iter().map(|a| self.add_atom(a)).collect();
+                ch.sort_unstable();
+                self.combine(Node::Mul(ch.clone()), &ch)
+            }
+            AtomView::Add(a) => {
+                let mut ch: Vec<usize> = a.iter().map(|a| self.add_atom(a)).collect();
+                ch.sort_unstable();
+                self.combine(Node::Add(ch.clone()), &ch)
+            }
+        }
+    }
+}
+
+fn number(c: CoefficientView<'_>) -> f64 {
+    match c {
+        CoefficientView::Natural(n, d, 0, _) => n as f64 / d as f64,
+        other => panic!("internal: unsupported number {other:?}"),
+    }
+}
+
+/// A floating-point literal that round-trips bit-exactly.
+pub fn float_lit(x: f64) -> TokenStream {
+    assert!(x.is_finite());
+    let lit = Literal::f64_unsuffixed(x.abs());
+    debug_assert_eq!(format!("{}", x.abs()).parse::<f64>().unwrap().to_bits(), x.abs().to_bits());
+    if x.is_sign_negative() {
+        quote!(-#lit)
+    } else {
+        quote!(#lit)
+    }
+}
+
+/// `(p0 op p1 op ...)`.
+fn join(parts: Vec<TokenStream>, op: TokenStream) -> TokenStream {
+    let mut out = TokenStream::new();
+    for (i, p) in parts.into_iter().enumerate() {
+        if i > 0 {
+            out.extend(op.clone());
+        }
+        out.extend(p);
+    }
+    out
+}
+
+fn ident(s: &str) -> Ident {
+    Ident::new(s, Span::call_site())
+}
+
+struct Emitter<'d> {
+    dag: &'d Dag,
+    uses: Vec<usize>,
+    bound: Vec<bool>,
+}
+
+impl<'d> Emitter<'d> {
+    fn name(i: usize) -> Ident {
+        ident(&format!("t{i}"))
+    }
+
+    /// Expression for node `i` at `scope` (inline unless bound).
+    fn expr(&self, i: usize) -> TokenStream {
+        if self.bound[i] {
+            let n = Self::name(i);
+            return quote!(#n);
+        }
+        match self.dag.nodes[i] {
+            Node::Input(_) => self.body(i),
+            Node::Const(b) if f64::from_bits(b) >= 0.0 => self.body(i),
+            _ => {
+                let b = self.body(i);
+                quote!((#b))
+            }
+        }
+    }
+
+    /// Expression for node `i` where no parentheses are needed (a `let` or `+=`).
+    fn bare(&self, i: usize) -> TokenStream {
+        if self.bound[i] {
+            let n = Self::name(i);
+            return quote!(#n);
+        }
+        self.body(i)
+    }
+
+    fn body(&self, i: usize) -> TokenStream {
+        match &self.dag.nodes[i] {
+            Node::Const(bits) => float_lit(f64::from_bits(*bits)),
+            Node::Input(name) => {
+                let n = ident(name);
+                quote!(#n)
+            }
+            Node::Add(ch) => {
+                let parts: Vec<TokenStream> = ch.iter().map(|&c| self.expr(c)).collect();
+                join(parts, quote!(+))
+            }
+            Node::Mul(ch) => {
+                // fold a leading -1 into a negation
+                let mut neg = false;
+                let mut parts = Vec::new();
+                for &c in ch {
+                    if let Node::Const(b) = self.dag.nodes[c] {
+                        if f64::from_bits(b) == -1.0 {
+                            neg = !neg;
+                            continue;
+                        }
+                    }
+                    parts.push(self.expr(c));
+                }
+                let prod = if parts.is_empty() { quote!(1.0) } else { join(parts, quote!(*)) };
+                if neg {
+                    quote!(-(#prod))
+                } else {
+                    prod
+                }
+            }
+            Node::Powi(b, k) => {
+                let base = self.expr(*b);
+                match *k {
+                    0 => quote!(1.0),
+                    1 => base,
+                    2 => quote!(#base * #base),
+                    -1 => quote!(1.0 / #base),
+                    k if k > 0 => {
+                        let kk = Literal::i32_unsuffixed(k);
+                        quote!(#base.powi(#kk))
+                    }
+                    k => {
+                        let kk = Literal::i32_unsuffixed(-k);
+                        quote!(1.0 / #base.powi(#kk))
+                    }
+                }
+            }
+            Node::Sqrt(b) => {
+                let base = self.expr(*b);
+                quote!(#base.sqrt())
+            }
+            Node::Call(f, a) => {
+                let arg = self.expr(*a);
+                let f = ident(f);
+                quote!(#arg.#f())
+            }
+            Node::Chord(a) => {
+                let arg = self.bare(*a);
+                quote!(crate::special::chord(#arg))
+            }
+            Node::Field(ch, field) => {
+                let c = self.expr(*ch);
+                let f = ident(field);
+                quote!(#c.#f)
+            }
+        }
+    }
+
+    /// `let` statements for all bound nodes of `scope` among `needed`, in order.
+    fn lets(&self, scope: Scope, needed: &[bool]) -> TokenStream {
+        let mut out = TokenStream::new();
+        for i in 0..self.dag.nodes.len() {
+            if needed[i] && self.bound[i] && self.dag.scope[i] == scope {
+                let n = Self::name(i);
+                let b = self.body(i);
+                out.extend(quote!(let #n = #b;));
+            }
+        }
+        out
+    }
+}
+
+/// Everything the emitted module needs besides the derivation.
+pub struct EmitInput<'a> {
+    /// The gait.
+    pub gait: &'a Gait,
+    /// The derivation.
+    pub derivation: &'a Derivation,
+    /// Periodic rule size.
+    pub time_nodes: usize,
+    /// Gauss–Legendre rule size (used only if the derivation needs it).
+    pub arc_nodes: usize,
+    /// Header comment lines.
+    pub header: Vec<String>,
+}
+
+/// Emit the Rust module for a gait, formatted by prettyplease.
+pub fn emit(input: &EmitInput<'_>) -> String {
+    let gait = input.gait;
+    let der = input.derivation;
+    let mut dag = Dag::default();
+
+    // inputs: parameters
+    let mut param_idents = Vec::new();
+    for p in &gait.parameters {
+        let rust = format!("p_{}", p.name);
+        dag.input(&p.name, &rust, Scope::Params);
+        param_idents.push(ident(&rust));
+    }
+    dag.input(OMEGA0, "omega0", Scope::Params);
+    dag.input("m", "m", Scope::Params);
+    // time inputs
+    dag.input(PHASE, "s", Scope::Time);
+    dag.input("__sin_s", "sin_s", Scope::Time);
+    dag.input("__cos_s", "cos_s", Scope::Time);
+    // time functions as DAG nodes of their own expressions (sin(s), cos(s) from the table)
+    let sin_s_node = dag.inputs["__sin_s"].0;
+    let cos_s_node = dag.inputs["__cos_s"].0;
+    let s_node = dag.inputs[PHASE].0;
+    let sin_node = dag.combine(Node::Call("sin", s_node), &[s_node]);
+    let cos_node = dag.combine(Node::Call("cos", s_node), &[s_node]);
+    // make the generic sin(s)/cos(s) nodes resolve to the table entries
+    dag.nodes[sin_node] = Node::Input("sin_s".into());
+    dag.nodes[cos_node] = Node::Input("cos_s".into());
+    let _ = (sin_s_node, cos_s_node);
+    let mut time_roots = Vec::new();
+    for tf in &der.time {
+        let v = dag.add_atom(tf.value.as_view());
+        let r = dag.add_atom(tf.rate.as_view());
+        dag.alias(&tf.name, v);
+        dag.alias(&dot_name(&tf.name), r);
+        time_roots.push(v);
+        time_roots.push(r);
+    }
+    dag.input(ARC, "a", Scope::Arc);
+
+    let coefs: Vec<_> = der.force.iter().chain(der.moment.iter()).collect();
+    let mut pointwise = Vec::new();
+    let mut density = Vec::new();
+    let mut constant = Vec::new();
+    for c in &coefs {
+        pointwise.push((!c.pointwise.is_zero()).then(|| dag.add_atom(c.pointwise.as_view())));
+        density.push((!c.density.is_zero()).then(|| dag.add_atom(c.density.as_view())));
+        constant.push((!c.constant.is_zero()).then(|| dag.add_atom(c.constant.as_view())));
+    }
+    let length = dag.add_atom(der.length.as_view());
+
+    // use counts and binding decisions
+    let n = dag.nodes.len();
+    let mut uses = vec![0usize; n];
+    let children = |node: &Node| -> Vec<usize> {
+        match node {
+            Node::Const(_) | Node::Input(_) => vec![],
+            Node::Add(c) | Node::Mul(c) => c.clone(),
+            Node::Powi(b, _) | Node::Sqrt(b) | Node::Call(_, b) | Node::Chord(b) | Node::Field(b, _) => vec![*b],
+        }
+    };
+    let roots: Vec<usize> = pointwise
+        .iter()
+        .chain(density.iter())
+        .chain(constant.iter())
+        .flatten()
+        .copied()
+        .chain(std::iter::once(length))
+        .collect();
+    let mut needed = vec![false; n];
+    let mut stack = roots.clone();
+    while let Some(i) = stack.pop() {
+        if needed[i] {
+            continue;
+        }
+        needed[i] = true;
+        stack.extend(children(&dag.nodes[i]));
+    }
+    for i in 0..n {
+        if needed[i] {
+            for c in children(&dag.nodes[i]) {
+                uses[c] += 1;
+            }
+        }
+    }
+    for &r in &roots {
+        uses[r] += 1;
+    }
+    let mut bound = vec![false; n];
+    for i in 0..n {
+        let node = &dag.nodes[i];
+        let trivial = matches!(node, Node::Const(_) | Node::Input(_));
+        if trivial || !needed[i] {
+            continue;
+        }
+        let expensive = matches!(node, Node::Chord(_) | Node::Call(..) | Node::Sqrt(_));
+        // a child used in a deeper scope than its own must be bound to be hoisted
+        let hoist = children(node).is_empty() || true;
+        let _ = hoist;
+        bound[i] = uses[i] > 1 || expensive;
+    }
+    // bind every node whose parent lives in a deeper scope (loop-invariant hoisting)
+    for i in 0..n {
+        if !needed[i] {
+            continue;
+        }
+        for c in children(&dag.nodes[i]) {
+            if dag.scope[c] < dag.scope[i] && !matches!(dag.nodes[c], Node::Const(_) | Node::Input(_)) {
+                bound[c] = true;
+            }
+        }
+    }
+    for &r in &roots {
+        if !matches!(dag.nodes[r], Node::Const(_) | Node::Input(_)) {
+            bound[r] = true;
+        }
+    }
+    for &r in &time_roots {
+        if needed[r] && !matches!(dag.nodes[r], Node::Const(_) | Node::Input(_)) {
+            bound[r] = true;
+        }
+    }
+    let em = Emitter { dag: &dag, uses, bound };
+
+    let nparams = gait.parameters.len();
+    let nparams_lit = Literal::usize_unsuffixed(nparams);
+    let param_lets = em.lets(Scope::Params, &needed);
+    let time_lets = em.lets(Scope::Time, &needed);
+    let arc_lets = em.lets(Scope::Arc, &needed);
+
+    let mut time_acc = TokenStream::new();
+    for (k, p) in pointwise.iter().enumerate() {
+        if let Some(p) = p {
+            let e = em.bare(*p);
+            let kk = Literal::usize_unsuffixed(k);
+            time_acc.extend(quote!(acc[#kk] += #e;));
+        }
+    }
+    let mut arc_acc = TokenStream::new();
+    let mut dens_to_acc = TokenStream::new();
+    for (k, d) in density.iter().enumerate() {
+        if let Some(d) = d {
+            let e = em.expr(*d);
+            let kk = Literal::usize_unsuffixed(k);
+            arc_acc.extend(quote!(dens[#kk] += w * (#e);));
+            dens_to_acc.extend(quote!(acc[#kk] += length * dens[#kk];));
+        }
+    }
+    let mut const_acc = TokenStream::new();
+    for (k, c) in constant.iter().enumerate() {
+        if let Some(c) = c {
+            let e = em.bare(*c);
+            let kk = Literal::usize_unsuffixed(k);
+            const_acc.extend(quote!(out[#kk] += #e;));
+        }
+    }
+    let length_expr = em.bare(length);
+    let needs_gauss = density.iter().any(|d| d.is_some());
+    let arc_loop = if needs_gauss {
+        quote! {
+            let mut dens = [0.0f64; 12];
+            for (&xi, &w) in gauss.node.iter().zip(gauss.weight.iter()) {
+                let a = length * xi;
+                #arc_lets
+                #arc_acc
+            }
+            #dens_to_acc
+        }
+    } else {
+        quote!()
+    };
+
+    // rules as constants
+    let tr = quadrature::periodic(input.time_nodes);
+    let nt = Literal::usize_unsuffixed(input.time_nodes);
+    let phase: Vec<_> = tr.phase.iter().map(|&x| float_lit(x)).collect();
+    let sins: Vec<_> = tr.sin.iter().map(|&x| float_lit(x)).collect();
+    let coss: Vec<_> = tr.cos.iter().map(|&x| float_lit(x)).collect();
+    let inv_nt = float_lit(1.0 / input.time_nodes as f64);
+    let (na, gnodes, gweights) = if needs_gauss {
+        let g = quadrature::gauss_legendre(input.arc_nodes);
+        (
+            input.arc_nodes,
+            g.node.iter().map(|&x| float_lit(x)).collect::<Vec<_>>(),
+            g.weight.iter().map(|&x| float_lit(x)).collect::<Vec<_>>(),
+        )
+    } else {
+        (0, vec![], vec![])
+    };
+    let na_lit = Literal::usize_unsuffixed(na);
+    let gauss_arg = if needs_gauss { quote!(gauss) } else { quote!(_gauss) };
+    let uses_time_phase = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("s".into()));
+    let uses_sin = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("sin_s".into()));
+    let uses_cos = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("cos_s".into()));
+    let uses_omega0 = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("omega0".into()));
+    let uses_m = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("m".into()));
+    let mut time_inputs = TokenStream::new();
+    if uses_time_phase {
+        time_inputs.extend(quote!(let s = time.phase[j];));
+    }
+    if uses_sin {
+        time_inputs.extend(quote!(let sin_s = time.sin[j];));
+    }
+    if uses_cos {
+        time_inputs.extend(quote!(let cos_s = time.cos[j];));
+    }
+    let omega0_let = if uses_omega0 { quote!(let omega0 = core::f64::consts::TAU * p_f;) } else { quote!() };
+    let m_let = if uses_m { quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;) } else { quote!() };
+    let _ = &em.uses;
+
+    let name = &gait.name;
+    let doc_fn = format!(
+        "The 12 balance coefficients `[a0..a5, A0..A5]` of the `{name}` gait (paper normalisation: both equations \
+         multiplied by 2/m; monomials 1, w1, w1², v, w1·v, v²), from parameters in declaration order, with \
+         the given quadrature rules."
+    );
+    let doc_default = format!(
+        "The 12 balance coefficients of the `{name}` gait with the built-in rules \
+         ({} time nodes{}).",
+        input.time_nodes,
+        if needs_gauss { format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes) } else { String::new() }
+    );
+
+    let desc = &gait.description;
+    let param_specs: Vec<TokenStream> = gait
+        .parameters
+        .iter()
+        .map(|p| {
+            let (n, u, d) = (&p.name, &p.unit, &p.description);
+            let (def, lo, hi) = (float_lit(p.default), float_lit(p.min), float_lit(p.max));
+            quote!(ParamSpec { name: #n, unit: #u, default: #def, min: #lo, max: #hi, description: #d })
+        })
+        .collect();
+    let preset_specs: Vec<TokenStream> = gait
+        .presets
+        .iter()
+        .map(|p| {
+            let (n, d) = (&p.name, &p.description);
+            let vals: Vec<_> = p.values.iter().map(|&x| float_lit(x)).collect();
+            quote!(PresetSpec { name: #n, description: #d, values: &[#(#vals),*] })
+        })
+        .collect();
+    let file = quote! {
+        use crate::gait::{GaitSpec, ParamSpec, PresetSpec};
+        use crate::quadrature::{GaussRule, PeriodicRule};
+
+        /// Name, parameters and presets of this gait, as declared in its gait file.
+        pub const SPEC: GaitSpec = GaitSpec {
+            name: #name,
+            description: #desc,
+            parameters: &[#(#param_specs),*],
+            presets: &[#(#preset_specs),*],
+            time_nodes: TIME_NODES,
+            arc_nodes: ARC_NODES,
+            coefficients: coefficients_dyn,
+            coefficients_with: coefficients_with_dyn,
+        };
+
+        fn coefficients_dyn(x: &[f64]) -> [f64; 12] {
+            let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
+            coefficients(x)
+        }
+
+        fn coefficients_with_dyn(x: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 12] {
+            let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
+            coefficients_with(x, time, gauss)
+        }
+
+        /// Number of parameters of this gait.
+        pub const NPARAMS: usize = #nparams_lit;
+        /// Number of nodes of the built-in periodic (time) rule.
+        pub const TIME_NODES: usize = #nt;
+        /// Number of nodes of the built-in Gauss–Legendre rule over the tail (0: closed-form integrals).
+        pub const ARC_NODES: usize = #na_lit;
+
+        static PHASE: [f64; #nt] = [#(#phase),*];
+        static SIN_PHASE: [f64; #nt] = [#(#sins),*];
+        static COS_PHASE: [f64; #nt] = [#(#coss),*];
+        static GAUSS_NODE: [f64; #na_lit] = [#(#gnodes),*];
+        static GAUSS_WEIGHT: [f64; #na_lit] = [#(#gweights),*];
+
+        /// The built-in periodic rule.
+        pub const TIME_RULE: PeriodicRule<'static> = PeriodicRule { phase: &PHASE, sin: &SIN_PHASE, cos: &COS_PHASE };
+        /// The built-in Gauss–Legendre rule on [0, 1].
+        pub const GAUSS_RULE: GaussRule<'static> = GaussRule { node: &GAUSS_NODE, weight: &GAUSS_WEIGHT };
+
+        #[doc = #doc_default]
+        #[inline]
+        pub fn coefficients(x: &[f64; NPARAMS]) -> [f64; 12] {
+            coefficients_with(x, &TIME_RULE, &GAUSS_RULE)
+        }
+
+        #[doc = #doc_fn]
+        #[allow(non_snake_case, unused_variables, clippy::all)]
+        pub fn coefficients_with(x: &[f64; NPARAMS], time: &PeriodicRule<'_>, #gauss_arg: &GaussRule<'_>) -> [f64; 12] {
+            let [#(#param_idents),*] = *x;
+            #omega0_let
+            #m_let
+            #param_lets
+            let length = #length_expr;
+            let mut acc = [0.0f64; 12];
+            for j in 0..time.phase.len() {
+                #time_inputs
+                #time_lets
+                #time_acc
+                #arc_loop
+            }
+            let scale = if time.phase.len() == TIME_NODES { #inv_nt } else { 1.0 / time.phase.len() as f64 };
+            let mut out = [0.0f64; 12];
+            for k in 0..12 {
+                out[k] = acc[k] * scale;
+            }
+            #const_acc
+            out
+        }
+    };
+    let syntax: syn::File = match syn::parse2(file.clone()) {
+        Ok(f) => f,
+        Err(e) => panic!("internal: generated code does not parse: {e}\n{file}"),
+    };
+    let mut text = String::new();
+    for h in &input.header {
+        text.push_str("// ");
+        text.push_str(h);
+        text.push('\n');
+    }
+    text.push('\n');
+    text.push_str(&prettyplease::unparse(&syntax));
+    text
+}

@@ -1,0 +1,221 @@
+//! Rendering of symbolic results as LaTeX inside Markdown.
+
+use symbolica::atom::{Atom, AtomView};
+use symbolica::coefficient::CoefficientView;
+
+use crate::derive::{Derivation, MONOMIALS};
+use crate::gait::Gait;
+use crate::symbols::{self, dot_name};
+
+/// LaTeX for a symbol name: Greek letters, subscripts after `_`, dots for rates.
+pub fn symbol_latex(name: &str, rates: &[String]) -> String {
+    if let Some(q) = rates.iter().find(|r| dot_name(r) == name) {
+        return format!("\\dot{{{}}}", symbol_latex(q, &[]));
+    }
+    let greek = [
+        "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu", "xi",
+        "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega",
+    ];
+    let (head, sub) = match name.split_once('_') {
+        Some((h, s)) => (h, Some(s)),
+        None => (name, None),
+    };
+    let head_tex = match head {
+        "w1" => "\\omega_1".to_string(),
+        "omega0" => "\\omega_0".to_string(),
+        "Cd" => "C_d".to_string(),
+        h if greek.contains(&h) => format!("\\{h}"),
+        h if h.len() > 1 => format!("\\mathrm{{{h}}}"),
+        h => h.to_string(),
+    };
+    match sub {
+        Some(s) => format!("{head_tex}_{{{s}}}"),
+        None => head_tex,
+    }
+}
+
+fn is_negative_term(v: AtomView<'_>) -> bool {
+    match v {
+        AtomView::Num(n) => matches!(n.get_coeff_view(), CoefficientView::Natural(k, _, 0, _) if k < 0),
+        AtomView::Mul(m) => m.iter().any(|f| is_negative_term(f)),
+        _ => false,
+    }
+}
+
+/// LaTeX for an atom.
+pub fn to_latex(v: AtomView<'_>, rates: &[String]) -> String {
+    match v {
+        AtomView::Num(n) => match n.get_coeff_view() {
+            CoefficientView::Natural(k, 1, 0, _) => k.to_string(),
+            CoefficientView::Natural(k, d, 0, _) if k < 0 => format!("-\\tfrac{{{}}}{{{d}}}", -k),
+            CoefficientView::Natural(k, d, 0, _) => format!("\\tfrac{{{k}}}{{{d}}}"),
+            other => format!("{other:?}"),
+        },
+        AtomView::Var(x) => symbol_latex(x.get_symbol().get_stripped_name(), rates),
+        AtomView::Fun(f) => {
+            let name = f.get_symbol().get_stripped_name().to_string();
+            let name = name.as_str();
+            let arg = to_latex(f.get(0), rates);
+            let head = match name {
+                "sin" => "\\sin".to_string(),
+                "cos" => "\\cos".to_string(),
+                "exp" => "\\exp".to_string(),
+                "log" => "\\ln".to_string(),
+                "sqrt" => return format!("\\sqrt{{{arg}}}"),
+                "chsin" => "\\sin".to_string(),
+                "chcos" => "\\cos".to_string(),
+                "chc0" => "C_0".to_string(),
+                "chs0" => "S_0".to_string(),
+                "chc1" => "C_1".to_string(),
+                "chs1" => "S_1".to_string(),
+                other => format!("\\operatorname{{{other}}}"),
+            };
+            format!("{head}\\left({arg}\\right)")
+        }
+        AtomView::Pow(p) => {
+            let (b, e) = p.get_base_exp();
+            let base = to_latex(b, rates);
+            let exp = to_latex(e, rates);
+            match b {
+                AtomView::Fun(_) => {
+                    // \sin^2(x)
+                    if let Some(pos) = base.find("\\left(") {
+                        format!("{}^{{{exp}}}{}", &base[..pos], &base[pos..])
+                    } else {
+                        format!("{{{base}}}^{{{exp}}}")
+                    }
+                }
+                AtomView::Var(_) => format!("{base}^{{{exp}}}"),
+                _ => format!("\\left({base}\\right)^{{{exp}}}"),
+            }
+        }
+        AtomView::Mul(m) => {
+            let mut sign = "";
+            let mut num = Vec::new();
+            let mut coef = String::new();
+            for f in m.iter() {
+                match f {
+                    AtomView::Num(n) => match n.get_coeff_view() {
+                        CoefficientView::Natural(k, d, 0, _) => {
+                            if k < 0 {
+                                sign = "-";
+                            }
+                            let k = k.abs();
+                            coef = if d == 1 {
+                                if k == 1 {
+                                    String::new()
+                                } else {
+                                    k.to_string()
+                                }
+                            } else {
+                                format!("\\tfrac{{{k}}}{{{d}}}")
+                            };
+                        }
+                        other => coef = format!("{other:?}"),
+                    },
+                    AtomView::Add(_) => num.push(format!("\\left({}\\right)", to_latex(f, rates))),
+                    _ => num.push(to_latex(f, rates)),
+                }
+            }
+            format!("{sign}{coef}{}{}", if coef.is_empty() { "" } else { "\\," }, num.join("\\,"))
+        }
+        AtomView::Add(a) => {
+            let mut out = String::new();
+            for (i, t) in a.iter().enumerate() {
+                let s = to_latex(t, rates);
+                if i > 0 && !is_negative_term(t) {
+                    out.push_str(" + ");
+                } else if i > 0 {
+                    out.push(' ');
+                }
+                out.push_str(&s);
+            }
+            out
+        }
+    }
+}
+
+/// The Markdown page with the 12 coefficient formulas of a gait.
+pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: usize, arc_nodes: usize) -> String {
+    let rates: Vec<String> = der.time.iter().map(|t| t.name.clone()).collect();
+    let tex = |a: &Atom| to_latex(a.as_view(), &rates);
+    let mut md = String::new();
+    for h in header {
+        md.push_str(&format!("<!-- {h} -->\n"));
+    }
+    md.push_str(&format!("\n# Balance coefficients of the `{}` gait\n\n{}\n\n", gait.name, gait.description));
+    md.push_str("Rendered from the symbolic derivation in `codegen/` (see `docs/derivation.md`). ");
+    md.push_str(
+        "Both balance equations are multiplied by $2/m$, $m = \\pi\\rho b^2/4$; \
+         $\\langle\\cdot\\rangle$ is the average over one period $T_0 = 2\\pi/\\omega_0$, $\\omega_0 = 2\\pi f$; \
+         $v = \\omega_1 R$.\n\n",
+    );
+    md.push_str("$$a_0 + a_1\\omega_1 + a_2\\omega_1^2 + a_3 v + a_4\\omega_1 v + a_5 v^2 = 0,\\qquad A_0 + A_1\\omega_1 + A_2\\omega_1^2 + A_3 v + A_4\\omega_1 v + A_5 v^2 = 0$$\n\n");
+    md.push_str("## Gait\n\n");
+    for tf in &der.time {
+        md.push_str(&format!(
+            "- ${} = {}$, $\\quad {} = {}$ with $s = \\omega_0 t$\n",
+            symbol_latex(&tf.name, &[]),
+            tex(&tf.value),
+            symbol_latex(&dot_name(&tf.name), &rates),
+            tex(&tf.rate)
+        ));
+    }
+    md.push_str(&format!("- tail length $L_{{\\mathrm{{tail}}}} = {}$\n", tex(&der.length)));
+    for (name, e) in &der.kinematics {
+        md.push_str(&format!("- ${name} = {}$\n", tex(e)));
+    }
+    if der.needs_gauss {
+        md.push_str(
+            "\nHere $x = \\varphi_1 a$ and $C_k(x) = \\int_0^1 \\sigma^k\\cos(x\\sigma)\\,d\\sigma$, \
+             $S_k(x) = \\int_0^1 \\sigma^k\\sin(x\\sigma)\\,d\\sigma$ \
+             ($C_0 = \\sin x/x$, $S_0 = (1-\\cos x)/x$, $C_1 = (x\\sin x + \\cos x - 1)/x^2$, $S_1 = (\\sin x - x\\cos x)/x^2$), \
+             evaluated by series near $x = 0$ so that nothing cancels when the curvature crosses zero.\n",
+        );
+    }
+    if der.dropped_total_derivatives {
+        md.push_str(&format!(
+            "\nWith a single time function, every term $h({q})\\,{qd}$ is the exact derivative of $H({q})$ and averages to zero; such terms are dropped.\n",
+            q = symbol_latex(&rates[0], &[]),
+            qd = symbol_latex(&dot_name(&rates[0]), &rates)
+        ));
+    }
+    md.push_str(&format!(
+        "\nQuadrature in the generated code: periodic rule with {time_nodes} nodes over the period{}.\n",
+        if der.needs_gauss { format!(", {arc_nodes}-point Gauss–Legendre over the tail") } else { ", closed-form integrals over the tail".into() }
+    ));
+    for (title, letter, list) in [("Force balance (eq. 11)", "a", &der.force), ("Moment balance (eq. 14)", "A", &der.moment)] {
+        md.push_str(&format!("\n## {title}\n\n"));
+        for (k, c) in list.iter().enumerate() {
+            md.push_str(&format!("### ${letter}_{k}$ (coefficient of ${}$)\n\n", monomial_tex(k)));
+            if c.is_zero() {
+                md.push_str(&format!("$${letter}_{k} = 0$$\n\n"));
+                continue;
+            }
+            let mut parts = Vec::new();
+            if !c.density.is_zero() {
+                parts.push(format!("\\int_0^{{L}} \\Big[{}\\Big]\\,da", tex(&c.density)));
+            }
+            if !c.pointwise.is_zero() {
+                parts.push(tex(&c.pointwise));
+            }
+            let avg = if parts.is_empty() { String::new() } else { format!("\\Big\\langle {} \\Big\\rangle", parts.join(" + ")) };
+            let cst = if c.constant.is_zero() { String::new() } else { tex(&c.constant) };
+            let body = match (avg.is_empty(), cst.is_empty()) {
+                (false, false) => format!("{avg} {}{cst}", if cst.starts_with('-') { "" } else { "+ " }),
+                (false, true) => avg,
+                (true, false) => cst,
+                (true, true) => "0".into(),
+            };
+            md.push_str(&format!("$${letter}_{k} = {body}$$\n\n"));
+            let nterms = symbols::terms(c.density.as_view()).len() + symbols::terms(c.pointwise.as_view()).len();
+            md.push_str(&format!("<sub>{nterms} terms</sub>\n\n"));
+        }
+    }
+    md
+}
+
+fn monomial_tex(k: usize) -> &'static str {
+    let _ = MONOMIALS;
+    ["1", "\\omega_1", "\\omega_1^2", "v", "\\omega_1 v", "v^2"][k]
+}

@@ -1,0 +1,189 @@
+//! Gait descriptions as the runtime sees them (generated from `gaits/*.toml`),
+//! and parameter vectors built from presets and `KEY=VALUE` settings.
+
+use crate::quadrature::{GaussRule, PeriodicRule};
+
+/// A parameter of a gait.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamSpec {
+    /// Identifier (`--set NAME=...`).
+    pub name: &'static str,
+    /// SI unit (`rad` for angles).
+    pub unit: &'static str,
+    /// Default value (SI).
+    pub default: f64,
+    /// Inclusive lower bound (SI).
+    pub min: f64,
+    /// Inclusive upper bound (SI).
+    pub max: f64,
+    /// One line of description.
+    pub description: &'static str,
+}
+
+/// A named set of parameter values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PresetSpec {
+    /// Preset name.
+    pub name: &'static str,
+    /// One line of description.
+    pub description: &'static str,
+    /// One value per parameter, in the gait's parameter order.
+    pub values: &'static [f64],
+}
+
+/// A built-in gait: its declaration and its generated coefficient functions.
+#[derive(Debug, Clone, Copy)]
+pub struct GaitSpec {
+    /// Gait name (`--gait NAME`).
+    pub name: &'static str,
+    /// One line of description.
+    pub description: &'static str,
+    /// Parameters, in order (common body parameters first).
+    pub parameters: &'static [ParamSpec],
+    /// Presets.
+    pub presets: &'static [PresetSpec],
+    /// Nodes of the built-in periodic rule.
+    pub time_nodes: usize,
+    /// Nodes of the built-in Gauss–Legendre rule (0 if the tail integrals are closed-form).
+    pub arc_nodes: usize,
+    /// The generated coefficients with the built-in rules; the slice must have one value per parameter.
+    pub coefficients: fn(&[f64]) -> [f64; 12],
+    /// The generated coefficients with caller-supplied rules (convergence studies).
+    pub coefficients_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; 12],
+}
+
+/// Errors in choosing a gait or its parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    /// No gait of that name.
+    #[error("unknown gait `{name}`; the gaits are: {choices}")]
+    UnknownGait {
+        /// What was asked for.
+        name: String,
+        /// The valid names, comma separated.
+        choices: String,
+    },
+    /// No preset of that name.
+    #[error("unknown preset `{name}` for gait `{gait}`; the presets are: {choices}")]
+    UnknownPreset {
+        /// Gait.
+        gait: String,
+        /// What was asked for.
+        name: String,
+        /// The valid names.
+        choices: String,
+    },
+    /// No parameter of that name.
+    #[error("unknown parameter `{name}` for gait `{gait}`; its parameters are: {choices}")]
+    UnknownParameter {
+        /// Gait.
+        gait: String,
+        /// What was asked for.
+        name: String,
+        /// The valid names.
+        choices: String,
+    },
+    /// A setting is not `KEY=VALUE`.
+    #[error("`{text}` is not KEY=VALUE (for example theta_b=20deg)")]
+    NotKeyValue {
+        /// The text.
+        text: String,
+    },
+    /// A value is not a finite number.
+    #[error("`{key}`: {message}")]
+    BadNumber {
+        /// Parameter.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A value is outside the gait's declared range.
+    #[error("`{key}` = {value} {unit} is outside its range [{min}, {max}] {unit}")]
+    OutOfRange {
+        /// Parameter.
+        key: String,
+        /// Value (SI).
+        value: f64,
+        /// Unit.
+        unit: String,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+}
+
+/// Parse a number with an optional `deg` or `rad` suffix into SI units.
+pub fn parse_value(text: &str) -> Result<f64, String> {
+    let t = text.trim();
+    let (num, scale) = if let Some(n) = t.strip_suffix("deg") {
+        (n, std::f64::consts::PI / 180.0)
+    } else if let Some(n) = t.strip_suffix("rad") {
+        (n, 1.0)
+    } else {
+        (t, 1.0)
+    };
+    let x: f64 = num.trim().parse().map_err(|_| format!("`{text}` is not a number (expected e.g. 0.08, 20deg or 0.35rad)"))?;
+    if !x.is_finite() {
+        return Err(format!("`{text}` is not a finite number"));
+    }
+    Ok(x * scale)
+}
+
+impl GaitSpec {
+    /// The parameter index of `name`.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.parameters.iter().position(|p| p.name == name)
+    }
+
+    /// The default parameter vector.
+    pub fn defaults(&self) -> Vec<f64> {
+        self.parameters.iter().map(|p| p.default).collect()
+    }
+
+    /// The parameter vector of a preset.
+    pub fn preset(&self, name: &str) -> Result<Vec<f64>, ParamError> {
+        self.presets.iter().find(|p| p.name == name).map(|p| p.values.to_vec()).ok_or_else(|| ParamError::UnknownPreset {
+            gait: self.name.into(),
+            name: name.into(),
+            choices: self.presets.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+        })
+    }
+
+    /// Apply one `KEY=VALUE` setting to a parameter vector, checking the declared range.
+    pub fn set(&self, values: &mut [f64], setting: &str) -> Result<(), ParamError> {
+        let (key, val) = setting.split_once('=').ok_or_else(|| ParamError::NotKeyValue { text: setting.into() })?;
+        let key = key.trim();
+        let i = self.index(key).ok_or_else(|| ParamError::UnknownParameter {
+            gait: self.name.into(),
+            name: key.into(),
+            choices: self.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+        })?;
+        let x = parse_value(val).map_err(|message| ParamError::BadNumber { key: key.into(), message })?;
+        self.check(i, x)?;
+        values[i] = x;
+        Ok(())
+    }
+
+    /// Check that value `x` of parameter `i` is within its declared range.
+    pub fn check(&self, i: usize, x: f64) -> Result<(), ParamError> {
+        let p = &self.parameters[i];
+        if !x.is_finite() || x < p.min || x > p.max {
+            return Err(ParamError::OutOfRange { key: p.name.into(), value: x, unit: p.unit.into(), min: p.min, max: p.max });
+        }
+        Ok(())
+    }
+}
+
+/// The built-in gaits.
+pub fn gaits() -> &'static [GaitSpec] {
+    crate::generated::GAITS
+}
+
+/// Look up a built-in gait by name.
+pub fn find(name: &str) -> Result<&'static GaitSpec, ParamError> {
+    gaits().iter().find(|g| g.name == name).ok_or_else(|| ParamError::UnknownGait {
+        name: name.into(),
+        choices: gaits().iter().map(|g| g.name).collect::<Vec<_>>().join(", "),
+    })
+}

@@ -1,0 +1,189 @@
+//! Quadrature rules used by the generated coefficient code.
+//!
+//! * Time: the equispaced periodic (trapezoid) rule on one period. For a
+//!   smooth periodic integrand it converges geometrically and it is the Gauss
+//!   rule for trigonometric polynomials: `N` nodes integrate every
+//!   trigonometric polynomial of degree `< N` exactly.
+//! * Tail: Gauss–Legendre on `[0, 1]` (scaled to `[0, L]` by the caller).
+//!
+//! The generator computes the rules once and emits them as constants; the same
+//! functions build rules of any size at run time for convergence studies.
+//! This file is shared verbatim by the generator crate (`#[path]` include), so
+//! it must depend on nothing but `std`.
+
+/// Borrowed periodic rule on the phase `s ∈ [0, 2π)`: nodes `s_j = 2πj/N`, each weight `1/N`.
+#[derive(Debug, Clone, Copy)]
+pub struct PeriodicRule<'a> {
+    /// Phases `s_j`.
+    pub phase: &'a [f64],
+    /// `sin(s_j)`.
+    pub sin: &'a [f64],
+    /// `cos(s_j)`.
+    pub cos: &'a [f64],
+}
+
+/// Borrowed Gauss–Legendre rule on `[0, 1]`.
+#[derive(Debug, Clone, Copy)]
+pub struct GaussRule<'a> {
+    /// Nodes in `(0, 1)`.
+    pub node: &'a [f64],
+    /// Weights, summing to 1.
+    pub weight: &'a [f64],
+}
+
+/// An owned periodic rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OwnedPeriodicRule {
+    /// Phases.
+    pub phase: Vec<f64>,
+    /// Sines of the phases.
+    pub sin: Vec<f64>,
+    /// Cosines of the phases.
+    pub cos: Vec<f64>,
+}
+
+impl OwnedPeriodicRule {
+    /// Borrow as a [`PeriodicRule`].
+    pub fn as_rule(&self) -> PeriodicRule<'_> {
+        PeriodicRule { phase: &self.phase, sin: &self.sin, cos: &self.cos }
+    }
+}
+
+/// An owned Gauss–Legendre rule on `[0, 1]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OwnedGaussRule {
+    /// Nodes.
+    pub node: Vec<f64>,
+    /// Weights.
+    pub weight: Vec<f64>,
+}
+
+impl OwnedGaussRule {
+    /// Borrow as a [`GaussRule`].
+    pub fn as_rule(&self) -> GaussRule<'_> {
+        GaussRule { node: &self.node, weight: &self.weight }
+    }
+}
+
+/// `sin` and `cos` of `2π j / n`, computed from the octant-reduced angle so that
+/// symmetric nodes get exactly symmetric values.
+fn sin_cos_turn(j: usize, n: usize) -> (f64, f64) {
+    // angle = 2π j/n; reduce j/n to [0, 1/8] by symmetries, exactly in integers.
+    let (num, den) = (8 * j, n); // 8 j / n in octants
+    let octant = num / den;
+    let rem = num % den; // angle within octant = (rem/den) * π/4
+    let x = |r: usize| (r as f64 / den as f64) * std::f64::consts::FRAC_PI_4;
+    // base values for the angle within the octant, or its complement for odd octants
+    let (s, c) = if octant % 2 == 0 {
+        let t = x(rem);
+        (t.sin(), t.cos())
+    } else {
+        let t = x(den - rem); // π/4 - within
+        (t.cos(), t.sin())
+    };
+    // (s, c) is sin/cos of the angle reduced into [0, π/4] rotated by octant/2 quarter turns
+    let base = if octant % 2 == 0 { (s, c) } else { (s, c) };
+    let (s, c) = base;
+    // rotate by quarter turns
+    match (octant / 2) % 4 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// The periodic rule with `n` nodes.
+pub fn periodic(n: usize) -> OwnedPeriodicRule {
+    let mut phase = Vec::with_capacity(n);
+    let mut sin = Vec::with_capacity(n);
+    let mut cos = Vec::with_capacity(n);
+    for j in 0..n {
+        phase.push(std::f64::consts::TAU * j as f64 / n as f64);
+        let (s, c) = sin_cos_turn(j, n);
+        sin.push(s);
+        cos.push(c);
+    }
+    OwnedPeriodicRule { phase, sin, cos }
+}
+
+/// Legendre polynomial `P_n(x)` and its derivative, by the three-term recurrence.
+fn legendre(n: usize, x: f64) -> (f64, f64) {
+    let (mut p0, mut p1) = (1.0, x);
+    if n == 0 {
+        return (1.0, 0.0);
+    }
+    for k in 2..=n {
+        let kf = k as f64;
+        let p2 = ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf;
+        p0 = p1;
+        p1 = p2;
+    }
+    let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+    (p1, dp)
+}
+
+/// The `n`-point Gauss–Legendre rule on `[0, 1]` (Newton's method on `P_n`
+/// from Tricomi's initial guesses; nodes symmetric about 1/2 by construction).
+pub fn gauss_legendre(n: usize) -> OwnedGaussRule {
+    assert!(n >= 1, "a Gauss rule needs at least one node");
+    let mut xs = vec![0.0; n];
+    let mut ws = vec![0.0; n];
+    let nf = n as f64;
+    for i in 0..n.div_ceil(2) {
+        // i-th root of P_n in decreasing order
+        let theta = std::f64::consts::PI * (i as f64 + 0.75) / (nf + 0.5);
+        let mut x = (1.0 - (nf - 1.0) / (8.0 * nf * nf * nf)) * theta.cos();
+        for _ in 0..100 {
+            let (p, dp) = legendre(n, x);
+            let dx = p / dp;
+            x -= dx;
+            if dx.abs() <= 1e-17 {
+                break;
+            }
+        }
+        if n % 2 == 1 && i == n / 2 {
+            x = 0.0;
+        }
+        let (_, dp) = legendre(n, x);
+        let w = 2.0 / ((1.0 - x * x) * dp * dp);
+        // map [-1, 1] -> [0, 1]: node (1 ± x)/2, weight w/2
+        xs[i] = (1.0 - x) / 2.0;
+        xs[n - 1 - i] = (1.0 + x) / 2.0;
+        ws[i] = w / 2.0;
+        ws[n - 1 - i] = w / 2.0;
+    }
+    OwnedGaussRule { node: xs, weight: ws }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_integrates_polynomials_exactly() {
+        for n in 1..40 {
+            let r = gauss_legendre(n);
+            for k in 0..(2 * n) {
+                let q: f64 = r.node.iter().zip(&r.weight).map(|(x, w)| w * x.powi(k as i32)).sum();
+                let exact = 1.0 / (k as f64 + 1.0);
+                assert!((q - exact).abs() < 4e-15 * (n as f64), "n={n} k={k}: {q} vs {exact}");
+            }
+        }
+    }
+
+    #[test]
+    fn periodic_rule_is_exact_for_trig_polynomials() {
+        for n in 1..50 {
+            let r = periodic(n);
+            for k in 0..n {
+                let c: f64 = r.phase.iter().map(|s| (k as f64 * s).cos()).sum::<f64>() / n as f64;
+                let exact = if k == 0 { 1.0 } else { 0.0 };
+                assert!((c - exact).abs() < 1e-14, "n={n} k={k}: {c}");
+            }
+            for (j, s) in r.phase.iter().enumerate() {
+                assert!((r.sin[j] - s.sin()).abs() < 2e-16 && (r.cos[j] - s.cos()).abs() < 2e-16, "n={n} j={j}");
+            }
+        }
+    }
+}
