@@ -1,0 +1,102 @@
+//! Convergence study of the quadrature rules in the generated code: the node
+//! counts in `gaits/*.toml` ([quadrature]) are justified here. At the corners
+//! of each gait's accuracy box, the error of the built-in rule (against a rule
+//! four times larger) must be below 1e-14 of each equation's largest coefficient.
+
+use fishturn::gait::{self, GaitSpec};
+use fishturn::quadrature::{gauss_legendre, periodic};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+fn point(g: &GaitSpec, set: &[(&str, f64)]) -> Vec<f64> {
+    let mut v = g.preset("tan2010-sim").unwrap();
+    for (k, x) in set {
+        v[g.index(k).unwrap()] = *x;
+    }
+    v
+}
+
+/// Worst error of `c` against `exact`, relative to each equation's largest coefficient.
+fn err(c: &[f64; 12], exact: &[f64; 12]) -> f64 {
+    let mut worst = 0.0f64;
+    for eq in 0..2 {
+        let s = (0..6).map(|k| exact[eq * 6 + k].abs()).fold(0.0, f64::max);
+        for k in 0..6 {
+            worst = worst.max((c[eq * 6 + k] - exact[eq * 6 + k]).abs() / s);
+        }
+    }
+    worst
+}
+
+/// Corners of the accuracy box of each gait.
+fn corners(name: &str) -> Vec<Vec<(&'static str, f64)>> {
+    match name {
+        "rigid" => {
+            let mut out = Vec::new();
+            for tb in [-60.0, 0.0, 60.0] {
+                for t0 in [0.0, 30.0, 60.0] {
+                    out.push(vec![("theta_b", tb * DEG), ("theta_0", t0 * DEG)]);
+                }
+            }
+            out
+        }
+        "curvature" => {
+            let mut out = Vec::new();
+            for kb in [-50.0, 0.0, 50.0] {
+                for k0 in [-50.0, 0.0, 25.0, 50.0] {
+                    out.push(vec![("kappa_b", kb), ("kappa_0", k0)]);
+                }
+            }
+            out
+        }
+        other => panic!("no accuracy box declared for gait `{other}`"),
+    }
+}
+
+fn study(name: &str) -> (String, f64) {
+    let g = gait::find(name).unwrap();
+    let mut table = format!("gait {name}: built-in {} time nodes, {} tail nodes\n", g.time_nodes, g.arc_nodes);
+    let big_t = periodic(4 * g.time_nodes);
+    let big_a = gauss_legendre((4 * g.arc_nodes).max(8));
+    let mut worst_builtin = 0.0f64;
+    let sizes_t = [4usize, 8, 12, 16, 20, 24, 28, 32, 40, 48, 56, 64];
+    let mut row_t = vec![0.0f64; sizes_t.len()];
+    let sizes_a = [4usize, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32];
+    let mut row_a = vec![0.0f64; sizes_a.len()];
+    for c in corners(name) {
+        let v = point(g, &c);
+        let exact = (g.coefficients_with)(&v, &big_t.as_rule(), &big_a.as_rule());
+        worst_builtin = worst_builtin.max(err(&(g.coefficients)(&v), &exact));
+        for (i, &n) in sizes_t.iter().enumerate() {
+            let r = periodic(n);
+            row_t[i] = row_t[i].max(err(&(g.coefficients_with)(&v, &r.as_rule(), &big_a.as_rule()), &exact));
+        }
+        if g.arc_nodes > 0 {
+            for (i, &n) in sizes_a.iter().enumerate() {
+                let r = gauss_legendre(n);
+                row_a[i] = row_a[i].max(err(&(g.coefficients_with)(&v, &big_t.as_rule(), &r.as_rule()), &exact));
+            }
+        }
+    }
+    table.push_str("time nodes | worst error over the box corners (relative to equation scale)\n");
+    for (n, e) in sizes_t.iter().zip(&row_t) {
+        table.push_str(&format!("{n:>10} | {e:.1e}\n"));
+    }
+    if g.arc_nodes > 0 {
+        table.push_str("tail nodes | worst error\n");
+        for (n, e) in sizes_a.iter().zip(&row_a) {
+            table.push_str(&format!("{n:>10} | {e:.1e}\n"));
+        }
+    }
+    table.push_str(&format!("built-in rules: worst error {worst_builtin:.1e}\n"));
+    (table, worst_builtin)
+}
+
+#[test]
+fn built_in_rules_are_converged_over_the_accuracy_box() {
+    for g in gait::gaits() {
+        let (table, worst) = study(g.name);
+        println!("{table}");
+        assert!(worst <= 1e-14, "{table}");
+    }
+}

@@ -1,0 +1,208 @@
+//! An independent numerical path to the balance coefficients, straight from
+//! eqs. 1–14 of Tan et al. in the *inertial* frame. It shares nothing with the
+//! generator: kinematics are written out by hand here, derivatives are exact
+//! (nested jets over (a, t) and over (ω1, v)), quadrature rules come from
+//! nalgebra's symmetric eigensolver (Golub–Welsch), and the tangent-angle tails
+//! are integrated numerically from their tangent (no closed forms, no 1/κ).
+//!
+//! The balance functions are evaluated as second-order jets in (ω1, v) at a
+//! base point (ω1*, 0); since they are exactly quadratic, value, gradient and
+//! Hessian give all six monomial coefficients.
+
+#![allow(dead_code)]
+
+use std::f64::consts::PI;
+
+use super::jet::{Jet, Scalar};
+
+type In = Jet<f64>;
+type Out = Jet<In>;
+
+/// Body and water parameters (SI).
+#[derive(Debug, Clone, Copy)]
+pub struct Body {
+    pub b: f64,
+    pub c: f64,
+    pub cd: f64,
+    pub rho: f64,
+    pub s: f64,
+    pub gamma: f64,
+    pub f: f64,
+}
+
+/// Tail kinematics, written independently of the gait files.
+#[derive(Debug, Clone, Copy)]
+pub enum Tail {
+    /// Rigid tail of length `l`, θ(t) = θb + θ0 sin(ω0 t).
+    Rigid { l: f64, theta_b: f64, theta_0: f64 },
+    /// Uniform curvature κ(t) = κb + κ0 sin(ω0 t), tangent angle κ a.
+    Curvature { l: f64, kappa_b: f64, kappa_0: f64 },
+}
+
+impl Tail {
+    fn length(&self) -> f64 {
+        match *self {
+            Tail::Rigid { l, .. } | Tail::Curvature { l, .. } => l,
+        }
+    }
+}
+
+/// Quadrature sizes of the reference.
+#[derive(Debug, Clone, Copy)]
+pub struct Config {
+    /// Time nodes over one period.
+    pub nt: usize,
+    /// Gauss nodes over the tail.
+    pub na: usize,
+    /// Gauss nodes for integrating the tangent (tangent-angle tails).
+    pub ninner: usize,
+    /// Base point ω1* of the jets (rad/s), nonzero so that R = v/ω1 is defined.
+    pub w1: f64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config { nt: 96, na: 40, ninner: 40, w1: 0.37 }
+    }
+}
+
+/// Gauss–Legendre nodes and weights on [0, 1] by Golub–Welsch (nalgebra).
+pub fn golub_welsch(n: usize) -> Vec<(f64, f64)> {
+    let mut j = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for k in 1..n {
+        let kf = k as f64;
+        let beta = kf / (4.0 * kf * kf - 1.0).sqrt();
+        j[(k, k - 1)] = beta;
+        j[(k - 1, k)] = beta;
+    }
+    let eig = nalgebra::SymmetricEigen::new(j);
+    let mut out: Vec<(f64, f64)> =
+        (0..n).map(|i| ((eig.eigenvalues[i] + 1.0) / 2.0, eig.eigenvectors[(0, i)].powi(2))).collect();
+    out.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
+    out
+}
+
+fn sc(x: Out) -> (Out, Out) {
+    x.sin_cos()
+}
+
+fn k(x: f64) -> Out {
+    Out::cst(x)
+}
+
+/// Body-frame centreline p'(a, t) as jets in (a, t).
+fn centreline(tail: &Tail, body: &Body, a: Out, t: Out, inner: &[(f64, f64)]) -> (Out, Out) {
+    let w0 = 2.0 * PI * body.f;
+    match *tail {
+        Tail::Rigid { theta_b, theta_0, .. } => {
+            let (s, _) = sc(t.scale(In::cst(w0)));
+            let theta = k(theta_b) + s.scale(In::cst(theta_0));
+            let (st, ct) = sc(theta);
+            (a * st, k(-body.c) - a * ct)
+        }
+        Tail::Curvature { kappa_b, kappa_0, .. } => {
+            let (s, _) = sc(t.scale(In::cst(w0)));
+            let kappa = k(kappa_b) + s.scale(In::cst(kappa_0));
+            // p'(a) = (0, -c) + ∫_0^a (sin κa', -cos κa') da', a' = a ξ
+            let mut x = k(0.0);
+            let mut z = k(0.0);
+            for &(xi, w) in inner {
+                let (sp, cp) = sc(kappa * a.scale(In::cst(xi)));
+                x = x + sp.scale(In::cst(w));
+                z = z - cp.scale(In::cst(w));
+            }
+            (a * x, k(-body.c) + a * z)
+        }
+    }
+}
+
+/// The 12 coefficients `[a0..a5, A0..A5]` in the paper's normalisation.
+pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
+    let w1 = In::var1(cfg.w1);
+    let v = In::var2(0.0);
+    let r = v / w1;
+    let m = PI * body.rho * body.b * body.b / 4.0;
+    let l = tail.length();
+    let t0 = 1.0 / body.f;
+    let ga = golub_welsch(cfg.na);
+    let inner = golub_welsch(cfg.ninner);
+
+    let mut fz_avg = In::cst(0.0);
+    let mut tau_avg = In::cst(0.0);
+    for j in 0..cfg.nt {
+        let tj = t0 * j as f64 / cfg.nt as f64;
+        let t = Out::var2(In::cst(tj));
+        let alpha = Out::constant(w1) * t;
+        let (sa, ca) = sc(alpha);
+        let (sa0, ca0) = (sa.v, ca.v);
+        // state at one point a of the tail: inertial X, Z jets and body-frame x', z'
+        let point = |aval: f64| {
+            let a = Out::var1(In::cst(aval));
+            let (xp, zp) = centreline(tail, body, a, t, &inner);
+            let x = Out::constant(r) * ca + ca * xp - sa * zp;
+            let z = Out::constant(r) * sa + sa * xp + ca * zp;
+            (x, z, xp.v, zp.v)
+        };
+        // eqs. 3-4 and the pieces of eq. 1, 2 (all divided by m)
+        let kinematics = |x: Out, z: Out| {
+            let (xa, za, xt, zt, xat, zat, xtt, ztt) = (x.d1, z.d1, x.d2, z.d2, x.d12, z.d12, x.d22, z.d22);
+            let it = (-xa, -za);
+            let inn = (za, -xa);
+            let u = xt * it.0 + zt * it.1;
+            let w = xt * inn.0 + zt * inn.1;
+            let wt = xtt * za + xt * zat - ztt * xa - zt * xat;
+            let int = (zat, -xat);
+            (it, inn, u, w, wt, int)
+        };
+        let mut fx = In::cst(0.0);
+        let mut fz = In::cst(0.0);
+        let mut tau = In::cst(0.0);
+        for &(xi, wgt) in &ga {
+            let (x, z, xb, zb) = point(l * xi);
+            let (_, inn, _, w, wt, int) = kinematics(x, z);
+            // f/m = -d/dt (w i_n)
+            let fxa = -(wt * inn.0 + w * int.0);
+            let fza = -(wt * inn.1 + w * int.1);
+            let wl = In::cst(wgt * l);
+            fx = fx + fxa * wl;
+            fz = fz + fza * wl;
+            // eq. 7 and 12: body-frame density and its moment about O'
+            let fxb = ca0 * fxa + sa0 * fza;
+            let fzb = -sa0 * fxa + ca0 * fza;
+            tau = tau + (fzb * xb - fxb * zb) * wl;
+        }
+        // eq. 2 at the tip
+        let (x, z, xb, zb) = point(l);
+        let (it, inn, u, w, _, _) = kinematics(x, z);
+        let half = In::cst(0.5);
+        let flx = half * w * w * it.0 - u * w * inn.0;
+        let flz = half * w * w * it.1 - u * w * inn.1;
+        let flxb = ca0 * flx + sa0 * flz;
+        let flzb = -sa0 * flx + ca0 * flz;
+        tau = tau + flzb * xb - flxb * zb;
+        // eq. 9: the total force in the body frame
+        let fzb_total = -sa0 * (fx + flx) + ca0 * (fz + flz);
+        fz_avg = fz_avg + fzb_total;
+        tau_avg = tau_avg + tau;
+    }
+    let inv_n = In::cst(1.0 / cfg.nt as f64);
+    let two = In::cst(2.0);
+    // (2/m)(F̄_t - Cd ρ S v²/2) and (2/m)(τ̄ - γ ω1), with F and τ already divided by m
+    let g_force = two * fz_avg * inv_n - In::cst(body.cd * body.rho * body.s / m) * v * v;
+    let g_moment = two * tau_avg * inv_n - In::cst(2.0 * body.gamma / m) * w1;
+    let mut out = [0.0; 12];
+    out[..6].copy_from_slice(&monomials(g_force, cfg.w1));
+    out[6..].copy_from_slice(&monomials(g_moment, cfg.w1));
+    out
+}
+
+/// Monomial coefficients of a quadratic from its jet at (ω*, 0).
+fn monomials(g: In, w: f64) -> [f64; 6] {
+    let c2 = g.d11 / 2.0;
+    let c4 = g.d12;
+    let c5 = g.d22 / 2.0;
+    let c1 = g.d1 - 2.0 * c2 * w;
+    let c3 = g.d2 - c4 * w;
+    let c0 = g.v - c1 * w - c2 * w * w;
+    [c0, c1, c2, c3, c4, c5]
+}
