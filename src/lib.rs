@@ -12,6 +12,7 @@ pub mod coefficients;
 pub mod gait;
 pub mod quadrature;
 pub mod special;
+pub mod turns;
 
 /// Code generated from `gaits/*.toml` (do not edit; see `build.rs`).
 #[path = "../generated/mod.rs"]

@@ -1,1 +1,262 @@
-fn main() {}
+//! The `fishturn` command line.
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand};
+use fishturn::coefficients::{coefficients, Coefficients};
+use fishturn::gait::{self, GaitSpec};
+
+/// Steady turning of tail-actuated robotic fish (Tan et al.'s model), with
+/// coefficients derived symbolically at build time.
+#[derive(Parser, Debug)]
+#[command(name = "fishturn", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Print the 12 balance coefficients a0..a5, A0..A5 of a gait.
+    #[command(
+        after_help = "Examples:\n  fishturn coeffs\n  fishturn coeffs --gait curvature --set kappa_b=0 --json\n  fishturn coeffs --preset tan2010-exp --set theta_b=30deg"
+    )]
+    Coeffs(GaitArgs),
+    /// Enumerate every real steady turn of a gait (all real roots of the balance equations).
+    #[command(
+        after_help = "Examples:\n  fishturn roots\n  fishturn roots --gait curvature --json\n  fishturn roots --set theta_b=40deg --set f=2"
+    )]
+    Roots(GaitArgs),
+    /// Enumerate every real root for raw coefficients.
+    #[command(
+        after_help = "Example:\n  fishturn solve --a 0.0036,0,0.0066,0,-0.0425,-0.68 --A -9.2e-5,-0.0028,8.9e-4,0,-0.038,-0.094"
+    )]
+    Solve(SolveArgs),
+    /// List the built-in gaits with their parameters, units, defaults and ranges.
+    Gaits,
+    /// List the presets of every gait.
+    Presets,
+}
+
+#[derive(Args, Debug)]
+struct GaitArgs {
+    /// Gait name (see `fishturn gaits`).
+    #[arg(long, default_value = "rigid")]
+    gait: String,
+    /// Preset of parameter values (see `fishturn presets`).
+    #[arg(long, default_value = "tan2010-sim")]
+    preset: String,
+    /// Override a parameter: KEY=VALUE in SI units; angles may carry a `deg` or `rad` suffix.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+struct SolveArgs {
+    /// Force-balance coefficients a0,a1,a2,a3,a4,a5 (monomials 1, ω1, ω1², v, ω1·v, v²).
+    #[arg(long = "a", value_name = "a0,...,a5", allow_hyphen_values = true)]
+    a: String,
+    /// Moment-balance coefficients A0,...,A5.
+    #[arg(long = "A", value_name = "A0,...,A5", allow_hyphen_values = true)]
+    big_a: String,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// An error in what the user asked for: exit code 2.
+#[derive(Debug)]
+struct UsageError(String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+fn usage(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(UsageError(msg.into()))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let code = if e.downcast_ref::<UsageError>().is_some() {
+                2
+            } else {
+                1
+            };
+            eprintln!("error: {e:#}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match cli.command {
+        Command::Coeffs(args) => {
+            let (g, values) = gait_point(&args)?;
+            let c = coefficients(g, &values);
+            if args.json {
+                let v = serde_json::json!({ "gait": g.name, "a": c.a, "A": c.big_a });
+                writeln!(out, "{v}")?;
+            } else {
+                write!(out, "{}", coefficient_table(g, &values, &c))?;
+            }
+        }
+        Command::Roots(args) => {
+            let (g, values) = gait_point(&args)?;
+            let c = coefficients(g, &values);
+            let report = fishturn::turns::steady_turns(&c, bias_sign(g, &values))
+                .map_err(|e| usage(e.to_string()))?;
+            print_turns(&mut out, &report, args.json)?;
+        }
+        Command::Solve(args) => {
+            let a = parse_six("--a", &args.a)?;
+            let big_a = parse_six("--A", &args.big_a)?;
+            let c = Coefficients { a, big_a };
+            let report =
+                fishturn::turns::steady_turns(&c, 0.0).map_err(|e| usage(e.to_string()))?;
+            print_turns(&mut out, &report, args.json)?;
+        }
+        Command::Gaits => {
+            for g in gait::gaits() {
+                writeln!(out, "{} — {}", g.name, g.description)?;
+                writeln!(
+                    out,
+                    "  {:<10} {:<8} {:>14} {:>30}  description",
+                    "parameter", "unit", "default", "range"
+                )?;
+                for p in g.parameters {
+                    writeln!(
+                        out,
+                        "  {:<10} {:<8} {:>14} {:>30}  {}",
+                        p.name,
+                        p.unit,
+                        fmt_num(p.default),
+                        format!("[{}, {}]", fmt_num(p.min), fmt_num(p.max)),
+                        p.description
+                    )?;
+                }
+                writeln!(out)?;
+            }
+        }
+        Command::Presets => {
+            for g in gait::gaits() {
+                for p in g.presets {
+                    let vals: Vec<String> = g
+                        .parameters
+                        .iter()
+                        .zip(p.values)
+                        .map(|(q, v)| format!("{}={}", q.name, fmt_num(*v)))
+                        .collect();
+                    writeln!(out, "{:<10} {:<12} {}", g.name, p.name, p.description)?;
+                    writeln!(out, "{:<23} {}", "", vals.join(" "))?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn fmt_num(x: f64) -> String {
+    format!("{x}")
+}
+
+/// The gait and parameter vector from `--gait`, `--preset` and `--set`.
+fn gait_point(args: &GaitArgs) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)> {
+    let g = gait::find(&args.gait).map_err(|e| usage(format!("--gait: {e}")))?;
+    let mut values = g
+        .preset(&args.preset)
+        .map_err(|e| usage(format!("--preset: {e}")))?;
+    for s in &args.set {
+        g.set(&mut values, s)
+            .map_err(|e| usage(format!("--set {s}: {e}")))?;
+    }
+    Ok((g, values))
+}
+
+/// The sign of the gait's bias: +1 if the tail is biased towards +x' (the first
+/// bias parameter is positive), -1 if negative, 0 if unbiased or unknown.
+fn bias_sign(g: &GaitSpec, values: &[f64]) -> f64 {
+    g.parameters
+        .iter()
+        .zip(values)
+        .find(|(p, _)| p.name.ends_with("_b"))
+        .map(|(_, v)| {
+            if *v > 0.0 {
+                1.0
+            } else if *v < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        })
+        .unwrap_or(0.0)
+}
+
+fn parse_six(flag: &str, text: &str) -> anyhow::Result<[f64; 6]> {
+    let parts: Vec<&str> = text.split(',').collect();
+    if parts.len() != 6 {
+        return Err(usage(format!(
+            "{flag}: expected six comma-separated numbers, got {}",
+            parts.len()
+        )));
+    }
+    let mut out = [0.0; 6];
+    for (i, p) in parts.iter().enumerate() {
+        let x: f64 = p
+            .trim()
+            .parse()
+            .map_err(|_| usage(format!("{flag}: `{p}` (entry {i}) is not a number")))?;
+        if !x.is_finite() {
+            return Err(usage(format!("{flag}: entry {i} is not finite")));
+        }
+        out[i] = x;
+    }
+    Ok(out)
+}
+
+fn coefficient_table(g: &GaitSpec, values: &[f64], c: &Coefficients) -> String {
+    let mut s = format!("gait {}:", g.name);
+    for (p, v) in g.parameters.iter().zip(values) {
+        s.push_str(&format!(" {}={}", p.name, fmt_num(*v)));
+    }
+    s.push_str("\n\n");
+    let mono = ["1", "ω1", "ω1²", "v", "ω1·v", "v²"];
+    s.push_str(&format!(
+        "{:<6} {:>24}   {:<3} {:>24}\n",
+        "", "force (eq. 11)", "", "moment (eq. 14)"
+    ));
+    for (k, m) in mono.iter().enumerate() {
+        s.push_str(&format!(
+            "{m:<6} a{k} = {:>+22.15e}   A{k} = {:>+22.15e}\n",
+            c.a[k], c.big_a[k]
+        ));
+    }
+    s
+}
+
+fn print_turns(
+    out: &mut impl Write,
+    report: &fishturn::turns::Report,
+    json: bool,
+) -> anyhow::Result<()> {
+    if json {
+        let v = serde_json::to_string(report).context("serialising the roots")?;
+        writeln!(out, "{v}")?;
+    } else {
+        write!(out, "{}", report.table())?;
+    }
+    Ok(())
+}

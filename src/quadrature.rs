@@ -45,7 +45,11 @@ pub struct OwnedPeriodicRule {
 impl OwnedPeriodicRule {
     /// Borrow as a [`PeriodicRule`].
     pub fn as_rule(&self) -> PeriodicRule<'_> {
-        PeriodicRule { phase: &self.phase, sin: &self.sin, cos: &self.cos }
+        PeriodicRule {
+            phase: &self.phase,
+            sin: &self.sin,
+            cos: &self.cos,
+        }
     }
 }
 
@@ -61,7 +65,10 @@ pub struct OwnedGaussRule {
 impl OwnedGaussRule {
     /// Borrow as a [`GaussRule`].
     pub fn as_rule(&self) -> GaussRule<'_> {
-        GaussRule { node: &self.node, weight: &self.weight }
+        GaussRule {
+            node: &self.node,
+            weight: &self.weight,
+        }
     }
 }
 
@@ -81,9 +88,6 @@ fn sin_cos_turn(j: usize, n: usize) -> (f64, f64) {
         let t = x(den - rem); // π/4 - within
         (t.cos(), t.sin())
     };
-    // (s, c) is sin/cos of the angle reduced into [0, π/4] rotated by octant/2 quarter turns
-    let base = if octant % 2 == 0 { (s, c) } else { (s, c) };
-    let (s, c) = base;
     // rotate by quarter turns
     match (octant / 2) % 4 {
         0 => (s, c),
@@ -153,7 +157,10 @@ pub fn gauss_legendre(n: usize) -> OwnedGaussRule {
         ws[i] = w / 2.0;
         ws[n - 1 - i] = w / 2.0;
     }
-    OwnedGaussRule { node: xs, weight: ws }
+    OwnedGaussRule {
+        node: xs,
+        weight: ws,
+    }
 }
 
 #[cfg(test)]
@@ -165,9 +172,17 @@ mod tests {
         for n in 1..40 {
             let r = gauss_legendre(n);
             for k in 0..(2 * n) {
-                let q: f64 = r.node.iter().zip(&r.weight).map(|(x, w)| w * x.powi(k as i32)).sum();
+                let q: f64 = r
+                    .node
+                    .iter()
+                    .zip(&r.weight)
+                    .map(|(x, w)| w * x.powi(k as i32))
+                    .sum();
                 let exact = 1.0 / (k as f64 + 1.0);
-                assert!((q - exact).abs() < 4e-15 * (n as f64), "n={n} k={k}: {q} vs {exact}");
+                assert!(
+                    (q - exact).abs() < 4e-15 * (n as f64),
+                    "n={n} k={k}: {q} vs {exact}"
+                );
             }
         }
     }
@@ -182,7 +197,10 @@ mod tests {
                 assert!((c - exact).abs() < 1e-14, "n={n} k={k}: {c}");
             }
             for (j, s) in r.phase.iter().enumerate() {
-                assert!((r.sin[j] - s.sin()).abs() < 2e-16 && (r.cos[j] - s.cos()).abs() < 2e-16, "n={n} j={j}");
+                assert!(
+                    (r.sin[j] - s.sin()).abs() < 2e-16 && (r.cos[j] - s.cos()).abs() < 2e-16,
+                    "n={n} j={j}"
+                );
             }
         }
     }

@@ -12,7 +12,7 @@ use symbolica::coefficient::CoefficientView;
 use crate::derive::Derivation;
 use crate::gait::Gait;
 use crate::quadrature;
-use crate::symbols::{dot_name, CHORD_FUNCTIONS, ARC, OMEGA0, PHASE};
+use crate::symbols::{dot_name, ARC, CHORD_FUNCTIONS, OMEGA0, PHASE};
 
 /// Scope of a value: where in the loop nest it can first be computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -71,7 +71,11 @@ impl Dag {
     }
 
     fn combine(&mut self, node: Node, children: &[usize]) -> usize {
-        let scope = children.iter().map(|&c| self.scope[c]).max().unwrap_or(Scope::Params);
+        let scope = children
+            .iter()
+            .map(|&c| self.scope[c])
+            .max()
+            .unwrap_or(Scope::Params);
         self.intern(node, scope)
     }
 
@@ -81,7 +85,10 @@ impl Dag {
             AtomView::Var(x) => {
                 let name = x.get_symbol().get_stripped_name().to_string();
                 let name = name.as_str();
-                self.inputs.get(name).map(|x| x.0).unwrap_or_else(|| panic!("internal: no input bound for symbol `{name}`"))
+                self.inputs
+                    .get(name)
+                    .map(|x| x.0)
+                    .unwrap_or_else(|| panic!("internal: no input bound for symbol `{name}`"))
             }
             AtomView::Fun(f) => {
                 let name = f.get_symbol().get_stripped_name().to_string();
@@ -105,8 +112,12 @@ impl Dag {
                 let base = self.add_atom(b);
                 match e {
                     AtomView::Num(n) => match n.get_coeff_view() {
-                        CoefficientView::Natural(k, 1, 0, _) => self.combine(Node::Powi(base, k as i32), &[base]),
-                        CoefficientView::Natural(1, 2, 0, _) => self.combine(Node::Sqrt(base), &[base]),
+                        CoefficientView::Natural(k, 1, 0, _) => {
+                            self.combine(Node::Powi(base, k as i32), &[base])
+                        }
+                        CoefficientView::Natural(1, 2, 0, _) => {
+                            self.combine(Node::Sqrt(base), &[base])
+                        }
                         CoefficientView::Natural(-1, 2, 0, _) => {
                             let s = self.combine(Node::Sqrt(base), &[base]);
                             self.combine(Node::Powi(s, -1), &[s])
@@ -141,7 +152,10 @@ fn number(c: CoefficientView<'_>) -> f64 {
 pub fn float_lit(x: f64) -> TokenStream {
     assert!(x.is_finite());
     let lit = Literal::f64_unsuffixed(x.abs());
-    debug_assert_eq!(format!("{}", x.abs()).parse::<f64>().unwrap().to_bits(), x.abs().to_bits());
+    debug_assert_eq!(
+        format!("{}", x.abs()).parse::<f64>().unwrap().to_bits(),
+        x.abs().to_bits()
+    );
     if x.is_sign_negative() {
         quote!(-#lit)
     } else {
@@ -225,7 +239,11 @@ impl<'d> Emitter<'d> {
                     }
                     parts.push(self.expr(c));
                 }
-                let prod = if parts.is_empty() { quote!(1.0) } else { join(parts, quote!(*)) };
+                let prod = if parts.is_empty() {
+                    quote!(1.0)
+                } else {
+                    join(parts, quote!(*))
+                };
                 if neg {
                     quote!(-(#prod))
                 } else {
@@ -273,8 +291,8 @@ impl<'d> Emitter<'d> {
     /// `let` statements for all bound nodes of `scope` among `needed`, in order.
     fn lets(&self, scope: Scope, needed: &[bool]) -> TokenStream {
         let mut out = TokenStream::new();
-        for i in 0..self.dag.nodes.len() {
-            if needed[i] && self.bound[i] && self.dag.scope[i] == scope {
+        for (i, &need) in needed.iter().enumerate() {
+            if need && self.bound[i] && self.dag.scope[i] == scope {
                 let n = Self::name(i);
                 let b = self.body(i);
                 out.extend(quote!(let #n = #b;));
@@ -356,7 +374,11 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         match node {
             Node::Const(_) | Node::Input(_) => vec![],
             Node::Add(c) | Node::Mul(c) => c.clone(),
-            Node::Powi(b, _) | Node::Sqrt(b) | Node::Call(_, b) | Node::Chord(b) | Node::Field(b, _) => vec![*b],
+            Node::Powi(b, _)
+            | Node::Sqrt(b)
+            | Node::Call(_, b)
+            | Node::Chord(b)
+            | Node::Field(b, _) => vec![*b],
         }
     };
     let roots: Vec<usize> = pointwise
@@ -376,8 +398,8 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         needed[i] = true;
         stack.extend(children(&dag.nodes[i]));
     }
-    for i in 0..n {
-        if needed[i] {
+    for (i, &need) in needed.iter().enumerate() {
+        if need {
             for c in children(&dag.nodes[i]) {
                 uses[c] += 1;
             }
@@ -394,18 +416,17 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             continue;
         }
         let expensive = matches!(node, Node::Chord(_) | Node::Call(..) | Node::Sqrt(_));
-        // a child used in a deeper scope than its own must be bound to be hoisted
-        let hoist = children(node).is_empty() || true;
-        let _ = hoist;
         bound[i] = uses[i] > 1 || expensive;
     }
     // bind every node whose parent lives in a deeper scope (loop-invariant hoisting)
-    for i in 0..n {
-        if !needed[i] {
+    for (i, &need) in needed.iter().enumerate() {
+        if !need {
             continue;
         }
         for c in children(&dag.nodes[i]) {
-            if dag.scope[c] < dag.scope[i] && !matches!(dag.nodes[c], Node::Const(_) | Node::Input(_)) {
+            if dag.scope[c] < dag.scope[i]
+                && !matches!(dag.nodes[c], Node::Const(_) | Node::Input(_))
+            {
                 bound[c] = true;
             }
         }
@@ -420,7 +441,11 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             bound[r] = true;
         }
     }
-    let em = Emitter { dag: &dag, uses, bound };
+    let em = Emitter {
+        dag: &dag,
+        uses,
+        bound,
+    };
 
     let nparams = gait.parameters.len();
     let nparams_lit = Literal::usize_unsuffixed(nparams);
@@ -488,12 +513,31 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         (0, vec![], vec![])
     };
     let na_lit = Literal::usize_unsuffixed(na);
-    let gauss_arg = if needs_gauss { quote!(gauss) } else { quote!(_gauss) };
-    let uses_time_phase = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("s".into()));
-    let uses_sin = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("sin_s".into()));
-    let uses_cos = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("cos_s".into()));
-    let uses_omega0 = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("omega0".into()));
-    let uses_m = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("m".into()));
+    let gauss_arg = if needs_gauss {
+        quote!(gauss)
+    } else {
+        quote!(_gauss)
+    };
+    let uses_time_phase = needed
+        .iter()
+        .enumerate()
+        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("s".into()));
+    let uses_sin = needed
+        .iter()
+        .enumerate()
+        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("sin_s".into()));
+    let uses_cos = needed
+        .iter()
+        .enumerate()
+        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("cos_s".into()));
+    let uses_omega0 = needed
+        .iter()
+        .enumerate()
+        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("omega0".into()));
+    let uses_m = needed
+        .iter()
+        .enumerate()
+        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("m".into()));
     let mut time_inputs = TokenStream::new();
     if uses_time_phase {
         time_inputs.extend(quote!(let s = time.phase[j];));
@@ -504,8 +548,16 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     if uses_cos {
         time_inputs.extend(quote!(let cos_s = time.cos[j];));
     }
-    let omega0_let = if uses_omega0 { quote!(let omega0 = core::f64::consts::TAU * p_f;) } else { quote!() };
-    let m_let = if uses_m { quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;) } else { quote!() };
+    let omega0_let = if uses_omega0 {
+        quote!(let omega0 = core::f64::consts::TAU * p_f;)
+    } else {
+        quote!()
+    };
+    let m_let = if uses_m {
+        quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;)
+    } else {
+        quote!()
+    };
     let _ = &em.uses;
 
     let name = &gait.name;
@@ -518,7 +570,11 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         "The 12 balance coefficients of the `{name}` gait with the built-in rules \
          ({} time nodes{}).",
         input.time_nodes,
-        if needs_gauss { format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes) } else { String::new() }
+        if needs_gauss {
+            format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes)
+        } else {
+            String::new()
+        }
     );
 
     let desc = &gait.description;

@@ -1,1 +1,691 @@
-//! placeholder
+//! Every real intersection of two real plane conics.
+//!
+//! Given two bivariate quadratics
+//!
+//! ```text
+//! P(x, y) = p0 + p1 x + p2 x² + p3 y + p4 x y + p5 y²
+//! Q(x, y) = q0 + q1 x + q2 x² + q3 y + q4 x y + q5 y²
+//! ```
+//!
+//! [`solve`] returns every isolated real solution of `P = Q = 0`, each polished
+//! by Newton's method and verified, with its residuals and a conditioning
+//! indicator, together with a [`Verdict`] for the degenerate cases: a curve of
+//! solutions (proportional equations, or an equation that is identically zero),
+//! a shared line, lower degree, and solutions at infinity.
+//!
+//! # Method
+//!
+//! 1. **Normalisation.** Each equation is divided by its largest coefficient and
+//!    the unknowns are rescaled by powers of two chosen by a least-squares
+//!    balance of the coefficient magnitudes (so that multiplying an equation by
+//!    `10^k` or rescaling an unknown changes nothing but rounding).
+//! 2. **Generic position.** A fixed shear `x = u + t·v, y = v` makes the
+//!    coefficient of `v²` non-zero in both equations (`t` is chosen from a
+//!    short list to maximise the smaller of the two).
+//! 3. **Elimination.** With `P = a₁v² + b₁(u)v + c₁(u)` and
+//!    `Q = a₂v² + b₂(u)v + c₂(u)`, the Sylvester resultant
+//!    `R(u) = (a₁c₂ − a₂c₁)² − (a₁b₂ − a₂b₁)(b₁c₂ − b₂c₁)` has degree ≤ 4;
+//!    its degree deficit is the number of intersections at infinity (Bézout).
+//!    `R ≡ 0` means a common component.
+//! 4. **Roots.** The real eigenvalues of the companion matrix of `R` (nalgebra's
+//!    Schur decomposition), with a generous imaginary-part threshold so that
+//!    double roots, which split into nearly real pairs, are kept.
+//! 5. **Back-substitution.** For each `u`, every real root `v` of `P(u, ·)` and
+//!    of `Q(u, ·)` is a candidate, so points sharing the same `u` are all found.
+//! 6. **Polishing and verification.** Newton's method on the 2×2 system (at most
+//!    60 steps), then acceptance only if both residuals are below `1e-9` of the
+//!    sum of the absolute values of the terms; duplicates are merged.
+//!
+//! The conditioning indicator of a root is the sine of the angle between the
+//! gradients of `P` and `Q` there (1: transversal crossing; 0: tangency, i.e. a
+//! multiple root).
+//!
+//! Every loop is bounded; no input of finite numbers panics; NaN or infinite
+//! input is an error.
+
+#![warn(missing_docs)]
+
+use nalgebra::{DMatrix, Matrix2, Vector2};
+
+/// A bivariate quadratic `c0 + c1 x + c2 x² + c3 y + c4 x y + c5 y²`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quadratic(pub [f64; 6]);
+
+impl Quadratic {
+    /// Value at `(x, y)`.
+    pub fn eval(&self, x: f64, y: f64) -> f64 {
+        let c = &self.0;
+        c[0] + x * (c[1] + c[2] * x + c[4] * y) + y * (c[3] + c[5] * y)
+    }
+
+    /// Gradient at `(x, y)`.
+    pub fn grad(&self, x: f64, y: f64) -> (f64, f64) {
+        let c = &self.0;
+        (
+            c[1] + 2.0 * c[2] * x + c[4] * y,
+            c[3] + c[4] * x + 2.0 * c[5] * y,
+        )
+    }
+
+    /// Sum of the absolute values of the terms at `(x, y)`: the scale of rounding errors in [`Self::eval`].
+    pub fn magnitude(&self, x: f64, y: f64) -> f64 {
+        let c = &self.0;
+        c[0].abs()
+            + (c[1] * x).abs()
+            + (c[2] * x * x).abs()
+            + (c[3] * y).abs()
+            + (c[4] * x * y).abs()
+            + (c[5] * y * y).abs()
+    }
+
+    fn max_abs(&self) -> f64 {
+        self.0.iter().fold(0.0f64, |m, c| m.max(c.abs()))
+    }
+
+    fn is_zero(&self) -> bool {
+        self.0.iter().all(|&c| c == 0.0)
+    }
+
+    fn degree(&self) -> usize {
+        if self.0[2] != 0.0 || self.0[4] != 0.0 || self.0[5] != 0.0 {
+            2
+        } else if self.0[1] != 0.0 || self.0[3] != 0.0 {
+            1
+        } else {
+            0
+        }
+    }
+
+    /// Substitute `x = sx·X, y = sy·Y`.
+    fn scaled(&self, sx: f64, sy: f64) -> Quadratic {
+        let c = &self.0;
+        Quadratic([
+            c[0],
+            c[1] * sx,
+            c[2] * sx * sx,
+            c[3] * sy,
+            c[4] * sx * sy,
+            c[5] * sy * sy,
+        ])
+    }
+
+    /// Substitute `x = u + t v, y = v`.
+    fn sheared(&self, t: f64) -> Quadratic {
+        let c = &self.0;
+        Quadratic([
+            c[0],
+            c[1],
+            c[2],
+            c[3] + c[1] * t,
+            c[4] + 2.0 * c[2] * t,
+            c[5] + c[4] * t + c[2] * t * t,
+        ])
+    }
+}
+
+/// One isolated real solution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Root {
+    /// First unknown.
+    pub x: f64,
+    /// Second unknown.
+    pub y: f64,
+    /// `|P|` and `|Q|` at the root, each relative to the sum of the absolute values of its terms.
+    pub residual: [f64; 2],
+    /// Sine of the angle between the gradients of `P` and `Q` (1 transversal, 0 tangential).
+    pub crossing: f64,
+    /// Whether the root is multiple (tangential intersection, `crossing < 1e-6`).
+    pub multiple: bool,
+}
+
+/// What the solution set looks like beyond its isolated points.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Verdict {
+    /// Finitely many solutions; `at_infinity` more are at infinity (counted with multiplicity, Bézout).
+    Isolated {
+        /// Intersections at infinity.
+        at_infinity: usize,
+    },
+    /// The equations are proportional (or one is identically zero): a curve of solutions.
+    Curve,
+    /// The conics share the line `l0 + l1 x + l2 y = 0`: every point of it is a solution; the
+    /// reported roots are the isolated solutions off the line.
+    SharedLine {
+        /// Line coefficients `[l0, l1, l2]`, normalised to unit `(l1, l2)`.
+        line: [f64; 3],
+    },
+    /// Neither equation involves the unknowns and they are not both zero: no solution.
+    Inconsistent,
+}
+
+/// Roots and verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// Isolated real roots, sorted by `x` then `y`.
+    pub roots: Vec<Root>,
+    /// Degenerate structure, if any.
+    pub verdict: Verdict,
+}
+
+/// Errors of [`solve`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// A coefficient is NaN or infinite.
+    #[error("coefficient {index} of equation {equation} is not finite ({value})")]
+    NonFinite {
+        /// 0 for `P`, 1 for `Q`.
+        equation: usize,
+        /// Coefficient index 0..6.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// Relative residual below which a polished point is accepted as a root.
+pub const ACCEPT: f64 = 1e-9;
+
+/// Solve `P = Q = 0` for every isolated real solution.
+pub fn solve(p: &Quadratic, q: &Quadratic) -> Result<Solution, SolveError> {
+    for (e, eq) in [p, q].iter().enumerate() {
+        for (i, &c) in eq.0.iter().enumerate() {
+            if !c.is_finite() {
+                return Err(SolveError::NonFinite {
+                    equation: e,
+                    index: i,
+                    value: c,
+                });
+            }
+        }
+    }
+    // 1. normalise equations by powers of two (exact) and balance the unknowns
+    let pn = normalise(p);
+    let qn = normalise(q);
+    let (sx, sy) = balance(&pn, &qn);
+    let ps = pn.scaled(sx, sy);
+    let qs = qn.scaled(sx, sy);
+    let mut sol = solve_scaled(&ps, &qs);
+    // back to the caller's units, re-verified on the caller's equations
+    for r in &mut sol.roots {
+        r.x *= sx;
+        r.y *= sy;
+        *r = describe(p, q, r.x, r.y);
+    }
+    if let Verdict::SharedLine { line } = &mut sol.verdict {
+        // l0 + l1 X + l2 Y with X = x/sx, Y = y/sy
+        let l = [line[0], line[1] / sx, line[2] / sy];
+        let n = (l[1] * l[1] + l[2] * l[2]).sqrt();
+        *line = [l[0] / n, l[1] / n, l[2] / n];
+    }
+    sol.roots
+        .sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    Ok(sol)
+}
+
+fn pow2_near(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return 1.0;
+    }
+    let e = x.abs().log2().round().clamp(-1000.0, 1000.0);
+    2f64.powi(e as i32)
+}
+
+fn normalise(p: &Quadratic) -> Quadratic {
+    let m = p.max_abs();
+    if m == 0.0 {
+        return *p;
+    }
+    let s = pow2_near(m);
+    Quadratic(p.0.map(|c| c / s))
+}
+
+/// Powers of two `(sx, sy)` that balance the coefficient magnitudes: least
+/// squares on `log2|c_ij| + i·log2 sx + j·log2 sy ≈ k_eq` over the non-zero coefficients.
+fn balance(p: &Quadratic, q: &Quadratic) -> (f64, f64) {
+    const DEG: [(f64, f64); 6] = [(0., 0.), (1., 0.), (2., 0.), (0., 1.), (1., 1.), (0., 2.)];
+    // unknowns: lx, ly, k_p, k_q ; rows: lx*i + ly*j - k_e = -log2|c|
+    let mut ata = nalgebra::Matrix4::<f64>::zeros();
+    let mut atb = nalgebra::Vector4::<f64>::zeros();
+    let mut rows = 0;
+    for (e, eq) in [p, q].iter().enumerate() {
+        for (k, &c) in eq.0.iter().enumerate() {
+            if c == 0.0 {
+                continue;
+            }
+            let (i, j) = DEG[k];
+            let mut row = nalgebra::Vector4::new(i, j, 0.0, 0.0);
+            row[2 + e] = -1.0;
+            let b = -c.abs().log2();
+            ata += row * row.transpose();
+            atb += row * b;
+            rows += 1;
+        }
+    }
+    if rows == 0 {
+        return (1.0, 1.0);
+    }
+    // small ridge keeps the system regular when an unknown is absent
+    ata += nalgebra::Matrix4::identity() * 1e-6;
+    match ata.lu().solve(&atb) {
+        Some(s) if s[0].is_finite() && s[1].is_finite() => {
+            let clamp = |l: f64| 2f64.powi(l.round().clamp(-300.0, 300.0) as i32);
+            (clamp(s[0]), clamp(s[1]))
+        }
+        _ => (1.0, 1.0),
+    }
+}
+
+fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
+    let (dp, dq) = (p.degree(), q.degree());
+    if p.is_zero() || q.is_zero() {
+        return if (p.is_zero() && q.is_zero()) || dp.max(dq) > 0 {
+            Solution {
+                roots: vec![],
+                verdict: Verdict::Curve,
+            }
+        } else {
+            Solution {
+                roots: vec![],
+                verdict: Verdict::Inconsistent,
+            }
+        };
+    }
+    if dp == 0 || dq == 0 {
+        // a non-zero constant equation: no solution
+        return Solution {
+            roots: vec![],
+            verdict: Verdict::Inconsistent,
+        };
+    }
+    if proportional(p, q) {
+        return Solution {
+            roots: vec![],
+            verdict: Verdict::Curve,
+        };
+    }
+    if dp == 1 && dq == 1 {
+        return lines(p, q);
+    }
+    // 2. generic position
+    let shears = [
+        0.0,
+        0.414_213_562_373_095_1,
+        -0.732_050_807_568_877_2,
+        1.236_067_977_499_79,
+        -1.618_033_988_749_895,
+    ];
+    let mut best = (f64::NEG_INFINITY, 0.0);
+    for &t in &shears {
+        let mut score = f64::INFINITY;
+        for e in [p, q] {
+            if e.degree() == 2 {
+                let a = e.sheared(t);
+                score = score.min(a.0[5].abs() / a.max_abs().max(f64::MIN_POSITIVE));
+            }
+        }
+        if score > best.0 * 1.5 {
+            best = (score, t);
+        }
+    }
+    let t = best.1;
+    let (ps, qs) = (p.sheared(t), q.sheared(t));
+
+    // 3. resultant in v
+    let (res, scale) = resultant(&ps, &qs);
+    let tiny = 1e-11 * scale.iter().fold(0.0f64, |m, x| m.max(*x));
+    let deg = (0..5)
+        .rev()
+        .find(|&k| res[k].abs() > tiny.max(1e-13 * scale[k]));
+    let bezout = dp * dq;
+    let Some(deg) = deg else {
+        // R ≡ 0: a common component that is not the whole conic (not proportional): a line
+        return shared_line(p, q);
+    };
+    // 4. real roots of the resultant
+    let us = real_roots(&res[..=deg]);
+    // 5. candidates
+    let mut candidates = Vec::new();
+    for &u in &us {
+        for eq in [&ps, &qs] {
+            let c = &eq.0;
+            // eq(u, v) = c5 v² + (c3 + c4 u) v + (c0 + c1 u + c2 u²)
+            for v in quadratic_roots(c[5], c[3] + c[4] * u, c[0] + c[1] * u + c[2] * u * u) {
+                candidates.push((u + t * v, v));
+            }
+        }
+    }
+    // 6. polish, verify, merge
+    let mut roots: Vec<Root> = Vec::new();
+    for (x0, y0) in candidates {
+        let Some((x, y)) = newton(p, q, x0, y0) else {
+            continue;
+        };
+        let r = describe(p, q, x, y);
+        if r.residual[0] > ACCEPT || r.residual[1] > ACCEPT {
+            continue;
+        }
+        if !roots.iter().any(|s| same(s, &r)) {
+            roots.push(r);
+        }
+    }
+    let finite_with_multiplicity = deg;
+    Solution {
+        roots,
+        verdict: Verdict::Isolated {
+            at_infinity: bezout.saturating_sub(finite_with_multiplicity),
+        },
+    }
+}
+
+/// Two lines.
+fn lines(p: &Quadratic, q: &Quadratic) -> Solution {
+    let (a, b, c) = (p.0[1], p.0[3], p.0[0]);
+    let (d, e, f) = (q.0[1], q.0[3], q.0[0]);
+    let det = a * e - b * d;
+    if det.abs() <= 1e-14 * (a.abs() + b.abs()) * (d.abs() + e.abs()) {
+        // parallel and distinct (proportional lines were handled before): they meet at infinity
+        return Solution {
+            roots: vec![],
+            verdict: Verdict::Isolated { at_infinity: 1 },
+        };
+    }
+    let x = (-c * e + b * f) / det;
+    let y = (-a * f + c * d) / det;
+    let (x, y) = newton(p, q, x, y).unwrap_or((x, y));
+    Solution {
+        roots: vec![describe(p, q, x, y)],
+        verdict: Verdict::Isolated { at_infinity: 0 },
+    }
+}
+
+fn same(a: &Root, b: &Root) -> bool {
+    let tol = 1e-7 * (1.0 + a.x.abs().max(b.x.abs()) + a.y.abs().max(b.y.abs()));
+    let tol_mult = if a.multiple || b.multiple {
+        1e-4 * (1.0 + a.x.abs() + a.y.abs())
+    } else {
+        tol
+    };
+    (a.x - b.x).abs() <= tol_mult && (a.y - b.y).abs() <= tol_mult
+}
+
+fn proportional(p: &Quadratic, q: &Quadratic) -> bool {
+    let (mp, mq) = (p.max_abs(), q.max_abs());
+    for i in 0..6 {
+        for j in 0..6 {
+            if (p.0[i] * q.0[j] - p.0[j] * q.0[i]).abs() > 1e-13 * mp * mq {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Polynomial product of coefficient vectors (ascending powers).
+fn pmul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; a.len() + b.len() - 1];
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
+    }
+    out
+}
+
+fn pmul_abs(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let a: Vec<f64> = a.iter().map(|x| x.abs()).collect();
+    let b: Vec<f64> = b.iter().map(|x| x.abs()).collect();
+    pmul(&a, &b)
+}
+
+fn psub(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let n = a.len().max(b.len());
+    (0..n)
+        .map(|i| a.get(i).copied().unwrap_or(0.0) - b.get(i).copied().unwrap_or(0.0))
+        .collect()
+}
+
+fn padd(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let n = a.len().max(b.len());
+    (0..n)
+        .map(|i| a.get(i).copied().unwrap_or(0.0) + b.get(i).copied().unwrap_or(0.0))
+        .collect()
+}
+
+/// Resultant in `v` (coefficients of `u⁰..u⁴`) and the magnitude scale of each coefficient.
+fn resultant(p: &Quadratic, q: &Quadratic) -> ([f64; 5], [f64; 5]) {
+    let (a1, b1, c1) = (
+        vec![p.0[5]],
+        vec![p.0[3], p.0[4]],
+        vec![p.0[0], p.0[1], p.0[2]],
+    );
+    let (a2, b2, c2) = (
+        vec![q.0[5]],
+        vec![q.0[3], q.0[4]],
+        vec![q.0[0], q.0[1], q.0[2]],
+    );
+    let x = psub(&pmul(&a1, &c2), &pmul(&a2, &c1));
+    let y = psub(&pmul(&a1, &b2), &pmul(&a2, &b1));
+    let z = psub(&pmul(&b1, &c2), &pmul(&b2, &c1));
+    let r = psub(&pmul(&x, &x), &pmul(&y, &z));
+    // magnitudes of the same computation with absolute values
+    let xa = padd(&pmul_abs(&a1, &c2), &pmul_abs(&a2, &c1));
+    let ya = padd(&pmul_abs(&a1, &b2), &pmul_abs(&a2, &b1));
+    let za = padd(&pmul_abs(&b1, &c2), &pmul_abs(&b2, &c1));
+    let ra = padd(&pmul_abs(&xa, &xa), &pmul_abs(&ya, &za));
+    let mut out = [0.0; 5];
+    let mut sc = [0.0; 5];
+    for k in 0..5 {
+        out[k] = r.get(k).copied().unwrap_or(0.0);
+        sc[k] = ra.get(k).copied().unwrap_or(0.0);
+    }
+    (out, sc)
+}
+
+/// Real roots of a polynomial with ascending coefficients `c` (leading non-zero),
+/// each refined by Newton's method on the polynomial.
+fn real_roots(c: &[f64]) -> Vec<f64> {
+    let n = c.len() - 1;
+    match n {
+        0 => return vec![],
+        1 => return vec![-c[0] / c[1]],
+        _ => {}
+    }
+    let lead = c[n];
+    let mut m = DMatrix::<f64>::zeros(n, n);
+    for i in 1..n {
+        m[(i, i - 1)] = 1.0;
+    }
+    for i in 0..n {
+        m[(i, n - 1)] = -c[i] / lead;
+    }
+    let eig = m.complex_eigenvalues();
+    let mut out = Vec::new();
+    for z in eig.iter() {
+        if !z.re.is_finite() || !z.im.is_finite() {
+            continue;
+        }
+        // nearly-real pairs come from multiple roots: keep them for verification
+        if z.im.abs() <= 1e-5 * (1.0 + z.re.abs()) {
+            out.push(z.re);
+        }
+    }
+    out
+}
+
+/// Real roots of `a v² + b v + c` (any of `a`, `b` may vanish), computed without cancellation.
+fn quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+    let m = a.abs().max(b.abs()).max(c.abs());
+    if m == 0.0 {
+        return vec![];
+    }
+    let (a, b, c) = (a / m, b / m, c / m);
+    if a.abs() <= 1e-14 * (b.abs() + c.abs()) {
+        return if b != 0.0 { vec![-c / b] } else { vec![] };
+    }
+    let disc = b * b - 4.0 * a * c;
+    let tol = 1e-10 * (b * b + (4.0 * a * c).abs());
+    if disc < -tol {
+        return vec![];
+    }
+    let d = disc.max(0.0).sqrt();
+    let qv = -0.5 * (b + b.signum() * d);
+    if qv == 0.0 {
+        return vec![0.0];
+    }
+    let r1 = qv / a;
+    let r2 = c / qv;
+    vec![r1, r2]
+}
+
+/// Newton's method on `(P, Q)`, at most 60 steps; `None` if it leaves the finite numbers.
+fn newton(p: &Quadratic, q: &Quadratic, mut x: f64, mut y: f64) -> Option<(f64, f64)> {
+    let mut best = (x, y, f64::INFINITY);
+    for _ in 0..60 {
+        let (fp, fq) = (p.eval(x, y), q.eval(x, y));
+        let rel = (fp.abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE))
+            .max(fq.abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE));
+        if rel < best.2 {
+            best = (x, y, rel);
+        }
+        let (px, py) = p.grad(x, y);
+        let (qx, qy) = q.grad(x, y);
+        let j = Matrix2::new(px, py, qx, qy);
+        let Some(step) = j.lu().solve(&Vector2::new(fp, fq)) else {
+            break;
+        };
+        if !step[0].is_finite() || !step[1].is_finite() {
+            break;
+        }
+        let (nx, ny) = (x - step[0], y - step[1]);
+        let done =
+            step[0].abs() <= 1e-16 * (1.0 + x.abs()) && step[1].abs() <= 1e-16 * (1.0 + y.abs());
+        x = nx;
+        y = ny;
+        if done || rel == 0.0 {
+            break;
+        }
+    }
+    let (fp, fq) = (p.eval(x, y), q.eval(x, y));
+    let rel = (fp.abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE))
+        .max(fq.abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE));
+    if rel < best.2 {
+        best = (x, y, rel);
+    }
+    (best.0.is_finite() && best.1.is_finite()).then_some((best.0, best.1))
+}
+
+/// Residuals and conditioning of a point.
+pub fn describe(p: &Quadratic, q: &Quadratic, x: f64, y: f64) -> Root {
+    let rp = p.eval(x, y).abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE);
+    let rq = q.eval(x, y).abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE);
+    let (px, py) = p.grad(x, y);
+    let (qx, qy) = q.grad(x, y);
+    let np = px.hypot(py);
+    let nq = qx.hypot(qy);
+    let crossing = if np == 0.0 || nq == 0.0 {
+        0.0
+    } else {
+        ((px * qy - py * qx) / (np * nq)).abs().min(1.0)
+    };
+    Root {
+        x,
+        y,
+        residual: [rp, rq],
+        crossing,
+        multiple: crossing < 1e-6,
+    }
+}
+
+/// `R ≡ 0` without proportional equations: the conics share a line. Find it,
+/// divide it out of both, and intersect the remaining lines.
+fn shared_line(p: &Quadratic, q: &Quadratic) -> Solution {
+    // points of P on a few fixed probe lines that also satisfy Q lie on the common component
+    let mut pts: Vec<(f64, f64)> = Vec::new();
+    let probes = [
+        (0.3, 1.0, 0.7),
+        (-1.1, 0.6, 1.0),
+        (0.5, -0.9, 0.45),
+        (1.7, 0.2, -1.0),
+        (-0.4, -1.3, 0.8),
+    ];
+    for &(x0, dx, dy) in &probes {
+        // P(x0 + s dx, s dy) as a quadratic in s
+        let (c0, c1, c2) = along(p, x0, 0.0, dx, dy);
+        for s in quadratic_roots(c2, c1, c0) {
+            let (x, y) = (x0 + s * dx, s * dy);
+            if q.eval(x, y).abs() <= 1e-8 * q.magnitude(x, y).max(1e-300) {
+                pts.push((x, y));
+            }
+        }
+    }
+    // the line through the two points farthest apart
+    let mut line = None;
+    let mut far = 0.0;
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            let d = (pts[i].0 - pts[j].0).hypot(pts[i].1 - pts[j].1);
+            if d > far {
+                far = d;
+                line = Some((pts[i], pts[j]));
+            }
+        }
+    }
+    let Some(((x1, y1), (x2, y2))) = line else {
+        return Solution {
+            roots: vec![],
+            verdict: Verdict::Curve,
+        };
+    };
+    let (l1, l2) = (y2 - y1, x1 - x2);
+    let n = l1.hypot(l2);
+    let l = [-(l1 * x1 + l2 * y1) / n, l1 / n, l2 / n];
+    // divide: P = L · (m0 + m1 x + m2 y), least squares on the 6 coefficients
+    let cofactor = |e: &Quadratic| -> [f64; 3] {
+        // columns: L·1, L·x, L·y expressed in the monomial basis 1, x, x², y, xy, y²
+        let a = nalgebra::Matrix6x3::new(
+            l[0], 0.0, 0.0, //
+            l[1], l[0], 0.0, //
+            0.0, l[1], 0.0, //
+            l[2], 0.0, l[0], //
+            0.0, l[2], l[1], //
+            0.0, 0.0, l[2],
+        );
+        let b = nalgebra::Vector6::from_column_slice(&e.0);
+        let sol = (a.transpose() * a)
+            .lu()
+            .solve(&(a.transpose() * b))
+            .unwrap_or_else(nalgebra::Vector3::zeros);
+        [sol[0], sol[1], sol[2]]
+    };
+    let (m, k) = (cofactor(p), cofactor(q));
+    let mut roots = Vec::new();
+    let det = m[1] * k[2] - m[2] * k[1];
+    if det.abs() > 1e-12 * (m[1].abs() + m[2].abs()) * (k[1].abs() + k[2].abs()) {
+        let x = (-m[0] * k[2] + m[2] * k[0]) / det;
+        let y = (-m[1] * k[0] + m[0] * k[1]) / det;
+        let on_line = (l[0] + l[1] * x + l[2] * y).abs()
+            <= 1e-9 * (l[0].abs() + (l[1] * x).abs() + (l[2] * y).abs());
+        if !on_line {
+            if let Some((x, y)) = newton(p, q, x, y) {
+                let r = describe(p, q, x, y);
+                if r.residual[0] <= ACCEPT && r.residual[1] <= ACCEPT {
+                    roots.push(r);
+                }
+            }
+        }
+    }
+    Solution {
+        roots,
+        verdict: Verdict::SharedLine { line: l },
+    }
+}
+
+/// `e(x0 + s dx, y0 + s dy) = c0 + c1 s + c2 s²`.
+fn along(e: &Quadratic, x0: f64, y0: f64, dx: f64, dy: f64) -> (f64, f64, f64) {
+    let c = &e.0;
+    let c0 = e.eval(x0, y0);
+    let (gx, gy) = e.grad(x0, y0);
+    let c1 = gx * dx + gy * dy;
+    let c2 = c[2] * dx * dx + c[4] * dx * dy + c[5] * dy * dy;
+    (c0, c1, c2)
+}

@@ -1,0 +1,243 @@
+//! Steady turns of a gait: every real root of the two balance equations,
+//! interpreted for a fish (radius, period, direction, stability).
+//!
+//! # Stability class
+//!
+//! Averaged over a tail beat, the surge speed and the turn rate obey
+//! `M dv/dt = (m/2) F(ω1, v)` and `I dω1/dt = (m/2) G(ω1, v)`, with `F`, `G` the
+//! force and moment balances in the paper's normalisation and `M`, `I > 0` the
+//! (unknown) mass and inertia. Linearised at a root, `d/dt (δv, δω1) = D J (δv, δω1)`
+//! with `J = ∂(F, G)/∂(v, ω1)` and `D = diag(m/2M, m/2I)` positive. A 2×2
+//! system is stable iff its determinant is positive and its trace negative;
+//! `det(DJ) = det D · det J` has the sign of `det J`, and
+//! `tr(DJ) = d₁ J₁₁ + d₂ J₂₂` with arbitrary `d₁, d₂ > 0`. Hence, for every
+//! positive mass and inertia:
+//!
+//! * `det J < 0`: a saddle — never a stable turn;
+//! * `det J > 0`, `J₁₁ < 0` and `J₂₂ < 0`: stable;
+//! * `det J > 0`, `J₁₁ > 0` and `J₂₂ > 0`: unstable;
+//! * `det J > 0` with mixed signs: stable or not depending on the ratio `M/I`;
+//! * `det J = 0` (to rounding): marginal, a multiple root.
+
+use fishturn_solver::{solve, Quadratic, SolveError, Verdict};
+use serde::Serialize;
+
+use crate::coefficients::Coefficients;
+
+/// Which way the fish turns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// Straight swimming (ω1 = 0).
+    Straight,
+    /// The circle's centre is on the side the tail is biased to.
+    TowardBias,
+    /// The circle's centre is on the side opposite the tail's bias.
+    AwayFromBias,
+    /// Counter-clockwise seen from above (ω1 > 0), no bias to refer to.
+    Ccw,
+    /// Clockwise (ω1 < 0), no bias to refer to.
+    Cw,
+}
+
+/// Stability class of a steady turn, valid for every positive mass and inertia.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stability {
+    /// Stable for every mass and inertia.
+    Stable,
+    /// Unstable for every mass and inertia.
+    Unstable,
+    /// A saddle: never stable.
+    Saddle,
+    /// Stable or not depending on the ratio of mass to inertia.
+    DependsOnInertia,
+    /// Degenerate Jacobian (multiple root).
+    Marginal,
+}
+
+/// One steady turn.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Turn {
+    /// Turn rate ω1 (rad/s, signed; positive counter-clockwise).
+    pub omega1: f64,
+    /// Forward speed v = ω1·R (m/s); positive is forward swimming.
+    pub v: f64,
+    /// Signed turning radius R = v/ω1 (m); `None` for straight swimming.
+    #[serde(rename = "R")]
+    pub radius: Option<f64>,
+    /// Turning period 2π/|ω1| (s); `None` for straight swimming.
+    #[serde(rename = "T1")]
+    pub period: Option<f64>,
+    /// Whether the fish swims forward (v > 0).
+    pub physical: bool,
+    /// Turning direction.
+    pub direction: Direction,
+    /// Stability class.
+    pub stability: Stability,
+    /// Largest relative residual of the two balance equations.
+    pub residual: f64,
+    /// Sine of the crossing angle of the two balance curves (1 transversal, 0 tangential).
+    pub crossing: f64,
+}
+
+/// All steady turns at one gait point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// The isolated roots, sorted by ω1.
+    pub roots: Vec<Turn>,
+    /// Structure of the solution set: `isolated`, `curve`, `shared_line`, `inconsistent`.
+    pub verdict: &'static str,
+    /// Number of intersections at infinity (no finite steady state).
+    pub at_infinity: usize,
+}
+
+/// Radius beyond which a turn counts as straight swimming (m).
+pub const STRAIGHT_RADIUS: f64 = 1e12;
+
+/// Enumerate every real steady turn. `bias` is the sign of the gait's bias
+/// (+1: tail biased to +x'; -1: to -x'; 0: none), used for the direction.
+pub fn steady_turns(c: &Coefficients, bias: f64) -> Result<Report, SolveError> {
+    // unknowns (x, y) = (ω1, v): the coefficient order is already 1, x, x², y, xy, y²
+    let p = Quadratic(c.a);
+    let q = Quadratic(c.big_a);
+    let sol = solve(&p, &q)?;
+    let (verdict, at_infinity) = match sol.verdict {
+        Verdict::Isolated { at_infinity } => ("isolated", at_infinity),
+        Verdict::Curve => ("curve", 0),
+        Verdict::SharedLine { .. } => ("shared_line", 0),
+        Verdict::Inconsistent => ("inconsistent", 0),
+    };
+    let roots = sol
+        .roots
+        .iter()
+        .map(|r| {
+            turn(
+                c,
+                r.x,
+                r.y,
+                r.residual[0].max(r.residual[1]),
+                r.crossing,
+                bias,
+            )
+        })
+        .collect();
+    Ok(Report {
+        roots,
+        verdict,
+        at_infinity,
+    })
+}
+
+fn turn(c: &Coefficients, w1: f64, v: f64, residual: f64, crossing: f64, bias: f64) -> Turn {
+    let straight = w1 == 0.0 || (v / w1).abs() > STRAIGHT_RADIUS;
+    let (radius, period) = if straight {
+        (None, None)
+    } else {
+        (Some(v / w1), Some(std::f64::consts::TAU / w1.abs()))
+    };
+    // centre of the circle is at -R x' from the fish: side sign = -sign(R)
+    let direction = if straight {
+        Direction::Straight
+    } else if bias == 0.0 {
+        if w1 > 0.0 {
+            Direction::Ccw
+        } else {
+            Direction::Cw
+        }
+    } else {
+        let centre_side = -(v / w1).signum();
+        if centre_side == bias.signum() {
+            Direction::TowardBias
+        } else {
+            Direction::AwayFromBias
+        }
+    };
+    Turn {
+        omega1: w1,
+        v,
+        radius,
+        period,
+        physical: v > 0.0,
+        direction,
+        stability: stability(c, w1, v),
+        residual,
+        crossing,
+    }
+}
+
+/// Stability class at `(ω1, v)`; see the module documentation.
+pub fn stability(c: &Coefficients, w1: f64, v: f64) -> Stability {
+    let (a, g) = (&c.a, &c.big_a);
+    // J = ∂(F, G)/∂(v, ω1)
+    let j11 = a[3] + a[4] * w1 + 2.0 * a[5] * v;
+    let j12 = a[1] + 2.0 * a[2] * w1 + a[4] * v;
+    let j21 = g[3] + g[4] * w1 + 2.0 * g[5] * v;
+    let j22 = g[1] + 2.0 * g[2] * w1 + g[4] * v;
+    let det = j11 * j22 - j12 * j21;
+    let scale = (j11 * j22).abs() + (j12 * j21).abs();
+    if det.abs() <= 1e-10 * scale || scale == 0.0 {
+        Stability::Marginal
+    } else if det < 0.0 {
+        Stability::Saddle
+    } else if j11 < 0.0 && j22 < 0.0 {
+        Stability::Stable
+    } else if j11 > 0.0 && j22 > 0.0 {
+        Stability::Unstable
+    } else {
+        Stability::DependsOnInertia
+    }
+}
+
+impl Report {
+    /// An aligned, human-readable table.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "{:>14} {:>14} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9}\n",
+            "omega1 [rad/s]",
+            "v [m/s]",
+            "R [m]",
+            "T1 [s]",
+            "physical",
+            "direction",
+            "stability",
+            "residual"
+        );
+        for t in &self.roots {
+            let r = t
+                .radius
+                .map_or("straight".to_string(), |r| format!("{r:.6e}"));
+            let p = t.period.map_or("-".to_string(), |p| format!("{p:.5}"));
+            s.push_str(&format!(
+                "{:>14.6e} {:>14.6e} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9.1e}\n",
+                t.omega1,
+                t.v,
+                r,
+                p,
+                if t.physical { "yes" } else { "no" },
+                serde_json::to_value(t.direction)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default(),
+                serde_json::to_value(t.stability)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default(),
+                t.residual
+            ));
+        }
+        if self.roots.is_empty() {
+            s.push_str("(no real steady state)\n");
+        }
+        if self.verdict != "isolated" {
+            s.push_str(&format!("note: the balance equations are degenerate ({}); the roots above are the isolated ones\n", self.verdict));
+        }
+        if self.at_infinity > 0 {
+            s.push_str(&format!(
+                "note: {} intersection(s) of the balance conics lie at infinity\n",
+                self.at_infinity
+            ));
+        }
+        s
+    }
+}
