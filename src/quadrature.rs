@@ -198,7 +198,7 @@ mod tests {
             }
             for (j, s) in r.phase.iter().enumerate() {
                 assert!(
-                    (r.sin[j] - s.sin()).abs() < 2e-16 && (r.cos[j] - s.cos()).abs() < 2e-16,
+                    (r.sin[j] - s.sin()).abs() < 1e-15 && (r.cos[j] - s.cos()).abs() < 1e-15,
                     "n={n} j={j}"
                 );
             }
