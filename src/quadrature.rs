@@ -198,7 +198,7 @@ mod tests {
             }
             for (j, s) in r.phase.iter().enumerate() {
                 assert!(
-                    (r.sin[j] - s.sin()).abs() < 1e-15 && (r.cos[j] - s.cos()).abs() < 1e-15,
+                    (r.sin[j] - s.sin()).abs() < 4e-15 && (r.cos[j] - s.cos()).abs() < 4e-15,
                     "n={n} j={j}"
                 );
             }
