@@ -119,19 +119,11 @@ pub const SPEC: GaitSpec = GaitSpec {
     coefficients_with: coefficients_with_dyn,
 };
 fn coefficients_dyn(x: &[f64]) -> [f64; 12] {
-    let x: &[f64; NPARAMS] = x
-        .try_into()
-        .expect("parameter vector of the gait's length");
+    let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
     coefficients(x)
 }
-fn coefficients_with_dyn(
-    x: &[f64],
-    time: &PeriodicRule<'_>,
-    gauss: &GaussRule<'_>,
-) -> [f64; 12] {
-    let x: &[f64; NPARAMS] = x
-        .try_into()
-        .expect("parameter vector of the gait's length");
+fn coefficients_with_dyn(x: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 12] {
+    let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
     coefficients_with(x, time, gauss)
 }
 /// Number of parameters of this gait.
@@ -355,49 +347,77 @@ pub fn coefficients_with(
         let t33 = t24.s1;
         let t34 = t33 * t33;
         let t37 = t29.powi(3);
-        let t39 = (t21 * t22 * t25 * t27) + (t21 * t22 * t25 * t27 * t30)
-            + (-(t21 * t22 * t25 * t30 * t34)) + (t21 * t22 * t26 * t33 * 2.0 * t37);
+        let t39 = (t21 * t22 * t25 * t27)
+            + (t21 * t22 * t25 * t27 * t30)
+            + (-(t21 * t22 * t25 * t30 * t34))
+            + (t21 * t22 * t26 * t33 * 2.0 * t37);
         let t40 = t24.c0;
         let t43 = t24.s0;
         let t46 = t40 * t40;
         let t49 = t43 * t43;
-        let t55 = (p_c * p_L * t25 * 2.0 * t40) + (p_c * p_L * t25 * t30 * 2.0 * t40)
-            + (p_c * p_L * 2.0 * t37 * t43) + (t25 * t45 * t46) + (t25 * t30 * t45 * t46)
-            + (-(t25 * t30 * t45 * t49)) + (2.0 * t37 * t40 * t43 * t45) + (t25 * t52)
+        let t55 = (p_c * p_L * t25 * 2.0 * t40)
+            + (p_c * p_L * t25 * t30 * 2.0 * t40)
+            + (p_c * p_L * 2.0 * t37 * t43)
+            + (t25 * t45 * t46)
+            + (t25 * t30 * t45 * t46)
+            + (-(t25 * t30 * t45 * t49))
+            + (2.0 * t37 * t40 * t43 * t45)
+            + (t25 * t52)
             + (t25 * t30 * t52);
-        let t73 = (p_L * t25 * t30 * t43 * (-2.0)) + (p_L * 2.0 * t37 * t40)
-            + (p_c * 2.0 * t37);
+        let t73 = (p_L * t25 * t30 * t43 * (-2.0)) + (p_L * 2.0 * t37 * t40) + (p_c * 2.0 * t37);
         let t75 = -(t25 * t30);
-        let t95 = (p_c * t21 * t22 * t27 * t29) + (p_c * t21 * t22 * t29 * t34 * (-2.0))
+        let t95 = (p_c * t21 * t22 * t27 * t29)
+            + (p_c * t21 * t22 * t29 * t34 * (-2.0))
             + (p_c * t21 * t22 * t25 * t26 * t33 * (-2.0))
             + (p_c * t21 * t22 * t25 * t26 * t30 * t33 * 2.0)
-            + (-(p_c * t21 * t22 * t27 * t37)) + (p_c * t21 * t22 * t34 * t37)
-            + (t22 * t27 * t29 * t40 * t84) + (t22 * t29 * t34 * t40 * (-2.0) * t84)
+            + (-(p_c * t21 * t22 * t27 * t37))
+            + (p_c * t21 * t22 * t34 * t37)
+            + (t22 * t27 * t29 * t40 * t84)
+            + (t22 * t29 * t34 * t40 * (-2.0) * t84)
             + (t22 * t25 * t26 * t33 * t40 * (-2.0) * t84)
             + (t22 * t25 * t27 * t43 * t84)
             + (t22 * t25 * t26 * t30 * t33 * 2.0 * t40 * t84)
             + (t22 * t25 * t27 * t30 * t43 * t84)
-            + (-(t22 * t25 * t30 * t34 * t43 * t84)) + (-(t22 * t27 * t37 * t40 * t84))
-            + (t22 * t34 * t37 * t40 * t84) + (t22 * t26 * t33 * 2.0 * t37 * t43 * t84);
+            + (-(t22 * t25 * t30 * t34 * t43 * t84))
+            + (-(t22 * t27 * t37 * t40 * t84))
+            + (t22 * t34 * t37 * t40 * t84)
+            + (t22 * t26 * t33 * 2.0 * t37 * t43 * t84);
         let t123 = t40.powi(3);
-        let t134 = (p_L * t29 * t40 * t52 * 3.0) + (-(p_L * t25 * t43 * t52))
-            + (p_L * t25 * t30 * t43 * t52 * 3.0) + (p_L * t37 * t40 * t52 * (-3.0))
-            + (p_c * t29 * t45 * t46 * 3.0) + (p_c * t29 * t45 * t49 * (-2.0))
+        let t134 = (p_L * t29 * t40 * t52 * 3.0)
+            + (-(p_L * t25 * t43 * t52))
+            + (p_L * t25 * t30 * t43 * t52 * 3.0)
+            + (p_L * t37 * t40 * t52 * (-3.0))
+            + (p_c * t29 * t45 * t46 * 3.0)
+            + (p_c * t29 * t45 * t49 * (-2.0))
             + (p_c * t25 * t40 * t43 * t45 * (-2.0))
             + (p_c * t25 * t30 * t40 * t43 * t45 * 6.0)
-            + (p_c * t37 * t45 * t46 * (-3.0)) + (p_c * t37 * t45 * t49 * 3.0)
-            + (t29 * t40 * t49 * (-2.0) * t121) + (t29 * t121 * t123)
-            + (-(t25 * t43 * t46 * t121)) + (t25 * t30 * t43 * t46 * 3.0 * t121)
-            + (-(t25 * t30 * t121 * (t43.powi(3)))) + (t37 * t40 * t49 * 3.0 * t121)
-            + (-(t37 * t121 * t123)) + (t29 * t131) + (-(t37 * t131));
-        let t159 = (p_c * p_L * t29 * t43 * (-4.0)) + (p_c * p_L * t25 * t40 * (-4.0))
-            + (p_c * p_L * t25 * t30 * t40 * 4.0) + (p_c * p_L * t37 * t43 * 4.0)
-            + (t29 * t40 * t43 * t45 * (-4.0)) + (t25 * t45 * t46 * (-2.0))
-            + (t25 * t30 * 2.0 * t45 * t46) + (t25 * t30 * t45 * t49 * (-2.0))
-            + (t37 * t40 * t43 * t45 * 4.0) + (t25 * t52 * (-2.0))
+            + (p_c * t37 * t45 * t46 * (-3.0))
+            + (p_c * t37 * t45 * t49 * 3.0)
+            + (t29 * t40 * t49 * (-2.0) * t121)
+            + (t29 * t121 * t123)
+            + (-(t25 * t43 * t46 * t121))
+            + (t25 * t30 * t43 * t46 * 3.0 * t121)
+            + (-(t25 * t30 * t121 * (t43.powi(3))))
+            + (t37 * t40 * t49 * 3.0 * t121)
+            + (-(t37 * t121 * t123))
+            + (t29 * t131)
+            + (-(t37 * t131));
+        let t159 = (p_c * p_L * t29 * t43 * (-4.0))
+            + (p_c * p_L * t25 * t40 * (-4.0))
+            + (p_c * p_L * t25 * t30 * t40 * 4.0)
+            + (p_c * p_L * t37 * t43 * 4.0)
+            + (t29 * t40 * t43 * t45 * (-4.0))
+            + (t25 * t45 * t46 * (-2.0))
+            + (t25 * t30 * 2.0 * t45 * t46)
+            + (t25 * t30 * t45 * t49 * (-2.0))
+            + (t37 * t40 * t43 * t45 * 4.0)
+            + (t25 * t52 * (-2.0))
             + (t25 * t30 * 2.0 * t52);
-        let t166 = (p_L * t29 * t40 * (-2.0)) + (-(p_L * t25 * t30 * t43))
-            + (p_L * t37 * t40) + (p_c * t29 * (-2.0)) + (p_c * t37);
+        let t166 = (p_L * t29 * t40 * (-2.0))
+            + (-(p_L * t25 * t30 * t43))
+            + (p_L * t37 * t40)
+            + (p_c * t29 * (-2.0))
+            + (p_c * t37);
         acc[0] += t39;
         acc[2] += t55;
         acc[4] += t73;
@@ -428,10 +448,14 @@ pub fn coefficients_with(
                 + (t22 * (-2.0) * t96 * t97 * t100)
                 + (t22 * t65 * t96 * t97 * t100 * 4.0);
             let t138 = a * a;
-            let t146 = (p_c * a * t59 * t60 * t63 * 4.0) + (p_c * a * (-2.0) * t61)
-                + (p_c * a * t61 * t65 * 4.0) + (2.0 * t59 * t60 * t138 * (t63 * t63))
-                + ((-2.0) * t59 * t60 * t138 * (t61 * t61)) + ((-2.0) * t61 * t63 * t138)
-                + (t61 * t63 * t65 * 4.0 * t138) + (2.0 * t52 * t59 * t60);
+            let t146 = (p_c * a * t59 * t60 * t63 * 4.0)
+                + (p_c * a * (-2.0) * t61)
+                + (p_c * a * t61 * t65 * 4.0)
+                + (2.0 * t59 * t60 * t138 * (t63 * t63))
+                + ((-2.0) * t59 * t60 * t138 * (t61 * t61))
+                + ((-2.0) * t61 * t63 * t138)
+                + (t61 * t63 * t65 * 4.0 * t138)
+                + (2.0 * t52 * t59 * t60);
             let t160 = t62 + t66 + t68;
             dens[2] += w * (t69);
             dens[4] += w * (t74);

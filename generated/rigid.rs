@@ -7,7 +7,8 @@ use crate::quadrature::{GaussRule, PeriodicRule};
 /// Name, parameters and presets of this gait, as declared in its gait file.
 pub const SPEC: GaitSpec = GaitSpec {
     name: "rigid",
-    description: "rigid tail of length L hinged at the tail base, theta(t) = theta_b + theta_0*sin(omega0*t)",
+    description:
+        "rigid tail of length L hinged at the tail base, theta(t) = theta_b + theta_0*sin(omega0*t)",
     parameters: &[
         ParamSpec {
             name: "b",
@@ -15,7 +16,8 @@ pub const SPEC: GaitSpec = GaitSpec {
             default: 0.015,
             min: 0.0001,
             max: 1.0,
-            description: "tail width (depth of the cross-section); virtual mass per length m = pi*rho*b^2/4",
+            description:
+                "tail width (depth of the cross-section); virtual mass per length m = pi*rho*b^2/4",
         },
         ParamSpec {
             name: "c",
@@ -93,7 +95,8 @@ pub const SPEC: GaitSpec = GaitSpec {
     presets: &[
         PresetSpec {
             name: "tan2010-exp",
-            description: "robot of Tan et al., section IV (Figs. 8 and 9): carbon-fibre fin 5.3 cm x 1.7 cm",
+            description:
+                "robot of Tan et al., section IV (Figs. 8 and 9): carbon-fibre fin 5.3 cm x 1.7 cm",
             values: &[
                 0.017,
                 0.047,
@@ -130,19 +133,11 @@ pub const SPEC: GaitSpec = GaitSpec {
     coefficients_with: coefficients_with_dyn,
 };
 fn coefficients_dyn(x: &[f64]) -> [f64; 12] {
-    let x: &[f64; NPARAMS] = x
-        .try_into()
-        .expect("parameter vector of the gait's length");
+    let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
     coefficients(x)
 }
-fn coefficients_with_dyn(
-    x: &[f64],
-    time: &PeriodicRule<'_>,
-    gauss: &GaussRule<'_>,
-) -> [f64; 12] {
-    let x: &[f64; NPARAMS] = x
-        .try_into()
-        .expect("parameter vector of the gait's length");
+fn coefficients_with_dyn(x: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 12] {
+    let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
     coefficients_with(x, time, gauss)
 }
 /// Number of parameters of this gait.
@@ -270,10 +265,13 @@ pub fn coefficients_with(
         let t37 = t34 + (p_c * 2.0 * t35);
         let t39 = -(t23 * t27);
         let t42 = -(p_c * t21 * t22 * t26);
-        let t50 = (p_L * t23 * t26 * t29 * 4.0) + (p_c * t21 * 2.0 * t26) + (t26 * t47)
-            + (-(t35 * t47));
-        let t58 = t52 + (p_c * p_L * t27 * 6.0) + (t21 * t23 * (-2.0))
-            + (t23 * t29 * (-2.0)) + (t23 * 2.0 * t27 * t29);
+        let t50 =
+            (p_L * t23 * t26 * t29 * 4.0) + (p_c * t21 * 2.0 * t26) + (t26 * t47) + (-(t35 * t47));
+        let t58 = t52
+            + (p_c * p_L * t27 * 6.0)
+            + (t21 * t23 * (-2.0))
+            + (t23 * t29 * (-2.0))
+            + (t23 * 2.0 * t27 * t29);
         let t61 = t34 + (p_c * t26 * (-2.0)) + (p_c * t35);
         acc[0] += t24;
         acc[2] += t32;

@@ -21,7 +21,8 @@ fn every_generated_file_records_the_current_input_hash() {
         let hash = build_support::input_hash(root(), g).unwrap();
         for ext in ["rs", "md"] {
             let path = root().join(format!("generated/{name}.{ext}"));
-            let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let text = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             assert_eq!(
                 build_support::recorded_hash(&text).as_deref(),
                 Some(hash.as_str()),
@@ -32,7 +33,11 @@ fn every_generated_file_records_the_current_input_hash() {
         names.push(name);
     }
     let registry = std::fs::read_to_string(root().join("generated/mod.rs")).unwrap();
-    assert_eq!(registry, build_support::registry_source(&names), "generated/mod.rs does not list exactly the gait files");
+    assert_eq!(
+        registry,
+        build_support::registry_source(&names),
+        "generated/mod.rs does not list exactly the gait files"
+    );
     // and the registry the library was built with has exactly these gaits
     let built: Vec<&str> = fishturn::gait::gaits().iter().map(|g| g.name).collect();
     assert_eq!(built, names.iter().map(String::as_str).collect::<Vec<_>>());
@@ -66,7 +71,11 @@ fn changing_a_gait_file_changes_its_hash() {
     let copy = dir.join("gaits").join(g.file_name().unwrap());
     std::fs::copy(g, &copy).unwrap();
     let h0 = build_support::input_hash(&dir, &copy).unwrap();
-    assert_eq!(h0, build_support::input_hash(root(), g).unwrap(), "the hash depends only on the inputs' contents");
+    assert_eq!(
+        h0,
+        build_support::input_hash(root(), g).unwrap(),
+        "the hash depends only on the inputs' contents"
+    );
     let mut text = std::fs::read_to_string(&copy).unwrap();
     text.push_str("\n# a comment\n");
     std::fs::write(&copy, text).unwrap();

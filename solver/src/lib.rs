@@ -332,10 +332,8 @@ fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
 
     // 3. resultant in v
     let (res, scale) = resultant(&ps, &qs);
-    let tiny = 1e-11 * scale.iter().fold(0.0f64, |m, x| m.max(*x));
-    let deg = (0..5)
-        .rev()
-        .find(|&k| res[k].abs() > tiny.max(1e-13 * scale[k]));
+    // a coefficient is zero when it is below the rounding noise of its own computation
+    let deg = (0..5).rev().find(|&k| res[k].abs() > 1e-13 * scale[k]);
     let bezout = dp * dq;
     let Some(deg) = deg else {
         // R ≡ 0: a common component that is not the whole conic (not proportional): a line
@@ -343,6 +341,7 @@ fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
     };
     // 4. real roots of the resultant
     let us = real_roots(&res[..=deg]);
+
     // 5. candidates
     let mut candidates = Vec::new();
     for &u in &us {
