@@ -24,16 +24,8 @@ fn write_if_changed(path: &Path, text: &str) {
 }
 
 fn main() {
-    let root =
-        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
-    for p in [
-        "gaits",
-        "codegen/src",
-        "codegen/Cargo.toml",
-        "src/quadrature.rs",
-        "src/build_support.rs",
-        "generated",
-    ] {
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    for p in ["gaits", "codegen/src", "codegen/Cargo.toml", "src/quadrature.rs", "src/build_support.rs", "generated"] {
         println!("cargo:rerun-if-changed={p}");
     }
     let gaits = build_support::gait_files(&root).unwrap_or_else(|e| fail(&format!("gaits/: {e}")));
@@ -41,30 +33,17 @@ fn main() {
     let mut names = Vec::new();
     let mut regenerated: Vec<String> = Vec::new();
     for g in &gaits {
-        let name = g
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or_default()
-            .to_string();
+        let name = g.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
         if !name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
-            || !name
-                .chars()
-                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+            || !name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
         {
-            fail(&format!(
-                "{}: gait file names must be lowercase identifiers (a-z, 0-9, _)",
-                g.display()
-            ));
+            fail(&format!("{}: gait file names must be lowercase identifiers (a-z, 0-9, _)", g.display()));
         }
-        let hash = build_support::input_hash(&root, g)
-            .unwrap_or_else(|e| fail(&format!("{}: {e}", g.display())));
+        let hash = build_support::input_hash(&root, g).unwrap_or_else(|e| fail(&format!("{}: {e}", g.display())));
         let rs = generated.join(format!("{name}.rs"));
         let md = generated.join(format!("{name}.md"));
         let current = |p: &Path| {
-            std::fs::read_to_string(p)
-                .ok()
-                .and_then(|t| build_support::recorded_hash(&t))
-                .as_deref()
+            std::fs::read_to_string(p).ok().and_then(|t| build_support::recorded_hash(&t)).as_deref()
                 == Some(hash.as_str())
         };
         if !(current(&rs) && current(&md)) {
@@ -73,10 +52,7 @@ fn main() {
         }
         names.push(name);
     }
-    write_if_changed(
-        &generated.join("mod.rs"),
-        &build_support::registry_source(&names),
-    );
+    write_if_changed(&generated.join("mod.rs"), &build_support::registry_source(&names));
     let report = if regenerated.is_empty() {
         "symbolica not started: generated/ is up to date".to_string()
     } else {
@@ -90,33 +66,21 @@ fn main() {
 fn regenerate(root: &Path, gait: &Path, name: &str, hash: &str, rs: &Path, md: &Path) {
     // Keep symbolica's licence banner off cargo's build-script stdout.
     std::env::set_var("SYMBOLICA_HIDE_BANNER", "1");
-    let rel = gait
-        .strip_prefix(root)
-        .unwrap_or(gait)
-        .to_string_lossy()
-        .replace('\\', "/");
+    let rel = gait.strip_prefix(root).unwrap_or(gait).to_string_lossy().replace('\\', "/");
     let header = build_support::header(&rel, hash);
     let out = fishturn_codegen::generate(&root.join("gaits/common.toml"), gait, &header)
         .unwrap_or_else(|e| fail(&e.to_string()));
     if out.gait.name != name {
-        fail(&format!(
-            "{rel}: gait name `{}` must equal the file name `{name}`",
-            out.gait.name
-        ));
+        fail(&format!("{rel}: gait name `{}` must equal the file name `{name}`", out.gait.name));
     }
-    std::fs::create_dir_all(rs.parent().expect("generated/ dir"))
-        .unwrap_or_else(|e| fail(&e.to_string()));
+    std::fs::create_dir_all(rs.parent().expect("generated/ dir")).unwrap_or_else(|e| fail(&e.to_string()));
     write_if_changed(rs, &out.rust);
     write_if_changed(md, &out.markdown);
 }
 
 #[cfg(not(feature = "codegen"))]
 fn regenerate(root: &Path, gait: &Path, name: &str, _hash: &str, _rs: &Path, _md: &Path) {
-    let rel = gait
-        .strip_prefix(root)
-        .unwrap_or(gait)
-        .display()
-        .to_string();
+    let rel = gait.strip_prefix(root).unwrap_or(gait).display().to_string();
     fail(&format!(
         "generated/{name}.rs is out of date with {rel} (or the generator changed); \
          build with the default `codegen` feature to regenerate it"

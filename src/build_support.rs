@@ -20,9 +20,7 @@ pub fn gait_files(root: &Path) -> std::io::Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for entry in std::fs::read_dir(root.join("gaits"))? {
         let p = entry?.path();
-        if p.extension().is_some_and(|e| e == "toml")
-            && p.file_name().is_some_and(|n| n != "common.toml")
-        {
+        if p.extension().is_some_and(|e| e == "toml") && p.file_name().is_some_and(|n| n != "common.toml") {
             out.push(p);
         }
     }
@@ -52,11 +50,7 @@ pub fn input_hash(root: &Path, gait_file: &Path) -> std::io::Result<String> {
     let mut files = generator_inputs(root)?;
     files.push(gait_file.to_path_buf());
     for f in files {
-        let rel = f
-            .strip_prefix(root)
-            .unwrap_or(&f)
-            .to_string_lossy()
-            .replace('\\', "/");
+        let rel = f.strip_prefix(root).unwrap_or(&f).to_string_lossy().replace('\\', "/");
         // normalise line endings so a CRLF checkout hashes the same
         let text = std::fs::read_to_string(&f)?.replace("\r\n", "\n");
         h.update(rel.as_bytes());
@@ -78,10 +72,9 @@ pub fn header(gait_rel: &str, hash: &str) -> Vec<String> {
 
 /// The hash recorded in a generated file's header, if any.
 pub fn recorded_hash(text: &str) -> Option<String> {
-    text.lines().take(5).find_map(|l| {
-        l.split_once(HASH_MARKER)
-            .map(|(_, h)| h.trim().trim_end_matches("-->").trim().to_string())
-    })
+    text.lines()
+        .take(5)
+        .find_map(|l| l.split_once(HASH_MARKER).map(|(_, h)| h.trim().trim_end_matches("-->").trim().to_string()))
 }
 
 /// The registry module `generated/mod.rs` for the given gait names.
@@ -91,9 +84,7 @@ pub fn registry_source(names: &[String]) -> String {
          //! Code generated from `gaits/*.toml`, one module per gait.\n\n",
     );
     for n in names {
-        s.push_str(&format!(
-            "/// Generated from `gaits/{n}.toml`.\npub mod {n};\n"
-        ));
+        s.push_str(&format!("/// Generated from `gaits/{n}.toml`.\npub mod {n};\n"));
     }
     s.push_str("\n/// Every built-in gait, in name order.\npub static GAITS: &[crate::gait::GaitSpec] = &[");
     for n in names {

@@ -52,11 +52,6 @@ fn eval(c: &[f64; 6], w1: f64, v: f64) -> f64 {
 /// # Panics
 /// If `values` does not have one entry per parameter.
 pub fn coefficients(gait: &GaitSpec, values: &[f64]) -> Coefficients {
-    assert_eq!(
-        values.len(),
-        gait.parameters.len(),
-        "one value per parameter of gait `{}`",
-        gait.name
-    );
+    assert_eq!(values.len(), gait.parameters.len(), "one value per parameter of gait `{}`", gait.name);
     Coefficients::from_array((gait.coefficients)(values))
 }

@@ -123,10 +123,8 @@ pub fn parse_value(text: &str) -> Result<f64, String> {
     } else {
         (t, 1.0)
     };
-    let x: f64 = num
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number (expected e.g. 0.08, 20deg or 0.35rad)"))?;
+    let x: f64 =
+        num.trim().parse().map_err(|_| format!("`{text}` is not a number (expected e.g. 0.08, 20deg or 0.35rad)"))?;
     if !x.is_finite() {
         return Err(format!("`{text}` is not a finite number"));
     }
@@ -146,46 +144,25 @@ impl GaitSpec {
 
     /// The parameter vector of a preset.
     pub fn preset(&self, name: &str) -> Result<Vec<f64>, ParamError> {
-        self.presets
-            .iter()
-            .find(|p| p.name == name)
-            .map(|p| p.values.to_vec())
-            .ok_or_else(|| ParamError::UnknownPreset {
+        self.presets.iter().find(|p| p.name == name).map(|p| p.values.to_vec()).ok_or_else(|| {
+            ParamError::UnknownPreset {
                 gait: self.name.into(),
                 name: name.into(),
-                choices: self
-                    .presets
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+                choices: self.presets.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+            }
+        })
     }
 
     /// Apply one `KEY=VALUE` setting to a parameter vector, checking the declared range.
     pub fn set(&self, values: &mut [f64], setting: &str) -> Result<(), ParamError> {
-        let (key, val) = setting
-            .split_once('=')
-            .ok_or_else(|| ParamError::NotKeyValue {
-                text: setting.into(),
-            })?;
+        let (key, val) = setting.split_once('=').ok_or_else(|| ParamError::NotKeyValue { text: setting.into() })?;
         let key = key.trim();
-        let i = self
-            .index(key)
-            .ok_or_else(|| ParamError::UnknownParameter {
-                gait: self.name.into(),
-                name: key.into(),
-                choices: self
-                    .parameters
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
-        let x = parse_value(val).map_err(|message| ParamError::BadNumber {
-            key: key.into(),
-            message,
+        let i = self.index(key).ok_or_else(|| ParamError::UnknownParameter {
+            gait: self.name.into(),
+            name: key.into(),
+            choices: self.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
         })?;
+        let x = parse_value(val).map_err(|message| ParamError::BadNumber { key: key.into(), message })?;
         self.check(i, x)?;
         values[i] = x;
         Ok(())
@@ -214,15 +191,8 @@ pub fn gaits() -> &'static [GaitSpec] {
 
 /// Look up a built-in gait by name.
 pub fn find(name: &str) -> Result<&'static GaitSpec, ParamError> {
-    gaits()
-        .iter()
-        .find(|g| g.name == name)
-        .ok_or_else(|| ParamError::UnknownGait {
-            name: name.into(),
-            choices: gaits()
-                .iter()
-                .map(|g| g.name)
-                .collect::<Vec<_>>()
-                .join(", "),
-        })
+    gaits().iter().find(|g| g.name == name).ok_or_else(|| ParamError::UnknownGait {
+        name: name.into(),
+        choices: gaits().iter().map(|g| g.name).collect::<Vec<_>>().join(", "),
+    })
 }

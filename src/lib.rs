@@ -17,6 +17,7 @@ pub mod turns;
 /// Code generated from `gaits/*.toml` (do not edit; see `build.rs`).
 #[path = "../generated/mod.rs"]
 #[allow(missing_docs, clippy::all, clippy::pedantic)]
+#[rustfmt::skip]
 pub mod generated;
 
 /// What the build script did about `generated/` in the build that produced this library.

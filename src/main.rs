@@ -89,13 +89,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) => {
+            ExitCode::SUCCESS
+        }
         Err(e) => {
-            let code = if e.downcast_ref::<UsageError>().is_some() {
-                2
-            } else {
-                1
-            };
+            let code = if e.downcast_ref::<UsageError>().is_some() { 2 } else { 1 };
             eprintln!("error: {e:#}");
             ExitCode::from(code)
         }
@@ -118,26 +116,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Roots(args) => {
             let (g, values) = gait_point(&args)?;
             let c = coefficients(g, &values);
-            let report = fishturn::turns::steady_turns(&c, bias_sign(g, &values))
-                .map_err(|e| usage(e.to_string()))?;
+            let report = fishturn::turns::steady_turns(&c, bias_sign(g, &values)).map_err(|e| usage(e.to_string()))?;
             print_turns(&mut out, &report, args.json)?;
         }
         Command::Solve(args) => {
             let a = parse_six("--a", &args.a)?;
             let big_a = parse_six("--A", &args.big_a)?;
             let c = Coefficients { a, big_a };
-            let report =
-                fishturn::turns::steady_turns(&c, 0.0).map_err(|e| usage(e.to_string()))?;
+            let report = fishturn::turns::steady_turns(&c, 0.0).map_err(|e| usage(e.to_string()))?;
             print_turns(&mut out, &report, args.json)?;
         }
         Command::Gaits => {
             for g in gait::gaits() {
                 writeln!(out, "{} — {}", g.name, g.description)?;
-                writeln!(
-                    out,
-                    "  {:<10} {:<8} {:>14} {:>30}  description",
-                    "parameter", "unit", "default", "range"
-                )?;
+                writeln!(out, "  {:<10} {:<8} {:>14} {:>30}  description", "parameter", "unit", "default", "range")?;
                 for p in g.parameters {
                     writeln!(
                         out,
@@ -155,12 +147,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Presets => {
             for g in gait::gaits() {
                 for p in g.presets {
-                    let vals: Vec<String> = g
-                        .parameters
-                        .iter()
-                        .zip(p.values)
-                        .map(|(q, v)| format!("{}={}", q.name, fmt_num(*v)))
-                        .collect();
+                    let vals: Vec<String> =
+                        g.parameters.iter().zip(p.values).map(|(q, v)| format!("{}={}", q.name, fmt_num(*v))).collect();
                     writeln!(out, "{:<10} {:<12} {}", g.name, p.name, p.description)?;
                     writeln!(out, "{:<23} {}", "", vals.join(" "))?;
                 }
@@ -177,12 +165,9 @@ fn fmt_num(x: f64) -> String {
 /// The gait and parameter vector from `--gait`, `--preset` and `--set`.
 fn gait_point(args: &GaitArgs) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)> {
     let g = gait::find(&args.gait).map_err(|e| usage(format!("--gait: {e}")))?;
-    let mut values = g
-        .preset(&args.preset)
-        .map_err(|e| usage(format!("--preset: {e}")))?;
+    let mut values = g.preset(&args.preset).map_err(|e| usage(format!("--preset: {e}")))?;
     for s in &args.set {
-        g.set(&mut values, s)
-            .map_err(|e| usage(format!("--set {s}: {e}")))?;
+        g.set(&mut values, s).map_err(|e| usage(format!("--set {s}: {e}")))?;
     }
     Ok((g, values))
 }
@@ -209,17 +194,11 @@ fn bias_sign(g: &GaitSpec, values: &[f64]) -> f64 {
 fn parse_six(flag: &str, text: &str) -> anyhow::Result<[f64; 6]> {
     let parts: Vec<&str> = text.split(',').collect();
     if parts.len() != 6 {
-        return Err(usage(format!(
-            "{flag}: expected six comma-separated numbers, got {}",
-            parts.len()
-        )));
+        return Err(usage(format!("{flag}: expected six comma-separated numbers, got {}", parts.len())));
     }
     let mut out = [0.0; 6];
     for (i, p) in parts.iter().enumerate() {
-        let x: f64 = p
-            .trim()
-            .parse()
-            .map_err(|_| usage(format!("{flag}: `{p}` (entry {i}) is not a number")))?;
+        let x: f64 = p.trim().parse().map_err(|_| usage(format!("{flag}: `{p}` (entry {i}) is not a number")))?;
         if !x.is_finite() {
             return Err(usage(format!("{flag}: entry {i} is not finite")));
         }
@@ -235,24 +214,14 @@ fn coefficient_table(g: &GaitSpec, values: &[f64], c: &Coefficients) -> String {
     }
     s.push_str("\n\n");
     let mono = ["1", "ω1", "ω1²", "v", "ω1·v", "v²"];
-    s.push_str(&format!(
-        "{:<6} {:>24}   {:<3} {:>24}\n",
-        "", "force (eq. 11)", "", "moment (eq. 14)"
-    ));
+    s.push_str(&format!("{:<6} {:>24}   {:<3} {:>24}\n", "", "force (eq. 11)", "", "moment (eq. 14)"));
     for (k, m) in mono.iter().enumerate() {
-        s.push_str(&format!(
-            "{m:<6} a{k} = {:>+22.15e}   A{k} = {:>+22.15e}\n",
-            c.a[k], c.big_a[k]
-        ));
+        s.push_str(&format!("{m:<6} a{k} = {:>+22.15e}   A{k} = {:>+22.15e}\n", c.a[k], c.big_a[k]));
     }
     s
 }
 
-fn print_turns(
-    out: &mut impl Write,
-    report: &fishturn::turns::Report,
-    json: bool,
-) -> anyhow::Result<()> {
+fn print_turns(out: &mut impl Write, report: &fishturn::turns::Report, json: bool) -> anyhow::Result<()> {
     if json {
         let v = serde_json::to_string(report).context("serialising the roots")?;
         writeln!(out, "{v}")?;

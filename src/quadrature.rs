@@ -45,11 +45,7 @@ pub struct OwnedPeriodicRule {
 impl OwnedPeriodicRule {
     /// Borrow as a [`PeriodicRule`].
     pub fn as_rule(&self) -> PeriodicRule<'_> {
-        PeriodicRule {
-            phase: &self.phase,
-            sin: &self.sin,
-            cos: &self.cos,
-        }
+        PeriodicRule { phase: &self.phase, sin: &self.sin, cos: &self.cos }
     }
 }
 
@@ -65,10 +61,7 @@ pub struct OwnedGaussRule {
 impl OwnedGaussRule {
     /// Borrow as a [`GaussRule`].
     pub fn as_rule(&self) -> GaussRule<'_> {
-        GaussRule {
-            node: &self.node,
-            weight: &self.weight,
-        }
+        GaussRule { node: &self.node, weight: &self.weight }
     }
 }
 
@@ -157,10 +150,7 @@ pub fn gauss_legendre(n: usize) -> OwnedGaussRule {
         ws[i] = w / 2.0;
         ws[n - 1 - i] = w / 2.0;
     }
-    OwnedGaussRule {
-        node: xs,
-        weight: ws,
-    }
+    OwnedGaussRule { node: xs, weight: ws }
 }
 
 #[cfg(test)]
@@ -172,17 +162,9 @@ mod tests {
         for n in 1..40 {
             let r = gauss_legendre(n);
             for k in 0..(2 * n) {
-                let q: f64 = r
-                    .node
-                    .iter()
-                    .zip(&r.weight)
-                    .map(|(x, w)| w * x.powi(k as i32))
-                    .sum();
+                let q: f64 = r.node.iter().zip(&r.weight).map(|(x, w)| w * x.powi(k as i32)).sum();
                 let exact = 1.0 / (k as f64 + 1.0);
-                assert!(
-                    (q - exact).abs() < 4e-15 * (n as f64),
-                    "n={n} k={k}: {q} vs {exact}"
-                );
+                assert!((q - exact).abs() < 4e-15 * (n as f64), "n={n} k={k}: {q} vs {exact}");
             }
         }
     }
@@ -197,10 +179,7 @@ mod tests {
                 assert!((c - exact).abs() < 1e-14, "n={n} k={k}: {c}");
             }
             for (j, s) in r.phase.iter().enumerate() {
-                assert!(
-                    (r.sin[j] - s.sin()).abs() < 4e-15 && (r.cos[j] - s.cos()).abs() < 4e-15,
-                    "n={n} j={j}"
-                );
+                assert!((r.sin[j] - s.sin()).abs() < 4e-15 && (r.cos[j] - s.cos()).abs() < 4e-15, "n={n} j={j}");
             }
         }
     }

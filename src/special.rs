@@ -53,14 +53,7 @@ pub fn chord(x: f64) -> Chord {
             c1 = INV_FACT[2 * k] / (2.0 * kf + 2.0) - y * c1;
             s1 = INV_FACT[2 * k + 1] / (2.0 * kf + 3.0) - y * s1;
         }
-        Chord {
-            sin,
-            cos,
-            c0,
-            s0: x * s0,
-            c1,
-            s1: x * s1,
-        }
+        Chord { sin, cos, c0, s0: x * s0, c1, s1: x * s1 }
     } else {
         let inv = 1.0 / x;
         // 1 - cos x = 2 sin²(x/2) has no cancellation
@@ -117,10 +110,7 @@ mod tests {
             let r = reference(x);
             for (got, want) in [c.c0, c.s0, c.c1, c.s1].iter().zip(r) {
                 let tol = 1e-15 * (1.0 + want.abs()) + 4e-16 * x.abs() * 0.0;
-                assert!(
-                    (got - want).abs() <= tol.max(2e-15 * want.abs()),
-                    "x={x}: {got} vs {want}"
-                );
+                assert!((got - want).abs() <= tol.max(2e-15 * want.abs()), "x={x}: {got} vs {want}");
             }
             x += 0.0173;
         }
@@ -128,24 +118,11 @@ mod tests {
 
     #[test]
     fn chord_is_smooth_through_the_series_switch_and_zero() {
-        for &x in &[
-            0.0,
-            1e-300,
-            -1e-12,
-            1e-8,
-            0.5,
-            0.999_999_999,
-            1.0,
-            -1.0,
-            1.000_000_001,
-        ] {
+        for &x in &[0.0, 1e-300, -1e-12, 1e-8, 0.5, 0.999_999_999, 1.0, -1.0, 1.000_000_001] {
             let c = chord(x);
             let r = reference(x);
             for (got, want) in [c.c0, c.s0, c.c1, c.s1].iter().zip(r) {
-                assert!(
-                    (got - want).abs() <= 2e-16 + 2e-15 * want.abs(),
-                    "x={x}: {got} vs {want}"
-                );
+                assert!((got - want).abs() <= 2e-16 + 2e-15 * want.abs(), "x={x}: {got} vs {want}");
             }
         }
         assert_eq!(chord(0.0).c0, 1.0);

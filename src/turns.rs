@@ -108,34 +108,14 @@ pub fn steady_turns(c: &Coefficients, bias: f64) -> Result<Report, SolveError> {
         Verdict::SharedLine { .. } => ("shared_line", 0),
         Verdict::Inconsistent => ("inconsistent", 0),
     };
-    let roots = sol
-        .roots
-        .iter()
-        .map(|r| {
-            turn(
-                c,
-                r.x,
-                r.y,
-                r.residual[0].max(r.residual[1]),
-                r.crossing,
-                bias,
-            )
-        })
-        .collect();
-    Ok(Report {
-        roots,
-        verdict,
-        at_infinity,
-    })
+    let roots =
+        sol.roots.iter().map(|r| turn(c, r.x, r.y, r.residual[0].max(r.residual[1]), r.crossing, bias)).collect();
+    Ok(Report { roots, verdict, at_infinity })
 }
 
 fn turn(c: &Coefficients, w1: f64, v: f64, residual: f64, crossing: f64, bias: f64) -> Turn {
     let straight = w1 == 0.0 || (v / w1).abs() > STRAIGHT_RADIUS;
-    let (radius, period) = if straight {
-        (None, None)
-    } else {
-        (Some(v / w1), Some(std::f64::consts::TAU / w1.abs()))
-    };
+    let (radius, period) = if straight { (None, None) } else { (Some(v / w1), Some(std::f64::consts::TAU / w1.abs())) };
     // centre of the circle is at -R x' from the fish: side sign = -sign(R)
     let direction = if straight {
         Direction::Straight
@@ -194,19 +174,10 @@ impl Report {
     pub fn table(&self) -> String {
         let mut s = format!(
             "{:>14} {:>14} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9}\n",
-            "omega1 [rad/s]",
-            "v [m/s]",
-            "R [m]",
-            "T1 [s]",
-            "physical",
-            "direction",
-            "stability",
-            "residual"
+            "omega1 [rad/s]", "v [m/s]", "R [m]", "T1 [s]", "physical", "direction", "stability", "residual"
         );
         for t in &self.roots {
-            let r = t
-                .radius
-                .map_or("straight".to_string(), |r| format!("{r:.6e}"));
+            let r = t.radius.map_or("straight".to_string(), |r| format!("{r:.6e}"));
             let p = t.period.map_or("-".to_string(), |p| format!("{p:.5}"));
             s.push_str(&format!(
                 "{:>14.6e} {:>14.6e} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9.1e}\n",
@@ -215,14 +186,8 @@ impl Report {
                 r,
                 p,
                 if t.physical { "yes" } else { "no" },
-                serde_json::to_value(t.direction)
-                    .ok()
-                    .and_then(|v| v.as_str().map(String::from))
-                    .unwrap_or_default(),
-                serde_json::to_value(t.stability)
-                    .ok()
-                    .and_then(|v| v.as_str().map(String::from))
-                    .unwrap_or_default(),
+                serde_json::to_value(t.direction).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+                serde_json::to_value(t.stability).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
                 t.residual
             ));
         }
@@ -230,13 +195,13 @@ impl Report {
             s.push_str("(no real steady state)\n");
         }
         if self.verdict != "isolated" {
-            s.push_str(&format!("note: the balance equations are degenerate ({}); the roots above are the isolated ones\n", self.verdict));
+            s.push_str(&format!(
+                "note: the balance equations are degenerate ({}); the roots above are the isolated ones\n",
+                self.verdict
+            ));
         }
         if self.at_infinity > 0 {
-            s.push_str(&format!(
-                "note: {} intersection(s) of the balance conics lie at infinity\n",
-                self.at_infinity
-            ));
+            s.push_str(&format!("note: {} intersection(s) of the balance conics lie at infinity\n", self.at_infinity));
         }
         s
     }

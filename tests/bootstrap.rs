@@ -21,8 +21,7 @@ fn every_generated_file_records_the_current_input_hash() {
         let hash = build_support::input_hash(root(), g).unwrap();
         for ext in ["rs", "md"] {
             let path = root().join(format!("generated/{name}.{ext}"));
-            let text = std::fs::read_to_string(&path)
-                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             assert_eq!(
                 build_support::recorded_hash(&text).as_deref(),
                 Some(hash.as_str()),
@@ -71,11 +70,7 @@ fn changing_a_gait_file_changes_its_hash() {
     let copy = dir.join("gaits").join(g.file_name().unwrap());
     std::fs::copy(g, &copy).unwrap();
     let h0 = build_support::input_hash(&dir, &copy).unwrap();
-    assert_eq!(
-        h0,
-        build_support::input_hash(root(), g).unwrap(),
-        "the hash depends only on the inputs' contents"
-    );
+    assert_eq!(h0, build_support::input_hash(root(), g).unwrap(), "the hash depends only on the inputs' contents");
     let mut text = std::fs::read_to_string(&copy).unwrap();
     text.push_str("\n# a comment\n");
     std::fs::write(&copy, text).unwrap();

@@ -21,15 +21,7 @@ fn values(g: &GaitSpec, set: &[(&str, f64)]) -> Vec<f64> {
 
 fn body_of(g: &GaitSpec, v: &[f64]) -> Body {
     let p = |k: &str| v[g.index(k).unwrap()];
-    Body {
-        b: p("b"),
-        c: p("c"),
-        cd: p("Cd"),
-        rho: p("rho"),
-        s: p("S"),
-        gamma: p("gamma"),
-        f: p("f"),
-    }
+    Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") }
 }
 
 /// Largest |difference| relative to the mixed scale, per coefficient, and the worst.
@@ -43,11 +35,7 @@ fn compare(gen: &[f64; 12], refc: &[f64; 12]) -> (f64, String) {
             let (g, r) = (gen[eq * 6 + k], refc[eq * 6 + k]);
             let d = (g - r).abs();
             // relative where the coefficient is not (numerically) zero; else relative to the equation scale
-            let e = if g == 0.0 || r.abs() < 1e-2 * scale {
-                d / (1e-14 * scale)
-            } else {
-                d / (1e-12 * r.abs())
-            };
+            let e = if g == 0.0 || r.abs() < 1e-2 * scale { d / (1e-14 * scale) } else { d / (1e-12 * r.abs()) };
             worst = worst.max(e);
             report.push_str(&format!(
                 "{}{k}: gen {g:+.16e} ref {r:+.16e} err {e:.2e}\n",
@@ -66,10 +54,7 @@ fn compare(gen: &[f64; 12], refc: &[f64; 12]) -> (f64, String) {
 /// the equation scale.
 fn check(label: &str, gen: &[f64; 12], refc: &[f64; 12]) -> f64 {
     let (worst, report) = compare(gen, refc);
-    assert!(
-        worst <= 1.0,
-        "{label}: worst normalised error {worst:.2e} > 1\n{report}"
-    );
+    assert!(worst <= 1.0, "{label}: worst normalised error {worst:.2e} > 1\n{report}");
     worst
 }
 
@@ -93,20 +78,9 @@ fn random_body(rng: &mut ChaCha8Rng) -> [(&'static str, f64); 7] {
 fn rigid_matches_the_inertial_frame_reference_across_the_box() {
     let g = gait::find("rigid").unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0001);
-    let cfg = Config {
-        nt: 64,
-        na: 24,
-        ninner: 4,
-        w1: 0.37,
-    };
-    let mut cases: Vec<(f64, f64)> = vec![
-        (0.0, 0.0),
-        (0.0, 60.0),
-        (60.0, 60.0),
-        (-60.0, 0.0),
-        (-60.0, 60.0),
-        (1e-6, 10.0),
-    ];
+    let cfg = Config { nt: 64, na: 24, ninner: 4, w1: 0.37 };
+    let mut cases: Vec<(f64, f64)> =
+        vec![(0.0, 0.0), (0.0, 60.0), (60.0, 60.0), (-60.0, 0.0), (-60.0, 60.0), (1e-6, 10.0)];
     for _ in 0..40 {
         cases.push((sample(&mut rng, -60.0, 60.0), sample(&mut rng, 0.0, 60.0)));
     }
@@ -117,17 +91,9 @@ fn rigid_matches_the_inertial_frame_reference_across_the_box() {
         set.extend([("L", l), ("theta_b", tb * DEG), ("theta_0", t0 * DEG)]);
         let v = values(g, &set);
         let gen = (g.coefficients)(&v);
-        let tail = Tail::Rigid {
-            l,
-            theta_b: tb * DEG,
-            theta_0: t0 * DEG,
-        };
+        let tail = Tail::Rigid { l, theta_b: tb * DEG, theta_0: t0 * DEG };
         let r = reference::coefficients(&tail, &body_of(g, &v), &cfg);
-        worst = worst.max(check(
-            &format!("rigid theta_b={tb}deg theta_0={t0}deg {set:?}"),
-            &gen,
-            &r,
-        ));
+        worst = worst.max(check(&format!("rigid theta_b={tb}deg theta_0={t0}deg {set:?}"), &gen, &r));
     }
     println!("rigid: worst error as a fraction of the tolerance: {worst:.2e}");
 }
@@ -136,12 +102,7 @@ fn rigid_matches_the_inertial_frame_reference_across_the_box() {
 fn curvature_matches_the_inertial_frame_reference_across_the_box_and_through_zero() {
     let g = gait::find("curvature").unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0002);
-    let cfg = Config {
-        nt: 128,
-        na: 40,
-        ninner: 40,
-        w1: 0.37,
-    };
+    let cfg = Config { nt: 128, na: 40, ninner: 40, w1: 0.37 };
     // corners, kappa touching zero (|kappa_b| = |kappa_0|), kappa crossing zero, exactly zero
     let mut cases: Vec<(f64, f64)> = vec![
         (0.0, 0.0),
@@ -163,43 +124,21 @@ fn curvature_matches_the_inertial_frame_reference_across_the_box_and_through_zer
         set.extend([("kappa_b", kb), ("kappa_0", k0)]);
         let v = values(g, &set);
         let gen = (g.coefficients)(&v);
-        let tail = Tail::Curvature {
-            l: v[g.index("L").unwrap()],
-            kappa_b: kb,
-            kappa_0: k0,
-        };
+        let tail = Tail::Curvature { l: v[g.index("L").unwrap()], kappa_b: kb, kappa_0: k0 };
         let r = reference::coefficients(&tail, &body_of(g, &v), &cfg);
-        worst = worst.max(check(
-            &format!("curvature kappa_b={kb} kappa_0={k0} {set:?}"),
-            &gen,
-            &r,
-        ));
+        worst = worst.max(check(&format!("curvature kappa_b={kb} kappa_0={k0} {set:?}"), &gen, &r));
     }
     println!("curvature: worst error as a fraction of the tolerance: {worst:.2e}");
 }
 
 #[test]
 fn straight_curvature_tail_equals_the_unbent_rigid_tail() {
-    let (gc, gr) = (
-        gait::find("curvature").unwrap(),
-        gait::find("rigid").unwrap(),
-    );
+    let (gc, gr) = (gait::find("curvature").unwrap(), gait::find("rigid").unwrap());
     for (l, f) in [(0.08, 1.0), (0.053, 2.0), (0.3, 7.0)] {
-        let c = (gc.coefficients)(&values(
-            gc,
-            &[("L", l), ("f", f), ("kappa_b", 0.0), ("kappa_0", 0.0)],
-        ));
-        let r = (gr.coefficients)(&values(
-            gr,
-            &[("L", l), ("f", f), ("theta_b", 0.0), ("theta_0", 0.0)],
-        ));
+        let c = (gc.coefficients)(&values(gc, &[("L", l), ("f", f), ("kappa_b", 0.0), ("kappa_0", 0.0)]));
+        let r = (gr.coefficients)(&values(gr, &[("L", l), ("f", f), ("theta_b", 0.0), ("theta_0", 0.0)]));
         for k in 0..12 {
-            assert!(
-                (c[k] - r[k]).abs() <= 1e-15 * (1.0 + r[k].abs()),
-                "k={k}: {} vs {}",
-                c[k],
-                r[k]
-            );
+            assert!((c[k] - r[k]).abs() <= 1e-15 * (1.0 + r[k].abs()), "k={k}: {} vs {}", c[k], r[k]);
         }
     }
 }
@@ -211,32 +150,19 @@ fn straight_curvature_tail_equals_the_unbent_rigid_tail() {
 /// moment balance (whose sign flips with the turn): a1, a4 and A0, A2, A5.
 #[test]
 fn mirrored_gaits_flip_exactly_the_odd_coefficients() {
-    let odd = [
-        false, true, false, false, true, false, true, false, true, false, false, true,
-    ];
+    let odd = [false, true, false, false, true, false, true, false, true, false, false, true];
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    for (name, keys) in [
-        ("rigid", ["theta_b", "theta_0"]),
-        ("curvature", ["kappa_b", "kappa_0"]),
-    ] {
+    for (name, keys) in [("rigid", ["theta_b", "theta_0"]), ("curvature", ["kappa_b", "kappa_0"])] {
         let g = gait::find(name).unwrap();
         for _ in 0..20 {
-            let (lo, hi) = if name == "rigid" {
-                (-60.0 * DEG, 60.0 * DEG)
-            } else {
-                (-50.0, 50.0)
-            };
+            let (lo, hi) = if name == "rigid" { (-60.0 * DEG, 60.0 * DEG) } else { (-50.0, 50.0) };
             let (xb, x0) = (sample(&mut rng, lo, hi), sample(&mut rng, lo.max(0.0), hi));
             let c = (g.coefficients)(&values(g, &[(keys[0], xb), (keys[1], x0)]));
             let m = (g.coefficients)(&values(g, &[(keys[0], -xb), (keys[1], -x0)]));
             let scale = |eq: usize| (0..6).map(|k| c[eq * 6 + k].abs()).fold(0.0, f64::max);
             for k in 0..12 {
                 let want = if odd[k] { -c[k] } else { c[k] };
-                assert!(
-                    (m[k] - want).abs() <= 1e-14 * scale(k / 6),
-                    "{name} k={k}: {} vs {want}",
-                    m[k]
-                );
+                assert!((m[k] - want).abs() <= 1e-14 * scale(k / 6), "{name} k={k}: {} vs {want}", m[k]);
             }
         }
     }
@@ -245,23 +171,15 @@ fn mirrored_gaits_flip_exactly_the_odd_coefficients() {
 #[test]
 fn symmetric_gaits_have_vanishing_odd_coefficients() {
     // zero bias: the gait equals its mirror image half a period later
-    for (name, set) in [
-        ("rigid", [("theta_b", 0.0), ("theta_0", 30.0 * DEG)]),
-        ("curvature", [("kappa_b", 0.0), ("kappa_0", 20.0)]),
-    ] {
+    for (name, set) in
+        [("rigid", [("theta_b", 0.0), ("theta_0", 30.0 * DEG)]), ("curvature", [("kappa_b", 0.0), ("kappa_0", 20.0)])]
+    {
         let g = gait::find(name).unwrap();
         let c = (g.coefficients)(&values(g, &set));
         for (k, eq) in [(1, 0), (4, 0), (6, 1), (8, 1), (11, 1)] {
             let scale = (0..6).map(|j| c[eq * 6 + j].abs()).fold(0.0, f64::max);
-            assert!(
-                c[k].abs() <= 1e-14 * scale,
-                "{name}: coefficient {k} = {} should vanish",
-                c[k]
-            );
+            assert!(c[k].abs() <= 1e-14 * scale, "{name}: coefficient {k} = {} should vanish", c[k]);
         }
-        assert!(
-            c[0] > 0.0,
-            "{name}: an oscillating tail produces thrust at rest (a0 > 0)"
-        );
+        assert!(c[0] > 0.0, "{name}: an oscillating tail produces thrust at rest (a0 > 0)");
     }
 }

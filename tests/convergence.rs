@@ -55,10 +55,7 @@ fn corners(name: &str) -> Vec<Vec<(&'static str, f64)>> {
 
 fn study(name: &str) -> (String, f64) {
     let g = gait::find(name).unwrap();
-    let mut table = format!(
-        "gait {name}: built-in {} time nodes, {} tail nodes\n",
-        g.time_nodes, g.arc_nodes
-    );
+    let mut table = format!("gait {name}: built-in {} time nodes, {} tail nodes\n", g.time_nodes, g.arc_nodes);
     let big_t = periodic(4 * g.time_nodes);
     let big_a = gauss_legendre((4 * g.arc_nodes).max(8));
     let mut worst_builtin = 0.0f64;
@@ -72,18 +69,12 @@ fn study(name: &str) -> (String, f64) {
         worst_builtin = worst_builtin.max(err(&(g.coefficients)(&v), &exact));
         for (i, &n) in sizes_t.iter().enumerate() {
             let r = periodic(n);
-            row_t[i] = row_t[i].max(err(
-                &(g.coefficients_with)(&v, &r.as_rule(), &big_a.as_rule()),
-                &exact,
-            ));
+            row_t[i] = row_t[i].max(err(&(g.coefficients_with)(&v, &r.as_rule(), &big_a.as_rule()), &exact));
         }
         if g.arc_nodes > 0 {
             for (i, &n) in sizes_a.iter().enumerate() {
                 let r = gauss_legendre(n);
-                row_a[i] = row_a[i].max(err(
-                    &(g.coefficients_with)(&v, &big_t.as_rule(), &r.as_rule()),
-                    &exact,
-                ));
+                row_a[i] = row_a[i].max(err(&(g.coefficients_with)(&v, &big_t.as_rule(), &r.as_rule()), &exact));
             }
         }
     }
@@ -97,9 +88,7 @@ fn study(name: &str) -> (String, f64) {
             table.push_str(&format!("{n:>10} | {e:.1e}\n"));
         }
     }
-    table.push_str(&format!(
-        "built-in rules: worst error {worst_builtin:.1e}\n"
-    ));
+    table.push_str(&format!("built-in rules: worst error {worst_builtin:.1e}\n"));
     (table, worst_builtin)
 }
 

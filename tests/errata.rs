@@ -62,7 +62,11 @@ fn printed_rigid_coefficients_a0_a3_a4_and_a5_moment_are_wrong_the_rest_agree() 
         if wrong.contains(&names[k]) {
             assert!(diff > 1e-3, "{} as printed should disagree with the derivation", names[k]);
         } else {
-            assert!(diff < 1e-12, "{} as printed should agree with the derivation (up to exact time derivatives)", names[k]);
+            assert!(
+                diff < 1e-12,
+                "{} as printed should agree with the derivation (up to exact time derivatives)",
+                names[k]
+            );
         }
     }
 }

@@ -46,9 +46,7 @@ use symbolica::atom::{Atom, AtomCore, AtomView};
 
 use crate::error::CodegenError;
 use crate::gait::{Centreline, Gait};
-use crate::symbols::{
-    self, call, dot_name, parse_checked, reduce_trig, split_power, var, ARC, PHASE, SPEED, TURN,
-};
+use crate::symbols::{self, call, dot_name, parse_checked, reduce_trig, split_power, var, ARC, PHASE, SPEED, TURN};
 
 /// Names of the six monomials, in the paper's order.
 pub const MONOMIALS: [&str; 6] = ["1", "w1", "w1^2", "v", "w1*v", "v^2"];
@@ -128,23 +126,13 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     for (name, loc) in &gait.time {
         let value = parse_checked(loc, &format!("time function `{name}`"), &time_allowed)?;
         let rate = (&omega0 * value.derivative(s)).expand();
-        time.push(TimeFunction {
-            name: name.clone(),
-            value,
-            rate,
-        });
+        time.push(TimeFunction { name: name.clone(), value, rate });
     }
     for t in &time {
-        if params.contains(&dot_name(&t.name))
-            || gait.time.iter().any(|(n, _)| *n == dot_name(&t.name))
-        {
+        if params.contains(&dot_name(&t.name)) || gait.time.iter().any(|(n, _)| *n == dot_name(&t.name)) {
             return Err(CodegenError::at(
                 &gait.length,
-                format!(
-                    "the name `{}` is reserved for the rate of `{}`",
-                    dot_name(&t.name),
-                    t.name
-                ),
+                format!("the name `{}` is reserved for the rate of `{}`", dot_name(&t.name), t.name),
             ));
         }
     }
@@ -178,10 +166,7 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             let sx = px.derivative(a_sym);
             let sz = pz.derivative(a_sym);
             let p = Vec2 { x: px, z: pz };
-            let pdot = Vec2 {
-                x: rate_of(&p.x),
-                z: rate_of(&p.z),
-            };
+            let pdot = Vec2 { x: rate_of(&p.x), z: rate_of(&p.z) };
             kinematics.push(("x'".into(), p.x.clone()));
             kinematics.push(("z'".into(), p.z.clone()));
             (p, Vec2 { x: sx, z: sz }, pdot, false)
@@ -196,17 +181,10 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
                      for other shapes give the centreline in closed form",
                 ));
             }
-            let phi0 = phi
-                .replace(a.to_pattern())
-                .with(Atom::num(0).to_pattern())
-                .expand();
+            let phi0 = phi.replace(a.to_pattern()).with(Atom::num(0).to_pattern()).expand();
             let xarg = (&phi1 * &a).expand();
             let f = |n: &str| call(n, &xarg);
-            let (sin0, cos0) = if phi0.is_zero() {
-                (Atom::num(0), Atom::num(1))
-            } else {
-                (phi0.sin(), phi0.cos())
-            };
+            let (sin0, cos0) = if phi0.is_zero() { (Atom::num(0), Atom::num(1)) } else { (phi0.sin(), phi0.cos()) };
             let (chs, chc) = (f("chsin"), f("chcos"));
             let (c0, s0, c1, s1) = (f("chc0"), f("chs0"), f("chc1"), f("chs1"));
             // s = (sin(phi0 + X), -cos(phi0 + X)), X = phi1*a
@@ -230,26 +208,15 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             kinematics.push(("z'".into(), pz.clone()));
             kinematics.push(("\\dot x'".into(), pdx.clone()));
             kinematics.push(("\\dot z'".into(), pdz.clone()));
-            (
-                Vec2 { x: px, z: pz },
-                Vec2 { x: sx, z: sz },
-                Vec2 { x: pdx, z: pdz },
-                true,
-            )
+            (Vec2 { x: px, z: pz }, Vec2 { x: sx, z: sz }, Vec2 { x: pdx, z: pdz }, true)
         }
     };
 
     let w1 = var(TURN);
     let v = var(SPEED);
-    let n = Vec2 {
-        x: tangent.z.clone(),
-        z: -&tangent.x,
-    };
+    let n = Vec2 { x: tangent.z.clone(), z: -&tangent.x };
     // w = <V, n>, u = <V, -s>, V = ṗ + w1 J p + v e_z, J p = (-p_z, p_x)
-    let jp = Vec2 {
-        x: -&p.z,
-        z: p.x.clone(),
-    };
+    let jp = Vec2 { x: -&p.z, z: p.x.clone() };
     let w = dot(&pdot, &n) + &w1 * dot(&jp, &n) + &v * &n.z;
     let u = -(dot(&pdot, &tangent) + &w1 * dot(&jp, &tangent) + &v * &tangent.z);
 
@@ -276,10 +243,9 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     let _ = (&rho, &b);
     let mut force = Vec::new();
     let mut moment = Vec::new();
-    for (dens, tip, out, constant_at) in [
-        (&force_density, &force_tip, &mut force, 5usize),
-        (&moment_density, &moment_tip, &mut moment, 1usize),
-    ] {
+    for (dens, tip, out, constant_at) in
+        [(&force_density, &force_tip, &mut force, 5usize), (&moment_density, &moment_tip, &mut moment, 1usize)]
+    {
         let dens_c = by_monomial(&dens.expand());
         let tip_c = by_monomial(&tip.expand());
         for k in 0..6 {
@@ -301,23 +267,11 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             } else {
                 Atom::num(0)
             };
-            out.push(Coefficient {
-                density,
-                pointwise,
-                constant,
-            });
+            out.push(Coefficient { density, pointwise, constant });
         }
     }
 
-    Ok(Derivation {
-        length,
-        time,
-        needs_gauss,
-        force,
-        moment,
-        kinematics,
-        dropped_total_derivatives: single,
-    })
+    Ok(Derivation { length, time, needs_gauss, force, moment, kinematics, dropped_total_derivatives: single })
 }
 
 /// Coefficients of `1, w1, w1², v, w1 v, v²` of an expanded polynomial in `(w1, v)`.
@@ -379,9 +333,7 @@ fn integrate_polynomial(e: &Atom, length: &Atom) -> Result<Atom, CodegenError> {
 
 /// Whether every term of the expanded expression is polynomial in `a`.
 pub fn is_polynomial_in_arc(e: &Atom) -> bool {
-    symbols::terms(e.as_view())
-        .iter()
-        .all(|t| split_power(*t, ARC).is_some())
+    symbols::terms(e.as_view()).iter().all(|t| split_power(*t, ARC).is_some())
 }
 
 /// For the documentation: does the atom view mention `name`?

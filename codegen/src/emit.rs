@@ -71,11 +71,7 @@ impl Dag {
     }
 
     fn combine(&mut self, node: Node, children: &[usize]) -> usize {
-        let scope = children
-            .iter()
-            .map(|&c| self.scope[c])
-            .max()
-            .unwrap_or(Scope::Params);
+        let scope = children.iter().map(|&c| self.scope[c]).max().unwrap_or(Scope::Params);
         self.intern(node, scope)
     }
 
@@ -112,12 +108,8 @@ impl Dag {
                 let base = self.add_atom(b);
                 match e {
                     AtomView::Num(n) => match n.get_coeff_view() {
-                        CoefficientView::Natural(k, 1, 0, _) => {
-                            self.combine(Node::Powi(base, k as i32), &[base])
-                        }
-                        CoefficientView::Natural(1, 2, 0, _) => {
-                            self.combine(Node::Sqrt(base), &[base])
-                        }
+                        CoefficientView::Natural(k, 1, 0, _) => self.combine(Node::Powi(base, k as i32), &[base]),
+                        CoefficientView::Natural(1, 2, 0, _) => self.combine(Node::Sqrt(base), &[base]),
                         CoefficientView::Natural(-1, 2, 0, _) => {
                             let s = self.combine(Node::Sqrt(base), &[base]);
                             self.combine(Node::Powi(s, -1), &[s])
@@ -152,10 +144,7 @@ fn number(c: CoefficientView<'_>) -> f64 {
 pub fn float_lit(x: f64) -> TokenStream {
     assert!(x.is_finite());
     let lit = Literal::f64_unsuffixed(x.abs());
-    debug_assert_eq!(
-        format!("{}", x.abs()).parse::<f64>().unwrap().to_bits(),
-        x.abs().to_bits()
-    );
+    debug_assert_eq!(format!("{}", x.abs()).parse::<f64>().unwrap().to_bits(), x.abs().to_bits());
     if x.is_sign_negative() {
         quote!(-#lit)
     } else {
@@ -239,11 +228,7 @@ impl<'d> Emitter<'d> {
                     }
                     parts.push(self.expr(c));
                 }
-                let prod = if parts.is_empty() {
-                    quote!(1.0)
-                } else {
-                    join(parts, quote!(*))
-                };
+                let prod = if parts.is_empty() { quote!(1.0) } else { join(parts, quote!(*)) };
                 if neg {
                     quote!(-(#prod))
                 } else {
@@ -374,11 +359,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         match node {
             Node::Const(_) | Node::Input(_) => vec![],
             Node::Add(c) | Node::Mul(c) => c.clone(),
-            Node::Powi(b, _)
-            | Node::Sqrt(b)
-            | Node::Call(_, b)
-            | Node::Chord(b)
-            | Node::Field(b, _) => vec![*b],
+            Node::Powi(b, _) | Node::Sqrt(b) | Node::Call(_, b) | Node::Chord(b) | Node::Field(b, _) => vec![*b],
         }
     };
     let roots: Vec<usize> = pointwise
@@ -424,9 +405,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             continue;
         }
         for c in children(&dag.nodes[i]) {
-            if dag.scope[c] < dag.scope[i]
-                && !matches!(dag.nodes[c], Node::Const(_) | Node::Input(_))
-            {
+            if dag.scope[c] < dag.scope[i] && !matches!(dag.nodes[c], Node::Const(_) | Node::Input(_)) {
                 bound[c] = true;
             }
         }
@@ -441,11 +420,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             bound[r] = true;
         }
     }
-    let em = Emitter {
-        dag: &dag,
-        uses,
-        bound,
-    };
+    let em = Emitter { dag: &dag, uses, bound };
 
     let nparams = gait.parameters.len();
     let nparams_lit = Literal::usize_unsuffixed(nparams);
@@ -513,31 +488,12 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         (0, vec![], vec![])
     };
     let na_lit = Literal::usize_unsuffixed(na);
-    let gauss_arg = if needs_gauss {
-        quote!(gauss)
-    } else {
-        quote!(_gauss)
-    };
-    let uses_time_phase = needed
-        .iter()
-        .enumerate()
-        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("s".into()));
-    let uses_sin = needed
-        .iter()
-        .enumerate()
-        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("sin_s".into()));
-    let uses_cos = needed
-        .iter()
-        .enumerate()
-        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("cos_s".into()));
-    let uses_omega0 = needed
-        .iter()
-        .enumerate()
-        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("omega0".into()));
-    let uses_m = needed
-        .iter()
-        .enumerate()
-        .any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("m".into()));
+    let gauss_arg = if needs_gauss { quote!(gauss) } else { quote!(_gauss) };
+    let uses_time_phase = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("s".into()));
+    let uses_sin = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("sin_s".into()));
+    let uses_cos = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("cos_s".into()));
+    let uses_omega0 = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("omega0".into()));
+    let uses_m = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("m".into()));
     let mut time_inputs = TokenStream::new();
     if uses_time_phase {
         time_inputs.extend(quote!(let s = time.phase[j];));
@@ -548,16 +504,8 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     if uses_cos {
         time_inputs.extend(quote!(let cos_s = time.cos[j];));
     }
-    let omega0_let = if uses_omega0 {
-        quote!(let omega0 = core::f64::consts::TAU * p_f;)
-    } else {
-        quote!()
-    };
-    let m_let = if uses_m {
-        quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;)
-    } else {
-        quote!()
-    };
+    let omega0_let = if uses_omega0 { quote!(let omega0 = core::f64::consts::TAU * p_f;) } else { quote!() };
+    let m_let = if uses_m { quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;) } else { quote!() };
     let _ = &em.uses;
 
     let name = &gait.name;
@@ -570,11 +518,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         "The 12 balance coefficients of the `{name}` gait with the built-in rules \
          ({} time nodes{}).",
         input.time_nodes,
-        if needs_gauss {
-            format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes)
-        } else {
-            String::new()
-        }
+        if needs_gauss { format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes) } else { String::new() }
     );
 
     let desc = &gait.description;

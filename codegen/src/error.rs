@@ -51,10 +51,6 @@ impl fmt::Display for LineSuffix {
 impl CodegenError {
     /// An error at a located item.
     pub fn at<T>(loc: &Located<T>, message: impl Into<String>) -> Self {
-        CodegenError::Gait {
-            file: loc.file.clone(),
-            line: Some(loc.line),
-            message: message.into(),
-        }
+        CodegenError::Gait { file: loc.file.clone(), line: Some(loc.line), message: message.into() }
     }
 }

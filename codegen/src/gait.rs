@@ -44,10 +44,8 @@ pub fn parse_si(text: &str) -> Result<f64, String> {
     } else {
         (t, 1.0)
     };
-    let x: f64 = num
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number (expected e.g. 0.08, 20deg or 0.35rad)"))?;
+    let x: f64 =
+        num.trim().parse().map_err(|_| format!("`{text}` is not a number (expected e.g. 0.08, 20deg or 0.35rad)"))?;
     if !x.is_finite() {
         return Err(format!("`{text}` is not finite"));
     }
@@ -214,9 +212,7 @@ pub struct Gait {
 }
 
 /// Names with a fixed meaning that a gait may not use as parameter or time-function names.
-pub const RESERVED: &[&str] = &[
-    "a", "s", "t", "w1", "v", "m", "omega0", "pi", "sin", "cos", "exp", "log", "sqrt",
-];
+pub const RESERVED: &[&str] = &["a", "s", "t", "w1", "v", "m", "omega0", "pi", "sin", "cos", "exp", "log", "sqrt"];
 
 fn line_of(source: &str, offset: usize) -> usize {
     source[..offset.min(source.len())].matches('\n').count() + 1
@@ -237,24 +233,18 @@ impl Gait {
         gait_path: &Path,
         gait_src: &str,
     ) -> Result<Gait, CodegenError> {
-        let common: RawCommon =
-            toml::from_str(common_src).map_err(|e| toml_error(common_path, common_src, e))?;
-        let raw: RawGait =
-            toml::from_str(gait_src).map_err(|e| toml_error(gait_path, gait_src, e))?;
+        let common: RawCommon = toml::from_str(common_src).map_err(|e| toml_error(common_path, common_src, e))?;
+        let raw: RawGait = toml::from_str(gait_src).map_err(|e| toml_error(gait_path, gait_src, e))?;
 
-        let err_at = |path: &Path, src: &str, span: std::ops::Range<usize>, msg: String| {
-            CodegenError::Gait {
-                file: path.to_path_buf(),
-                line: Some(line_of(src, span.start)),
-                message: msg,
-            }
+        let err_at = |path: &Path, src: &str, span: std::ops::Range<usize>, msg: String| CodegenError::Gait {
+            file: path.to_path_buf(),
+            line: Some(line_of(src, span.start)),
+            message: msg,
         };
 
         let mut parameters = Vec::new();
-        for (path, src, list) in [
-            (common_path, common_src, &common.parameters),
-            (gait_path, gait_src, &raw.parameters),
-        ] {
+        for (path, src, list) in [(common_path, common_src, &common.parameters), (gait_path, gait_src, &raw.parameters)]
+        {
             for p in list {
                 parameters.push(validate_parameter(path, src, p, &parameters)?);
             }
@@ -273,7 +263,12 @@ impl Gait {
         let mut time = Vec::new();
         for (tname, expr) in &raw.time {
             if !is_identifier(tname) || RESERVED.contains(&tname.as_str()) {
-                return Err(err_at(gait_path, gait_src, expr.span(), format!("time function name `{tname}` is not allowed (reserved or not an identifier)")));
+                return Err(err_at(
+                    gait_path,
+                    gait_src,
+                    expr.span(),
+                    format!("time function name `{tname}` is not allowed (reserved or not an identifier)"),
+                ));
             }
             if parameters.iter().any(|p| &p.name == tname) {
                 return Err(err_at(
@@ -287,21 +282,20 @@ impl Gait {
         }
 
         let cl = &raw.centreline;
-        let centreline =
-            match (&cl.x, &cl.z, &cl.tangent) {
-                (Some(x), Some(z), None) => Centreline::ClosedForm {
-                    x: located(gait_path, gait_src, x),
-                    z: located(gait_path, gait_src, z),
-                },
-                (None, None, Some(t)) => Centreline::Tangent(located(gait_path, gait_src, t)),
-                _ => return Err(err_at(
+        let centreline = match (&cl.x, &cl.z, &cl.tangent) {
+            (Some(x), Some(z), None) => {
+                Centreline::ClosedForm { x: located(gait_path, gait_src, x), z: located(gait_path, gait_src, z) }
+            }
+            (None, None, Some(t)) => Centreline::Tangent(located(gait_path, gait_src, t)),
+            _ => {
+                return Err(err_at(
                     gait_path,
                     gait_src,
                     cl.length.span(),
-                    "[centreline] needs either both `x` and `z` (closed form) or `tangent` alone"
-                        .into(),
-                )),
-            };
+                    "[centreline] needs either both `x` and `z` (closed form) or `tangent` alone".into(),
+                ))
+            }
+        };
 
         // Presets: every preset named anywhere gets a full value vector, starting from defaults.
         let mut names: Vec<&String> = common.presets.keys().chain(raw.presets.keys()).collect();
@@ -311,10 +305,8 @@ impl Gait {
         for pname in names {
             let mut values: Vec<f64> = parameters.iter().map(|p| p.default).collect();
             let mut description = String::new();
-            for (path, src, table) in [
-                (common_path, common_src, &common.presets),
-                (gait_path, gait_src, &raw.presets),
-            ] {
+            for (path, src, table) in [(common_path, common_src, &common.presets), (gait_path, gait_src, &raw.presets)]
+            {
                 let Some(preset) = table.get(pname) else {
                     continue;
                 };
@@ -331,12 +323,7 @@ impl Gait {
                         ));
                     };
                     let x = value.to_si().map_err(|m| {
-                        err_at(
-                            path,
-                            src,
-                            preset.values.span(),
-                            format!("preset `{pname}`, `{key}`: {m}"),
-                        )
+                        err_at(path, src, preset.values.span(), format!("preset `{pname}`, `{key}`: {m}"))
                     })?;
                     let p = &parameters[i];
                     if !(p.min..=p.max).contains(&x) {
@@ -344,20 +331,13 @@ impl Gait {
                             path,
                             src,
                             preset.values.span(),
-                            format!(
-                                "preset `{pname}` sets `{key}` = {x}, outside its range [{}, {}]",
-                                p.min, p.max
-                            ),
+                            format!("preset `{pname}` sets `{key}` = {x}, outside its range [{}, {}]", p.min, p.max),
                         ));
                     }
                     values[i] = x;
                 }
             }
-            presets.push(Preset {
-                name: pname.clone(),
-                description,
-                values,
-            });
+            presets.push(Preset { name: pname.clone(), description, values });
         }
 
         Ok(Gait {
@@ -375,7 +355,10 @@ impl Gait {
                     return Err(CodegenError::Gait {
                         file: gait_path.to_path_buf(),
                         line: None,
-                        message: format!("[quadrature] sizes must be time in 1..=512 and arc in 1..=256, got {} and {}", q.time, q.arc),
+                        message: format!(
+                            "[quadrature] sizes must be time in 1..=512 and arc in 1..=256, got {} and {}",
+                            q.time, q.arc
+                        ),
                     });
                 }
                 q
@@ -385,10 +368,7 @@ impl Gait {
 }
 
 fn read(path: &Path) -> Result<String, CodegenError> {
-    std::fs::read_to_string(path).map_err(|e| CodegenError::Io {
-        file: path.to_path_buf(),
-        message: e.to_string(),
-    })
+    std::fs::read_to_string(path).map_err(|e| CodegenError::Io { file: path.to_path_buf(), message: e.to_string() })
 }
 
 fn toml_error(path: &Path, src: &str, e: toml::de::Error) -> CodegenError {
@@ -400,11 +380,7 @@ fn toml_error(path: &Path, src: &str, e: toml::de::Error) -> CodegenError {
 }
 
 fn located(path: &Path, src: &str, s: &Spanned<String>) -> Located<String> {
-    Located {
-        value: s.get_ref().clone(),
-        file: path.to_path_buf(),
-        line: line_of(src, s.span().start),
-    }
+    Located { value: s.get_ref().clone(), file: path.to_path_buf(), line: line_of(src, s.span().start) }
 }
 
 /// Whether `s` is an ASCII identifier (letter or `_` first, then alphanumerics or `_`).
@@ -428,69 +404,35 @@ fn validate_parameter(
     };
     let name = p.name.get_ref().clone();
     if !is_identifier(&name) || RESERVED.contains(&name.as_str()) {
-        return Err(at(p.name.span(), format!("parameter name `{name}` is reserved or not an identifier (letters, digits, `_`; not ending in `_`)")));
-    }
-    if earlier.iter().any(|q| q.name == name) {
         return Err(at(
-            p.name.span(),
-            format!("parameter `{name}` is declared twice"),
-        ));
-    }
-    let unit = p.unit.as_ref().ok_or_else(|| {
-        at(
             p.name.span(),
             format!(
-                "parameter `{name}` has no `unit` (write unit = \"1\" for a dimensionless one)"
+                "parameter name `{name}` is reserved or not an identifier (letters, digits, `_`; not ending in `_`)"
             ),
-        )
+        ));
+    }
+    if earlier.iter().any(|q| q.name == name) {
+        return Err(at(p.name.span(), format!("parameter `{name}` is declared twice")));
+    }
+    let unit = p.unit.as_ref().ok_or_else(|| {
+        at(p.name.span(), format!("parameter `{name}` has no `unit` (write unit = \"1\" for a dimensionless one)"))
     })?;
-    let default = p.default.as_ref().ok_or_else(|| {
-        at(
-            p.name.span(),
-            format!("parameter `{name}` has no `default`"),
-        )
-    })?;
-    let range = p.range.as_ref().ok_or_else(|| {
-        at(
-            p.name.span(),
-            format!("parameter `{name}` has no `range = [min, max]`"),
-        )
-    })?;
+    let default =
+        p.default.as_ref().ok_or_else(|| at(p.name.span(), format!("parameter `{name}` has no `default`")))?;
+    let range =
+        p.range.as_ref().ok_or_else(|| at(p.name.span(), format!("parameter `{name}` has no `range = [min, max]`")))?;
     let rv = range.get_ref();
     if rv.len() != 2 {
-        return Err(at(
-            range.span(),
-            format!("parameter `{name}`: `range` must have two entries [min, max]"),
-        ));
+        return Err(at(range.span(), format!("parameter `{name}`: `range` must have two entries [min, max]")));
     }
-    let min = rv[0]
-        .to_si()
-        .map_err(|m| at(range.span(), format!("parameter `{name}`, range: {m}")))?;
-    let max = rv[1]
-        .to_si()
-        .map_err(|m| at(range.span(), format!("parameter `{name}`, range: {m}")))?;
+    let min = rv[0].to_si().map_err(|m| at(range.span(), format!("parameter `{name}`, range: {m}")))?;
+    let max = rv[1].to_si().map_err(|m| at(range.span(), format!("parameter `{name}`, range: {m}")))?;
     if min > max {
-        return Err(at(
-            range.span(),
-            format!("parameter `{name}`: range [{min}, {max}] is empty"),
-        ));
+        return Err(at(range.span(), format!("parameter `{name}`: range [{min}, {max}] is empty")));
     }
-    let d = default
-        .get_ref()
-        .to_si()
-        .map_err(|m| at(default.span(), format!("parameter `{name}`, default: {m}")))?;
+    let d = default.get_ref().to_si().map_err(|m| at(default.span(), format!("parameter `{name}`, default: {m}")))?;
     if !(min..=max).contains(&d) {
-        return Err(at(
-            default.span(),
-            format!("parameter `{name}`: default {d} is outside its range [{min}, {max}]"),
-        ));
+        return Err(at(default.span(), format!("parameter `{name}`: default {d} is outside its range [{min}, {max}]")));
     }
-    Ok(Parameter {
-        name,
-        unit: unit.get_ref().clone(),
-        default: d,
-        min,
-        max,
-        description: p.description.clone(),
-    })
+    Ok(Parameter { name, unit: unit.get_ref().clone(), default: d, min, max, description: p.description.clone() })
 }

@@ -13,9 +13,8 @@ pub fn symbol_latex(name: &str, rates: &[String]) -> String {
         return format!("\\dot{{{}}}", symbol_latex(q, &[]));
     }
     let greek = [
-        "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
-        "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
-        "omega",
+        "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu",
+        "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega",
     ];
     let (head, sub) = match name.split_once('_') {
         Some((h, s)) => (h, Some(s)),
@@ -120,11 +119,7 @@ pub fn to_latex(v: AtomView<'_>, rates: &[String]) -> String {
                     _ => num.push(to_latex(f, rates)),
                 }
             }
-            format!(
-                "{sign}{coef}{}{}",
-                if coef.is_empty() { "" } else { "\\," },
-                num.join("\\,")
-            )
+            format!("{sign}{coef}{}{}", if coef.is_empty() { "" } else { "\\," }, num.join("\\,"))
         }
         AtomView::Add(a) => {
             let mut out = String::new();
@@ -143,23 +138,14 @@ pub fn to_latex(v: AtomView<'_>, rates: &[String]) -> String {
 }
 
 /// The Markdown page with the 12 coefficient formulas of a gait.
-pub fn markdown(
-    gait: &Gait,
-    der: &Derivation,
-    header: &[String],
-    time_nodes: usize,
-    arc_nodes: usize,
-) -> String {
+pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: usize, arc_nodes: usize) -> String {
     let rates: Vec<String> = der.time.iter().map(|t| t.name.clone()).collect();
     let tex = |a: &Atom| to_latex(a.as_view(), &rates);
     let mut md = String::new();
     for h in header {
         md.push_str(&format!("<!-- {h} -->\n"));
     }
-    md.push_str(&format!(
-        "\n# Balance coefficients of the `{}` gait\n\n{}\n\n",
-        gait.name, gait.description
-    ));
+    md.push_str(&format!("\n# Balance coefficients of the `{}` gait\n\n{}\n\n", gait.name, gait.description));
     md.push_str("Rendered from the symbolic derivation in `codegen/` (see `docs/derivation.md`). ");
     md.push_str(
         "Both balance equations are multiplied by $2/m$, $m = \\pi\\rho b^2/4$; \
@@ -177,10 +163,7 @@ pub fn markdown(
             tex(&tf.rate)
         ));
     }
-    md.push_str(&format!(
-        "- tail length $L_{{\\mathrm{{tail}}}} = {}$\n",
-        tex(&der.length)
-    ));
+    md.push_str(&format!("- tail length $L_{{\\mathrm{{tail}}}} = {}$\n", tex(&der.length)));
     for (name, e) in &der.kinematics {
         md.push_str(&format!("- ${name} = {}$\n", tex(e)));
     }
@@ -201,28 +184,25 @@ pub fn markdown(
     }
     md.push_str(&format!(
         "\nQuadrature in the generated code: periodic rule with {time_nodes} nodes over the period{}.\n",
-        if der.needs_gauss { format!(", {arc_nodes}-point Gauss–Legendre over the tail") } else { ", closed-form integrals over the tail".into() }
+        if der.needs_gauss {
+            format!(", {arc_nodes}-point Gauss–Legendre over the tail")
+        } else {
+            ", closed-form integrals over the tail".into()
+        }
     ));
-    for (title, letter, list) in [
-        ("Force balance (eq. 11)", "a", &der.force),
-        ("Moment balance (eq. 14)", "A", &der.moment),
-    ] {
+    for (title, letter, list) in
+        [("Force balance (eq. 11)", "a", &der.force), ("Moment balance (eq. 14)", "A", &der.moment)]
+    {
         md.push_str(&format!("\n## {title}\n\n"));
         for (k, c) in list.iter().enumerate() {
-            md.push_str(&format!(
-                "### ${letter}_{k}$ (coefficient of ${}$)\n\n",
-                monomial_tex(k)
-            ));
+            md.push_str(&format!("### ${letter}_{k}$ (coefficient of ${}$)\n\n", monomial_tex(k)));
             if c.is_zero() {
                 md.push_str(&format!("$${letter}_{k} = 0$$\n\n"));
                 continue;
             }
             let mut parts = Vec::new();
             if !c.density.is_zero() {
-                parts.push(format!(
-                    "\\int_0^{{L}} \\Big[{}\\Big]\\,da",
-                    tex(&c.density)
-                ));
+                parts.push(format!("\\int_0^{{L}} \\Big[{}\\Big]\\,da", tex(&c.density)));
             }
             if !c.pointwise.is_zero() {
                 parts.push(tex(&c.pointwise));
@@ -232,23 +212,15 @@ pub fn markdown(
             } else {
                 format!("\\Big\\langle {} \\Big\\rangle", parts.join(" + "))
             };
-            let cst = if c.constant.is_zero() {
-                String::new()
-            } else {
-                tex(&c.constant)
-            };
+            let cst = if c.constant.is_zero() { String::new() } else { tex(&c.constant) };
             let body = match (avg.is_empty(), cst.is_empty()) {
-                (false, false) => format!(
-                    "{avg} {}{cst}",
-                    if cst.starts_with('-') { "" } else { "+ " }
-                ),
+                (false, false) => format!("{avg} {}{cst}", if cst.starts_with('-') { "" } else { "+ " }),
                 (false, true) => avg,
                 (true, false) => cst,
                 (true, true) => "0".into(),
             };
             md.push_str(&format!("$${letter}_{k} = {body}$$\n\n"));
-            let nterms = symbols::terms(c.density.as_view()).len()
-                + symbols::terms(c.pointwise.as_view()).len();
+            let nterms = symbols::terms(c.density.as_view()).len() + symbols::terms(c.pointwise.as_view()).len();
             md.push_str(&format!("<sub>{nterms} terms</sub>\n\n"));
         }
     }

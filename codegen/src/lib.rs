@@ -41,11 +41,7 @@ pub fn load(common: &Path, gait: &Path) -> Result<Gait, CodegenError> {
 
 /// Derive and emit the code and formulas of one gait. `header` lines are put
 /// at the top of both files (the build script records its input hash there).
-pub fn generate(
-    common: &Path,
-    gait_file: &Path,
-    header: &[String],
-) -> Result<Generated, CodegenError> {
+pub fn generate(common: &Path, gait_file: &Path, header: &[String]) -> Result<Generated, CodegenError> {
     let gait = Gait::load(common, gait_file)?;
     let derivation = derive::derive(&gait)?;
     let rust = emit::emit(&emit::EmitInput {
@@ -55,16 +51,6 @@ pub fn generate(
         arc_nodes: gait.quadrature.arc,
         header: header.to_vec(),
     });
-    let markdown = latex::markdown(
-        &gait,
-        &derivation,
-        header,
-        gait.quadrature.time,
-        gait.quadrature.arc,
-    );
-    Ok(Generated {
-        gait,
-        rust,
-        markdown,
-    })
+    let markdown = latex::markdown(&gait, &derivation, header, gait.quadrature.time, gait.quadrature.arc);
+    Ok(Generated { gait, rust, markdown })
 }

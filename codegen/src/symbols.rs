@@ -28,14 +28,8 @@ pub const OMEGA0: &str = "omega0";
 /// Opaque, numerically stable functions of `x = phi_1*a` used by tangent-angle
 /// centrelines (see `special.rs` of the runtime library). The generator never
 /// differentiates them: the kinematics are built from their defining integrals.
-pub const CHORD_FUNCTIONS: &[(&str, &str)] = &[
-    ("chsin", "sin"),
-    ("chcos", "cos"),
-    ("chc0", "c0"),
-    ("chs0", "s0"),
-    ("chc1", "c1"),
-    ("chs1", "s1"),
-];
+pub const CHORD_FUNCTIONS: &[(&str, &str)] =
+    &[("chsin", "sin"), ("chcos", "cos"), ("chc0", "c0"), ("chs0", "s0"), ("chc1", "c1"), ("chs1", "s1")];
 
 /// Name of the time-derivative symbol of time function `q`.
 pub fn dot_name(q: &str) -> String {
@@ -59,27 +53,15 @@ pub const ALLOWED_FUNCTIONS: &[&str] = &["sin", "cos", "exp", "log", "sqrt"];
 
 /// Parse an expression from a gait file, checking that it only uses `allowed`
 /// symbols and the functions of [`ALLOWED_FUNCTIONS`], and no decimal literals.
-pub fn parse_checked(
-    loc: &Located<String>,
-    what: &str,
-    allowed: &BTreeSet<String>,
-) -> Result<Atom, CodegenError> {
-    let atom =
-        Atom::parse(loc.value.as_str(), NAMESPACE, ParseSettings::default()).map_err(|e| {
-            CodegenError::at(
-                loc,
-                format!("{what}: cannot parse `{}`: {}", loc.value, e.trim()),
-            )
-        })?;
+pub fn parse_checked(loc: &Located<String>, what: &str, allowed: &BTreeSet<String>) -> Result<Atom, CodegenError> {
+    let atom = Atom::parse(loc.value.as_str(), NAMESPACE, ParseSettings::default())
+        .map_err(|e| CodegenError::at(loc, format!("{what}: cannot parse `{}`: {}", loc.value, e.trim())))?;
     let mut problem: Option<String> = None;
     check(atom.as_view(), allowed, &mut problem);
     if let Some(p) = problem {
         let mut names: Vec<&str> = allowed.iter().map(|s| s.as_str()).collect();
         names.sort();
-        return Err(CodegenError::at(
-            loc,
-            format!("{what}: {p} (known symbols here: {})", names.join(", ")),
-        ));
+        return Err(CodegenError::at(loc, format!("{what}: {p} (known symbols here: {})", names.join(", "))));
     }
     Ok(atom)
 }
@@ -91,7 +73,9 @@ fn check(v: AtomView<'_>, allowed: &BTreeSet<String>, problem: &mut Option<Strin
     match v {
         AtomView::Num(n) => {
             if !matches!(n.get_coeff_view(), CoefficientView::Natural(_, _, 0, _)) {
-                *problem = Some("only integer and rational literals are allowed (write 1/2, or make the number a parameter)".into());
+                *problem = Some(
+                    "only integer and rational literals are allowed (write 1/2, or make the number a parameter)".into(),
+                );
             }
         }
         AtomView::Var(x) => {
@@ -103,10 +87,7 @@ fn check(v: AtomView<'_>, allowed: &BTreeSet<String>, problem: &mut Option<Strin
         AtomView::Fun(f) => {
             let name = f.get_symbol().get_stripped_name().to_string();
             if !ALLOWED_FUNCTIONS.contains(&name.as_str()) {
-                *problem = Some(format!(
-                    "unknown function `{name}` (allowed: {})",
-                    ALLOWED_FUNCTIONS.join(", ")
-                ));
+                *problem = Some(format!("unknown function `{name}` (allowed: {})", ALLOWED_FUNCTIONS.join(", ")));
                 return;
             }
             for a in f.iter() {
@@ -162,9 +143,7 @@ pub fn power_of(v: AtomView<'_>, name: &str) -> Option<u32> {
         AtomView::Pow(p) => {
             let (b, e) = p.get_base_exp();
             match (b, e) {
-                (AtomView::Var(x), AtomView::Num(n))
-                    if x.get_symbol().get_stripped_name() == name =>
-                {
+                (AtomView::Var(x), AtomView::Num(n)) if x.get_symbol().get_stripped_name() == name => {
                     match n.get_coeff_view() {
                         CoefficientView::Natural(k, 1, 0, _) if k >= 0 => Some(k as u32),
                         _ => None,
@@ -206,12 +185,8 @@ pub fn map_bottom_up(v: AtomView<'_>, map: &dyn Fn(Atom) -> Atom) -> Atom {
             let (b, e) = p.get_base_exp();
             map_bottom_up(b, map).pow(map_bottom_up(e, map))
         }
-        AtomView::Mul(m) => m
-            .iter()
-            .fold(Atom::num(1), |acc, a| acc * map_bottom_up(a, map)),
-        AtomView::Add(m) => m
-            .iter()
-            .fold(Atom::num(0), |acc, a| acc + map_bottom_up(a, map)),
+        AtomView::Mul(m) => m.iter().fold(Atom::num(1), |acc, a| acc * map_bottom_up(a, map)),
+        AtomView::Add(m) => m.iter().fold(Atom::num(0), |acc, a| acc + map_bottom_up(a, map)),
     };
     map(rebuilt)
 }
@@ -231,16 +206,10 @@ pub fn reduce_trig(e: &Atom) -> Atom {
                     "chcos" => Some("chsin"),
                     _ => None,
                 };
-                if let (Some(partner), CoefficientView::Natural(k, 1, 0, _)) =
-                    (partner, n.get_coeff_view())
-                {
+                if let (Some(partner), CoefficientView::Natural(k, 1, 0, _)) = (partner, n.get_coeff_view()) {
                     if k >= 2 && f.get_nargs() == 1 {
                         let arg = f.get(0).to_owned();
-                        let s = if partner == "sin" {
-                            arg.sin()
-                        } else {
-                            call(partner, &arg)
-                        };
+                        let s = if partner == "sin" { arg.sin() } else { call(partner, &arg) };
                         let one_minus = Atom::num(1) - s.pow(Atom::num(2));
                         let mut out = one_minus.pow(Atom::num(k / 2));
                         if k % 2 == 1 {

@@ -12,10 +12,7 @@ mod build_support;
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("workspace root")
-        .to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root").to_path_buf()
 }
 
 type Check = (&'static str, fn() -> Result<(), String>);
@@ -25,10 +22,7 @@ fn main() {
     let checks: &[Check] = &[
         ("generated_code_is_current", generated_code_is_current),
         ("generation_is_deterministic", generation_is_deterministic),
-        (
-            "bad_gait_files_are_refused_with_file_line_and_problem",
-            bad_gait_files_are_refused,
-        ),
+        ("bad_gait_files_are_refused_with_file_line_and_problem", bad_gait_files_are_refused),
     ];
     let mut failed = 0;
     for (name, check) in checks {
@@ -49,17 +43,9 @@ fn main() {
 fn generate(gait: &Path) -> Result<fishturn_codegen::Generated, String> {
     let root = root();
     let hash = build_support::input_hash(&root, gait).map_err(|e| e.to_string())?;
-    let rel = gait
-        .strip_prefix(&root)
-        .unwrap_or(gait)
-        .to_string_lossy()
-        .replace('\\', "/");
-    fishturn_codegen::generate(
-        &root.join("gaits/common.toml"),
-        gait,
-        &build_support::header(&rel, &hash),
-    )
-    .map_err(|e| e.to_string())
+    let rel = gait.strip_prefix(&root).unwrap_or(gait).to_string_lossy().replace('\\', "/");
+    fishturn_codegen::generate(&root.join("gaits/common.toml"), gait, &build_support::header(&rel, &hash))
+        .map_err(|e| e.to_string())
 }
 
 fn generated_code_is_current() -> Result<(), String> {
@@ -73,14 +59,14 @@ fn generated_code_is_current() -> Result<(), String> {
         let name = g.file_stem().unwrap().to_string_lossy().to_string();
         for (ext, text) in [("rs", &out.rust), ("md", &out.markdown)] {
             let path = root.join(format!("generated/{name}.{ext}"));
-            let on_disk =
-                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let on_disk = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
             if &on_disk != text {
-                let _ = std::fs::write(
-                    std::env::temp_dir().join(format!("fishturn-expected-{name}.{ext}")),
-                    text,
-                );
-                return Err(format!("{} is not what the generator produces from {}: run `cargo build` and commit generated/", path.display(), g.display()));
+                let _ = std::fs::write(std::env::temp_dir().join(format!("fishturn-expected-{name}.{ext}")), text);
+                return Err(format!(
+                    "{} is not what the generator produces from {}: run `cargo build` and commit generated/",
+                    path.display(),
+                    g.display()
+                ));
             }
         }
     }
@@ -130,76 +116,30 @@ fn bad_gait_files_are_refused() -> Result<(), String> {
     // the good file generates
     let good = dir.join("probe.toml");
     std::fs::write(&good, GOOD).map_err(|e| e.to_string())?;
-    fishturn_codegen::generate(&common, &good, &[])
-        .map_err(|e| format!("the good probe gait failed: {e}"))?;
+    fishturn_codegen::generate(&common, &good, &[]).map_err(|e| format!("the good probe gait failed: {e}"))?;
 
     let cases: &[(&str, String, &str, Option<usize>)] = &[
-        (
-            "syntax error",
-            GOOD.replace("[time]", "[time"),
-            "",
-            Some(16),
-        ),
+        ("syntax error", GOOD.replace("[time]", "[time"), "", Some(16)),
         (
             "unknown symbol",
             GOOD.replace("theta_b + sin(s)/10", "theta_b + beta*sin(s)"),
             "unknown symbol `beta`",
             Some(17),
         ),
-        (
-            "unknown function",
-            GOOD.replace("sin(s)/10", "sinh(s)/10"),
-            "unknown function `sinh`",
-            Some(17),
-        ),
-        (
-            "unparsable expression",
-            GOOD.replace("a*sin(theta)", "a*sin(theta"),
-            "cannot parse",
-            Some(21),
-        ),
-        (
-            "parameter without unit",
-            GOOD.replacen("unit = \"m\"\n", "", 1),
-            "has no `unit`",
-            Some(5),
-        ),
-        (
-            "parameter without range",
-            GOOD.replacen("range = [0.001, 1.0]\n", "", 1),
-            "has no `range",
-            Some(5),
-        ),
-        (
-            "default outside range",
-            GOOD.replace("default = 0.08", "default = 2.0"),
-            "outside its range",
-            Some(7),
-        ),
-        (
-            "duplicate parameter",
-            GOOD.replace("name = \"theta_b\"", "name = \"L\""),
-            "declared twice",
-            Some(11),
-        ),
+        ("unknown function", GOOD.replace("sin(s)/10", "sinh(s)/10"), "unknown function `sinh`", Some(17)),
+        ("unparsable expression", GOOD.replace("a*sin(theta)", "a*sin(theta"), "cannot parse", Some(21)),
+        ("parameter without unit", GOOD.replacen("unit = \"m\"\n", "", 1), "has no `unit`", Some(5)),
+        ("parameter without range", GOOD.replacen("range = [0.001, 1.0]\n", "", 1), "has no `range", Some(5)),
+        ("default outside range", GOOD.replace("default = 0.08", "default = 2.0"), "outside its range", Some(7)),
+        ("duplicate parameter", GOOD.replace("name = \"theta_b\"", "name = \"L\""), "declared twice", Some(11)),
         (
             "parameter clashing with a common one",
             GOOD.replace("name = \"theta_b\"", "name = \"rho\""),
             "declared twice",
             Some(11),
         ),
-        (
-            "reserved name",
-            GOOD.replace("name = \"theta_b\"", "name = \"omega0\""),
-            "reserved",
-            Some(11),
-        ),
-        (
-            "decimal literal",
-            GOOD.replace("sin(s)/10", "0.1*sin(s)"),
-            "only integer and rational literals",
-            Some(17),
-        ),
+        ("reserved name", GOOD.replace("name = \"theta_b\"", "name = \"omega0\""), "reserved", Some(11)),
+        ("decimal literal", GOOD.replace("sin(s)/10", "0.1*sin(s)"), "only integer and rational literals", Some(17)),
         (
             "centreline incomplete",
             GOOD.replace("z = \"-c - a*cos(theta)\"\n", ""),
@@ -208,19 +148,11 @@ fn bad_gait_files_are_refused() -> Result<(), String> {
         ),
         (
             "tangent not affine",
-            GOOD.replace(
-                "x = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"",
-                "tangent = \"theta*a^2\"",
-            ),
+            GOOD.replace("x = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"", "tangent = \"theta*a^2\""),
             "affine in `a`",
             Some(21),
         ),
-        (
-            "unknown key",
-            GOOD.replace("[time]", "colour = \"red\"\n[time]"),
-            "unknown field `colour`",
-            Some(16),
-        ),
+        ("unknown key", GOOD.replace("[time]", "colour = \"red\"\n[time]"), "unknown field `colour`", Some(16)),
     ];
     let mut problems = Vec::new();
     for (what, text, needle, line) in cases {
@@ -235,7 +167,8 @@ fn bad_gait_files_are_refused() -> Result<(), String> {
                     None => format!("{}:", path.display()),
                 };
                 if !msg.starts_with(&want_loc) || !msg.contains(needle) {
-                    problems.push(format!("{what}: message `{msg}` should start with `{want_loc}` and contain `{needle}`"));
+                    problems
+                        .push(format!("{what}: message `{msg}` should start with `{want_loc}` and contain `{needle}`"));
                 }
             }
         }

@@ -61,10 +61,7 @@ impl Quadratic {
     /// Gradient at `(x, y)`.
     pub fn grad(&self, x: f64, y: f64) -> (f64, f64) {
         let c = &self.0;
-        (
-            c[1] + 2.0 * c[2] * x + c[4] * y,
-            c[3] + c[4] * x + 2.0 * c[5] * y,
-        )
+        (c[1] + 2.0 * c[2] * x + c[4] * y, c[3] + c[4] * x + 2.0 * c[5] * y)
     }
 
     /// Sum of the absolute values of the terms at `(x, y)`: the scale of rounding errors in [`Self::eval`].
@@ -99,27 +96,13 @@ impl Quadratic {
     /// Substitute `x = sx·X, y = sy·Y`.
     fn scaled(&self, sx: f64, sy: f64) -> Quadratic {
         let c = &self.0;
-        Quadratic([
-            c[0],
-            c[1] * sx,
-            c[2] * sx * sx,
-            c[3] * sy,
-            c[4] * sx * sy,
-            c[5] * sy * sy,
-        ])
+        Quadratic([c[0], c[1] * sx, c[2] * sx * sx, c[3] * sy, c[4] * sx * sy, c[5] * sy * sy])
     }
 
     /// Substitute `x = u + t v, y = v`.
     fn sheared(&self, t: f64) -> Quadratic {
         let c = &self.0;
-        Quadratic([
-            c[0],
-            c[1],
-            c[2],
-            c[3] + c[1] * t,
-            c[4] + 2.0 * c[2] * t,
-            c[5] + c[4] * t + c[2] * t * t,
-        ])
+        Quadratic([c[0], c[1], c[2], c[3] + c[1] * t, c[4] + 2.0 * c[2] * t, c[5] + c[4] * t + c[2] * t * t])
     }
 }
 
@@ -190,11 +173,7 @@ pub fn solve(p: &Quadratic, q: &Quadratic) -> Result<Solution, SolveError> {
     for (e, eq) in [p, q].iter().enumerate() {
         for (i, &c) in eq.0.iter().enumerate() {
             if !c.is_finite() {
-                return Err(SolveError::NonFinite {
-                    equation: e,
-                    index: i,
-                    value: c,
-                });
+                return Err(SolveError::NonFinite { equation: e, index: i, value: c });
             }
         }
     }
@@ -217,8 +196,7 @@ pub fn solve(p: &Quadratic, q: &Quadratic) -> Result<Solution, SolveError> {
         let n = (l[1] * l[1] + l[2] * l[2]).sqrt();
         *line = [l[0] / n, l[1] / n, l[2] / n];
     }
-    sol.roots
-        .sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    sol.roots.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     Ok(sol)
 }
 
@@ -279,41 +257,23 @@ fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
     let (dp, dq) = (p.degree(), q.degree());
     if p.is_zero() || q.is_zero() {
         return if (p.is_zero() && q.is_zero()) || dp.max(dq) > 0 {
-            Solution {
-                roots: vec![],
-                verdict: Verdict::Curve,
-            }
+            Solution { roots: vec![], verdict: Verdict::Curve }
         } else {
-            Solution {
-                roots: vec![],
-                verdict: Verdict::Inconsistent,
-            }
+            Solution { roots: vec![], verdict: Verdict::Inconsistent }
         };
     }
     if dp == 0 || dq == 0 {
         // a non-zero constant equation: no solution
-        return Solution {
-            roots: vec![],
-            verdict: Verdict::Inconsistent,
-        };
+        return Solution { roots: vec![], verdict: Verdict::Inconsistent };
     }
     if proportional(p, q) {
-        return Solution {
-            roots: vec![],
-            verdict: Verdict::Curve,
-        };
+        return Solution { roots: vec![], verdict: Verdict::Curve };
     }
     if dp == 1 && dq == 1 {
         return lines(p, q);
     }
     // 2. generic position
-    let shears = [
-        0.0,
-        0.414_213_562_373_095_1,
-        -0.732_050_807_568_877_2,
-        1.236_067_977_499_79,
-        -1.618_033_988_749_895,
-    ];
+    let shears = [0.0, 0.414_213_562_373_095_1, -0.732_050_807_568_877_2, 1.236_067_977_499_79, -1.618_033_988_749_895];
     let mut best = (f64::NEG_INFINITY, 0.0);
     for &t in &shears {
         let mut score = f64::INFINITY;
@@ -368,12 +328,7 @@ fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
         }
     }
     let finite_with_multiplicity = deg;
-    Solution {
-        roots,
-        verdict: Verdict::Isolated {
-            at_infinity: bezout.saturating_sub(finite_with_multiplicity),
-        },
-    }
+    Solution { roots, verdict: Verdict::Isolated { at_infinity: bezout.saturating_sub(finite_with_multiplicity) } }
 }
 
 /// Two lines.
@@ -383,27 +338,17 @@ fn lines(p: &Quadratic, q: &Quadratic) -> Solution {
     let det = a * e - b * d;
     if det.abs() <= 1e-14 * (a.abs() + b.abs()) * (d.abs() + e.abs()) {
         // parallel and distinct (proportional lines were handled before): they meet at infinity
-        return Solution {
-            roots: vec![],
-            verdict: Verdict::Isolated { at_infinity: 1 },
-        };
+        return Solution { roots: vec![], verdict: Verdict::Isolated { at_infinity: 1 } };
     }
     let x = (-c * e + b * f) / det;
     let y = (-a * f + c * d) / det;
     let (x, y) = newton(p, q, x, y).unwrap_or((x, y));
-    Solution {
-        roots: vec![describe(p, q, x, y)],
-        verdict: Verdict::Isolated { at_infinity: 0 },
-    }
+    Solution { roots: vec![describe(p, q, x, y)], verdict: Verdict::Isolated { at_infinity: 0 } }
 }
 
 fn same(a: &Root, b: &Root) -> bool {
     let tol = 1e-7 * (1.0 + a.x.abs().max(b.x.abs()) + a.y.abs().max(b.y.abs()));
-    let tol_mult = if a.multiple || b.multiple {
-        1e-4 * (1.0 + a.x.abs() + a.y.abs())
-    } else {
-        tol
-    };
+    let tol_mult = if a.multiple || b.multiple { 1e-4 * (1.0 + a.x.abs() + a.y.abs()) } else { tol };
     (a.x - b.x).abs() <= tol_mult && (a.y - b.y).abs() <= tol_mult
 }
 
@@ -438,30 +383,18 @@ fn pmul_abs(a: &[f64], b: &[f64]) -> Vec<f64> {
 
 fn psub(a: &[f64], b: &[f64]) -> Vec<f64> {
     let n = a.len().max(b.len());
-    (0..n)
-        .map(|i| a.get(i).copied().unwrap_or(0.0) - b.get(i).copied().unwrap_or(0.0))
-        .collect()
+    (0..n).map(|i| a.get(i).copied().unwrap_or(0.0) - b.get(i).copied().unwrap_or(0.0)).collect()
 }
 
 fn padd(a: &[f64], b: &[f64]) -> Vec<f64> {
     let n = a.len().max(b.len());
-    (0..n)
-        .map(|i| a.get(i).copied().unwrap_or(0.0) + b.get(i).copied().unwrap_or(0.0))
-        .collect()
+    (0..n).map(|i| a.get(i).copied().unwrap_or(0.0) + b.get(i).copied().unwrap_or(0.0)).collect()
 }
 
 /// Resultant in `v` (coefficients of `u⁰..u⁴`) and the magnitude scale of each coefficient.
 fn resultant(p: &Quadratic, q: &Quadratic) -> ([f64; 5], [f64; 5]) {
-    let (a1, b1, c1) = (
-        vec![p.0[5]],
-        vec![p.0[3], p.0[4]],
-        vec![p.0[0], p.0[1], p.0[2]],
-    );
-    let (a2, b2, c2) = (
-        vec![q.0[5]],
-        vec![q.0[3], q.0[4]],
-        vec![q.0[0], q.0[1], q.0[2]],
-    );
+    let (a1, b1, c1) = (vec![p.0[5]], vec![p.0[3], p.0[4]], vec![p.0[0], p.0[1], p.0[2]]);
+    let (a2, b2, c2) = (vec![q.0[5]], vec![q.0[3], q.0[4]], vec![q.0[0], q.0[1], q.0[2]]);
     let x = psub(&pmul(&a1, &c2), &pmul(&a2, &c1));
     let y = psub(&pmul(&a1, &b2), &pmul(&a2, &b1));
     let z = psub(&pmul(&b1, &c2), &pmul(&b2, &c1));
@@ -556,8 +489,7 @@ fn newton(p: &Quadratic, q: &Quadratic, mut x: f64, mut y: f64) -> Option<(f64, 
             break;
         }
         let (nx, ny) = (x - step[0], y - step[1]);
-        let done =
-            step[0].abs() <= 1e-16 * (1.0 + x.abs()) && step[1].abs() <= 1e-16 * (1.0 + y.abs());
+        let done = step[0].abs() <= 1e-16 * (1.0 + x.abs()) && step[1].abs() <= 1e-16 * (1.0 + y.abs());
         x = nx;
         y = ny;
         if done || rel == 0.0 {
@@ -565,8 +497,8 @@ fn newton(p: &Quadratic, q: &Quadratic, mut x: f64, mut y: f64) -> Option<(f64, 
         }
     }
     let (fp, fq) = (p.eval(x, y), q.eval(x, y));
-    let rel = (fp.abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE))
-        .max(fq.abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE));
+    let rel =
+        (fp.abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE)).max(fq.abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE));
     if rel < best.2 {
         best = (x, y, rel);
     }
@@ -581,18 +513,8 @@ pub fn describe(p: &Quadratic, q: &Quadratic, x: f64, y: f64) -> Root {
     let (qx, qy) = q.grad(x, y);
     let np = px.hypot(py);
     let nq = qx.hypot(qy);
-    let crossing = if np == 0.0 || nq == 0.0 {
-        0.0
-    } else {
-        ((px * qy - py * qx) / (np * nq)).abs().min(1.0)
-    };
-    Root {
-        x,
-        y,
-        residual: [rp, rq],
-        crossing,
-        multiple: crossing < 1e-6,
-    }
+    let crossing = if np == 0.0 || nq == 0.0 { 0.0 } else { ((px * qy - py * qx) / (np * nq)).abs().min(1.0) };
+    Root { x, y, residual: [rp, rq], crossing, multiple: crossing < 1e-6 }
 }
 
 /// `R ≡ 0` without proportional equations: the conics share a line. Find it,
@@ -600,13 +522,7 @@ pub fn describe(p: &Quadratic, q: &Quadratic, x: f64, y: f64) -> Root {
 fn shared_line(p: &Quadratic, q: &Quadratic) -> Solution {
     // points of P on a few fixed probe lines that also satisfy Q lie on the common component
     let mut pts: Vec<(f64, f64)> = Vec::new();
-    let probes = [
-        (0.3, 1.0, 0.7),
-        (-1.1, 0.6, 1.0),
-        (0.5, -0.9, 0.45),
-        (1.7, 0.2, -1.0),
-        (-0.4, -1.3, 0.8),
-    ];
+    let probes = [(0.3, 1.0, 0.7), (-1.1, 0.6, 1.0), (0.5, -0.9, 0.45), (1.7, 0.2, -1.0), (-0.4, -1.3, 0.8)];
     for &(x0, dx, dy) in &probes {
         // P(x0 + s dx, s dy) as a quadratic in s
         let (c0, c1, c2) = along(p, x0, 0.0, dx, dy);
@@ -630,10 +546,7 @@ fn shared_line(p: &Quadratic, q: &Quadratic) -> Solution {
         }
     }
     let Some(((x1, y1), (x2, y2))) = line else {
-        return Solution {
-            roots: vec![],
-            verdict: Verdict::Curve,
-        };
+        return Solution { roots: vec![], verdict: Verdict::Curve };
     };
     let (l1, l2) = (y2 - y1, x1 - x2);
     let n = l1.hypot(l2);
@@ -650,10 +563,7 @@ fn shared_line(p: &Quadratic, q: &Quadratic) -> Solution {
             0.0, 0.0, l[2],
         );
         let b = nalgebra::Vector6::from_column_slice(&e.0);
-        let sol = (a.transpose() * a)
-            .lu()
-            .solve(&(a.transpose() * b))
-            .unwrap_or_else(nalgebra::Vector3::zeros);
+        let sol = (a.transpose() * a).lu().solve(&(a.transpose() * b)).unwrap_or_else(nalgebra::Vector3::zeros);
         [sol[0], sol[1], sol[2]]
     };
     let (m, k) = (cofactor(p), cofactor(q));
@@ -662,8 +572,7 @@ fn shared_line(p: &Quadratic, q: &Quadratic) -> Solution {
     if det.abs() > 1e-12 * (m[1].abs() + m[2].abs()) * (k[1].abs() + k[2].abs()) {
         let x = (-m[0] * k[2] + m[2] * k[0]) / det;
         let y = (-m[1] * k[0] + m[0] * k[1]) / det;
-        let on_line = (l[0] + l[1] * x + l[2] * y).abs()
-            <= 1e-9 * (l[0].abs() + (l[1] * x).abs() + (l[2] * y).abs());
+        let on_line = (l[0] + l[1] * x + l[2] * y).abs() <= 1e-9 * (l[0].abs() + (l[1] * x).abs() + (l[2] * y).abs());
         if !on_line {
             if let Some((x, y)) = newton(p, q, x, y) {
                 let r = describe(p, q, x, y);
@@ -673,10 +582,7 @@ fn shared_line(p: &Quadratic, q: &Quadratic) -> Solution {
             }
         }
     }
-    Solution {
-        roots,
-        verdict: Verdict::SharedLine { line: l },
-    }
+    Solution { roots, verdict: Verdict::SharedLine { line: l } }
 }
 
 /// `e(x0 + s dx, y0 + s dy) = c0 + c1 s + c2 s²`.

@@ -16,37 +16,22 @@ fn four_real_points_through_chosen_points() {
     let sol = solve(&combo(&b, 1.0, 0.3), &combo(&b, -0.7, 1.1)).unwrap();
     assert_roots(&sol, &pts, 1e-9);
     assert_eq!(sol.verdict, Verdict::Isolated { at_infinity: 0 });
-    assert!(sol
-        .roots
-        .iter()
-        .all(|r| !r.multiple && r.residual[0] < 1e-14 && r.residual[1] < 1e-14));
+    assert!(sol.roots.iter().all(|r| !r.multiple && r.residual[0] < 1e-14 && r.residual[1] < 1e-14));
 }
 
 #[test]
 fn circle_and_hyperbola_meet_in_four_points() {
     // x² + y² = 4, xy = 1
-    let sol = solve(
-        &q([-4.0, 0.0, 1.0, 0.0, 0.0, 1.0]),
-        &q([-1.0, 0.0, 0.0, 0.0, 1.0, 0.0]),
-    )
-    .unwrap();
+    let sol = solve(&q([-4.0, 0.0, 1.0, 0.0, 0.0, 1.0]), &q([-1.0, 0.0, 0.0, 0.0, 1.0, 0.0])).unwrap();
     let a = ((4.0 + 12f64.sqrt()) / 2.0).sqrt();
     let b = ((4.0 - 12f64.sqrt()) / 2.0).sqrt();
-    assert_roots(
-        &sol,
-        &[(a, 1.0 / a), (-a, -1.0 / a), (b, 1.0 / b), (-b, -1.0 / b)],
-        1e-12,
-    );
+    assert_roots(&sol, &[(a, 1.0 / a), (-a, -1.0 / a), (b, 1.0 / b), (-b, -1.0 / b)], 1e-12);
 }
 
 #[test]
 fn two_real_roots_and_a_complex_pair() {
     // x² + y² = 1 and y = x²: x⁴ + x² - 1 = 0 has x² = (√5 - 1)/2 and a negative x²
-    let sol = solve(
-        &q([-1.0, 0.0, 1.0, 0.0, 0.0, 1.0]),
-        &q([0.0, 0.0, 1.0, -1.0, 0.0, 0.0]),
-    )
-    .unwrap();
+    let sol = solve(&q([-1.0, 0.0, 1.0, 0.0, 0.0, 1.0]), &q([0.0, 0.0, 1.0, -1.0, 0.0, 0.0])).unwrap();
     let u = (5f64.sqrt() - 1.0) / 2.0;
     assert_roots(&sol, &[(u.sqrt(), u), (-u.sqrt(), u)], 1e-12);
     assert_eq!(sol.verdict, Verdict::Isolated { at_infinity: 0 });
@@ -54,11 +39,7 @@ fn two_real_roots_and_a_complex_pair() {
 
 #[test]
 fn disjoint_circles_have_no_real_root_and_meet_at_the_circular_points() {
-    let sol = solve(
-        &q([-1.0, 0.0, 1.0, 0.0, 0.0, 1.0]),
-        &q([8.0, -6.0, 1.0, 0.0, 0.0, 1.0]),
-    )
-    .unwrap();
+    let sol = solve(&q([-1.0, 0.0, 1.0, 0.0, 0.0, 1.0]), &q([8.0, -6.0, 1.0, 0.0, 0.0, 1.0])).unwrap();
     assert!(sol.roots.is_empty(), "{:?}", sol.roots);
     assert_eq!(sol.verdict, Verdict::Isolated { at_infinity: 2 });
 }
@@ -66,11 +47,7 @@ fn disjoint_circles_have_no_real_root_and_meet_at_the_circular_points() {
 #[test]
 fn tangential_double_root_is_found_once_and_flagged() {
     // x² + y² = 1 and y = x² - 1: tangent at (0, -1), crossing at (±1, 0)
-    let sol = solve(
-        &q([-1.0, 0.0, 1.0, 0.0, 0.0, 1.0]),
-        &q([-1.0, 0.0, 1.0, -1.0, 0.0, 0.0]),
-    )
-    .unwrap();
+    let sol = solve(&q([-1.0, 0.0, 1.0, 0.0, 0.0, 1.0]), &q([-1.0, 0.0, 1.0, -1.0, 0.0, 0.0])).unwrap();
     assert_roots(&sol, &[(0.0, -1.0), (1.0, 0.0), (-1.0, 0.0)], 1e-7);
     let double = sol.roots.iter().find(|r| r.y < -0.5).unwrap();
     assert!(double.multiple && double.crossing < 1e-6, "{double:?}");
@@ -80,42 +57,22 @@ fn tangential_double_root_is_found_once_and_flagged() {
 #[test]
 fn two_lines_times_two_lines() {
     // (x - 1)(x + 2) = 0 and (y - 3)(y + 0.5) = 0
-    let sol = solve(
-        &q([-2.0, 1.0, 1.0, 0.0, 0.0, 0.0]),
-        &q([-1.5, 0.0, 0.0, -2.5, 0.0, 1.0]),
-    )
-    .unwrap();
-    assert_roots(
-        &sol,
-        &[(1.0, 3.0), (1.0, -0.5), (-2.0, 3.0), (-2.0, -0.5)],
-        1e-12,
-    );
+    let sol = solve(&q([-2.0, 1.0, 1.0, 0.0, 0.0, 0.0]), &q([-1.5, 0.0, 0.0, -2.5, 0.0, 1.0])).unwrap();
+    assert_roots(&sol, &[(1.0, 3.0), (1.0, -0.5), (-2.0, 3.0), (-2.0, -0.5)], 1e-12);
 }
 
 #[test]
 fn parallel_lines_meet_at_infinity() {
     // (x - 1)(x - 2) = 0 and (x - 3)(y - 1) = 0: (1, 1), (2, 1); x = 1, 2 ∥ x = 3
-    let sol = solve(
-        &q([2.0, -3.0, 1.0, 0.0, 0.0, 0.0]),
-        &q([3.0, -1.0, 0.0, -3.0, 1.0, 0.0]),
-    )
-    .unwrap();
+    let sol = solve(&q([2.0, -3.0, 1.0, 0.0, 0.0, 0.0]), &q([3.0, -1.0, 0.0, -3.0, 1.0, 0.0])).unwrap();
     assert_roots(&sol, &[(1.0, 1.0), (2.0, 1.0)], 1e-12);
     assert_eq!(sol.verdict, Verdict::Isolated { at_infinity: 2 });
     // two parallel lines in each equation: no finite solution at all
-    let sol = solve(
-        &q([2.0, -3.0, 1.0, 0.0, 0.0, 0.0]),
-        &q([-15.0, 2.0, 1.0, 0.0, 0.0, 0.0]),
-    )
-    .unwrap();
+    let sol = solve(&q([2.0, -3.0, 1.0, 0.0, 0.0, 0.0]), &q([-15.0, 2.0, 1.0, 0.0, 0.0, 0.0])).unwrap();
     assert!(sol.roots.is_empty());
     assert_eq!(sol.verdict, Verdict::Isolated { at_infinity: 4 });
     // two parallel lines (degree one)
-    let sol = solve(
-        &q([1.0, 1.0, 0.0, 1.0, 0.0, 0.0]),
-        &q([-2.0, 2.0, 0.0, 2.0, 0.0, 0.0]),
-    )
-    .unwrap();
+    let sol = solve(&q([1.0, 1.0, 0.0, 1.0, 0.0, 0.0]), &q([-2.0, 2.0, 0.0, 2.0, 0.0, 0.0])).unwrap();
     assert!(sol.roots.is_empty());
     assert_eq!(sol.verdict, Verdict::Isolated { at_infinity: 1 });
 }
@@ -126,14 +83,9 @@ fn a_shared_line_is_reported_with_the_isolated_point_off_it() {
     let p = q([0.0, 1.0, 1.0, -1.0, -1.0, 0.0]);
     let qq = q([0.0, -2.0, 0.0, 2.0, 1.0, -1.0]);
     let sol = solve(&p, &qq).unwrap();
-    let Verdict::SharedLine { line } = sol.verdict else {
-        panic!("{:?}", sol.verdict)
-    };
+    let Verdict::SharedLine { line } = sol.verdict else { panic!("{:?}", sol.verdict) };
     // the line x - y = 0: l0 = 0, (l1, l2) ∝ (1, -1)
-    assert!(
-        line[0].abs() < 1e-12 && (line[1] + line[2]).abs() < 1e-12,
-        "{line:?}"
-    );
+    assert!(line[0].abs() < 1e-12 && (line[1] + line[2]).abs() < 1e-12, "{line:?}");
     assert_roots(&sol, &[(-1.0, 2.0)], 1e-12);
 }
 
@@ -145,12 +97,7 @@ fn proportional_equations_are_a_curve() {
     assert_eq!(sol.verdict, Verdict::Curve);
     assert!(sol.roots.is_empty());
     assert_eq!(solve(&p, &q([0.0; 6])).unwrap().verdict, Verdict::Curve);
-    assert_eq!(
-        solve(&q([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]), &p)
-            .unwrap()
-            .verdict,
-        Verdict::Inconsistent
-    );
+    assert_eq!(solve(&q([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]), &p).unwrap().verdict, Verdict::Inconsistent);
 }
 
 #[test]
@@ -173,19 +120,11 @@ fn non_finite_input_is_an_error() {
     let good = q([1.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
     assert!(matches!(
         solve(&q([f64::NAN, 0.0, 0.0, 0.0, 0.0, 1.0]), &good),
-        Err(SolveError::NonFinite {
-            equation: 0,
-            index: 0,
-            ..
-        })
+        Err(SolveError::NonFinite { equation: 0, index: 0, .. })
     ));
     assert!(matches!(
         solve(&good, &q([0.0, 0.0, f64::INFINITY, 0.0, 0.0, 1.0])),
-        Err(SolveError::NonFinite {
-            equation: 1,
-            index: 2,
-            ..
-        })
+        Err(SolveError::NonFinite { equation: 1, index: 2, .. })
     ));
 }
 

@@ -49,8 +49,7 @@ fn matches(found: &[(f64, f64)], want: &[(f64, f64)], tol: f64) -> Result<(), St
     // other one, whose error is measured against 1e-4 of the point's size
     let close = |a: (f64, f64), b: (f64, f64)| {
         let size = b.0.abs().max(b.1.abs());
-        (a.0 - b.0).abs() <= tol * (b.0.abs() + 1e-4 * size)
-            && (a.1 - b.1).abs() <= tol * (b.1.abs() + 1e-4 * size)
+        (a.0 - b.0).abs() <= tol * (b.0.abs() + 1e-4 * size) && (a.1 - b.1).abs() <= tol * (b.1.abs() + 1e-4 * size)
     };
     for w in want {
         if !found.iter().any(|f| close(*f, *w)) {

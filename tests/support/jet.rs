@@ -8,12 +8,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// What the reference computation needs of a number type.
 pub trait Scalar:
-    Copy
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
 {
     /// A constant.
     fn cst(x: f64) -> Self;
@@ -49,28 +44,15 @@ pub struct Jet<T> {
 impl<T: Scalar> Jet<T> {
     pub fn constant(v: T) -> Self {
         let z = T::cst(0.0);
-        Jet {
-            v,
-            d1: z,
-            d2: z,
-            d11: z,
-            d12: z,
-            d22: z,
-        }
+        Jet { v, d1: z, d2: z, d11: z, d12: z, d22: z }
     }
     /// The first variable at value `v`.
     pub fn var1(v: T) -> Self {
-        Jet {
-            d1: T::cst(1.0),
-            ..Self::constant(v)
-        }
+        Jet { d1: T::cst(1.0), ..Self::constant(v) }
     }
     /// The second variable at value `v`.
     pub fn var2(v: T) -> Self {
-        Jet {
-            d2: T::cst(1.0),
-            ..Self::constant(v)
-        }
+        Jet { d2: T::cst(1.0), ..Self::constant(v) }
     }
     /// Compose with a scalar function given its value and first two derivatives at `self.v`.
     fn chain(self, h0: T, h1: T, h2: T) -> Self {
@@ -84,14 +66,7 @@ impl<T: Scalar> Jet<T> {
         }
     }
     pub fn scale(self, k: T) -> Self {
-        Jet {
-            v: self.v * k,
-            d1: self.d1 * k,
-            d2: self.d2 * k,
-            d11: self.d11 * k,
-            d12: self.d12 * k,
-            d22: self.d22 * k,
-        }
+        Jet { v: self.v * k, d1: self.d1 * k, d2: self.d2 * k, d11: self.d11 * k, d12: self.d12 * k, d22: self.d22 * k }
     }
 }
 
@@ -126,14 +101,7 @@ impl<T: Scalar> Sub for Jet<T> {
 impl<T: Scalar> Neg for Jet<T> {
     type Output = Self;
     fn neg(self) -> Self {
-        Jet {
-            v: -self.v,
-            d1: -self.d1,
-            d2: -self.d2,
-            d11: -self.d11,
-            d12: -self.d12,
-            d22: -self.d22,
-        }
+        Jet { v: -self.v, d1: -self.d1, d2: -self.d2, d11: -self.d11, d12: -self.d12, d22: -self.d22 }
     }
 }
 

@@ -62,12 +62,7 @@ pub struct Config {
 
 impl Default for Config {
     fn default() -> Self {
-        Config {
-            nt: 96,
-            na: 40,
-            ninner: 40,
-            w1: 0.37,
-        }
+        Config { nt: 96, na: 40, ninner: 40, w1: 0.37 }
     }
 }
 
@@ -81,14 +76,8 @@ pub fn golub_welsch(n: usize) -> Vec<(f64, f64)> {
         j[(k - 1, k)] = beta;
     }
     let eig = nalgebra::SymmetricEigen::new(j);
-    let mut out: Vec<(f64, f64)> = (0..n)
-        .map(|i| {
-            (
-                (eig.eigenvalues[i] + 1.0) / 2.0,
-                eig.eigenvectors[(0, i)].powi(2),
-            )
-        })
-        .collect();
+    let mut out: Vec<(f64, f64)> =
+        (0..n).map(|i| ((eig.eigenvalues[i] + 1.0) / 2.0, eig.eigenvectors[(0, i)].powi(2))).collect();
     out.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
     out
 }
@@ -105,17 +94,13 @@ fn k(x: f64) -> Out {
 fn centreline(tail: &Tail, body: &Body, a: Out, t: Out, inner: &[(f64, f64)]) -> (Out, Out) {
     let w0 = 2.0 * PI * body.f;
     match *tail {
-        Tail::Rigid {
-            theta_b, theta_0, ..
-        } => {
+        Tail::Rigid { theta_b, theta_0, .. } => {
             let (s, _) = sc(t.scale(In::cst(w0)));
             let theta = k(theta_b) + s.scale(In::cst(theta_0));
             let (st, ct) = sc(theta);
             (a * st, k(-body.c) - a * ct)
         }
-        Tail::Curvature {
-            kappa_b, kappa_0, ..
-        } => {
+        Tail::Curvature { kappa_b, kappa_0, .. } => {
             let (s, _) = sc(t.scale(In::cst(w0)));
             let kappa = k(kappa_b) + s.scale(In::cst(kappa_0));
             // p'(a) = (0, -c) + ∫_0^a (sin κa', -cos κa') da', a' = a ξ
@@ -160,8 +145,7 @@ pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
         };
         // eqs. 3-4 and the pieces of eq. 1, 2 (all divided by m)
         let kinematics = |x: Out, z: Out| {
-            let (xa, za, xt, zt, xat, zat, xtt, ztt) =
-                (x.d1, z.d1, x.d2, z.d2, x.d12, z.d12, x.d22, z.d22);
+            let (xa, za, xt, zt, xat, zat, xtt, ztt) = (x.d1, z.d1, x.d2, z.d2, x.d12, z.d12, x.d22, z.d22);
             let it = (-xa, -za);
             let inn = (za, -xa);
             let u = xt * it.0 + zt * it.1;

@@ -29,24 +29,8 @@ pub fn conics_through(points: &[(f64, f64)], extra: &[[f64; 6]]) -> Vec<[f64; 6]
     let k = 6 - rows.len();
     // the smallest singular values' right vectors span the null space
     let mut idx: Vec<usize> = (0..6).collect();
-    idx.sort_by(|&a, &b| {
-        svd.singular_values[a]
-            .partial_cmp(&svd.singular_values[b])
-            .unwrap()
-    });
-    idx[..k]
-        .iter()
-        .map(|&i| {
-            [
-                vt[(i, 0)],
-                vt[(i, 1)],
-                vt[(i, 2)],
-                vt[(i, 3)],
-                vt[(i, 4)],
-                vt[(i, 5)],
-            ]
-        })
-        .collect()
+    idx.sort_by(|&a, &b| svd.singular_values[a].partial_cmp(&svd.singular_values[b]).unwrap());
+    idx[..k].iter().map(|&i| [vt[(i, 0)], vt[(i, 1)], vt[(i, 2)], vt[(i, 3)], vt[(i, 4)], vt[(i, 5)]]).collect()
 }
 
 /// A combination `s·b0 + t·b1` of two basis conics.
@@ -65,15 +49,9 @@ pub fn assert_roots(sol: &Solution, expected: &[(f64, f64)], tol: f64) {
         (a.0 - b.0).abs() <= tol * (1.0 + b.0.abs()) && (a.1 - b.1).abs() <= tol * (1.0 + b.1.abs())
     };
     for e in expected {
-        assert!(
-            found.iter().any(|f| close(*f, *e)),
-            "root {e:?} not found; found {found:?}"
-        );
+        assert!(found.iter().any(|f| close(*f, *e)), "root {e:?} not found; found {found:?}");
     }
     for f in &found {
-        assert!(
-            expected.iter().any(|e| close(*f, *e)),
-            "extra root {f:?}; expected {expected:?}"
-        );
+        assert!(expected.iter().any(|e| close(*f, *e)), "extra root {f:?}; expected {expected:?}");
     }
 }

@@ -1,0 +1,92 @@
+//! Steady turns from the generated coefficients.
+
+use fishturn::coefficients::{coefficients, Coefficients};
+use fishturn::gait;
+use fishturn::turns::{stability, steady_turns, Direction, Stability};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+fn rigid_at(theta_b: f64) -> Coefficients {
+    let g = gait::find("rigid").unwrap();
+    let mut v = g.preset("tan2010-sim").unwrap();
+    v[g.index("theta_b").unwrap()] = theta_b;
+    coefficients(g, &v)
+}
+
+#[test]
+fn the_rigid_tails_forward_turn_tightens_with_bias() {
+    let mut last = f64::INFINITY;
+    for deg in (2..=40).step_by(2) {
+        let c = rigid_at(deg as f64 * DEG);
+        let report = steady_turns(&c, 1.0).unwrap();
+        let forward: Vec<_> = report.roots.iter().filter(|t| t.physical).collect();
+        assert_eq!(forward.len(), 1, "bias {deg}°: {:?}", report.roots);
+        let t = forward[0];
+        let r = t.radius.unwrap().abs();
+        assert!(r < last, "bias {deg}°: |R| = {r} does not decrease (previous {last})");
+        assert_eq!(t.direction, Direction::TowardBias);
+        assert_eq!(t.stability, Stability::Stable);
+        assert!(t.residual < 1e-14);
+        // it is a root of both balance equations
+        assert!(c.force(t.omega1, t.v).abs() < 1e-15 && c.moment(t.omega1, t.v).abs() < 1e-15);
+        last = r;
+    }
+}
+
+#[test]
+fn zero_bias_gives_straight_swimming_at_the_lighthill_speed() {
+    let c = rigid_at(0.0);
+    let report = steady_turns(&c, 0.0).unwrap();
+    // the moment equation factors as ω1 (A1 + A4 v) = 0: on ω1 = 0 the force balance gives v = ±U
+    let u = (-c.a[0] / c.a[5]).sqrt();
+    let straight: Vec<_> = report.roots.iter().filter(|t| t.direction == Direction::Straight).collect();
+    assert_eq!(straight.len(), 2, "{:?}", report.roots);
+    assert!(straight
+        .iter()
+        .any(|t| t.physical && (t.v - u).abs() < 1e-14 * u && t.radius.is_none() && t.period.is_none()));
+    assert!(straight.iter().any(|t| !t.physical && (t.v + u).abs() < 1e-14 * u));
+    // the other factor, v = -A1/A4, meets the force conic where a0 + a2 ω² + a5 v² = 0
+    let vs = -c.big_a[1] / c.big_a[4];
+    let w2 = -(c.a[0] + c.a[5] * vs * vs) / c.a[2];
+    let spinning: Vec<_> = report.roots.iter().filter(|t| t.direction != Direction::Straight).collect();
+    if w2 > 0.0 {
+        assert_eq!(spinning.len(), 2, "{:?}", report.roots);
+    } else {
+        assert!(spinning.is_empty(), "{:?}", report.roots);
+    }
+}
+
+#[test]
+fn zero_bias_spinning_solutions_are_reported_and_classified() {
+    // a longer, faster tail on a light, undamped body: the spinning branch v = -A1/A4 is real
+    let g = gait::find("rigid").unwrap();
+    let mut v = g.preset("tan2010-sim").unwrap();
+    for (k, x) in [("theta_b", 0.0), ("theta_0", 40.0 * DEG), ("gamma", 2.5e-3), ("Cd", 0.5)] {
+        v[g.index(k).unwrap()] = x;
+    }
+    let c = coefficients(g, &v);
+    let report = steady_turns(&c, 0.0).unwrap();
+    let vs = -c.big_a[1] / c.big_a[4];
+    let w2 = -(c.a[0] + c.a[5] * vs * vs) / c.a[2];
+    assert!(w2 > 0.0, "the test point should have real spinning solutions");
+    let spinning: Vec<_> = report.roots.iter().filter(|t| t.direction != Direction::Straight).collect();
+    assert_eq!(spinning.len(), 2, "{:?}", report.roots);
+    for t in spinning {
+        assert!((t.omega1.abs() - w2.sqrt()).abs() < 1e-12 * w2.sqrt() && (t.v - vs).abs() < 1e-12 * vs.abs());
+        assert_eq!(t.stability, stability(&c, t.omega1, t.v));
+    }
+}
+
+#[test]
+fn stability_classes_follow_the_jacobian() {
+    // F = -v + 1 - ω², G = -ω: at (0, 1) J = [[-1, 0], [0, -1]]: stable
+    let c = Coefficients { a: [1.0, 0.0, -1.0, -1.0, 0.0, 0.0], big_a: [0.0, -1.0, 0.0, 0.0, 0.0, 0.0] };
+    assert_eq!(stability(&c, 0.0, 1.0), Stability::Stable);
+    let neg = Coefficients { a: c.a.map(|x| -x), big_a: c.big_a.map(|x| -x) };
+    assert_eq!(stability(&neg, 0.0, 1.0), Stability::Unstable);
+    let saddle = Coefficients { a: c.a, big_a: neg.big_a };
+    assert_eq!(stability(&saddle, 0.0, 1.0), Stability::Saddle);
+    // J = [[-1, 1], [-3, 1]]: det = 2 > 0, mixed diagonal
+    let mixed = Coefficients { a: [0.0, 1.0, 0.0, -1.0, 0.0, 0.0], big_a: [0.0, 1.0, 0.0, -3.0, 0.0, 0.0] };
+    assert_eq!(stability(&mixed, 0.0, 0.0), Stability::DependsOnInertia);
+}
