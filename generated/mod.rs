@@ -2,10 +2,16 @@
 
 //! Code generated from `gaits/*.toml`, one module per gait.
 
+/// Generated from `gaits/composite.toml`.
+pub mod composite;
 /// Generated from `gaits/curvature.toml`.
 pub mod curvature;
+/// Generated from `gaits/harmonic.toml`.
+pub mod harmonic;
 /// Generated from `gaits/rigid.toml`.
 pub mod rigid;
+/// Generated from `gaits/twolink.toml`.
+pub mod twolink;
 
 /// Every built-in gait, in name order.
-pub static GAITS: &[crate::gait::GaitSpec] = &[curvature::SPEC, rigid::SPEC];
+pub static GAITS: &[crate::gait::GaitSpec] = &[composite::SPEC, curvature::SPEC, harmonic::SPEC, rigid::SPEC, twolink::SPEC];

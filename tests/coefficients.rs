@@ -183,3 +183,138 @@ fn symmetric_gaits_have_vanishing_odd_coefficients() {
         assert!(c[0] > 0.0, "{name}: an oscillating tail produces thrust at rest (a0 > 0)");
     }
 }
+
+#[test]
+fn harmonic_composite_and_twolink_match_the_reference_across_their_boxes() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0003);
+    let mut worst = 0.0f64;
+    for name in ["harmonic", "composite", "twolink"] {
+        let g = gait::find(name).unwrap();
+        let cases = if name == "composite" { 14 } else { 20 };
+        for i in 0..cases {
+            let mut set = random_body(&mut rng).to_vec();
+            let deg = |r: &mut ChaCha8Rng, lo: f64, hi: f64| sample(r, lo, hi) * DEG;
+            let tail = match name {
+                "harmonic" => {
+                    let (l, tb, t0, t2, p2) = (
+                        sample(&mut rng, 0.02, 0.2),
+                        deg(&mut rng, -60.0, 60.0),
+                        deg(&mut rng, 0.0, 60.0),
+                        deg(&mut rng, -30.0, 30.0),
+                        deg(&mut rng, -180.0, 180.0),
+                    );
+                    set.extend([("L", l), ("theta_b", tb), ("theta_0", t0), ("theta_2", t2), ("phi_2", p2)]);
+                    Tail::Harmonic { l, theta_b: tb, theta_0: t0, theta_2: t2, phi_2: p2 }
+                }
+                "composite" => {
+                    // include kappa touching and crossing zero
+                    let kb = if i < 2 { 0.0 } else { sample(&mut rng, -50.0, 50.0) };
+                    let k0 = if i == 1 { kb.abs() + 5.0 } else { sample(&mut rng, -50.0, 50.0) };
+                    let (l, tb, t0, psi) =
+                        (0.08, deg(&mut rng, -60.0, 60.0), deg(&mut rng, 0.0, 60.0), deg(&mut rng, -180.0, 180.0));
+                    set.extend([
+                        ("L", l),
+                        ("theta_b", tb),
+                        ("theta_0", t0),
+                        ("kappa_b", kb),
+                        ("kappa_0", k0),
+                        ("psi", psi),
+                    ]);
+                    Tail::Composite { l, theta_b: tb, theta_0: t0, kappa_b: kb, kappa_0: k0, psi }
+                }
+                _ => {
+                    let (l1, l2) = (sample(&mut rng, 0.01, 0.1), sample(&mut rng, 0.01, 0.1));
+                    let link1 = [deg(&mut rng, -60.0, 60.0), deg(&mut rng, 0.0, 60.0), deg(&mut rng, -180.0, 180.0)];
+                    let link2 = [deg(&mut rng, -60.0, 60.0), deg(&mut rng, 0.0, 60.0), deg(&mut rng, -180.0, 180.0)];
+                    set.extend([
+                        ("L1", l1),
+                        ("L2", l2),
+                        ("theta1_b", link1[0]),
+                        ("theta1_0", link1[1]),
+                        ("phi_1", link1[2]),
+                        ("theta2_b", link2[0]),
+                        ("theta2_0", link2[1]),
+                        ("phi_2", link2[2]),
+                    ]);
+                    Tail::TwoLink { l1, l2, link1, link2 }
+                }
+            };
+            let v = values(g, &set);
+            let gen = (g.coefficients)(&v);
+            let cfg = if name == "composite" {
+                Config { nt: 128, na: 40, ninner: 40, w1: 0.37 }
+            } else {
+                Config { nt: 96, na: 24, ninner: 4, w1: 0.37 }
+            };
+            let r = reference::coefficients(&tail, &body_of(g, &v), &cfg);
+            worst = worst.max(check(&format!("{name} {set:?}"), &gen, &r));
+        }
+    }
+    println!("harmonic/composite/twolink: worst error as a fraction of the tolerance: {worst:.2e}");
+}
+
+fn max_diff(a: &[f64; 12], b: &[f64; 12]) -> f64 {
+    let mut worst = 0.0f64;
+    for eq in 0..2 {
+        let s = (0..6).map(|k| b[eq * 6 + k].abs()).fold(0.0, f64::max);
+        for k in 0..6 {
+            worst = worst.max((a[eq * 6 + k] - b[eq * 6 + k]).abs() / s);
+        }
+    }
+    worst
+}
+
+#[test]
+fn new_gaits_reduce_to_the_paper_gaits() {
+    let (rigid, curv) = (gait::find("rigid").unwrap(), gait::find("curvature").unwrap());
+    let (harm, comp, two) =
+        (gait::find("harmonic").unwrap(), gait::find("composite").unwrap(), gait::find("twolink").unwrap());
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..10 {
+        let body = random_body(&mut rng).to_vec();
+        let (tb, t0) = (sample(&mut rng, -60.0, 60.0) * DEG, sample(&mut rng, 0.0, 60.0) * DEG);
+        let l = sample(&mut rng, 0.02, 0.2);
+        let with = |extra: &[(&'static str, f64)]| {
+            let mut s = body.clone();
+            s.extend_from_slice(extra);
+            s
+        };
+        let r = (rigid.coefficients)(&values(rigid, &with(&[("L", l), ("theta_b", tb), ("theta_0", t0)])));
+        // harmonic with theta_2 = 0 is rigid
+        let h = (harm.coefficients)(&values(
+            harm,
+            &with(&[("L", l), ("theta_b", tb), ("theta_0", t0), ("theta_2", 0.0), ("phi_2", 1.0)]),
+        ));
+        assert!(max_diff(&h, &r) < 1e-14, "harmonic vs rigid: {h:?} {r:?}");
+        // composite with kappa = 0 is rigid
+        let c = (comp.coefficients)(&values(
+            comp,
+            &with(&[("L", l), ("theta_b", tb), ("theta_0", t0), ("kappa_b", 0.0), ("kappa_0", 0.0), ("psi", 0.7)]),
+        ));
+        assert!(max_diff(&c, &r) < 1e-14, "composite vs rigid: {c:?} {r:?}");
+        // two equal links are one rigid tail of length L1 + L2
+        let l1 = sample(&mut rng, 0.1, 0.9) * l;
+        let t = (two.coefficients)(&values(
+            two,
+            &with(&[
+                ("L1", l1),
+                ("L2", l - l1),
+                ("theta1_b", tb),
+                ("theta1_0", t0),
+                ("phi_1", 0.0),
+                ("theta2_b", tb),
+                ("theta2_0", t0),
+                ("phi_2", 0.0),
+            ]),
+        ));
+        assert!(max_diff(&t, &r) < 1e-13, "twolink vs rigid: {t:?} {r:?}");
+        // composite with a still base (theta = 0, psi = 0) is the curvature tail
+        let (kb, k0) = (sample(&mut rng, -50.0, 50.0), sample(&mut rng, -50.0, 50.0));
+        let cv = (curv.coefficients)(&values(curv, &with(&[("L", 0.08), ("kappa_b", kb), ("kappa_0", k0)])));
+        let cc = (comp.coefficients)(&values(
+            comp,
+            &with(&[("L", 0.08), ("theta_b", 0.0), ("theta_0", 0.0), ("kappa_b", kb), ("kappa_0", k0), ("psi", 0.0)]),
+        ));
+        assert!(max_diff(&cc, &cv) < 1e-13, "composite vs curvature: {cc:?} {cv:?}");
+    }
+}

@@ -49,6 +49,56 @@ fn corners(name: &str) -> Vec<Vec<(&'static str, f64)>> {
             }
             out
         }
+        "harmonic" => {
+            let mut out = Vec::new();
+            for t0 in [0.0, 60.0] {
+                for t2 in [-30.0, 0.0, 30.0] {
+                    for p2 in [0.0, 90.0] {
+                        out.push(vec![
+                            ("theta_b", 60.0 * DEG),
+                            ("theta_0", t0 * DEG),
+                            ("theta_2", t2 * DEG),
+                            ("phi_2", p2 * DEG),
+                        ]);
+                    }
+                }
+            }
+            out
+        }
+        "composite" => {
+            let mut out = Vec::new();
+            for tb in [-60.0, 60.0] {
+                for t0 in [0.0, 60.0] {
+                    for (kb, k0) in [(-50.0, 50.0), (50.0, 50.0), (0.0, 0.0), (50.0, -50.0)] {
+                        out.push(vec![
+                            ("L", 0.08),
+                            ("theta_b", tb * DEG),
+                            ("theta_0", t0 * DEG),
+                            ("kappa_b", kb),
+                            ("kappa_0", k0),
+                            ("psi", 1.0),
+                        ]);
+                    }
+                }
+            }
+            out
+        }
+        "twolink" => {
+            let mut out = Vec::new();
+            for t1 in [0.0, 60.0] {
+                for t2 in [0.0, 60.0] {
+                    for p in [0.0, 180.0] {
+                        out.push(vec![
+                            ("theta1_b", 60.0 * DEG),
+                            ("theta1_0", t1 * DEG),
+                            ("theta2_0", t2 * DEG),
+                            ("phi_2", p * DEG),
+                        ]);
+                    }
+                }
+            }
+            out
+        }
         other => panic!("no accuracy box declared for gait `{other}`"),
     }
 }

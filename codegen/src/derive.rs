@@ -42,7 +42,7 @@
 
 use std::collections::BTreeSet;
 
-use symbolica::atom::{Atom, AtomCore, AtomView};
+use symbolica::atom::{Atom, AtomCore};
 
 use crate::error::CodegenError;
 use crate::gait::{Centreline, Gait};
@@ -105,6 +105,14 @@ struct Vec2 {
     z: Atom,
 }
 
+/// A smooth piece of the centreline: position, unit tangent, velocity, length.
+struct Piece {
+    p: Vec2,
+    tangent: Vec2,
+    pdot: Vec2,
+    length: Atom,
+}
+
 fn dot(p: &Vec2, q: &Vec2) -> Atom {
     &p.x * &q.x + &p.z * &q.z
 }
@@ -125,6 +133,7 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     let mut time = Vec::new();
     for (name, loc) in &gait.time {
         let value = parse_checked(loc, &format!("time function `{name}`"), &time_allowed)?;
+        check_periodic(gait, name, loc, &value)?;
         let rate = (&omega0 * value.derivative(s)).expand();
         time.push(TimeFunction { name: name.clone(), value, rate });
     }
@@ -159,17 +168,53 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     };
 
     let mut kinematics = Vec::new();
-    let (p, tangent, pdot, needs_gauss) = match &gait.centreline {
-        Centreline::ClosedForm { x, z } => {
-            let px = parse_checked(x, "centreline x", &shape_allowed)?;
-            let pz = parse_checked(z, "centreline z", &shape_allowed)?;
-            let sx = px.derivative(a_sym);
-            let sz = pz.derivative(a_sym);
-            let p = Vec2 { x: px, z: pz };
-            let pdot = Vec2 { x: rate_of(&p.x), z: rate_of(&p.z) };
-            kinematics.push(("x'".into(), p.x.clone()));
-            kinematics.push(("z'".into(), p.z.clone()));
-            (p, Vec2 { x: sx, z: sz }, pdot, false)
+    let (pieces, needs_gauss) = match &gait.centreline {
+        Centreline::ClosedForm(segments) => {
+            let mut pieces = Vec::new();
+            let mut previous_end: Option<(Atom, Atom)> = None;
+            for (i, seg) in segments.iter().enumerate() {
+                let what = |c: &str| {
+                    if segments.len() == 1 {
+                        format!("centreline {c}")
+                    } else {
+                        format!("centreline segment {}, {c}", i + 1)
+                    }
+                };
+                let px = parse_checked(&seg.x, &what("x"), &shape_allowed)?;
+                let pz = parse_checked(&seg.z, &what("z"), &shape_allowed)?;
+                let len = parse_checked(&seg.length, &what("length"), &params)?;
+                let sx = px.derivative(a_sym);
+                let sz = pz.derivative(a_sym);
+                // inextensible: |∂p'/∂a|² = 1
+                let stretch = reduce_trig(&(&sx * &sx + &sz * &sz - Atom::num(1)));
+                if !stretch.is_zero() {
+                    return Err(CodegenError::at(
+                        &seg.x,
+                        format!(
+                            "{}: the centreline is not inextensible: |dp'/da|^2 - 1 = {stretch} does not vanish",
+                            what("(x, z)")
+                        ),
+                    ));
+                }
+                let at = |e: &Atom, val: &Atom| e.replace(a.to_pattern()).with(val.to_pattern()).expand();
+                if let Some((ex, ez)) = &previous_end {
+                    let gap = reduce_trig(&(at(&px, &Atom::num(0)) - ex)) + reduce_trig(&(at(&pz, &Atom::num(0)) - ez));
+                    if !reduce_trig(&gap).is_zero() {
+                        return Err(CodegenError::at(
+                            &seg.x,
+                            format!("{}: the segment does not start where the previous one ends", what("(x, z)")),
+                        ));
+                    }
+                }
+                previous_end = Some((at(&px, &len), at(&pz, &len)));
+                let p = Vec2 { x: px, z: pz };
+                let pdot = Vec2 { x: rate_of(&p.x), z: rate_of(&p.z) };
+                let pre = if segments.len() == 1 { String::new() } else { format!("segment {}: ", i + 1) };
+                kinematics.push((format!("{pre}x'"), p.x.clone()));
+                kinematics.push((format!("{pre}z'"), p.z.clone()));
+                pieces.push(Piece { p, tangent: Vec2 { x: sx, z: sz }, pdot, length: len });
+            }
+            (pieces, false)
         }
         Centreline::Tangent(loc) => {
             let phi = parse_checked(loc, "centreline tangent", &shape_allowed)?;
@@ -208,23 +253,36 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             kinematics.push(("z'".into(), pz.clone()));
             kinematics.push(("\\dot x'".into(), pdx.clone()));
             kinematics.push(("\\dot z'".into(), pdz.clone()));
-            (Vec2 { x: px, z: pz }, Vec2 { x: sx, z: sz }, Vec2 { x: pdx, z: pdz }, true)
+            (
+                vec![Piece {
+                    p: Vec2 { x: px, z: pz },
+                    tangent: Vec2 { x: sx, z: sz },
+                    pdot: Vec2 { x: pdx, z: pdz },
+                    length: length.clone(),
+                }],
+                true,
+            )
         }
     };
 
     let w1 = var(TURN);
     let v = var(SPEED);
-    let n = Vec2 { x: tangent.z.clone(), z: -&tangent.x };
-    // w = <V, n>, u = <V, -s>, V = ṗ + w1 J p + v e_z, J p = (-p_z, p_x)
-    let jp = Vec2 { x: -&p.z, z: p.x.clone() };
-    let w = dot(&pdot, &n) + &w1 * dot(&jp, &n) + &v * &n.z;
-    let u = -(dot(&pdot, &tangent) + &w1 * dot(&jp, &tangent) + &v * &tangent.z);
-
     let two = Atom::num(2);
-    let force_density = -(&two * &w1 * &w * &n.x);
-    let force_tip = -(&w * &w * &tangent.z) + &two * &u * &w * &tangent.x;
-    let moment_density = &two * &w * cross(&pdot, &n) - &two * &w1 * &w * dot(&p, &n);
-    let moment_tip = -(&w * &w * cross(&p, &tangent)) - &two * &u * &w * cross(&p, &n);
+    // per piece: (force density, force tip, moment density, moment tip)
+    let integrands = |pc: &Piece| {
+        let (p, tangent, pdot) = (&pc.p, &pc.tangent, &pc.pdot);
+        let n = Vec2 { x: tangent.z.clone(), z: -&tangent.x };
+        // w = <V, n>, u = <V, -s>, V = ṗ + w1 J p + v e_z, J p = (-p_z, p_x)
+        let jp = Vec2 { x: -&p.z, z: p.x.clone() };
+        let w = dot(pdot, &n) + &w1 * dot(&jp, &n) + &v * &n.z;
+        let u = -(dot(pdot, tangent) + &w1 * dot(&jp, tangent) + &v * &tangent.z);
+        let force_density = -(&two * &w1 * &w * &n.x);
+        let force_tip = -(&w * &w * &tangent.z) + &two * &u * &w * &tangent.x;
+        let moment_density = &two * &w * cross(pdot, &n) - &two * &w1 * &w * dot(p, &n);
+        let moment_tip = -(&w * &w * cross(p, tangent)) - &two * &u * &w * cross(p, &n);
+        (force_density, force_tip, moment_density, moment_tip)
+    };
+    let per_piece: Vec<_> = pieces.iter().map(integrands).collect();
 
     let single = time.len() == 1;
     let dots: Vec<String> = time.iter().map(|t| dot_name(&t.name)).collect();
@@ -238,25 +296,32 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     };
 
     let rho = var("rho");
-    let b = var("b");
     let m = var("m");
-    let _ = (&rho, &b);
     let mut force = Vec::new();
     let mut moment = Vec::new();
-    for (dens, tip, out, constant_at) in
-        [(&force_density, &force_tip, &mut force, 5usize), (&moment_density, &moment_tip, &mut moment, 1usize)]
-    {
-        let dens_c = by_monomial(&dens.expand());
+    let last = pieces.len() - 1;
+    for (eq, out, constant_at) in [(0usize, &mut force, 5usize), (1usize, &mut moment, 1usize)] {
+        let tip = if eq == 0 { &per_piece[last].1 } else { &per_piece[last].3 };
         let tip_c = by_monomial(&tip.expand());
+        let dens_c: Vec<Vec<Atom>> =
+            per_piece.iter().map(|ig| by_monomial(&(if eq == 0 { &ig.0 } else { &ig.2 }).expand())).collect();
         for k in 0..6 {
-            let tip_at_l = tip_c[k].replace(a.to_pattern()).with(length.to_pattern());
+            let tip_at_l = tip_c[k].replace(a.to_pattern()).with(pieces[last].length.to_pattern());
             let mut pointwise = finish(&tip_at_l.expand());
-            let mut density = finish(&dens_c[k]);
-            if !needs_gauss {
-                // closed-form a-integral of a polynomial in a
-                pointwise = (pointwise + integrate_polynomial(&density, &length)?).expand();
-                pointwise = finish(&pointwise);
-                density = Atom::num(0);
+            let mut density = Atom::num(0);
+            for (pc, dc) in pieces.iter().zip(&dens_c) {
+                let d = finish(&dc[k]);
+                if !needs_gauss && is_polynomial_in_arc(&d) {
+                    // closed-form a-integral of a polynomial in a
+                    pointwise = finish(&(pointwise + integrate_polynomial(&d, &pc.length)?).expand());
+                } else if pieces.len() == 1 {
+                    density = d;
+                } else {
+                    return Err(CodegenError::at(
+                        &gait.length,
+                        "a piecewise centreline must be polynomial in `a` on every segment (its integrals are done in closed form)",
+                    ));
+                }
             }
             let constant = if k == constant_at {
                 if constant_at == 5 {
@@ -270,8 +335,45 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             out.push(Coefficient { density, pointwise, constant });
         }
     }
+    let needs_gauss = force.iter().chain(moment.iter()).any(|c| !c.density.is_zero());
 
     Ok(Derivation { length, time, needs_gauss, force, moment, kinematics, dropped_total_derivatives: single })
+}
+
+/// A time function must have period 2π in the phase `s`: checked at sample
+/// phases, at the default parameter values and at every preset.
+fn check_periodic(
+    gait: &Gait,
+    name: &str,
+    loc: &crate::error::Located<String>,
+    value: &Atom,
+) -> Result<(), CodegenError> {
+    let vectors = std::iter::once(gait.parameters.iter().map(|p| p.default).collect::<Vec<_>>())
+        .chain(gait.presets.iter().map(|p| p.values.clone()));
+    for values in vectors {
+        for k in 0..7 {
+            let s0 = 0.37 + 0.9 * k as f64;
+            let at = |s: f64| {
+                symbols::eval_f64(value.as_view(), &|n: &str| {
+                    if n == PHASE {
+                        Some(s)
+                    } else {
+                        gait.parameters.iter().position(|p| p.name == n).map(|i| values[i])
+                    }
+                })
+            };
+            let (Some(q0), Some(q1)) = (at(s0), at(s0 + std::f64::consts::TAU)) else {
+                return Err(CodegenError::at(loc, format!("time function `{name}` cannot be evaluated at s = {s0}")));
+            };
+            if !q0.is_finite() || (q1 - q0).abs() > 1e-9 * (1.0 + q0.abs()) {
+                return Err(CodegenError::at(
+                    loc,
+                    format!("time function `{name}` is not periodic with period 2*pi in s: {q0} at s = {s0}, {q1} one period later"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Coefficients of `1, w1, w1², v, w1 v, v²` of an expanded polynomial in `(w1, v)`.
@@ -334,14 +436,4 @@ fn integrate_polynomial(e: &Atom, length: &Atom) -> Result<Atom, CodegenError> {
 /// Whether every term of the expanded expression is polynomial in `a`.
 pub fn is_polynomial_in_arc(e: &Atom) -> bool {
     symbols::terms(e.as_view()).iter().all(|t| split_power(*t, ARC).is_some())
-}
-
-/// For the documentation: does the atom view mention `name`?
-pub fn mentions(e: &Atom, name: &str) -> bool {
-    symbols::mentions(e.as_view(), name)
-}
-
-#[allow(dead_code)]
-fn _view(e: &Atom) -> AtomView<'_> {
-    e.as_view()
 }

@@ -80,12 +80,26 @@ pub struct RawPreset {
     pub values: Spanned<BTreeMap<String, RawValue>>,
 }
 
+/// One rigid-or-curved piece of a piecewise centreline, with its own arc length `a` from its start.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSegment {
+    /// Length of the segment.
+    pub length: Spanned<String>,
+    /// Body-frame x'(a, t), `a` measured from the segment's start.
+    pub x: Spanned<String>,
+    /// Body-frame z'(a, t).
+    pub z: Spanned<String>,
+}
+
 /// The centreline section.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawCentreline {
-    /// Length of the tail (an expression in the parameters).
-    pub length: Spanned<String>,
+    /// Length of the tail (an expression in the parameters); not with `segment`.
+    pub length: Option<Spanned<String>>,
+    /// Piecewise closed form: segments joined end to start.
+    pub segment: Option<Vec<RawSegment>>,
     /// Closed-form body-frame x'(a, t).
     pub x: Option<Spanned<String>>,
     /// Closed-form body-frame z'(a, t).
@@ -174,16 +188,22 @@ pub struct Preset {
     pub values: Vec<f64>,
 }
 
+/// A closed-form piece of the centreline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Length of the piece.
+    pub length: Located<String>,
+    /// x'(a, t), `a` from the piece's start.
+    pub x: Located<String>,
+    /// z'(a, t).
+    pub z: Located<String>,
+}
+
 /// How the centreline is given.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Centreline {
-    /// Closed form `(x, z)` as expression texts.
-    ClosedForm {
-        /// x'(a, t).
-        x: Located<String>,
-        /// z'(a, t).
-        z: Located<String>,
-    },
+    /// Closed form, in one or more pieces joined end to start.
+    ClosedForm(Vec<Segment>),
     /// Tangent angle `phi(a, t)`.
     Tangent(Located<String>),
 }
@@ -251,6 +271,15 @@ impl Gait {
         }
 
         let name = raw.name.get_ref().clone();
+        let stem = gait_path.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        if name != stem {
+            return Err(err_at(
+                gait_path,
+                gait_src,
+                raw.name.span(),
+                format!("gait name `{name}` must equal the file name `{stem}` (this keeps gait names unique)"),
+            ));
+        }
         if !is_identifier(&name.replace('-', "_")) {
             return Err(err_at(
                 gait_path,
@@ -282,17 +311,42 @@ impl Gait {
         }
 
         let cl = &raw.centreline;
-        let centreline = match (&cl.x, &cl.z, &cl.tangent) {
-            (Some(x), Some(z), None) => {
-                Centreline::ClosedForm { x: located(gait_path, gait_src, x), z: located(gait_path, gait_src, z) }
+        let centreline_line = |msg: &str| CodegenError::Gait {
+            file: gait_path.to_path_buf(),
+            line: gait_src.lines().position(|l| l.trim_start().starts_with("[centreline")).map(|i| i + 1),
+            message: msg.to_string(),
+        };
+        let (length, centreline) = match (&cl.length, &cl.x, &cl.z, &cl.tangent, &cl.segment) {
+            (Some(len), Some(x), Some(z), None, None) => {
+                let seg = Segment {
+                    length: located(gait_path, gait_src, len),
+                    x: located(gait_path, gait_src, x),
+                    z: located(gait_path, gait_src, z),
+                };
+                (seg.length.clone(), Centreline::ClosedForm(vec![seg]))
             }
-            (None, None, Some(t)) => Centreline::Tangent(located(gait_path, gait_src, t)),
+            (Some(len), None, None, Some(t), None) => {
+                (located(gait_path, gait_src, len), Centreline::Tangent(located(gait_path, gait_src, t)))
+            }
+            (None, None, None, None, Some(segs)) if !segs.is_empty() => {
+                let segs: Vec<Segment> = segs
+                    .iter()
+                    .map(|sg| Segment {
+                        length: located(gait_path, gait_src, &sg.length),
+                        x: located(gait_path, gait_src, &sg.x),
+                        z: located(gait_path, gait_src, &sg.z),
+                    })
+                    .collect();
+                let total = segs.iter().map(|sg| format!("({})", sg.length.value)).collect::<Vec<_>>().join(" + ");
+                (
+                    Located { value: total, file: segs[0].length.file.clone(), line: segs[0].length.line },
+                    Centreline::ClosedForm(segs),
+                )
+            }
             _ => {
-                return Err(err_at(
-                    gait_path,
-                    gait_src,
-                    cl.length.span(),
-                    "[centreline] needs either both `x` and `z` (closed form) or `tangent` alone".into(),
+                return Err(centreline_line(
+                    "[centreline] needs `length` with either both `x` and `z` (closed form) or `tangent`, \
+                     or a list of [[centreline.segment]] (each with length, x, z) and no `length`",
                 ))
             }
         };
@@ -346,7 +400,7 @@ impl Gait {
             description: raw.description.clone(),
             parameters,
             time,
-            length: located(gait_path, gait_src, &cl.length),
+            length,
             centreline,
             presets,
             quadrature: {

@@ -16,30 +16,40 @@ pub fn symbol_latex(name: &str, rates: &[String]) -> String {
         "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu",
         "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega",
     ];
+    match name {
+        "w1" => return "\\omega_1".to_string(),
+        "omega0" => return "\\omega_0".to_string(),
+        _ => {}
+    }
     let (head, sub) = match name.split_once('_') {
         Some((h, s)) => (h, Some(s)),
         None => (name, None),
     };
-    let head_tex = match head {
-        "w1" => "\\omega_1".to_string(),
-        "omega0" => "\\omega_0".to_string(),
+    // trailing digits of the head become a subscript too: theta1_b -> \theta_{1,b}
+    let digits_at =
+        head.find(|c: char| c.is_ascii_digit()).filter(|&i| i > 0 && head[i..].chars().all(|c| c.is_ascii_digit()));
+    let (base, digits) = match digits_at {
+        Some(i) => (&head[..i], Some(&head[i..])),
+        None => (head, None),
+    };
+    let head_tex = match base {
         "Cd" => "C_d".to_string(),
         h if greek.contains(&h) => format!("\\{h}"),
         h if h.len() > 1 => format!("\\mathrm{{{h}}}"),
         h => h.to_string(),
     };
-    match sub {
-        Some(s) => format!("{head_tex}_{{{s}}}"),
-        None => head_tex,
+    let subscript: Vec<&str> = digits.into_iter().chain(sub).collect();
+    if subscript.is_empty() {
+        head_tex
+    } else {
+        format!("{head_tex}_{{{}}}", subscript.join(","))
     }
 }
 
 fn is_negative_term(v: AtomView<'_>) -> bool {
     match v {
-        AtomView::Num(n) => {
-            matches!(n.get_coeff_view(), CoefficientView::Natural(k, _, 0, _) if k < 0)
-        }
-        AtomView::Mul(m) => m.iter().any(|f| is_negative_term(f)),
+        AtomView::Num(n) => matches!(n.get_coeff_view(), CoefficientView::Natural(k, _, 0, _) if k < 0),
+        AtomView::Mul(m) => m.iter().any(is_negative_term),
         _ => false,
     }
 }

@@ -232,3 +232,44 @@ pub fn reduce_trig(e: &Atom) -> Atom {
     }
     cur
 }
+
+/// Evaluate an atom numerically with the given symbol values (`None` if a symbol
+/// is missing, a function is unknown, or a number is not a plain rational).
+pub fn eval_f64(v: AtomView<'_>, env: &dyn Fn(&str) -> Option<f64>) -> Option<f64> {
+    Some(match v {
+        AtomView::Num(n) => match n.get_coeff_view() {
+            CoefficientView::Natural(p, q, 0, _) => p as f64 / q as f64,
+            _ => return None,
+        },
+        AtomView::Var(x) => env(x.get_symbol().get_stripped_name())?,
+        AtomView::Fun(f) => {
+            let arg = eval_f64(f.get(0), env)?;
+            match f.get_symbol().get_stripped_name() {
+                "sin" => arg.sin(),
+                "cos" => arg.cos(),
+                "exp" => arg.exp(),
+                "log" => arg.ln(),
+                "sqrt" => arg.sqrt(),
+                _ => return None,
+            }
+        }
+        AtomView::Pow(p) => {
+            let (b, e) = p.get_base_exp();
+            eval_f64(b, env)?.powf(eval_f64(e, env)?)
+        }
+        AtomView::Mul(m) => {
+            let mut x = 1.0;
+            for a in m.iter() {
+                x *= eval_f64(a, env)?;
+            }
+            x
+        }
+        AtomView::Add(m) => {
+            let mut x = 0.0;
+            for a in m.iter() {
+                x += eval_f64(a, env)?;
+            }
+            x
+        }
+    })
+}

@@ -143,8 +143,37 @@ fn bad_gait_files_are_refused() -> Result<(), String> {
         (
             "centreline incomplete",
             GOOD.replace("z = \"-c - a*cos(theta)\"\n", ""),
-            "needs either both `x` and `z`",
-            Some(20),
+            "needs `length` with either both `x` and `z`",
+            Some(19),
+        ),
+        (
+            "not periodic",
+            GOOD.replace("theta_b + sin(s)/10", "theta_b + s/10"),
+            "not periodic with period 2*pi",
+            Some(17),
+        ),
+        (
+            "wrong period",
+            GOOD.replace("theta_b + sin(s)/10", "theta_b + sin(s/2)/10"),
+            "not periodic with period 2*pi",
+            Some(17),
+        ),
+        ("not inextensible", GOOD.replace("a*sin(theta)", "2*a*sin(theta)"), "not inextensible", Some(21)),
+        (
+            "name differs from the file (duplicate names)",
+            GOOD.replace("name = \"probe\"", "name = \"rigid\""),
+            "must equal the file name",
+            Some(1),
+        ),
+        (
+            "segments that do not join",
+            GOOD.replace(
+                "[centreline]\nlength = \"L\"\nx = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"",
+                "[[centreline.segment]]\nlength = \"L\"\nx = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"\n\
+                 [[centreline.segment]]\nlength = \"L\"\nx = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"",
+            ),
+            "does not start where the previous one ends",
+            Some(25),
         ),
         (
             "tangent not affine",

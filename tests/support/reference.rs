@@ -37,12 +37,30 @@ pub enum Tail {
     Rigid { l: f64, theta_b: f64, theta_0: f64 },
     /// Uniform curvature κ(t) = κb + κ0 sin(ω0 t), tangent angle κ a.
     Curvature { l: f64, kappa_b: f64, kappa_0: f64 },
+    /// Rigid tail with a second harmonic θ = θb + θ0 sin ω0t + θ2 sin(2ω0t + φ2).
+    Harmonic { l: f64, theta_b: f64, theta_0: f64, theta_2: f64, phi_2: f64 },
+    /// Tangent angle θ(t) + κ(t) a, θ = θb + θ0 sin ω0t, κ = κb + κ0 sin(ω0t + ψ).
+    Composite { l: f64, theta_b: f64, theta_0: f64, kappa_b: f64, kappa_0: f64, psi: f64 },
+    /// Two rigid links, angles θk = θk_b + θk_0 sin(ω0t + φk).
+    TwoLink { l1: f64, l2: f64, link1: [f64; 3], link2: [f64; 3] },
 }
 
 impl Tail {
     fn length(&self) -> f64 {
         match *self {
-            Tail::Rigid { l, .. } | Tail::Curvature { l, .. } => l,
+            Tail::Rigid { l, .. }
+            | Tail::Curvature { l, .. }
+            | Tail::Harmonic { l, .. }
+            | Tail::Composite { l, .. } => l,
+            Tail::TwoLink { l1, l2, .. } => l1 + l2,
+        }
+    }
+
+    /// Points where the centreline is not smooth (the a-quadrature is split there).
+    fn joints(&self) -> Vec<f64> {
+        match *self {
+            Tail::TwoLink { l1, .. } => vec![l1],
+            _ => vec![],
         }
     }
 }
@@ -103,17 +121,49 @@ fn centreline(tail: &Tail, body: &Body, a: Out, t: Out, inner: &[(f64, f64)]) ->
         Tail::Curvature { kappa_b, kappa_0, .. } => {
             let (s, _) = sc(t.scale(In::cst(w0)));
             let kappa = k(kappa_b) + s.scale(In::cst(kappa_0));
-            // p'(a) = (0, -c) + ∫_0^a (sin κa', -cos κa') da', a' = a ξ
-            let mut x = k(0.0);
-            let mut z = k(0.0);
-            for &(xi, w) in inner {
-                let (sp, cp) = sc(kappa * a.scale(In::cst(xi)));
-                x = x + sp.scale(In::cst(w));
-                z = z - cp.scale(In::cst(w));
+            tangent_angle(body, a, inner, |x| kappa * x)
+        }
+        Tail::Harmonic { theta_b, theta_0, theta_2, phi_2, .. } => {
+            let (s1, _) = sc(t.scale(In::cst(w0)));
+            let (s2, _) = sc(t.scale(In::cst(2.0 * w0)) + k(phi_2));
+            let theta = k(theta_b) + s1.scale(In::cst(theta_0)) + s2.scale(In::cst(theta_2));
+            let (st, ct) = sc(theta);
+            (a * st, k(-body.c) - a * ct)
+        }
+        Tail::Composite { theta_b, theta_0, kappa_b, kappa_0, psi, .. } => {
+            let (s1, _) = sc(t.scale(In::cst(w0)));
+            let (s2, _) = sc(t.scale(In::cst(w0)) + k(psi));
+            let theta = k(theta_b) + s1.scale(In::cst(theta_0));
+            let kappa = k(kappa_b) + s2.scale(In::cst(kappa_0));
+            tangent_angle(body, a, inner, |x| theta + kappa * x)
+        }
+        Tail::TwoLink { l1, link1, link2, .. } => {
+            let angle = |p: [f64; 3]| {
+                let (s, _) = sc(t.scale(In::cst(w0)) + k(p[2]));
+                k(p[0]) + s.scale(In::cst(p[1]))
+            };
+            let (s1, c1) = sc(angle(link1));
+            if a.v.value() <= l1 {
+                (a * s1, k(-body.c) - a * c1)
+            } else {
+                let (s2, c2) = sc(angle(link2));
+                let r = a - k(l1);
+                (s1.scale(In::cst(l1)) + r * s2, k(-body.c) - c1.scale(In::cst(l1)) - r * c2)
             }
-            (a * x, k(-body.c) + a * z)
         }
     }
+}
+
+/// p'(a) = (0, -c) + ∫_0^a (sin φ(a'), -cos φ(a')) da', by Gauss–Legendre in a' = a ξ.
+fn tangent_angle(body: &Body, a: Out, inner: &[(f64, f64)], phi: impl Fn(Out) -> Out) -> (Out, Out) {
+    let mut x = k(0.0);
+    let mut z = k(0.0);
+    for &(xi, w) in inner {
+        let (sp, cp) = sc(phi(a.scale(In::cst(xi))));
+        x = x + sp.scale(In::cst(w));
+        z = z - cp.scale(In::cst(w));
+    }
+    (a * x, k(-body.c) + a * z)
 }
 
 /// The 12 coefficients `[a0..a5, A0..A5]` in the paper's normalisation.
@@ -124,7 +174,15 @@ pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
     let m = PI * body.rho * body.b * body.b / 4.0;
     let l = tail.length();
     let t0 = 1.0 / body.f;
-    let ga = golub_welsch(cfg.na);
+    // Gauss–Legendre on each smooth piece [b_i, b_{i+1}] of [0, L]
+    let mut breaks = vec![0.0];
+    breaks.extend(tail.joints());
+    breaks.push(l);
+    let unit = golub_welsch(cfg.na);
+    let ga: Vec<(f64, f64)> = breaks
+        .windows(2)
+        .flat_map(|w| unit.iter().map(move |&(x, g)| (w[0] + (w[1] - w[0]) * x, g * (w[1] - w[0]))))
+        .collect();
     let inner = golub_welsch(cfg.ninner);
 
     let mut fz_avg = In::cst(0.0);
@@ -157,13 +215,13 @@ pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
         let mut fx = In::cst(0.0);
         let mut fz = In::cst(0.0);
         let mut tau = In::cst(0.0);
-        for &(xi, wgt) in &ga {
-            let (x, z, xb, zb) = point(l * xi);
+        for &(aval, wl) in &ga {
+            let (x, z, xb, zb) = point(aval);
             let (_, inn, _, w, wt, int) = kinematics(x, z);
             // f/m = -d/dt (w i_n)
             let fxa = -(wt * inn.0 + w * int.0);
             let fza = -(wt * inn.1 + w * int.1);
-            let wl = In::cst(wgt * l);
+            let wl = In::cst(wl);
             fx = fx + fxa * wl;
             fz = fz + fza * wl;
             // eq. 7 and 12: body-frame density and its moment about O'
