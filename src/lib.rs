@@ -10,8 +10,10 @@
 
 pub mod coefficients;
 pub mod gait;
+pub mod plot;
 pub mod quadrature;
 pub mod special;
+pub mod sweep;
 pub mod turns;
 
 /// Code generated from `gaits/*.toml` (do not edit; see `build.rs`).

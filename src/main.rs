@@ -3,6 +3,9 @@
 use std::io::Write;
 use std::process::ExitCode;
 
+mod output;
+mod paper;
+
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use fishturn::coefficients::{coefficients, Coefficients};
@@ -29,6 +32,14 @@ enum Command {
         after_help = "Examples:\n  fishturn roots\n  fishturn roots --gait curvature --json\n  fishturn roots --set theta_b=40deg --set f=2"
     )]
     Roots(GaitArgs),
+    /// Sweep one or two parameters, enumerating every steady turn at each point and tracking branches.
+    #[command(
+        after_help = "Examples:\n  fishturn sweep --vary theta_b=0deg:40deg:1deg\n  fishturn sweep --gait curvature --vary kappa_b=0:17.5:0.25 --out fig5.csv --plot fig5.svg\n  fishturn sweep --preset tan2010-exp --vary f=0.5:3:0.1 --format jsonl\n  fishturn sweep --vary theta_b=0deg:40deg:2deg --vary f=0.5:3:0.5 --out grid.csv"
+    )]
+    Sweep(SweepArgs),
+    /// Reproduce the paper's studies (Figs. 4, 5, 8, 9 and the rigid-vs-curvature comparison) into a directory.
+    #[command(after_help = "Example:\n  fishturn paper --out paper/")]
+    Paper(PaperArgs),
     /// Enumerate every real root for raw coefficients.
     #[command(
         after_help = "Example:\n  fishturn solve --a 0.0036,0,0.0066,0,-0.0425,-0.68 --A -9.2e-5,-0.0028,8.9e-4,0,-0.038,-0.094"
@@ -41,7 +52,7 @@ enum Command {
 }
 
 #[derive(Args, Debug)]
-struct GaitArgs {
+struct PointArgs {
     /// Gait name (see `fishturn gaits`).
     #[arg(long, default_value = "rigid")]
     gait: String,
@@ -51,9 +62,51 @@ struct GaitArgs {
     /// Override a parameter: KEY=VALUE in SI units; angles may carry a `deg` or `rad` suffix.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+struct GaitArgs {
+    #[command(flatten)]
+    point: PointArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
+enum Format {
+    /// Comma-separated values with a header line.
+    Csv,
+    /// One JSON object per line.
+    Jsonl,
+}
+
+#[derive(Args, Debug)]
+struct SweepArgs {
+    #[command(flatten)]
+    point: PointArgs,
+    /// KEY=START:STOP:STEP (units as for --set); give it twice for a 2-D grid (branches follow the first).
+    #[arg(long = "vary", value_name = "KEY=START:STOP:STEP", required = true)]
+    vary: Vec<String>,
+    /// Write the table to FILE (atomically) instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    out: Option<std::path::PathBuf>,
+    /// Output format (default: from the --out extension, else csv).
+    #[arg(long, value_enum)]
+    format: Option<Format>,
+    /// Draw |R| and T1 against the swept parameter to FILE.svg or FILE.png (1-D sweeps).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<std::path::PathBuf>,
+    /// Worker threads (default: all cores); the output is the same for any number.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args, Debug)]
+struct PaperArgs {
+    /// Directory for the figures, tables and summary (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: std::path::PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -104,7 +157,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     match cli.command {
         Command::Coeffs(args) => {
-            let (g, values) = gait_point(&args)?;
+            let (g, values) = gait_point(&args.point)?;
             let c = coefficients(g, &values);
             if args.json {
                 let v = serde_json::json!({ "gait": g.name, "a": c.a, "A": c.big_a });
@@ -113,8 +166,17 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 write!(out, "{}", coefficient_table(g, &values, &c))?;
             }
         }
+        Command::Sweep(args) => {
+            // the sweep writes from a worker thread: release this thread's stdout lock
+            drop(out);
+            return sweep_cmd(&args);
+        }
+        Command::Paper(args) => {
+            drop(out);
+            return paper::run(&args.out);
+        }
         Command::Roots(args) => {
-            let (g, values) = gait_point(&args)?;
+            let (g, values) = gait_point(&args.point)?;
             let c = coefficients(g, &values);
             let report = fishturn::turns::steady_turns(&c, bias_sign(g, &values)).map_err(|e| usage(e.to_string()))?;
             print_turns(&mut out, &report, args.json)?;
@@ -163,7 +225,7 @@ fn fmt_num(x: f64) -> String {
 }
 
 /// The gait and parameter vector from `--gait`, `--preset` and `--set`.
-fn gait_point(args: &GaitArgs) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)> {
+fn gait_point(args: &PointArgs) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)> {
     let g = gait::find(&args.gait).map_err(|e| usage(format!("--gait: {e}")))?;
     let mut values = g.preset(&args.preset).map_err(|e| usage(format!("--preset: {e}")))?;
     for s in &args.set {
@@ -228,5 +290,95 @@ fn print_turns(out: &mut impl Write, report: &fishturn::turns::Report, json: boo
     } else {
         write!(out, "{}", report.table())?;
     }
+    Ok(())
+}
+
+fn sweep_cmd(args: &SweepArgs) -> anyhow::Result<()> {
+    use fishturn::sweep;
+    let (g, values) = gait_point(&args.point)?;
+    if args.vary.len() > 2 {
+        return Err(usage("--vary: at most two parameters can be swept (a 2-D grid)"));
+    }
+    let mut varies = Vec::new();
+    for v in &args.vary {
+        varies.push(sweep::parse_vary(g, v).map_err(|e| usage(format!("--vary {v}: {e}")))?);
+    }
+    if varies.len() == 2 && varies[0].index == varies[1].index {
+        return Err(usage("--vary: the two swept parameters must differ"));
+    }
+    if args.plot.is_some() && varies.len() != 1 {
+        return Err(usage("--plot: figures are drawn for 1-D sweeps (one --vary)"));
+    }
+    if let Some(p) = &args.plot {
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !matches!(ext, "svg" | "png") {
+            return Err(usage(format!("--plot {}: expected a .svg or .png file name", p.display())));
+        }
+    }
+    if args.threads == Some(0) {
+        return Err(usage("--threads: expected at least 1"));
+    }
+    let format = args.format.unwrap_or(match args.out.as_ref().and_then(|p| p.extension()).and_then(|e| e.to_str()) {
+        Some("jsonl") | Some("json") => Format::Jsonl,
+        _ => Format::Csv,
+    });
+    let total = varies.iter().map(|v| v.values.len() as u64).product::<u64>();
+    let mut sink = output::Sink::open(args.out.as_deref())?;
+    if format == Format::Csv {
+        writeln!(sink, "{}", sweep::csv_header(&varies))?;
+    }
+    let bar = output::progress(total);
+    let keep = args.plot.is_some();
+    let mut kept = Vec::new();
+    let mut folds = Vec::new();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .context("starting worker threads")?;
+    pool.install(|| {
+        sweep::run(
+            g,
+            &values,
+            &varies,
+            |r| {
+                match format {
+                    Format::Csv => writeln!(sink, "{}", sweep::csv_line(r))?,
+                    Format::Jsonl => writeln!(sink, "{}", sweep::json_line(r, &varies))?,
+                }
+                if keep {
+                    kept.push(r.clone());
+                }
+                Ok(())
+            },
+            |f| folds.push(f.clone()),
+            |done| {
+                if let Some(b) = &bar {
+                    b.set_position(done);
+                }
+            },
+        )
+    })
+    .context("writing the sweep")?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    for f in &folds {
+        eprintln!("fold: branch {} {} near {}={}", f.branch, f.kind, varies[0].key, f.at);
+    }
+    if let Some(p) = &args.plot {
+        let spec = &g.parameters[varies[0].index];
+        let (scale, unit) = if spec.unit == "rad" { (180.0 / std::f64::consts::PI, "deg") } else { (1.0, spec.unit) };
+        let fig = fishturn::plot::Figure {
+            title: format!("{} gait: steady turns against {}", g.name, spec.name),
+            x_label: format!("{} [{unit}]", spec.name),
+            x_scale: scale,
+            rows: &kept,
+            folds: &folds,
+            physical_only: false,
+            labels: Default::default(),
+        };
+        output::write_atomically(p, |tmp| fishturn::plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;
+    }
+    sink.commit()?;
     Ok(())
 }

@@ -1,0 +1,351 @@
+//! Parameter sweeps: every real steady turn at every point of a 1-D range or
+//! 2-D grid, with roots tracked into branches along the first swept parameter.
+//!
+//! Points are solved in parallel chunks (rayon) and tracked and emitted in
+//! order, so the output does not depend on the number of threads and memory
+//! stays constant however long the sweep.
+
+use rayon::prelude::*;
+
+use crate::coefficients::coefficients;
+use crate::gait::{parse_value, GaitSpec, ParamError};
+use crate::turns::{steady_turns, Turn};
+
+/// One swept parameter: its index in the gait's parameter vector and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vary {
+    /// Parameter name.
+    pub key: String,
+    /// Index into the parameter vector.
+    pub index: usize,
+    /// Values, in sweep order (SI).
+    pub values: Vec<f64>,
+}
+
+/// Largest number of points of one swept parameter.
+pub const MAX_STEPS: usize = 100_000_000;
+
+/// Parse `KEY=START:STOP:STEP` (each number with an optional `deg`/`rad` suffix).
+pub fn parse_vary(g: &GaitSpec, text: &str) -> Result<Vary, ParamError> {
+    let bad = |message: String| ParamError::BadNumber { key: text.to_string(), message };
+    let (key, range) = text.split_once('=').ok_or_else(|| ParamError::NotKeyValue { text: text.into() })?;
+    let key = key.trim();
+    let index = g.index(key).ok_or_else(|| ParamError::UnknownParameter {
+        gait: g.name.into(),
+        name: key.into(),
+        choices: g.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+    })?;
+    let parts: Vec<&str> = range.split(':').collect();
+    if parts.len() != 3 {
+        return Err(bad("expected START:STOP:STEP, for example theta_b=0deg:40deg:1deg".into()));
+    }
+    let num = |s: &str| parse_value(s).map_err(bad);
+    let (start, stop, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+    if step <= 0.0 {
+        return Err(bad(format!("the step must be positive, got {step}")));
+    }
+    if stop < start {
+        return Err(bad(format!("STOP ({stop}) is below START ({start})")));
+    }
+    let n = ((stop - start) / step + 1e-9).floor() + 1.0;
+    if n > MAX_STEPS as f64 {
+        return Err(bad(format!("{n} steps is more than the {MAX_STEPS} allowed")));
+    }
+    let values: Vec<f64> = (0..n as usize).map(|i| start + step * i as f64).collect();
+    for &x in [values[0], values[values.len() - 1]].iter() {
+        g.check(index, x)?;
+    }
+    Ok(Vary { key: key.into(), index, values })
+}
+
+/// One output row: a root at a sweep point, with its branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Value of the first swept parameter.
+    pub x: f64,
+    /// Value of the second swept parameter, for a 2-D grid.
+    pub y: Option<f64>,
+    /// Branch id (unique over the sweep).
+    pub branch: usize,
+    /// The steady turn.
+    pub turn: Turn,
+    /// `appears` on the first point of a branch that starts inside the range,
+    /// `vanishes` on the last point of one that ends inside it (a fold).
+    pub event: Option<&'static str>,
+}
+
+/// A fold: a branch that appears or vanishes between two sweep points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fold {
+    /// Branch id.
+    pub branch: usize,
+    /// `appears` or `vanishes`.
+    pub kind: &'static str,
+    /// Estimated parameter value (midpoint of the two points around it).
+    pub at: f64,
+    /// Second parameter, for a 2-D grid.
+    pub y: Option<f64>,
+}
+
+/// Largest relative distance for continuing a branch (the step-size guard).
+pub const CONTINUATION_GUARD: f64 = 0.6;
+
+struct Branch {
+    id: usize,
+    last: (f64, f64),
+    prev: Option<(f64, f64)>,
+    rows_pending: Option<Row>,
+}
+
+/// Relative distance between two (ω1, v) states; `floor` keeps it meaningful
+/// near zero (the largest magnitude among the roots compared).
+fn distance(a: (f64, f64), b: (f64, f64), floor: (f64, f64)) -> f64 {
+    let dw = (a.0 - b.0).abs() / (a.0.abs() + b.0.abs() + floor.0 + 1e-300);
+    let dv = (a.1 - b.1).abs() / (a.1.abs() + b.1.abs() + floor.1 + 1e-300);
+    dw.max(dv)
+}
+
+/// Tracks roots along one line of a sweep.
+struct Tracker {
+    branches: Vec<Branch>,
+    first: bool,
+}
+
+impl Tracker {
+    fn new() -> Self {
+        Tracker { branches: Vec::new(), first: true }
+    }
+
+    /// Assign the roots at `x` to branches; returns finished rows (in order) and folds.
+    fn step(
+        &mut self,
+        x: f64,
+        prev_x: Option<f64>,
+        y: Option<f64>,
+        turns: &[Turn],
+        next_id: &mut usize,
+    ) -> (Vec<Row>, Vec<Fold>) {
+        let mut rows = Vec::new();
+        let mut folds = Vec::new();
+        // predicted states by linear extrapolation
+        let pred: Vec<(f64, f64)> = self
+            .branches
+            .iter()
+            .map(|b| match b.prev {
+                Some(p) => (2.0 * b.last.0 - p.0, 2.0 * b.last.1 - p.1),
+                None => b.last,
+            })
+            .collect();
+        let mut floor = (0.0f64, 0.0f64);
+        for st in self.branches.iter().map(|b| b.last).chain(turns.iter().map(|t| (t.omega1, t.v))) {
+            floor = (floor.0.max(st.0.abs()), floor.1.max(st.1.abs()));
+        }
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (bi, p) in pred.iter().enumerate() {
+            for (ri, t) in turns.iter().enumerate() {
+                let here = (t.omega1, t.v);
+                let d = distance(*p, here, floor).min(distance(self.branches[bi].last, here, floor));
+                if d <= CONTINUATION_GUARD {
+                    pairs.push((d, bi, ri));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut branch_of = vec![None; turns.len()];
+        let mut taken = vec![false; self.branches.len()];
+        for (_, bi, ri) in pairs {
+            if !taken[bi] && branch_of[ri].is_none() {
+                taken[bi] = true;
+                branch_of[ri] = Some(bi);
+            }
+        }
+        // branches without a root here end: flush their pending row as `vanishes`
+        let mut kept = Vec::new();
+        for (bi, mut b) in std::mem::take(&mut self.branches).into_iter().enumerate() {
+            if taken[bi] {
+                kept.push((bi, b));
+            } else {
+                if let Some(mut r) = b.rows_pending.take() {
+                    r.event = Some("vanishes");
+                    rows.push(r);
+                }
+                let at = prev_x.map_or(x, |p| 0.5 * (p + x));
+                folds.push(Fold { branch: b.id, kind: "vanishes", at, y });
+            }
+        }
+        // continue matched branches: their pending row is now final
+        let mut new_branches: Vec<Branch> = Vec::new();
+        let mut index_of_old = std::collections::HashMap::new();
+        for (bi, mut b) in kept {
+            if let Some(r) = b.rows_pending.take() {
+                rows.push(r);
+            }
+            index_of_old.insert(bi, new_branches.len());
+            new_branches.push(b);
+        }
+        for (ri, t) in turns.iter().enumerate() {
+            let state = (t.omega1, t.v);
+            match branch_of[ri] {
+                Some(bi) => {
+                    let b = &mut new_branches[index_of_old[&bi]];
+                    b.prev = Some(b.last);
+                    b.last = state;
+                    b.rows_pending = Some(Row { x, y, branch: b.id, turn: *t, event: None });
+                }
+                None => {
+                    let id = *next_id;
+                    *next_id += 1;
+                    let event = if self.first { None } else { Some("appears") };
+                    if !self.first {
+                        let at = prev_x.map_or(x, |p| 0.5 * (p + x));
+                        folds.push(Fold { branch: id, kind: "appears", at, y });
+                    }
+                    new_branches.push(Branch {
+                        id,
+                        last: state,
+                        prev: None,
+                        rows_pending: Some(Row { x, y, branch: id, turn: *t, event }),
+                    });
+                }
+            }
+        }
+        new_branches.sort_by_key(|b| b.id);
+        self.branches = new_branches;
+        self.first = false;
+        rows.sort_by_key(|r| r.branch);
+        (rows, folds)
+    }
+
+    /// End of the line: flush pending rows.
+    fn finish(&mut self) -> Vec<Row> {
+        let mut rows: Vec<Row> = self.branches.iter_mut().filter_map(|b| b.rows_pending.take()).collect();
+        rows.sort_by_key(|r| r.branch);
+        self.branches.clear();
+        rows
+    }
+}
+
+/// Run a sweep of `gait` around `base` values, calling `emit` with the rows of
+/// each point in order (rows are released one point late, once the branch
+/// continuation is known) and `fold` for every fold. `progress` is called with
+/// the number of points done. Roots are computed in parallel chunks.
+pub fn run(
+    gait: &GaitSpec,
+    base: &[f64],
+    varies: &[Vary],
+    mut emit: impl FnMut(&Row) -> std::io::Result<()>,
+    mut fold: impl FnMut(&Fold),
+    mut progress: impl FnMut(u64),
+) -> std::io::Result<()> {
+    let first = &varies[0];
+    let ys: Vec<Option<f64>> = match varies.get(1) {
+        Some(v) => v.values.iter().map(|&y| Some(y)).collect(),
+        None => vec![None],
+    };
+    let mut next_id = 0usize;
+    let mut done = 0u64;
+    const CHUNK: usize = 2048;
+    for y in ys {
+        let mut tracker = Tracker::new();
+        let mut prev_x = None;
+        for chunk in first.values.chunks(CHUNK) {
+            let solved: Vec<Vec<Turn>> = chunk
+                .par_iter()
+                .map(|&x| {
+                    let mut v = base.to_vec();
+                    v[first.index] = x;
+                    if let (Some(yv), Some(second)) = (y, varies.get(1)) {
+                        v[second.index] = yv;
+                    }
+                    let c = coefficients(gait, &v);
+                    let bias = bias_sign(gait, &v);
+                    steady_turns(&c, bias).map(|r| r.roots).unwrap_or_default()
+                })
+                .collect();
+            for (&x, turns) in chunk.iter().zip(&solved) {
+                let (rows, folds) = tracker.step(x, prev_x, y, turns, &mut next_id);
+                for r in &rows {
+                    emit(r)?;
+                }
+                folds.iter().for_each(&mut fold);
+                prev_x = Some(x);
+            }
+            done += chunk.len() as u64;
+            progress(done);
+        }
+        for r in tracker.finish() {
+            emit(&r)?;
+        }
+    }
+    Ok(())
+}
+
+/// Sign of the gait's bias: the first parameter whose name ends in `_b`.
+pub fn bias_sign(g: &GaitSpec, values: &[f64]) -> f64 {
+    g.parameters.iter().zip(values).find(|(p, _)| p.name.ends_with("_b")).map_or(0.0, |(_, v)| {
+        if *v > 0.0 {
+            1.0
+        } else if *v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
+    })
+}
+
+/// CSV header for a sweep.
+pub fn csv_header(varies: &[Vary]) -> String {
+    let mut h = varies[0].key.clone();
+    if let Some(v) = varies.get(1) {
+        h.push(',');
+        h.push_str(&v.key);
+    }
+    h.push_str(",branch,omega1,v,R,T1,physical,direction,stability,residual,event");
+    h
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or(String::new(), |v| format!("{v:e}"))
+}
+
+fn name<T: serde::Serialize>(x: T) -> String {
+    serde_json::to_value(x).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
+}
+
+/// One CSV line for a row (SI units; empty fields for R and T1 when straight).
+pub fn csv_line(r: &Row) -> String {
+    let t = &r.turn;
+    let mut s = format!("{:e}", r.x);
+    if let Some(y) = r.y {
+        s.push_str(&format!(",{y:e}"));
+    }
+    s.push_str(&format!(
+        ",{},{:e},{:e},{},{},{},{},{},{:e},{}",
+        r.branch,
+        t.omega1,
+        t.v,
+        opt(t.radius),
+        opt(t.period),
+        t.physical,
+        name(t.direction),
+        name(t.stability),
+        t.residual,
+        r.event.unwrap_or("")
+    ));
+    s
+}
+
+/// One JSON Lines record for a row.
+pub fn json_line(r: &Row, varies: &[Vary]) -> String {
+    let mut m = serde_json::Map::new();
+    m.insert(varies[0].key.clone(), r.x.into());
+    if let (Some(y), Some(v)) = (r.y, varies.get(1)) {
+        m.insert(v.key.clone(), y.into());
+    }
+    m.insert("branch".into(), r.branch.into());
+    if let Ok(serde_json::Value::Object(t)) = serde_json::to_value(r.turn) {
+        m.extend(t);
+    }
+    m.insert("event".into(), r.event.map_or(serde_json::Value::Null, |e| e.into()));
+    serde_json::Value::Object(m).to_string()
+}

@@ -1,0 +1,181 @@
+//! `fishturn sweep` and `fishturn paper` as a user runs them.
+
+use assert_cmd::Command;
+
+fn fishturn() -> Command {
+    Command::cargo_bin("fishturn").unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = fishturn().args(args).output().unwrap();
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn tmpdir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("fishturn-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn parallel_sweep_equals_serial_byte_for_byte() {
+    let args = ["sweep", "--preset", "tan2010-exp", "--vary", "theta_b=0deg:40deg:0.25deg"];
+    let one = ok(&[&args[..], &["--threads", "1"]].concat());
+    let two = ok(&[&args[..], &["--threads", "2"]].concat());
+    let many = ok(&[&args[..], &["--threads", "7"]].concat());
+    assert!(one.lines().count() > 400);
+    assert_eq!(one, two);
+    assert_eq!(one, many);
+}
+
+#[test]
+fn sweep_rows_agree_with_roots_at_the_same_point() {
+    let csv = ok(&["sweep", "--vary", "theta_b=10deg:30deg:10deg", "--set", "f=1.5"]);
+    let mut lines = csv.lines();
+    assert_eq!(lines.next().unwrap(), "theta_b,branch,omega1,v,R,T1,physical,direction,stability,residual,event");
+    let rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(String::from).collect()).collect();
+    for deg in [10, 20, 30] {
+        let x = (deg as f64).to_radians();
+        let json: serde_json::Value =
+            serde_json::from_str(&ok(&["roots", "--json", "--set", "f=1.5", "--set", &format!("theta_b={deg}deg")]))
+                .unwrap();
+        let roots = json["roots"].as_array().unwrap();
+        let at: Vec<&Vec<String>> = rows.iter().filter(|r| (r[0].parse::<f64>().unwrap() - x).abs() < 1e-12).collect();
+        assert_eq!(at.len(), roots.len(), "bias {deg}°");
+        for r in roots {
+            let w = r["omega1"].as_f64().unwrap();
+            assert!(
+                at.iter().any(|row| row[2].parse::<f64>().unwrap() == w),
+                "omega1 {w} at {deg}° missing from the sweep"
+            );
+        }
+    }
+}
+
+#[test]
+fn jsonl_and_grid_output() {
+    let text = ok(&["sweep", "--vary", "theta_b=10deg:20deg:5deg", "--vary", "f=1:2:0.5", "--format", "jsonl"]);
+    let mut points = std::collections::BTreeSet::new();
+    for l in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(l).unwrap();
+        for k in [
+            "theta_b",
+            "f",
+            "branch",
+            "omega1",
+            "v",
+            "R",
+            "T1",
+            "physical",
+            "direction",
+            "stability",
+            "residual",
+            "event",
+        ] {
+            assert!(v.get(k).is_some(), "{k} missing in {l}");
+        }
+        points.insert((v["theta_b"].as_f64().unwrap().to_bits(), v["f"].as_f64().unwrap().to_bits()));
+    }
+    assert_eq!(points.len(), 9, "a 3 x 3 grid");
+}
+
+#[test]
+fn out_and_plot_files_are_written() {
+    let d = tmpdir("sweep-out");
+    let csv = d.join("fig.csv");
+    let svg = d.join("fig.svg");
+    let png = d.join("fig.png");
+    ok(&[
+        "sweep",
+        "--vary",
+        "theta_b=0deg:40deg:2deg",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    ok(&[
+        "sweep",
+        "--vary",
+        "theta_b=0deg:40deg:2deg",
+        "--out",
+        d.join("fig.jsonl").to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(std::fs::read_to_string(&csv).unwrap().starts_with("theta_b,branch"));
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.contains("<svg") && s.contains("turning radius") && s.contains("theta_b [deg]"));
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let j = std::fs::read_to_string(d.join("fig.jsonl")).unwrap();
+    assert!(serde_json::from_str::<serde_json::Value>(j.lines().next().unwrap()).is_ok());
+    // nothing else (no temporary files) is left behind
+    let mut names: Vec<String> =
+        std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().to_string()).collect();
+    names.sort();
+    assert_eq!(names, ["fig.csv", "fig.jsonl", "fig.png", "fig.svg"]);
+}
+
+#[test]
+fn bad_sweeps_exit_2_and_create_no_file() {
+    let d = tmpdir("sweep-bad");
+    let out = d.join("out.csv");
+    let o = out.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--vary", "theta_b=0deg:40deg"], "START:STOP:STEP"),
+        (vec!["--vary", "theta_b=0:1:0"], "step must be positive"),
+        (vec!["--vary", "theta_b=1:0:0.1"], "below START"),
+        (vec!["--vary", "theta_b=0:nan:0.1"], "finite"),
+        (vec!["--vary", "theta_b=0deg:90deg:1deg"], "outside its range"),
+        (vec!["--vary", "f=0:2:0.5"], "outside its range"),
+        (vec!["--vary", "L=-1:1:0.5"], "outside its range"),
+        (vec!["--vary", "beta=0:1:0.1"], "unknown parameter"),
+        (vec!["--vary", "theta_b=0:0.5:0.1", "--plot", "fig.pdf"], ".svg or .png"),
+        (vec!["--vary", "theta_b=0:0.5:0.1", "--vary", "f=1:2:0.5", "--plot", "fig.svg"], "1-D sweeps"),
+        (vec!["--vary", "theta_b=0:0.5:0.1", "--threads", "0"], "--threads"),
+        (vec!["--gait", "eel", "--vary", "theta_b=0:0.5:0.1"], "curvature, harmonic, rigid"),
+    ] {
+        let mut full = vec!["sweep", "--out", o];
+        full.extend(args.iter().copied());
+        let res = fishturn().args(&full).output().unwrap();
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert_eq!(res.status.code(), Some(2), "{full:?}: {err}");
+        assert!(err.contains(needle), "{full:?}: `{err}` should mention `{needle}`");
+        assert!(std::fs::read_dir(&d).unwrap().next().is_none(), "{full:?} left a file behind");
+    }
+    // an unwritable output directory is an error too, and leaves nothing
+    let res = fishturn()
+        .args(["sweep", "--vary", "theta_b=0:0.5:0.1", "--out", d.join("missing/dir/out.csv").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!res.status.success());
+    assert!(String::from_utf8_lossy(&res.stderr).contains("--out"));
+}
+
+#[test]
+fn paper_writes_every_promised_file_and_fig4_radius_decreases() {
+    let d = tmpdir("paper");
+    let summary = ok(&["paper", "--out", d.to_str().unwrap()]);
+    for f in ["fig4", "fig5", "fig8", "fig9", "comparison"] {
+        let csv = std::fs::read_to_string(d.join(format!("{f}.csv"))).unwrap();
+        assert!(csv.lines().count() > 10, "{f}.csv");
+        let svg = std::fs::read_to_string(d.join(format!("{f}.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{f}.svg");
+    }
+    assert_eq!(std::fs::read_to_string(d.join("summary.md")).unwrap(), summary);
+    assert!(summary.contains("Fig. 4") && summary.contains("differs from the paper"));
+    // Fig. 4: the forward-swimming branch's |R| decreases with the bias
+    let csv = std::fs::read_to_string(d.join("fig4.csv")).unwrap();
+    let mut forward: Vec<(f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|c| c[6] == "true" && !c[4].is_empty())
+        .map(|c| (c[0].parse().unwrap(), c[4].parse::<f64>().unwrap().abs()))
+        .collect();
+    forward.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert!(forward.len() >= 70);
+    assert!(forward.windows(2).all(|w| w[1].1 < w[0].1), "|R| must decrease with the bias");
+}
