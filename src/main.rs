@@ -322,7 +322,7 @@ fn sweep_cmd(args: &SweepArgs) -> anyhow::Result<()> {
         Some("jsonl") | Some("json") => Format::Jsonl,
         _ => Format::Csv,
     });
-    let total = varies.iter().map(|v| v.values.len() as u64).product::<u64>();
+    let total = varies.iter().map(|v| v.count as u64).product::<u64>();
     let mut sink = output::Sink::open(args.out.as_deref())?;
     if format == Format::Csv {
         writeln!(sink, "{}", sweep::csv_header(&varies))?;

@@ -21,14 +21,14 @@ struct Study {
     preset: &'static str,
     set: Vec<(&'static str, f64)>,
     vary: &'static str,
-    values: Vec<f64>,
+    /// (start, step, count)
+    values: (f64, f64, usize),
     x_label: &'static str,
     x_scale: f64,
 }
 
-fn steps(start: f64, stop: f64, step: f64) -> Vec<f64> {
-    let n = ((stop - start) / step + 1e-9).floor() as usize + 1;
-    (0..n).map(|i| start + step * i as f64).collect()
+fn steps(start: f64, stop: f64, step: f64) -> (f64, f64, usize) {
+    (start, step, ((stop - start) / step + 1e-9).floor() as usize + 1)
 }
 
 fn point(g: &GaitSpec, preset: &str, set: &[(&str, f64)]) -> anyhow::Result<Vec<f64>> {
@@ -43,7 +43,8 @@ fn run_study(s: &Study) -> anyhow::Result<(Vec<Vary>, Vec<Row>, Vec<Fold>)> {
     let g = gait::find(s.gait)?;
     let base = point(g, s.preset, &s.set)?;
     let index = g.index(s.vary).context("swept parameter")?;
-    let varies = vec![Vary { key: s.vary.into(), index, values: s.values.clone() }];
+    let (start, step, count) = s.values;
+    let varies = vec![Vary { key: s.vary.into(), index, start, step, count }];
     let mut rows = Vec::new();
     let mut folds = Vec::new();
     sweep::run(
@@ -126,7 +127,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             preset: "tan2010-sim",
             set: vec![],
             vary: "theta_b",
-            values: bias.clone(),
+            values: bias,
             x_label: "bias θb [deg]",
             x_scale: 1.0 / DEG,
         },
@@ -137,7 +138,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             preset: "tan2010-sim",
             set: vec![],
             vary: "kappa_b",
-            values: bias.iter().map(|t| 2.0 * t / l).collect(),
+            values: (2.0 * bias.0 / l, 2.0 * bias.1 / l, bias.2),
             x_label: "bias curvature κb [1/m]",
             x_scale: 1.0,
         },
@@ -148,7 +149,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             preset: "tan2010-exp",
             set: vec![],
             vary: "theta_b",
-            values: bias.clone(),
+            values: bias,
             x_label: "bias θb [deg]",
             x_scale: 1.0 / DEG,
         },

@@ -11,15 +11,28 @@ use crate::coefficients::coefficients;
 use crate::gait::{parse_value, GaitSpec, ParamError};
 use crate::turns::{steady_turns, Turn};
 
-/// One swept parameter: its index in the gait's parameter vector and its values.
+/// One swept parameter: its index in the gait's parameter vector and its
+/// equispaced values `start + k·step`, `k < count` (generated on the fly, so a
+/// sweep of any length needs constant memory).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vary {
     /// Parameter name.
     pub key: String,
     /// Index into the parameter vector.
     pub index: usize,
-    /// Values, in sweep order (SI).
-    pub values: Vec<f64>,
+    /// First value (SI).
+    pub start: f64,
+    /// Step (SI, positive).
+    pub step: f64,
+    /// Number of values.
+    pub count: usize,
+}
+
+impl Vary {
+    /// The `k`-th value.
+    pub fn value(&self, k: usize) -> f64 {
+        self.start + self.step * k as f64
+    }
 }
 
 /// Largest number of points of one swept parameter.
@@ -51,11 +64,11 @@ pub fn parse_vary(g: &GaitSpec, text: &str) -> Result<Vary, ParamError> {
     if n > MAX_STEPS as f64 {
         return Err(bad(format!("{n} steps is more than the {MAX_STEPS} allowed")));
     }
-    let values: Vec<f64> = (0..n as usize).map(|i| start + step * i as f64).collect();
-    for &x in [values[0], values[values.len() - 1]].iter() {
+    let vary = Vary { key: key.into(), index, start, step, count: n as usize };
+    for x in [vary.value(0), vary.value(vary.count - 1)] {
         g.check(index, x)?;
     }
-    Ok(Vary { key: key.into(), index, values })
+    Ok(vary)
 }
 
 /// One output row: a root at a sweep point, with its branch.
@@ -239,7 +252,7 @@ pub fn run(
 ) -> std::io::Result<()> {
     let first = &varies[0];
     let ys: Vec<Option<f64>> = match varies.get(1) {
-        Some(v) => v.values.iter().map(|&y| Some(y)).collect(),
+        Some(v) => (0..v.count).map(|k| Some(v.value(k))).collect(),
         None => vec![None],
     };
     let mut next_id = 0usize;
@@ -248,7 +261,9 @@ pub fn run(
     for y in ys {
         let mut tracker = Tracker::new();
         let mut prev_x = None;
-        for chunk in first.values.chunks(CHUNK) {
+        for chunk_start in (0..first.count).step_by(CHUNK) {
+            let chunk: Vec<f64> =
+                (chunk_start..(chunk_start + CHUNK).min(first.count)).map(|k| first.value(k)).collect();
             let solved: Vec<Vec<Turn>> = chunk
                 .par_iter()
                 .map(|&x| {
