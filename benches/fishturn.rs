@@ -1,19 +1,25 @@
-//! Criterion benchmarks: generated coefficients per gait point, one solve, one
-//! full gait point (coefficients + every root + classification).
-//!
-//! Run with `cargo bench --bench fishturn`.
+//! Criterion benchmarks (`cargo bench --bench fishturn`): generated coefficients
+//! per gait point for every built-in gait, one solve, one full gait point
+//! (coefficients + every root + classification), the baseline without code
+//! generation on the same points, and a 10⁵-point sweep, serial and parallel.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use fishturn::baseline::{self, Baseline};
 use fishturn::coefficients::coefficients;
 use fishturn::gait;
+use fishturn::sweep::{self, Vary};
 use fishturn::turns::steady_turns;
 use fishturn_solver::{solve, Quadratic};
 
-fn bench(c: &mut Criterion) {
+fn generated(c: &mut Criterion) {
     for g in gait::gaits() {
         let v = g.preset("tan2010-sim").unwrap();
         c.bench_function(&format!("coefficients/{}", g.name), |b| b.iter(|| coefficients(g, black_box(&v))));
-        c.bench_function(&format!("gait_point/{}", g.name), |b| {
+    }
+    for name in ["rigid", "curvature"] {
+        let g = gait::find(name).unwrap();
+        let v = g.preset("tan2010-sim").unwrap();
+        c.bench_function(&format!("gait_point/{name}"), |b| {
             b.iter(|| {
                 let k = coefficients(g, black_box(&v));
                 steady_turns(&k, 1.0).unwrap()
@@ -26,5 +32,71 @@ fn bench(c: &mut Criterion) {
     c.bench_function("solve/tan2010-exp (4 real roots)", |b| b.iter(|| solve(black_box(&p), black_box(&q)).unwrap()));
 }
 
-criterion_group!(benches, bench);
+fn baselines(c: &mut Criterion) {
+    let mut group = c.benchmark_group("baseline_gait_point");
+    group.sample_size(20);
+    for name in ["rigid", "curvature"] {
+        let g = gait::find(name).unwrap();
+        let v = g.preset("tan2010-sim").unwrap();
+        let p = |k: &str| v[g.index(k).unwrap()];
+        let body = baseline::Body {
+            l: p("L"),
+            b: p("b"),
+            c: p("c"),
+            cd: p("Cd"),
+            rho: p("rho"),
+            s: p("S"),
+            gamma: p("gamma"),
+            f: p("f"),
+        };
+        let tail = match name {
+            "rigid" => baseline::Tail::Rigid { theta_b: p("theta_b"), theta_0: p("theta_0") },
+            _ => baseline::Tail::Curvature { kappa_b: p("kappa_b"), kappa_0: p("kappa_0") },
+        };
+        // the same rules as the generated code: (time nodes, Gauss nodes)
+        let b = Baseline::new(tail, body, g.time_nodes, g.arc_nodes.max(8));
+        group.bench_function(name, |bch| bch.iter(|| b.solve_from(black_box(-0.1), black_box(0.05)).unwrap()));
+    }
+    group.finish();
+}
+
+fn sweeps(c: &mut Criterion) {
+    let g = gait::find("rigid").unwrap();
+    let base = g.preset("tan2010-sim").unwrap();
+    let vary = vec![Vary {
+        key: "theta_b".into(),
+        index: g.index("theta_b").unwrap(),
+        start: 0.0,
+        step: 0.7 / 1e5,
+        count: 100_000,
+    }];
+    let mut group = c.benchmark_group("sweep_1e5_rigid");
+    group.sample_size(10);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        group.bench_function(format!("{threads}_thread"), |b| {
+            b.iter(|| {
+                let mut n = 0usize;
+                pool.install(|| {
+                    sweep::run(
+                        g,
+                        &base,
+                        &vary,
+                        |_| {
+                            n += 1;
+                            Ok(())
+                        },
+                        |_| {},
+                        |_| {},
+                    )
+                })
+                .unwrap();
+                n
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, generated, baselines, sweeps);
 criterion_main!(benches);

@@ -8,8 +8,10 @@
 
 #![warn(missing_docs)]
 
+pub mod baseline;
 pub mod coefficients;
 pub mod gait;
+pub mod jet;
 pub mod plot;
 pub mod quadrature;
 pub mod special;

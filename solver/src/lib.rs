@@ -45,8 +45,6 @@
 
 #![warn(missing_docs)]
 
-use nalgebra::{DMatrix, Matrix2, Vector2};
-
 /// A bivariate quadratic `c0 + c1 x + c2 x² + c3 y + c4 x y + c5 y²`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Quadratic(pub [f64; 6]);
@@ -423,14 +421,25 @@ fn real_roots(c: &[f64]) -> Vec<f64> {
         _ => {}
     }
     let lead = c[n];
-    let mut m = DMatrix::<f64>::zeros(n, n);
-    for i in 1..n {
-        m[(i, i - 1)] = 1.0;
+    if n == 2 {
+        return quadratic_roots(c[2], c[1], c[0]);
     }
-    for i in 0..n {
-        m[(i, n - 1)] = -c[i] / lead;
-    }
-    let eig = m.complex_eigenvalues();
+    // companion matrix on the stack (degree 3 or 4)
+    let companion = |m: &mut [[f64; 4]; 4]| {
+        for i in 1..n {
+            m[i][i - 1] = 1.0;
+        }
+        for (i, row) in m.iter_mut().enumerate().take(n) {
+            row[n - 1] = -c[i] / lead;
+        }
+    };
+    let mut m = [[0.0f64; 4]; 4];
+    companion(&mut m);
+    let eig: Vec<nalgebra::Complex<f64>> = if n == 3 {
+        nalgebra::Matrix3::from_fn(|i, j| m[i][j]).complex_eigenvalues().iter().copied().collect()
+    } else {
+        nalgebra::Matrix4::from_fn(|i, j| m[i][j]).complex_eigenvalues().iter().copied().collect()
+    };
     let mut out = Vec::new();
     for z in eig.iter() {
         if !z.re.is_finite() || !z.im.is_finite() {
@@ -471,34 +480,39 @@ fn quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
 
 /// Newton's method on `(P, Q)`, at most 60 steps; `None` if it leaves the finite numbers.
 fn newton(p: &Quadratic, q: &Quadratic, mut x: f64, mut y: f64) -> Option<(f64, f64)> {
+    let rel_residual = |x: f64, y: f64| {
+        (p.eval(x, y).abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE))
+            .max(q.eval(x, y).abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE))
+    };
     let mut best = (x, y, f64::INFINITY);
+    let mut stalled = 0;
     for _ in 0..60 {
         let (fp, fq) = (p.eval(x, y), q.eval(x, y));
-        let rel = (fp.abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE))
-            .max(fq.abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE));
+        let rel = rel_residual(x, y);
         if rel < best.2 {
             best = (x, y, rel);
+            stalled = 0;
+        } else {
+            stalled += 1;
+        }
+        // at the rounding floor, or no longer improving: stop
+        if rel <= 4.0 * f64::EPSILON || (stalled >= 3 && best.2 < 1e-8) || !rel.is_finite() {
+            break;
         }
         let (px, py) = p.grad(x, y);
         let (qx, qy) = q.grad(x, y);
-        let j = Matrix2::new(px, py, qx, qy);
-        let Some(step) = j.lu().solve(&Vector2::new(fp, fq)) else {
-            break;
-        };
-        if !step[0].is_finite() || !step[1].is_finite() {
+        let det = px * qy - py * qx;
+        if det == 0.0 || !det.is_finite() {
             break;
         }
-        let (nx, ny) = (x - step[0], y - step[1]);
-        let done = step[0].abs() <= 1e-16 * (1.0 + x.abs()) && step[1].abs() <= 1e-16 * (1.0 + y.abs());
-        x = nx;
-        y = ny;
-        if done || rel == 0.0 {
+        let (dx, dy) = ((fp * qy - py * fq) / det, (px * fq - fp * qx) / det);
+        if !dx.is_finite() || !dy.is_finite() {
             break;
         }
+        x -= dx;
+        y -= dy;
     }
-    let (fp, fq) = (p.eval(x, y), q.eval(x, y));
-    let rel =
-        (fp.abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE)).max(fq.abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE));
+    let rel = rel_residual(x, y);
     if rel < best.2 {
         best = (x, y, rel);
     }

@@ -13,7 +13,7 @@
 
 use std::f64::consts::PI;
 
-use super::jet::{Jet, Scalar};
+use fishturn::jet::{Jet, Scalar};
 
 type In = Jet<f64>;
 type Out = Jet<In>;

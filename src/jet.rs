@@ -2,8 +2,6 @@
 //! over the coefficient type so that jets can be nested: exact first and second
 //! derivatives without finite differences.
 
-#![allow(dead_code)]
-
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// What the reference computation needs of a number type.
@@ -33,15 +31,22 @@ impl Scalar for f64 {
 /// `f(x0 + h)` to second order in `h = (h1, h2)`: value, gradient, Hessian.
 #[derive(Debug, Clone, Copy)]
 pub struct Jet<T> {
+    /// Value.
     pub v: T,
+    /// ∂/∂h1.
     pub d1: T,
+    /// ∂/∂h2.
     pub d2: T,
+    /// ∂²/∂h1².
     pub d11: T,
+    /// ∂²/∂h1∂h2.
     pub d12: T,
+    /// ∂²/∂h2².
     pub d22: T,
 }
 
 impl<T: Scalar> Jet<T> {
+    /// A constant.
     pub fn constant(v: T) -> Self {
         let z = T::cst(0.0);
         Jet { v, d1: z, d2: z, d11: z, d12: z, d22: z }
@@ -65,6 +70,7 @@ impl<T: Scalar> Jet<T> {
             d22: h2 * self.d2 * self.d2 + h1 * self.d22,
         }
     }
+    /// Multiply by a coefficient.
     pub fn scale(self, k: T) -> Self {
         Jet { v: self.v * k, d1: self.d1 * k, d2: self.d2 * k, d11: self.d11 * k, d12: self.d12 * k, d22: self.d22 * k }
     }

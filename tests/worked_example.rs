@@ -1,0 +1,82 @@
+//! The worked example of `docs/write-your-own-gait.md`, performed for real: in a
+//! scratch copy of the repository, add `docs/examples/heave.toml` to `gaits/`,
+//! run `cargo build` (which regenerates with symbolica — the only symbolica
+//! user in this test binary, on the build script's one thread), and use the new
+//! gait at once in `gaits`, `coeffs`, `roots` and `sweep`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let (src, dst) = (e.path(), to.join(e.file_name()));
+        if e.file_type().unwrap().is_dir() {
+            copy_tree(&src, &dst);
+        } else {
+            std::fs::copy(&src, &dst).unwrap();
+        }
+    }
+}
+
+fn run(bin: &Path, args: &[&str]) -> String {
+    let out = Command::new(bin).args(args).output().unwrap();
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn the_documented_example_gait_builds_and_is_usable_at_once() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let work = root.join("target/worked-example");
+    let copy = work.join("repo");
+    let _ = std::fs::remove_dir_all(&copy);
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in ["Cargo.toml", "Cargo.lock", "build.rs"] {
+        std::fs::copy(root.join(f), copy.join(f)).unwrap();
+    }
+    for d in [".cargo", "src", "codegen", "solver", "gaits", "generated", "assets", "benches", "tests"] {
+        copy_tree(&root.join(d), &copy.join(d));
+    }
+    std::fs::copy(root.join("docs/examples/heave.toml"), copy.join("gaits/heave.toml")).unwrap();
+
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["build", "--offline", "--quiet", "--bin", "fishturn"])
+        .current_dir(&copy)
+        .env("CARGO_TARGET_DIR", work.join("target"))
+        .env("SYMBOLICA_HIDE_BANNER", "1")
+        .status()
+        .unwrap();
+    assert!(status.success(), "cargo build of the scratch copy failed");
+    for ext in ["rs", "md"] {
+        let text = std::fs::read_to_string(copy.join(format!("generated/heave.{ext}"))).unwrap();
+        assert!(text.contains("input-hash: "), "generated/heave.{ext} has no header");
+    }
+    assert!(std::fs::read_to_string(copy.join("generated/mod.rs")).unwrap().contains("pub mod heave;"));
+
+    let bin = work.join("target/debug/fishturn");
+    let gaits = run(&bin, &["gaits"]);
+    assert!(gaits.contains("heave") && gaits.contains("h_0") && gaits.contains("psi"), "{gaits}");
+    assert!(run(&bin, &["presets"]).contains("heave"));
+    let json: serde_json::Value =
+        serde_json::from_str(&run(&bin, &["coeffs", "--gait", "heave", "--set", "h_0=0.01", "--json"])).unwrap();
+    assert_eq!(json["gait"], "heave");
+    // two time functions: the rate-linear coefficients are computed, not dropped
+    assert!(json["a"][3].as_f64().unwrap() != 0.0 || json["A"][3].as_f64().unwrap() != 0.0);
+    // without heave it is the rigid tail
+    let still: serde_json::Value =
+        serde_json::from_str(&run(&bin, &["coeffs", "--gait", "heave", "--set", "h_0=0", "--json"])).unwrap();
+    let rigid: serde_json::Value = serde_json::from_str(&run(&bin, &["coeffs", "--gait", "rigid", "--json"])).unwrap();
+    for key in ["a", "A"] {
+        for k in 0..6 {
+            let (x, y) = (still[key][k].as_f64().unwrap(), rigid[key][k].as_f64().unwrap());
+            assert!((x - y).abs() <= 1e-15 * (1.0 + y.abs()), "{key}{k}: {x} vs {y}");
+        }
+    }
+    let roots = run(&bin, &["roots", "--gait", "heave", "--set", "psi=0deg"]);
+    assert!(roots.contains("omega1"));
+    let csv = run(&bin, &["sweep", "--gait", "heave", "--vary", "h_0=0:0.02:0.005"]);
+    assert!(csv.starts_with("h_0,branch,") && csv.lines().count() > 5, "{csv}");
+}
