@@ -25,7 +25,15 @@ fn write_if_changed(path: &Path, text: &str) {
 
 fn main() {
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
-    for p in ["gaits", "codegen/src", "codegen/Cargo.toml", "src/quadrature.rs", "src/build_support.rs", "generated"] {
+    for p in [
+        "gaits",
+        "codegen/src",
+        "codegen/Cargo.toml",
+        "src/quadrature.rs",
+        "src/units.rs",
+        "src/build_support.rs",
+        "generated",
+    ] {
         println!("cargo:rerun-if-changed={p}");
     }
     let gaits = build_support::gait_files(&root).unwrap_or_else(|e| fail(&format!("gaits/: {e}")));

@@ -85,19 +85,11 @@ impl Baseline {
                 let kappa = J::cst(kappa_b) + s.scale(kappa_0);
                 let x = kappa * a;
                 let h = chord(x.v);
-                let h2 = |f: f64, f1: f64, f2: f64| Jet {
-                    v: f,
-                    d1: f1 * x.d1,
-                    d2: f1 * x.d2,
-                    d11: f2 * x.d1 * x.d1 + f1 * x.d11,
-                    d12: f2 * x.d1 * x.d2 + f1 * x.d12,
-                    d22: f2 * x.d2 * x.d2 + f1 * x.d22,
-                };
                 // second derivatives: S0'' = C1' = -S2, C0'' = -S1' = -C2, with C2, S2 by quadrature-free identities
                 let c2 = if x.v.abs() < 1e-3 { 1.0 / 3.0 - x.v * x.v / 10.0 } else { (h.sin - 2.0 * h.s1) / x.v };
                 let s2 = if x.v.abs() < 1e-3 { x.v / 4.0 } else { (-h.cos + 2.0 * h.c1) / x.v };
-                let s0 = h2(h.s0, h.c1, -s2);
-                let c0 = h2(h.c0, -h.s1, -c2);
+                let s0 = x.chain(h.s0, h.c1, -s2);
+                let c0 = x.chain(h.c0, -h.s1, -c2);
                 (a * s0, J::cst(-self.body.c) - a * c0)
             }
         }

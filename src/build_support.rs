@@ -40,6 +40,7 @@ pub fn generator_inputs(root: &Path) -> std::io::Result<Vec<PathBuf>> {
     files.sort();
     files.push(root.join("codegen/Cargo.toml"));
     files.push(root.join("src/quadrature.rs"));
+    files.push(root.join("src/units.rs"));
     files.push(root.join("gaits/common.toml"));
     Ok(files)
 }

@@ -113,23 +113,7 @@ pub enum ParamError {
     },
 }
 
-/// Parse a number with an optional `deg` or `rad` suffix into SI units.
-pub fn parse_value(text: &str) -> Result<f64, String> {
-    let t = text.trim();
-    let (num, scale) = if let Some(n) = t.strip_suffix("deg") {
-        (n, std::f64::consts::PI / 180.0)
-    } else if let Some(n) = t.strip_suffix("rad") {
-        (n, 1.0)
-    } else {
-        (t, 1.0)
-    };
-    let x: f64 =
-        num.trim().parse().map_err(|_| format!("`{text}` is not a number (expected e.g. 0.08, 20deg or 0.35rad)"))?;
-    if !x.is_finite() {
-        return Err(format!("`{text}` is not a finite number"));
-    }
-    Ok(x * scale)
-}
+pub use crate::units::parse_value;
 
 impl GaitSpec {
     /// The parameter index of `name`.

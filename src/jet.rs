@@ -60,7 +60,7 @@ impl<T: Scalar> Jet<T> {
         Jet { d2: T::cst(1.0), ..Self::constant(v) }
     }
     /// Compose with a scalar function given its value and first two derivatives at `self.v`.
-    fn chain(self, h0: T, h1: T, h2: T) -> Self {
+    pub fn chain(self, h0: T, h1: T, h2: T) -> Self {
         Jet {
             v: h0,
             d1: h1 * self.d1,

@@ -17,6 +17,7 @@ pub mod quadrature;
 pub mod special;
 pub mod sweep;
 pub mod turns;
+pub mod units;
 
 /// Code generated from `gaits/*.toml` (do not edit; see `build.rs`).
 #[path = "../generated/mod.rs"]

@@ -46,8 +46,10 @@ enum Command {
     )]
     Solve(SolveArgs),
     /// List the built-in gaits with their parameters, units, defaults and ranges.
+    #[command(after_help = "Example:\n  fishturn gaits")]
     Gaits,
     /// List the presets of every gait.
+    #[command(after_help = "Example:\n  fishturn presets\n  fishturn roots --preset tan2010-exp")]
     Presets,
 }
 
@@ -178,7 +180,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Roots(args) => {
             let (g, values) = gait_point(&args.point)?;
             let c = coefficients(g, &values);
-            let report = fishturn::turns::steady_turns(&c, bias_sign(g, &values)).map_err(|e| usage(e.to_string()))?;
+            let report = fishturn::turns::steady_turns(&c, fishturn::sweep::bias_sign(g, &values))
+                .map_err(|e| usage(e.to_string()))?;
             print_turns(&mut out, &report, args.json)?;
         }
         Command::Solve(args) => {
@@ -232,25 +235,6 @@ fn gait_point(args: &PointArgs) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)>
         g.set(&mut values, s).map_err(|e| usage(format!("--set {s}: {e}")))?;
     }
     Ok((g, values))
-}
-
-/// The sign of the gait's bias: +1 if the tail is biased towards +x' (the first
-/// bias parameter is positive), -1 if negative, 0 if unbiased or unknown.
-fn bias_sign(g: &GaitSpec, values: &[f64]) -> f64 {
-    g.parameters
-        .iter()
-        .zip(values)
-        .find(|(p, _)| p.name.ends_with("_b"))
-        .map(|(_, v)| {
-            if *v > 0.0 {
-                1.0
-            } else if *v < 0.0 {
-                -1.0
-            } else {
-                0.0
-            }
-        })
-        .unwrap_or(0.0)
 }
 
 fn parse_six(flag: &str, text: &str) -> anyhow::Result<[f64; 6]> {

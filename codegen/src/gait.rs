@@ -34,23 +34,7 @@ impl RawValue {
     }
 }
 
-/// Parse a number with an optional `deg`/`rad` suffix into SI units.
-pub fn parse_si(text: &str) -> Result<f64, String> {
-    let t = text.trim();
-    let (num, scale) = if let Some(n) = t.strip_suffix("deg") {
-        (n, std::f64::consts::PI / 180.0)
-    } else if let Some(n) = t.strip_suffix("rad") {
-        (n, 1.0)
-    } else {
-        (t, 1.0)
-    };
-    let x: f64 =
-        num.trim().parse().map_err(|_| format!("`{text}` is not a number (expected e.g. 0.08, 20deg or 0.35rad)"))?;
-    if !x.is_finite() {
-        return Err(format!("`{text}` is not finite"));
-    }
-    Ok(x * scale)
-}
+pub use crate::units::parse_value as parse_si;
 
 /// A parameter as declared in a gait file.
 #[derive(Debug, Clone, Deserialize)]

@@ -17,6 +17,8 @@ pub mod latex;
 #[path = "../../src/quadrature.rs"]
 pub mod quadrature;
 pub mod symbols;
+#[path = "../../src/units.rs"]
+pub mod units;
 
 use std::path::Path;
 
