@@ -301,19 +301,19 @@ fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
     let us = real_roots(&res[..=deg]);
 
     // 5. candidates
-    let mut candidates = Vec::new();
-    for &u in &us {
+    let mut candidates: Few<(f64, f64), 16> = Few::new();
+    for &u in us.as_slice() {
         for eq in [&ps, &qs] {
             let c = &eq.0;
             // eq(u, v) = c5 v² + (c3 + c4 u) v + (c0 + c1 u + c2 u²)
-            for v in quadratic_roots(c[5], c[3] + c[4] * u, c[0] + c[1] * u + c[2] * u * u) {
+            for &v in quadratic_roots(c[5], c[3] + c[4] * u, c[0] + c[1] * u + c[2] * u * u).as_slice() {
                 candidates.push((u + t * v, v));
             }
         }
     }
     // 6. polish, verify, merge
     let mut roots: Vec<Root> = Vec::new();
-    for (x0, y0) in candidates {
+    for &(x0, y0) in candidates.as_slice() {
         let Some((x, y)) = newton(p, q, x0, y0) else {
             continue;
         };
@@ -362,67 +362,84 @@ fn proportional(p: &Quadratic, q: &Quadratic) -> bool {
     true
 }
 
-/// Polynomial product of coefficient vectors (ascending powers).
-fn pmul(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let mut out = vec![0.0; a.len() + b.len() - 1];
+/// A list of at most `N` values on the stack (the solver allocates only its result).
+#[derive(Clone, Copy)]
+struct Few<T: Copy + Default, const N: usize> {
+    items: [T; N],
+    len: usize,
+}
+
+impl<T: Copy + Default, const N: usize> Few<T, N> {
+    fn new() -> Self {
+        Few { items: [T::default(); N], len: 0 }
+    }
+    fn from_slice(xs: &[T]) -> Self {
+        let mut f = Self::new();
+        xs.iter().for_each(|&x| f.push(x));
+        f
+    }
+    fn push(&mut self, x: T) {
+        if self.len < N {
+            self.items[self.len] = x;
+            self.len += 1;
+        }
+    }
+    fn as_slice(&self) -> &[T] {
+        &self.items[..self.len]
+    }
+}
+
+/// A polynomial in `u` of degree ≤ 4, ascending coefficients (no allocation).
+type Poly = [f64; 5];
+
+fn pmul(a: &Poly, b: &Poly) -> Poly {
+    let mut out = [0.0; 5];
     for (i, x) in a.iter().enumerate() {
-        for (j, y) in b.iter().enumerate() {
+        for (j, y) in b.iter().enumerate().take(5 - i) {
             out[i + j] += x * y;
         }
     }
     out
 }
 
-fn pmul_abs(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let a: Vec<f64> = a.iter().map(|x| x.abs()).collect();
-    let b: Vec<f64> = b.iter().map(|x| x.abs()).collect();
-    pmul(&a, &b)
+fn pabs(a: &Poly) -> Poly {
+    a.map(f64::abs)
 }
 
-fn psub(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let n = a.len().max(b.len());
-    (0..n).map(|i| a.get(i).copied().unwrap_or(0.0) - b.get(i).copied().unwrap_or(0.0)).collect()
+fn pcomb(a: &Poly, b: &Poly, sign: f64) -> Poly {
+    std::array::from_fn(|k| a[k] + sign * b[k])
 }
 
-fn padd(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let n = a.len().max(b.len());
-    (0..n).map(|i| a.get(i).copied().unwrap_or(0.0) + b.get(i).copied().unwrap_or(0.0)).collect()
-}
-
-/// Resultant in `v` (coefficients of `u⁰..u⁴`) and the magnitude scale of each coefficient.
-fn resultant(p: &Quadratic, q: &Quadratic) -> ([f64; 5], [f64; 5]) {
-    let (a1, b1, c1) = (vec![p.0[5]], vec![p.0[3], p.0[4]], vec![p.0[0], p.0[1], p.0[2]]);
-    let (a2, b2, c2) = (vec![q.0[5]], vec![q.0[3], q.0[4]], vec![q.0[0], q.0[1], q.0[2]]);
-    let x = psub(&pmul(&a1, &c2), &pmul(&a2, &c1));
-    let y = psub(&pmul(&a1, &b2), &pmul(&a2, &b1));
-    let z = psub(&pmul(&b1, &c2), &pmul(&b2, &c1));
-    let r = psub(&pmul(&x, &x), &pmul(&y, &z));
-    // magnitudes of the same computation with absolute values
-    let xa = padd(&pmul_abs(&a1, &c2), &pmul_abs(&a2, &c1));
-    let ya = padd(&pmul_abs(&a1, &b2), &pmul_abs(&a2, &b1));
-    let za = padd(&pmul_abs(&b1, &c2), &pmul_abs(&b2, &c1));
-    let ra = padd(&pmul_abs(&xa, &xa), &pmul_abs(&ya, &za));
-    let mut out = [0.0; 5];
-    let mut sc = [0.0; 5];
-    for k in 0..5 {
-        out[k] = r.get(k).copied().unwrap_or(0.0);
-        sc[k] = ra.get(k).copied().unwrap_or(0.0);
-    }
-    (out, sc)
+/// Resultant in `v` (coefficients of `u⁰..u⁴`) and the magnitude scale of each
+/// coefficient (the same computation on absolute values).
+fn resultant(p: &Quadratic, q: &Quadratic) -> (Poly, Poly) {
+    let poly = |c: &[f64]| -> Poly { std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0)) };
+    let (a1, b1, c1) = (poly(&[p.0[5]]), poly(&[p.0[3], p.0[4]]), poly(&[p.0[0], p.0[1], p.0[2]]));
+    let (a2, b2, c2) = (poly(&[q.0[5]]), poly(&[q.0[3], q.0[4]]), poly(&[q.0[0], q.0[1], q.0[2]]));
+    let x = pcomb(&pmul(&a1, &c2), &pmul(&a2, &c1), -1.0);
+    let y = pcomb(&pmul(&a1, &b2), &pmul(&a2, &b1), -1.0);
+    let z = pcomb(&pmul(&b1, &c2), &pmul(&b2, &c1), -1.0);
+    let r = pcomb(&pmul(&x, &x), &pmul(&y, &z), -1.0);
+    let m = |u: &Poly, v: &Poly| pmul(&pabs(u), &pabs(v));
+    let xa = pcomb(&m(&a1, &c2), &m(&a2, &c1), 1.0);
+    let ya = pcomb(&m(&a1, &b2), &m(&a2, &b1), 1.0);
+    let za = pcomb(&m(&b1, &c2), &m(&b2, &c1), 1.0);
+    let ra = pcomb(&m(&xa, &xa), &m(&ya, &za), 1.0);
+    (r, ra)
 }
 
 /// Real roots of a polynomial with ascending coefficients `c` (leading non-zero),
 /// each refined by Newton's method on the polynomial.
-fn real_roots(c: &[f64]) -> Vec<f64> {
+fn real_roots(c: &[f64]) -> Few<f64, 4> {
     let n = c.len() - 1;
     match n {
-        0 => return vec![],
-        1 => return vec![-c[0] / c[1]],
+        0 => return Few::new(),
+        1 => return Few::from_slice(&[-c[0] / c[1]]),
         _ => {}
     }
     let lead = c[n];
     if n == 2 {
-        return quadratic_roots(c[2], c[1], c[0]);
+        return Few::from_slice(quadratic_roots(c[2], c[1], c[0]).as_slice());
     }
     // companion matrix on the stack (degree 3 or 4)
     let companion = |m: &mut [[f64; 4]; 4]| {
@@ -435,13 +452,14 @@ fn real_roots(c: &[f64]) -> Vec<f64> {
     };
     let mut m = [[0.0f64; 4]; 4];
     companion(&mut m);
-    let eig: Vec<nalgebra::Complex<f64>> = if n == 3 {
-        nalgebra::Matrix3::from_fn(|i, j| m[i][j]).complex_eigenvalues().iter().copied().collect()
+    let mut eig: Few<nalgebra::Complex<f64>, 4> = Few::new();
+    if n == 3 {
+        nalgebra::Matrix3::from_fn(|i, j| m[i][j]).complex_eigenvalues().iter().for_each(|z| eig.push(*z));
     } else {
-        nalgebra::Matrix4::from_fn(|i, j| m[i][j]).complex_eigenvalues().iter().copied().collect()
-    };
-    let mut out = Vec::new();
-    for z in eig.iter() {
+        nalgebra::Matrix4::from_fn(|i, j| m[i][j]).complex_eigenvalues().iter().for_each(|z| eig.push(*z));
+    }
+    let mut out = Few::new();
+    for z in eig.as_slice() {
         if !z.re.is_finite() || !z.im.is_finite() {
             continue;
         }
@@ -454,28 +472,26 @@ fn real_roots(c: &[f64]) -> Vec<f64> {
 }
 
 /// Real roots of `a v² + b v + c` (any of `a`, `b` may vanish), computed without cancellation.
-fn quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+fn quadratic_roots(a: f64, b: f64, c: f64) -> Few<f64, 2> {
     let m = a.abs().max(b.abs()).max(c.abs());
     if m == 0.0 {
-        return vec![];
+        return Few::new();
     }
     let (a, b, c) = (a / m, b / m, c / m);
     if a.abs() <= 1e-14 * (b.abs() + c.abs()) {
-        return if b != 0.0 { vec![-c / b] } else { vec![] };
+        return if b != 0.0 { Few::from_slice(&[-c / b]) } else { Few::new() };
     }
     let disc = b * b - 4.0 * a * c;
     let tol = 1e-10 * (b * b + (4.0 * a * c).abs());
     if disc < -tol {
-        return vec![];
+        return Few::new();
     }
     let d = disc.max(0.0).sqrt();
     let qv = -0.5 * (b + b.signum() * d);
     if qv == 0.0 {
-        return vec![0.0];
+        return Few::from_slice(&[0.0]);
     }
-    let r1 = qv / a;
-    let r2 = c / qv;
-    vec![r1, r2]
+    Few::from_slice(&[qv / a, c / qv])
 }
 
 /// Newton's method on `(P, Q)`, at most 60 steps; `None` if it leaves the finite numbers.
@@ -540,7 +556,7 @@ fn shared_line(p: &Quadratic, q: &Quadratic) -> Solution {
     for &(x0, dx, dy) in &probes {
         // P(x0 + s dx, s dy) as a quadratic in s
         let (c0, c1, c2) = along(p, x0, 0.0, dx, dy);
-        for s in quadratic_roots(c2, c1, c0) {
+        for &s in quadratic_roots(c2, c1, c0).as_slice() {
             let (x, y) = (x0 + s * dx, s * dy);
             if q.eval(x, y).abs() <= 1e-8 * q.magnitude(x, y).max(1e-300) {
                 pts.push((x, y));
