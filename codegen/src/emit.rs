@@ -170,7 +170,6 @@ fn ident(s: &str) -> Ident {
 
 struct Emitter<'d> {
     dag: &'d Dag,
-    uses: Vec<usize>,
     bound: Vec<bool>,
 }
 
@@ -318,18 +317,13 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     dag.input("m", "m", Scope::Params);
     // time inputs
     dag.input(PHASE, "s", Scope::Time);
-    dag.input("__sin_s", "sin_s", Scope::Time);
-    dag.input("__cos_s", "cos_s", Scope::Time);
     // time functions as DAG nodes of their own expressions (sin(s), cos(s) from the table)
-    let sin_s_node = dag.inputs["__sin_s"].0;
-    let cos_s_node = dag.inputs["__cos_s"].0;
     let s_node = dag.inputs[PHASE].0;
     let sin_node = dag.combine(Node::Call("sin", s_node), &[s_node]);
     let cos_node = dag.combine(Node::Call("cos", s_node), &[s_node]);
     // make the generic sin(s)/cos(s) nodes resolve to the table entries
     dag.nodes[sin_node] = Node::Input("sin_s".into());
     dag.nodes[cos_node] = Node::Input("cos_s".into());
-    let _ = (sin_s_node, cos_s_node);
     let mut time_roots = Vec::new();
     for tf in &der.time {
         let v = dag.add_atom(tf.value.as_view());
@@ -420,7 +414,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             bound[r] = true;
         }
     }
-    let em = Emitter { dag: &dag, uses, bound };
+    let em = Emitter { dag: &dag, bound };
 
     let nparams = gait.parameters.len();
     let nparams_lit = Literal::usize_unsuffixed(nparams);
@@ -506,7 +500,6 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     }
     let omega0_let = if uses_omega0 { quote!(let omega0 = core::f64::consts::TAU * p_f;) } else { quote!() };
     let m_let = if uses_m { quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;) } else { quote!() };
-    let _ = &em.uses;
 
     let name = &gait.name;
     let doc_fn = format!(

@@ -3,7 +3,7 @@
 use symbolica::atom::{Atom, AtomView};
 use symbolica::coefficient::CoefficientView;
 
-use crate::derive::{Derivation, MONOMIALS};
+use crate::derive::Derivation;
 use crate::gait::Gait;
 use crate::symbols::{self, dot_name};
 
@@ -238,6 +238,5 @@ pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: us
 }
 
 fn monomial_tex(k: usize) -> &'static str {
-    let _ = MONOMIALS;
     ["1", "\\omega_1", "\\omega_1^2", "v", "\\omega_1 v", "v^2"][k]
 }
