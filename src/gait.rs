@@ -121,6 +121,15 @@ impl GaitSpec {
         self.parameters.iter().position(|p| p.name == name)
     }
 
+    /// The parameter index of `name`, or an error listing the valid names.
+    pub fn require(&self, name: &str) -> Result<usize, ParamError> {
+        self.index(name).ok_or_else(|| ParamError::UnknownParameter {
+            gait: self.name.into(),
+            name: name.into(),
+            choices: self.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+        })
+    }
+
     /// The default parameter vector.
     pub fn defaults(&self) -> Vec<f64> {
         self.parameters.iter().map(|p| p.default).collect()
@@ -141,11 +150,7 @@ impl GaitSpec {
     pub fn set(&self, values: &mut [f64], setting: &str) -> Result<(), ParamError> {
         let (key, val) = setting.split_once('=').ok_or_else(|| ParamError::NotKeyValue { text: setting.into() })?;
         let key = key.trim();
-        let i = self.index(key).ok_or_else(|| ParamError::UnknownParameter {
-            gait: self.name.into(),
-            name: key.into(),
-            choices: self.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
-        })?;
+        let i = self.require(key)?;
         let x = parse_value(val).map_err(|message| ParamError::BadNumber { key: key.into(), message })?;
         self.check(i, x)?;
         values[i] = x;

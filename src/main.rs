@@ -358,7 +358,6 @@ fn sweep_cmd(args: &SweepArgs) -> anyhow::Result<()> {
             x_scale: scale,
             rows: &kept,
             folds: &folds,
-            physical_only: false,
             labels: Default::default(),
         };
         output::write_atomically(p, |tmp| fishturn::plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;

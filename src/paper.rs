@@ -179,7 +179,6 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             x_scale: s.x_scale,
             rows: &rows,
             folds: &folds,
-            physical_only: false,
             labels: BTreeMap::new(),
         };
         let svg = dir.join(format!("{}.svg", s.file));
@@ -240,7 +239,6 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
         x_scale: 1.0 / DEG,
         rows: &rows,
         folds: &[],
-        physical_only: false,
         labels,
     };
     output::write_atomically(&dir.join("comparison.svg"), |tmp| plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;

@@ -33,8 +33,6 @@ pub struct Figure<'a> {
     pub rows: &'a [Row],
     /// Folds.
     pub folds: &'a [Fold],
-    /// Only draw forward-swimming (physical) branches.
-    pub physical_only: bool,
     /// Legend labels of branches (default: "branch N (forward)").
     pub labels: BTreeMap<usize, String>,
 }
@@ -69,9 +67,6 @@ where
     // branch -> (physical?, [(x, |R|, T1)])
     let mut series: Series = BTreeMap::new();
     for r in fig.rows {
-        if fig.physical_only && !r.turn.physical {
-            continue;
-        }
         let e = series.entry(r.branch).or_insert((r.turn.physical, Vec::new()));
         e.0 &= r.turn.physical;
         if let (Some(rad), Some(t1)) = (r.turn.radius, r.turn.period) {

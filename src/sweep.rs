@@ -43,11 +43,7 @@ pub fn parse_vary(g: &GaitSpec, text: &str) -> Result<Vary, ParamError> {
     let bad = |message: String| ParamError::BadNumber { key: text.to_string(), message };
     let (key, range) = text.split_once('=').ok_or_else(|| ParamError::NotKeyValue { text: text.into() })?;
     let key = key.trim();
-    let index = g.index(key).ok_or_else(|| ParamError::UnknownParameter {
-        gait: g.name.into(),
-        name: key.into(),
-        choices: g.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
-    })?;
+    let index = g.require(key)?;
     let parts: Vec<&str> = range.split(':').collect();
     if parts.len() != 3 {
         return Err(bad("expected START:STOP:STEP, for example theta_b=0deg:40deg:1deg".into()));

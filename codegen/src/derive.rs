@@ -48,9 +48,6 @@ use crate::error::CodegenError;
 use crate::gait::{Centreline, Gait};
 use crate::symbols::{self, call, dot_name, parse_checked, reduce_trig, split_power, var, ARC, PHASE, SPEED, TURN};
 
-/// Names of the six monomials, in the paper's order.
-pub const MONOMIALS: [&str; 6] = ["1", "w1", "w1^2", "v", "w1*v", "v^2"];
-
 /// One coefficient: `<∫_0^L density da + pointwise>` (+ `constant`).
 #[derive(Debug, Clone)]
 pub struct Coefficient {

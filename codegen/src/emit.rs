@@ -483,11 +483,9 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     };
     let na_lit = Literal::usize_unsuffixed(na);
     let gauss_arg = if needs_gauss { quote!(gauss) } else { quote!(_gauss) };
-    let uses_time_phase = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("s".into()));
-    let uses_sin = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("sin_s".into()));
-    let uses_cos = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("cos_s".into()));
-    let uses_omega0 = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("omega0".into()));
-    let uses_m = needed.iter().enumerate().any(|(i, &nd)| nd && dag.nodes[i] == Node::Input("m".into()));
+    let uses = |name: &str| needed.iter().zip(&dag.nodes).any(|(&nd, node)| nd && *node == Node::Input(name.into()));
+    let (uses_time_phase, uses_sin, uses_cos, uses_omega0, uses_m) =
+        (uses("s"), uses("sin_s"), uses("cos_s"), uses("omega0"), uses("m"));
     let mut time_inputs = TokenStream::new();
     if uses_time_phase {
         time_inputs.extend(quote!(let s = time.phase[j];));
