@@ -44,6 +44,8 @@ pub struct GaitSpec {
     pub presets: &'static [PresetSpec],
     /// Nodes of the built-in periodic rule.
     pub time_nodes: usize,
+    /// Whether the integrands are symmetric about the quarter period and the time rules folded.
+    pub time_folded: bool,
     /// Nodes of the built-in Gauss–Legendre rule (0 if the tail integrals are closed-form).
     pub arc_nodes: usize,
     /// The generated coefficients with the built-in rules; the slice must have one value per parameter.
@@ -116,6 +118,16 @@ pub enum ParamError {
 pub use crate::units::parse_value;
 
 impl GaitSpec {
+    /// The `n`-node time rule for this gait's coefficient functions: folded
+    /// ([`crate::quadrature::periodic_folded`]) when the integrands allow it.
+    pub fn time_rule(&self, n: usize) -> crate::quadrature::OwnedPeriodicRule {
+        if self.time_folded {
+            crate::quadrature::periodic_folded(n)
+        } else {
+            crate::quadrature::periodic(n)
+        }
+    }
+
     /// The parameter index of `name`.
     pub fn index(&self, name: &str) -> Option<usize> {
         self.parameters.iter().position(|p| p.name == name)

@@ -4,6 +4,11 @@
 //!   smooth periodic integrand it converges geometrically and it is the Gauss
 //!   rule for trigonometric polynomials: `N` nodes integrate every
 //!   trigonometric polynomial of degree `< N` exactly.
+//! * Time, folded: for an integrand symmetric about the quarter period,
+//!   `f(π − s) = f(s)`, the nodes `s_j` and `π − s_j` of the `N`-node periodic
+//!   rule carry equal values; [`periodic_folded`] keeps one of each pair (the
+//!   half period with `cos s ≥ 0`) with the pair's weight. Same result as the
+//!   full rule, on `⌊N/2⌋ + 1` nodes at most.
 //! * Tail: Gauss–Legendre on `[0, 1]` (scaled to `[0, L]` by the caller).
 //!
 //! The generator computes the rules once and emits them as constants; the same
@@ -11,7 +16,8 @@
 //! This file is shared verbatim by the generator crate (`#[path]` include), so
 //! it must depend on nothing but `std`.
 
-/// Borrowed periodic rule on the phase `s ∈ [0, 2π)`: nodes `s_j = 2πj/N`, each weight `1/N`.
+/// Borrowed periodic rule on the phase `s ∈ [0, 2π)`: nodes `s_j = 2πj/N` with
+/// weights summing to 1 (each `1/N`, or pairs folded into one node).
 #[derive(Debug, Clone, Copy)]
 pub struct PeriodicRule<'a> {
     /// Phases `s_j`.
@@ -20,6 +26,8 @@ pub struct PeriodicRule<'a> {
     pub sin: &'a [f64],
     /// `cos(s_j)`.
     pub cos: &'a [f64],
+    /// Weights, summing to 1.
+    pub weight: &'a [f64],
 }
 
 /// Borrowed Gauss–Legendre rule on `[0, 1]`.
@@ -40,12 +48,14 @@ pub struct OwnedPeriodicRule {
     pub sin: Vec<f64>,
     /// Cosines of the phases.
     pub cos: Vec<f64>,
+    /// Weights.
+    pub weight: Vec<f64>,
 }
 
 impl OwnedPeriodicRule {
     /// Borrow as a [`PeriodicRule`].
     pub fn as_rule(&self) -> PeriodicRule<'_> {
-        PeriodicRule { phase: &self.phase, sin: &self.sin, cos: &self.cos }
+        PeriodicRule { phase: &self.phase, sin: &self.sin, cos: &self.cos, weight: &self.weight }
     }
 }
 
@@ -92,16 +102,39 @@ fn sin_cos_turn(j: usize, n: usize) -> (f64, f64) {
 
 /// The periodic rule with `n` nodes.
 pub fn periodic(n: usize) -> OwnedPeriodicRule {
-    let mut phase = Vec::with_capacity(n);
-    let mut sin = Vec::with_capacity(n);
-    let mut cos = Vec::with_capacity(n);
+    let mut r = OwnedPeriodicRule { phase: vec![], sin: vec![], cos: vec![], weight: vec![] };
     for j in 0..n {
-        phase.push(std::f64::consts::TAU * j as f64 / n as f64);
         let (s, c) = sin_cos_turn(j, n);
-        sin.push(s);
-        cos.push(c);
+        r.phase.push(std::f64::consts::TAU * j as f64 / n as f64);
+        r.sin.push(s);
+        r.cos.push(c);
+        r.weight.push(1.0 / n as f64);
     }
-    OwnedPeriodicRule { phase, sin, cos }
+    r
+}
+
+/// The `n`-node periodic rule folded about the quarter period: valid only for
+/// integrands with `f(π − s) = f(s)`, for which it equals [`periodic`]`(n)`.
+/// Node `j` and node `n/2 − j` (mod `n`) are one node of double weight; a node
+/// with `cos s_j = 0` (exactly, by the octant reduction) is its own partner.
+pub fn periodic_folded(n: usize) -> OwnedPeriodicRule {
+    let mut r = OwnedPeriodicRule { phase: vec![], sin: vec![], cos: vec![], weight: vec![] };
+    for j in 0..n {
+        let (s, c) = sin_cos_turn(j, n);
+        // the partner of j is (n/2 - j) mod n, when n is even; for odd n the
+        // reflection s -> π - s maps no node onto a node, so nothing folds
+        let partner = if n.is_multiple_of(2) { (n / 2 + n - j) % n } else { usize::MAX };
+        let keep = partner == usize::MAX || c > 0.0 || partner == j;
+        if !keep {
+            continue;
+        }
+        let w = if partner == usize::MAX || partner == j { 1.0 } else { 2.0 };
+        r.phase.push(std::f64::consts::TAU * j as f64 / n as f64);
+        r.sin.push(s);
+        r.cos.push(c);
+        r.weight.push(w / n as f64);
+    }
+    r
 }
 
 /// Legendre polynomial `P_n(x)` and its derivative, by the three-term recurrence.
@@ -178,9 +211,29 @@ mod tests {
                 let exact = if k == 0 { 1.0 } else { 0.0 };
                 assert!((c - exact).abs() < 1e-14, "n={n} k={k}: {c}");
             }
+            assert!(r.weight.iter().all(|&w| w == 1.0 / n as f64));
             for (j, s) in r.phase.iter().enumerate() {
                 assert!((r.sin[j] - s.sin()).abs() < 4e-15 && (r.cos[j] - s.cos()).abs() < 4e-15, "n={n} j={j}");
             }
+        }
+    }
+
+    #[test]
+    fn folded_rule_equals_the_full_rule_on_symmetric_integrands() {
+        for n in 1..60 {
+            let full = periodic(n);
+            let folded = periodic_folded(n);
+            assert!((folded.weight.iter().sum::<f64>() - 1.0).abs() < 1e-14, "n={n}");
+            if n.is_multiple_of(2) {
+                assert_eq!(folded.phase.len(), n / 2 + usize::from(n.is_multiple_of(4)), "n={n}");
+            }
+            // symmetric about π/2: functions of sin s, and even powers of cos s
+            let f = |s: f64, c: f64| (1.3 * s).exp() * (0.7 + c * c) + (2.0 * s).sin() * c * c;
+            let sum = |r: &OwnedPeriodicRule| -> f64 {
+                (0..r.phase.len()).map(|j| r.weight[j] * f(r.sin[j], r.cos[j])).sum()
+            };
+            let (a, b) = (sum(&full), sum(&folded));
+            assert!((a - b).abs() <= 4e-15 * a.abs(), "n={n}: {a} vs {b}");
         }
     }
 }

@@ -4,7 +4,7 @@
 //! four times larger) must be below 1e-14 of each equation's largest coefficient.
 
 use fishturn::gait::{self, GaitSpec};
-use fishturn::quadrature::{gauss_legendre, periodic};
+use fishturn::quadrature::gauss_legendre;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -106,7 +106,7 @@ fn corners(name: &str) -> Vec<Vec<(&'static str, f64)>> {
 fn study(name: &str) -> (String, f64) {
     let g = gait::find(name).unwrap();
     let mut table = format!("gait {name}: built-in {} time nodes, {} tail nodes\n", g.time_nodes, g.arc_nodes);
-    let big_t = periodic(4 * g.time_nodes);
+    let big_t = g.time_rule(4 * g.time_nodes);
     let big_a = gauss_legendre((4 * g.arc_nodes).max(8));
     let mut worst_builtin = 0.0f64;
     let sizes_t = [4usize, 8, 12, 16, 20, 24, 28, 32, 40, 48, 56, 64];
@@ -118,7 +118,7 @@ fn study(name: &str) -> (String, f64) {
         let exact = (g.coefficients_with)(&v, &big_t.as_rule(), &big_a.as_rule());
         worst_builtin = worst_builtin.max(err(&(g.coefficients)(&v), &exact));
         for (i, &n) in sizes_t.iter().enumerate() {
-            let r = periodic(n);
+            let r = g.time_rule(n);
             row_t[i] = row_t[i].max(err(&(g.coefficients_with)(&v, &r.as_rule(), &big_a.as_rule()), &exact));
         }
         if g.arc_nodes > 0 {

@@ -95,6 +95,12 @@ pub struct Derivation {
     pub kinematics: Vec<(String, Atom)>,
     /// Whether exact time derivatives were dropped (single time function).
     pub dropped_total_derivatives: bool,
+    /// Whether every time integrand is symmetric about the quarter period,
+    /// `f(π − s) = f(s)`: the time functions depend on `s` only through `sin s`,
+    /// so their rates change sign under `s → π − s`; the terms of odd total degree
+    /// in the rates average to zero and are dropped, and the time rule is folded
+    /// onto half a period.
+    pub time_symmetric: bool,
 }
 
 struct Vec2 {
@@ -332,9 +338,61 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             out.push(Coefficient { density, pointwise, constant });
         }
     }
+    // Quarter-period symmetry: if every time function depends on s only through
+    // sin s, then s → π − s leaves them unchanged and reverses every rate, so a
+    // term of odd total degree in the rates is odd under the reflection and
+    // averages to zero exactly; it is dropped, and the even rest is folded.
+    let time_symmetric = time.iter().all(|t| symbols::only_through_sin(t.value.as_view(), PHASE))
+        && force
+            .iter()
+            .chain(moment.iter())
+            .all(|c| rate_parity_known(&c.pointwise, &dots) && rate_parity_known(&c.density, &dots));
+    if time_symmetric {
+        for c in force.iter_mut().chain(moment.iter_mut()) {
+            c.pointwise = drop_odd_in_rates(&c.pointwise, &dots);
+            c.density = drop_odd_in_rates(&c.density, &dots);
+        }
+    }
+
     let needs_gauss = force.iter().chain(moment.iter()).any(|c| !c.density.is_zero());
 
-    Ok(Derivation { length, time, needs_gauss, force, moment, kinematics, dropped_total_derivatives: single })
+    Ok(Derivation {
+        length,
+        time,
+        needs_gauss,
+        force,
+        moment,
+        kinematics,
+        dropped_total_derivatives: single,
+        time_symmetric,
+    })
+}
+
+/// Total degree of a term in the rate symbols `dots`, if it is polynomial in them.
+fn rate_degree(term: symbolica::atom::AtomView<'_>, dots: &[String]) -> Option<u32> {
+    let mut degree = 0;
+    for d in dots {
+        degree += split_power(term, d)?.0;
+    }
+    Some(degree)
+}
+
+/// Whether an expanded integrand does not mention the phase directly and is
+/// polynomial in the rates (so the parity of each term is known).
+fn rate_parity_known(e: &Atom, dots: &[String]) -> bool {
+    !symbols::mentions(e.as_view(), PHASE)
+        && symbols::terms(e.as_view()).iter().all(|&t| rate_degree(t, dots).is_some())
+}
+
+/// The terms of even total degree in the rates.
+fn drop_odd_in_rates(e: &Atom, dots: &[String]) -> Atom {
+    let mut out = Atom::num(0);
+    for term in symbols::terms(e.as_view()) {
+        if rate_degree(term, dots).is_some_and(|k| k % 2 == 0) {
+            out += term.to_owned();
+        }
+    }
+    out
 }
 
 /// A time function must have period 2π in the phase `s`: checked at sample

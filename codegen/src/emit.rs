@@ -427,7 +427,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         if let Some(p) = p {
             let e = em.bare(*p);
             let kk = Literal::usize_unsuffixed(k);
-            time_acc.extend(quote!(acc[#kk] += #e;));
+            time_acc.extend(quote!(acc[#kk] += wt * #e;));
         }
     }
     let mut arc_acc = TokenStream::new();
@@ -437,7 +437,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             let e = em.expr(*d);
             let kk = Literal::usize_unsuffixed(k);
             arc_acc.extend(quote!(dens[#kk] += w * (#e);));
-            dens_to_acc.extend(quote!(acc[#kk] += length * dens[#kk];));
+            dens_to_acc.extend(quote!(acc[#kk] += wl * dens[#kk];));
         }
     }
     let mut const_acc = TokenStream::new();
@@ -458,6 +458,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
                 #arc_lets
                 #arc_acc
             }
+            let wl = wt * length;
             #dens_to_acc
         }
     } else {
@@ -465,12 +466,15 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     };
 
     // rules as constants
-    let tr = quadrature::periodic(input.time_nodes);
+    let folded = der.time_symmetric;
+    let tr =
+        if folded { quadrature::periodic_folded(input.time_nodes) } else { quadrature::periodic(input.time_nodes) };
     let nt = Literal::usize_unsuffixed(input.time_nodes);
+    let nt_eval = Literal::usize_unsuffixed(tr.phase.len());
     let phase: Vec<_> = tr.phase.iter().map(|&x| float_lit(x)).collect();
     let sins: Vec<_> = tr.sin.iter().map(|&x| float_lit(x)).collect();
     let coss: Vec<_> = tr.cos.iter().map(|&x| float_lit(x)).collect();
-    let inv_nt = float_lit(1.0 / input.time_nodes as f64);
+    let weights: Vec<_> = tr.weight.iter().map(|&x| float_lit(x)).collect();
     let (na, gnodes, gweights) = if needs_gauss {
         let g = quadrature::gauss_legendre(input.arc_nodes);
         (
@@ -503,12 +507,13 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     let doc_fn = format!(
         "The 12 balance coefficients `[a0..a5, A0..A5]` of the `{name}` gait (paper normalisation: both equations \
          multiplied by 2/m; monomials 1, w1, w1², v, w1·v, v²), from parameters in declaration order, with \
-         the given quadrature rules."
+         the given quadrature rules (a folded time rule only if `TIME_FOLDED`)."
     );
     let doc_default = format!(
         "The 12 balance coefficients of the `{name}` gait with the built-in rules \
-         ({} time nodes{}).",
+         ({} time nodes{}{}).",
         input.time_nodes,
+        if folded { format!(", folded onto {} by the quarter-period symmetry", tr.phase.len()) } else { String::new() },
         if needs_gauss { format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes) } else { String::new() }
     );
 
@@ -542,6 +547,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             parameters: &[#(#param_specs),*],
             presets: &[#(#preset_specs),*],
             time_nodes: TIME_NODES,
+            time_folded: TIME_FOLDED,
             arc_nodes: ARC_NODES,
             coefficients: coefficients_dyn,
             coefficients_with: coefficients_with_dyn,
@@ -561,17 +567,22 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         pub const NPARAMS: usize = #nparams_lit;
         /// Number of nodes of the built-in periodic (time) rule.
         pub const TIME_NODES: usize = #nt;
+        /// Whether the integrands are symmetric about the quarter period, so that the
+        /// time rules are folded (`quadrature::periodic_folded`): half the nodes, same result.
+        pub const TIME_FOLDED: bool = #folded;
         /// Number of nodes of the built-in Gauss–Legendre rule over the tail (0: closed-form integrals).
         pub const ARC_NODES: usize = #na_lit;
 
-        static PHASE: [f64; #nt] = [#(#phase),*];
-        static SIN_PHASE: [f64; #nt] = [#(#sins),*];
-        static COS_PHASE: [f64; #nt] = [#(#coss),*];
+        static PHASE: [f64; #nt_eval] = [#(#phase),*];
+        static SIN_PHASE: [f64; #nt_eval] = [#(#sins),*];
+        static COS_PHASE: [f64; #nt_eval] = [#(#coss),*];
+        static TIME_WEIGHT: [f64; #nt_eval] = [#(#weights),*];
         static GAUSS_NODE: [f64; #na_lit] = [#(#gnodes),*];
         static GAUSS_WEIGHT: [f64; #na_lit] = [#(#gweights),*];
 
         /// The built-in periodic rule.
-        pub const TIME_RULE: PeriodicRule<'static> = PeriodicRule { phase: &PHASE, sin: &SIN_PHASE, cos: &COS_PHASE };
+        pub const TIME_RULE: PeriodicRule<'static> =
+            PeriodicRule { phase: &PHASE, sin: &SIN_PHASE, cos: &COS_PHASE, weight: &TIME_WEIGHT };
         /// The built-in Gauss–Legendre rule on [0, 1].
         pub const GAUSS_RULE: GaussRule<'static> = GaussRule { node: &GAUSS_NODE, weight: &GAUSS_WEIGHT };
 
@@ -591,16 +602,13 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             let length = #length_expr;
             let mut acc = [0.0f64; 12];
             for j in 0..time.phase.len() {
+                let wt = time.weight[j];
                 #time_inputs
                 #time_lets
                 #time_acc
                 #arc_loop
             }
-            let scale = if time.phase.len() == TIME_NODES { #inv_nt } else { 1.0 / time.phase.len() as f64 };
-            let mut out = [0.0f64; 12];
-            for k in 0..12 {
-                out[k] = acc[k] * scale;
-            }
+            let mut out = acc;
             #const_acc
             out
         }

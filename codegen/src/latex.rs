@@ -193,7 +193,14 @@ pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: us
         ));
     }
     md.push_str(&format!(
-        "\nQuadrature in the generated code: periodic rule with {time_nodes} nodes over the period{}.\n",
+        "\nQuadrature in the generated code: periodic rule with {time_nodes} nodes over the period{}{}.\n",
+        if der.time_symmetric {
+            " (every integrand is unchanged by $s \\to \\pi - s$: the time functions depend on $s$ only through \
+             $\\sin s$ and every term is even in the rates, so the rule is folded onto the half period with \
+             $\\cos s \\ge 0$)"
+        } else {
+            ""
+        },
         if der.needs_gauss {
             format!(", {arc_nodes}-point Gauss–Legendre over the tail")
         } else {

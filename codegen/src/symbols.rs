@@ -104,6 +104,27 @@ fn check(v: AtomView<'_>, allowed: &BTreeSet<String>, problem: &mut Option<Strin
     }
 }
 
+/// Whether the atom depends on the symbol `s` only through `sin(s)`, so that it
+/// is unchanged by `s → π − s` (trivially true if it does not mention `s`).
+pub fn only_through_sin(v: AtomView<'_>, s: &str) -> bool {
+    match v {
+        AtomView::Num(_) => true,
+        AtomView::Var(x) => x.get_symbol().get_stripped_name() != s,
+        AtomView::Fun(f) => {
+            let is_sin_of_s = f.get_symbol().get_stripped_name() == "sin"
+                && f.get_nargs() == 1
+                && f.iter().all(|a| matches!(a, AtomView::Var(x) if x.get_symbol().get_stripped_name() == s));
+            is_sin_of_s || f.iter().all(|a| only_through_sin(a, s))
+        }
+        AtomView::Pow(p) => {
+            let (b, e) = p.get_base_exp();
+            only_through_sin(b, s) && only_through_sin(e, s)
+        }
+        AtomView::Mul(m) => m.iter().all(|a| only_through_sin(a, s)),
+        AtomView::Add(m) => m.iter().all(|a| only_through_sin(a, s)),
+    }
+}
+
 /// Whether the atom mentions the symbol `name` anywhere.
 pub fn mentions(v: AtomView<'_>, name: &str) -> bool {
     match v {

@@ -198,11 +198,24 @@ pub fn solve(p: &Quadratic, q: &Quadratic) -> Result<Solution, SolveError> {
     Ok(sol)
 }
 
+/// `log2|x|` to within 0.09 (exponent plus the linear interpolant of the
+/// mantissa), for the scaling heuristics; `x` finite and non-zero.
+fn approx_log2(x: f64) -> f64 {
+    let bits = x.abs().to_bits();
+    let exp = ((bits >> 52) & 0x7ff) as i64;
+    if exp == 0 {
+        // subnormal: exact logarithm, rare
+        return x.abs().log2();
+    }
+    let mantissa = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52)); // in [1, 2)
+    (exp - 1023) as f64 + (mantissa - 1.0)
+}
+
 fn pow2_near(x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return 1.0;
     }
-    let e = x.abs().log2().round().clamp(-1000.0, 1000.0);
+    let e = approx_log2(x).round().clamp(-1000.0, 1000.0);
     2f64.powi(e as i32)
 }
 
@@ -231,7 +244,7 @@ fn balance(p: &Quadratic, q: &Quadratic) -> (f64, f64) {
             let (i, j) = DEG[k];
             let mut row = nalgebra::Vector4::new(i, j, 0.0, 0.0);
             row[2 + e] = -1.0;
-            let b = -c.abs().log2();
+            let b = -approx_log2(c);
             ata += row * row.transpose();
             atb += row * b;
             rows += 1;
@@ -297,22 +310,32 @@ fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
         // R ≡ 0: a common component that is not the whole conic (not proportional): a line
         return shared_line(p, q);
     };
-    // 4. real roots of the resultant
-    let us = real_roots(&res[..=deg]);
+    // 4. real roots of the resultant, with its near-double roots (tangencies)
+    let us = real_roots(&res[..=deg], &scale[..=deg], 1e-10);
 
-    // 5. candidates
+    // 5. candidates: at a root u the two quadratics in v share a root; eliminating
+    // v² leaves the linear equation  (a2 b1 − a1 b2) v = a1 c2 − a2 c1
     let mut candidates: Few<(f64, f64), 16> = Few::new();
+    let (pc, qc) = (&ps.0, &qs.0);
     for &u in us.as_slice() {
-        for eq in [&ps, &qs] {
-            let c = &eq.0;
-            // eq(u, v) = c5 v² + (c3 + c4 u) v + (c0 + c1 u + c2 u²)
-            for &v in quadratic_roots(c[5], c[3] + c[4] * u, c[0] + c[1] * u + c[2] * u * u).as_slice() {
-                candidates.push((u + t * v, v));
+        let (a1, b1, c1) = (pc[5], pc[3] + pc[4] * u, pc[0] + pc[1] * u + pc[2] * u * u);
+        let (a2, b2, c2) = (qc[5], qc[3] + qc[4] * u, qc[0] + qc[1] * u + qc[2] * u * u);
+        let den = a2 * b1 - a1 * b2;
+        if den.abs() > 1e-6 * ((a2 * b1).abs() + (a1 * b2).abs()) {
+            let v = (a1 * c2 - a2 * c1) / den;
+            candidates.push((u + t * v, v));
+        } else {
+            // both roots shared (two points on the same line u = const), or ill-conditioned:
+            // every real root of either quadratic is a candidate
+            for (a, b, c) in [(a1, b1, c1), (a2, b2, c2)] {
+                for &v in quadratic_roots(a, b, c).as_slice() {
+                    candidates.push((u + t * v, v));
+                }
             }
         }
     }
     // 6. polish, verify, merge
-    let mut roots: Vec<Root> = Vec::new();
+    let mut roots: Vec<Root> = Vec::with_capacity(4);
     for &(x0, y0) in candidates.as_slice() {
         let Some((x, y)) = newton(p, q, x0, y0) else {
             continue;
@@ -428,47 +451,169 @@ fn resultant(p: &Quadratic, q: &Quadratic) -> (Poly, Poly) {
     (r, ra)
 }
 
-/// Real roots of a polynomial with ascending coefficients `c` (leading non-zero),
-/// each refined by Newton's method on the polynomial.
-fn real_roots(c: &[f64]) -> Few<f64, 4> {
+/// `c(x)` and `c'(x)` by Horner's scheme (ascending coefficients).
+#[inline]
+fn horner(c: &[f64], x: f64) -> (f64, f64) {
+    let mut f = 0.0;
+    let mut d = 0.0;
+    for &ck in c.iter().rev() {
+        d = d * x + f;
+        f = f * x + ck;
+    }
+    (f, d)
+}
+
+/// Every real root of a polynomial with ascending coefficients `c` (leading
+/// coefficient non-zero, degree ≤ 4), sorted, plus its near-double roots.
+///
+/// Roots are isolated by the real roots of the derivative (recursively): `c` is
+/// monotone between consecutive critical points, so each interval with a sign
+/// change holds exactly one root, found by Newton's method safeguarded by
+/// bisection. A critical point where `|c|` is within `near_double` of the
+/// rounding scale `scale(|x|)` is a (near-)double root that rounding may have
+/// lifted off zero; it is returned too, for the caller to verify.
+fn real_roots(c: &[f64], scale: &[f64], near_double: f64) -> Few<f64, 8> {
     let n = c.len() - 1;
+    let mut out = Few::new();
     match n {
-        0 => return Few::new(),
-        1 => return Few::from_slice(&[-c[0] / c[1]]),
+        0 => return out,
+        1 => {
+            out.push(-c[0] / c[1]);
+            return out;
+        }
+        2 => {
+            let mut r = quadratic_roots(c[2], c[1], c[0]);
+            r.items[..r.len].sort_by(f64::total_cmp);
+            r.as_slice().iter().for_each(|&x| out.push(x));
+            if r.len == 0 {
+                // a vertex just above zero is a near-double root
+                let e = -c[1] / (2.0 * c[2]);
+                push_near_double(&mut out, c, scale, near_double, e);
+            }
+            return out;
+        }
         _ => {}
     }
-    let lead = c[n];
-    if n == 2 {
-        return Few::from_slice(quadratic_roots(c[2], c[1], c[0]).as_slice());
+    let mut d = [0.0; 4];
+    for k in 1..=n {
+        d[k - 1] = k as f64 * c[k];
     }
-    // companion matrix on the stack (degree 3 or 4)
-    let companion = |m: &mut [[f64; 4]; 4]| {
-        for i in 1..n {
-            m[i][i - 1] = 1.0;
-        }
-        for (i, row) in m.iter_mut().enumerate().take(n) {
-            row[n - 1] = -c[i] / lead;
-        }
-    };
-    let mut m = [[0.0f64; 4]; 4];
-    companion(&mut m);
-    let mut eig: Few<nalgebra::Complex<f64>, 4> = Few::new();
-    if n == 3 {
-        nalgebra::Matrix3::from_fn(|i, j| m[i][j]).complex_eigenvalues().iter().for_each(|z| eig.push(*z));
-    } else {
-        nalgebra::Matrix4::from_fn(|i, j| m[i][j]).complex_eigenvalues().iter().for_each(|z| eig.push(*z));
+    let mut ds = [0.0; 4];
+    for k in 1..=n {
+        ds[k - 1] = k as f64 * scale[k];
     }
-    let mut out = Few::new();
-    for z in eig.as_slice() {
-        if !z.re.is_finite() || !z.im.is_finite() {
-            continue;
+    let crit = real_roots(&d[..n], &ds[..n], 0.0);
+    // Fujiwara's bound on the moduli of the roots
+    let lead = c[n].abs();
+    let mut bound = 0.0f64;
+    for (k, ck) in c.iter().enumerate().take(n) {
+        let y = ck.abs() / lead * if k == 0 { 0.5 } else { 1.0 };
+        let r = match n - k {
+            1 => y,
+            2 => y.sqrt(),
+            3 => y.cbrt(),
+            _ => y.sqrt().sqrt(),
+        };
+        bound = bound.max(r);
+    }
+    let mut bound = 2.0 * bound;
+    for &e in crit.as_slice() {
+        bound = bound.max(2.0 * e.abs());
+    }
+    let bound = bound.max(f64::MIN_POSITIVE);
+    let mut knots = [0.0; 5];
+    let mut nk = 0;
+    knots[nk] = -bound;
+    nk += 1;
+    for &e in crit.as_slice() {
+        knots[nk] = e;
+        nk += 1;
+    }
+    knots[nk] = bound;
+    nk += 1;
+    let mut f_lo = horner(c, knots[0]).0;
+    for w in 1..nk {
+        let (lo, hi) = (knots[w - 1], knots[w]);
+        let f_hi = horner(c, hi).0;
+        if f_lo == 0.0 {
+            // a zero at a critical point was taken below, when that knot was the upper end
+            if w == 1 {
+                out.push(lo);
+            }
+        } else if f_hi != 0.0 && (f_lo < 0.0) != (f_hi < 0.0) {
+            // start from the quadratic model at an adjacent critical point (where c' = 0),
+            // preferring the one with the smaller |c|, or else from the centroid of the roots
+            let from_crit = |e: f64, fe: f64, toward: f64| {
+                let curvature = horner(&d[..n], e).1;
+                let h = (-2.0 * fe / curvature).sqrt();
+                (h.is_finite(), e + h.copysign(toward - e))
+            };
+            let lo_crit = w > 1;
+            let hi_crit = w < nk - 1;
+            let guess = match (lo_crit, hi_crit) {
+                (true, true) if f_lo.abs() <= f_hi.abs() => from_crit(lo, f_lo, hi),
+                (_, true) => from_crit(hi, f_hi, lo),
+                (true, false) => from_crit(lo, f_lo, hi),
+                (false, false) => (true, -c[n - 1] / (n as f64 * c[n])),
+            };
+            let start = if guess.0 && guess.1 > lo && guess.1 < hi { guess.1 } else { 0.5 * (lo + hi) };
+            out.push(bracketed_root(c, lo, hi, f_lo, start));
         }
-        // nearly-real pairs come from multiple roots: keep them for verification
-        if z.im.abs() <= 1e-5 * (1.0 + z.re.abs()) {
-            out.push(z.re);
+        if w < nk - 1 {
+            // knots[w] is a critical point
+            if f_hi == 0.0 {
+                out.push(hi);
+            } else {
+                push_near_double(&mut out, c, scale, near_double, hi);
+            }
+        } else if f_hi == 0.0 {
+            out.push(hi);
         }
+        f_lo = f_hi;
     }
     out
+}
+
+fn push_near_double(out: &mut Few<f64, 8>, c: &[f64], scale: &[f64], near_double: f64, e: f64) {
+    if near_double > 0.0 && horner(c, e).0.abs() <= near_double * horner(scale, e.abs()).0 {
+        out.push(e);
+    }
+}
+
+/// The root of `c` in `[lo, hi]`, where `c` is monotone and changes sign
+/// (`f_lo = c(lo)`): Newton's method from `start`, with a bisection whenever a step would
+/// leave the bracket; at most 200 steps. Once a step is below `1e-10` of the
+/// iterate the next error is below rounding, and that step is the last.
+fn bracketed_root(c: &[f64], mut lo: f64, mut hi: f64, f_lo: f64, start: f64) -> f64 {
+    let neg_lo = f_lo < 0.0;
+    let mut x = start;
+    for _ in 0..200 {
+        let (f, d) = horner(c, x);
+        if f == 0.0 {
+            return x;
+        }
+        if (f < 0.0) == neg_lo {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let step = f / d;
+        let next = x - step;
+        // quadratic convergence: after a step this small the next error is below rounding
+        if step.abs() <= 1e-10 * x.abs() {
+            return next.clamp(lo, hi);
+        }
+        if d != 0.0 && next > lo && next < hi {
+            x = next;
+        } else {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                return x;
+            }
+            x = mid;
+        }
+    }
+    x
 }
 
 /// Real roots of `a v² + b v + c` (any of `a`, `b` may vanish), computed without cancellation.
@@ -541,9 +686,9 @@ pub fn describe(p: &Quadratic, q: &Quadratic, x: f64, y: f64) -> Root {
     let rq = q.eval(x, y).abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE);
     let (px, py) = p.grad(x, y);
     let (qx, qy) = q.grad(x, y);
-    let np = px.hypot(py);
-    let nq = qx.hypot(qy);
-    let crossing = if np == 0.0 || nq == 0.0 { 0.0 } else { ((px * qy - py * qx) / (np * nq)).abs().min(1.0) };
+    let norm2 = (px * px + py * py) * (qx * qx + qy * qy);
+    let denominator = if norm2.is_normal() { norm2.sqrt() } else { px.hypot(py) * qx.hypot(qy) };
+    let crossing = if denominator == 0.0 { 0.0 } else { ((px * qy - py * qx) / denominator).abs().min(1.0) };
     Root { x, y, residual: [rp, rq], crossing, multiple: crossing < 1e-6 }
 }
 
