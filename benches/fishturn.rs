@@ -53,9 +53,19 @@ fn baselines(c: &mut Criterion) {
             "rigid" => baseline::Tail::Rigid { theta_b: p("theta_b"), theta_0: p("theta_0") },
             _ => baseline::Tail::Curvature { kappa_b: p("kappa_b"), kappa_0: p("kappa_0") },
         };
-        // the same rules as the generated code: (time nodes, Gauss nodes)
+        // the box-wide rule of the convergence study, as a fixed-rule script would use:
+        // (time nodes, Gauss nodes)
         let b = Baseline::new(tail, body, g.time_nodes, g.arc_nodes.max(8));
         group.bench_function(name, |bch| bch.iter(|| b.solve_from(black_box(-0.1), black_box(0.05)).unwrap()));
+        // and the rule sizes the generated code picks at this point (the baseline's
+        // integrand in the inertial frame has no quarter-period symmetry to fold)
+        let (nt, na) = g.rule_sizes(&v);
+        if (nt, na) != (g.time_nodes, g.arc_nodes) {
+            let b = Baseline::new(tail, body, nt, na.max(8));
+            group.bench_function(format!("{name}_sized_rules"), |bch| {
+                bch.iter(|| b.solve_from(black_box(-0.1), black_box(0.05)).unwrap())
+            });
+        }
     }
     group.finish();
 }

@@ -31,6 +31,9 @@ pub struct PresetSpec {
     pub values: &'static [f64],
 }
 
+/// The generated bandwidths `[time, tail]` of a gait at a parameter vector.
+pub type BandwidthFn = fn(&[f64]) -> [f64; 2];
+
 /// A built-in gait: its declaration and its generated coefficient functions.
 #[derive(Debug, Clone, Copy)]
 pub struct GaitSpec {
@@ -52,6 +55,9 @@ pub struct GaitSpec {
     pub coefficients: fn(&[f64]) -> [f64; 12],
     /// The generated coefficients with caller-supplied rules (convergence studies).
     pub coefficients_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; 12],
+    /// For gaits whose rules are sized per parameter point (tangent-angle tails): the
+    /// bandwidths `[time, tail]` from which [`GaitSpec::coefficients`] sizes its rules.
+    pub bandwidths: Option<BandwidthFn>,
 }
 
 /// Errors in choosing a gait or its parameters.
@@ -125,6 +131,18 @@ impl GaitSpec {
             crate::quadrature::periodic_folded(n)
         } else {
             crate::quadrature::periodic(n)
+        }
+    }
+
+    /// Sizes `(time nodes, tail nodes)` of the rules [`GaitSpec::coefficients`] uses at
+    /// `values`: sized by the bandwidths where the gait has them, else the built-in sizes.
+    pub fn rule_sizes(&self, values: &[f64]) -> (usize, usize) {
+        match self.bandwidths {
+            Some(f) => {
+                let [time, tail] = f(values);
+                (crate::quadrature::periodic_size(time), crate::quadrature::gauss_size(tail))
+            }
+            None => (self.time_nodes, self.arc_nodes),
         }
     }
 

@@ -137,6 +137,125 @@ pub fn periodic_folded(n: usize) -> OwnedPeriodicRule {
     r
 }
 
+/// Relative error the size-adaptive rules aim at (below the rounding of the sums).
+pub const ADAPTIVE_TOLERANCE: f64 = 1e-17;
+
+/// Sizes of the periodic rules the adaptive selection chooses from (even, so that
+/// folding pairs every node).
+pub const PERIODIC_SIZES: [usize; 44] = [
+    8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 36, 40, 44, 48, 52, 56, 60, 64, 72, 80, 88, 96, 104, 112, 128,
+    144, 160, 176, 192, 224, 256, 288, 320, 352, 384, 448, 512, 576, 640, 768, 1024,
+];
+
+/// Sizes of the Gauss–Legendre rules the adaptive selection chooses from.
+pub const GAUSS_SIZES: [usize; 40] = [
+    6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 18, 20, 22, 24, 26, 28, 30, 32, 36, 40, 44, 48, 52, 56, 64, 72, 80, 88, 96,
+    112, 128, 144, 160, 192, 224, 256, 320, 384, 512,
+];
+
+/// Multiplier of the time bandwidth in the error model of the periodic rule.
+pub const TIME_MULTIPLICITY: f64 = 3.0;
+/// Degree of the trigonometric factors (the squared rates) in the time error model.
+pub const TIME_DEGREE: usize = 2;
+/// Multiplier of the tail bandwidth in the error model of the Gauss rule.
+pub const ARC_MULTIPLICITY: f64 = 2.0;
+/// Shift of the tail bandwidth (the powers of `a`) in the error model of the Gauss rule.
+pub const ARC_SHIFT: f64 = 0.5;
+
+/// `ln Γ(n + 1) = ln n!`, exactly summed (n ≤ a few thousand).
+fn ln_factorial(n: usize) -> f64 {
+    (2..=n).map(|k| (k as f64).ln()).sum()
+}
+
+/// Error model of the `n`-node periodic rule for a time integrand of time bandwidth
+/// `b` (the largest `|∂φ/∂s|` of the tail's angle over a beat): its error is the
+/// aliased Fourier coefficient, `≈ 2 J_ν(X)` for `e^{iX sin s}` with
+/// `X = TIME_MULTIPLICITY·b` and `ν = n − TIME_DEGREE`, bounded by
+/// `|J_ν(X)| ≤ (X/2)^ν / ν!`. Returns the natural logarithm of the bound.
+pub fn periodic_error_model(n: usize, bandwidth: f64) -> f64 {
+    let nu = n.saturating_sub(TIME_DEGREE);
+    let x = (TIME_MULTIPLICITY * bandwidth).max(1e-300);
+    std::f64::consts::LN_2 + nu as f64 * (0.5 * x).ln() - ln_factorial(nu)
+}
+
+/// Error model of the `n`-point Gauss–Legendre rule on `[0, 1]` for a tail
+/// integrand of bandwidth `b` (the largest `|∂φ/∂a|·L` over a beat): the
+/// remainder `(n!)⁴ / ((2n+1) ((2n)!)³) · ω^{2n}` of `e^{iωξ}` with
+/// `ω = ARC_MULTIPLICITY·b + ARC_SHIFT`. Returns its natural logarithm.
+pub fn gauss_error_model(n: usize, bandwidth: f64) -> f64 {
+    let w = ARC_MULTIPLICITY * bandwidth + ARC_SHIFT;
+    4.0 * ln_factorial(n) - ((2 * n + 1) as f64).ln() - 3.0 * ln_factorial(2 * n) + 2.0 * n as f64 * w.ln()
+}
+
+/// Largest bandwidth each ladder size resolves to [`ADAPTIVE_TOLERANCE`], by bisection on the model.
+fn thresholds(sizes: &[usize], model: fn(usize, f64) -> f64) -> Vec<f64> {
+    let target = ADAPTIVE_TOLERANCE.ln();
+    sizes
+        .iter()
+        .map(|&n| {
+            let (mut lo, mut hi) = (0.0f64, 1e4f64);
+            if model(n, lo) > target {
+                return 0.0;
+            }
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if model(n, mid) <= target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        })
+        .collect()
+}
+
+fn pick(sizes: &[usize], limits: &[f64], bandwidth: f64) -> usize {
+    let i = limits.iter().position(|&l| bandwidth <= l).unwrap_or(sizes.len() - 1);
+    sizes[i]
+}
+
+static PERIODIC_LIMITS: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+static GAUSS_LIMITS: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+
+/// Size of the periodic rule for time bandwidth `b`: the smallest of
+/// [`PERIODIC_SIZES`] whose error model is below [`ADAPTIVE_TOLERANCE`]
+/// (the largest size beyond the ladder).
+pub fn periodic_size(bandwidth: f64) -> usize {
+    let limits = PERIODIC_LIMITS.get_or_init(|| thresholds(&PERIODIC_SIZES, periodic_error_model));
+    pick(&PERIODIC_SIZES, limits, bandwidth)
+}
+
+/// Size of the Gauss–Legendre rule for tail bandwidth `b`, like [`periodic_size`].
+pub fn gauss_size(bandwidth: f64) -> usize {
+    let limits = GAUSS_LIMITS.get_or_init(|| thresholds(&GAUSS_SIZES, gauss_error_model));
+    pick(&GAUSS_SIZES, limits, bandwidth)
+}
+
+type Cache<T, const N: usize> = [std::sync::OnceLock<T>; N];
+
+static PERIODIC_CACHE: Cache<OwnedPeriodicRule, 44> = [const { std::sync::OnceLock::new() }; 44];
+static FOLDED_CACHE: Cache<OwnedPeriodicRule, 44> = [const { std::sync::OnceLock::new() }; 44];
+static GAUSS_CACHE: Cache<OwnedGaussRule, 40> = [const { std::sync::OnceLock::new() }; 40];
+
+/// The periodic rule (folded if `folded`) for time bandwidth `b`, built once per size and kept.
+pub fn periodic_for(bandwidth: f64, folded: bool) -> &'static OwnedPeriodicRule {
+    let n = periodic_size(bandwidth);
+    let i = PERIODIC_SIZES.iter().position(|&m| m == n).unwrap_or(0);
+    if folded {
+        FOLDED_CACHE[i].get_or_init(|| periodic_folded(n))
+    } else {
+        PERIODIC_CACHE[i].get_or_init(|| periodic(n))
+    }
+}
+
+/// The Gauss–Legendre rule for tail bandwidth `b`, built once per size and kept.
+pub fn gauss_for(bandwidth: f64) -> &'static OwnedGaussRule {
+    let n = gauss_size(bandwidth);
+    let i = GAUSS_SIZES.iter().position(|&m| m == n).unwrap_or(0);
+    GAUSS_CACHE[i].get_or_init(|| gauss_legendre(n))
+}
+
 /// Legendre polynomial `P_n(x)` and its derivative, by the three-term recurrence.
 fn legendre(n: usize, x: f64) -> (f64, f64) {
     let (mut p0, mut p1) = (1.0, x);

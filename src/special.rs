@@ -11,8 +11,10 @@
 //! i.e. `C0 = sin x/x`, `S0 = (1 - cos x)/x`, `C1 = (x sin x + cos x - 1)/x²`,
 //! `S1 = (sin x - x cos x)/x²`. Their closed forms cancel catastrophically near
 //! `x = 0` (the curvature crossing zero), so for `|x| < 1` they are summed from
-//! their Taylor series, whose terms all have the same sign pattern and no
-//! cancellation; for `|x| ≥ 1` the closed forms lose at most a factor ~3.
+//! their Taylor series (7 terms below |x| = 1/2, 11 below 1), which alternate
+//! with quickly falling terms and do not cancel; for `|x| ≥ 1` the closed
+//! forms lose at most a factor ~3, with `1 − cos x` taken as `sin²x/(1 + cos x)`
+//! where `cos x ≥ 0` (no cancellation, no second sine).
 
 /// `sin x`, `cos x` and the moments `C0, S0, C1, S1` at one `x`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,36 +40,59 @@ const SERIES_BELOW: f64 = 1.0;
 #[inline]
 pub fn chord(x: f64) -> Chord {
     let (sin, cos) = x.sin_cos();
-    if x.abs() < SERIES_BELOW {
+    if x.abs() < SERIES_BELOW / 2.0 {
+        // |x| < 1/2: 7 terms reach y^7/15! < 5e-17 of the leading term
+        let [c0, s0, c1, s1] = series::<7>(x * x);
+        Chord { sin, cos, c0, s0: x * s0, c1, s1: x * s1 }
+    } else if x.abs() < SERIES_BELOW {
         // Horner in y = x², terms (-1)^k y^k / d_k; 11 terms reach 1/23! < 4e-23 at |x| = 1.
-        let y = x * x;
-        let mut c0 = 0.0;
-        let mut s0 = 0.0;
-        let mut c1 = 0.0;
-        let mut s1 = 0.0;
-        for k in (0..11).rev() {
-            let kf = k as f64;
-            // C0: 1/(2k+1)!, S0: 1/(2k+2)!, C1: 1/((2k)!(2k+2)), S1: 1/((2k+1)!(2k+3))
-            c0 = INV_FACT[2 * k + 1] - y * c0;
-            s0 = INV_FACT[2 * k + 2] - y * s0;
-            c1 = INV_FACT[2 * k] / (2.0 * kf + 2.0) - y * c1;
-            s1 = INV_FACT[2 * k + 1] / (2.0 * kf + 3.0) - y * s1;
-        }
+        let [c0, s0, c1, s1] = series::<11>(x * x);
         Chord { sin, cos, c0, s0: x * s0, c1, s1: x * s1 }
     } else {
         let inv = 1.0 / x;
-        // 1 - cos x = 2 sin²(x/2) has no cancellation
-        let h = (0.5 * x).sin();
+        // 1 - cos x without cancellation: sin²x / (1 + cos x) where cos x ≥ 0
+        let one_minus_cos = if cos >= 0.0 { sin * sin / (1.0 + cos) } else { 1.0 - cos };
         Chord {
             sin,
             cos,
             c0: sin * inv,
-            s0: 2.0 * h * h * inv,
-            c1: (x * sin - 2.0 * h * h) * inv * inv,
+            s0: one_minus_cos * inv,
+            c1: (x * sin - one_minus_cos) * inv * inv,
             s1: (sin - x * cos) * inv * inv,
         }
     }
 }
+
+/// The first `K` terms of the Taylor series of `C0`, `S0/x`, `C1`, `S1/x` in `y = x²`
+/// (`C0: 1/(2k+1)!`, `S0: 1/(2k+2)!`, `C1: 1/((2k)!(2k+2))`, `S1: 1/((2k+1)!(2k+3))`,
+/// alternating in sign), by Horner's scheme with coefficients folded at compile time.
+#[inline(always)]
+fn series<const K: usize>(y: f64) -> [f64; 4] {
+    let mut acc = [0.0f64; 4];
+    for k in (0..K).rev() {
+        for (a, coefficient) in acc.iter_mut().zip(SERIES[k]) {
+            *a = coefficient - y * *a;
+        }
+    }
+    acc
+}
+
+/// Series coefficients per term `k`: `[1/(2k+1)!, 1/(2k+2)!, 1/((2k)!(2k+2)), 1/((2k+1)!(2k+3))]`.
+const SERIES: [[f64; 4]; 11] = {
+    let mut t = [[0.0; 4]; 11];
+    let mut k = 0;
+    while k < 11 {
+        let kf = k as f64;
+        t[k] = [
+            INV_FACT[2 * k + 1],
+            INV_FACT[2 * k + 2],
+            INV_FACT[2 * k] / (2.0 * kf + 2.0),
+            INV_FACT[2 * k + 1] / (2.0 * kf + 3.0),
+        ];
+        k += 1;
+    }
+    t
+};
 
 /// `1/n!` for `n = 0..=23`.
 const INV_FACT: [f64; 24] = {
@@ -118,7 +143,22 @@ mod tests {
 
     #[test]
     fn chord_is_smooth_through_the_series_switch_and_zero() {
-        for &x in &[0.0, 1e-300, -1e-12, 1e-8, 0.5, 0.999_999_999, 1.0, -1.0, 1.000_000_001] {
+        for &x in &[
+            0.0,
+            1e-300,
+            -1e-12,
+            1e-8,
+            0.499_999_999,
+            0.5,
+            -0.5,
+            0.999_999_999,
+            1.0,
+            -1.0,
+            1.000_000_001,
+            1.6,
+            3.1,
+            -3.2,
+        ] {
             let c = chord(x);
             let r = reference(x);
             for (got, want) in [c.c0, c.s0, c.c1, c.s1].iter().zip(r) {

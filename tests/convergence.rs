@@ -150,3 +150,59 @@ fn built_in_rules_are_converged_over_the_accuracy_box() {
         assert!(worst <= 1e-14, "{table}");
     }
 }
+
+/// A deterministic stream of numbers in [0, 1) (64-bit LCG, top 53 bits).
+struct Stream(u64);
+
+impl Stream {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Size-adaptive rules (tangent-angle tails): at random points of the whole
+/// declared parameter box, and at the box's extreme bandwidths, the rules that
+/// `coefficients` picks agree with rules four times as large to 1e-14 of each
+/// equation's largest coefficient, or to ten times the rounding floor where that
+/// is higher (the largest spread among rules 2, 3 and 4 times as large: at
+/// extreme points — a tail curled several turns, far from the centre of mass —
+/// the integrands cancel and rounding alone moves the sums by ~1e-14). A
+/// too-small rule for any bandwidth would show as truncation error far above either.
+#[test]
+fn adaptive_rules_are_converged_over_the_declared_parameter_box() {
+    let mut checked = 0;
+    for g in gait::gaits().iter().filter(|g| g.bandwidths.is_some()) {
+        let mut rng = Stream(0x5eed ^ g.name.len() as u64);
+        let mut worst = (0.0f64, vec![]);
+        for k in 0..120 {
+            let v: Vec<f64> = g
+                .parameters
+                .iter()
+                .map(|p| {
+                    // the first points are corners of the tail's bending parameters
+                    let u = if k < 8 { [0.0, 1.0][(k >> (p.name.len() % 3)) & 1] } else { rng.next() };
+                    p.min + u * (p.max - p.min)
+                })
+                .collect();
+            let (nt, na) = g.rule_sizes(&v);
+            let with = |k: usize| {
+                let (t, a) = (g.time_rule(k * nt + 8 * k), gauss_legendre(k * na + 4 * k));
+                (g.coefficients_with)(&v, &t.as_rule(), &a.as_rule())
+            };
+            let refs = [with(2), with(3), with(4)];
+            // where the integrands cancel heavily, rounding alone moves the sums by
+            // more than 1e-14: the spread of three converged references measures that floor
+            let floor = err(&refs[0], &refs[1]).max(err(&refs[0], &refs[2])).max(err(&refs[1], &refs[2]));
+            let e = err(&(g.coefficients)(&v), &refs[2]);
+            let tolerance = 1e-14f64.max(10.0 * floor);
+            if e / tolerance > worst.0 {
+                worst = (e / tolerance, v.clone());
+            }
+            checked += 1;
+        }
+        println!("gait {}: worst error of the adaptive rules {:.2} of the tolerance at {:?}", g.name, worst.0, worst.1);
+        assert!(worst.0 <= 1.0, "gait {}: {:.2} of the tolerance at {:?}", g.name, worst.0, worst.1);
+    }
+    assert!(checked >= 240, "both tangent-angle gaits are adaptive");
+}

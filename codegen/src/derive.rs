@@ -78,6 +78,18 @@ pub struct TimeFunction {
     pub rate: Atom,
 }
 
+/// Bandwidths of a tangent-angle tail `φ(a, s) = φ0(s) + φ1(s)·a`, which size
+/// the quadrature rules at run time.
+#[derive(Debug, Clone)]
+pub struct Bandwidth {
+    /// `φ1·L`: the angle turned along the tail (its largest modulus over a beat sizes the tail rule).
+    pub arc: Atom,
+    /// `∂φ/∂s` at the tail's base, `φ0̇/ω0` (with the tip value, sizes the time rule).
+    pub time_base: Atom,
+    /// `∂φ/∂s` at the tip, `(φ0̇ + φ1̇·L)/ω0`.
+    pub time_tip: Atom,
+}
+
 /// Result of the derivation for one gait.
 #[derive(Debug, Clone)]
 pub struct Derivation {
@@ -101,6 +113,8 @@ pub struct Derivation {
     /// in the rates average to zero and are dropped, and the time rule is folded
     /// onto half a period.
     pub time_symmetric: bool,
+    /// Bandwidths for size-adaptive rules (tangent-angle tails only).
+    pub bandwidth: Option<Bandwidth>,
 }
 
 struct Vec2 {
@@ -171,6 +185,7 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     };
 
     let mut kinematics = Vec::new();
+    let mut bandwidth = None;
     let (pieces, needs_gauss) = match &gait.centreline {
         Centreline::ClosedForm(segments) => {
             let mut pieces = Vec::new();
@@ -251,6 +266,12 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             let a2 = &a * &a;
             let pdx = (&phi0dot * &a * &k0c + &phi1dot * &a2 * &k1c).expand();
             let pdz = (&phi0dot * &a * &k0s + &phi1dot * &a2 * &k1s).expand();
+            let inv_omega0 = Atom::num(1) / var(symbols::OMEGA0);
+            bandwidth = Some(Bandwidth {
+                arc: (&phi1 * &length).expand(),
+                time_base: (&phi0dot * &inv_omega0).expand(),
+                time_tip: ((&phi0dot + &phi1dot * &length) * &inv_omega0).expand(),
+            });
             kinematics.push(("\\varphi".into(), phi.clone()));
             kinematics.push(("x'".into(), px.clone()));
             kinematics.push(("z'".into(), pz.clone()));
@@ -365,6 +386,7 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         kinematics,
         dropped_total_derivatives: single,
         time_symmetric,
+        bandwidth,
     })
 }
 

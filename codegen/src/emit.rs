@@ -9,7 +9,7 @@ use quote::quote;
 use symbolica::atom::AtomView;
 use symbolica::coefficient::CoefficientView;
 
-use crate::derive::Derivation;
+use crate::derive::{Bandwidth, Derivation};
 use crate::gait::Gait;
 use crate::quadrature;
 use crate::symbols::{dot_name, ARC, CHORD_FUNCTIONS, OMEGA0, PHASE};
@@ -286,24 +286,10 @@ impl<'d> Emitter<'d> {
     }
 }
 
-/// Everything the emitted module needs besides the derivation.
-pub struct EmitInput<'a> {
-    /// The gait.
-    pub gait: &'a Gait,
-    /// The derivation.
-    pub derivation: &'a Derivation,
-    /// Periodic rule size.
-    pub time_nodes: usize,
-    /// Gauss–Legendre rule size (used only if the derivation needs it).
-    pub arc_nodes: usize,
-    /// Header comment lines.
-    pub header: Vec<String>,
-}
-
-/// Emit the Rust module for a gait, formatted by prettyplease.
-pub fn emit(input: &EmitInput<'_>) -> String {
-    let gait = input.gait;
-    let der = input.derivation;
+/// A DAG with the inputs every emitted function shares: parameters, `omega0`,
+/// `m`, the phase with its tabulated sine and cosine, and the time functions
+/// with their rates. Returns the DAG, the parameter identifiers and the time-function nodes.
+fn base_dag(gait: &Gait, der: &Derivation) -> (Dag, Vec<Ident>, Vec<usize>) {
     let mut dag = Dag::default();
 
     // inputs: parameters
@@ -333,6 +319,116 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         time_roots.push(v);
         time_roots.push(r);
     }
+    (dag, param_idents, time_roots)
+}
+
+/// Every needed node of the DAG reachable from `roots`.
+fn reachable(dag: &Dag, roots: &[usize]) -> Vec<bool> {
+    let mut needed = vec![false; dag.nodes.len()];
+    let mut stack = roots.to_vec();
+    while let Some(i) = stack.pop() {
+        if needed[i] {
+            continue;
+        }
+        needed[i] = true;
+        stack.extend(children(&dag.nodes[i]));
+    }
+    needed
+}
+
+fn children(node: &Node) -> Vec<usize> {
+    match node {
+        Node::Const(_) | Node::Input(_) => vec![],
+        Node::Add(c) | Node::Mul(c) => c.clone(),
+        Node::Powi(b, _) | Node::Sqrt(b) | Node::Call(_, b) | Node::Chord(b) | Node::Field(b, _) => vec![*b],
+    }
+}
+
+/// The `bandwidths` function of a tangent-angle tail: the largest `|φ1·L|` and
+/// `|∂φ/∂s|` (base and tip) over the sample phases.
+fn emit_bandwidths(gait: &Gait, der: &Derivation, bw: &Bandwidth) -> TokenStream {
+    let (mut dag, param_idents, _) = base_dag(gait, der);
+    let roots =
+        [dag.add_atom(bw.time_base.as_view()), dag.add_atom(bw.time_tip.as_view()), dag.add_atom(bw.arc.as_view())];
+    let needed = reachable(&dag, &roots);
+    // every non-trivial node gets a name: the function is small and runs once per call
+    let bound: Vec<bool> =
+        dag.nodes.iter().zip(&needed).map(|(n, &need)| need && !matches!(n, Node::Const(_) | Node::Input(_))).collect();
+    let uses = |name: &str| needed.iter().zip(&dag.nodes).any(|(&nd, node)| nd && *node == Node::Input(name.into()));
+    let em = Emitter { dag: &dag, bound };
+    let param_lets = em.lets(Scope::Params, &needed);
+    let time_lets = em.lets(Scope::Time, &needed);
+    let [rb, rt, ra] = roots.map(|r| em.bare(r));
+    let mut inputs = TokenStream::new();
+    if uses("s") {
+        inputs.extend(quote!(let s = SAMPLE_RULE.phase[j];));
+    }
+    if uses("sin_s") {
+        inputs.extend(quote!(let sin_s = SAMPLE_RULE.sin[j];));
+    }
+    if uses("cos_s") {
+        inputs.extend(quote!(let cos_s = SAMPLE_RULE.cos[j];));
+    }
+    let omega0_let = if uses("omega0") { quote!(let omega0 = core::f64::consts::TAU * p_f;) } else { quote!() };
+    let m_let = if uses("m") { quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;) } else { quote!() };
+    let tr = quadrature::periodic(BANDWIDTH_SAMPLES);
+    let ns = Literal::usize_unsuffixed(BANDWIDTH_SAMPLES);
+    let phase: Vec<_> = tr.phase.iter().map(|&x| float_lit(x)).collect();
+    let sins: Vec<_> = tr.sin.iter().map(|&x| float_lit(x)).collect();
+    let coss: Vec<_> = tr.cos.iter().map(|&x| float_lit(x)).collect();
+    let weights: Vec<_> = tr.weight.iter().map(|&x| float_lit(x)).collect();
+    quote! {
+        static SAMPLE_PHASE: [f64; #ns] = [#(#phase),*];
+        static SAMPLE_SIN: [f64; #ns] = [#(#sins),*];
+        static SAMPLE_COS: [f64; #ns] = [#(#coss),*];
+        static SAMPLE_WEIGHT: [f64; #ns] = [#(#weights),*];
+        /// The phases at which the bandwidths are sampled.
+        const SAMPLE_RULE: PeriodicRule<'static> =
+            PeriodicRule { phase: &SAMPLE_PHASE, sin: &SAMPLE_SIN, cos: &SAMPLE_COS, weight: &SAMPLE_WEIGHT };
+
+        /// Bandwidths `[time, tail]` of the integrands at a parameter point (rad), which
+        /// size the quadrature rules: the largest `|∂φ/∂s|` at the tail's base and tip,
+        /// and the largest `|φ1·L|` (angle turned along the tail), over the sample phases.
+        #[allow(non_snake_case, unused_variables, clippy::all)]
+        pub fn bandwidths(x: &[f64; NPARAMS]) -> [f64; 2] {
+            let [#(#param_idents),*] = *x;
+            #omega0_let
+            #m_let
+            #param_lets
+            let mut bw = [0.0f64; 2];
+            for j in 0..SAMPLE_RULE.phase.len() {
+                #inputs
+                #time_lets
+                bw[0] = bw[0].max(f64::abs(#rb)).max(f64::abs(#rt));
+                bw[1] = bw[1].max(f64::abs(#ra));
+            }
+            bw
+        }
+    }
+}
+
+/// Phases at which the bandwidths of a tangent-angle tail are sampled.
+const BANDWIDTH_SAMPLES: usize = 32;
+
+/// Everything the emitted module needs besides the derivation.
+pub struct EmitInput<'a> {
+    /// The gait.
+    pub gait: &'a Gait,
+    /// The derivation.
+    pub derivation: &'a Derivation,
+    /// Periodic rule size.
+    pub time_nodes: usize,
+    /// Gauss–Legendre rule size (used only if the derivation needs it).
+    pub arc_nodes: usize,
+    /// Header comment lines.
+    pub header: Vec<String>,
+}
+
+/// Emit the Rust module for a gait, formatted by prettyplease.
+pub fn emit(input: &EmitInput<'_>) -> String {
+    let gait = input.gait;
+    let der = input.derivation;
+    let (mut dag, param_idents, time_roots) = base_dag(gait, der);
     dag.input(ARC, "a", Scope::Arc);
 
     let coefs: Vec<_> = der.force.iter().chain(der.moment.iter()).collect();
@@ -349,13 +445,6 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     // use counts and binding decisions
     let n = dag.nodes.len();
     let mut uses = vec![0usize; n];
-    let children = |node: &Node| -> Vec<usize> {
-        match node {
-            Node::Const(_) | Node::Input(_) => vec![],
-            Node::Add(c) | Node::Mul(c) => c.clone(),
-            Node::Powi(b, _) | Node::Sqrt(b) | Node::Call(_, b) | Node::Chord(b) | Node::Field(b, _) => vec![*b],
-        }
-    };
     let roots: Vec<usize> = pointwise
         .iter()
         .chain(density.iter())
@@ -364,15 +453,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         .copied()
         .chain(std::iter::once(length))
         .collect();
-    let mut needed = vec![false; n];
-    let mut stack = roots.clone();
-    while let Some(i) = stack.pop() {
-        if needed[i] {
-            continue;
-        }
-        needed[i] = true;
-        stack.extend(children(&dag.nodes[i]));
-    }
+    let needed = reachable(&dag, &roots);
     for (i, &need) in needed.iter().enumerate() {
         if need {
             for c in children(&dag.nodes[i]) {
@@ -517,6 +598,53 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         if needs_gauss { format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes) } else { String::new() }
     );
 
+    let (default_fn, bandwidth_fn, bandwidth_field) = match (&der.bandwidth, needs_gauss) {
+        (Some(bw), true) => {
+            let doc = format!(
+                "The 12 balance coefficients of the `{name}` gait with rules sized for the parameter point: \
+                 the time and tail rules are chosen from [`bandwidths`] by the error models of \
+                 `quadrature::periodic_size` and `quadrature::gauss_size` (the built-in {} × {} rules are the \
+                 sizes of the convergence study).",
+                input.time_nodes, input.arc_nodes
+            );
+            (
+                quote! {
+                    #[doc = #doc]
+                    #[inline]
+                    pub fn coefficients(x: &[f64; NPARAMS]) -> [f64; 12] {
+                        let [time, tail] = bandwidths(x);
+                        let time = crate::quadrature::periodic_for(time, TIME_FOLDED);
+                        let gauss = crate::quadrature::gauss_for(tail);
+                        coefficients_with(x, &time.as_rule(), &gauss.as_rule())
+                    }
+                },
+                emit_bandwidths(gait, der, bw),
+                quote!(Some(bandwidths_dyn)),
+            )
+        }
+        _ => (
+            quote! {
+                #[doc = #doc_default]
+                #[inline]
+                pub fn coefficients(x: &[f64; NPARAMS]) -> [f64; 12] {
+                    coefficients_with(x, &TIME_RULE, &GAUSS_RULE)
+                }
+            },
+            quote!(),
+            quote!(None),
+        ),
+    };
+    let bandwidths_dyn = if der.bandwidth.is_some() && needs_gauss {
+        quote! {
+            fn bandwidths_dyn(x: &[f64]) -> [f64; 2] {
+                let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
+                bandwidths(x)
+            }
+        }
+    } else {
+        quote!()
+    };
+
     let desc = &gait.description;
     let param_specs: Vec<TokenStream> = gait
         .parameters
@@ -551,7 +679,10 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             arc_nodes: ARC_NODES,
             coefficients: coefficients_dyn,
             coefficients_with: coefficients_with_dyn,
+            bandwidths: #bandwidth_field,
         };
+
+        #bandwidths_dyn
 
         fn coefficients_dyn(x: &[f64]) -> [f64; 12] {
             let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
@@ -586,11 +717,9 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         /// The built-in Gauss–Legendre rule on [0, 1].
         pub const GAUSS_RULE: GaussRule<'static> = GaussRule { node: &GAUSS_NODE, weight: &GAUSS_WEIGHT };
 
-        #[doc = #doc_default]
-        #[inline]
-        pub fn coefficients(x: &[f64; NPARAMS]) -> [f64; 12] {
-            coefficients_with(x, &TIME_RULE, &GAUSS_RULE)
-        }
+        #default_fn
+
+        #bandwidth_fn
 
         #[doc = #doc_fn]
         #[allow(non_snake_case, unused_variables, clippy::all)]
