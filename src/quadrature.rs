@@ -210,9 +210,17 @@ fn thresholds(sizes: &[usize], model: fn(usize, f64) -> f64) -> Vec<f64> {
         .collect()
 }
 
-fn pick(sizes: &[usize], limits: &[f64], bandwidth: f64) -> usize {
-    let i = limits.iter().position(|&l| bandwidth <= l).unwrap_or(sizes.len() - 1);
-    sizes[i]
+/// Index in the ladder of the first size whose limit covers `bandwidth` (the last beyond the ladder).
+fn pick(limits: &[f64], bandwidth: f64) -> usize {
+    limits.iter().position(|&l| bandwidth <= l).unwrap_or(limits.len() - 1)
+}
+
+fn periodic_index(bandwidth: f64) -> usize {
+    pick(PERIODIC_LIMITS.get_or_init(|| thresholds(&PERIODIC_SIZES, periodic_error_model)), bandwidth)
+}
+
+fn gauss_index(bandwidth: f64) -> usize {
+    pick(GAUSS_LIMITS.get_or_init(|| thresholds(&GAUSS_SIZES, gauss_error_model)), bandwidth)
 }
 
 static PERIODIC_LIMITS: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
@@ -222,26 +230,26 @@ static GAUSS_LIMITS: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
 /// [`PERIODIC_SIZES`] whose error model is below [`ADAPTIVE_TOLERANCE`]
 /// (the largest size beyond the ladder).
 pub fn periodic_size(bandwidth: f64) -> usize {
-    let limits = PERIODIC_LIMITS.get_or_init(|| thresholds(&PERIODIC_SIZES, periodic_error_model));
-    pick(&PERIODIC_SIZES, limits, bandwidth)
+    PERIODIC_SIZES[periodic_index(bandwidth)]
 }
 
 /// Size of the Gauss–Legendre rule for tail bandwidth `b`, like [`periodic_size`].
 pub fn gauss_size(bandwidth: f64) -> usize {
-    let limits = GAUSS_LIMITS.get_or_init(|| thresholds(&GAUSS_SIZES, gauss_error_model));
-    pick(&GAUSS_SIZES, limits, bandwidth)
+    GAUSS_SIZES[gauss_index(bandwidth)]
 }
 
 type Cache<T, const N: usize> = [std::sync::OnceLock<T>; N];
 
-static PERIODIC_CACHE: Cache<OwnedPeriodicRule, 44> = [const { std::sync::OnceLock::new() }; 44];
-static FOLDED_CACHE: Cache<OwnedPeriodicRule, 44> = [const { std::sync::OnceLock::new() }; 44];
-static GAUSS_CACHE: Cache<OwnedGaussRule, 40> = [const { std::sync::OnceLock::new() }; 40];
+const NP: usize = PERIODIC_SIZES.len();
+const NG: usize = GAUSS_SIZES.len();
+static PERIODIC_CACHE: Cache<OwnedPeriodicRule, NP> = [const { std::sync::OnceLock::new() }; NP];
+static FOLDED_CACHE: Cache<OwnedPeriodicRule, NP> = [const { std::sync::OnceLock::new() }; NP];
+static GAUSS_CACHE: Cache<OwnedGaussRule, NG> = [const { std::sync::OnceLock::new() }; NG];
 
 /// The periodic rule (folded if `folded`) for time bandwidth `b`, built once per size and kept.
 pub fn periodic_for(bandwidth: f64, folded: bool) -> &'static OwnedPeriodicRule {
-    let n = periodic_size(bandwidth);
-    let i = PERIODIC_SIZES.iter().position(|&m| m == n).unwrap_or(0);
+    let i = periodic_index(bandwidth);
+    let n = PERIODIC_SIZES[i];
     if folded {
         FOLDED_CACHE[i].get_or_init(|| periodic_folded(n))
     } else {
@@ -251,9 +259,8 @@ pub fn periodic_for(bandwidth: f64, folded: bool) -> &'static OwnedPeriodicRule 
 
 /// The Gauss–Legendre rule for tail bandwidth `b`, built once per size and kept.
 pub fn gauss_for(bandwidth: f64) -> &'static OwnedGaussRule {
-    let n = gauss_size(bandwidth);
-    let i = GAUSS_SIZES.iter().position(|&m| m == n).unwrap_or(0);
-    GAUSS_CACHE[i].get_or_init(|| gauss_legendre(n))
+    let i = gauss_index(bandwidth);
+    GAUSS_CACHE[i].get_or_init(|| gauss_legendre(GAUSS_SIZES[i]))
 }
 
 /// Legendre polynomial `P_n(x)` and its derivative, by the three-term recurrence.

@@ -180,7 +180,8 @@ fn adaptive_rules_are_converged_over_the_declared_parameter_box() {
                 .parameters
                 .iter()
                 .map(|p| {
-                    // the first points are corners of the tail's bending parameters
+                    // the first 8 points are corners of the whole box: each parameter at
+                    // its minimum or maximum, by a fixed bit pattern of the point number
                     let u = if k < 8 { [0.0, 1.0][(k >> (p.name.len() % 3)) & 1] } else { rng.next() };
                     p.min + u * (p.max - p.min)
                 })
@@ -205,4 +206,32 @@ fn adaptive_rules_are_converged_over_the_declared_parameter_box() {
         assert!(worst.0 <= 1.0, "gait {}: {:.2} of the tolerance at {:?}", g.name, worst.0, worst.1);
     }
     assert!(checked >= 240, "both tangent-angle gaits are adaptive");
+}
+
+/// The sized rules at the points of the table in `docs/convergence.md`: the
+/// sizes picked are at least the smallest ladder sizes that reach 1e-15 of the
+/// equation scale against a rule four times larger (the other dimension held
+/// large); the table's "needed" column is what this prints.
+#[test]
+fn sized_rules_cover_the_measured_need_at_the_documented_points() {
+    let g = gait::find("curvature").unwrap();
+    let points: [&[(&str, f64)]; 3] = [&[], &[("L", 0.2)], &[("kappa_b", 50.0), ("kappa_0", 50.0)]];
+    for set in points {
+        let v = point(g, set);
+        let (nt, na) = g.rule_sizes(&v);
+        let (big_t, big_a) = (g.time_rule(4 * nt), gauss_legendre(4 * na));
+        let exact = (g.coefficients_with)(&v, &big_t.as_rule(), &big_a.as_rule());
+        let need_t = (4..=nt.max(4))
+            .step_by(2)
+            .find(|&n| err(&(g.coefficients_with)(&v, &g.time_rule(n).as_rule(), &big_a.as_rule()), &exact) <= 1e-15);
+        let need_a = (2..=na.max(2)).find(|&n| {
+            err(&(g.coefficients_with)(&v, &big_t.as_rule(), &gauss_legendre(n).as_rule()), &exact) <= 1e-15
+        });
+        let bw = (g.bandwidths.unwrap())(&v);
+        println!("{set:?}: bandwidths {bw:.3?}, picked {nt} x {na}, needed {need_t:?} x {need_a:?}");
+        assert!(need_t.is_some() && need_a.is_some(), "{set:?}: the picked rule {nt} x {na} does not reach 1e-15");
+    }
+    let c = gait::find("composite").unwrap();
+    let v = c.preset("tan2010-sim").unwrap();
+    println!("composite at tan2010-sim: picked {:?} (README performance table)", c.rule_sizes(&v));
 }

@@ -344,6 +344,30 @@ fn children(node: &Node) -> Vec<usize> {
     }
 }
 
+/// The `let`s of the inputs a function body uses: `omega0` and `m` from the
+/// parameters, and the phase, its sine and cosine at node `j` of the periodic rule `rule`.
+fn input_lets(dag: &Dag, needed: &[bool], rule: TokenStream) -> (TokenStream, TokenStream) {
+    let uses = |name: &str| needed.iter().zip(&dag.nodes).any(|(&nd, node)| nd && *node == Node::Input(name.into()));
+    let mut derived = TokenStream::new();
+    if uses("omega0") {
+        derived.extend(quote!(let omega0 = core::f64::consts::TAU * p_f;));
+    }
+    if uses("m") {
+        derived.extend(quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;));
+    }
+    let mut time = TokenStream::new();
+    if uses("s") {
+        time.extend(quote!(let s = #rule.phase[j];));
+    }
+    if uses("sin_s") {
+        time.extend(quote!(let sin_s = #rule.sin[j];));
+    }
+    if uses("cos_s") {
+        time.extend(quote!(let cos_s = #rule.cos[j];));
+    }
+    (derived, time)
+}
+
 /// The `bandwidths` function of a tangent-angle tail: the largest `|φ1·L|` and
 /// `|∂φ/∂s|` (base and tip) over the sample phases.
 fn emit_bandwidths(gait: &Gait, der: &Derivation, bw: &Bandwidth) -> TokenStream {
@@ -354,34 +378,17 @@ fn emit_bandwidths(gait: &Gait, der: &Derivation, bw: &Bandwidth) -> TokenStream
     // every non-trivial node gets a name: the function is small and runs once per call
     let bound: Vec<bool> =
         dag.nodes.iter().zip(&needed).map(|(n, &need)| need && !matches!(n, Node::Const(_) | Node::Input(_))).collect();
-    let uses = |name: &str| needed.iter().zip(&dag.nodes).any(|(&nd, node)| nd && *node == Node::Input(name.into()));
     let em = Emitter { dag: &dag, bound };
     let param_lets = em.lets(Scope::Params, &needed);
     let time_lets = em.lets(Scope::Time, &needed);
     let [rb, rt, ra] = roots.map(|r| em.bare(r));
-    let mut inputs = TokenStream::new();
-    if uses("s") {
-        inputs.extend(quote!(let s = SAMPLE_RULE.phase[j];));
-    }
-    if uses("sin_s") {
-        inputs.extend(quote!(let sin_s = SAMPLE_RULE.sin[j];));
-    }
-    if uses("cos_s") {
-        inputs.extend(quote!(let cos_s = SAMPLE_RULE.cos[j];));
-    }
-    let omega0_let = if uses("omega0") { quote!(let omega0 = core::f64::consts::TAU * p_f;) } else { quote!() };
-    let m_let = if uses("m") { quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;) } else { quote!() };
-    let tr = quadrature::periodic(BANDWIDTH_SAMPLES);
-    let ns = Literal::usize_unsuffixed(BANDWIDTH_SAMPLES);
-    let phase: Vec<_> = tr.phase.iter().map(|&x| float_lit(x)).collect();
-    let sins: Vec<_> = tr.sin.iter().map(|&x| float_lit(x)).collect();
-    let coss: Vec<_> = tr.cos.iter().map(|&x| float_lit(x)).collect();
-    let weights: Vec<_> = tr.weight.iter().map(|&x| float_lit(x)).collect();
+    let (derived_lets, inputs) = input_lets(&dag, &needed, quote!(SAMPLE_RULE));
+    let statics = rule_statics(
+        &quadrature::periodic(BANDWIDTH_SAMPLES),
+        ["SAMPLE_PHASE", "SAMPLE_SIN", "SAMPLE_COS", "SAMPLE_WEIGHT"],
+    );
     quote! {
-        static SAMPLE_PHASE: [f64; #ns] = [#(#phase),*];
-        static SAMPLE_SIN: [f64; #ns] = [#(#sins),*];
-        static SAMPLE_COS: [f64; #ns] = [#(#coss),*];
-        static SAMPLE_WEIGHT: [f64; #ns] = [#(#weights),*];
+        #statics
         /// The phases at which the bandwidths are sampled.
         const SAMPLE_RULE: PeriodicRule<'static> =
             PeriodicRule { phase: &SAMPLE_PHASE, sin: &SAMPLE_SIN, cos: &SAMPLE_COS, weight: &SAMPLE_WEIGHT };
@@ -392,8 +399,7 @@ fn emit_bandwidths(gait: &Gait, der: &Derivation, bw: &Bandwidth) -> TokenStream
         #[allow(non_snake_case, unused_variables, clippy::all)]
         pub fn bandwidths(x: &[f64; NPARAMS]) -> [f64; 2] {
             let [#(#param_idents),*] = *x;
-            #omega0_let
-            #m_let
+            #derived_lets
             #param_lets
             let mut bw = [0.0f64; 2];
             for j in 0..SAMPLE_RULE.phase.len() {
@@ -405,6 +411,17 @@ fn emit_bandwidths(gait: &Gait, der: &Derivation, bw: &Bandwidth) -> TokenStream
             bw
         }
     }
+}
+
+/// The four `static` arrays (phases, sines, cosines, weights) of a periodic rule, with the given names.
+fn rule_statics(rule: &quadrature::OwnedPeriodicRule, names: [&str; 4]) -> TokenStream {
+    let len = Literal::usize_unsuffixed(rule.phase.len());
+    let mut out = TokenStream::new();
+    for (name, values) in names.iter().zip([&rule.phase, &rule.sin, &rule.cos, &rule.weight]) {
+        let (name, values) = (ident(name), values.iter().map(|&x| float_lit(x)));
+        out.extend(quote!(static #name: [f64; #len] = [#(#values),*];));
+    }
+    out
 }
 
 /// Phases at which the bandwidths of a tangent-angle tail are sampled.
@@ -551,11 +568,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     let tr =
         if folded { quadrature::periodic_folded(input.time_nodes) } else { quadrature::periodic(input.time_nodes) };
     let nt = Literal::usize_unsuffixed(input.time_nodes);
-    let nt_eval = Literal::usize_unsuffixed(tr.phase.len());
-    let phase: Vec<_> = tr.phase.iter().map(|&x| float_lit(x)).collect();
-    let sins: Vec<_> = tr.sin.iter().map(|&x| float_lit(x)).collect();
-    let coss: Vec<_> = tr.cos.iter().map(|&x| float_lit(x)).collect();
-    let weights: Vec<_> = tr.weight.iter().map(|&x| float_lit(x)).collect();
+    let time_statics = rule_statics(&tr, ["PHASE", "SIN_PHASE", "COS_PHASE", "TIME_WEIGHT"]);
     let (na, gnodes, gweights) = if needs_gauss {
         let g = quadrature::gauss_legendre(input.arc_nodes);
         (
@@ -568,21 +581,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     };
     let na_lit = Literal::usize_unsuffixed(na);
     let gauss_arg = if needs_gauss { quote!(gauss) } else { quote!(_gauss) };
-    let uses = |name: &str| needed.iter().zip(&dag.nodes).any(|(&nd, node)| nd && *node == Node::Input(name.into()));
-    let (uses_time_phase, uses_sin, uses_cos, uses_omega0, uses_m) =
-        (uses("s"), uses("sin_s"), uses("cos_s"), uses("omega0"), uses("m"));
-    let mut time_inputs = TokenStream::new();
-    if uses_time_phase {
-        time_inputs.extend(quote!(let s = time.phase[j];));
-    }
-    if uses_sin {
-        time_inputs.extend(quote!(let sin_s = time.sin[j];));
-    }
-    if uses_cos {
-        time_inputs.extend(quote!(let cos_s = time.cos[j];));
-    }
-    let omega0_let = if uses_omega0 { quote!(let omega0 = core::f64::consts::TAU * p_f;) } else { quote!() };
-    let m_let = if uses_m { quote!(let m = core::f64::consts::PI * p_rho * p_b * p_b / 4.0;) } else { quote!() };
+    let (derived_lets, time_inputs) = input_lets(&dag, &needed, quote!(time));
 
     let name = &gait.name;
     let doc_fn = format!(
@@ -598,8 +597,9 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         if needs_gauss { format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes) } else { String::new() }
     );
 
-    let (default_fn, bandwidth_fn, bandwidth_field) = match (&der.bandwidth, needs_gauss) {
-        (Some(bw), true) => {
+    let (default_fn, bandwidth_fn, bandwidth_field) = match &der.bandwidth {
+        Some(bw) => {
+            let bandwidth_code = emit_bandwidths(gait, der, bw);
             let doc = format!(
                 "The 12 balance coefficients of the `{name}` gait with rules sized for the parameter point: \
                  the time and tail rules are chosen from [`bandwidths`] by the error models of \
@@ -618,11 +618,18 @@ pub fn emit(input: &EmitInput<'_>) -> String {
                         coefficients_with(x, &time.as_rule(), &gauss.as_rule())
                     }
                 },
-                emit_bandwidths(gait, der, bw),
+                quote! {
+                    #bandwidth_code
+
+                    fn bandwidths_dyn(x: &[f64]) -> [f64; 2] {
+                        let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
+                        bandwidths(x)
+                    }
+                },
                 quote!(Some(bandwidths_dyn)),
             )
         }
-        _ => (
+        None => (
             quote! {
                 #[doc = #doc_default]
                 #[inline]
@@ -633,16 +640,6 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             quote!(),
             quote!(None),
         ),
-    };
-    let bandwidths_dyn = if der.bandwidth.is_some() && needs_gauss {
-        quote! {
-            fn bandwidths_dyn(x: &[f64]) -> [f64; 2] {
-                let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
-                bandwidths(x)
-            }
-        }
-    } else {
-        quote!()
     };
 
     let desc = &gait.description;
@@ -682,8 +679,6 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             bandwidths: #bandwidth_field,
         };
 
-        #bandwidths_dyn
-
         fn coefficients_dyn(x: &[f64]) -> [f64; 12] {
             let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
             coefficients(x)
@@ -704,10 +699,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         /// Number of nodes of the built-in Gauss–Legendre rule over the tail (0: closed-form integrals).
         pub const ARC_NODES: usize = #na_lit;
 
-        static PHASE: [f64; #nt_eval] = [#(#phase),*];
-        static SIN_PHASE: [f64; #nt_eval] = [#(#sins),*];
-        static COS_PHASE: [f64; #nt_eval] = [#(#coss),*];
-        static TIME_WEIGHT: [f64; #nt_eval] = [#(#weights),*];
+        #time_statics
         static GAUSS_NODE: [f64; #na_lit] = [#(#gnodes),*];
         static GAUSS_WEIGHT: [f64; #na_lit] = [#(#gweights),*];
 
@@ -725,8 +717,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         #[allow(non_snake_case, unused_variables, clippy::all)]
         pub fn coefficients_with(x: &[f64; NPARAMS], time: &PeriodicRule<'_>, #gauss_arg: &GaussRule<'_>) -> [f64; 12] {
             let [#(#param_idents),*] = *x;
-            #omega0_let
-            #m_let
+            #derived_lets
             #param_lets
             let length = #length_expr;
             let mut acc = [0.0f64; 12];

@@ -195,8 +195,9 @@ pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: us
     md.push_str(&format!(
         "\nQuadrature in the generated code: periodic rule with {time_nodes} nodes over the period{}{}.\n",
         if der.time_symmetric {
-            " (every integrand is unchanged by $s \\to \\pi - s$: the time functions depend on $s$ only through \
-             $\\sin s$ and every term is even in the rates, so the rule is folded onto the half period with \
+            " (the time functions depend on $s$ only through $\\sin s$, so $s \\to \\pi - s$ keeps them and \
+             reverses their rates: the terms of odd degree in the rates average to zero and are left out above, \
+             and the even rest is unchanged by the reflection, so the rule is folded onto the half period with \
              $\\cos s \\ge 0$)"
         } else {
             ""

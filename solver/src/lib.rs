@@ -27,11 +27,15 @@
 //!    `R(u) = (a₁c₂ − a₂c₁)² − (a₁b₂ − a₂b₁)(b₁c₂ − b₂c₁)` has degree ≤ 4;
 //!    its degree deficit is the number of intersections at infinity (Bézout).
 //!    `R ≡ 0` means a common component.
-//! 4. **Roots.** The real eigenvalues of the companion matrix of `R` (nalgebra's
-//!    Schur decomposition), with a generous imaginary-part threshold so that
-//!    double roots, which split into nearly real pairs, are kept.
-//! 5. **Back-substitution.** For each `u`, every real root `v` of `P(u, ·)` and
-//!    of `Q(u, ·)` is a candidate, so points sharing the same `u` are all found.
+//! 4. **Roots.** The real roots of `R`, isolated between the real roots of its
+//!    derivative (recursively down to a quadratic; Fujiwara's bound closes the
+//!    outer intervals): on each interval `R` is monotone, so a sign change holds
+//!    one root, found by Newton's method safeguarded by bisection. A critical
+//!    point where `R` is within rounding of zero is kept as a (near-)double root.
+//! 5. **Back-substitution.** At a root `u` the two quadratics in `v` share a
+//!    root; eliminating `v²` gives it: `(a₂b₁ − a₁b₂) v = a₁c₂ − a₂c₁`. Where that
+//!    equation is degenerate (both roots shared, i.e. two points with the same
+//!    `u`), every real root `v` of `P(u, ·)` and of `Q(u, ·)` is a candidate.
 //! 6. **Polishing and verification.** Newton's method on the 2×2 system (at most
 //!    60 steps), then acceptance only if both residuals are below `1e-9` of the
 //!    sum of the absolute values of the terms; duplicates are merged.
@@ -494,12 +498,11 @@ fn real_roots(c: &[f64], scale: &[f64], near_double: f64) -> Few<f64, 8> {
         }
         _ => {}
     }
+    // derivative of the polynomial and of its rounding scale
     let mut d = [0.0; 4];
-    for k in 1..=n {
-        d[k - 1] = k as f64 * c[k];
-    }
     let mut ds = [0.0; 4];
     for k in 1..=n {
+        d[k - 1] = k as f64 * c[k];
         ds[k - 1] = k as f64 * scale[k];
     }
     let crit = real_roots(&d[..n], &ds[..n], 0.0);
@@ -521,16 +524,11 @@ fn real_roots(c: &[f64], scale: &[f64], near_double: f64) -> Few<f64, 8> {
         bound = bound.max(2.0 * e.abs());
     }
     let bound = bound.max(f64::MIN_POSITIVE);
-    let mut knots = [0.0; 5];
-    let mut nk = 0;
-    knots[nk] = -bound;
-    nk += 1;
-    for &e in crit.as_slice() {
-        knots[nk] = e;
-        nk += 1;
-    }
-    knots[nk] = bound;
-    nk += 1;
+    let mut knots: Few<f64, 10> = Few::new();
+    knots.push(-bound);
+    crit.as_slice().iter().for_each(|&e| knots.push(e));
+    knots.push(bound);
+    let (knots, nk) = (knots.as_slice(), knots.len);
     let mut f_lo = horner(c, knots[0]).0;
     for w in 1..nk {
         let (lo, hi) = (knots[w - 1], knots[w]);
