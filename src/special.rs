@@ -12,7 +12,10 @@
 //! `S1 = (sin x - x cos x)/x²`. Their closed forms cancel catastrophically near
 //! `x = 0` (the curvature crossing zero), so for `|x| < 1` they are summed from
 //! their Taylor series (7 terms below |x| = 1/2, 11 below 1), which alternate
-//! with quickly falling terms and do not cancel; for `|x| ≥ 1` the closed
+//! with quickly falling terms and do not cancel, and `sin x = x·C0`,
+//! `cos x = 1 − x·S0` come from the same sums (no call to the sine: the tail
+//! integrals call this at every node, so this is the hot path of the
+//! curvature gaits); for `|x| ≥ 1` the closed
 //! forms lose at most a factor ~3, with `1 − cos x` taken as `sin²x/(1 + cos x)`
 //! where `cos x ≥ 0` (no cancellation, no second sine).
 
@@ -39,16 +42,14 @@ const SERIES_BELOW: f64 = 1.0;
 /// Evaluate [`Chord`] at `x`, accurate to a few ulps for every finite `x`.
 #[inline]
 pub fn chord(x: f64) -> Chord {
-    let (sin, cos) = x.sin_cos();
     if x.abs() < SERIES_BELOW / 2.0 {
         // |x| < 1/2: 7 terms reach y^7/15! < 5e-17 of the leading term
-        let [c0, s0, c1, s1] = series::<7>(x * x);
-        Chord { sin, cos, c0, s0: x * s0, c1, s1: x * s1 }
+        from_series(x, series::<7>(x * x))
     } else if x.abs() < SERIES_BELOW {
         // Horner in y = x², terms (-1)^k y^k / d_k; 11 terms reach 1/23! < 4e-23 at |x| = 1.
-        let [c0, s0, c1, s1] = series::<11>(x * x);
-        Chord { sin, cos, c0, s0: x * s0, c1, s1: x * s1 }
+        from_series(x, series::<11>(x * x))
     } else {
+        let (sin, cos) = x.sin_cos();
         let inv = 1.0 / x;
         // 1 - cos x without cancellation: sin²x / (1 + cos x) where cos x ≥ 0
         let one_minus_cos = if cos >= 0.0 { sin * sin / (1.0 + cos) } else { 1.0 - cos };
@@ -61,6 +62,14 @@ pub fn chord(x: f64) -> Chord {
             s1: (sin - x * cos) * inv * inv,
         }
     }
+}
+
+/// [`Chord`] from the series of `C0`, `S0/x`, `C1`, `S1/x` at `|x| < 1`, with no
+/// call to the sine: `sin x = x·C0` and `cos x = 1 − x·S0 = 1 − x²·(S0/x)`, where
+/// `x²·(S0/x) ≤ 1 − cos 1 < 0.46`, so the subtraction loses nothing (cos x > 0.54).
+#[inline(always)]
+fn from_series(x: f64, [c0, s0_over_x, c1, s1_over_x]: [f64; 4]) -> Chord {
+    Chord { sin: x * c0, cos: 1.0 - (x * x) * s0_over_x, c0, s0: x * s0_over_x, c1, s1: x * s1_over_x }
 }
 
 /// The first `K` terms of the Taylor series of `C0`, `S0/x`, `C1`, `S1/x` in `y = x²`
@@ -165,8 +174,23 @@ mod tests {
                 assert!((got - want).abs() <= 2e-16 + 2e-15 * want.abs(), "x={x}: {got} vs {want}");
             }
         }
+        assert_eq!(chord(0.0).sin, 0.0);
+        assert_eq!(chord(0.0).cos, 1.0);
         assert_eq!(chord(0.0).c0, 1.0);
         assert_eq!(chord(0.0).s0, 0.0);
         assert_eq!(chord(0.0).c1, 0.5);
+    }
+
+    #[test]
+    fn chord_sine_and_cosine_match_the_library_to_an_ulp_or_two() {
+        // below |x| = 1 they come from the series, above from `sin_cos`
+        let mut x = -3.0f64;
+        while x <= 3.0 {
+            let c = chord(x);
+            let (sin, cos) = x.sin_cos();
+            assert!((c.sin - sin).abs() <= 2.0 * f64::EPSILON * sin.abs(), "sin {x}: {} vs {sin}", c.sin);
+            assert!((c.cos - cos).abs() <= 2.0 * f64::EPSILON * cos.abs().max(0.5), "cos {x}: {} vs {cos}", c.cos);
+            x += 0.000_731;
+        }
     }
 }
