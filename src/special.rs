@@ -11,7 +11,7 @@
 //! i.e. `C0 = sin x/x`, `S0 = (1 - cos x)/x`, `C1 = (x sin x + cos x - 1)/x²`,
 //! `S1 = (sin x - x cos x)/x²`. Their closed forms cancel catastrophically near
 //! `x = 0` (the curvature crossing zero), so for `|x| < 1` they are summed from
-//! their Taylor series (7 terms below |x| = 1/2, 11 below 1), which alternate
+//! their Taylor series (9 terms), which alternate
 //! with quickly falling terms and do not cancel, and `sin x = x·C0`,
 //! `cos x = 1 − x·S0` come from the same sums (no call to the sine: the tail
 //! integrals call this at every node, so this is the hot path of the
@@ -42,12 +42,12 @@ const SERIES_BELOW: f64 = 1.0;
 /// Evaluate [`Chord`] at `x`, accurate to a few ulps for every finite `x`.
 #[inline]
 pub fn chord(x: f64) -> Chord {
-    if x.abs() < SERIES_BELOW / 2.0 {
-        // |x| < 1/2: 7 terms reach y^7/15! < 5e-17 of the leading term
-        from_series(x, series::<7>(x * x))
-    } else if x.abs() < SERIES_BELOW {
-        // Horner in y = x², terms (-1)^k y^k / d_k; 11 terms reach 1/23! < 4e-23 at |x| = 1.
-        from_series(x, series::<11>(x * x))
+    if x.abs() < SERIES_BELOW {
+        // 9 terms in y = x²: the first left out, y^9/19! (C0, the largest), is
+        // < 1e-17 of the sum at |x| = 1; by Estrin's scheme, so the dependency chain
+        // is 4 products deep instead of Horner's 9 (this is the latency of every
+        // tail node of the curvature gaits)
+        from_series(x, series9(x * x))
     } else {
         let (sin, cos) = x.sin_cos();
         let inv = 1.0 / x;
@@ -72,25 +72,33 @@ fn from_series(x: f64, [c0, s0_over_x, c1, s1_over_x]: [f64; 4]) -> Chord {
     Chord { sin: x * c0, cos: 1.0 - (x * x) * s0_over_x, c0, s0: x * s0_over_x, c1, s1: x * s1_over_x }
 }
 
-/// The first `K` terms of the Taylor series of `C0`, `S0/x`, `C1`, `S1/x` in `y = x²`
+/// The first 9 terms of the Taylor series of `C0`, `S0/x`, `C1`, `S1/x` in `y = x²`
 /// (`C0: 1/(2k+1)!`, `S0: 1/(2k+2)!`, `C1: 1/((2k)!(2k+2))`, `S1: 1/((2k+1)!(2k+3))`,
-/// alternating in sign), by Horner's scheme with coefficients folded at compile time.
+/// alternating in sign), by Estrin's scheme in `z = −y`:
+/// `(q0 + q1 z²) + (q2 + q3 z²) z⁴ + q4 z⁸` with `q_i = c_{2i} + c_{2i+1} z`.
 #[inline(always)]
-fn series<const K: usize>(y: f64) -> [f64; 4] {
-    let mut acc = [0.0f64; 4];
-    for k in (0..K).rev() {
-        for (a, coefficient) in acc.iter_mut().zip(SERIES[k]) {
-            *a = coefficient - y * *a;
-        }
+fn series9(y: f64) -> [f64; 4] {
+    let z = -y;
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let z8 = z4 * z4;
+    let mut out = [0.0f64; 4];
+    for (lane, o) in out.iter_mut().enumerate() {
+        let c = |k: usize| SERIES[k][lane];
+        let q0 = c(0) + c(1) * z;
+        let q1 = c(2) + c(3) * z;
+        let q2 = c(4) + c(5) * z;
+        let q3 = c(6) + c(7) * z;
+        *o = (q0 + q1 * z2) + (q2 + q3 * z2) * z4 + c(8) * z8;
     }
-    acc
+    out
 }
 
 /// Series coefficients per term `k`: `[1/(2k+1)!, 1/(2k+2)!, 1/((2k)!(2k+2)), 1/((2k+1)!(2k+3))]`.
-const SERIES: [[f64; 4]; 11] = {
-    let mut t = [[0.0; 4]; 11];
+const SERIES: [[f64; 4]; 9] = {
+    let mut t = [[0.0; 4]; 9];
     let mut k = 0;
-    while k < 11 {
+    while k < 9 {
         let kf = k as f64;
         t[k] = [
             INV_FACT[2 * k + 1],
@@ -103,12 +111,12 @@ const SERIES: [[f64; 4]; 11] = {
     t
 };
 
-/// `1/n!` for `n = 0..=23`.
-const INV_FACT: [f64; 24] = {
-    let mut t = [0.0; 24];
+/// `1/n!` for `n = 0..=19`.
+const INV_FACT: [f64; 20] = {
+    let mut t = [0.0; 20];
     let mut f = 1.0f64;
     let mut n = 0;
-    while n < 24 {
+    while n < 20 {
         if n > 0 {
             f *= n as f64;
         }

@@ -125,11 +125,127 @@ impl Dag {
                 self.combine(Node::Mul(ch.clone()), &ch)
             }
             AtomView::Add(a) => {
-                let mut ch: Vec<usize> = a.iter().map(|a| self.add_atom(a)).collect();
-                ch.sort_unstable();
-                self.combine(Node::Add(ch.clone()), &ch)
+                let ch: Vec<usize> = a.iter().map(|a| self.add_atom(a)).collect();
+                self.sum(ch)
             }
         }
+    }
+
+    /// The sum of the nodes `terms`, factored: terms of each scope are summed
+    /// apart (so that loop-invariant partial sums stay hoisted), and each such
+    /// sum of products is put in nested (multivariate Horner) form by pulling
+    /// out, again and again, the factor that the most terms share. The
+    /// symbolic coefficients arrive fully expanded; this roughly halves the
+    /// multiplications of the long tail integrands without changing what is
+    /// computed.
+    fn sum(&mut self, terms: Vec<usize>) -> usize {
+        let lists = terms.into_iter().map(|t| self.factors_of(t)).collect();
+        self.sum_of_products(lists)
+    }
+
+    /// [`Self::sum`] of products given as multisets of factors.
+    fn sum_of_products(&mut self, terms: Vec<Vec<usize>>) -> usize {
+        let mut by_scope: std::collections::BTreeMap<Scope, Vec<Vec<usize>>> = Default::default();
+        for t in terms {
+            let scope = t.iter().map(|&f| self.scope[f]).max().unwrap_or(Scope::Params);
+            by_scope.entry(scope).or_default().push(t);
+        }
+        let mut parts: Vec<usize> = by_scope.into_values().map(|group| self.horner(group)).collect();
+        // partial sums of different scopes stay nodes of their own (not spliced)
+        if parts.len() == 1 {
+            return parts[0];
+        }
+        parts.sort_unstable();
+        self.combine(Node::Add(parts.clone()), &parts)
+    }
+
+    /// The factors of a product node as a sorted multiset (small integer powers
+    /// as repeated factors); any other node is its own single factor.
+    fn factors_of(&self, t: usize) -> Vec<usize> {
+        let expand = |i: usize, out: &mut Vec<usize>| match self.nodes[i] {
+            Node::Powi(b, k) if (2..=8).contains(&k) => out.extend(std::iter::repeat_n(b, k as usize)),
+            _ => out.push(i),
+        };
+        let mut out = Vec::new();
+        match &self.nodes[t] {
+            Node::Mul(ch) => ch.iter().for_each(|&c| expand(c, &mut out)),
+            _ => expand(t, &mut out),
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// Nested form of a sum of products (each a multiset of factors) of one scope.
+    fn horner(&mut self, mut terms: Vec<Vec<usize>>) -> usize {
+        // the factor shared by the most terms (ties: the lowest scope, then the first)
+        let mut count: std::collections::BTreeMap<usize, usize> = Default::default();
+        for t in &terms {
+            let mut distinct = t.clone();
+            distinct.dedup();
+            for f in distinct {
+                *count.entry(f).or_default() += 1;
+            }
+        }
+        let best = count
+            .iter()
+            .filter(|&(_, &n)| n >= 2)
+            .max_by(|(&fa, &na), (&fb, &nb)| na.cmp(&nb).then(self.scope[fb].cmp(&self.scope[fa])).then(fb.cmp(&fa)))
+            .map(|(&f, _)| f);
+        let Some(best) = best else {
+            let parts: Vec<usize> = terms.into_iter().map(|t| self.product(t)).collect();
+            return self.add_nodes(parts);
+        };
+        let (mut with, without): (Vec<_>, Vec<_>) = terms.drain(..).partition(|t| t.contains(&best));
+        for t in &mut with {
+            let at = t.iter().position(|&f| f == best).expect("factor present");
+            t.remove(at);
+        }
+        let inner = self.sum_of_products(with);
+        let mut factors = self.factors_of(inner);
+        factors.push(best);
+        factors.sort_unstable();
+        let prod = self.product(factors);
+        if without.is_empty() {
+            return prod;
+        }
+        let rest = self.horner(without);
+        self.add_nodes(vec![prod, rest])
+    }
+
+    /// The product of a multiset of factors (repeats become integer powers).
+    fn product(&mut self, factors: Vec<usize>) -> usize {
+        let mut ch = Vec::new();
+        let mut i = 0;
+        while i < factors.len() {
+            let f = factors[i];
+            let k = factors[i..].iter().take_while(|&&g| g == f).count();
+            ch.push(if k == 1 { f } else { self.combine(Node::Powi(f, k as i32), &[f]) });
+            i += k;
+        }
+        match ch.len() {
+            0 => self.constant(1.0),
+            1 => ch[0],
+            _ => {
+                ch.sort_unstable();
+                self.combine(Node::Mul(ch.clone()), &ch)
+            }
+        }
+    }
+
+    /// The flat sum of nodes (nested sums are spliced in).
+    fn add_nodes(&mut self, parts: Vec<usize>) -> usize {
+        let mut ch = Vec::new();
+        for p in parts {
+            match &self.nodes[p] {
+                Node::Add(inner) => ch.extend(inner.iter().copied()),
+                _ => ch.push(p),
+            }
+        }
+        if ch.len() == 1 {
+            return ch[0];
+        }
+        ch.sort_unstable();
+        self.combine(Node::Add(ch.clone()), &ch)
     }
 }
 
@@ -746,4 +862,96 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     text.push('\n');
     text.push_str(&prettyplease::unparse(&syntax));
     text
+}
+
+#[cfg(test)]
+mod tests {
+    //! The factoring of sums, on hand-built DAGs (no symbolica: these run in the
+    //! ordinary, multi-threaded test harness).
+    use super::*;
+
+    fn eval(dag: &Dag, i: usize, env: &HashMap<&str, f64>) -> f64 {
+        match &dag.nodes[i] {
+            Node::Const(b) => f64::from_bits(*b),
+            Node::Input(n) => env[n.as_str()],
+            Node::Add(ch) => ch.iter().map(|&c| eval(dag, c, env)).sum(),
+            Node::Mul(ch) => ch.iter().map(|&c| eval(dag, c, env)).product(),
+            Node::Powi(b, k) => eval(dag, *b, env).powi(*k),
+            other => panic!("not used here: {other:?}"),
+        }
+    }
+
+    fn multiplications(dag: &Dag, root: usize) -> usize {
+        let needed = reachable(dag, &[root]);
+        (0..dag.nodes.len())
+            .filter(|&i| needed[i])
+            .map(|i| match &dag.nodes[i] {
+                Node::Mul(ch) => ch.len() - 1,
+                Node::Powi(_, k) => k.unsigned_abs() as usize / 2 + 1,
+                _ => 0,
+            })
+            .sum()
+    }
+
+    /// `x`, `y`, `a` of scopes params, time, arc.
+    fn inputs() -> (Dag, [usize; 3]) {
+        let mut dag = Dag::default();
+        let x = dag.input("x", "x", Scope::Params);
+        let y = dag.input("y", "y", Scope::Time);
+        let a = dag.input("a", "a", Scope::Arc);
+        (dag, [x, y, a])
+    }
+
+    fn naive_mul(dag: &mut Dag, f: &[usize]) -> usize {
+        let mut ch = f.to_vec();
+        ch.sort_unstable();
+        dag.combine(Node::Mul(ch.clone()), &ch)
+    }
+
+    #[test]
+    fn sums_are_nested_with_fewer_products_and_the_same_value() {
+        let (mut dag, [x, y, a]) = inputs();
+        let two = dag.constant(2.0);
+        let a2 = dag.combine(Node::Powi(a, 2), &[a]);
+        // 2·x·y·a² + x·y·a + 2·y·a² + x·a: expanded, as the derivation delivers it
+        let terms = [
+            naive_mul(&mut dag, &[two, x, y, a2]),
+            naive_mul(&mut dag, &[x, y, a]),
+            naive_mul(&mut dag, &[two, y, a2]),
+            naive_mul(&mut dag, &[x, a]),
+        ];
+        let mut naive = terms.to_vec();
+        naive.sort_unstable();
+        let flat = dag.combine(Node::Add(naive.clone()), &naive);
+        let nested = dag.sum(terms.to_vec());
+        for (xv, yv, av) in [(0.3, -1.7, 2.5), (1.1, 0.2, -0.4), (-3.0, 5.0, 0.125)] {
+            let env: HashMap<&str, f64> = [("x", xv), ("y", yv), ("a", av)].into();
+            let (want, got) = (eval(&dag, flat, &env), eval(&dag, nested, &env));
+            assert!((want - got).abs() <= 1e-14 * want.abs().max(1.0), "{want} vs {got}");
+        }
+        let (before, after) = (multiplications(&dag, flat), multiplications(&dag, nested));
+        assert!(after < before, "{after} multiplications after factoring, {before} before");
+        // every term shares `a`: the result is a product with `a` outside
+        match &dag.nodes[nested] {
+            Node::Mul(ch) => assert!(ch.contains(&a), "{:?}", dag.nodes[nested]),
+            other => panic!("expected a product, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn partial_sums_of_a_lower_scope_stay_their_own_node() {
+        let (mut dag, [x, y, a]) = inputs();
+        let two = dag.constant(2.0);
+        // x·y + 2·x (time and params) + x·a (arc): the x·y + 2·x part must stay
+        // one node of time scope, computed outside the tail loop
+        let terms = vec![naive_mul(&mut dag, &[x, y]), naive_mul(&mut dag, &[two, x]), naive_mul(&mut dag, &[x, a])];
+        let s = dag.sum(terms);
+        assert_eq!(dag.scope[s], Scope::Arc);
+        let Node::Add(parts) = &dag.nodes[s] else { panic!("expected a sum, got {:?}", dag.nodes[s]) };
+        assert!(
+            parts.iter().any(|&p| dag.scope[p] == Scope::Time),
+            "no hoistable time-scope part in {:?}",
+            parts.iter().map(|&p| (&dag.nodes[p], dag.scope[p])).collect::<Vec<_>>()
+        );
+    }
 }
