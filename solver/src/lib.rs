@@ -233,36 +233,47 @@ fn normalise(p: &Quadratic) -> Quadratic {
 }
 
 /// Powers of two `(sx, sy)` that balance the coefficient magnitudes: least
-/// squares on `log2|c_ij| + i·log2 sx + j·log2 sy ≈ k_eq` over the non-zero coefficients.
+/// squares on `log2|c_ij| + i·log2 sx + j·log2 sy ≈ k_eq` over the non-zero
+/// coefficients, with a small ridge that keeps the system regular when an
+/// unknown is absent. The offsets `k_eq` are eliminated exactly (each is the
+/// ridge-damped mean of its equation's rows), leaving a 2 × 2 system in
+/// `(log2 sx, log2 sy)`.
 fn balance(p: &Quadratic, q: &Quadratic) -> (f64, f64) {
     const DEG: [(f64, f64); 6] = [(0., 0.), (1., 0.), (2., 0.), (0., 1.), (1., 1.), (0., 2.)];
-    // unknowns: lx, ly, k_p, k_q ; rows: lx*i + ly*j - k_e = -log2|c|
-    let mut ata = nalgebra::Matrix4::<f64>::zeros();
-    let mut atb = nalgebra::Vector4::<f64>::zeros();
+    const RIDGE: f64 = 1e-6;
+    // normal equations of rows (i, j | -1 for the row's equation), right side b = -log2|c|
+    let mut a = nalgebra::Matrix2::<f64>::identity() * RIDGE;
+    let mut rhs = nalgebra::Vector2::<f64>::zeros();
     let mut rows = 0;
-    for (e, eq) in [p, q].iter().enumerate() {
+    for eq in [p, q] {
+        // per equation: count, Σ(i, j), Σ b, Σ(i, j)(i, j)ᵀ, Σ(i, j) b
+        let (mut n, mut s, mut sb) = (0.0, nalgebra::Vector2::<f64>::zeros(), 0.0);
+        let (mut ss, mut sib) = (nalgebra::Matrix2::<f64>::zeros(), nalgebra::Vector2::<f64>::zeros());
         for (k, &c) in eq.0.iter().enumerate() {
             if c == 0.0 {
                 continue;
             }
-            let (i, j) = DEG[k];
-            let mut row = nalgebra::Vector4::new(i, j, 0.0, 0.0);
-            row[2 + e] = -1.0;
+            let d = nalgebra::Vector2::new(DEG[k].0, DEG[k].1);
             let b = -approx_log2(c);
-            ata += row * row.transpose();
-            atb += row * b;
+            n += 1.0;
+            s += d;
+            sb += b;
+            ss += d * d.transpose();
+            sib += d * b;
             rows += 1;
         }
+        // k_eq = (sᵀ l − sb) / (n + ridge), substituted into the (i, j) equations
+        let damp = 1.0 / (n + RIDGE);
+        a += ss - s * s.transpose() * damp;
+        rhs += sib - s * (sb * damp);
     }
     if rows == 0 {
         return (1.0, 1.0);
     }
-    // small ridge keeps the system regular when an unknown is absent
-    ata += nalgebra::Matrix4::identity() * 1e-6;
-    match ata.lu().solve(&atb) {
-        Some(s) if s[0].is_finite() && s[1].is_finite() => {
+    match a.try_inverse().map(|inv| inv * rhs) {
+        Some(l) if l[0].is_finite() && l[1].is_finite() => {
             let clamp = |l: f64| 2f64.powi(l.round().clamp(-300.0, 300.0) as i32);
-            (clamp(s[0]), clamp(s[1]))
+            (clamp(l[0]), clamp(l[1]))
         }
         _ => (1.0, 1.0),
     }
@@ -638,24 +649,22 @@ fn quadratic_roots(a: f64, b: f64, c: f64) -> Few<f64, 2> {
 }
 
 /// Newton's method on `(P, Q)`, at most 60 steps; `None` if it leaves the finite numbers.
+/// Returns the point of smallest relative residual met.
 fn newton(p: &Quadratic, q: &Quadratic, mut x: f64, mut y: f64) -> Option<(f64, f64)> {
-    let rel_residual = |x: f64, y: f64| {
-        (p.eval(x, y).abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE))
-            .max(q.eval(x, y).abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE))
-    };
     let mut best = (x, y, f64::INFINITY);
     let mut stalled = 0;
-    for _ in 0..60 {
+    for step in 0..=60 {
         let (fp, fq) = (p.eval(x, y), q.eval(x, y));
-        let rel = rel_residual(x, y);
+        let rel = (fp.abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE))
+            .max(fq.abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE));
         if rel < best.2 {
             best = (x, y, rel);
             stalled = 0;
         } else {
             stalled += 1;
         }
-        // at the rounding floor, or no longer improving: stop
-        if rel <= 4.0 * f64::EPSILON || (stalled >= 3 && best.2 < 1e-8) || !rel.is_finite() {
+        // at the rounding floor, or no longer improving, or out of steps: stop
+        if rel <= 4.0 * f64::EPSILON || (stalled >= 3 && best.2 < 1e-8) || !rel.is_finite() || step == 60 {
             break;
         }
         let (px, py) = p.grad(x, y);
@@ -670,10 +679,6 @@ fn newton(p: &Quadratic, q: &Quadratic, mut x: f64, mut y: f64) -> Option<(f64, 
         }
         x -= dx;
         y -= dy;
-    }
-    let rel = rel_residual(x, y);
-    if rel < best.2 {
-        best = (x, y, rel);
     }
     (best.0.is_finite() && best.1.is_finite()).then_some((best.0, best.1))
 }
