@@ -315,6 +315,7 @@ fn sweep_cmd(args: &SweepArgs) -> anyhow::Result<()> {
     let keep = args.plot.is_some();
     let mut kept = Vec::new();
     let mut folds = Vec::new();
+    let mut line = String::new();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
@@ -326,7 +327,12 @@ fn sweep_cmd(args: &SweepArgs) -> anyhow::Result<()> {
             &varies,
             |r| {
                 match format {
-                    Format::Csv => writeln!(sink, "{}", sweep::csv_line(r))?,
+                    Format::Csv => {
+                        line.clear();
+                        sweep::push_csv_line(&mut line, r);
+                        line.push('\n');
+                        sink.write_all(line.as_bytes())?;
+                    }
                     Format::Jsonl => writeln!(sink, "{}", sweep::json_line(r, &varies))?,
                 }
                 if keep {

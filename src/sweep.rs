@@ -3,7 +3,8 @@
 //!
 //! Points are solved in parallel chunks (rayon) and tracked and emitted in
 //! order, so the output does not depend on the number of threads and memory
-//! stays constant however long the sweep.
+//! stays constant however long the sweep. Tracking a chunk overlaps with
+//! solving the next, so the serial part does not limit the speed-up.
 
 use rayon::prelude::*;
 
@@ -114,18 +115,36 @@ fn distance(a: (f64, f64), b: (f64, f64), floor: (f64, f64)) -> f64 {
     dw.max(dv)
 }
 
-/// Tracks roots along one line of a sweep.
+/// Tracks roots along one line of a sweep. The work buffers are kept between
+/// points (tracking runs serially, beside the parallel solving, so it must be cheap).
 struct Tracker {
     branches: Vec<Branch>,
     first: bool,
+    pred: Vec<(f64, f64)>,
+    pairs: Vec<(f64, usize, usize)>,
+    branch_of: Vec<Option<usize>>,
+    taken: Vec<bool>,
+    new_index: Vec<usize>,
+    next: Vec<Branch>,
 }
 
 impl Tracker {
     fn new() -> Self {
-        Tracker { branches: Vec::new(), first: true }
+        Tracker {
+            branches: Vec::new(),
+            first: true,
+            pred: Vec::new(),
+            pairs: Vec::new(),
+            branch_of: Vec::new(),
+            taken: Vec::new(),
+            new_index: Vec::new(),
+            next: Vec::new(),
+        }
     }
 
-    /// Assign the roots at `x` to branches; returns finished rows (in order) and folds.
+    /// Assign the roots at `x` to branches; appends the rows finished here (in
+    /// branch order) to `rows` and the folds to `folds`.
+    #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
         x: f64,
@@ -133,46 +152,52 @@ impl Tracker {
         y: Option<f64>,
         turns: &[Turn],
         next_id: &mut usize,
-    ) -> (Vec<Row>, Vec<Fold>) {
-        let mut rows = Vec::new();
-        let mut folds = Vec::new();
+        rows: &mut Vec<Row>,
+        folds: &mut Vec<Fold>,
+    ) {
+        let first_row = rows.len();
         // predicted states by linear extrapolation
-        let pred: Vec<(f64, f64)> = self
-            .branches
-            .iter()
-            .map(|b| match b.prev {
-                Some(p) => (2.0 * b.last.0 - p.0, 2.0 * b.last.1 - p.1),
-                None => b.last,
-            })
-            .collect();
+        self.pred.clear();
+        self.pred.extend(self.branches.iter().map(|b| match b.prev {
+            Some(p) => (2.0 * b.last.0 - p.0, 2.0 * b.last.1 - p.1),
+            None => b.last,
+        }));
         let mut floor = (0.0f64, 0.0f64);
         for st in self.branches.iter().map(|b| b.last).chain(turns.iter().map(|t| (t.omega1, t.v))) {
             floor = (floor.0.max(st.0.abs()), floor.1.max(st.1.abs()));
         }
-        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-        for (bi, p) in pred.iter().enumerate() {
+        self.pairs.clear();
+        for (bi, p) in self.pred.iter().enumerate() {
             for (ri, t) in turns.iter().enumerate() {
                 let here = (t.omega1, t.v);
                 let d = distance(*p, here, floor).min(distance(self.branches[bi].last, here, floor));
                 if d <= CONTINUATION_GUARD {
-                    pairs.push((d, bi, ri));
+                    self.pairs.push((d, bi, ri));
                 }
             }
         }
-        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-        let mut branch_of = vec![None; turns.len()];
-        let mut taken = vec![false; self.branches.len()];
-        for (_, bi, ri) in pairs {
-            if !taken[bi] && branch_of[ri].is_none() {
-                taken[bi] = true;
-                branch_of[ri] = Some(bi);
+        self.pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        self.branch_of.clear();
+        self.branch_of.resize(turns.len(), None);
+        self.taken.clear();
+        self.taken.resize(self.branches.len(), false);
+        for &(_, bi, ri) in &self.pairs {
+            if !self.taken[bi] && self.branch_of[ri].is_none() {
+                self.taken[bi] = true;
+                self.branch_of[ri] = Some(bi);
             }
         }
-        // branches without a root here end: flush their pending row as `vanishes`
-        let mut kept = Vec::new();
-        for (bi, mut b) in std::mem::take(&mut self.branches).into_iter().enumerate() {
-            if taken[bi] {
-                kept.push((bi, b));
+        // branches without a root here end: flush their pending row as `vanishes`;
+        // matched branches continue, and their pending row is now final
+        self.new_index.clear();
+        self.next.clear();
+        for (bi, mut b) in self.branches.drain(..).enumerate() {
+            self.new_index.push(self.next.len());
+            if self.taken[bi] {
+                if let Some(r) = b.rows_pending.take() {
+                    rows.push(r);
+                }
+                self.next.push(b);
             } else {
                 if let Some(mut r) = b.rows_pending.take() {
                     r.event = Some("vanishes");
@@ -182,21 +207,11 @@ impl Tracker {
                 folds.push(Fold { branch: b.id, kind: "vanishes", at, y });
             }
         }
-        // continue matched branches: their pending row is now final
-        let mut new_branches: Vec<Branch> = Vec::new();
-        let mut index_of_old = std::collections::HashMap::new();
-        for (bi, mut b) in kept {
-            if let Some(r) = b.rows_pending.take() {
-                rows.push(r);
-            }
-            index_of_old.insert(bi, new_branches.len());
-            new_branches.push(b);
-        }
         for (ri, t) in turns.iter().enumerate() {
             let state = (t.omega1, t.v);
-            match branch_of[ri] {
+            match self.branch_of[ri] {
                 Some(bi) => {
-                    let b = &mut new_branches[index_of_old[&bi]];
+                    let b = &mut self.next[self.new_index[bi]];
                     b.prev = Some(b.last);
                     b.last = state;
                     b.rows_pending = Some(Row { x, y, branch: b.id, turn: *t, event: None });
@@ -209,7 +224,7 @@ impl Tracker {
                         let at = prev_x.map_or(x, |p| 0.5 * (p + x));
                         folds.push(Fold { branch: id, kind: "appears", at, y });
                     }
-                    new_branches.push(Branch {
+                    self.next.push(Branch {
                         id,
                         last: state,
                         prev: None,
@@ -218,11 +233,10 @@ impl Tracker {
                 }
             }
         }
-        new_branches.sort_by_key(|b| b.id);
-        self.branches = new_branches;
+        self.next.sort_by_key(|b| b.id);
+        std::mem::swap(&mut self.branches, &mut self.next);
         self.first = false;
-        rows.sort_by_key(|r| r.branch);
-        (rows, folds)
+        rows[first_row..].sort_by_key(|r| r.branch);
     }
 
     /// End of the line: flush pending rows.
@@ -237,7 +251,9 @@ impl Tracker {
 /// Run a sweep of `gait` around `base` values, calling `emit` with the rows of
 /// each point in order (rows are released one point late, once the branch
 /// continuation is known) and `fold` for every fold. `progress` is called with
-/// the number of points done. Roots are computed in parallel chunks.
+/// the number of points done. Roots are computed in parallel chunks, and each
+/// chunk is tracked and emitted (on the calling thread) while the next one is
+/// being solved (in the current rayon pool).
 pub fn run(
     gait: &GaitSpec,
     base: &[f64],
@@ -254,35 +270,62 @@ pub fn run(
     let mut next_id = 0usize;
     let mut done = 0u64;
     const CHUNK: usize = 2048;
+    let solve_chunk = |xs: &[f64], y: Option<f64>| -> Vec<Vec<Turn>> {
+        xs.par_iter()
+            .map(|&x| {
+                let mut v = base.to_vec();
+                v[first.index] = x;
+                if let (Some(yv), Some(second)) = (y, varies.get(1)) {
+                    v[second.index] = yv;
+                }
+                let c = coefficients(gait, &v);
+                let bias = bias_sign(gait, &v);
+                steady_turns(&c, bias).map(|r| r.roots).unwrap_or_default()
+            })
+            .collect()
+    };
+    let (mut rows, mut folds) = (Vec::new(), Vec::new());
     for y in ys {
         let mut tracker = Tracker::new();
         let mut prev_x = None;
-        for chunk_start in (0..first.count).step_by(CHUNK) {
-            let chunk: Vec<f64> =
-                (chunk_start..(chunk_start + CHUNK).min(first.count)).map(|k| first.value(k)).collect();
-            let solved: Vec<Vec<Turn>> = chunk
-                .par_iter()
-                .map(|&x| {
-                    let mut v = base.to_vec();
-                    v[first.index] = x;
-                    if let (Some(yv), Some(second)) = (y, varies.get(1)) {
-                        v[second.index] = yv;
-                    }
-                    let c = coefficients(gait, &v);
-                    let bias = bias_sign(gait, &v);
-                    steady_turns(&c, bias).map(|r| r.roots).unwrap_or_default()
-                })
-                .collect();
-            for (&x, turns) in chunk.iter().zip(&solved) {
-                let (rows, folds) = tracker.step(x, prev_x, y, turns, &mut next_id);
-                for r in &rows {
-                    emit(r)?;
-                }
-                folds.iter().for_each(&mut fold);
-                prev_x = Some(x);
+        // the chunk solved last round, waiting to be tracked
+        let mut pending: Option<(Vec<f64>, Vec<Vec<Turn>>)> = None;
+        let mut chunk_starts = (0..first.count).step_by(CHUNK);
+        loop {
+            let next_chunk: Option<Vec<f64>> = chunk_starts
+                .next()
+                .map(|start| (start..(start + CHUNK).min(first.count)).map(|k| first.value(k)).collect());
+            if next_chunk.is_none() && pending.is_none() {
+                break;
             }
-            done += chunk.len() as u64;
-            progress(done);
+            let mut solved: Vec<Vec<Turn>> = Vec::new();
+            let mut tracked: std::io::Result<()> = Ok(());
+            rayon::in_place_scope(|scope| {
+                if let Some(xs) = &next_chunk {
+                    let solved = &mut solved;
+                    let solve_chunk = &solve_chunk;
+                    scope.spawn(move |_| *solved = solve_chunk(xs, y));
+                }
+                if let Some((xs, turns)) = pending.take() {
+                    tracked = (|| {
+                        for (&x, turns) in xs.iter().zip(&turns) {
+                            rows.clear();
+                            folds.clear();
+                            tracker.step(x, prev_x, y, turns, &mut next_id, &mut rows, &mut folds);
+                            for r in &rows {
+                                emit(r)?;
+                            }
+                            folds.iter().for_each(&mut fold);
+                            prev_x = Some(x);
+                        }
+                        done += xs.len() as u64;
+                        progress(done);
+                        Ok(())
+                    })();
+                }
+            });
+            tracked?;
+            pending = next_chunk.map(|xs| (xs, solved));
         }
         for r in tracker.finish() {
             emit(&r)?;
@@ -315,35 +358,40 @@ pub fn csv_header(varies: &[Vary]) -> String {
     h
 }
 
-fn opt(x: Option<f64>) -> String {
-    x.map_or(String::new(), |v| format!("{v:e}"))
-}
-
-fn name<T: serde::Serialize>(x: T) -> String {
-    serde_json::to_value(x).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
-}
-
 /// One CSV line for a row (SI units; empty fields for R and T1 when straight).
 pub fn csv_line(r: &Row) -> String {
+    let mut s = String::with_capacity(160);
+    push_csv_line(&mut s, r);
+    s
+}
+
+/// Append the CSV line of a row (no newline) to `out`; [`csv_line`] without the
+/// allocation, for writers that reuse one buffer.
+pub fn push_csv_line(out: &mut String, r: &Row) {
+    use std::fmt::Write;
     let t = &r.turn;
-    let mut s = format!("{:e}", r.x);
+    // writing to a String cannot fail
+    let _ = write!(out, "{:e}", r.x);
     if let Some(y) = r.y {
-        s.push_str(&format!(",{y:e}"));
+        let _ = write!(out, ",{y:e}");
     }
-    s.push_str(&format!(
-        ",{},{:e},{:e},{},{},{},{},{},{:e},{}",
-        r.branch,
-        t.omega1,
-        t.v,
-        opt(t.radius),
-        opt(t.period),
+    let _ = write!(out, ",{},{:e},{:e},", r.branch, t.omega1, t.v);
+    if let Some(radius) = t.radius {
+        let _ = write!(out, "{radius:e}");
+    }
+    out.push(',');
+    if let Some(period) = t.period {
+        let _ = write!(out, "{period:e}");
+    }
+    let _ = write!(
+        out,
+        ",{},{},{},{:e},{}",
         t.physical,
-        name(t.direction),
-        name(t.stability),
+        t.direction.as_str(),
+        t.stability.as_str(),
         t.residual,
         r.event.unwrap_or("")
-    ));
-    s
+    );
 }
 
 /// One JSON Lines record for a row.

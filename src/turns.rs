@@ -40,6 +40,19 @@ pub enum Direction {
     Cw,
 }
 
+impl Direction {
+    /// The name used in the CSV and JSON output (as serialised).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Direction::Straight => "straight",
+            Direction::TowardBias => "toward_bias",
+            Direction::AwayFromBias => "away_from_bias",
+            Direction::Ccw => "ccw",
+            Direction::Cw => "cw",
+        }
+    }
+}
+
 /// Stability class of a steady turn, valid for every positive mass and inertia.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -54,6 +67,19 @@ pub enum Stability {
     DependsOnInertia,
     /// Degenerate Jacobian (multiple root).
     Marginal,
+}
+
+impl Stability {
+    /// The name used in the CSV and JSON output (as serialised).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Stability::Stable => "stable",
+            Stability::Unstable => "unstable",
+            Stability::Saddle => "saddle",
+            Stability::DependsOnInertia => "depends_on_inertia",
+            Stability::Marginal => "marginal",
+        }
+    }
 }
 
 /// One steady turn.

@@ -90,3 +90,15 @@ fn stability_classes_follow_the_jacobian() {
     let mixed = Coefficients { a: [0.0, 1.0, 0.0, -1.0, 0.0, 0.0], big_a: [0.0, 1.0, 0.0, -3.0, 0.0, 0.0] };
     assert_eq!(stability(&mixed, 0.0, 0.0), Stability::DependsOnInertia);
 }
+
+#[test]
+fn output_names_are_the_serialised_names() {
+    use Direction::*;
+    use Stability::*;
+    for d in [Straight, TowardBias, AwayFromBias, Ccw, Cw] {
+        assert_eq!(serde_json::to_value(d).unwrap(), d.as_str(), "{d:?}");
+    }
+    for s in [Stable, Unstable, Saddle, DependsOnInertia, Marginal] {
+        assert_eq!(serde_json::to_value(s).unwrap(), s.as_str(), "{s:?}");
+    }
+}
