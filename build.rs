@@ -6,6 +6,7 @@
 mod build_support;
 
 use std::path::{Path, PathBuf};
+use std::time::{Duration, SystemTime};
 
 fn fail(msg: &str) -> ! {
     // cargo shows build-script stderr on failure
@@ -14,16 +15,25 @@ fn fail(msg: &str) -> ! {
 }
 
 /// Write `text` to `path` through a temporary file and a rename, if it differs.
-fn write_if_changed(path: &Path, text: &str) {
+///
+/// The new file's modification time is set to `before` (a moment before this
+/// build script started): cargo re-runs a build script when a path it watches is
+/// newer than its last run, and `generated/` is watched (so that a hand-edited or
+/// checked-out file is re-checked), which would otherwise make the build after a
+/// regeneration run this script and recompile the library a second time.
+fn write_if_changed(path: &Path, text: &str, before: SystemTime) {
     if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
         return;
     }
     let tmp = path.with_extension("tmp~");
     std::fs::write(&tmp, text).unwrap_or_else(|e| fail(&format!("{}: {e}", tmp.display())));
+    // best effort: if the time cannot be set, the only cost is one more rebuild
+    let _ = std::fs::File::options().write(true).open(&tmp).and_then(|f| f.set_modified(before));
     std::fs::rename(&tmp, path).unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
 }
 
 fn main() {
+    let before = SystemTime::now() - Duration::from_secs(2);
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     for p in [
         "gaits",
@@ -55,12 +65,12 @@ fn main() {
                 == Some(hash.as_str())
         };
         if !(current(&rs) && current(&md)) {
-            regenerate(&root, g, &name, &hash, &rs, &md);
+            regenerate(&root, g, &name, &hash, &rs, &md, before);
             regenerated.push(name.clone());
         }
         names.push(name);
     }
-    write_if_changed(&generated.join("mod.rs"), &build_support::registry_source(&names));
+    write_if_changed(&generated.join("mod.rs"), &build_support::registry_source(&names), before);
     let report = if regenerated.is_empty() {
         "symbolica not started: generated/ is up to date".to_string()
     } else {
@@ -71,7 +81,7 @@ fn main() {
 }
 
 #[cfg(feature = "codegen")]
-fn regenerate(root: &Path, gait: &Path, name: &str, hash: &str, rs: &Path, md: &Path) {
+fn regenerate(root: &Path, gait: &Path, name: &str, hash: &str, rs: &Path, md: &Path, before: SystemTime) {
     // Keep symbolica's licence banner off cargo's build-script stdout.
     std::env::set_var("SYMBOLICA_HIDE_BANNER", "1");
     let rel = gait.strip_prefix(root).unwrap_or(gait).to_string_lossy().replace('\\', "/");
@@ -82,12 +92,12 @@ fn regenerate(root: &Path, gait: &Path, name: &str, hash: &str, rs: &Path, md: &
         fail(&format!("{rel}: gait name `{}` must equal the file name `{name}`", out.gait.name));
     }
     std::fs::create_dir_all(rs.parent().expect("generated/ dir")).unwrap_or_else(|e| fail(&e.to_string()));
-    write_if_changed(rs, &out.rust);
-    write_if_changed(md, &out.markdown);
+    write_if_changed(rs, &out.rust, before);
+    write_if_changed(md, &out.markdown, before);
 }
 
 #[cfg(not(feature = "codegen"))]
-fn regenerate(root: &Path, gait: &Path, name: &str, _hash: &str, _rs: &Path, _md: &Path) {
+fn regenerate(root: &Path, gait: &Path, name: &str, _hash: &str, _rs: &Path, _md: &Path, _before: SystemTime) {
     let rel = gait.strip_prefix(root).unwrap_or(gait).display().to_string();
     fail(&format!(
         "generated/{name}.rs is out of date with {rel} (or the generator changed); \
