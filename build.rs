@@ -18,9 +18,9 @@ fn fail(msg: &str) -> ! {
 ///
 /// The new file's modification time is set to `before` (a moment before this
 /// build script started): cargo re-runs a build script when a path it watches is
-/// newer than its last run, and `generated/` is watched (so that a hand-edited or
-/// checked-out file is re-checked), which would otherwise make the build after a
-/// regeneration run this script and recompile the library a second time.
+/// newer than its last run, and the generated files are watched (so that a
+/// hand-edited or checked-out file is re-checked), which would otherwise make the
+/// build after a regeneration run this script and recompile the library a second time.
 fn write_if_changed(path: &Path, text: &str, before: SystemTime) {
     if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
         return;
@@ -35,15 +35,8 @@ fn write_if_changed(path: &Path, text: &str, before: SystemTime) {
 fn main() {
     let before = SystemTime::now() - Duration::from_secs(2);
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
-    for p in [
-        "gaits",
-        "codegen/src",
-        "codegen/Cargo.toml",
-        "src/quadrature.rs",
-        "src/units.rs",
-        "src/build_support.rs",
-        "generated",
-    ] {
+    for p in ["gaits", "codegen/src", "codegen/Cargo.toml", "src/quadrature.rs", "src/units.rs", "src/build_support.rs"]
+    {
         println!("cargo:rerun-if-changed={p}");
     }
     let gaits = build_support::gait_files(&root).unwrap_or_else(|e| fail(&format!("gaits/: {e}")));
@@ -68,8 +61,14 @@ fn main() {
             regenerate(&root, g, &name, &hash, &rs, &md, before);
             regenerated.push(name.clone());
         }
+        // the generated files themselves (not the directory, whose time changes
+        // with every rename into it) are watched, so that a hand-edited or
+        // checked-out file is checked again
+        println!("cargo:rerun-if-changed={}", rs.display());
+        println!("cargo:rerun-if-changed={}", md.display());
         names.push(name);
     }
+    println!("cargo:rerun-if-changed={}", generated.join("mod.rs").display());
     write_if_changed(&generated.join("mod.rs"), &build_support::registry_source(&names), before);
     let report = if regenerated.is_empty() {
         "symbolica not started: generated/ is up to date".to_string()
