@@ -235,3 +235,58 @@ fn sized_rules_cover_the_measured_need_at_the_documented_points() {
     let v = c.preset("tan2010-sim").unwrap();
     println!("composite at tan2010-sim: picked {:?} (README performance table)", c.rule_sizes(&v));
 }
+
+/// The choice of the time rule (issue: "Gauss–Legendre or the periodic rule, by
+/// measured accuracy per node"): at each gait's `tan2010-sim` point and at the last
+/// corner of its accuracy box (largest amplitudes), the n-node periodic (trapezoid) rule over the
+/// period against the n-node Gauss–Legendre rule mapped onto [0, 2π), both against a
+/// 256-node periodic rule (tail rule held large). The periodic rule converges
+/// geometrically on these smooth periodic integrands and reaches 1e-13 of the
+/// equation scale with clearly fewer nodes: with as many, Gauss–Legendre (which
+/// treats the period as an interval with ends) is still 100 times or more above that.
+#[test]
+fn the_periodic_time_rule_needs_fewer_nodes_than_gauss_legendre() {
+    use fishturn::quadrature::{periodic, OwnedPeriodicRule};
+    let gauss_in_time = |n: usize| {
+        let g = gauss_legendre(n);
+        let phase: Vec<f64> = g.node.iter().map(|x| std::f64::consts::TAU * x).collect();
+        OwnedPeriodicRule {
+            sin: phase.iter().map(|s| s.sin()).collect(),
+            cos: phase.iter().map(|s| s.cos()).collect(),
+            phase,
+            weight: g.weight.clone(),
+        }
+    };
+    let sizes = [8usize, 12, 16, 20, 24, 32, 40, 48, 64, 80, 96, 128];
+    let mut table = String::from("gait, point | n: periodic error / Gauss–Legendre error\n");
+    for g in gait::gaits() {
+        let corner = corners(g.name).pop().expect("a box corner");
+        for (label, v) in [("tan2010-sim", point(g, &[])), ("box corner", point(g, &corner))] {
+            let (_, na) = g.rule_sizes(&v);
+            let arc = gauss_legendre((4 * na).max(8));
+            let exact = (g.coefficients_with)(&v, &periodic(256).as_rule(), &arc.as_rule());
+            let errors: Vec<(usize, f64, f64)> = sizes
+                .iter()
+                .map(|&n| {
+                    let ep = err(&(g.coefficients_with)(&v, &periodic(n).as_rule(), &arc.as_rule()), &exact);
+                    let eg = err(&(g.coefficients_with)(&v, &gauss_in_time(n).as_rule(), &arc.as_rule()), &exact);
+                    (n, ep, eg)
+                })
+                .collect();
+            let need = |pick: fn(&(usize, f64, f64)) -> f64| errors.iter().find(|e| pick(e) <= 1e-13).map(|e| e.0);
+            let (need_p, need_g) = (need(|e| e.1), need(|e| e.2));
+            table.push_str(&format!("{} {label}: ", g.name));
+            for (n, ep, eg) in &errors {
+                table.push_str(&format!("{n}: {ep:.0e}/{eg:.0e}  "));
+            }
+            table.push_str(&format!("-> 1e-13 with {need_p:?} periodic, {need_g:?} Gauss nodes\n"));
+            let need_p = need_p.unwrap_or_else(|| panic!("{table}\nperiodic rule does not reach 1e-13"));
+            // with the nodes the periodic rule needs, Gauss–Legendre is still at least
+            // 100 times above the threshold, and it needs more nodes to get there
+            let at_need = errors.iter().find(|e| e.0 == need_p).expect("a measured size").2;
+            assert!(at_need >= 1e-11, "{table}\nGauss–Legendre {at_need:.0e} with {need_p} nodes");
+            assert!(need_g.is_none_or(|ng| ng > need_p), "{table}");
+        }
+    }
+    println!("{table}");
+}
