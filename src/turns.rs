@@ -110,7 +110,7 @@ pub struct Turn {
 /// All steady turns at one gait point.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
-    /// The isolated roots, sorted by ω1.
+    /// The isolated roots, by speed v from the fastest forward (then by ω1).
     pub roots: Vec<Turn>,
     /// Structure of the solution set: `isolated`, `curve`, `shared_line`, `inconsistent`.
     pub verdict: &'static str,
@@ -134,8 +134,12 @@ pub fn steady_turns(c: &Coefficients, bias: f64) -> Result<Report, SolveError> {
         Verdict::SharedLine { .. } => ("shared_line", 0),
         Verdict::Inconsistent => ("inconsistent", 0),
     };
-    let roots =
+    let mut roots: Vec<Turn> =
         sol.roots.iter().map(|r| turn(c, r.x, r.y, r.residual[0].max(r.residual[1]), r.crossing, bias)).collect();
+    // fastest forward first. Not by ω1: a mirror-symmetric gait's straight-swimming
+    // roots have ω1 = 0 up to rounding noise, whose sign would decide the order (and a
+    // sweep's branch numbers); the speeds of distinct roots are rarely both noise.
+    roots.sort_by(|a, b| b.v.total_cmp(&a.v).then(a.omega1.total_cmp(&b.omega1)));
     Ok(Report { roots, verdict, at_infinity })
 }
 
