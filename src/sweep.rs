@@ -269,7 +269,10 @@ pub fn run(
     };
     let mut next_id = 0usize;
     let mut done = 0u64;
-    const CHUNK: usize = 2048;
+    // points per chunk: large enough that the pool's threads rarely sleep and wake
+    // between chunks (2048: 1.51x on 2 cores, 16384: 1.73x, measured over 10^6 points),
+    // small enough to keep memory flat (a few MB of roots in flight)
+    const CHUNK: usize = 16384;
     let solve_chunk = |xs: &[f64], y: Option<f64>| -> Vec<Vec<Turn>> {
         xs.par_iter()
             .map(|&x| {
