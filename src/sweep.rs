@@ -115,6 +115,13 @@ fn distance(a: (f64, f64), b: (f64, f64), floor: (f64, f64)) -> f64 {
     dw.max(dv)
 }
 
+/// Rows and folds finished at a point (buffers reused from point to point).
+#[derive(Default)]
+struct Out {
+    rows: Vec<Row>,
+    folds: Vec<Fold>,
+}
+
 /// Tracks roots along one line of a sweep. The work buffers are kept between
 /// points (tracking runs serially, beside the parallel solving, so it must be cheap).
 struct Tracker {
@@ -143,8 +150,7 @@ impl Tracker {
     }
 
     /// Assign the roots at `x` to branches; appends the rows finished here (in
-    /// branch order) to `rows` and the folds to `folds`.
-    #[allow(clippy::too_many_arguments)]
+    /// branch order) and the folds to `out`.
     fn step(
         &mut self,
         x: f64,
@@ -152,9 +158,9 @@ impl Tracker {
         y: Option<f64>,
         turns: &[Turn],
         next_id: &mut usize,
-        rows: &mut Vec<Row>,
-        folds: &mut Vec<Fold>,
+        out: &mut Out,
     ) {
+        let Out { rows, folds } = out;
         let first_row = rows.len();
         // predicted states by linear extrapolation
         self.pred.clear();
@@ -287,7 +293,7 @@ pub fn run(
             })
             .collect()
     };
-    let (mut rows, mut folds) = (Vec::new(), Vec::new());
+    let mut out = Out::default();
     for y in ys {
         let mut tracker = Tracker::new();
         let mut prev_x = None;
@@ -312,13 +318,13 @@ pub fn run(
                 if let Some((xs, turns)) = pending.take() {
                     tracked = (|| {
                         for (&x, turns) in xs.iter().zip(&turns) {
-                            rows.clear();
-                            folds.clear();
-                            tracker.step(x, prev_x, y, turns, &mut next_id, &mut rows, &mut folds);
-                            for r in &rows {
+                            out.rows.clear();
+                            out.folds.clear();
+                            tracker.step(x, prev_x, y, turns, &mut next_id, &mut out);
+                            for r in &out.rows {
                                 emit(r)?;
                             }
-                            folds.iter().for_each(&mut fold);
+                            out.folds.iter().for_each(&mut fold);
                             prev_x = Some(x);
                         }
                         done += xs.len() as u64;
