@@ -1,6 +1,6 @@
 //! Emission of the derivation as plain Rust: straight-line code with shared
-//! subexpressions, loop-invariant hoisting (parameters → time node → tail node),
-//! and the quadrature rules as bit-exact constants.
+//! subexpressions, sums in nested (Horner) form, loop-invariant hoisting
+//! (parameters → time node → tail node), and the quadrature rules as bit-exact constants.
 
 use std::collections::HashMap;
 
@@ -136,8 +136,7 @@ impl Dag {
     /// sum of products is put in nested (multivariate Horner) form by pulling
     /// out, again and again, the factor that the most terms share. The
     /// symbolic coefficients arrive fully expanded; this roughly halves the
-    /// multiplications of the long tail integrands without changing what is
-    /// computed.
+    /// multiplications of the long tail integrands (same values up to rounding).
     fn sum(&mut self, terms: Vec<usize>) -> usize {
         let lists = terms.into_iter().map(|t| self.factors_of(t)).collect();
         self.sum_of_products(lists)
