@@ -87,7 +87,7 @@ enum Format {
 struct SweepArgs {
     #[command(flatten)]
     point: PointArgs,
-    /// KEY=START:STOP:STEP (units as for --set); give it twice for a 2-D grid (branches follow the first).
+    /// KEY=START:STOP:STEP (units as for --set); give it twice for a 2-D grid (branches follow the first; ids carry over from line to line).
     #[arg(long = "vary", value_name = "KEY=START:STOP:STEP", required = true)]
     vary: Vec<String>,
     /// Write the table to FILE (atomically) instead of standard output.

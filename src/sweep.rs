@@ -75,7 +75,9 @@ pub struct Row {
     pub x: f64,
     /// Value of the second swept parameter, for a 2-D grid.
     pub y: Option<f64>,
-    /// Branch id (unique over the sweep).
+    /// Branch id: a branch is followed along the first swept parameter and, in a
+    /// 2-D grid, carried from the first point of one line to the first point of
+    /// the next (so that a branch keeps its id across the grid where it spans it).
     pub branch: usize,
     /// The steady turn.
     pub turn: Turn,
@@ -136,9 +138,11 @@ struct Tracker {
 }
 
 impl Tracker {
-    fn new() -> Self {
+    /// A tracker for a new line; `seeds` are the branches `(id, state)` at the first
+    /// point of the previous line, which roots at this line's first point continue.
+    fn new(seeds: &[(usize, (f64, f64))]) -> Self {
         Tracker {
-            branches: Vec::new(),
+            branches: seeds.iter().map(|&(id, last)| Branch { id, last, prev: None, rows_pending: None }).collect(),
             first: true,
             pred: Vec::new(),
             pairs: Vec::new(),
@@ -204,7 +208,7 @@ impl Tracker {
                     rows.push(r);
                 }
                 self.next.push(b);
-            } else {
+            } else if !self.first {
                 if let Some(mut r) = b.rows_pending.take() {
                     r.event = Some("vanishes");
                     rows.push(r);
@@ -212,13 +216,16 @@ impl Tracker {
                 let at = prev_x.map_or(x, |p| 0.5 * (p + x));
                 folds.push(Fold { branch: b.id, kind: "vanishes", at, y });
             }
+            // (a seed from the previous line that no root here continues just ends)
         }
         for (ri, t) in turns.iter().enumerate() {
             let state = (t.omega1, t.v);
             match self.branch_of[ri] {
                 Some(bi) => {
                     let b = &mut self.next[self.new_index[bi]];
-                    b.prev = Some(b.last);
+                    // a seed's state is from the previous line, not a step along x:
+                    // no extrapolation from it
+                    b.prev = if self.first { None } else { Some(b.last) };
                     b.last = state;
                     b.rows_pending = Some(Row { x, y, branch: b.id, turn: *t, event: None });
                 }
@@ -243,6 +250,11 @@ impl Tracker {
         std::mem::swap(&mut self.branches, &mut self.next);
         self.first = false;
         rows[first_row..].sort_by_key(|r| r.branch);
+    }
+
+    /// The branches and their states: after the first point, the seeds of the next line.
+    fn states(&self) -> Vec<(usize, (f64, f64))> {
+        self.branches.iter().map(|b| (b.id, b.last)).collect()
     }
 
     /// End of the line: flush pending rows.
@@ -294,8 +306,9 @@ pub fn run(
             .collect()
     };
     let mut out = Out::default();
+    let mut seeds = Vec::new();
     for y in ys {
-        let mut tracker = Tracker::new();
+        let mut tracker = Tracker::new(&seeds);
         let mut prev_x = None;
         // the chunk solved last round, waiting to be tracked
         let mut pending: Option<(Vec<f64>, Vec<Vec<Turn>>)> = None;
@@ -320,7 +333,11 @@ pub fn run(
                         for (&x, turns) in xs.iter().zip(&turns) {
                             out.rows.clear();
                             out.folds.clear();
+                            let first_point = prev_x.is_none();
                             tracker.step(x, prev_x, y, turns, &mut next_id, &mut out);
+                            if first_point {
+                                seeds = tracker.states();
+                            }
                             for r in &out.rows {
                                 emit(r)?;
                             }

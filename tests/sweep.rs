@@ -179,3 +179,22 @@ fn paper_writes_every_promised_file_and_fig4_radius_decreases() {
     assert!(forward.len() >= 70);
     assert!(forward.windows(2).all(|w| w[1].1 < w[0].1), "|R| must decrease with the bias");
 }
+
+#[test]
+fn grid_lines_keep_the_branch_ids_of_the_line_before() {
+    // two roots at every point of this grid (no folds): the forward-swimming turn must
+    // carry one id over every line of the second parameter, the backward one another
+    let text = ok(&["sweep", "--vary", "theta_b=10deg:30deg:5deg", "--vary", "f=1:2:0.25"]);
+    let mut ids: std::collections::BTreeMap<bool, std::collections::BTreeSet<String>> = Default::default();
+    let mut lines = 0;
+    for l in text.lines().skip(1) {
+        let r: Vec<&str> = l.split(',').collect();
+        ids.entry(r[7] == "true").or_default().insert(r[2].to_string());
+        lines += 1;
+    }
+    assert_eq!(lines, 5 * 5 * 2, "{text}");
+    assert_eq!(ids.len(), 2, "{text}");
+    for (physical, set) in &ids {
+        assert_eq!(set.len(), 1, "physical={physical}: ids {set:?} across the grid\n{text}");
+    }
+}
