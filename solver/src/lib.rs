@@ -146,7 +146,8 @@ pub enum Verdict {
 /// Roots and verdict.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
-    /// Isolated real roots, sorted by `x` then `y`.
+    /// Isolated real roots, sorted by `x` then `y`; a coordinate that is zero
+    /// within rounding is exactly zero.
     pub roots: Vec<Root>,
     /// Degenerate structure, if any.
     pub verdict: Verdict,
@@ -188,9 +189,7 @@ pub fn solve(p: &Quadratic, q: &Quadratic) -> Result<Solution, SolveError> {
     let mut sol = solve_scaled(&ps, &qs);
     // back to the caller's units, re-verified on the caller's equations
     for r in &mut sol.roots {
-        r.x *= sx;
-        r.y *= sy;
-        *r = describe(p, q, r.x, r.y);
+        *r = snap_zeros(p, q, describe(p, q, r.x * sx, r.y * sy));
     }
     if let Verdict::SharedLine { line } = &mut sol.verdict {
         // l0 + l1 X + l2 Y with X = x/sx, Y = y/sy
@@ -200,6 +199,31 @@ pub fn solve(p: &Quadratic, q: &Quadratic) -> Result<Solution, SolveError> {
     }
     sol.roots.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     Ok(sol)
+}
+
+/// Rounding floor of the relative residuals: a point within it satisfies the
+/// equations as well as floating point can tell.
+const RESIDUAL_FLOOR: f64 = 8.0 * f64::EPSILON;
+
+/// A coordinate that is zero within rounding is reported as exactly zero: if
+/// setting it to zero keeps both relative residuals within the rounding floor (and
+/// no worse than the root's own), the root is moved there. Newton's method creeps
+/// towards a multiple root at the origin and stops at values like 1e-308; the
+/// test is relative to each equation's terms, so a root whose natural scale is
+/// tiny (the problem scaled that way) keeps its value.
+fn snap_zeros(p: &Quadratic, q: &Quadratic, mut r: Root) -> Root {
+    for axis in [0, 1] {
+        let (x, y) = if axis == 0 { (0.0, r.y) } else { (r.x, 0.0) };
+        if (x, y) == (r.x, r.y) {
+            continue;
+        }
+        let rel = |e: &Quadratic| e.eval(x, y).abs() / e.magnitude(x, y).max(f64::MIN_POSITIVE);
+        let worst = rel(p).max(rel(q));
+        if worst <= RESIDUAL_FLOOR && worst <= r.residual[0].max(r.residual[1]).max(RESIDUAL_FLOOR) {
+            r = describe(p, q, x, y);
+        }
+    }
+    r
 }
 
 /// `log2|x|` to within 0.09 (exponent plus the linear interpolant of the

@@ -135,3 +135,32 @@ fn roots_spread_over_six_orders_of_magnitude() {
     let sol = solve(&combo(&b, 1.0, 0.3), &combo(&b, -0.7, 1.1)).unwrap();
     assert_roots(&sol, &pts, 1e-8);
 }
+
+#[test]
+fn point_conics_meet_in_their_common_point_reported_exactly() {
+    // x² + y² = 0 and x² + 2y² = 0: each conic's real locus is the origin (a shared
+    // point component of multiplicity four); Newton creeps towards it and stops at
+    // values like 1e-308, which must come out as exactly zero
+    let sol = solve(&q([0.0, 0.0, 1.0, 0.0, 0.0, 1.0]), &q([0.0, 0.0, 1.0, 0.0, 0.0, 2.0])).unwrap();
+    assert_eq!(sol.roots.len(), 1, "{:?}", sol.roots);
+    let r = sol.roots[0];
+    assert_eq!((r.x, r.y), (0.0, 0.0), "{r:?}");
+    assert!(r.multiple, "{r:?}");
+    // shifted to (1, -2), the same pair keeps its single root there, to the accuracy a
+    // fourfold root allows (~1e-8 here; the `multiple` flag, which compares the
+    // directions of the two gradients, is not reliable where both nearly vanish)
+    let shifted = |a: f64| q([1.0 + 4.0 * a, -2.0, 1.0, 4.0 * a, 0.0, a]);
+    let sol = solve(&shifted(1.0), &shifted(2.0)).unwrap();
+    assert_eq!(sol.roots.len(), 1, "{:?}", sol.roots);
+    let r = sol.roots[0];
+    assert!((r.x - 1.0).abs() < 1e-6 && (r.y + 2.0).abs() < 1e-6, "{r:?}");
+}
+
+#[test]
+fn a_small_root_on_its_own_scale_is_not_taken_for_zero() {
+    // x = 1e-200·(1 + y) and y² = 4: roots (3e-200, 2) and (-1e-200, -2); the tiny x
+    // is the problem's own scale, not rounding noise
+    let sol = solve(&q([-1e-200, 1.0, 0.0, -1e-200, 0.0, 0.0]), &q([-4.0, 0.0, 0.0, 0.0, 0.0, 1.0])).unwrap();
+    assert_roots(&sol, &[(3e-200, 2.0), (-1e-200, -2.0)], 1e-9);
+    assert!(sol.roots.iter().all(|r| r.x != 0.0), "{:?}", sol.roots);
+}
