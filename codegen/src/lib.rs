@@ -1,6 +1,6 @@
 //! fishturn-codegen: the build-time generator of fishturn's balance coefficients.
 //!
-//! Gait file (`gaits/*.toml`) → symbolic derivation ([`derive`], with symbolica)
+//! Gait file (`gaits/*.toml`) → symbolic derivation ([`derive`](mod@derive), with symbolica)
 //! → Rust module with precomputed quadrature ([`emit`]) and a Markdown page of
 //! the formulas ([`latex`]).
 //!
