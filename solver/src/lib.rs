@@ -77,6 +77,19 @@ impl Quadratic {
             + (c[5] * y * y).abs()
     }
 
+    /// Whether `(x, y)` is (within 1e-6 of the gradient's own terms) a singular
+    /// point of the conic — both partial derivatives vanish, as at the crossing of
+    /// a line pair or a point conic. A root there is a multiple intersection
+    /// whatever the other curve does, though the two gradients' directions, tiny
+    /// and dominated by the root's error, need not look parallel.
+    fn singular_at(&self, x: f64, y: f64) -> bool {
+        let c = &self.0;
+        let (gx, gy) = self.grad(x, y);
+        let sx = c[1].abs() + (2.0 * c[2] * x).abs() + (c[4] * y).abs();
+        let sy = c[3].abs() + (c[4] * x).abs() + (2.0 * c[5] * y).abs();
+        gx.abs() <= 1e-6 * sx && gy.abs() <= 1e-6 * sy
+    }
+
     fn max_abs(&self) -> f64 {
         self.0.iter().fold(0.0f64, |m, c| m.max(c.abs()))
     }
@@ -119,7 +132,8 @@ pub struct Root {
     pub residual: [f64; 2],
     /// Sine of the angle between the gradients of `P` and `Q` (1 transversal, 0 tangential).
     pub crossing: f64,
-    /// Whether the root is multiple (tangential intersection, `crossing < 1e-6`).
+    /// Whether the root is multiple: a tangential intersection (`crossing < 1e-6`), or a
+    /// singular point of either conic (both of its partial derivatives vanish there).
     pub multiple: bool,
 }
 
@@ -354,7 +368,9 @@ fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
 
     // 5. candidates: at a root u the two quadratics in v share a root; eliminating
     // v² leaves the linear equation  (a2 b1 − a1 b2) v = a1 c2 − a2 c1
-    let mut candidates: Few<(f64, f64), 16> = Few::new();
+    // at most 7 values of u (4 roots and 3 near-double critical points), each giving
+    // one candidate or, where the eliminant is ill-conditioned, up to 2 + 2
+    let mut candidates: Few<(f64, f64), 32> = Few::new();
     let (pc, qc) = (&ps.0, &qs.0);
     for &u in us.as_slice() {
         let (a1, b1, c1) = (pc[5], pc[3] + pc[4] * u, pc[0] + pc[1] * u + pc[2] * u * u);
@@ -441,6 +457,8 @@ impl<T: Copy + Default, const N: usize> Few<T, N> {
         f
     }
     fn push(&mut self, x: T) {
+        // every use is sized for its worst case; a full list would drop a root
+        debug_assert!(self.len < N, "Few<_, {N}> is full");
         if self.len < N {
             self.items[self.len] = x;
             self.len += 1;
@@ -716,7 +734,8 @@ pub fn describe(p: &Quadratic, q: &Quadratic, x: f64, y: f64) -> Root {
     let norm2 = (px * px + py * py) * (qx * qx + qy * qy);
     let denominator = if norm2.is_normal() { norm2.sqrt() } else { px.hypot(py) * qx.hypot(qy) };
     let crossing = if denominator == 0.0 { 0.0 } else { ((px * qy - py * qx) / denominator).abs().min(1.0) };
-    Root { x, y, residual: [rp, rq], crossing, multiple: crossing < 1e-6 }
+    let multiple = crossing < 1e-6 || p.singular_at(x, y) || q.singular_at(x, y);
+    Root { x, y, residual: [rp, rq], crossing, multiple }
 }
 
 /// `R ≡ 0` without proportional equations: the conics share a line. Find it,

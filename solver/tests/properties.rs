@@ -45,19 +45,25 @@ fn well_separated(p: &[(f64, f64)]) -> bool {
 }
 
 fn matches(found: &[(f64, f64)], want: &[(f64, f64)], tol: f64) -> Result<(), String> {
+    matches_within(found, want, &vec![0.0; want.len()], tol)
+}
+
+/// As [`matches`], with an absolute allowance `slack[i]` per coordinate of `want[i]`.
+fn matches_within(found: &[(f64, f64)], want: &[(f64, f64)], slack: &[f64], tol: f64) -> Result<(), String> {
     // per coordinate relative, except for a coordinate 1e4 times smaller than the
     // other one, whose error is measured against 1e-4 of the point's size
-    let close = |a: (f64, f64), b: (f64, f64)| {
+    let close = |a: (f64, f64), b: (f64, f64), slack: f64| {
         let size = b.0.abs().max(b.1.abs());
-        (a.0 - b.0).abs() <= tol * (b.0.abs() + 1e-4 * size) && (a.1 - b.1).abs() <= tol * (b.1.abs() + 1e-4 * size)
+        (a.0 - b.0).abs() <= tol * (b.0.abs() + 1e-4 * size) + slack
+            && (a.1 - b.1).abs() <= tol * (b.1.abs() + 1e-4 * size) + slack
     };
-    for w in want {
-        if !found.iter().any(|f| close(*f, *w)) {
-            return Err(format!("missing {w:?} in {found:?}"));
+    for (w, &sl) in want.iter().zip(slack) {
+        if !found.iter().any(|f| close(*f, *w, sl)) {
+            return Err(format!("missing {w:?} (allowance {sl:e}) in {found:?}"));
         }
     }
     for f in found {
-        if !want.iter().any(|w| close(*f, *w)) {
+        if !want.iter().zip(slack).any(|(w, &sl)| close(*f, *w, sl)) {
             return Err(format!("extra {f:?}; want {want:?}"));
         }
     }
@@ -80,8 +86,17 @@ proptest! {
         prop_assume!(pts.iter().all(|&(x, y)| p.eval(x, y).abs() < 1e-12 * p.magnitude(x, y) && q.eval(x, y).abs() < 1e-12 * q.magnitude(x, y)));
         let sol = solve(&p, &q).unwrap();
         let found: Vec<(f64, f64)> = sol.roots.iter().map(|r| (r.x, r.y)).collect();
-        // the constructed conics pass through the points only to the accuracy of the SVD
-        matches(&found, &pts, 1e-6).map_err(TestCaseError::fail)?;
+        // the constructed conics pass through the points only to the accuracy of the
+        // SVD (relative residual r ≤ 1e-12): where the curves cross at a small angle c
+        // the true roots lie up to ~r/c of the point's size away from the points
+        let slack: Vec<f64> = pts
+            .iter()
+            .map(|&(x, y)| {
+                let d = fishturn_solver::describe(&p, &q, x, y);
+                10.0 * d.residual[0].max(d.residual[1]) / d.crossing.max(1e-12) * x.abs().max(y.abs())
+            })
+            .collect();
+        matches_within(&found, &pts, &slack, 1e-6).map_err(TestCaseError::fail)?;
     }
 
     #[test]
