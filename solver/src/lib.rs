@@ -38,11 +38,18 @@
 //!    `u`), every real root `v` of `P(u, ·)` and of `Q(u, ·)` is a candidate.
 //! 6. **Polishing and verification.** Newton's method on the 2×2 system (at most
 //!    60 steps), then acceptance only if both residuals are below `1e-9` of the
-//!    sum of the absolute values of the terms; duplicates are merged.
+//!    sum of the absolute values of the terms; duplicates are merged. A
+//!    coordinate that is zero within rounding is reported as exactly zero.
 //!
 //! The conditioning indicator of a root is the sine of the angle between the
 //! gradients of `P` and `Q` there (1: transversal crossing; 0: tangency, i.e. a
-//! multiple root).
+//! multiple root); a root at a singular point of either conic (a line pair's
+//! crossing, a point conic) is flagged multiple too.
+//!
+//! Tested by constructed cases with known root sets (`tests/constructed.rs`),
+//! property tests over conics built through random points across six orders of
+//! magnitude (20 000 cases each: recall, scale invariance, agreement with a
+//! brute-force multistart Newton) and the cases they once found (`tests/regression.rs`).
 //!
 //! Every loop is bounded; no input of finite numbers panics; NaN or infinite
 //! input is an error.

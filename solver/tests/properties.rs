@@ -71,7 +71,7 @@ fn matches_within(found: &[(f64, f64)], want: &[(f64, f64)], slack: &[f64], tol:
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, max_global_rejects: 200_000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 20_000, max_global_rejects: 200_000, ..ProptestConfig::default() })]
 
     #[test]
     fn every_constructed_root_is_found_and_nothing_else(
