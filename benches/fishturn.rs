@@ -1,7 +1,8 @@
 //! Criterion benchmarks (`cargo bench --bench fishturn`): generated coefficients
 //! per gait point for every built-in gait, one solve, one full gait point
 //! (coefficients + every root + classification), the baseline without code
-//! generation on the same points, and a 10⁵-point sweep, serial and parallel.
+//! generation on the same points, and a 10⁵-point sweep, serial and parallel
+//! (with the same points solved by a plain parallel map, for the scaling ceiling).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fishturn::baseline::{self, Baseline};
@@ -10,6 +11,7 @@ use fishturn::gait;
 use fishturn::sweep::{self, Vary};
 use fishturn::turns::steady_turns;
 use fishturn_solver::{solve, Quadratic};
+use rayon::prelude::*;
 
 fn generated(c: &mut Criterion) {
     for g in gait::gaits() {
@@ -102,6 +104,22 @@ fn sweeps(c: &mut Criterion) {
                 })
                 .unwrap();
                 n
+            })
+        });
+        // the same points solved by a plain parallel map, without tracking or
+        // ordering: the scaling ceiling of this machine for this work
+        group.bench_function(format!("points_only_{threads}_thread"), |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    (0..vary[0].count)
+                        .into_par_iter()
+                        .map(|k| {
+                            let mut v = base.clone();
+                            v[vary[0].index] = vary[0].value(k);
+                            steady_turns(&coefficients(g, &v), 1.0).map_or(0, |r| r.roots.len())
+                        })
+                        .sum::<usize>()
+                })
             })
         });
     }

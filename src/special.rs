@@ -17,8 +17,9 @@
 //! this at every node: it is the hot path of the curvature gaits). For `|x| ≥ 1`
 //! the closed forms lose at most a factor ~3, with `1 − cos x` taken as
 //! `sin²x/(1 + cos x)` where `cos x ≥ 0` (no cancellation, no second sine).
-//! Measured against 40-digit references: at most 2.5 ulps below |x| = 1 and
-//! 3.1 ulps between 1 and 2.
+//! Measured once against 40-digit references (mpmath, on a grid of step 1.2e-3):
+//! at most 2.5 ulps below |x| = 1 and 3.1 ulps between 1 and 2; the tests below
+//! hold sine and cosine to 2 ulps and the moments to 2e-15 against quadrature.
 
 /// `sin x`, `cos x` and the moments `C0, S0, C1, S1` at one `x`.
 #[derive(Debug, Clone, Copy, PartialEq)]

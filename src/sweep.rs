@@ -292,17 +292,20 @@ pub fn run(
     // small enough to keep memory flat (a few MB of roots in flight)
     const CHUNK: usize = 16384;
     let solve_chunk = |xs: &[f64], y: Option<f64>| -> Vec<Vec<Turn>> {
+        // one parameter vector per rayon job, not per point
         xs.par_iter()
-            .map(|&x| {
-                let mut v = base.to_vec();
-                v[first.index] = x;
-                if let (Some(yv), Some(second)) = (y, varies.get(1)) {
-                    v[second.index] = yv;
-                }
-                let c = coefficients(gait, &v);
-                let bias = bias_sign(gait, &v);
-                steady_turns(&c, bias).map(|r| r.roots).unwrap_or_default()
-            })
+            .map_init(
+                || base.to_vec(),
+                |v, &x| {
+                    v[first.index] = x;
+                    if let (Some(yv), Some(second)) = (y, varies.get(1)) {
+                        v[second.index] = yv;
+                    }
+                    let c = coefficients(gait, v);
+                    let bias = bias_sign(gait, v);
+                    steady_turns(&c, bias).map(|r| r.roots).unwrap_or_default()
+                },
+            )
             .collect()
     };
     let mut out = Out::default();

@@ -84,14 +84,20 @@ impl Quadratic {
             + (c[5] * y * y).abs()
     }
 
-    /// Whether `(x, y)` is (within 1e-6 of the gradient's own terms) a singular
-    /// point of the conic — both partial derivatives vanish, as at the crossing of
-    /// a line pair or a point conic. A root there is a multiple intersection
-    /// whatever the other curve does, though the two gradients' directions, tiny
-    /// and dominated by the root's error, need not look parallel.
-    fn singular_at(&self, x: f64, y: f64) -> bool {
+    /// `|value|` at `(x, y)` relative to [`Self::magnitude`] there: 0 on the curve,
+    /// rounding-level (~1e-16) for a point that is on it as far as floating point can tell.
+    pub fn relative_residual(&self, x: f64, y: f64) -> f64 {
+        self.eval(x, y).abs() / self.magnitude(x, y).max(f64::MIN_POSITIVE)
+    }
+
+    /// Whether `(x, y)`, where the gradient is `(gx, gy)`, is (within 1e-6 of the
+    /// gradient's own terms) a singular point of the conic — both partial
+    /// derivatives vanish, as at the crossing of a line pair or a point conic. A
+    /// root there is a multiple intersection whatever the other curve does, though
+    /// the two gradients' directions, tiny and dominated by the root's error, need
+    /// not look parallel.
+    fn singular_at(&self, x: f64, y: f64, (gx, gy): (f64, f64)) -> bool {
         let c = &self.0;
-        let (gx, gy) = self.grad(x, y);
         let sx = c[1].abs() + (2.0 * c[2] * x).abs() + (c[4] * y).abs();
         let sy = c[3].abs() + (c[4] * x).abs() + (2.0 * c[5] * y).abs();
         gx.abs() <= 1e-6 * sx && gy.abs() <= 1e-6 * sy
@@ -238,8 +244,7 @@ fn snap_zeros(p: &Quadratic, q: &Quadratic, mut r: Root) -> Root {
         if (x, y) == (r.x, r.y) {
             continue;
         }
-        let rel = |e: &Quadratic| e.eval(x, y).abs() / e.magnitude(x, y).max(f64::MIN_POSITIVE);
-        let worst = rel(p).max(rel(q));
+        let worst = p.relative_residual(x, y).max(q.relative_residual(x, y));
         if worst <= RESIDUAL_FLOOR && worst <= r.residual[0].max(r.residual[1]).max(RESIDUAL_FLOOR) {
             r = describe(p, q, x, y);
         }
@@ -703,6 +708,7 @@ fn newton(p: &Quadratic, q: &Quadratic, mut x: f64, mut y: f64) -> Option<(f64, 
     let mut best = (x, y, f64::INFINITY);
     let mut stalled = 0;
     for step in 0..=60 {
+        // (the values are needed for the step too: `relative_residual` would evaluate twice)
         let (fp, fq) = (p.eval(x, y), q.eval(x, y));
         let rel = (fp.abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE))
             .max(fq.abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE));
@@ -734,14 +740,13 @@ fn newton(p: &Quadratic, q: &Quadratic, mut x: f64, mut y: f64) -> Option<(f64, 
 
 /// Residuals and conditioning of a point.
 pub fn describe(p: &Quadratic, q: &Quadratic, x: f64, y: f64) -> Root {
-    let rp = p.eval(x, y).abs() / p.magnitude(x, y).max(f64::MIN_POSITIVE);
-    let rq = q.eval(x, y).abs() / q.magnitude(x, y).max(f64::MIN_POSITIVE);
+    let (rp, rq) = (p.relative_residual(x, y), q.relative_residual(x, y));
     let (px, py) = p.grad(x, y);
     let (qx, qy) = q.grad(x, y);
     let norm2 = (px * px + py * py) * (qx * qx + qy * qy);
     let denominator = if norm2.is_normal() { norm2.sqrt() } else { px.hypot(py) * qx.hypot(qy) };
     let crossing = if denominator == 0.0 { 0.0 } else { ((px * qy - py * qx) / denominator).abs().min(1.0) };
-    let multiple = crossing < 1e-6 || p.singular_at(x, y) || q.singular_at(x, y);
+    let multiple = crossing < 1e-6 || p.singular_at(x, y, (px, py)) || q.singular_at(x, y, (qx, qy));
     Root { x, y, residual: [rp, rq], crossing, multiple }
 }
 
