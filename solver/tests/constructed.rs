@@ -147,14 +147,15 @@ fn point_conics_meet_in_their_common_point_reported_exactly() {
     assert_eq!((r.x, r.y), (0.0, 0.0), "{r:?}");
     assert!(r.multiple, "{r:?}");
     // shifted to (1, -2), the same pair keeps its single root there, to the accuracy a
-    // fourfold root allows (~1e-8 here), flagged multiple although the two tiny
-    // gradients there are far from parallel (a singular point of both conics)
+    // fourfold root allows, flagged multiple: a singular point of both conics (both
+    // gradients vanish there, so the crossing angle means nothing)
     let shifted = |a: f64| q([1.0 + 4.0 * a, -2.0, 1.0, 4.0 * a, 0.0, a]);
     let sol = solve(&shifted(1.0), &shifted(2.0)).unwrap();
     assert_eq!(sol.roots.len(), 1, "{:?}", sol.roots);
     let r = sol.roots[0];
     assert!((r.x - 1.0).abs() < 1e-6 && (r.y + 2.0).abs() < 1e-6, "{r:?}");
-    assert!(r.multiple && r.crossing > 1e-3, "{r:?}");
+    assert!(r.multiple, "{r:?}");
+    assert!(sol.certified(), "{:?}", sol.certificate);
 }
 
 #[test]

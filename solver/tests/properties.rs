@@ -71,7 +71,7 @@ fn matches_within(found: &[(f64, f64)], want: &[(f64, f64)], slack: &[f64], tol:
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 20_000, max_global_rejects: 200_000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: std::env::var("PROPTEST_CASES_OVERRIDE").ok().and_then(|s| s.parse().ok()).unwrap_or(20_000), max_global_rejects: 200_000, ..ProptestConfig::default() })]
 
     #[test]
     fn every_constructed_root_is_found_and_nothing_else(
@@ -97,6 +97,7 @@ proptest! {
             })
             .collect();
         matches_within(&found, &pts, &slack, 1e-6).map_err(TestCaseError::fail)?;
+        prop_assert!(sol.certified(), "not certified: {:?}", sol);
     }
 
     #[test]

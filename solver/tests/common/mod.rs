@@ -55,3 +55,5 @@ pub fn assert_roots(sol: &Solution, expected: &[(f64, f64)], tol: f64) {
         assert!(expected.iter().any(|e| close(*f, *e)), "extra root {f:?}; expected {expected:?}");
     }
 }
+
+pub mod exact;
