@@ -34,6 +34,16 @@ fn generated(c: &mut Criterion) {
     c.bench_function("solve/tan2010-exp (4 real roots)", |b| b.iter(|| solve(black_box(&p), black_box(&q)).unwrap()));
 }
 
+/// Counts the rows of a sweep.
+struct Count<'a>(&'a mut usize);
+
+impl sweep::Observer for Count<'_> {
+    fn row(&mut self, _: &sweep::Row) -> std::io::Result<()> {
+        *self.0 += 1;
+        Ok(())
+    }
+}
+
 fn baselines(c: &mut Criterion) {
     let mut group = c.benchmark_group("baseline_gait_point");
     group.sample_size(20);
@@ -89,20 +99,7 @@ fn sweeps(c: &mut Criterion) {
         group.bench_function(format!("{threads}_thread"), |b| {
             b.iter(|| {
                 let mut n = 0usize;
-                pool.install(|| {
-                    sweep::run(
-                        g,
-                        &base,
-                        &vary,
-                        |_| {
-                            n += 1;
-                            Ok(())
-                        },
-                        |_| {},
-                        |_| {},
-                    )
-                })
-                .unwrap();
+                pool.install(|| sweep::run(g, &base, &vary, &mut Count(&mut n))).unwrap();
                 n
             })
         });

@@ -311,50 +311,81 @@ fn sweep_cmd(args: &SweepArgs) -> anyhow::Result<()> {
     if format == Format::Csv {
         writeln!(sink, "{}", sweep::csv_header(&varies))?;
     }
-    let bar = output::progress(total);
-    let keep = args.plot.is_some();
-    let mut kept = Vec::new();
-    let mut folds = Vec::new();
-    let mut line = String::new();
+    /// Writes rows as they come, keeps them for the figure, and collects folds
+    /// and uncertified points for stderr.
+    struct Writer<'a> {
+        sink: &'a mut output::Sink,
+        format: Format,
+        varies: &'a [sweep::Vary],
+        line: String,
+        kept: Option<Vec<sweep::Row>>,
+        folds: Vec<sweep::Fold>,
+        uncertified: Vec<(f64, Option<f64>)>,
+        bar: Option<indicatif::ProgressBar>,
+    }
+    impl sweep::Observer for Writer<'_> {
+        fn row(&mut self, r: &sweep::Row) -> std::io::Result<()> {
+            match self.format {
+                Format::Csv => {
+                    self.line.clear();
+                    sweep::push_csv_line(&mut self.line, r);
+                    self.line.push('\n');
+                    self.sink.write_all(self.line.as_bytes())?;
+                }
+                Format::Jsonl => writeln!(self.sink, "{}", sweep::json_line(r, self.varies))?,
+            }
+            if let Some(kept) = &mut self.kept {
+                kept.push(r.clone());
+            }
+            Ok(())
+        }
+        fn fold(&mut self, f: &sweep::Fold) {
+            self.folds.push(f.clone());
+        }
+        fn uncertified(&mut self, x: f64, y: Option<f64>) {
+            self.uncertified.push((x, y));
+        }
+        fn progress(&mut self, done: u64) -> std::io::Result<()> {
+            if let Some(b) = &self.bar {
+                b.set_position(done);
+            }
+            Ok(())
+        }
+    }
+    let mut writer = Writer {
+        sink: &mut sink,
+        format,
+        varies: &varies,
+        line: String::new(),
+        kept: args.plot.is_some().then(Vec::new),
+        folds: Vec::new(),
+        uncertified: Vec::new(),
+        bar: output::progress(total),
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("starting worker threads")?;
-    pool.install(|| {
-        sweep::run(
-            g,
-            &values,
-            &varies,
-            |r| {
-                match format {
-                    Format::Csv => {
-                        line.clear();
-                        sweep::push_csv_line(&mut line, r);
-                        line.push('\n');
-                        sink.write_all(line.as_bytes())?;
-                    }
-                    Format::Jsonl => writeln!(sink, "{}", sweep::json_line(r, &varies))?,
-                }
-                if keep {
-                    kept.push(r.clone());
-                }
-                Ok(())
-            },
-            |f| folds.push(f.clone()),
-            |done| {
-                if let Some(b) = &bar {
-                    b.set_position(done);
-                }
-            },
-        )
-    })
-    .context("writing the sweep")?;
+    pool.install(|| sweep::run(g, &values, &varies, &mut writer)).context("writing the sweep")?;
+    let Writer { kept, folds, uncertified, bar, .. } = writer;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
     for f in &folds {
         eprintln!("fold: branch {} {} near {}={}", f.branch, f.kind, varies[0].key, f.at);
     }
+    if let Some(&(x, y)) = uncertified.first() {
+        let at = match (y, varies.get(1)) {
+            (Some(y), Some(v)) => format!("{}={x}, {}={y}", varies[0].key, v.key),
+            _ => format!("{}={x}", varies[0].key),
+        };
+        eprintln!(
+            "warning: the roots at {} point(s) are not certified complete (column `certified`; the first at {at}): \
+             every root listed is verified, but one may be missing",
+            uncertified.len()
+        );
+    }
+    let kept = kept.unwrap_or_default();
     if let Some(p) = &args.plot {
         let spec = &g.parameters[varies[0].index];
         let (scale, unit) = if spec.unit == "rad" { (180.0 / std::f64::consts::PI, "deg") } else { (1.0, spec.unit) };

@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::Context;
 use fishturn::gait::{self, GaitSpec};
 use fishturn::plot::{self, Figure};
-use fishturn::sweep::{self, Fold, Row, Vary};
+use fishturn::sweep::{self, Row, Vary};
 
 use crate::output;
 
@@ -39,26 +39,15 @@ fn point(g: &GaitSpec, preset: &str, set: &[(&str, f64)]) -> anyhow::Result<Vec<
     Ok(v)
 }
 
-fn run_study(s: &Study) -> anyhow::Result<(Vec<Vary>, Vec<Row>, Vec<Fold>)> {
+fn run_study(s: &Study) -> anyhow::Result<(Vec<Vary>, sweep::Collected)> {
     let g = gait::find(s.gait)?;
     let base = point(g, s.preset, &s.set)?;
     let index = g.index(s.vary).context("swept parameter")?;
     let (start, step, count) = s.values;
     let varies = vec![Vary { key: s.vary.into(), index, start, step, count }];
-    let mut rows = Vec::new();
-    let mut folds = Vec::new();
-    sweep::run(
-        g,
-        &base,
-        &varies,
-        |r| {
-            rows.push(r.clone());
-            Ok(())
-        },
-        |f| folds.push(f.clone()),
-        |_| {},
-    )?;
-    Ok((varies, rows, folds))
+    let mut out = sweep::Collected::default();
+    sweep::run(g, &base, &varies, &mut out)?;
+    Ok((varies, out))
 }
 
 fn write_csv(path: &Path, header: &str, lines: impl Iterator<Item = String>) -> anyhow::Result<()> {
@@ -171,7 +160,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
     );
     let mut forwards = BTreeMap::new();
     for s in &studies {
-        let (varies, rows, folds) = run_study(s)?;
+        let (varies, sweep::Collected { rows, folds, uncertified }) = run_study(s)?;
         write_csv(&dir.join(format!("{}.csv", s.file)), &sweep::csv_header(&varies), rows.iter().map(sweep::csv_line))?;
         let fig = Figure {
             title: s.title.into(),
@@ -213,6 +202,17 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
                     .join("; ")
             );
         }
+        let _ = match uncertified.as_slice() {
+            [] => writeln!(summary, "  Every point's roots are certified complete."),
+            [(x, _), ..] => writeln!(
+                summary,
+                "  The roots of {} points are not certified complete (every root listed is verified; one may be \
+                 missing), the first at {} = {:.3}.",
+                uncertified.len(),
+                s.x_label,
+                x * s.x_scale
+            ),
+        };
         forwards.insert(s.file, fw);
     }
     // section III comparison: rigid θb against curvature with chord angle κb L/2 = θb
@@ -277,5 +277,6 @@ fn comparison_row(theta: f64, id: usize, r: f64, t1: f64) -> Row {
             crossing: 1.0,
         },
         event: None,
+        certified: true,
     }
 }

@@ -84,6 +84,25 @@ pub struct Row {
     /// `appears` on the first point of a branch that starts inside the range,
     /// `vanishes` on the last point of one that ends inside it (a fold).
     pub event: Option<&'static str>,
+    /// Whether the roots at this point are certified complete (see
+    /// [`crate::turns::Report::certified`]).
+    pub certified: bool,
+}
+
+/// What a sweep reports, in order: implemented by the CLI's writers, the paper
+/// studies and the Python binding.
+pub trait Observer {
+    /// A finished row (rows are released one point late, once the branch
+    /// continuation is known).
+    fn row(&mut self, row: &Row) -> std::io::Result<()>;
+    /// A fold: a branch appears or vanishes.
+    fn fold(&mut self, _fold: &Fold) {}
+    /// A point whose roots could not be certified complete (it may have no row).
+    fn uncertified(&mut self, _x: f64, _y: Option<f64>) {}
+    /// The number of points done so far; an error stops the sweep (an interrupt).
+    fn progress(&mut self, _done: u64) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// A fold: a branch that appears or vanishes between two sweep points.
@@ -115,6 +134,15 @@ fn distance(a: (f64, f64), b: (f64, f64), floor: (f64, f64)) -> f64 {
     let dw = (a.0 - b.0).abs() / (a.0.abs() + b.0.abs() + floor.0 + 1e-300);
     let dv = (a.1 - b.1).abs() / (a.1.abs() + b.1.abs() + floor.1 + 1e-300);
     dw.max(dv)
+}
+
+/// A sweep point as the tracker sees it.
+#[derive(Clone, Copy)]
+struct Point {
+    x: f64,
+    prev_x: Option<f64>,
+    y: Option<f64>,
+    certified: bool,
 }
 
 /// Rows and folds finished at a point (buffers reused from point to point).
@@ -155,15 +183,8 @@ impl Tracker {
 
     /// Assign the roots at `x` to branches; appends the rows finished here (in
     /// branch order) and the folds to `out`.
-    fn step(
-        &mut self,
-        x: f64,
-        prev_x: Option<f64>,
-        y: Option<f64>,
-        turns: &[Turn],
-        next_id: &mut usize,
-        out: &mut Out,
-    ) {
+    fn step(&mut self, at: Point, turns: &[Turn], next_id: &mut usize, out: &mut Out) {
+        let Point { x, prev_x, y, certified } = at;
         let Out { rows, folds } = out;
         let first_row = rows.len();
         // predicted states by linear extrapolation
@@ -227,7 +248,7 @@ impl Tracker {
                     // no extrapolation from it
                     b.prev = if self.first { None } else { Some(b.last) };
                     b.last = state;
-                    b.rows_pending = Some(Row { x, y, branch: b.id, turn: *t, event: None });
+                    b.rows_pending = Some(Row { x, y, branch: b.id, turn: *t, event: None, certified });
                 }
                 None => {
                     let id = *next_id;
@@ -241,7 +262,7 @@ impl Tracker {
                         id,
                         last: state,
                         prev: None,
-                        rows_pending: Some(Row { x, y, branch: id, turn: *t, event }),
+                        rows_pending: Some(Row { x, y, branch: id, turn: *t, event, certified }),
                     });
                 }
             }
@@ -266,20 +287,35 @@ impl Tracker {
     }
 }
 
-/// Run a sweep of `gait` around `base` values, calling `emit` with the rows of
-/// each point in order (rows are released one point late, once the branch
-/// continuation is known) and `fold` for every fold. `progress` is called with
-/// the number of points done. Roots are computed in parallel chunks, and each
-/// chunk is tracked and emitted (on the calling thread) while the next one is
-/// being solved (in the current rayon pool).
-pub fn run(
-    gait: &GaitSpec,
-    base: &[f64],
-    varies: &[Vary],
-    mut emit: impl FnMut(&Row) -> std::io::Result<()>,
-    mut fold: impl FnMut(&Fold),
-    mut progress: impl FnMut(u64),
-) -> std::io::Result<()> {
+/// An [`Observer`] that keeps everything in memory.
+#[derive(Debug, Clone, Default)]
+pub struct Collected {
+    /// Every row, in order.
+    pub rows: Vec<Row>,
+    /// Every fold.
+    pub folds: Vec<Fold>,
+    /// The points `(x, y)` whose roots are not certified complete.
+    pub uncertified: Vec<(f64, Option<f64>)>,
+}
+
+impl Observer for Collected {
+    fn row(&mut self, row: &Row) -> std::io::Result<()> {
+        self.rows.push(row.clone());
+        Ok(())
+    }
+    fn fold(&mut self, fold: &Fold) {
+        self.folds.push(fold.clone());
+    }
+    fn uncertified(&mut self, x: f64, y: Option<f64>) {
+        self.uncertified.push((x, y));
+    }
+}
+
+/// Run a sweep of `gait` around `base` values, reporting rows, folds, uncertified
+/// points and progress to `observer`, in order. Roots are computed in parallel
+/// chunks, and each chunk is tracked and reported (on the calling thread) while the
+/// next one is being solved (in the current rayon pool).
+pub fn run(gait: &GaitSpec, base: &[f64], varies: &[Vary], observer: &mut impl Observer) -> std::io::Result<()> {
     let first = &varies[0];
     let ys: Vec<Option<f64>> = match varies.get(1) {
         Some(v) => (0..v.count).map(|k| Some(v.value(k))).collect(),
@@ -291,7 +327,9 @@ pub fn run(
     // between chunks (2048: 1.51x on 2 cores, 16384: 1.73x, measured over 10^6 points),
     // small enough to keep memory flat (a few MB of roots in flight)
     const CHUNK: usize = 16384;
-    let solve_chunk = |xs: &[f64], y: Option<f64>| -> Vec<Vec<Turn>> {
+    // the roots at each point of a chunk, and whether they are certified complete
+    type Solved = Vec<(Vec<Turn>, bool)>;
+    let solve_chunk = |xs: &[f64], y: Option<f64>| -> Solved {
         // one parameter vector per rayon job, not per point
         xs.par_iter()
             .map_init(
@@ -303,7 +341,8 @@ pub fn run(
                     }
                     let c = coefficients(gait, v);
                     let bias = bias_sign(gait, v);
-                    steady_turns(&c, bias).map(|r| r.roots).unwrap_or_default()
+                    // (finite coefficients: the solver's only error cannot occur)
+                    steady_turns(&c, bias).map_or((Vec::new(), false), |r| (r.roots, r.certified))
                 },
             )
             .collect()
@@ -314,7 +353,7 @@ pub fn run(
         let mut tracker = Tracker::new(&seeds);
         let mut prev_x = None;
         // the chunk solved last round, waiting to be tracked
-        let mut pending: Option<(Vec<f64>, Vec<Vec<Turn>>)> = None;
+        let mut pending: Option<(Vec<f64>, Solved)> = None;
         let mut chunk_starts = (0..first.count).step_by(CHUNK);
         loop {
             let next_chunk: Option<Vec<f64>> = chunk_starts
@@ -323,7 +362,7 @@ pub fn run(
             if next_chunk.is_none() && pending.is_none() {
                 break;
             }
-            let mut solved: Vec<Vec<Turn>> = Vec::new();
+            let mut solved: Solved = Vec::new();
             let mut tracked: std::io::Result<()> = Ok(());
             rayon::in_place_scope(|scope| {
                 if let Some(xs) = &next_chunk {
@@ -331,25 +370,28 @@ pub fn run(
                     let solve_chunk = &solve_chunk;
                     scope.spawn(move |_| *solved = solve_chunk(xs, y));
                 }
-                if let Some((xs, turns)) = pending.take() {
+                if let Some((xs, points)) = pending.take() {
                     tracked = (|| {
-                        for (&x, turns) in xs.iter().zip(&turns) {
+                        for (&x, (turns, certified)) in xs.iter().zip(&points) {
                             out.rows.clear();
                             out.folds.clear();
                             let first_point = prev_x.is_none();
-                            tracker.step(x, prev_x, y, turns, &mut next_id, &mut out);
+                            let at = Point { x, prev_x, y, certified: *certified };
+                            tracker.step(at, turns, &mut next_id, &mut out);
                             if first_point {
                                 seeds = tracker.states();
                             }
                             for r in &out.rows {
-                                emit(r)?;
+                                observer.row(r)?;
                             }
-                            out.folds.iter().for_each(&mut fold);
+                            out.folds.iter().for_each(|f| observer.fold(f));
+                            if !certified {
+                                observer.uncertified(x, y);
+                            }
                             prev_x = Some(x);
                         }
                         done += xs.len() as u64;
-                        progress(done);
-                        Ok(())
+                        observer.progress(done)
                     })();
                 }
             });
@@ -357,7 +399,7 @@ pub fn run(
             pending = next_chunk.map(|xs| (xs, solved));
         }
         for r in tracker.finish() {
-            emit(&r)?;
+            observer.row(&r)?;
         }
     }
     Ok(())
@@ -383,7 +425,7 @@ pub fn csv_header(varies: &[Vary]) -> String {
         h.push(',');
         h.push_str(&v.key);
     }
-    h.push_str(",branch,omega1,v,R,T1,physical,direction,stability,residual,event");
+    h.push_str(",branch,omega1,v,R,T1,physical,direction,stability,residual,certified,event");
     h
 }
 
@@ -414,11 +456,12 @@ pub fn push_csv_line(out: &mut String, r: &Row) {
     }
     let _ = write!(
         out,
-        ",{},{},{},{:e},{}",
+        ",{},{},{},{:e},{},{}",
         t.physical,
         t.direction.as_str(),
         t.stability.as_str(),
         t.residual,
+        r.certified,
         r.event.unwrap_or("")
     );
 }
@@ -434,6 +477,7 @@ pub fn json_line(r: &Row, varies: &[Vary]) -> String {
     if let Ok(serde_json::Value::Object(t)) = serde_json::to_value(r.turn) {
         m.extend(t);
     }
+    m.insert("certified".into(), r.certified.into());
     m.insert("event".into(), r.event.map_or(serde_json::Value::Null, |e| e.into()));
     serde_json::Value::Object(m).to_string()
 }

@@ -19,7 +19,7 @@
 //! * `det J > 0` with mixed signs: stable or not depending on the ratio `M/I`;
 //! * `det J = 0` (to rounding): marginal, a multiple root.
 
-use fishturn_solver::{solve, Quadratic, SolveError, Verdict};
+use fishturn_solver::{solve, Certificate, Quadratic, SolveError, Verdict};
 use serde::Serialize;
 
 use crate::coefficients::Coefficients;
@@ -103,7 +103,9 @@ pub struct Turn {
     pub stability: Stability,
     /// Largest relative residual of the two balance equations.
     pub residual: f64,
-    /// Sine of the crossing angle of the two balance curves (1 transversal, 0 tangential).
+    /// Sine of the crossing angle of the two balance curves (1 transversal, 0
+    /// tangential), in the solver's balanced units (unchanged by rescaling ω1, v or
+    /// either equation).
     pub crossing: f64,
 }
 
@@ -116,6 +118,24 @@ pub struct Report {
     pub verdict: &'static str,
     /// Number of intersections at infinity (no finite steady state).
     pub at_infinity: usize,
+    /// Whether the list is certified complete: every real root of the balance
+    /// equations is in it (see [`fishturn_solver::Certificate`]). When `false`,
+    /// every root listed is verified but one may be missing.
+    pub certified: bool,
+    /// How completeness was established: `direct`, `exhaustive`,
+    /// `second_elimination`, `extended_precision`, or `uncertified`.
+    pub certificate: &'static str,
+}
+
+/// The name of a certificate as reported (`Report::certificate`).
+pub fn certificate_name(c: Certificate) -> &'static str {
+    match c {
+        Certificate::Direct => "direct",
+        Certificate::Exhaustive => "exhaustive",
+        Certificate::SecondElimination => "second_elimination",
+        Certificate::ExtendedPrecision => "extended_precision",
+        Certificate::Uncertified => "uncertified",
+    }
 }
 
 /// Radius beyond which a turn counts as straight swimming (m).
@@ -140,7 +160,13 @@ pub fn steady_turns(c: &Coefficients, bias: f64) -> Result<Report, SolveError> {
     // roots have ω1 = 0 up to rounding noise, whose sign would decide the order (and a
     // sweep's branch numbers); the speeds of distinct roots are rarely both noise.
     roots.sort_by(|a, b| b.v.total_cmp(&a.v).then(a.omega1.total_cmp(&b.omega1)));
-    Ok(Report { roots, verdict, at_infinity })
+    Ok(Report {
+        roots,
+        verdict,
+        at_infinity,
+        certified: sol.certified(),
+        certificate: certificate_name(sol.certificate),
+    })
 }
 
 fn turn(c: &Coefficients, w1: f64, v: f64, residual: f64, crossing: f64, bias: f64) -> Turn {
@@ -229,6 +255,12 @@ impl Report {
                 "note: the balance equations are degenerate ({}); the roots above are the isolated ones\n",
                 self.verdict
             ));
+        }
+        if !self.certified {
+            s.push_str(
+                "warning: completeness not certified: every root above is verified, but one may be missing \
+                 (the balance curves nearly touch within rounding)\n",
+            );
         }
         if self.at_infinity > 0 {
             s.push_str(&format!("note: {} intersection(s) of the balance conics lie at infinity\n", self.at_infinity));

@@ -34,7 +34,10 @@ fn parallel_sweep_equals_serial_byte_for_byte() {
 fn sweep_rows_agree_with_roots_at_the_same_point() {
     let csv = ok(&["sweep", "--vary", "theta_b=10deg:30deg:10deg", "--set", "f=1.5"]);
     let mut lines = csv.lines();
-    assert_eq!(lines.next().unwrap(), "theta_b,branch,omega1,v,R,T1,physical,direction,stability,residual,event");
+    assert_eq!(
+        lines.next().unwrap(),
+        "theta_b,branch,omega1,v,R,T1,physical,direction,stability,residual,certified,event"
+    );
     let rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(String::from).collect()).collect();
     for deg in [10, 20, 30] {
         let x = (deg as f64).to_radians();
@@ -44,6 +47,8 @@ fn sweep_rows_agree_with_roots_at_the_same_point() {
         let roots = json["roots"].as_array().unwrap();
         let at: Vec<&Vec<String>> = rows.iter().filter(|r| (r[0].parse::<f64>().unwrap() - x).abs() < 1e-12).collect();
         assert_eq!(at.len(), roots.len(), "bias {deg}°");
+        assert_eq!(json["certified"], true);
+        assert!(at.iter().all(|row| row[10] == "true"), "bias {deg}°: {at:?}");
         for r in roots {
             let w = r["omega1"].as_f64().unwrap();
             assert!(

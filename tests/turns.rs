@@ -102,3 +102,46 @@ fn output_names_are_the_serialised_names() {
         assert_eq!(serde_json::to_value(s).unwrap(), s.as_str(), "{s:?}");
     }
 }
+
+/// Every point of every built-in gait's declared parameter box gets a certified
+/// root list (500 random points per gait), and so does every point straddling a
+/// fold of the rigid tail, where two roots meet in a double root: the parameter of
+/// the fold found by bisection to the last bit, then points at relative offsets
+/// down to 1e-15 on either side.
+#[test]
+fn roots_are_certified_complete_over_the_boxes_and_through_a_fold() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+    for g in gait::gaits() {
+        for _ in 0..500 {
+            let v: Vec<f64> = g.parameters.iter().map(|p| rng.gen_range(p.min..=p.max)).collect();
+            let report = steady_turns(&coefficients(g, &v), 1.0).unwrap();
+            assert!(report.certified, "{} at {v:?}: {}", g.name, report.certificate);
+        }
+    }
+    // the fold of the tan2010-sim rigid tail between 30° (two roots) and 40° (four)
+    let count = |theta: f64| steady_turns(&rigid_at(theta), 1.0).unwrap().roots.len();
+    let (mut lo, mut hi) = (30.0 * DEG, 40.0 * DEG);
+    assert_eq!((count(lo), count(hi)), (2, 4));
+    loop {
+        let m = 0.5 * (lo + hi);
+        if m <= lo || m >= hi {
+            break;
+        }
+        if count(m) == 2 {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    let mut certificates = std::collections::BTreeSet::new();
+    for k in -2000i32..=2000 {
+        let offset = f64::from(k.signum()) * 10f64.powf(-15.0 + 9.0 * f64::from(k.abs()) / 2000.0);
+        let theta = lo * (1.0 + if k == 0 { 0.0 } else { offset });
+        let report = steady_turns(&rigid_at(theta), 1.0).unwrap();
+        assert!(report.certified, "θb = {theta:e} (fold at {lo:e}): {}", report.table());
+        certificates.insert(report.certificate);
+    }
+    // at the fold the first elimination alone does not settle it
+    assert!(certificates.len() > 1, "{certificates:?}");
+}
