@@ -521,9 +521,10 @@ const EXTENDED_ROUNDING: f64 = 1e-26;
 /// `|R|` below this fraction of its rounding scale at a critical point: a near-double
 /// root, whose abscissa gets every candidate.
 const NEAR_DOUBLE: f64 = 1e-10;
-/// Crossing below which a root in a cluster is taken as tangential (multiple): Newton's
-/// method locates a double root only to about the square root of the rounding error,
-/// where the crossing is still of that order.
+/// Crossing below which a point is nearly tangential: tried as a double root
+/// ([`tangency`]), and, near a refined double root, taken as a copy of it (Newton's
+/// method leaves such copies about the square root of the rounding error away, where
+/// the crossing is still of that order).
 const TANGENTIAL: f64 = 1e-4;
 
 /// The accepted points of every candidate polished so far (duplicates merged).
@@ -557,7 +558,7 @@ impl Found {
         let n = self.points.len;
         let points = &mut self.points.items[..n];
         if let Some(s) = points.iter_mut().find(|s| !s.multiple && !r.multiple && same(s, &r)) {
-            if worst(&r) < worst(s) && s.multiple == r.multiple {
+            if worst(&r) < worst(s) {
                 *s = r;
             }
             return;

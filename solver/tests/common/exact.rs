@@ -159,6 +159,42 @@ fn axis_scale(xs: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
+/// At the tangential point `w` of `p` and `q` (coordinates as given): the
+/// difference of the two curves' curvatures there times the distance of `w` from
+/// the origin, `|κ_P − κ_Q|·|w|` (0: osculating; `None` at a singular point of
+/// either conic, where there is no tangent to compare).
+pub fn curvature_gap(p: &Quadratic, q: &Quadratic, w: (f64, f64)) -> Option<f64> {
+    let (gp, gq) = (p.grad(w.0, w.1), q.grad(w.0, w.1));
+    let (n, m) = (gp.0.hypot(gp.1), gq.0.hypot(gq.1));
+    let size = |c: &[f64; 6]| c.iter().fold(0.0f64, |a, x| a.max(x.abs())) * (1.0 + w.0.abs() + w.1.abs());
+    if n <= 1e-9 * size(&p.0) || m <= 1e-9 * size(&q.0) {
+        return None;
+    }
+    let (nx, ny) = (gp.0 / n, gp.1 / n);
+    let (dx, dy) = (-ny, nx);
+    // curvature of e = 0 along the common tangent: dᵀ H d / (∇e · n)
+    let kappa = |e: &Quadratic, g: (f64, f64)| {
+        let c = &e.0;
+        (2.0 * c[2] * dx * dx + 2.0 * c[4] * dx * dy + 2.0 * c[5] * dy * dy) / (g.0 * nx + g.1 * ny)
+    };
+    Some((kappa(p, gp) - kappa(q, gq)).abs() * w.0.hypot(w.1))
+}
+
+/// How far from the exact double root `w` (scaled frame) a backward-stable answer
+/// may lie: the half-length of the sliver on which both curves stay within
+/// residuals of `64 ε` of their terms, `√(2·64ε·max(M/|∇|)/Δκ)` with `M` the size of
+/// an equation's terms, `∇` its gradient and `Δκ` the curvature difference there.
+/// `None` at a singular point of either conic (a line pair through the point),
+/// where the double root is regular for the refinement.
+fn double_root_error(p: &Quadratic, q: &Quadratic, w: (f64, f64)) -> Option<f64> {
+    let gap = curvature_gap(p, q, w)? / w.0.hypot(w.1);
+    let ratio = |e: &Quadratic| {
+        let (gx, gy) = e.grad(w.0, w.1);
+        e.magnitude(w.0, w.1) / gx.hypot(gy)
+    };
+    Some((2.0 * 64.0 * f64::EPSILON * ratio(p).max(ratio(q)) / gap).sqrt())
+}
+
 impl Case {
     /// Every expected point.
     pub fn points(&self) -> Vec<(f64, f64)> {
@@ -213,6 +249,22 @@ impl Case {
                 let size = (w.0 / sx).abs().max((w.1 / sy).abs());
                 ex / sx <= 1e-10 * size && ey / sy <= 1e-10 * size
             })
+            // and double roots of a second-order contact, located to 1e-4 of their
+            // size (nearly osculating curves stay within rounding over a long sliver)
+            && pts[n..].iter().all(|&w| double_root_error(&p, &q, w).is_none_or(|e| e <= 1e-4 * w.0.abs().max(w.1.abs())))
+    }
+
+    /// The tolerance `(x, y)` on a tangential point `w` (caller's units): the double
+    /// root's error bound (`double_root_error`, times 4) but at most `1e-9` of its size
+    /// — the refinement does better than the bound (measured: 2e-11 at worst in 10⁵
+    /// cases), and Newton's method alone, stalling near 1e-8, must not pass — and at
+    /// least `1e-12`; `1e-9` at a singular point of either conic.
+    fn tangent_tolerance(&self, w: (f64, f64)) -> (f64, f64) {
+        let (p, q, sx, sy) = self.scaled();
+        let ws = (w.0 / sx, w.1 / sy);
+        let size = ws.0.abs().max(ws.1.abs());
+        let tol = double_root_error(&p, &q, ws).map_or(1e-9 * size, |e| (4.0 * e).clamp(1e-12 * size, 1e-9 * size));
+        (tol * sx, tol * sy)
     }
 }
 
@@ -380,17 +432,15 @@ pub fn stable_error(case: &Case, w: (f64, f64)) -> (f64, f64) {
 
 /// Whether the solution is exactly the case's root set, certified: every simple
 /// point found once, not flagged multiple, within [`stable_error`] (plus 4 ulps);
-/// every tangential point found once, flagged multiple, within `1e-6` of the
-/// point's size in the axis scales of [`Case::scales`]; nothing else.
+/// every tangential point found once, flagged multiple, within the error a
+/// backward-stable answer allows there (`Case::tangent_tolerance`); nothing else.
 pub fn check(case: &Case, sol: &Solution) -> Result<(), String> {
     if !sol.certified() {
         return Err(format!("not certified ({:?})", sol.certificate));
     }
-    let (sx, sy) = case.scales();
     let tolerance = |w: (f64, f64), tangential: bool| {
         if tangential {
-            let size = (w.0 / sx).abs().max((w.1 / sy).abs());
-            (1e-6 * (w.0.abs() + size * sx), 1e-6 * (w.1.abs() + size * sy))
+            case.tangent_tolerance(w)
         } else {
             let (ex, ey) = stable_error(case, w);
             (ex + 4.0 * f64::EPSILON * w.0.abs(), ey + 4.0 * f64::EPSILON * w.1.abs())
