@@ -2,6 +2,8 @@
 
 //! Code generated from `gaits/*.toml`, one module per gait.
 
+/// Generated from `gaits/carangiform.toml`.
+pub mod carangiform;
 /// Generated from `gaits/composite.toml`.
 pub mod composite;
 /// Generated from `gaits/curvature.toml`.
@@ -12,6 +14,8 @@ pub mod harmonic;
 pub mod rigid;
 /// Generated from `gaits/twolink.toml`.
 pub mod twolink;
+/// Generated from `gaits/wave.toml`.
+pub mod wave;
 
 /// Every built-in gait, in name order.
-pub static GAITS: &[crate::gait::GaitSpec] = &[composite::SPEC, curvature::SPEC, harmonic::SPEC, rigid::SPEC, twolink::SPEC];
+pub static GAITS: &[crate::gait::GaitSpec] = &[carangiform::SPEC, composite::SPEC, curvature::SPEC, harmonic::SPEC, rigid::SPEC, twolink::SPEC, wave::SPEC];

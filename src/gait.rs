@@ -51,6 +51,9 @@ pub struct GaitSpec {
     pub time_folded: bool,
     /// Nodes of the built-in Gauss–Legendre rule (0 if the tail integrals are closed-form).
     pub arc_nodes: usize,
+    /// Whether the centreline is a tangent angle not affine in `a`, integrated at the
+    /// tail nodes, on a composite rule sized by [`crate::quadrature::nested_size`]).
+    pub nested: bool,
     /// The generated coefficients with the built-in rules; the slice must have one value per parameter.
     pub coefficients: fn(&[f64]) -> [f64; 12],
     /// The generated coefficients with caller-supplied rules (convergence studies).
@@ -135,12 +138,19 @@ impl GaitSpec {
     }
 
     /// Sizes `(time nodes, tail nodes)` of the rules [`GaitSpec::coefficients`] uses at
-    /// `values`: sized by the bandwidths where the gait has them, else the built-in sizes.
+    /// `values`: sized by the bandwidths where the gait has them, else the built-in sizes
+    /// (a nested tail's tail nodes over all its panels).
     pub fn rule_sizes(&self, values: &[f64]) -> (usize, usize) {
         match self.bandwidths {
             Some(f) => {
                 let [time, tail] = f(values);
-                (crate::quadrature::periodic_size(time), crate::quadrature::gauss_size(tail))
+                let gauss = if self.nested {
+                    let (m, panels) = crate::quadrature::nested_size(tail);
+                    m * panels
+                } else {
+                    crate::quadrature::gauss_size(tail)
+                };
+                (crate::quadrature::periodic_size(time), gauss)
             }
             None => (self.time_nodes, self.arc_nodes),
         }

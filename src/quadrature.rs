@@ -30,13 +30,16 @@ pub struct PeriodicRule<'a> {
     pub weight: &'a [f64],
 }
 
-/// Borrowed Gauss–Legendre rule on `[0, 1]`.
+/// Borrowed Gauss–Legendre rule on `[0, 1]`, or a composite one: `panels` equal
+/// panels with the same number of nodes each, in order.
 #[derive(Debug, Clone, Copy)]
 pub struct GaussRule<'a> {
     /// Nodes in `(0, 1)`.
     pub node: &'a [f64],
     /// Weights, summing to 1.
     pub weight: &'a [f64],
+    /// Number of panels (1: a plain Gauss–Legendre rule).
+    pub panels: usize,
 }
 
 /// An owned periodic rule.
@@ -59,19 +62,21 @@ impl OwnedPeriodicRule {
     }
 }
 
-/// An owned Gauss–Legendre rule on `[0, 1]`.
+/// An owned Gauss–Legendre rule on `[0, 1]` (composite if `panels > 1`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct OwnedGaussRule {
     /// Nodes.
     pub node: Vec<f64>,
     /// Weights.
     pub weight: Vec<f64>,
+    /// Number of equal panels.
+    pub panels: usize,
 }
 
 impl OwnedGaussRule {
     /// Borrow as a [`GaussRule`].
     pub fn as_rule(&self) -> GaussRule<'_> {
-        GaussRule { node: &self.node, weight: &self.weight }
+        GaussRule { node: &self.node, weight: &self.weight, panels: self.panels }
     }
 }
 
@@ -165,6 +170,31 @@ pub const ARC_SHIFT: f64 = 0.5;
 /// `ln Γ(n + 1) = ln n!`, exactly summed (n ≤ a few thousand).
 fn ln_factorial(n: usize) -> f64 {
     (2..=n).map(|k| (k as f64).ln()).sum()
+}
+
+#[cfg(test)]
+mod nested_model_tests {
+    use super::*;
+
+    /// The closed-form inversion picks exactly what a search of the model would.
+    #[test]
+    fn nested_size_agrees_with_a_direct_search_of_the_model() {
+        let target = ADAPTIVE_TOLERANCE.ln();
+        for &b in &[0.0, 0.1, 1.0, 4.25, 10.0, 37.0, 120.0, 300.0, 617.0] {
+            let (m, p) = nested_size(b);
+            assert!(nested_error_model(m, p, b) <= target, "b={b}: {m} x {p}");
+            // no cheaper choice of the ladder fits
+            let cost = |m: usize, p: usize| (m * p) as f64 * (m as f64 + NESTED_NODE_COST);
+            for &m2 in &NESTED_PANEL_NODES {
+                for p2 in 1..=NESTED_MAX_PANELS {
+                    if nested_error_model(m2, p2, b) <= target {
+                        assert!(cost(m2, p2) >= cost(m, p), "b={b}: {m2} x {p2} is cheaper than {m} x {p}");
+                        break;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Error model of the `n`-node periodic rule for a time integrand of time bandwidth
@@ -263,6 +293,247 @@ pub fn gauss_for(bandwidth: f64) -> &'static OwnedGaussRule {
     GAUSS_CACHE[i].get_or_init(|| gauss_legendre(GAUSS_SIZES[i]))
 }
 
+/// Multiplier of the tail bandwidth in the error model of a nested tail's rule.
+pub const NESTED_MULTIPLICITY: f64 = 2.0;
+/// Shift of a panel's bandwidth in the error model of a nested tail's rule.
+pub const NESTED_SHIFT: f64 = 0.5;
+/// Nodes per panel the nested selection chooses from.
+pub const NESTED_PANEL_NODES: [usize; 8] = [6, 8, 10, 12, 16, 20, 24, 32];
+/// Most panels of a nested tail's rule.
+pub const NESTED_MAX_PANELS: usize = 256;
+/// Cost of a tail node besides the cumulative integrals, in multiply-adds (the
+/// angle, its sine and cosine, the integrands, the density): the selection
+/// minimises `nodes · (nodes per panel + this)`.
+const NESTED_NODE_COST: f64 = 64.0;
+
+/// Measured constant of the cumulative integrals' error: for `e^{iωξ}` on `[0, 1]`
+/// the largest error of `m` nodes' integrals to the nodes is at most
+/// `NESTED_CONSTANT/m · (ω/4)^m / m!` (measured for the ladder's sizes over errors
+/// from 1e-13 to 1e-6: the ratio to `(ω/4)^m/m!` times `m` is 0.32 at 6 to 12
+/// nodes and falls to 0.11 at 32 and with growing `ω`; the classical bound has 2
+/// in place of `0.35/m`).
+pub const NESTED_CONSTANT: f64 = 0.35;
+
+/// Error model of the cumulative integrals of a nested tail on `panels` equal
+/// panels of `m` Gauss–Legendre nodes: in each panel the integrand's interpolant is
+/// integrated from the panel's start to each node (exact for degree `< m`, half the
+/// degree of the quadrature itself), with error `NESTED_CONSTANT/m · (ω/4)^m / m!`
+/// for `e^{iωξ}` on the panel, `ω = NESTED_MULTIPLICITY·b/panels + NESTED_SHIFT`;
+/// the panels' errors add up. Returns the natural logarithm of the estimate.
+pub fn nested_error_model(m: usize, panels: usize, bandwidth: f64) -> f64 {
+    let w = NESTED_MULTIPLICITY * bandwidth / panels as f64 + NESTED_SHIFT;
+    (NESTED_CONSTANT / m as f64).ln() + m as f64 * (0.25 * w).ln() - ln_factorial_cached(m) + (panels as f64).ln()
+}
+
+/// `ln m!` for `m ≤ 64` from a table built once (the nested sizing runs at every call).
+fn ln_factorial_cached(m: usize) -> f64 {
+    static TABLE: std::sync::OnceLock<[f64; 65]> = std::sync::OnceLock::new();
+    match TABLE.get_or_init(|| std::array::from_fn(ln_factorial)).get(m) {
+        Some(&v) => v,
+        None => ln_factorial(m),
+    }
+}
+
+/// The largest tail bandwidth `m`-node panels resolve per panel to
+/// [`ADAPTIVE_TOLERANCE`] ([`nested_error_model`] solved for the panel's `ω` with
+/// the sum over panels left out), for each of [`NESTED_PANEL_NODES`].
+fn nested_panel_limits() -> &'static [f64; NESTED_PANEL_NODES.len()] {
+    static LIMITS: std::sync::OnceLock<[f64; NESTED_PANEL_NODES.len()]> = std::sync::OnceLock::new();
+    LIMITS.get_or_init(|| {
+        let target = ADAPTIVE_TOLERANCE.ln();
+        NESTED_PANEL_NODES
+            .map(|m| 4.0 * ((target - (NESTED_CONSTANT / m as f64).ln() + ln_factorial_cached(m)) / m as f64).exp())
+    })
+}
+
+/// The cheapest `(nodes per panel, panels)` whose error model is below
+/// [`ADAPTIVE_TOLERANCE`] for tail bandwidth `b` (the most panels of the largest
+/// panels if none is): for each panel size the fewest panels (the model inverted in
+/// closed form, then the sum over panels accounted by stepping up), the cheapest by
+/// `nodes · (nodes per panel + NESTED_NODE_COST)`.
+pub fn nested_size(bandwidth: f64) -> (usize, usize) {
+    let target = ADAPTIVE_TOLERANCE.ln();
+    let limits = nested_panel_limits();
+    let mut best: Option<(f64, usize, usize)> = None;
+    for (&m, &w) in NESTED_PANEL_NODES.iter().zip(limits) {
+        if w <= NESTED_SHIFT {
+            continue;
+        }
+        // ω per panel = A b / P + B ≤ w without the log of the sum over panels
+        let mut p = ((NESTED_MULTIPLICITY * bandwidth / (w - NESTED_SHIFT)).ceil() as usize).max(1);
+        while p <= NESTED_MAX_PANELS && nested_error_model(m, p, bandwidth) > target {
+            p += 1;
+        }
+        if p > NESTED_MAX_PANELS {
+            continue;
+        }
+        let n = (m * p) as f64;
+        let cost = n * (m as f64 + NESTED_NODE_COST);
+        if best.is_none_or(|b| cost < b.0) {
+            best = Some((cost, m, p));
+        }
+    }
+    best.map_or((NESTED_PANEL_NODES[NESTED_PANEL_NODES.len() - 1], NESTED_MAX_PANELS), |b| (b.1, b.2))
+}
+
+static NESTED_CACHE: [[std::sync::OnceLock<OwnedGaussRule>; NESTED_MAX_PANELS]; NESTED_PANEL_NODES.len()] =
+    [const { [const { std::sync::OnceLock::new() }; NESTED_MAX_PANELS] }; NESTED_PANEL_NODES.len()];
+
+/// The composite Gauss–Legendre rule of a nested tail for tail bandwidth `b`
+/// ([`nested_size`]), built once per size and kept.
+pub fn nested_gauss_for(bandwidth: f64) -> &'static OwnedGaussRule {
+    let (m, panels) = nested_size(bandwidth);
+    let i = NESTED_PANEL_NODES.iter().position(|&k| k == m).expect("a ladder size");
+    NESTED_CACHE[i][panels - 1].get_or_init(|| composite_gauss_legendre(m, panels))
+}
+
+/// `panels` equal panels of `[0, 1]` with the `m`-point Gauss–Legendre rule on each.
+pub fn composite_gauss_legendre(m: usize, panels: usize) -> OwnedGaussRule {
+    assert!(panels >= 1, "a composite rule needs at least one panel");
+    let base = gauss_legendre(m);
+    let h = 1.0 / panels as f64;
+    let mut node = Vec::with_capacity(m * panels);
+    let mut weight = Vec::with_capacity(m * panels);
+    for p in 0..panels {
+        for (&x, &w) in base.node.iter().zip(&base.weight) {
+            node.push((p as f64 + x) * h);
+            weight.push(w * h);
+        }
+    }
+    OwnedGaussRule { node, weight, panels }
+}
+
+/// `Σ a_i b_i` over the shorter of the two (four partial sums: the loop is a
+/// throughput-bound reduction, not one long dependency chain).
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut s = [0.0f64; 4];
+    let chunks = n / 4;
+    for c in 0..chunks {
+        for l in 0..4 {
+            s[l] += a[4 * c + l] * b[4 * c + l];
+        }
+    }
+    let mut tail = 0.0;
+    for i in 4 * chunks..n {
+        tail += a[i] * b[i];
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
+}
+
+/// The integration matrix of the `n`-point Gauss–Legendre rule on `[0, 1]`
+/// ([`gauss_legendre`]`(n)`), row-major: `W[i][j] = ∫_0^{ξ_i} ℓ_j(ξ) dξ` with `ℓ_j`
+/// the Lagrange polynomials of the nodes, so that `Σ_j W[i][j] f(ξ_j)` is the
+/// integral from 0 to the node `ξ_i` of the interpolant of `f` (exact for
+/// polynomials of degree `< n`). Built from the discrete Legendre expansion,
+/// `ℓ_j(x) = w_j Σ_{k<n} (k + ½) P_k(x_j) P_k(x)` on `[−1, 1]`, and
+/// `∫_{−1}^{x} P_k = (P_{k+1} − P_{k−1})(x)/(2k + 1)`; `O(n³)` once per size.
+pub fn cumulative(n: usize) -> Vec<f64> {
+    let rule = gauss_legendre(n);
+    let x: Vec<f64> = rule.node.iter().map(|&xi| 2.0 * xi - 1.0).collect();
+    // P_k(x_j), k = 0..=n, by the recurrence
+    let mut p = vec![0.0f64; (n + 1) * n];
+    for (j, &xj) in x.iter().enumerate() {
+        let (mut p0, mut p1) = (1.0, xj);
+        p[j] = 1.0;
+        if n >= 1 {
+            p[n + j] = xj;
+        }
+        for k in 2..=n {
+            let kf = k as f64;
+            let p2 = ((2.0 * kf - 1.0) * xj * p1 - (kf - 1.0) * p0) / kf;
+            p[k * n + j] = p2;
+            p0 = p1;
+            p1 = p2;
+        }
+    }
+    // I_k(x_i) = ∫_{−1}^{x_i} P_k
+    let integral = |k: usize, i: usize| {
+        if k == 0 {
+            x[i] + 1.0
+        } else {
+            (p[(k + 1) * n + i] - p[(k - 1) * n + i]) / (2.0 * k as f64 + 1.0)
+        }
+    };
+    let mut w = vec![0.0f64; n * n];
+    for i in 0..n {
+        let ik: Vec<f64> = (0..n).map(|k| integral(k, i)).collect();
+        for j in 0..n {
+            let mut sum = 0.0;
+            for (k, &ik) in ik.iter().enumerate() {
+                sum += (k as f64 + 0.5) * p[k * n + j] * ik;
+            }
+            // weights on [0, 1] are half those on [−1, 1], and so is the integral
+            w[i * n + j] = rule.weight[j] * sum;
+        }
+    }
+    w
+}
+
+static CUMULATIVE_CACHE: Cache<Vec<f64>, NG> = [const { std::sync::OnceLock::new() }; NG];
+static CUMULATIVE_OTHER: std::sync::Mutex<Vec<(usize, &'static [f64])>> = std::sync::Mutex::new(Vec::new());
+
+/// The transpose of [`cumulative`]`(n)` (column-major: `W[i][j]` at `j·n + i`, so
+/// that the integrals to every node are a sum of contiguous columns scaled by the
+/// integrand's values — updates that vectorise), built once per size and kept (the
+/// ladder's sizes without a lock; any other size, as a convergence study uses,
+/// behind one).
+pub fn cumulative_matrix(n: usize) -> &'static [f64] {
+    let transposed = |n: usize| {
+        let w = cumulative(n);
+        let mut t = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                t[j * n + i] = w[i * n + j];
+            }
+        }
+        t
+    };
+    if let Some(i) = GAUSS_SIZES.iter().position(|&m| m == n) {
+        return CUMULATIVE_CACHE[i].get_or_init(|| transposed(n));
+    }
+    let mut other = CUMULATIVE_OTHER.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(&(_, w)) = other.iter().find(|(m, _)| *m == n) {
+        return w;
+    }
+    let w: &'static [f64] = Vec::leak(transposed(n));
+    other.push((n, w));
+    w
+}
+
+/// The cumulative integrals of `panels` consecutive panels of `m` nodes each, for
+/// `K` integrands at once: `out[k][i] = Σ_{panels before} (weights · f[k]) + h·Σ_j W[i][j] f[k][j]`
+/// over the node `i`'s own panel, with `columns` the transposed integration matrix
+/// ([`cumulative_matrix`]`(m)`), `h` the panel's length and `weight` the composite
+/// rule's weights scaled to the whole length. `f` and `out` hold `K` blocks of `m·panels`.
+#[inline]
+pub fn cumulate<const K: usize>(
+    f: &[f64],
+    out: &mut [f64],
+    columns: &[f64],
+    weight: &[f64],
+    (m, panels, h, total): (usize, usize, f64, f64),
+) {
+    let n = m * panels;
+    for k in 0..K {
+        let (fk, ok) = (&f[k * n..(k + 1) * n], &mut out[k * n..(k + 1) * n]);
+        let mut before = 0.0f64;
+        for p in 0..panels {
+            let (fp, op) = (&fk[p * m..(p + 1) * m], &mut ok[p * m..(p + 1) * m]);
+            op.fill(before);
+            for (j, &fj) in fp.iter().enumerate() {
+                let scaled = h * fj;
+                for (o, &w) in op.iter_mut().zip(&columns[j * m..(j + 1) * m]) {
+                    *o += w * scaled;
+                }
+            }
+            before += total * dot(&weight[p * m..(p + 1) * m], fp);
+        }
+    }
+}
+
 /// Legendre polynomial `P_n(x)` and its derivative, by the three-term recurrence.
 fn legendre(n: usize, x: f64) -> (f64, f64) {
     let (mut p0, mut p1) = (1.0, x);
@@ -309,12 +580,31 @@ pub fn gauss_legendre(n: usize) -> OwnedGaussRule {
         ws[i] = w / 2.0;
         ws[n - 1 - i] = w / 2.0;
     }
-    OwnedGaussRule { node: xs, weight: ws }
+    OwnedGaussRule { node: xs, weight: ws, panels: 1 }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cumulative_matrix_integrates_polynomials_of_degree_below_n_exactly() {
+        for n in [1usize, 2, 5, 16, 40, 96] {
+            let r = gauss_legendre(n);
+            let w = cumulative(n);
+            // the transposed, cached form holds the same numbers
+            let t = cumulative_matrix(n);
+            assert!((0..n).all(|i| (0..n).all(|j| t[j * n + i] == w[i * n + j])), "n={n}");
+            for k in 0..n {
+                let f: Vec<f64> = r.node.iter().map(|x| x.powi(k as i32)).collect();
+                for i in 0..n {
+                    let got = dot(&w[i * n..(i + 1) * n], &f);
+                    let want = r.node[i].powi(k as i32 + 1) / (k as f64 + 1.0);
+                    assert!((got - want).abs() <= 1e-14 * (1.0 + n as f64 / 8.0), "n={n} k={k} i={i}: {got} vs {want}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn gauss_integrates_polynomials_exactly() {

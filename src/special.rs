@@ -128,9 +128,135 @@ const INV_FACT: [f64; 20] = {
     t
 };
 
+/// `sinc x = sin x / x` and its first three derivatives at one `x` (gait files may
+/// call `sinc`; the generator differentiates it into the derivatives).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sinc {
+    /// `sin x / x` (1 at 0).
+    pub f: f64,
+    /// `d/dx sinc x = (x cos x − sin x)/x²`.
+    pub d1: f64,
+    /// `d²/dx² sinc x`.
+    pub d2: f64,
+    /// `d³/dx³ sinc x`.
+    pub d3: f64,
+}
+
+/// Below this `|x|` [`sinc`] sums the Taylor series (the closed forms of the
+/// derivatives cancel there: the third loses ~1 digit at `|x| = 2`, all of them at 0).
+const SINC_SERIES_BELOW: f64 = 2.0;
+
+/// Evaluate [`Sinc`] at `x`, accurate to a few ulps (of the larger of the value and
+/// the terms' size) for every finite `x`: 15 terms of the Taylor series below
+/// `|x| = 2` (the first left out is below 1e-19 of the sum), the closed forms above.
+pub fn sinc(x: f64) -> Sinc {
+    if x.abs() < SINC_SERIES_BELOW {
+        // sinc x = Σ (−1)^m x^{2m}/(2m+1)!, and its derivatives term by term
+        let y = x * x;
+        let mut f = 0.0;
+        for m in (0..15usize).rev() {
+            let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+            f = f * y + sign * INV_FACT_ODD[m];
+        }
+        Sinc { f, d1: d1_series(x), d2: d2_series(y), d3: d3_series(x) }
+    } else {
+        let (sin, cos) = x.sin_cos();
+        let inv = 1.0 / x;
+        let (s1, c1) = (sin * inv, cos * inv);
+        Sinc {
+            f: s1,
+            d1: (c1 - s1 * inv),
+            d2: (-s1 - 2.0 * c1 * inv + 2.0 * s1 * inv * inv),
+            d3: (-c1 + 3.0 * s1 * inv + 6.0 * c1 * inv * inv - 6.0 * s1 * inv * inv * inv),
+        }
+    }
+}
+
+/// `sinc′ x = Σ_{m≥1} (−1)^m 2m x^{2m−1}/(2m+1)!`, by Horner in `x²`.
+fn d1_series(x: f64) -> f64 {
+    let y = x * x;
+    let mut s = 0.0;
+    for m in (1..15usize).rev() {
+        let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+        s = s * y + sign * 2.0 * m as f64 * INV_FACT_ODD[m];
+    }
+    s * x
+}
+
+/// `sinc″ x = Σ_{m≥1} (−1)^m 2m(2m−1) x^{2m−2}/(2m+1)!`.
+fn d2_series(y: f64) -> f64 {
+    let mut s = 0.0;
+    for m in (1..15usize).rev() {
+        let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+        let k = 2.0 * m as f64;
+        s = s * y + sign * k * (k - 1.0) * INV_FACT_ODD[m];
+    }
+    s
+}
+
+/// `sinc‴ x = Σ_{m≥2} (−1)^m 2m(2m−1)(2m−2) x^{2m−3}/(2m+1)!`.
+fn d3_series(x: f64) -> f64 {
+    let y = x * x;
+    let mut s = 0.0;
+    for m in (2..15usize).rev() {
+        let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+        let k = 2.0 * m as f64;
+        s = s * y + sign * k * (k - 1.0) * (k - 2.0) * INV_FACT_ODD[m];
+    }
+    s * x
+}
+
+/// `1/(2m+1)!` for `m = 0..15`.
+const INV_FACT_ODD: [f64; 15] = {
+    let mut t = [0.0; 15];
+    let mut f = 1.0f64;
+    let mut n = 1;
+    let mut m = 0;
+    while m < 15 {
+        // f = (2m+1)!
+        while n <= 2 * m + 1 {
+            f *= n as f64;
+            n += 1;
+        }
+        t[m] = 1.0 / f;
+        m += 1;
+    }
+    t
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `sinc` and its derivatives from their defining integral `∫_0^1 cos(xσ) dσ`
+    /// differentiated under the integral (64-point Gauss–Legendre).
+    fn sinc_reference(x: f64) -> [f64; 4] {
+        let g = crate::quadrature::gauss_legendre(64);
+        let mut r = [0.0; 4];
+        for (&s, &w) in g.node.iter().zip(&g.weight) {
+            let (sn, cs) = (x * s).sin_cos();
+            r[0] += w * cs;
+            r[1] -= w * s * sn;
+            r[2] -= w * s * s * cs;
+            r[3] += w * s * s * s * sn;
+        }
+        r
+    }
+
+    #[test]
+    fn sinc_and_its_derivatives_match_the_defining_integral_across_zero_and_the_switch() {
+        let mut xs: Vec<f64> = (-1500..=1500).map(|i| i as f64 * 0.0079).collect();
+        xs.extend([0.0, 1e-300, -1e-12, 1e-6, 1.999_999_999, 2.0, -2.0, 2.000_000_001]);
+        for x in xs {
+            let s = sinc(x);
+            let r = sinc_reference(x);
+            for (k, (got, want)) in [s.f, s.d1, s.d2, s.d3].iter().zip(r).enumerate() {
+                // the closed forms lose up to a digit against the size of their terms (~1)
+                assert!((got - want).abs() <= 2e-15 * want.abs().max(0.3), "x={x} d{k}: {got} vs {want}");
+            }
+        }
+        assert_eq!(sinc(0.0), Sinc { f: 1.0, d1: 0.0, d2: -1.0 / 3.0, d3: 0.0 });
+    }
 
     /// Reference by a 64-point Gauss–Legendre rule of the defining integrals
     /// (independent of both branches above).

@@ -405,17 +405,10 @@ pub fn run(gait: &GaitSpec, base: &[f64], varies: &[Vary], observer: &mut impl O
     Ok(())
 }
 
-/// Sign of the gait's bias: the first parameter whose name ends in `_b`.
+/// Sign of the gait's bias: that of the first non-zero parameter whose name ends
+/// in `_b` (0 if there is none: a gait without bias, or every bias zero).
 pub fn bias_sign(g: &GaitSpec, values: &[f64]) -> f64 {
-    g.parameters.iter().zip(values).find(|(p, _)| p.name.ends_with("_b")).map_or(0.0, |(_, v)| {
-        if *v > 0.0 {
-            1.0
-        } else if *v < 0.0 {
-            -1.0
-        } else {
-            0.0
-        }
-    })
+    g.parameters.iter().zip(values).find(|(p, v)| p.name.ends_with("_b") && **v != 0.0).map_or(0.0, |(_, v)| v.signum())
 }
 
 /// CSV header for a sweep.

@@ -78,16 +78,64 @@ pub struct TimeFunction {
     pub rate: Atom,
 }
 
-/// Bandwidths of a tangent-angle tail `φ(a, s) = φ0(s) + φ1(s)·a`, which size
-/// the quadrature rules at run time.
+/// Bandwidths of a tangent-angle tail, which size the quadrature rules at run time.
 #[derive(Debug, Clone)]
-pub struct Bandwidth {
-    /// `φ1·L`: the angle turned along the tail (its largest modulus over a beat sizes the tail rule).
-    pub arc: Atom,
-    /// `∂φ/∂s` at the tail's base, `φ0̇/ω0` (with the tip value, sizes the time rule).
-    pub time_base: Atom,
-    /// `∂φ/∂s` at the tip, `(φ0̇ + φ1̇·L)/ω0`.
-    pub time_tip: Atom,
+pub enum Bandwidth {
+    /// An affine tangent `φ(a, s) = φ0(s) + φ1(s)·a`: extreme values at the ends.
+    Affine {
+        /// `φ1·L`: the angle turned along the tail (its largest modulus over a beat sizes the tail rule).
+        arc: Atom,
+        /// `∂φ/∂s` at the tail's base, `φ0̇/ω0` (with the tip value, sizes the time rule).
+        time_base: Atom,
+        /// `∂φ/∂s` at the tip, `(φ0̇ + φ1̇·L)/ω0`.
+        time_tip: Atom,
+    },
+    /// Any other tangent, sampled over the tail and a beat.
+    Nested {
+        /// `∂φ/∂s = Σ_r ṙ ∂φ/∂r / ω0` (the time rule).
+        time: Atom,
+        /// `∂φ/∂a` (with `L`, the angle's rate along the tail).
+        arc: Atom,
+        /// Per rate source `r`: `∂²φ/∂r∂a` and `∂³φ/∂r∂a²`, whose ratio is how fast the
+        /// tail's response to that source oscillates along the tail (the velocity
+        /// integrands; for a travelling wave its wave number). The ratio of the first
+        /// derivative to `∂φ/∂r` itself would miss a constant part of `∂φ/∂r` (a
+        /// travelling wave's `∂φ/∂s` has one) and underestimate it twofold.
+        sources: Vec<(Atom, Atom)>,
+    },
+}
+
+/// Something the tail's angle changes with in time: a time function `q` (rate
+/// `q̇`), or the phase `s` itself where a centreline expression uses it (rate
+/// `ṡ = ω0`, symbol `sdot`).
+#[derive(Debug, Clone)]
+pub struct Source {
+    /// `q`, or `s`.
+    pub name: String,
+    /// Its rate symbol's name.
+    pub rate: String,
+}
+
+/// A tangent-angle tail that is not affine in `a`: its centreline has no closed
+/// form, and the emitted code integrates it at the tail nodes (cumulative
+/// integrals by an integration matrix; `docs/convergence.md`).
+///
+/// The integrands of the balance equations use, at a tail node `a`, the symbols
+/// `tail_ix = ∫_0^a sin φ da'`, `tail_iz = ∫_0^a cos φ da'` (so `p = (ix, −c − iz)`),
+/// `tail_sin = sin φ(a)`, `tail_cos = cos φ(a)`, and per source `r`
+/// `tail_ux_r = ∫_0^a ∂φ/∂r cos φ da'`, `tail_uz_r = ∫_0^a ∂φ/∂r sin φ da'` (so that
+/// `ṗ = Σ_r ṙ (ux_r, uz_r)`); the tip terms the same symbols with `_tip` (at `a = L`).
+#[derive(Debug, Clone)]
+pub struct NestedTail {
+    /// The tangent angle `φ(a, s)`.
+    pub phi: Atom,
+    /// `φ(L, s)`.
+    pub phi_tip: Atom,
+    /// Rate sources and `∂φ/∂r`.
+    pub sources: Vec<(Source, Atom)>,
+    /// The cumulative integrals `(symbol, integrand)` the balance integrands use
+    /// (in the order the emitter evaluates them).
+    pub integrals: Vec<(String, Atom)>,
 }
 
 /// Result of the derivation for one gait.
@@ -105,7 +153,8 @@ pub struct Derivation {
     pub moment: Vec<Coefficient>,
     /// Kinematics used (for the documentation): `(name, expression)`.
     pub kinematics: Vec<(String, Atom)>,
-    /// Whether exact time derivatives were dropped (single time function).
+    /// Whether exact time derivatives were dropped (a single time function, and the
+    /// centreline does not use the phase).
     pub dropped_total_derivatives: bool,
     /// Whether every time integrand is symmetric about the quarter period,
     /// `f(π − s) = f(s)`: the time functions depend on `s` only through `sin s`,
@@ -115,6 +164,10 @@ pub struct Derivation {
     pub time_symmetric: bool,
     /// Bandwidths for size-adaptive rules (tangent-angle tails only).
     pub bandwidth: Option<Bandwidth>,
+    /// The rate sources: the time functions, and the phase `s` if the centreline uses it.
+    pub sources: Vec<Source>,
+    /// A tangent angle that is not affine in `a` (nested integrals at the tail nodes).
+    pub nested: Option<NestedTail>,
 }
 
 struct Vec2 {
@@ -138,6 +191,20 @@ fn cross(p: &Vec2, q: &Vec2) -> Atom {
     &p.x * &q.z - &p.z * &q.x
 }
 
+/// The tail-node symbols of a nested tail: `tail_<what>` at a node, `tail_<what>_tip` at `a = L`.
+fn node_symbol(what: &str, tip: bool) -> String {
+    if tip {
+        format!("tail_{what}_tip")
+    } else {
+        format!("tail_{what}")
+    }
+}
+
+/// `∂e/∂x` through [`symbols::derivative`], with the gait file location for errors.
+fn d(e: &Atom, x: &str, loc: &crate::error::Located<String>) -> Result<Atom, CodegenError> {
+    symbols::derivative(e.as_view(), x).map(|r| r.expand()).map_err(|m| CodegenError::at(loc, m))
+}
+
 /// Run the derivation for a validated gait.
 pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     let params: BTreeSet<String> = gait.parameters.iter().map(|p| p.name.clone()).collect();
@@ -146,12 +213,11 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     let mut time_allowed = params.clone();
     time_allowed.insert(PHASE.into());
     let omega0 = var(symbols::OMEGA0);
-    let s = var(PHASE).get_symbol().expect("symbol");
     let mut time = Vec::new();
     for (name, loc) in &gait.time {
         let value = parse_checked(loc, &format!("time function `{name}`"), &time_allowed)?;
-        check_periodic(gait, name, loc, &value)?;
-        let rate = (&omega0 * value.derivative(s)).expand();
+        check_periodic(gait, &format!("time function `{name}`"), loc, &value, &[], &[])?;
+        let rate = (&omega0 * d(&value, PHASE, loc)?).expand();
         time.push(TimeFunction { name: name.clone(), value, rate });
     }
     for t in &time {
@@ -165,27 +231,41 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
 
     let length = parse_checked(&gait.length, "centreline length", &params)?;
 
+    // centreline expressions: parameters, a, the time functions and the phase s
     let mut shape_allowed = params.clone();
     shape_allowed.insert(ARC.into());
+    shape_allowed.insert(PHASE.into());
     for t in &time {
         shape_allowed.insert(t.name.clone());
     }
+    let shape_texts: Vec<&crate::error::Located<String>> = match &gait.centreline {
+        Centreline::ClosedForm(segments) => segments.iter().flat_map(|sg| [&sg.x, &sg.z]).collect(),
+        Centreline::Tangent(loc) => vec![loc],
+    };
+    let uses_phase = shape_texts
+        .iter()
+        .any(|loc| loc.value.split(|c: char| !c.is_ascii_alphanumeric() && c != '_').any(|w| w == PHASE));
+    // rate sources: every time function, and s where the centreline uses it
+    let mut sources: Vec<Source> =
+        time.iter().map(|t| Source { name: t.name.clone(), rate: dot_name(&t.name) }).collect();
+    if uses_phase {
+        sources.push(Source { name: PHASE.into(), rate: dot_name(PHASE) });
+    }
 
     let a = var(ARC);
-    let a_sym = a.get_symbol().expect("symbol");
     let c = var("c");
-    let rate_of = |e: &Atom| -> Atom {
-        // chain rule through the time functions: d/dt e(q(t)) = sum_q de/dq q̇
+    let rate_of = |e: &Atom, loc: &crate::error::Located<String>| -> Result<Atom, CodegenError> {
+        // chain rule through the sources: d/dt e = sum_r de/dr r-dot
         let mut out = Atom::num(0);
-        for t in &time {
-            let q = var(&t.name).get_symbol().expect("symbol");
-            out += e.derivative(q) * var(&dot_name(&t.name));
+        for src in &sources {
+            out += d(e, &src.name, loc)? * var(&src.rate);
         }
-        out
+        Ok(out.expand())
     };
 
     let mut kinematics = Vec::new();
     let mut bandwidth = None;
+    let mut nested = None;
     let (pieces, needs_gauss) = match &gait.centreline {
         Centreline::ClosedForm(segments) => {
             let mut pieces = Vec::new();
@@ -201,8 +281,11 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
                 let px = parse_checked(&seg.x, &what("x"), &shape_allowed)?;
                 let pz = parse_checked(&seg.z, &what("z"), &shape_allowed)?;
                 let len = parse_checked(&seg.length, &what("length"), &params)?;
-                let sx = px.derivative(a_sym);
-                let sz = pz.derivative(a_sym);
+                for (e, loc) in [(&px, &seg.x), (&pz, &seg.z)] {
+                    check_shape(gait, &time, loc, e)?;
+                }
+                let sx = d(&px, ARC, &seg.x)?;
+                let sz = d(&pz, ARC, &seg.z)?;
                 // inextensible: |∂p'/∂a|² = 1
                 let stretch = reduce_trig(&(&sx * &sx + &sz * &sz - Atom::num(1)));
                 if !stretch.is_zero() {
@@ -225,8 +308,8 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
                     }
                 }
                 previous_end = Some((at(&px, &len), at(&pz, &len)));
+                let pdot = Vec2 { x: rate_of(&px, &seg.x)?, z: rate_of(&pz, &seg.z)? };
                 let p = Vec2 { x: px, z: pz };
-                let pdot = Vec2 { x: rate_of(&p.x), z: rate_of(&p.z) };
                 let pre = if segments.len() == 1 { String::new() } else { format!("segment {}: ", i + 1) };
                 kinematics.push((format!("{pre}x'"), p.x.clone()));
                 kinematics.push((format!("{pre}z'"), p.z.clone()));
@@ -236,56 +319,22 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         }
         Centreline::Tangent(loc) => {
             let phi = parse_checked(loc, "centreline tangent", &shape_allowed)?;
-            let phi1 = phi.derivative(a_sym).expand();
-            if !phi1.derivative(a_sym).expand().is_zero() {
-                return Err(CodegenError::at(
-                    loc,
-                    "centreline tangent: the tangent angle must be affine in `a` (phi0(t) + phi1(t)*a); \
-                     for other shapes give the centreline in closed form",
-                ));
+            check_shape(gait, &time, loc, &phi)?;
+            let phi1 = d(&phi, ARC, loc)?;
+            let affine = !uses_phase && d(&phi1, ARC, loc)?.is_zero();
+            if affine {
+                let (piece, bw) = affine_tangent(&phi, &phi1, &a, &c, &length, loc, &rate_of, &mut kinematics)?;
+                bandwidth = Some(bw);
+                (vec![piece], true)
+            } else {
+                // the phase separated from the arc length: sin(s − k a) = sin s cos(k a) − ...
+                let phi = symbols::expand_phase_trig(&phi);
+                let phi1 = d(&phi, ARC, loc)?;
+                let (piece, tail, bw) = nested_tangent(&phi, &phi1, &sources, &c, &length, loc, &mut kinematics)?;
+                bandwidth = Some(bw);
+                nested = Some(tail);
+                (vec![piece], true)
             }
-            let phi0 = phi.replace(a.to_pattern()).with(Atom::num(0).to_pattern()).expand();
-            let xarg = (&phi1 * &a).expand();
-            let f = |n: &str| call(n, &xarg);
-            let (sin0, cos0) = if phi0.is_zero() { (Atom::num(0), Atom::num(1)) } else { (phi0.sin(), phi0.cos()) };
-            let (chs, chc) = (f("chsin"), f("chcos"));
-            let (c0, s0, c1, s1) = (f("chc0"), f("chs0"), f("chc1"), f("chs1"));
-            // s = (sin(phi0 + X), -cos(phi0 + X)), X = phi1*a
-            let sx = (&sin0 * &chc + &cos0 * &chs).expand();
-            let sz = (-(&cos0 * &chc - &sin0 * &chs)).expand();
-            // p = (0,-c) + ∫_0^a s da' = (0,-c) + a (sin phi0 C0 + cos phi0 S0, -(cos phi0 C0 - sin phi0 S0))
-            let k0c = &cos0 * &c0 - &sin0 * &s0;
-            let k0s = &sin0 * &c0 + &cos0 * &s0;
-            let k1c = &cos0 * &c1 - &sin0 * &s1;
-            let k1s = &sin0 * &c1 + &cos0 * &s1;
-            let px = (&a * &k0s).expand();
-            let pz = (-&c - &a * &k0c).expand();
-            // ṗ = ∫_0^a (phi0dot + phi1dot a') (cos phi, sin phi) da'
-            let phi0dot = rate_of(&phi0);
-            let phi1dot = rate_of(&phi1);
-            let a2 = &a * &a;
-            let pdx = (&phi0dot * &a * &k0c + &phi1dot * &a2 * &k1c).expand();
-            let pdz = (&phi0dot * &a * &k0s + &phi1dot * &a2 * &k1s).expand();
-            let inv_omega0 = Atom::num(1) / var(symbols::OMEGA0);
-            bandwidth = Some(Bandwidth {
-                arc: (&phi1 * &length).expand(),
-                time_base: (&phi0dot * &inv_omega0).expand(),
-                time_tip: ((&phi0dot + &phi1dot * &length) * &inv_omega0).expand(),
-            });
-            kinematics.push(("\\varphi".into(), phi.clone()));
-            kinematics.push(("x'".into(), px.clone()));
-            kinematics.push(("z'".into(), pz.clone()));
-            kinematics.push(("\\dot x'".into(), pdx.clone()));
-            kinematics.push(("\\dot z'".into(), pdz.clone()));
-            (
-                vec![Piece {
-                    p: Vec2 { x: px, z: pz },
-                    tangent: Vec2 { x: sx, z: sz },
-                    pdot: Vec2 { x: pdx, z: pdz },
-                    length: length.clone(),
-                }],
-                true,
-            )
         }
     };
 
@@ -308,14 +357,30 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     };
     let per_piece: Vec<_> = pieces.iter().map(integrands).collect();
 
-    let single = time.len() == 1;
-    let dots: Vec<String> = time.iter().map(|t| dot_name(&t.name)).collect();
+    // h(q) q̇ averages to zero for a time function q (∮ h dq over its closed path),
+    // not for the phase: ∫ h(s) ṡ dt = ∫_0^{2π} h(s) ds
+    let single = sources.len() == 1 && sources[0].name != PHASE;
+    let dots: Vec<String> = sources.iter().map(|s| s.rate.clone()).collect();
     let finish = |e: &Atom| -> Atom {
         let r = reduce_trig(e);
         if single {
             drop_total_derivatives(&r, &dots[0])
         } else {
             r
+        }
+    };
+    // the tip terms of a nested tail: the node symbols at a = L
+    let to_tip = |e: &Atom| -> Atom {
+        match &nested {
+            None => e.replace(a.to_pattern()).with(pieces[pieces.len() - 1].length.to_pattern()),
+            Some(tail) => {
+                let mut out = e.clone();
+                let names = tail.integrals.iter().map(|(n, _)| n.clone()).chain(["tail_sin".into(), "tail_cos".into()]);
+                for name in names {
+                    out = out.replace(var(&name).to_pattern()).with(var(&format!("{name}_tip")).to_pattern());
+                }
+                out
+            }
         }
     };
 
@@ -330,8 +395,7 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         let dens_c: Vec<Vec<Atom>> =
             per_piece.iter().map(|ig| by_monomial(&(if eq == 0 { &ig.0 } else { &ig.2 }).expand())).collect();
         for k in 0..6 {
-            let tip_at_l = tip_c[k].replace(a.to_pattern()).with(pieces[last].length.to_pattern());
-            let mut pointwise = finish(&tip_at_l.expand());
+            let mut pointwise = finish(&to_tip(&tip_c[k]).expand());
             let mut density = Atom::num(0);
             for (pc, dc) in pieces.iter().zip(&dens_c) {
                 let d = finish(&dc[k]);
@@ -360,10 +424,12 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         }
     }
     // Quarter-period symmetry: if every time function depends on s only through
-    // sin s, then s → π − s leaves them unchanged and reverses every rate, so a
-    // term of odd total degree in the rates is odd under the reflection and
-    // averages to zero exactly; it is dropped, and the even rest is folded.
-    let time_symmetric = time.iter().all(|t| symbols::only_through_sin(t.value.as_view(), PHASE))
+    // sin s (and no centreline expression on s itself), then s → π − s leaves
+    // them unchanged and reverses every rate, so a term of odd total degree in the
+    // rates is odd under the reflection and averages to zero exactly; it is
+    // dropped, and the even rest is folded.
+    let time_symmetric = !uses_phase
+        && time.iter().all(|t| symbols::only_through_sin(t.value.as_view(), PHASE))
         && force
             .iter()
             .chain(moment.iter())
@@ -376,6 +442,16 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     }
 
     let needs_gauss = force.iter().chain(moment.iter()).any(|c| !c.density.is_zero());
+    // a nested tail keeps only the integrals the coefficients use
+    if let Some(tail) = &mut nested {
+        let used = |name: &str| {
+            force.iter().chain(moment.iter()).any(|c| {
+                symbols::mentions(c.density.as_view(), name)
+                    || symbols::mentions(c.pointwise.as_view(), &format!("{name}_tip"))
+            })
+        };
+        tail.integrals.retain(|(n, _)| used(n));
+    }
 
     Ok(Derivation {
         length,
@@ -387,7 +463,194 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         dropped_total_derivatives: single,
         time_symmetric,
         bandwidth,
+        sources,
+        nested,
     })
+}
+
+/// The time derivative of a centreline expression (the chain rule over the rate
+/// sources), with the expression's location for errors.
+type RateOf<'a> = dyn Fn(&Atom, &crate::error::Located<String>) -> Result<Atom, CodegenError> + 'a;
+
+/// The closed-form path of an affine tangent `φ = φ0 + φ1·a`, through the stable
+/// moments `C0, S0, C1, S1` of `x = φ1·a`.
+#[allow(clippy::too_many_arguments)]
+fn affine_tangent(
+    phi: &Atom,
+    phi1: &Atom,
+    a: &Atom,
+    c: &Atom,
+    length: &Atom,
+    loc: &crate::error::Located<String>,
+    rate_of: &RateOf<'_>,
+    kinematics: &mut Vec<(String, Atom)>,
+) -> Result<(Piece, Bandwidth), CodegenError> {
+    let phi0 = phi.replace(a.to_pattern()).with(Atom::num(0).to_pattern()).expand();
+    let xarg = (phi1 * a).expand();
+    let f = |n: &str| call(n, &xarg);
+    let (sin0, cos0) = if phi0.is_zero() { (Atom::num(0), Atom::num(1)) } else { (phi0.sin(), phi0.cos()) };
+    let (chs, chc) = (f("chsin"), f("chcos"));
+    let (c0, s0, c1, s1) = (f("chc0"), f("chs0"), f("chc1"), f("chs1"));
+    // s = (sin(phi0 + X), -cos(phi0 + X)), X = phi1*a
+    let sx = (&sin0 * &chc + &cos0 * &chs).expand();
+    let sz = (-(&cos0 * &chc - &sin0 * &chs)).expand();
+    // p = (0,-c) + ∫_0^a s da' = (0,-c) + a (sin phi0 C0 + cos phi0 S0, -(cos phi0 C0 - sin phi0 S0))
+    let k0c = &cos0 * &c0 - &sin0 * &s0;
+    let k0s = &sin0 * &c0 + &cos0 * &s0;
+    let k1c = &cos0 * &c1 - &sin0 * &s1;
+    let k1s = &sin0 * &c1 + &cos0 * &s1;
+    let px = (a * &k0s).expand();
+    let pz = (-c - a * &k0c).expand();
+    // ṗ = ∫_0^a (phi0dot + phi1dot a') (cos phi, sin phi) da'
+    let phi0dot = rate_of(&phi0, loc)?;
+    let phi1dot = rate_of(phi1, loc)?;
+    let a2 = a * a;
+    let pdx = (&phi0dot * a * &k0c + &phi1dot * &a2 * &k1c).expand();
+    let pdz = (&phi0dot * a * &k0s + &phi1dot * &a2 * &k1s).expand();
+    let inv_omega0 = Atom::num(1) / var(symbols::OMEGA0);
+    let bandwidth = Bandwidth::Affine {
+        arc: (phi1 * length).expand(),
+        time_base: (&phi0dot * &inv_omega0).expand(),
+        time_tip: ((&phi0dot + &phi1dot * length) * &inv_omega0).expand(),
+    };
+    kinematics.push(("\\varphi".into(), phi.clone()));
+    kinematics.push(("x'".into(), px.clone()));
+    kinematics.push(("z'".into(), pz.clone()));
+    kinematics.push(("\\dot x'".into(), pdx.clone()));
+    kinematics.push(("\\dot z'".into(), pdz.clone()));
+    let piece = Piece {
+        p: Vec2 { x: px, z: pz },
+        tangent: Vec2 { x: sx, z: sz },
+        pdot: Vec2 { x: pdx, z: pdz },
+        length: length.clone(),
+    };
+    Ok((piece, bandwidth))
+}
+
+/// The nested path of any other tangent: the integrands in the tail-node symbols
+/// of [`NestedTail`].
+fn nested_tangent(
+    phi: &Atom,
+    phi1: &Atom,
+    sources: &[Source],
+    c: &Atom,
+    length: &Atom,
+    loc: &crate::error::Located<String>,
+    kinematics: &mut Vec<(String, Atom)>,
+) -> Result<(Piece, NestedTail, Bandwidth), CodegenError> {
+    let node = |what: &str| var(&node_symbol(what, false));
+    let (sin_phi, cos_phi) = (phi.sin(), phi.cos());
+    let mut integrals = vec![("tail_ix".to_string(), sin_phi.clone()), ("tail_iz".to_string(), cos_phi.clone())];
+    let mut with_g = Vec::new();
+    let mut bw_sources = Vec::new();
+    let (mut pdx, mut pdz) = (Atom::num(0), Atom::num(0));
+    for src in sources {
+        let g = d(phi, &src.name, loc)?;
+        if g.is_zero() {
+            continue;
+        }
+        let (ux, uz) = (format!("ux_{}", src.name), format!("uz_{}", src.name));
+        integrals.push((node_symbol(&ux, false), (&g * &cos_phi).expand()));
+        integrals.push((node_symbol(&uz, false), (&g * &sin_phi).expand()));
+        pdx += var(&src.rate) * node(&ux);
+        pdz += var(&src.rate) * node(&uz);
+        let dg = d(&g, ARC, loc)?;
+        let ddg = d(&dg, ARC, loc)?;
+        bw_sources.push((dg, ddg));
+        with_g.push((src.clone(), g));
+    }
+    let piece = Piece {
+        p: Vec2 { x: node("ix"), z: -c - node("iz") },
+        tangent: Vec2 { x: node("sin"), z: -node("cos") },
+        pdot: Vec2 { x: pdx, z: pdz },
+        length: length.clone(),
+    };
+    let inv_omega0 = Atom::num(1) / var(symbols::OMEGA0);
+    let mut time_rate = Atom::num(0);
+    for (src, g) in &with_g {
+        time_rate += g * var(&src.rate);
+    }
+    let bandwidth =
+        Bandwidth::Nested { time: (time_rate * inv_omega0).expand(), arc: phi1.clone(), sources: bw_sources };
+    let phi_tip = phi.replace(var(ARC).to_pattern()).with(length.to_pattern()).expand();
+    kinematics.push(("\\varphi".into(), phi.clone()));
+    for (src, g) in &with_g {
+        kinematics
+            .push((format!("\\partial\\varphi/\\partial {}", crate::latex::symbol_latex(&src.name, &[])), g.clone()));
+    }
+    let tail = NestedTail { phi: phi.clone(), phi_tip, sources: with_g, integrals };
+    Ok((piece, tail, bandwidth))
+}
+
+/// Checks of a centreline expression beyond its symbols: no division by a
+/// parameter whose declared range includes zero (or by `a`, zero at the tail's
+/// base), and periodic in time where it uses the phase `s`.
+fn check_shape(
+    gait: &Gait,
+    time: &[TimeFunction],
+    loc: &crate::error::Located<String>,
+    e: &Atom,
+) -> Result<(), CodegenError> {
+    if let Some(name) = divisor_through_zero(e.as_view(), gait) {
+        let why = match gait.parameters.iter().find(|p| p.name == name) {
+            Some(p) => format!("whose declared range [{}, {}] includes zero", p.min, p.max),
+            None => "which is zero at the tail's base".to_string(),
+        };
+        return Err(CodegenError::at(
+            loc,
+            format!(
+                "centreline: division by `{name}`, {why} (write the expression in a form that stays finite, \
+                 e.g. with sinc(x) = sin(x)/x, or narrow the range)"
+            ),
+        ));
+    }
+    if symbols::mentions(e.as_view(), PHASE) {
+        check_periodic(gait, "centreline", loc, e, time, &[0.0, 0.037, 0.1])?;
+    }
+    Ok(())
+}
+
+/// A symbol that a negative power divides by and that can be zero: `a`, or a
+/// parameter whose range includes zero.
+fn divisor_through_zero(v: symbolica::atom::AtomView<'_>, gait: &Gait) -> Option<String> {
+    use symbolica::atom::AtomView;
+    let can_vanish =
+        |name: &str| name == ARC || gait.parameters.iter().any(|p| p.name == name && p.min <= 0.0 && p.max >= 0.0);
+    match v {
+        AtomView::Num(_) | AtomView::Var(_) => None,
+        AtomView::Pow(p) => {
+            let (b, e) = p.get_base_exp();
+            let negative = matches!(e, AtomView::Num(n) if matches!(n.get_coeff_view(),
+                symbolica::coefficient::CoefficientView::Natural(k, _, 0, _) if k < 0));
+            if negative {
+                let mut names = Vec::new();
+                collect_vars(b, &mut names);
+                if let Some(n) = names.into_iter().find(|n| can_vanish(n)) {
+                    return Some(n);
+                }
+            }
+            divisor_through_zero(b, gait).or_else(|| divisor_through_zero(e, gait))
+        }
+        AtomView::Fun(f) => f.iter().find_map(|x| divisor_through_zero(x, gait)),
+        AtomView::Mul(m) => m.iter().find_map(|x| divisor_through_zero(x, gait)),
+        AtomView::Add(m) => m.iter().find_map(|x| divisor_through_zero(x, gait)),
+    }
+}
+
+fn collect_vars(v: symbolica::atom::AtomView<'_>, out: &mut Vec<String>) {
+    use symbolica::atom::AtomView;
+    match v {
+        AtomView::Num(_) => {}
+        AtomView::Var(x) => out.push(x.get_symbol().get_stripped_name().to_string()),
+        AtomView::Pow(p) => {
+            let (b, e) = p.get_base_exp();
+            collect_vars(b, out);
+            collect_vars(e, out);
+        }
+        AtomView::Fun(f) => f.iter().for_each(|x| collect_vars(x, out)),
+        AtomView::Mul(m) => m.iter().for_each(|x| collect_vars(x, out)),
+        AtomView::Add(m) => m.iter().for_each(|x| collect_vars(x, out)),
+    }
 }
 
 /// Total degree of a term in the rate symbols `dots`, if it is polynomial in them.
@@ -417,36 +680,54 @@ fn drop_odd_in_rates(e: &Atom, dots: &[String]) -> Atom {
     out
 }
 
-/// A time function must have period 2π in the phase `s`: checked at sample
-/// phases, at the default parameter values and at every preset.
+/// An expression of the phase `s` (a time function, or a centreline expression
+/// using `s`) must have period 2π in `s`: checked at sample phases, at the default
+/// parameter values and at every preset, with the time functions `time` evaluated
+/// at the same phase and `a` at each of `arcs` (metres).
 fn check_periodic(
     gait: &Gait,
-    name: &str,
+    what: &str,
     loc: &crate::error::Located<String>,
     value: &Atom,
+    time: &[TimeFunction],
+    arcs: &[f64],
 ) -> Result<(), CodegenError> {
     let vectors = std::iter::once(gait.parameters.iter().map(|p| p.default).collect::<Vec<_>>())
         .chain(gait.presets.iter().map(|p| p.values.clone()));
+    let arcs = if arcs.is_empty() { &[0.0][..] } else { arcs };
     for values in vectors {
-        for k in 0..7 {
-            let s0 = 0.37 + 0.9 * k as f64;
-            let at = |s: f64| {
-                symbols::eval_f64(value.as_view(), &|n: &str| {
-                    if n == PHASE {
-                        Some(s)
-                    } else {
-                        gait.parameters.iter().position(|p| p.name == n).map(|i| values[i])
-                    }
-                })
-            };
-            let (Some(q0), Some(q1)) = (at(s0), at(s0 + std::f64::consts::TAU)) else {
-                return Err(CodegenError::at(loc, format!("time function `{name}` cannot be evaluated at s = {s0}")));
-            };
-            if !q0.is_finite() || (q1 - q0).abs() > 1e-9 * (1.0 + q0.abs()) {
-                return Err(CodegenError::at(
-                    loc,
-                    format!("time function `{name}` is not periodic with period 2*pi in s: {q0} at s = {s0}, {q1} one period later"),
-                ));
+        for &arc in arcs {
+            for k in 0..7 {
+                let s0 = 0.37 + 0.9 * k as f64;
+                let at = |s: f64| {
+                    let param = |n: &str| gait.parameters.iter().position(|p| p.name == n).map(|i| values[i]);
+                    let base = |n: &str| {
+                        if n == PHASE {
+                            Some(s)
+                        } else if n == ARC {
+                            Some(arc)
+                        } else {
+                            param(n)
+                        }
+                    };
+                    symbols::eval_f64(value.as_view(), &|n: &str| {
+                        base(n).or_else(|| {
+                            let t = time.iter().find(|t| t.name == n)?;
+                            symbols::eval_f64(t.value.as_view(), &base)
+                        })
+                    })
+                };
+                let (Some(q0), Some(q1)) = (at(s0), at(s0 + std::f64::consts::TAU)) else {
+                    return Err(CodegenError::at(loc, format!("{what} cannot be evaluated at s = {s0}")));
+                };
+                if !q0.is_finite() || (q1 - q0).abs() > 1e-9 * (1.0 + q0.abs()) {
+                    return Err(CodegenError::at(
+                        loc,
+                        format!(
+                            "{what} is not periodic with period 2*pi in s: {q0} at s = {s0}, {q1} one period later"
+                        ),
+                    ));
+                }
             }
         }
     }

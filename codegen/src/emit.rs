@@ -6,20 +6,42 @@ use std::collections::HashMap;
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
-use symbolica::atom::AtomView;
+use symbolica::atom::{AtomCore, AtomView};
 use symbolica::coefficient::CoefficientView;
 
 use crate::derive::{Bandwidth, Derivation};
 use crate::gait::Gait;
 use crate::quadrature;
-use crate::symbols::{dot_name, ARC, CHORD_FUNCTIONS, OMEGA0, PHASE};
+use crate::symbols::{dot_name, ARC, CHORD_FUNCTIONS, OMEGA0, PHASE, SINC_FUNCTIONS};
 
-/// Scope of a value: where in the loop nest it can first be computed.
+/// Scope of a value: where in the loop nest it can first be computed. `Tip`,
+/// `Node` and `Arc` are siblings inside a time node (a value never combines two
+/// of them): the tip terms after the tail's integrals, the prelude over the tail
+/// nodes of a nested tail (its angle and the integrands of its cumulative
+/// integrals), and the density loop over the tail nodes. `Arc0` is what depends on
+/// a nested tail's node but not on time, computed once per node before the time
+/// loop; with a value of `Time` it makes one of `Node` ([`join_scopes`]). The order is that
+/// of hoisting: a child of a lower scope than its parent is bound outside the parent's loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 enum Scope {
     Params,
     Time,
+    Tip,
+    Arc0,
+    Node,
     Arc,
+}
+
+/// The scope of a value computed from values of scopes `a` and `b`.
+fn join_scopes(a: Scope, b: Scope) -> Scope {
+    use Scope::*;
+    match (a, b) {
+        (x, y) if x == y => x,
+        (Params, x) | (x, Params) => x,
+        (Time, Arc0) | (Arc0, Time) | (Arc0, Node) | (Node, Arc0) => Node,
+        (Time, x) | (x, Time) => x,
+        (x, y) => panic!("internal: values of scopes {x:?} and {y:?} combined"),
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
@@ -32,6 +54,7 @@ enum Node {
     Sqrt(usize),
     Call(&'static str, usize),
     Chord(usize),
+    Sinc(usize),
     Field(usize, &'static str),
 }
 
@@ -71,13 +94,16 @@ impl Dag {
     }
 
     fn combine(&mut self, node: Node, children: &[usize]) -> usize {
-        let scope = children.iter().map(|&c| self.scope[c]).max().unwrap_or(Scope::Params);
+        let scope = children.iter().map(|&c| self.scope[c]).fold(Scope::Params, join_scopes);
         self.intern(node, scope)
     }
 
     fn add_atom(&mut self, v: AtomView<'_>) -> usize {
         match v {
             AtomView::Num(n) => self.constant(number(n.get_coeff_view())),
+            AtomView::Var(x) if x.get_symbol().get_stripped_name() == crate::symbols::EULER => {
+                self.constant(std::f64::consts::E)
+            }
             AtomView::Var(x) => {
                 let name = x.get_symbol().get_stripped_name().to_string();
                 let name = name.as_str();
@@ -93,6 +119,10 @@ impl Dag {
                     let ch = self.combine(Node::Chord(arg), &[arg]);
                     return self.combine(Node::Field(ch, field), &[ch]);
                 }
+                if let Some((_, field)) = SINC_FUNCTIONS.iter().find(|(n, _)| *n == name) {
+                    let sc = self.combine(Node::Sinc(arg), &[arg]);
+                    return self.combine(Node::Field(sc, field), &[sc]);
+                }
                 let fname: &'static str = match name.as_str() {
                     "sin" => "sin",
                     "cos" => "cos",
@@ -102,6 +132,11 @@ impl Dag {
                     other => panic!("internal: unknown function `{other}`"),
                 };
                 self.combine(Node::Call(fname, arg), &[arg])
+            }
+            AtomView::Pow(p) if crate::symbols::is_euler(p.get_base_exp().0) => {
+                // exp(x), which symbolica writes as 𝑒^x
+                let arg = self.add_atom(p.get_base_exp().1);
+                self.combine(Node::Call("exp", arg), &[arg])
             }
             AtomView::Pow(p) => {
                 let (b, e) = p.get_base_exp();
@@ -146,7 +181,7 @@ impl Dag {
     fn sum_of_products(&mut self, terms: Vec<Vec<usize>>) -> usize {
         let mut by_scope: std::collections::BTreeMap<Scope, Vec<Vec<usize>>> = Default::default();
         for t in terms {
-            let scope = t.iter().map(|&f| self.scope[f]).max().unwrap_or(Scope::Params);
+            let scope = t.iter().map(|&f| self.scope[f]).fold(Scope::Params, join_scopes);
             by_scope.entry(scope).or_default().push(t);
         }
         let mut parts: Vec<usize> = by_scope.into_values().map(|group| self.horner(group)).collect();
@@ -379,6 +414,10 @@ impl<'d> Emitter<'d> {
                 let arg = self.bare(*a);
                 quote!(crate::special::chord(#arg))
             }
+            Node::Sinc(a) => {
+                let arg = self.bare(*a);
+                quote!(crate::special::sinc(#arg))
+            }
             Node::Field(ch, field) => {
                 let c = self.expr(*ch);
                 let f = ident(field);
@@ -425,6 +464,9 @@ fn base_dag(gait: &Gait, der: &Derivation) -> (Dag, Vec<Ident>, Vec<usize>) {
     // make the generic sin(s)/cos(s) nodes resolve to the table entries
     dag.nodes[sin_node] = Node::Input("sin_s".into());
     dag.nodes[cos_node] = Node::Input("cos_s".into());
+    // the phase's own rate, where the centreline uses the phase
+    let omega0 = dag.inputs[OMEGA0].0;
+    dag.alias(&dot_name(PHASE), omega0);
     let mut time_roots = Vec::new();
     for tf in &der.time {
         let v = dag.add_atom(tf.value.as_view());
@@ -455,7 +497,9 @@ fn children(node: &Node) -> Vec<usize> {
     match node {
         Node::Const(_) | Node::Input(_) => vec![],
         Node::Add(c) | Node::Mul(c) => c.clone(),
-        Node::Powi(b, _) | Node::Sqrt(b) | Node::Call(_, b) | Node::Chord(b) | Node::Field(b, _) => vec![*b],
+        Node::Powi(b, _) | Node::Sqrt(b) | Node::Call(_, b) | Node::Chord(b) | Node::Sinc(b) | Node::Field(b, _) => {
+            vec![*b]
+        }
     }
 }
 
@@ -483,50 +527,153 @@ fn input_lets(dag: &Dag, needed: &[bool], rule: TokenStream) -> (TokenStream, To
     (derived, time)
 }
 
-/// The `bandwidths` function of a tangent-angle tail: the largest `|φ1·L|` and
-/// `|∂φ/∂s|` (base and tip) over the sample phases.
+/// The `bandwidths` function of a tangent-angle tail. Affine tangents: the largest
+/// `|φ1·L|` and `|∂φ/∂s|` (base and tip) over the sample phases. Nested tails: over
+/// the sample phases and [`ARC_SAMPLES`] points of the tail, the largest `|∂φ/∂s|`
+/// (time), and the largest `|∂φ/∂a|·L` plus, over the rate sources `r`, the largest
+/// `L·max|∂³φ/∂r∂a²| / max|∂²φ/∂r∂a|` (how fast the velocity integrands oscillate
+/// along the tail: for a travelling wave, its wave number) (tail).
 fn emit_bandwidths(gait: &Gait, der: &Derivation, bw: &Bandwidth) -> TokenStream {
     let (mut dag, param_idents, _) = base_dag(gait, der);
-    let roots =
-        [dag.add_atom(bw.time_base.as_view()), dag.add_atom(bw.time_tip.as_view()), dag.add_atom(bw.arc.as_view())];
-    let needed = reachable(&dag, &roots);
-    // every non-trivial node gets a name: the function is small and runs once per call
-    let bound: Vec<bool> =
-        dag.nodes.iter().zip(&needed).map(|(n, &need)| need && !matches!(n, Node::Const(_) | Node::Input(_))).collect();
-    let em = Emitter { dag: &dag, bound };
-    let param_lets = em.lets(Scope::Params, &needed);
-    let time_lets = em.lets(Scope::Time, &needed);
-    let [rb, rt, ra] = roots.map(|r| em.bare(r));
-    let (derived_lets, inputs) = input_lets(&dag, &needed, quote!(SAMPLE_RULE));
     let statics = rule_statics(
         &quadrature::periodic(BANDWIDTH_SAMPLES),
         ["SAMPLE_PHASE", "SAMPLE_SIN", "SAMPLE_COS", "SAMPLE_WEIGHT"],
     );
-    quote! {
+    let sample_rule = quote! {
         #statics
         /// The phases at which the bandwidths are sampled.
         const SAMPLE_RULE: PeriodicRule<'static> =
             PeriodicRule { phase: &SAMPLE_PHASE, sin: &SAMPLE_SIN, cos: &SAMPLE_COS, weight: &SAMPLE_WEIGHT };
-
-        /// Bandwidths `[time, tail]` of the integrands at a parameter point (rad), which
-        /// size the quadrature rules: the largest `|∂φ/∂s|` at the tail's base and tip,
-        /// and the largest `|φ1·L|` (angle turned along the tail), over the sample phases.
-        #[allow(non_snake_case, unused_variables, clippy::all)]
-        pub fn bandwidths(x: &[f64; NPARAMS]) -> [f64; 2] {
-            let [#(#param_idents),*] = *x;
-            #derived_lets
-            #param_lets
-            let mut bw = [0.0f64; 2];
-            for j in 0..SAMPLE_RULE.phase.len() {
-                #inputs
-                #time_lets
-                bw[0] = bw[0].max(f64::abs(#rb)).max(f64::abs(#rt));
-                bw[1] = bw[1].max(f64::abs(#ra));
+    };
+    let doc = "Bandwidths `[time, tail]` of the integrands at a parameter point (rad), which size the \
+               quadrature rules (see the generator's `emit_bandwidths`).";
+    match bw {
+        Bandwidth::Affine { arc, time_base, time_tip } => {
+            let roots =
+                [dag.add_atom(time_base.as_view()), dag.add_atom(time_tip.as_view()), dag.add_atom(arc.as_view())];
+            let needed = reachable(&dag, &roots);
+            // every non-trivial node gets a name: the function is small and runs once per call
+            let bound: Vec<bool> = dag
+                .nodes
+                .iter()
+                .zip(&needed)
+                .map(|(n, &need)| need && !matches!(n, Node::Const(_) | Node::Input(_)))
+                .collect();
+            let em = Emitter { dag: &dag, bound };
+            let param_lets = em.lets(Scope::Params, &needed);
+            let time_lets = em.lets(Scope::Time, &needed);
+            let [rb, rt, ra] = roots.map(|r| em.bare(r));
+            let (derived_lets, inputs) = input_lets(&dag, &needed, quote!(SAMPLE_RULE));
+            quote! {
+                #sample_rule
+                #[doc = #doc]
+                #[allow(non_snake_case, unused_variables, clippy::all)]
+                pub fn bandwidths(x: &[f64; NPARAMS]) -> [f64; 2] {
+                    let [#(#param_idents),*] = *x;
+                    #derived_lets
+                    #param_lets
+                    let mut bw = [0.0f64; 2];
+                    for j in 0..SAMPLE_RULE.phase.len() {
+                        #inputs
+                        #time_lets
+                        bw[0] = bw[0].max(f64::abs(#rb)).max(f64::abs(#rt));
+                        bw[1] = bw[1].max(f64::abs(#ra));
+                    }
+                    bw
+                }
             }
-            bw
+        }
+        Bandwidth::Nested { time, arc, sources } => {
+            dag.input(ARC, "a", Scope::Arc0);
+            let length = dag.add_atom(der.length.as_view());
+            let t = dag.add_atom(time.as_view());
+            let ar = dag.add_atom(arc.as_view());
+            let src: Vec<(usize, usize)> =
+                sources.iter().map(|(g, dg)| (dag.add_atom(g.as_view()), dag.add_atom(dg.as_view()))).collect();
+            let mut roots = vec![length, t, ar];
+            roots.extend(src.iter().flat_map(|&(g, dg)| [g, dg]));
+            let needed = reachable(&dag, &roots);
+            let bound: Vec<bool> = dag
+                .nodes
+                .iter()
+                .zip(&needed)
+                .map(|(n, &need)| need && !matches!(n, Node::Const(_) | Node::Input(_)))
+                .collect();
+            let em = Emitter { dag: &dag, bound };
+            let param_lets = em.lets(Scope::Params, &needed);
+            let arc0_lets = em.lets(Scope::Arc0, &needed);
+            let time_lets = em.lets(Scope::Time, &needed);
+            let node_lets = em.lets(Scope::Node, &needed);
+            let (le, te, ae) = (em.bare(length), em.bare(t), em.bare(ar));
+            let (derived_lets, inputs) = input_lets(&dag, &needed, quote!(SAMPLE_RULE));
+            let ns = Literal::usize_unsuffixed(src.len().max(1));
+            let mut per_source = TokenStream::new();
+            for (k, &(g, dg)) in src.iter().enumerate() {
+                let (ge, dge) = (em.bare(g), em.bare(dg));
+                let kk = Literal::usize_unsuffixed(k);
+                per_source.extend(quote! {
+                    gmax[#kk] = gmax[#kk].max(f64::abs(#ge));
+                    dgmax[#kk] = dgmax[#kk].max(f64::abs(#dge));
+                });
+            }
+            let arc_samples = (0..ARC_SAMPLES).map(|i| {
+                // Chebyshev–Lobatto points of [0, 1], both ends included
+                float_lit(0.5 * (1.0 - (std::f64::consts::PI * i as f64 / (ARC_SAMPLES - 1) as f64).cos()))
+            });
+            let na = Literal::usize_unsuffixed(ARC_SAMPLES);
+            let statics = rule_statics(
+                &quadrature::periodic(NESTED_BANDWIDTH_SAMPLES),
+                ["SAMPLE_PHASE", "SAMPLE_SIN", "SAMPLE_COS", "SAMPLE_WEIGHT"],
+            );
+            quote! {
+                #statics
+                /// The phases at which the bandwidths are sampled.
+                const SAMPLE_RULE: PeriodicRule<'static> =
+                    PeriodicRule { phase: &SAMPLE_PHASE, sin: &SAMPLE_SIN, cos: &SAMPLE_COS, weight: &SAMPLE_WEIGHT };
+                /// The points of the tail (fractions of its length) at which the bandwidths are sampled.
+                static ARC_SAMPLES: [f64; #na] = [#(#arc_samples),*];
+
+                #[doc = #doc]
+                #[allow(non_snake_case, unused_variables, unused_mut, clippy::all)]
+                pub fn bandwidths(x: &[f64; NPARAMS]) -> [f64; 2] {
+                    let [#(#param_idents),*] = *x;
+                    #derived_lets
+                    #param_lets
+                    let length = #le;
+                    let (mut time, mut arc) = (0.0f64, 0.0f64);
+                    let (mut gmax, mut dgmax) = ([0.0f64; #ns], [0.0f64; #ns]);
+                    // the tail's points outside: what depends on the point alone once per point
+                    for &xi in ARC_SAMPLES.iter() {
+                        let a = length * xi;
+                        #arc0_lets
+                        for j in 0..SAMPLE_RULE.phase.len() {
+                            #inputs
+                            #time_lets
+                            #node_lets
+                            time = time.max(f64::abs(#te));
+                            arc = arc.max(f64::abs(#ae) * length);
+                            #per_source
+                        }
+                    }
+                    let mut wave = 0.0f64;
+                    for k in 0..gmax.len() {
+                        if gmax[k] > 0.0 {
+                            wave = wave.max(dgmax[k] * length / gmax[k]);
+                        }
+                    }
+                    [time, arc + wave]
+                }
+            }
         }
     }
 }
+
+/// Phases at which a nested tail's bandwidths are sampled (the maximum of a
+/// beat's trigonometric content is underestimated by at most `1 − cos(π/16)`, 2 %).
+const NESTED_BANDWIDTH_SAMPLES: usize = 16;
+
+/// Points of the tail at which a nested tail's bandwidths are sampled.
+const ARC_SAMPLES: usize = 9;
 
 /// The four `static` arrays (phases, sines, cosines, weights) of a periodic rule, with the given names.
 fn rule_statics(rule: &quadrature::OwnedPeriodicRule, names: [&str; 4]) -> TokenStream {
@@ -541,6 +688,148 @@ fn rule_statics(rule: &quadrature::OwnedPeriodicRule, names: [&str; 4]) -> Token
 
 /// Phases at which the bandwidths of a tangent-angle tail are sampled.
 const BANDWIDTH_SAMPLES: usize = 32;
+
+/// The DAG nodes of a nested tail (see `derive::NestedTail`).
+struct NestedDag {
+    /// Symbol names of the cumulative integrals (`tail_ix`, ...), in order.
+    names: Vec<String>,
+    /// Their integrands at a prelude node (scope `Node`).
+    integrands: Vec<usize>,
+    /// `sin φ`, `cos φ` at a prelude node.
+    sin_phi: usize,
+    cos_phi: usize,
+}
+
+impl NestedDag {
+    fn roots(&self) -> Vec<usize> {
+        self.integrands.iter().copied().chain([self.sin_phi, self.cos_phi]).collect()
+    }
+}
+
+/// Inputs and prelude nodes of a nested tail: `a` at the prelude's nodes; the
+/// integrals and `sin φ`, `cos φ` as inputs of the density loop (read from the
+/// prelude's arrays) and, with `_tip`, of the tip terms (the integrals over the
+/// whole tail, and the angle at `a = L`).
+fn nested_dag(dag: &mut Dag, tail: &crate::derive::NestedTail) -> NestedDag {
+    dag.input(ARC, "a", Scope::Arc0);
+    let mut names = Vec::new();
+    let mut integrands = Vec::new();
+    for (name, integrand) in &tail.integrals {
+        dag.input(name, name, Scope::Arc);
+        let tip = format!("{name}_tip");
+        dag.input(&tip, &tip, Scope::Tip);
+        integrands.push(dag.add_atom(integrand.as_view()));
+        names.push(name.clone());
+    }
+    for name in ["tail_sin", "tail_cos"] {
+        dag.input(name, name, Scope::Arc);
+    }
+    let sin_phi = dag.add_atom(tail.phi.sin().as_view());
+    let cos_phi = dag.add_atom(tail.phi.cos().as_view());
+    let sin_tip = dag.add_atom(tail.phi_tip.sin().as_view());
+    let cos_tip = dag.add_atom(tail.phi_tip.cos().as_view());
+    dag.alias("tail_sin_tip", sin_tip);
+    dag.alias("tail_cos_tip", cos_tip);
+    NestedDag { names, integrands, sin_phi, cos_phi }
+}
+
+/// The scratch arrays and the body of a time node of a nested tail: the prelude
+/// evaluates the integrands at the tail nodes; in each panel of the composite rule
+/// an integration matrix gives the cumulative integrals from the panel's start,
+/// the panels before add theirs, and the Gauss weights give those over the whole
+/// tail; then the tip terms, and the density loop reading the integrals at its node.
+fn nested_loop(
+    em: &Emitter<'_>,
+    needed: &[bool],
+    tail: &NestedDag,
+    time_acc: &TokenStream,
+    arc_acc: &TokenStream,
+    dens_to_acc: &TokenStream,
+) -> (TokenStream, TokenStream) {
+    let nf = Literal::usize_unsuffixed(tail.names.len());
+    // what depends on the node but not on time: computed once per node, kept in `pre`
+    // (a structure of special functions is kept by its fields)
+    let kept: Vec<usize> = (0..needed.len())
+        .filter(|&i| needed[i] && em.bound[i] && em.dag.scope[i] == Scope::Arc0)
+        .filter(|&i| !matches!(em.dag.nodes[i], Node::Chord(_) | Node::Sinc(_)))
+        .collect();
+    let npre = Literal::usize_unsuffixed(kept.len());
+    let arc0_lets = em.lets(Scope::Arc0, needed);
+    let mut keep = TokenStream::new();
+    let mut load = TokenStream::new();
+    for (k, &i) in kept.iter().enumerate() {
+        let (kk, name) = (Literal::usize_unsuffixed(k), Emitter::name(i));
+        keep.extend(quote!(pre[#kk * n + node] = #name;));
+        load.extend(quote!(let #name = pre[#kk * n + node];));
+    }
+    let node_lets = em.lets(Scope::Node, needed);
+    let tip_lets = em.lets(Scope::Tip, needed);
+    let arc_lets = em.lets(Scope::Arc, needed);
+    let stores: Vec<TokenStream> = tail
+        .integrands
+        .iter()
+        .enumerate()
+        .map(|(k, &f)| {
+            let (kk, e) = (Literal::usize_unsuffixed(k), em.bare(f));
+            quote!(f[#kk * n + node] = #e;)
+        })
+        .collect();
+    let (sp, cp) = (em.bare(tail.sin_phi), em.bare(tail.cos_phi));
+    let mut tip_inputs = TokenStream::new();
+    let mut arc_inputs = TokenStream::new();
+    for (k, name) in tail.names.iter().enumerate() {
+        let kk = Literal::usize_unsuffixed(k);
+        let (id, tip) = (ident(name), ident(&format!("{name}_tip")));
+        tip_inputs
+            .extend(quote!(let #tip = length * crate::quadrature::dot(gauss.weight, &f[#kk * n..(#kk + 1) * n]);));
+        arc_inputs.extend(quote!(let #id = q[#kk * n + i];));
+    }
+    let scratch = quote! {
+        // the nested integrals: integrands and cumulative integrals at the tail nodes,
+        // panel by panel (`gauss` is a composite rule of `panels` equal panels)
+        let n = gauss.node.len();
+        let panels = gauss.panels.max(1);
+        let m = n / panels;
+        let cumulative = crate::quadrature::cumulative_matrix(m);
+        let panel = length / panels as f64;
+        let mut f = vec![0.0f64; #nf * n];
+        let mut q = vec![0.0f64; #nf * n];
+        let mut sphi = vec![0.0f64; n];
+        let mut cphi = vec![0.0f64; n];
+        let mut pre = vec![0.0f64; #npre * n];
+        for node in 0..n {
+            let a = length * gauss.node[node];
+            #arc0_lets
+            #keep
+        }
+    };
+    let body = quote! {
+        for node in 0..n {
+            let a = length * gauss.node[node];
+            #load
+            #node_lets
+            #(#stores)*
+            sphi[node] = #sp;
+            cphi[node] = #cp;
+        }
+        crate::quadrature::cumulate::<#nf>(&f, &mut q, cumulative, gauss.weight, (m, panels, panel, length));
+        #tip_inputs
+        #tip_lets
+        #time_acc
+        let mut dens = [0.0f64; 12];
+        for i in 0..n {
+            let w = gauss.weight[i];
+            #arc_inputs
+            let tail_sin = sphi[i];
+            let tail_cos = cphi[i];
+            #arc_lets
+            #arc_acc
+        }
+        let wl = wt * length;
+        #dens_to_acc
+    };
+    (scratch, body)
+}
 
 /// Everything the emitted module needs besides the derivation.
 pub struct EmitInput<'a> {
@@ -561,7 +850,15 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     let gait = input.gait;
     let der = input.derivation;
     let (mut dag, param_idents, time_roots) = base_dag(gait, der);
-    dag.input(ARC, "a", Scope::Arc);
+    // a nested tail: its angle at the prelude's nodes, its integrals' values in the
+    // density loop and at the tip
+    let tail = match &der.nested {
+        None => {
+            dag.input(ARC, "a", Scope::Arc);
+            None
+        }
+        Some(t) => Some(nested_dag(&mut dag, t)),
+    };
 
     let coefs: Vec<_> = der.force.iter().chain(der.moment.iter()).collect();
     let mut pointwise = Vec::new();
@@ -584,6 +881,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         .flatten()
         .copied()
         .chain(std::iter::once(length))
+        .chain(tail.iter().flat_map(|t| t.roots()))
         .collect();
     let needed = reachable(&dag, &roots);
     for (i, &need) in needed.iter().enumerate() {
@@ -603,7 +901,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         if trivial || !needed[i] {
             continue;
         }
-        let expensive = matches!(node, Node::Chord(_) | Node::Call(..) | Node::Sqrt(_));
+        let expensive = matches!(node, Node::Chord(_) | Node::Sinc(_) | Node::Call(..) | Node::Sqrt(_));
         bound[i] = uses[i] > 1 || expensive;
     }
     // bind every node whose parent lives in a deeper scope (loop-invariant hoisting)
@@ -663,19 +961,23 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     }
     let length_expr = em.bare(length);
     let needs_gauss = density.iter().any(|d| d.is_some());
-    let arc_loop = if needs_gauss {
-        quote! {
-            let mut dens = [0.0f64; 12];
-            for (&xi, &w) in gauss.node.iter().zip(gauss.weight.iter()) {
-                let a = length * xi;
-                #arc_lets
-                #arc_acc
-            }
-            let wl = wt * length;
-            #dens_to_acc
-        }
-    } else {
-        quote!()
+    let (scratch, arc_loop) = match &tail {
+        Some(t) => nested_loop(&em, &needed, t, &time_acc, &arc_acc, &dens_to_acc),
+        None if needs_gauss => (
+            quote!(),
+            quote! {
+                #time_acc
+                let mut dens = [0.0f64; 12];
+                for (&xi, &w) in gauss.node.iter().zip(gauss.weight.iter()) {
+                    let a = length * xi;
+                    #arc_lets
+                    #arc_acc
+                }
+                let wl = wt * length;
+                #dens_to_acc
+            },
+        ),
+        None => (quote!(), time_acc.clone()),
     };
 
     // rules as constants
@@ -712,6 +1014,8 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         if needs_gauss { format!(", {} Gauss–Legendre nodes over the tail", input.arc_nodes) } else { String::new() }
     );
 
+    let nested = der.nested.is_some();
+    let gauss_for = if nested { ident("nested_gauss_for") } else { ident("gauss_for") };
     let (default_fn, bandwidth_fn, bandwidth_field) = match &der.bandwidth {
         Some(bw) => {
             let bandwidth_code = emit_bandwidths(gait, der, bw);
@@ -729,7 +1033,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
                     pub fn coefficients(x: &[f64; NPARAMS]) -> [f64; 12] {
                         let [time, tail] = bandwidths(x);
                         let time = crate::quadrature::periodic_for(time, TIME_FOLDED);
-                        let gauss = crate::quadrature::gauss_for(tail);
+                        let gauss = crate::quadrature::#gauss_for(tail);
                         coefficients_with(x, &time.as_rule(), &gauss.as_rule())
                     }
                 },
@@ -789,6 +1093,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             time_nodes: TIME_NODES,
             time_folded: TIME_FOLDED,
             arc_nodes: ARC_NODES,
+            nested: NESTED,
             coefficients: coefficients_dyn,
             coefficients_with: coefficients_with_dyn,
             bandwidths: #bandwidth_field,
@@ -813,6 +1118,9 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         pub const TIME_FOLDED: bool = #folded;
         /// Number of nodes of the built-in Gauss–Legendre rule over the tail (0: closed-form integrals).
         pub const ARC_NODES: usize = #na_lit;
+        /// Whether the centreline is a nested tail (a tangent angle not affine in `a`,
+        /// integrated at the tail nodes on a composite rule sized by `quadrature::nested_size`).
+        pub const NESTED: bool = #nested;
 
         #time_statics
         static GAUSS_NODE: [f64; #na_lit] = [#(#gnodes),*];
@@ -822,7 +1130,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         pub const TIME_RULE: PeriodicRule<'static> =
             PeriodicRule { phase: &PHASE, sin: &SIN_PHASE, cos: &COS_PHASE, weight: &TIME_WEIGHT };
         /// The built-in Gauss–Legendre rule on [0, 1].
-        pub const GAUSS_RULE: GaussRule<'static> = GaussRule { node: &GAUSS_NODE, weight: &GAUSS_WEIGHT };
+        pub const GAUSS_RULE: GaussRule<'static> = GaussRule { node: &GAUSS_NODE, weight: &GAUSS_WEIGHT, panels: 1 };
 
         #default_fn
 
@@ -835,12 +1143,12 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             #derived_lets
             #param_lets
             let length = #length_expr;
+            #scratch
             let mut acc = [0.0f64; 12];
             for j in 0..time.phase.len() {
                 let wt = time.weight[j];
                 #time_inputs
                 #time_lets
-                #time_acc
                 #arc_loop
             }
             let mut out = acc;

@@ -216,7 +216,11 @@ pub struct Gait {
 }
 
 /// Names with a fixed meaning that a gait may not use as parameter or time-function names.
-pub const RESERVED: &[&str] = &["a", "s", "t", "w1", "v", "m", "omega0", "pi", "sin", "cos", "exp", "log", "sqrt"];
+pub const RESERVED: &[&str] =
+    &["a", "s", "sdot", "t", "w1", "v", "m", "omega0", "pi", "sin", "cos", "exp", "log", "sqrt", "sinc"];
+
+/// Prefix of the generator's own symbols (the tail-node quantities of a nested tail).
+pub const RESERVED_PREFIX: &str = "tail_";
 
 fn line_of(source: &str, offset: usize) -> usize {
     source[..offset.min(source.len())].matches('\n').count() + 1
@@ -275,7 +279,7 @@ impl Gait {
 
         let mut time = Vec::new();
         for (tname, expr) in &raw.time {
-            if !is_identifier(tname) || RESERVED.contains(&tname.as_str()) {
+            if !is_identifier(tname) || RESERVED.contains(&tname.as_str()) || tname.starts_with(RESERVED_PREFIX) {
                 return Err(err_at(
                     gait_path,
                     gait_src,
@@ -441,11 +445,12 @@ fn validate_parameter(
         message: msg,
     };
     let name = p.name.get_ref().clone();
-    if !is_identifier(&name) || RESERVED.contains(&name.as_str()) {
+    if !is_identifier(&name) || RESERVED.contains(&name.as_str()) || name.starts_with(RESERVED_PREFIX) {
         return Err(at(
             p.name.span(),
             format!(
-                "parameter name `{name}` is reserved or not an identifier (letters, digits, `_`; not ending in `_`)"
+                "parameter name `{name}` is reserved or not an identifier (letters, digits, `_`; not ending in `_`; \
+                 not starting with `{RESERVED_PREFIX}`)"
             ),
         ));
     }

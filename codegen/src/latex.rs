@@ -7,10 +7,29 @@ use crate::derive::Derivation;
 use crate::gait::Gait;
 use crate::symbols::{self, dot_name};
 
-/// LaTeX for a symbol name: Greek letters, subscripts after `_`, dots for rates.
+/// LaTeX for a symbol name: Greek letters, subscripts after `_`, dots for rates,
+/// and the tail-node quantities of a nested tail (`X(a) = ∫_0^a sin φ`, ...).
 pub fn symbol_latex(name: &str, rates: &[String]) -> String {
     if let Some(q) = rates.iter().find(|r| dot_name(r) == name) {
         return format!("\\dot{{{}}}", symbol_latex(q, &[]));
+    }
+    if let Some(rest) = name.strip_prefix("tail_") {
+        let (what, at) = match rest.strip_suffix("_tip") {
+            Some(w) => (w, "(L)"),
+            None => (rest, ""),
+        };
+        let body = match what {
+            "ix" => "X".to_string(),
+            "iz" => "Z".to_string(),
+            "sin" => "\\sin\\varphi".to_string(),
+            "cos" => "\\cos\\varphi".to_string(),
+            w => match (w.strip_prefix("ux_"), w.strip_prefix("uz_")) {
+                (Some(r), _) => format!("U^{{({})}}_x", symbol_latex(r, &[])),
+                (_, Some(r)) => format!("U^{{({})}}_z", symbol_latex(r, &[])),
+                _ => format!("\\mathrm{{{w}}}"),
+            },
+        };
+        return format!("{{{body}{at}}}");
     }
     let greek = [
         "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu",
@@ -80,9 +99,16 @@ pub fn to_latex(v: AtomView<'_>, rates: &[String]) -> String {
                 "chs0" => "S_0".to_string(),
                 "chc1" => "C_1".to_string(),
                 "chs1" => "S_1".to_string(),
+                "sinc" => "\\operatorname{sinc}".to_string(),
+                "sinc1" => "\\operatorname{sinc}'".to_string(),
+                "sinc2" => "\\operatorname{sinc}''".to_string(),
+                "sinc3" => "\\operatorname{sinc}'''".to_string(),
                 other => format!("\\operatorname{{{other}}}"),
             };
             format!("{head}\\left({arg}\\right)")
+        }
+        AtomView::Pow(p) if crate::symbols::is_euler(p.get_base_exp().0) => {
+            format!("\\exp\\left({}\\right)", to_latex(p.get_base_exp().1, rates))
         }
         AtomView::Pow(p) => {
             let (b, e) = p.get_base_exp();
@@ -149,7 +175,7 @@ pub fn to_latex(v: AtomView<'_>, rates: &[String]) -> String {
 
 /// The Markdown page with the 12 coefficient formulas of a gait.
 pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: usize, arc_nodes: usize) -> String {
-    let rates: Vec<String> = der.time.iter().map(|t| t.name.clone()).collect();
+    let rates: Vec<String> = der.sources.iter().map(|t| t.name.clone()).collect();
     let tex = |a: &Atom| to_latex(a.as_view(), &rates);
     let mut md = String::new();
     for h in header {
@@ -173,11 +199,42 @@ pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: us
             tex(&tf.rate)
         ));
     }
+    if der.sources.iter().any(|s| s.name == symbols::PHASE) {
+        md.push_str("- the centreline uses the phase $s = \\omega_0 t$ itself, $\\dot s = \\omega_0$\n");
+    }
     md.push_str(&format!("- tail length $L_{{\\mathrm{{tail}}}} = {}$\n", tex(&der.length)));
     for (name, e) in &der.kinematics {
         md.push_str(&format!("- ${name} = {}$\n", tex(e)));
     }
-    if der.needs_gauss {
+    if let Some(tail) = &der.nested {
+        md.push_str(
+            "\nThe tangent angle is not affine in $a$, so the centreline has no closed form: it is \
+             integrated from the tail base, and the coefficients below are written in the integrals\n\n\
+             $$X(a) = \\int_0^a \\sin\\varphi(a')\\,da',\\qquad Z(a) = \\int_0^a \\cos\\varphi(a')\\,da',\\qquad \
+             x' = X,\\quad z' = -c - Z$$\n",
+        );
+        let mut xdot = Vec::new();
+        let mut zdot = Vec::new();
+        for (src, _) in &tail.sources {
+            let r = symbol_latex(&src.name, &[]);
+            md.push_str(&format!(
+                "\n$$U^{{({r})}}_x(a) = \\int_0^a \\frac{{\\partial\\varphi}}{{\\partial {r}}}\\cos\\varphi\\,da',\\qquad \
+                 U^{{({r})}}_z(a) = \\int_0^a \\frac{{\\partial\\varphi}}{{\\partial {r}}}\\sin\\varphi\\,da'$$\n"
+            ));
+            let rd = symbol_latex(&src.rate, &rates);
+            xdot.push(format!("{rd}\\,U^{{({r})}}_x"));
+            zdot.push(format!("{rd}\\,U^{{({r})}}_z"));
+        }
+        md.push_str(&format!(
+            "\nso that $\\dot x' = {}$ and $\\dot z' = {}$ (the time derivative taken under the integral: the tail is \
+             inextensible by construction). $\\sin\\varphi$, $\\cos\\varphi$ and the integrals are at the node $a$ of \
+             the tail integral, or, with $(L)$, at the tip. The generated code evaluates the integrands at the \
+             Gauss–Legendre nodes of the tail and the integrals to every node by the rule's integration matrix \
+             (`quadrature::cumulative`; see `docs/convergence.md`).\n",
+            xdot.join(" + "),
+            zdot.join(" + ")
+        ));
+    } else if der.needs_gauss {
         md.push_str(
             "\nHere $x = \\varphi_1 a$ and $C_k(x) = \\int_0^1 \\sigma^k\\cos(x\\sigma)\\,d\\sigma$, \
              $S_k(x) = \\int_0^1 \\sigma^k\\sin(x\\sigma)\\,d\\sigma$ \

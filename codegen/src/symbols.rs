@@ -31,6 +31,11 @@ pub const OMEGA0: &str = "omega0";
 pub const CHORD_FUNCTIONS: &[(&str, &str)] =
     &[("chsin", "sin"), ("chcos", "cos"), ("chc0", "c0"), ("chs0", "s0"), ("chc1", "c1"), ("chs1", "s1")];
 
+/// `sinc x = sin x / x` and its derivatives (`special::sinc` of the runtime
+/// library): gait expressions may call `sinc`; the others appear only from
+/// [`derivative`]. `(name, field of special::Sinc)`.
+pub const SINC_FUNCTIONS: &[(&str, &str)] = &[("sinc", "f"), ("sinc1", "d1"), ("sinc2", "d2"), ("sinc3", "d3")];
+
 /// Name of the time-derivative symbol of time function `q`.
 pub fn dot_name(q: &str) -> String {
     format!("{q}dot")
@@ -48,8 +53,16 @@ pub fn call(name: &str, arg: &Atom) -> Atom {
     sym.call(arg.clone())
 }
 
+/// The name symbolica gives Euler's number: it parses `exp(x)` as `𝑒^x`.
+pub const EULER: &str = "𝑒";
+
+/// Whether `v` is Euler's number (the base of a parsed `exp`).
+pub fn is_euler(v: AtomView<'_>) -> bool {
+    matches!(v, AtomView::Var(x) if x.get_symbol().get_stripped_name() == EULER)
+}
+
 /// Functions a gait expression may call.
-pub const ALLOWED_FUNCTIONS: &[&str] = &["sin", "cos", "exp", "log", "sqrt"];
+pub const ALLOWED_FUNCTIONS: &[&str] = &["sin", "cos", "exp", "log", "sqrt", "sinc"];
 
 /// Parse an expression from a gait file, checking that it only uses `allowed`
 /// symbols and the functions of [`ALLOWED_FUNCTIONS`], and no decimal literals.
@@ -80,7 +93,7 @@ fn check(v: AtomView<'_>, allowed: &BTreeSet<String>, problem: &mut Option<Strin
         }
         AtomView::Var(x) => {
             let name = x.get_symbol().get_stripped_name().to_string();
-            if !allowed.contains(&name) {
+            if !allowed.contains(&name) && name != EULER {
                 *problem = Some(format!("unknown symbol `{name}`"));
             }
         }
@@ -254,6 +267,135 @@ pub fn reduce_trig(e: &Atom) -> Atom {
     cur
 }
 
+/// `d e / d name`, symbolically, for the expressions of gait files (sums,
+/// products, powers with constant exponents, `sin cos exp log sqrt sinc`) and the
+/// derivatives of `sinc` it produces (`sinc1`, `sinc2`, `sinc3`: a further one is
+/// an error). Written here rather than taken from symbolica so that `sinc` is
+/// differentiated into functions that are evaluated without cancellation.
+pub fn derivative(e: AtomView<'_>, name: &str) -> Result<Atom, String> {
+    let zero = Atom::num(0);
+    Ok(match e {
+        AtomView::Num(_) => zero,
+        AtomView::Var(x) => Atom::num(i64::from(x.get_symbol().get_stripped_name() == name)),
+        AtomView::Add(a) => {
+            let mut out = zero;
+            for t in a.iter() {
+                out += derivative(t, name)?;
+            }
+            out
+        }
+        AtomView::Mul(m) => {
+            let f: Vec<AtomView<'_>> = m.iter().collect();
+            let mut out = zero;
+            for i in 0..f.len() {
+                let d = derivative(f[i], name)?;
+                if d.is_zero() {
+                    continue;
+                }
+                let mut term = d;
+                for (j, g) in f.iter().enumerate() {
+                    if j != i {
+                        term *= g.to_owned();
+                    }
+                }
+                out += term;
+            }
+            out
+        }
+        AtomView::Pow(p) => {
+            let (b, ex) = p.get_base_exp();
+            if is_euler(b) {
+                // exp(u)' = exp(u) u'
+                let du = derivative(ex, name)?;
+                return Ok(if du.is_zero() { zero } else { e.to_owned() * du });
+            }
+            if mentions(ex, name) {
+                return Err(format!("cannot differentiate `{e}`: the exponent depends on `{name}`"));
+            }
+            let db = derivative(b, name)?;
+            if db.is_zero() {
+                return Ok(zero);
+            }
+            ex.to_owned() * b.to_owned().pow(ex.to_owned() - Atom::num(1)) * db
+        }
+        AtomView::Fun(f) => {
+            let fname = f.get_symbol().get_stripped_name().to_string();
+            if f.get_nargs() != 1 {
+                return Err(format!("cannot differentiate `{e}`"));
+            }
+            let u = f.get(0).to_owned();
+            let du = derivative(f.get(0), name)?;
+            if du.is_zero() {
+                return Ok(zero);
+            }
+            let outer = match fname.as_str() {
+                "sin" => u.cos(),
+                "cos" => -u.sin(),
+                "exp" => e.to_owned(),
+                "log" => Atom::num(1) / u,
+                "sqrt" => Atom::num(1) / (Atom::num(2) * e.to_owned()),
+                "sinc" => call("sinc1", &u),
+                "sinc1" => call("sinc2", &u),
+                "sinc2" => call("sinc3", &u),
+                other => return Err(format!("cannot differentiate `{other}` (here: `{e}`)")),
+            };
+            outer * du
+        }
+    })
+}
+
+/// Expand `sin(±s + r)` and `cos(±s + r)`, with `r` free of the phase `s`, into
+/// `sin s`, `cos s` (tabulated at the time nodes) times functions of `r` alone
+/// (computed once per tail node): how a travelling wave's phase is separated from
+/// its arc length.
+pub fn expand_phase_trig(e: &Atom) -> Atom {
+    let rule = |x: Atom| -> Atom {
+        let AtomView::Fun(f) = x.as_view() else {
+            return x;
+        };
+        let name = f.get_symbol().get_stripped_name().to_string();
+        if (name != "sin" && name != "cos") || f.get_nargs() != 1 {
+            return x;
+        }
+        let AtomView::Add(sum) = f.get(0) else {
+            return x;
+        };
+        // split the argument into c·s (c = ±1) and the rest
+        let mut c = 0i64;
+        let mut rest = Atom::num(0);
+        for t in sum.iter() {
+            match t {
+                AtomView::Var(v) if v.get_symbol().get_stripped_name() == PHASE => c += 1,
+                AtomView::Mul(m)
+                    if m.get_nargs() == 2
+                        && m.iter().any(|a| matches!(a, AtomView::Var(v) if v.get_symbol().get_stripped_name() == PHASE))
+                        && m.iter().any(|a| matches!(a, AtomView::Num(n) if matches!(n.get_coeff_view(), CoefficientView::Natural(-1, 1, 0, _)))) =>
+                {
+                    c -= 1
+                }
+                other => {
+                    if mentions(other, PHASE) {
+                        return x;
+                    }
+                    rest += other.to_owned();
+                }
+            }
+        }
+        if c != 1 && c != -1 {
+            return x;
+        }
+        let s = var(PHASE);
+        let (ss, cs) = (s.sin() * Atom::num(c), s.cos());
+        let (sr, cr) = (rest.sin(), rest.cos());
+        if name == "sin" {
+            ss * cr + cs * sr
+        } else {
+            cs * cr - ss * sr
+        }
+    };
+    map_bottom_up(e.as_view(), &rule).expand()
+}
+
 /// Evaluate an atom numerically with the given symbol values (`None` if a symbol
 /// is missing, a function is unknown, or a number is not a plain rational).
 pub fn eval_f64(v: AtomView<'_>, env: &dyn Fn(&str) -> Option<f64>) -> Option<f64> {
@@ -262,6 +404,7 @@ pub fn eval_f64(v: AtomView<'_>, env: &dyn Fn(&str) -> Option<f64>) -> Option<f6
             CoefficientView::Natural(p, q, 0, _) => p as f64 / q as f64,
             _ => return None,
         },
+        AtomView::Var(x) if x.get_symbol().get_stripped_name() == EULER => std::f64::consts::E,
         AtomView::Var(x) => env(x.get_symbol().get_stripped_name())?,
         AtomView::Fun(f) => {
             let arg = eval_f64(f.get(0), env)?;
@@ -271,12 +414,23 @@ pub fn eval_f64(v: AtomView<'_>, env: &dyn Fn(&str) -> Option<f64>) -> Option<f6
                 "exp" => arg.exp(),
                 "log" => arg.ln(),
                 "sqrt" => arg.sqrt(),
+                "sinc" => {
+                    if arg == 0.0 {
+                        1.0
+                    } else {
+                        arg.sin() / arg
+                    }
+                }
                 _ => return None,
             }
         }
         AtomView::Pow(p) => {
             let (b, e) = p.get_base_exp();
-            eval_f64(b, env)?.powf(eval_f64(e, env)?)
+            if is_euler(b) {
+                eval_f64(e, env)?.exp()
+            } else {
+                eval_f64(b, env)?.powf(eval_f64(e, env)?)
+            }
         }
         AtomView::Mul(m) => {
             let mut x = 1.0;

@@ -117,6 +117,18 @@ fn bad_gait_files_are_refused() -> Result<(), String> {
     let good = dir.join("probe.toml");
     std::fs::write(&good, GOOD).map_err(|e| e.to_string())?;
     fishturn_codegen::generate(&common, &good, &[]).map_err(|e| format!("the good probe gait failed: {e}"))?;
+    // so does a tangent angle that is not affine in `a` (a nested tail), with the
+    // phase inside the centreline and the sinc function
+    let wave = GOOD.replace(
+        "x = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"",
+        "tangent = \"theta + a^2*sin(s - 3*a)/L + a*sinc(a*theta_b)\"",
+    );
+    std::fs::write(&good, &wave).map_err(|e| e.to_string())?;
+    let out =
+        fishturn_codegen::generate(&common, &good, &[]).map_err(|e| format!("the nested probe gait failed: {e}"))?;
+    if !out.rust.contains("const NESTED: bool = true;") {
+        return Err("the nested probe gait was not generated as a nested tail".into());
+    }
 
     let cases: &[(&str, String, &str, Option<usize>)] = &[
         ("syntax error", GOOD.replace("[time]", "[time"), "", Some(16)),
@@ -176,10 +188,34 @@ fn bad_gait_files_are_refused() -> Result<(), String> {
             Some(25),
         ),
         (
-            "tangent not affine",
-            GOOD.replace("x = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"", "tangent = \"theta*a^2\""),
-            "affine in `a`",
+            "tangent not periodic in time",
+            GOOD.replace("x = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"", "tangent = \"theta + a*s\""),
+            "not periodic with period 2*pi",
             Some(21),
+        ),
+        (
+            "tangent dividing by a parameter that can be zero",
+            GOOD.replace("x = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"", "tangent = \"theta + a*sin(s)/theta_b\""),
+            "division by `theta_b`, whose declared range",
+            Some(21),
+        ),
+        (
+            "tangent dividing by a",
+            GOOD.replace("x = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"", "tangent = \"theta + sin(a*s)/a\""),
+            "division by `a`",
+            Some(21),
+        ),
+        (
+            "unknown function in the tangent",
+            GOOD.replace("x = \"a*sin(theta)\"\nz = \"-c - a*cos(theta)\"", "tangent = \"theta + tanh(a)\""),
+            "unknown function `tanh`",
+            Some(21),
+        ),
+        (
+            "parameter with the generator's prefix",
+            GOOD.replace("name = \"theta_b\"", "name = \"tail_x\""),
+            "reserved",
+            Some(11),
         ),
         ("unknown key", GOOD.replace("[time]", "colour = \"red\"\n[time]"), "unknown field `colour`", Some(16)),
     ];
