@@ -58,6 +58,37 @@ fn check(label: &str, gen: &[f64; 12], refc: &[f64; 12]) -> f64 {
     worst
 }
 
+/// [`check`] where the reference itself is noisy (travelling waves: the reference
+/// integrates the tangent twice, through the nested inner rule, inside its jets):
+/// every coefficient must agree to 1e-12
+/// relative or to 2e-14 of its equation's scale, whichever is larger, or to four
+/// times the reference's disagreement with `other` (the same reference by other
+/// rules), which must itself stay below 1e-13 of the scale. The 2e-14
+/// is measured: at zero bias, where symmetry makes `A3` exactly zero (the generated
+/// value is 1.2e-17), the reference gives 2.0e-16 and 1.6e-16 by the two
+/// configurations, 1.4e-14 of the scale.
+fn check_noisy(label: &str, gen: &[f64; 12], refc: &[f64; 12], other: &[f64; 12]) -> f64 {
+    let mut worst = 0.0f64;
+    let (_, report) = compare(gen, refc);
+    for eq in 0..2 {
+        let scale = refc[eq * 6..eq * 6 + 6].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for k in 0..6 {
+            let i = eq * 6 + k;
+            let (g, r) = (gen[i], refc[i]);
+            let d = (g - r).abs();
+            let noise = (r - other[i]).abs();
+            assert!(
+                noise <= 1e-13 * scale,
+                "{label}: the reference disagrees with itself by {noise:.2e} at {i}\n{report}"
+            );
+            let e = d / (1e-12 * r.abs()).max(2e-14 * scale).max(4.0 * noise);
+            worst = worst.max(e);
+        }
+    }
+    assert!(worst <= 1.0, "{label}: worst normalised error {worst:.2e} > 1\n{report}");
+    worst
+}
+
 fn sample(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
     lo + (hi - lo) * rng.gen::<f64>()
 }
@@ -147,22 +178,43 @@ fn straight_curvature_tail_equals_the_unbent_rigid_tail() {
 /// exactly the coefficients that are odd in the bias. The turn reverses
 /// (omega1 -> -omega1) while v is unchanged, so the odd ones are those of
 /// odd total degree in omega1 in the force balance and of even degree in the
-/// moment balance (whose sign flips with the turn): a1, a4 and A0, A2, A5.
+/// moment balance (whose sign flips with the turn): a1, a4 and A0, A2, A3, A5
+/// (A3 vanishes identically for the rigid and curvature tails).
 #[test]
 fn mirrored_gaits_flip_exactly_the_odd_coefficients() {
-    let odd = [false, true, false, false, true, false, true, false, true, false, false, true];
+    let odd = [false, true, false, false, true, false, true, false, true, true, false, true];
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    for (name, keys) in [("rigid", ["theta_b", "theta_0"]), ("curvature", ["kappa_b", "kappa_0"])] {
+    // the parameters that change sign in the mirror image; amplitudes that must
+    // stay non-negative are flipped by half a period instead (not here)
+    let gaits: [(&str, &[&str]); 4] = [
+        ("rigid", &["theta_b", "theta_0"]),
+        ("curvature", &["kappa_b", "kappa_0"]),
+        ("wave", &["theta_b", "kappa_b", "kappa_0"]),
+        ("carangiform", &["theta_b", "alpha_b", "alpha_t"]),
+    ];
+    for (name, keys) in gaits {
         let g = gait::find(name).unwrap();
         for _ in 0..20 {
-            let (lo, hi) = if name == "rigid" { (-60.0 * DEG, 60.0 * DEG) } else { (-50.0, 50.0) };
-            let (xb, x0) = (sample(&mut rng, lo, hi), sample(&mut rng, lo.max(0.0), hi));
-            let c = (g.coefficients)(&values(g, &[(keys[0], xb), (keys[1], x0)]));
-            let m = (g.coefficients)(&values(g, &[(keys[0], -xb), (keys[1], -x0)]));
+            let mut set: Vec<(&str, f64)> = Vec::new();
+            for &key in keys {
+                let p = &g.parameters[g.index(key).unwrap()];
+                let lo = if p.min < 0.0 { p.min } else { 0.0 };
+                set.push((key, sample(&mut rng, lo, p.max)));
+            }
+            if name == "wave" {
+                set.push(("k", 10f64.powf(sample(&mut rng, -3.0, 2.3))));
+            }
+            if name == "carangiform" {
+                set.push(("k", sample(&mut rng, 0.0, 200.0)));
+            }
+            let c = (g.coefficients)(&values(g, &set));
+            let flipped: Vec<(&str, f64)> =
+                set.iter().map(|&(k, v)| if keys.contains(&k) { (k, -v) } else { (k, v) }).collect();
+            let m = (g.coefficients)(&values(g, &flipped));
             let scale = |eq: usize| (0..6).map(|k| c[eq * 6 + k].abs()).fold(0.0, f64::max);
             for k in 0..12 {
                 let want = if odd[k] { -c[k] } else { c[k] };
-                assert!((m[k] - want).abs() <= 1e-14 * scale(k / 6), "{name} k={k}: {} vs {want}", m[k]);
+                assert!((m[k] - want).abs() <= 1e-14 * scale(k / 6), "{name} {set:?} k={k}: {} vs {want}", m[k]);
             }
         }
     }
@@ -171,12 +223,16 @@ fn mirrored_gaits_flip_exactly_the_odd_coefficients() {
 #[test]
 fn symmetric_gaits_have_vanishing_odd_coefficients() {
     // zero bias: the gait equals its mirror image half a period later
-    for (name, set) in
-        [("rigid", [("theta_b", 0.0), ("theta_0", 30.0 * DEG)]), ("curvature", [("kappa_b", 0.0), ("kappa_0", 20.0)])]
-    {
+    let cases: [(&str, &[(&str, f64)]); 4] = [
+        ("rigid", &[("theta_b", 0.0), ("theta_0", 30.0 * DEG)]),
+        ("curvature", &[("kappa_b", 0.0), ("kappa_0", 20.0)]),
+        ("wave", &[("theta_b", 0.0), ("kappa_b", 0.0), ("kappa_0", 20.0), ("k", 60.0)]),
+        ("carangiform", &[("theta_b", 0.0), ("alpha_b", 5.0 * DEG), ("alpha_t", 20.0 * DEG), ("k", 60.0)]),
+    ];
+    for (name, set) in cases {
         let g = gait::find(name).unwrap();
-        let c = (g.coefficients)(&values(g, &set));
-        for (k, eq) in [(1, 0), (4, 0), (6, 1), (8, 1), (11, 1)] {
+        let c = (g.coefficients)(&values(g, set));
+        for (k, eq) in [(1, 0), (4, 0), (6, 1), (8, 1), (9, 1), (11, 1)] {
             let scale = (0..6).map(|j| c[eq * 6 + j].abs()).fold(0.0, f64::max);
             assert!(c[k].abs() <= 1e-14 * scale, "{name}: coefficient {k} = {} should vanish", c[k]);
         }
@@ -317,4 +373,154 @@ fn new_gaits_reduce_to_the_paper_gaits() {
         ));
         assert!(max_diff(&cc, &cv) < 1e-13, "composite vs curvature: {cc:?} {cv:?}");
     }
+}
+
+/// The travelling waves' limits, where they are gaits of the closed-form (chord)
+/// path: a different evaluation of the same kinematics (the nested path integrates
+/// the tangent numerically, the affine one has the chord in closed form). The two
+/// differ by rounding of up to 2e-14 of the equation scale where the tail curls
+/// (kappa L up to 15 rad: intermediate sums far larger than the moment), converged
+/// in both (measured with rules three times larger), hence 1e-13 as for the other
+/// cross-gait identities.
+#[test]
+fn travelling_waves_reduce_to_the_closed_form_gaits() {
+    let (wave, car, comp) =
+        (gait::find("wave").unwrap(), gait::find("carangiform").unwrap(), gait::find("composite").unwrap());
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for _ in 0..8 {
+        let body = random_body(&mut rng).to_vec();
+        let with = |extra: &[(&'static str, f64)]| {
+            let mut s = body.clone();
+            s.extend_from_slice(extra);
+            s
+        };
+        let l = sample(&mut rng, 0.02, 0.3);
+        let tb = sample(&mut rng, -60.0, 60.0) * DEG;
+        let (kb, k0) = (sample(&mut rng, -50.0, 50.0), sample(&mut rng, -50.0, 50.0));
+        let composite = |t0: f64, kb: f64, k0: f64| {
+            (comp.coefficients)(&values(
+                comp,
+                &with(&[("L", l), ("theta_b", tb), ("theta_0", t0), ("kappa_b", kb), ("kappa_0", k0), ("psi", 0.0)]),
+            ))
+        };
+        // k -> 0: the wave's curvature is kappa_b + kappa_0 sin(s) all along, the
+        // composite gait with a still base. At k = 1e-13 the O(k L) difference is
+        // below the tolerance, while the quotient (cos(s - k a) - cos s)/k evaluated
+        // as written would be wrong in the second digit.
+        let w = (wave.coefficients)(&values(
+            wave,
+            &with(&[("L", l), ("theta_b", tb), ("kappa_b", kb), ("kappa_0", k0), ("k", 1e-13)]),
+        ));
+        let c = composite(0.0, kb, k0);
+        assert!(max_diff(&w, &c) < 1e-13, "wave at k -> 0 vs composite: {}\n{w:?}\n{c:?}", max_diff(&w, &c));
+        // no wave: kappa_0 = 0 at any k
+        let k = 10f64.powf(sample(&mut rng, -3.0, 2.3));
+        let w = (wave.coefficients)(&values(
+            wave,
+            &with(&[("L", l), ("theta_b", tb), ("kappa_b", kb), ("kappa_0", 0.0), ("k", k)]),
+        ));
+        let c = composite(0.0, kb, 0.0);
+        assert!(max_diff(&w, &c) < 1e-13, "wave at kappa_0 = 0 vs composite: {}", max_diff(&w, &c));
+        // carangiform at k = 0 is a standing wave: theta_0 = alpha_b, kappa_0 = alpha_t / L
+        let (ab, at) = (sample(&mut rng, 0.0, 60.0) * DEG, sample(&mut rng, -60.0, 60.0) * DEG);
+        let cg = (car.coefficients)(&values(
+            car,
+            &with(&[("L", l), ("theta_b", tb), ("alpha_b", ab), ("alpha_t", at), ("k", 0.0)]),
+        ));
+        let c = composite(ab, 0.0, at / l);
+        assert!(max_diff(&cg, &c) < 1e-13, "carangiform at k = 0 vs composite: {}\n{cg:?}\n{c:?}", max_diff(&cg, &c));
+    }
+}
+
+/// The travelling waves against the inertial-frame reference (the tangent
+/// integrated numerically there, the wave's quotient by its own integral near
+/// k = 0): k from 1e-3 (where `wave` is the composite gait) up, curvatures to the
+/// box's limits.
+#[test]
+fn travelling_waves_match_the_inertial_frame_reference() {
+    // The reference integrates the tangent by its own Gauss rule from the base to
+    // every tail node, inside jets whose derivatives grow with the wave number; its
+    // rounding grows with the radians of wave along the tail (measured: 1e-12 of the
+    // scale at 65 rad, carangiform at alpha 55 deg, k = 140 1/m, L = 0.27 m), so it
+    // is used up to 15 rad (k L <= 15, amplitudes to 40 deg), where it holds 2e-14 of
+    // the scale. The rest of the box (k to 200 1/m, L to 1 m) is held to the
+    // generated rules' own convergence, tests/convergence.rs.
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0011);
+    let mut worst = 0.0f64;
+    for name in ["wave", "carangiform"] {
+        let g = gait::find(name).unwrap();
+        let mut cases: Vec<[f64; 5]> = if name == "wave" {
+            // [L, theta_b, kappa_b, kappa_0, k]
+            vec![
+                [0.08, 0.0, 8.7266, 4.36, 40.0],
+                [0.08, 0.0, 0.0, 20.0, 1e-3],
+                [0.08, 20.0 * DEG, -50.0, 50.0, 1e-3],
+                [0.15, -30.0 * DEG, 50.0, -50.0, 100.0],
+                [0.053, 0.0, 0.0, 0.0, 7.0],
+            ]
+        } else {
+            // [L, theta_b, alpha_b, alpha_t, k]
+            vec![
+                [0.08, 20.0 * DEG, 2.0 * DEG, 8.0 * DEG, 40.0],
+                [0.08, 0.0, 0.0, 30.0 * DEG, 0.0],
+                [0.15, -60.0 * DEG, 40.0 * DEG, -40.0 * DEG, 100.0],
+            ]
+        };
+        for _ in 0..4 {
+            let l = sample(&mut rng, 0.02, 0.15);
+            let k_max = 15.0 / l;
+            cases.push(if name == "wave" {
+                let k = 10f64.powf(sample(&mut rng, -3.0, k_max.log10()));
+                [
+                    l,
+                    sample(&mut rng, -60.0, 60.0) * DEG,
+                    sample(&mut rng, -50.0, 50.0),
+                    sample(&mut rng, -50.0, 50.0),
+                    k,
+                ]
+            } else {
+                let amp = 40.0;
+                [
+                    l,
+                    sample(&mut rng, -60.0, 60.0) * DEG,
+                    sample(&mut rng, -amp, amp) * DEG,
+                    sample(&mut rng, -amp, amp) * DEG,
+                    sample(&mut rng, 0.0, k_max),
+                ]
+            });
+        }
+        for c in cases {
+            let mut set = random_body(&mut rng).to_vec();
+            let keys: [&str; 5] = if name == "wave" {
+                ["L", "theta_b", "kappa_b", "kappa_0", "k"]
+            } else {
+                ["L", "theta_b", "alpha_b", "alpha_t", "k"]
+            };
+            set.extend(keys.iter().zip(c).map(|(k, v)| (*k, v)));
+            let v = values(g, &set);
+            let gen = (g.coefficients)(&v);
+            let (l, k) = (c[0], c[4]);
+            let tail = if name == "wave" {
+                Tail::Angle { l, phi: reference::wave_angle, p: [c[1], c[2], c[3], k, 0.0, 0.0] }
+            } else {
+                Tail::Angle { l, phi: reference::carangiform_angle, p: [c[1], c[2], c[3], k, l, 0.0] }
+            };
+            // the reference's rules, sized for the radians of angle along the tail
+            let rate = if name == "wave" {
+                c[2].abs() + c[3].abs() + k
+            } else {
+                (c[2].abs() + c[3].abs()) * k + c[3].abs() / l + k
+            };
+            let n = ((rate * l).max(10.0) * 1.3 + 24.0).ceil() as usize;
+            let r = reference::coefficients(&tail, &body_of(g, &v), &Config { nt: 64, na: n, ninner: n, w1: 0.37 });
+            // the reference's own rounding at this point: the same reference by larger rules
+            let other = reference::coefficients(
+                &tail,
+                &body_of(g, &v),
+                &Config { nt: 80, na: n + 12, ninner: n + 12, w1: 0.37 },
+            );
+            worst = worst.max(check_noisy(&format!("{name} {set:?}"), &gen, &r, &other));
+        }
+    }
+    println!("travelling waves: worst error as a fraction of the tolerance: {worst:.2e}");
 }

@@ -4,7 +4,10 @@
 //! four times larger) must be below 1e-14 of each equation's largest coefficient.
 
 use fishturn::gait::{self, GaitSpec};
-use fishturn::quadrature::gauss_legendre;
+use fishturn::quadrature::{composite_gauss_legendre, gauss_legendre, nested_size};
+
+/// The common body parameters, listed first in every gait.
+const BODY: usize = 7;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -99,6 +102,34 @@ fn corners(name: &str) -> Vec<Vec<(&'static str, f64)>> {
             }
             out
         }
+        "wave" => {
+            let mut out = Vec::new();
+            for tb in [-60.0, 60.0] {
+                for (kb, k0) in [(0.0, 0.0), (-20.0, 20.0), (20.0, -20.0), (20.0, 20.0)] {
+                    for k in [1e-3, 40.0, 80.0] {
+                        out.push(vec![("L", 0.08), ("theta_b", tb * DEG), ("kappa_b", kb), ("kappa_0", k0), ("k", k)]);
+                    }
+                }
+            }
+            out
+        }
+        "carangiform" => {
+            let mut out = Vec::new();
+            for tb in [-60.0, 60.0] {
+                for (ab, at) in [(0.0, 0.0), (0.0, 30.0), (10.0, -30.0), (10.0, 30.0)] {
+                    for k in [0.0, 40.0, 80.0] {
+                        out.push(vec![
+                            ("L", 0.08),
+                            ("theta_b", tb * DEG),
+                            ("alpha_b", ab * DEG),
+                            ("alpha_t", at * DEG),
+                            ("k", k),
+                        ]);
+                    }
+                }
+            }
+            out
+        }
         other => panic!("no accuracy box declared for gait `{other}`"),
     }
 }
@@ -161,34 +192,43 @@ impl Stream {
     }
 }
 
-/// Size-adaptive rules (tangent-angle tails): at random points of the whole
-/// declared parameter box, and at the box's extreme bandwidths, the rules that
-/// `coefficients` picks agree with rules four times as large to 1e-14 of each
-/// equation's largest coefficient, or to ten times the rounding floor where that
-/// is higher (the largest spread among rules 2, 3 and 4 times as large: at
-/// extreme points — a tail curled several turns, far from the centre of mass —
-/// the integrands cancel and rounding alone moves the sums by ~1e-14). A
-/// too-small rule for any bandwidth would show as truncation error far above either.
+/// Size-adaptive rules (tangent-angle tails): at every corner of each gait's own
+/// (tail) parameter box, the body at a random point, and at 64 random points of the
+/// whole declared box, the rules that `coefficients` picks agree with rules four
+/// times as large to 1e-14 of each equation's largest coefficient, or to ten times
+/// the rounding floor where that is higher (the largest spread among rules 2, 3 and
+/// 4 times as large: at extreme points — a tail curled several turns, far from the
+/// centre of mass — the integrands cancel and rounding alone moves the sums by
+/// ~1e-14). A too-small rule for any bandwidth would show as truncation error far
+/// above either. Nested tails (travelling waves) are refined in panels: the
+/// references have 2, 3 and 4 times the panels of 8 more nodes each (at most 40).
 #[test]
 fn adaptive_rules_are_converged_over_the_declared_parameter_box() {
-    let mut checked = 0;
+    let mut checked = Vec::new();
     for g in gait::gaits().iter().filter(|g| g.bandwidths.is_some()) {
+        assert_eq!(g.parameters[BODY - 1].name, "f", "the body's parameters come first");
+        let own = g.parameters.len() - BODY;
+        let corners = 1usize << own;
         let mut rng = Stream(0x5eed ^ g.name.len() as u64);
         let mut worst = (0.0f64, vec![]);
-        for k in 0..120 {
+        for k in 0..corners + 64 {
             let v: Vec<f64> = g
                 .parameters
                 .iter()
-                .map(|p| {
-                    // the first 8 points are corners of the whole box: each parameter at
-                    // its minimum or maximum, by a fixed bit pattern of the point number
-                    let u = if k < 8 { [0.0, 1.0][(k >> (p.name.len() % 3)) & 1] } else { rng.next() };
+                .enumerate()
+                .map(|(i, p)| {
+                    let u = if k < corners && i >= BODY { ((k >> (i - BODY)) & 1) as f64 } else { rng.next() };
                     p.min + u * (p.max - p.min)
                 })
                 .collect();
             let (nt, na) = g.rule_sizes(&v);
+            let nested = g.nested.then(|| nested_size((g.bandwidths.unwrap())(&v)[1]));
             let with = |k: usize| {
-                let (t, a) = (g.time_rule(k * nt + 8 * k), gauss_legendre(k * na + 4 * k));
+                let t = g.time_rule(k * nt + 8 * k);
+                let a = match nested {
+                    Some((m, panels)) => composite_gauss_legendre((m + 8).min(40), k * panels),
+                    None => gauss_legendre(k * na + 4 * k),
+                };
                 (g.coefficients_with)(&v, &t.as_rule(), &a.as_rule())
             };
             let refs = [with(2), with(3), with(4)];
@@ -200,12 +240,16 @@ fn adaptive_rules_are_converged_over_the_declared_parameter_box() {
             if e / tolerance > worst.0 {
                 worst = (e / tolerance, v.clone());
             }
-            checked += 1;
         }
-        println!("gait {}: worst error of the adaptive rules {:.2} of the tolerance at {:?}", g.name, worst.0, worst.1);
+        println!(
+            "gait {}: {corners} corners and 64 random points, worst error of the adaptive rules {:.2} of the tolerance at {:?}",
+            g.name, worst.0, worst.1
+        );
         assert!(worst.0 <= 1.0, "gait {}: {:.2} of the tolerance at {:?}", g.name, worst.0, worst.1);
+        checked.push(g.name);
     }
-    assert!(checked >= 240, "both tangent-angle gaits are adaptive");
+    checked.sort();
+    assert_eq!(checked, ["carangiform", "composite", "curvature", "wave"], "every tangent-angle gait is adaptive");
 }
 
 /// The sized rules at the points of the table in `docs/convergence.md`: the

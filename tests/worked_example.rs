@@ -1,8 +1,9 @@
-//! The worked example of `docs/write-your-own-gait.md`, performed for real: in a
-//! scratch copy of the repository, add `docs/examples/heave.toml` to `gaits/`,
-//! run `cargo build` (which regenerates with symbolica — the only symbolica
-//! user in this test binary, on the build script's one thread), and use the new
-//! gait at once in `gaits`, `coeffs`, `roots` and `sweep`.
+//! The worked examples of `docs/write-your-own-gait.md`, performed for real: in a
+//! scratch copy of the repository, add `docs/examples/heave.toml` and
+//! `docs/examples/anguilliform.toml` to `gaits/`, run `cargo build` (which
+//! regenerates with symbolica — the only symbolica user in this test binary, on
+//! the build script's one thread), and use the new gaits at once in `gaits`,
+//! `coeffs`, `roots` and `sweep`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -39,7 +40,10 @@ fn the_documented_example_gait_builds_and_is_usable_at_once() {
     for d in [".cargo", "src", "codegen", "solver", "gaits", "generated", "assets", "benches", "tests"] {
         copy_tree(&root.join(d), &copy.join(d));
     }
-    std::fs::copy(root.join("docs/examples/heave.toml"), copy.join("gaits/heave.toml")).unwrap();
+    for gait in ["heave", "anguilliform"] {
+        std::fs::copy(root.join(format!("docs/examples/{gait}.toml")), copy.join(format!("gaits/{gait}.toml")))
+            .unwrap();
+    }
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
@@ -79,4 +83,26 @@ fn the_documented_example_gait_builds_and_is_usable_at_once() {
     assert!(roots.contains("omega1"));
     let csv = run(&bin, &["sweep", "--gait", "heave", "--vary", "h_0=0:0.02:0.005"]);
     assert!(csv.starts_with("h_0,branch,") && csv.lines().count() > 5, "{csv}");
+
+    // a tangent angle of any form (a nested tail), its wave given by two time
+    // functions: with a uniform amplitude (g = 0) it is the built-in carangiform
+    // gait, which writes the same wave with the phase inside the centreline
+    let nested = std::fs::read_to_string(copy.join("generated/anguilliform.md")).unwrap();
+    assert!(nested.contains("\\int_0^a \\sin\\varphi"), "the nested integrals are published as integrals");
+    let coeffs = |args: &[&str]| -> serde_json::Value { serde_json::from_str(&run(&bin, args)).unwrap() };
+    let body = ["--set", "theta_b=15deg", "--set", "k=60", "--set", "L=0.1"];
+    let mut a = vec!["coeffs", "--gait", "anguilliform", "--set", "alpha=12deg", "--set", "g=0", "--json"];
+    a.extend(body);
+    let mut c = vec!["coeffs", "--gait", "carangiform", "--set", "alpha_b=12deg", "--set", "alpha_t=0", "--json"];
+    c.extend(body);
+    let (a, c) = (coeffs(&a), coeffs(&c));
+    for key in ["a", "A"] {
+        let scale = (0..6).map(|k| c[key][k].as_f64().unwrap().abs()).fold(0.0, f64::max);
+        for k in 0..6 {
+            let (x, y) = (a[key][k].as_f64().unwrap(), c[key][k].as_f64().unwrap());
+            assert!((x - y).abs() <= 1e-13 * scale, "{key}{k}: anguilliform {x} vs carangiform {y}");
+        }
+    }
+    let roots = run(&bin, &["roots", "--gait", "anguilliform", "--json"]);
+    assert!(roots.contains("\"certified\":true"), "{roots}");
 }

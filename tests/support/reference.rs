@@ -43,6 +43,45 @@ pub enum Tail {
     Composite { l: f64, theta_b: f64, theta_0: f64, kappa_b: f64, kappa_0: f64, psi: f64 },
     /// Two rigid links, angles θk = θk_b + θk_0 sin(ω0t + φk).
     TwoLink { l1: f64, l2: f64, link1: [f64; 3], link2: [f64; 3] },
+    /// Any tangent angle `φ = phi(p, a, t, ω0)` (jets in a and t), integrated
+    /// numerically from the tangent like the curvature tails.
+    Angle { l: f64, phi: AngleFn, p: [f64; 6] },
+}
+
+/// A tangent angle `φ(a, t)` from parameters `p`, the arc length `a`, the time
+/// `t` and `ω0`, as jets.
+pub type AngleFn = fn(&[f64; 6], Out, Out, f64) -> Out;
+
+/// The travelling curvature wave κ = κb + κ0 sin(ω0t − k a) integrated from the
+/// base angle: `p = [θb, κb, κ0, k, ..]`. The wave's part
+/// `κ0 (cos(s − kx) − cos s)/k` is taken as `κ0 ∫_0^x sin(s − k x') dx'` by a
+/// 12-point Gauss rule where `|k x| < 1/2` (where the quotient would cancel) and
+/// in closed form elsewhere.
+pub fn wave_angle(p: &[f64; 6], x: Out, t: Out, w0: f64) -> Out {
+    let (theta_b, kappa_b, kappa_0, wk) = (p[0], p[1], p[2], p[3]);
+    let s = t.scale(In::cst(w0));
+    let kx = wk * x.v.value();
+    let travelling = if kx.abs() < 0.5 {
+        let mut sum = k(0.0);
+        for (xi, w) in golub_welsch(12) {
+            let (sn, _) = (s - x.scale(In::cst(wk * xi))).sin_cos();
+            sum = sum + sn.scale(In::cst(w));
+        }
+        x * sum
+    } else {
+        let (_, c1) = (s - x.scale(In::cst(wk))).sin_cos();
+        let (_, c0) = s.sin_cos();
+        (c1 - c0).scale(In::cst(1.0 / wk))
+    };
+    k(theta_b) + x.scale(In::cst(kappa_b)) + travelling.scale(In::cst(kappa_0))
+}
+
+/// The carangiform wave φ = θb + (αb + αt a/L) sin(ω0t − k a): `p = [θb, αb, αt, k, L, ..]`.
+pub fn carangiform_angle(p: &[f64; 6], x: Out, t: Out, w0: f64) -> Out {
+    let (theta_b, alpha_b, alpha_t, wk, l) = (p[0], p[1], p[2], p[3], p[4]);
+    let (sn, _) = (t.scale(In::cst(w0)) - x.scale(In::cst(wk))).sin_cos();
+    let amplitude = k(alpha_b) + x.scale(In::cst(alpha_t / l));
+    k(theta_b) + amplitude * sn
 }
 
 impl Tail {
@@ -51,7 +90,8 @@ impl Tail {
             Tail::Rigid { l, .. }
             | Tail::Curvature { l, .. }
             | Tail::Harmonic { l, .. }
-            | Tail::Composite { l, .. } => l,
+            | Tail::Composite { l, .. }
+            | Tail::Angle { l, .. } => l,
             Tail::TwoLink { l1, l2, .. } => l1 + l2,
         }
     }
@@ -137,6 +177,7 @@ fn centreline(tail: &Tail, body: &Body, a: Out, t: Out, inner: &[(f64, f64)]) ->
             let kappa = k(kappa_b) + s2.scale(In::cst(kappa_0));
             tangent_angle(body, a, inner, |x| theta + kappa * x)
         }
+        Tail::Angle { phi, p, .. } => tangent_angle(body, a, inner, |x| phi(&p, x, t, w0)),
         Tail::TwoLink { l1, link1, link2, .. } => {
             let angle = |p: [f64; 3]| {
                 let (s, _) = sc(t.scale(In::cst(w0)) + k(p[2]));
