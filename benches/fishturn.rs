@@ -18,7 +18,7 @@ fn generated(c: &mut Criterion) {
         let v = g.preset("tan2010-sim").unwrap();
         c.bench_function(&format!("coefficients/{}", g.name), |b| b.iter(|| coefficients(g, black_box(&v))));
     }
-    for name in ["rigid", "curvature"] {
+    for name in ["rigid", "curvature", "wave", "carangiform"] {
         let g = gait::find(name).unwrap();
         let v = g.preset("tan2010-sim").unwrap();
         c.bench_function(&format!("gait_point/{name}"), |b| {
