@@ -58,6 +58,11 @@ pub struct GaitSpec {
     pub coefficients: fn(&[f64]) -> [f64; 12],
     /// The generated coefficients with caller-supplied rules (convergence studies).
     pub coefficients_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; 12],
+    /// The instantaneous force along the heading and moment about O′, `(2/m)·F` and
+    /// `(2/m)·τ` of the tail alone, as the coefficients `[c0..c7, C0..C7]` of
+    /// `1, w1, w1², v, w1·v, v², dv/dt, dw1/dt`, summed over the given time rule with
+    /// its weights (a one-node rule of weight 1 gives the values at its phase).
+    pub instantaneous_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; 16],
     /// For gaits whose rules are sized per parameter point (tangent-angle tails): the
     /// bandwidths `[time, tail]` from which [`GaitSpec::coefficients`] sizes its rules.
     pub bandwidths: Option<BandwidthFn>,

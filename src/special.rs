@@ -128,6 +128,59 @@ const INV_FACT: [f64; 20] = {
     t
 };
 
+/// The second moments of the chord, `C2 = ∫_0^1 σ² cos(xσ) dσ` and
+/// `S2 = ∫_0^1 σ² sin(xσ) dσ` (the accelerations of a tangent-angle tail need them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chord2 {
+    /// `∫_0^1 σ² cos(xσ) dσ`.
+    pub c2: f64,
+    /// `∫_0^1 σ² sin(xσ) dσ`.
+    pub s2: f64,
+}
+
+/// Below this `|x|` [`chord2`] sums the Taylor series (the closed forms cancel).
+const CHORD2_SERIES_BELOW: f64 = 2.0;
+
+/// Evaluate [`Chord2`] at `x`: the Taylor series `Σ (−1)^k x^{2k}/((2k)!(2k+3))`,
+/// `Σ (−1)^k x^{2k+1}/((2k+1)!(2k+4))` below `|x| = 2` (16 terms: the first left
+/// out is below 1e-18), above it the closed forms
+/// `C2 = sin x/x + 2 cos x/x² − 2 sin x/x³`, `S2 = −cos x/x + 2 sin x/x² − 2 (1 − cos x)/x³`.
+#[inline]
+pub fn chord2(x: f64) -> Chord2 {
+    if x.abs() < CHORD2_SERIES_BELOW {
+        let z = -x * x;
+        let (mut c, mut s) = (0.0f64, 0.0f64);
+        for k in (0..16).rev() {
+            c = c * z + INV_FACT_32[2 * k] / (2 * k + 3) as f64;
+            s = s * z + INV_FACT_32[2 * k + 1] / (2 * k + 4) as f64;
+        }
+        Chord2 { c2: c, s2: x * s }
+    } else {
+        let (sin, cos) = x.sin_cos();
+        let inv = 1.0 / x;
+        let one_minus_cos = if cos >= 0.0 { sin * sin / (1.0 + cos) } else { 1.0 - cos };
+        Chord2 {
+            c2: (sin + 2.0 * inv * (cos - sin * inv)) * inv,
+            s2: (-cos + 2.0 * inv * (sin - one_minus_cos * inv)) * inv,
+        }
+    }
+}
+
+/// `1/n!` for `n = 0..32`.
+const INV_FACT_32: [f64; 32] = {
+    let mut t = [0.0; 32];
+    let mut f = 1.0f64;
+    let mut n = 0;
+    while n < 32 {
+        if n > 0 {
+            f *= n as f64;
+        }
+        t[n] = 1.0 / f;
+        n += 1;
+    }
+    t
+};
+
 /// `sinc x = sin x / x` and its first three derivatives at one `x` (gait files may
 /// call `sinc`; the generator differentiates it into the derivatives).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -284,6 +337,24 @@ mod tests {
             }
             x += 0.0173;
         }
+    }
+
+    #[test]
+    fn second_chord_moments_match_their_defining_integrals_across_zero_and_the_switch() {
+        let g = crate::quadrature::gauss_legendre(64);
+        let mut xs: Vec<f64> = (-1200..=1200).map(|i| i as f64 * 0.0101).collect();
+        xs.extend([0.0, 1e-300, -1e-9, 1.999_999_999, 2.0, -2.0, 2.000_000_001, 35.0, -80.0]);
+        for x in xs {
+            let (mut c2, mut s2) = (0.0, 0.0);
+            for (&t, &w) in g.node.iter().zip(&g.weight) {
+                c2 += w * t * t * (x * t).cos();
+                s2 += w * t * t * (x * t).sin();
+            }
+            let m = chord2(x);
+            assert!((m.c2 - c2).abs() <= 2e-15 * c2.abs().max(0.1), "x={x}: C2 {} vs {c2}", m.c2);
+            assert!((m.s2 - s2).abs() <= 2e-15 * s2.abs().max(0.1), "x={x}: S2 {} vs {s2}", m.s2);
+        }
+        assert_eq!(chord2(0.0), Chord2 { c2: 1.0 / 3.0, s2: 0.0 });
     }
 
     #[test]

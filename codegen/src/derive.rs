@@ -46,7 +46,10 @@ use symbolica::atom::{Atom, AtomCore};
 
 use crate::error::CodegenError;
 use crate::gait::{Centreline, Gait};
-use crate::symbols::{self, call, dot_name, parse_checked, reduce_trig, split_power, var, ARC, PHASE, SPEED, TURN};
+use crate::symbols::{
+    self, call, ddot_name, dot_name, parse_checked, reduce_trig, split_power, var, ARC, PHASE, SPEED, SPEED_RATE, TURN,
+    TURN_RATE,
+};
 
 /// One coefficient: `<∫_0^L density da + pointwise>` (+ `constant`).
 #[derive(Debug, Clone)]
@@ -76,6 +79,8 @@ pub struct TimeFunction {
     pub value: Atom,
     /// `dq/dt`.
     pub rate: Atom,
+    /// `d²q/dt² = omega0² d²q/ds²`.
+    pub accel: Atom,
 }
 
 /// Bandwidths of a tangent-angle tail, which size the quadrature rules at run time.
@@ -131,6 +136,9 @@ pub struct NestedTail {
     pub phi: Atom,
     /// `φ(L, s)`.
     pub phi_tip: Atom,
+    /// `φ̇ = Σ_r ṙ ∂φ/∂r` (symbol `tail_phidot` at a node; the instantaneous force's
+    /// rate of the tangent).
+    pub phidot: Atom,
     /// Rate sources and `∂φ/∂r`.
     pub sources: Vec<(Source, Atom)>,
     /// The cumulative integrals `(symbol, integrand)` the balance integrands use
@@ -168,6 +176,15 @@ pub struct Derivation {
     pub sources: Vec<Source>,
     /// A tangent angle that is not affine in `a` (nested integrals at the tail nodes).
     pub nested: Option<NestedTail>,
+    /// The instantaneous force along the heading at a phase, `(2/m) F`: the
+    /// coefficients of `1, w1, w1², v, w1 v, v², v̇, ẇ1` (nothing averaged, nothing
+    /// dropped; no drag).
+    pub instant_force: Vec<Coefficient>,
+    /// The instantaneous moment about O′, `(2/m) τ`, likewise (no damping).
+    pub instant_moment: Vec<Coefficient>,
+    /// The nested integrals the instantaneous coefficients use (they also need the
+    /// second time derivatives of the centreline).
+    pub instant_nested: Option<NestedTail>,
 }
 
 struct Vec2 {
@@ -175,11 +192,14 @@ struct Vec2 {
     z: Atom,
 }
 
-/// A smooth piece of the centreline: position, unit tangent, velocity, length.
+/// A smooth piece of the centreline: position, unit tangent, velocity,
+/// acceleration, the tangent's rate, length.
 struct Piece {
     p: Vec2,
     tangent: Vec2,
     pdot: Vec2,
+    pddot: Vec2,
+    tangent_dot: Vec2,
     length: Atom,
 }
 
@@ -218,14 +238,17 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         let value = parse_checked(loc, &format!("time function `{name}`"), &time_allowed)?;
         check_periodic(gait, &format!("time function `{name}`"), loc, &value, &[], &[])?;
         let rate = (&omega0 * d(&value, PHASE, loc)?).expand();
-        time.push(TimeFunction { name: name.clone(), value, rate });
+        let accel = (&omega0 * d(&rate, PHASE, loc)?).expand();
+        time.push(TimeFunction { name: name.clone(), value, rate, accel });
     }
     for t in &time {
-        if params.contains(&dot_name(&t.name)) || gait.time.iter().any(|(n, _)| *n == dot_name(&t.name)) {
-            return Err(CodegenError::at(
-                &gait.length,
-                format!("the name `{}` is reserved for the rate of `{}`", dot_name(&t.name), t.name),
-            ));
+        for derived in [dot_name(&t.name), ddot_name(&t.name)] {
+            if params.contains(&derived) || gait.time.iter().any(|(n, _)| *n == derived) {
+                return Err(CodegenError::at(
+                    &gait.length,
+                    format!("the name `{derived}` is reserved for a time derivative of `{}`", t.name),
+                ));
+            }
         }
     }
 
@@ -259,6 +282,19 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         let mut out = Atom::num(0);
         for src in &sources {
             out += d(e, &src.name, loc)? * var(&src.rate);
+        }
+        Ok(out.expand())
+    };
+    // d/dt of an expression in the sources and their rates (linear in the rates):
+    // through the sources, and through the rates into the second derivatives
+    // (the phase has none: ṡ = omega0 is constant)
+    let accel_of = |e: &Atom, loc: &crate::error::Located<String>| -> Result<Atom, CodegenError> {
+        let mut out = Atom::num(0);
+        for src in &sources {
+            out += d(e, &src.name, loc)? * var(&src.rate);
+            if src.name != PHASE {
+                out += d(e, &src.rate, loc)? * var(&ddot_name(&src.name));
+            }
         }
         Ok(out.expand())
     };
@@ -309,11 +345,13 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
                 }
                 previous_end = Some((at(&px, &len), at(&pz, &len)));
                 let pdot = Vec2 { x: rate_of(&px, &seg.x)?, z: rate_of(&pz, &seg.z)? };
+                let pddot = Vec2 { x: accel_of(&pdot.x, &seg.x)?, z: accel_of(&pdot.z, &seg.z)? };
+                let tangent_dot = Vec2 { x: d(&pdot.x, ARC, &seg.x)?, z: d(&pdot.z, ARC, &seg.z)? };
                 let p = Vec2 { x: px, z: pz };
                 let pre = if segments.len() == 1 { String::new() } else { format!("segment {}: ", i + 1) };
                 kinematics.push((format!("{pre}x'"), p.x.clone()));
                 kinematics.push((format!("{pre}z'"), p.z.clone()));
-                pieces.push(Piece { p, tangent: Vec2 { x: sx, z: sz }, pdot, length: len });
+                pieces.push(Piece { p, tangent: Vec2 { x: sx, z: sz }, pdot, pddot, tangent_dot, length: len });
             }
             (pieces, false)
         }
@@ -323,7 +361,8 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             let phi1 = d(&phi, ARC, loc)?;
             let affine = !uses_phase && d(&phi1, ARC, loc)?.is_zero();
             if affine {
-                let (piece, bw) = affine_tangent(&phi, &phi1, &a, &c, &length, loc, &rate_of, &mut kinematics)?;
+                let (piece, bw) =
+                    affine_tangent(&phi, &phi1, &a, &c, &length, loc, &rate_of, &accel_of, &mut kinematics)?;
                 bandwidth = Some(bw);
                 (vec![piece], true)
             } else {
@@ -356,6 +395,26 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         (force_density, force_tip, moment_density, moment_tip)
     };
     let per_piece: Vec<_> = pieces.iter().map(integrands).collect();
+    // the instantaneous force and moment (×2/m), nothing averaged:
+    // f = −m (∂t(w n) + w1 J (w n)), ∂t(w n) = ẇ n + w ṅ,
+    // ẇ = <p̈ + ẇ1 J p + w1 J ṗ + v̇ e_z, n> + <V, ṅ>; the tip terms as above
+    let w1dot = var(TURN_RATE);
+    let vdot = var(SPEED_RATE);
+    let instant = |pc: &Piece| {
+        let (p, tangent, pdot, pddot) = (&pc.p, &pc.tangent, &pc.pdot, &pc.pddot);
+        let n = Vec2 { x: tangent.z.clone(), z: -&tangent.x };
+        let ndot = Vec2 { x: pc.tangent_dot.z.clone(), z: -&pc.tangent_dot.x };
+        let jp = Vec2 { x: -&p.z, z: p.x.clone() };
+        let jpdot = Vec2 { x: -&pdot.z, z: pdot.x.clone() };
+        let velocity = Vec2 { x: &pdot.x + &w1 * &jp.x, z: &pdot.z + &w1 * &jp.z + &v };
+        let w = dot(&velocity, &n);
+        let wdot =
+            dot(pddot, &n) + &w1dot * dot(&jp, &n) + &w1 * dot(&jpdot, &n) + &vdot * &n.z + dot(&velocity, &ndot);
+        let force_density = -(&two * (&wdot * &n.z + &w * &ndot.z + &w1 * &w * &n.x));
+        let moment_density = -(&two * (&wdot * cross(p, &n) + &w * cross(p, &ndot) + &w1 * &w * dot(p, &n)));
+        (force_density, moment_density)
+    };
+    let instant_per_piece: Vec<_> = pieces.iter().map(instant).collect();
 
     // h(q) q̇ averages to zero for a time function q (∮ h dq over its closed path),
     // not for the phase: ∫ h(s) ṡ dt = ∫_0^{2π} h(s) ds
@@ -423,6 +482,37 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             out.push(Coefficient { density, pointwise, constant });
         }
     }
+    // the instantaneous coefficients: the same tip terms, the densities above, no
+    // exact derivative dropped, no drag or damping
+    let mut instant_force = Vec::new();
+    let mut instant_moment = Vec::new();
+    for (eq, out) in [(0usize, &mut instant_force), (1usize, &mut instant_moment)] {
+        let tip = if eq == 0 { &per_piece[last].1 } else { &per_piece[last].3 };
+        let tip_c = by_monomial_with_rates(&tip.expand());
+        let dens_c: Vec<Vec<Atom>> = instant_per_piece
+            .iter()
+            .map(|ig| by_monomial_with_rates(&(if eq == 0 { &ig.0 } else { &ig.1 }).expand()))
+            .collect();
+        for k in 0..8 {
+            let mut pointwise = reduce_trig(&to_tip(&tip_c[k]).expand());
+            let mut density = Atom::num(0);
+            for (pc, dc) in pieces.iter().zip(&dens_c) {
+                let d = reduce_trig(&dc[k]);
+                if !needs_gauss && is_polynomial_in_arc(&d) {
+                    pointwise = reduce_trig(&(pointwise + integrate_polynomial(&d, &pc.length)?).expand());
+                } else if pieces.len() == 1 {
+                    density = d;
+                } else {
+                    return Err(CodegenError::at(
+                        &gait.length,
+                        "a piecewise centreline must be polynomial in `a` on every segment (its integrals are done in closed form)",
+                    ));
+                }
+            }
+            out.push(Coefficient { density, pointwise, constant: Atom::num(0) });
+        }
+    }
+
     // Quarter-period symmetry: if every time function depends on s only through
     // sin s (and no centreline expression on s itself), then s → π − s leaves
     // them unchanged and reverses every rate, so a term of odd total degree in the
@@ -443,15 +533,20 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
 
     let needs_gauss = force.iter().chain(moment.iter()).any(|c| !c.density.is_zero());
     // a nested tail keeps only the integrals the coefficients use
-    if let Some(tail) = &mut nested {
+    let prune = |tail: &NestedTail, coefs: &[&Coefficient]| {
         let used = |name: &str| {
-            force.iter().chain(moment.iter()).any(|c| {
+            coefs.iter().any(|c| {
                 symbols::mentions(c.density.as_view(), name)
                     || symbols::mentions(c.pointwise.as_view(), &format!("{name}_tip"))
             })
         };
-        tail.integrals.retain(|(n, _)| used(n));
-    }
+        let mut t = tail.clone();
+        t.integrals.retain(|(n, _)| used(n));
+        t
+    };
+    let instant_nested =
+        nested.as_ref().map(|t| prune(t, &instant_force.iter().chain(instant_moment.iter()).collect::<Vec<_>>()));
+    let nested = nested.as_ref().map(|t| prune(t, &force.iter().chain(moment.iter()).collect::<Vec<_>>()));
 
     Ok(Derivation {
         length,
@@ -465,6 +560,9 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         bandwidth,
         sources,
         nested,
+        instant_force,
+        instant_moment,
+        instant_nested,
     })
 }
 
@@ -483,6 +581,7 @@ fn affine_tangent(
     length: &Atom,
     loc: &crate::error::Located<String>,
     rate_of: &RateOf<'_>,
+    accel_of: &RateOf<'_>,
     kinematics: &mut Vec<(String, Atom)>,
 ) -> Result<(Piece, Bandwidth), CodegenError> {
     let phi0 = phi.replace(a.to_pattern()).with(Atom::num(0).to_pattern()).expand();
@@ -507,6 +606,27 @@ fn affine_tangent(
     let a2 = a * a;
     let pdx = (&phi0dot * a * &k0c + &phi1dot * &a2 * &k1c).expand();
     let pdz = (&phi0dot * a * &k0s + &phi1dot * &a2 * &k1s).expand();
+    // p̈ = ∫_0^a [φ̈ (cos φ, sin φ) + φ̇² (−sin φ, cos φ)] da', φ̇ = φ0̇ + φ1̇ a', the
+    // second moment through C2, S2
+    let (c2, s2) = (f("chc2"), f("chs2"));
+    let k2c = &cos0 * &c2 - &sin0 * &s2;
+    let k2s = &sin0 * &c2 + &cos0 * &s2;
+    let phi0ddot = accel_of(&phi0dot, loc)?;
+    let phi1ddot = accel_of(&phi1dot, loc)?;
+    let a3 = &a2 * a;
+    let two = Atom::num(2);
+    let sq0 = &phi0dot * &phi0dot;
+    let cross01 = &two * &phi0dot * &phi1dot;
+    let sq1 = &phi1dot * &phi1dot;
+    let pddx = (&phi0ddot * a * &k0c + &phi1ddot * &a2 * &k1c
+        - (&sq0 * a * &k0s + &cross01 * &a2 * &k1s + &sq1 * &a3 * &k2s))
+        .expand();
+    let pddz =
+        (&phi0ddot * a * &k0s + &phi1ddot * &a2 * &k1s + (&sq0 * a * &k0c + &cross01 * &a2 * &k1c + &sq1 * &a3 * &k2c))
+            .expand();
+    // ṡ = φ̇ (cos φ, sin φ) = φ̇ (−s_z, s_x)
+    let phidot = &phi0dot + &phi1dot * a;
+    let tangent_dot = Vec2 { x: (-(&phidot * &sz)).expand(), z: (&phidot * &sx).expand() };
     let inv_omega0 = Atom::num(1) / var(symbols::OMEGA0);
     let bandwidth = Bandwidth::Affine {
         arc: (phi1 * length).expand(),
@@ -522,6 +642,8 @@ fn affine_tangent(
         p: Vec2 { x: px, z: pz },
         tangent: Vec2 { x: sx, z: sz },
         pdot: Vec2 { x: pdx, z: pdz },
+        pddot: Vec2 { x: pddx, z: pddz },
+        tangent_dot,
         length: length.clone(),
     };
     Ok((piece, bandwidth))
@@ -544,6 +666,8 @@ fn nested_tangent(
     let mut with_g = Vec::new();
     let mut bw_sources = Vec::new();
     let (mut pdx, mut pdz) = (Atom::num(0), Atom::num(0));
+    let (mut pddx, mut pddz) = (Atom::num(0), Atom::num(0));
+    let mut phidot = Atom::num(0);
     for src in sources {
         let g = d(phi, &src.name, loc)?;
         if g.is_zero() {
@@ -554,15 +678,37 @@ fn nested_tangent(
         integrals.push((node_symbol(&uz, false), (&g * &sin_phi).expand()));
         pdx += var(&src.rate) * node(&ux);
         pdz += var(&src.rate) * node(&uz);
+        if src.name != PHASE {
+            pddx += var(&ddot_name(&src.name)) * node(&ux);
+            pddz += var(&ddot_name(&src.name)) * node(&uz);
+        }
+        phidot += var(&src.rate) * &g;
         let dg = d(&g, ARC, loc)?;
         let ddg = d(&dg, ARC, loc)?;
         bw_sources.push((dg, ddg));
         with_g.push((src.clone(), g));
     }
+    // p̈ = Σ_r r̈ U^(r) + Σ_{r,r'} ṙ ṙ' V^(r r'), V^(r r') = ∫ (∂²φ/∂r∂r' (cos, sin) + ∂φ/∂r ∂φ/∂r' (−sin, cos)):
+    // the second-order integrals, used only by the instantaneous force
+    for (i, (ri, gi)) in with_g.iter().enumerate() {
+        for (rj, gj) in with_g.iter().skip(i) {
+            let h = d(gi, &rj.name, loc)?;
+            let prod = gi * gj;
+            let (vx, vz) = (format!("vx_{}_{}", ri.name, rj.name), format!("vz_{}_{}", ri.name, rj.name));
+            integrals.push((node_symbol(&vx, false), (&h * &cos_phi - &prod * &sin_phi).expand()));
+            integrals.push((node_symbol(&vz, false), (&h * &sin_phi + &prod * &cos_phi).expand()));
+            let weight = if ri.name == rj.name { Atom::num(1) } else { Atom::num(2) };
+            pddx += &weight * var(&ri.rate) * var(&rj.rate) * node(&vx);
+            pddz += &weight * var(&ri.rate) * var(&rj.rate) * node(&vz);
+        }
+    }
     let piece = Piece {
         p: Vec2 { x: node("ix"), z: -c - node("iz") },
         tangent: Vec2 { x: node("sin"), z: -node("cos") },
         pdot: Vec2 { x: pdx, z: pdz },
+        pddot: Vec2 { x: pddx.expand(), z: pddz.expand() },
+        // ṡ = φ̇ (cos φ, sin φ), φ̇ at the node kept as its own symbol
+        tangent_dot: Vec2 { x: (node("phidot") * node("cos")).expand(), z: (node("phidot") * node("sin")).expand() },
         length: length.clone(),
     };
     let inv_omega0 = Atom::num(1) / var(symbols::OMEGA0);
@@ -578,7 +724,7 @@ fn nested_tangent(
         kinematics
             .push((format!("\\partial\\varphi/\\partial {}", crate::latex::symbol_latex(&src.name, &[])), g.clone()));
     }
-    let tail = NestedTail { phi: phi.clone(), phi_tip, sources: with_g, integrals };
+    let tail = NestedTail { phi: phi.clone(), phi_tip, phidot: phidot.expand(), sources: with_g, integrals };
     Ok((piece, tail, bandwidth))
 }
 
@@ -761,6 +907,32 @@ fn by_monomial(e: &Atom) -> Vec<Atom> {
         };
         out[idx] = &out[idx] + rest;
     }
+    out
+}
+
+/// Coefficients of `1, w1, w1², v, w1 v, v², v̇, ẇ1` of an expanded expression
+/// quadratic in `(w1, v)` and linear in `(v̇, ẇ1)` (which appear only alone).
+fn by_monomial_with_rates(e: &Atom) -> Vec<Atom> {
+    let mut plain = Atom::num(0);
+    let mut rates = [Atom::num(0), Atom::num(0)];
+    for term in symbols::terms(e.as_view()) {
+        let mut which = None;
+        for (k, name) in [SPEED_RATE, TURN_RATE].iter().enumerate() {
+            if let Some((1, rest)) = split_power(term, name) {
+                assert!(
+                    !symbols::mentions(rest.as_view(), TURN) && !symbols::mentions(rest.as_view(), SPEED),
+                    "internal: the accelerations multiply kinematics only"
+                );
+                which = Some((k, rest));
+            }
+        }
+        match which {
+            Some((k, rest)) => rates[k] = &rates[k] + rest,
+            None => plain = &plain + term.to_owned(),
+        }
+    }
+    let mut out = by_monomial(&plain);
+    out.extend(rates);
     out
 }
 

@@ -9,10 +9,10 @@ use quote::quote;
 use symbolica::atom::{AtomCore, AtomView};
 use symbolica::coefficient::CoefficientView;
 
-use crate::derive::{Bandwidth, Derivation};
+use crate::derive::{Bandwidth, Coefficient, Derivation, NestedTail};
 use crate::gait::Gait;
 use crate::quadrature;
-use crate::symbols::{dot_name, ARC, CHORD_FUNCTIONS, OMEGA0, PHASE, SINC_FUNCTIONS};
+use crate::symbols::{ddot_name, dot_name, ARC, CHORD2_FUNCTIONS, CHORD_FUNCTIONS, OMEGA0, PHASE, SINC_FUNCTIONS};
 
 /// Scope of a value: where in the loop nest it can first be computed. `Tip`,
 /// `Node` and `Arc` are siblings inside a time node (a value never combines two
@@ -54,6 +54,7 @@ enum Node {
     Sqrt(usize),
     Call(&'static str, usize),
     Chord(usize),
+    Chord2(usize),
     Sinc(usize),
     Field(usize, &'static str),
 }
@@ -117,6 +118,10 @@ impl Dag {
                 let arg = self.add_atom(f.get(0));
                 if let Some((_, field)) = CHORD_FUNCTIONS.iter().find(|(n, _)| *n == name) {
                     let ch = self.combine(Node::Chord(arg), &[arg]);
+                    return self.combine(Node::Field(ch, field), &[ch]);
+                }
+                if let Some((_, field)) = CHORD2_FUNCTIONS.iter().find(|(n, _)| *n == name) {
+                    let ch = self.combine(Node::Chord2(arg), &[arg]);
                     return self.combine(Node::Field(ch, field), &[ch]);
                 }
                 if let Some((_, field)) = SINC_FUNCTIONS.iter().find(|(n, _)| *n == name) {
@@ -414,6 +419,10 @@ impl<'d> Emitter<'d> {
                 let arg = self.bare(*a);
                 quote!(crate::special::chord(#arg))
             }
+            Node::Chord2(a) => {
+                let arg = self.bare(*a);
+                quote!(crate::special::chord2(#arg))
+            }
             Node::Sinc(a) => {
                 let arg = self.bare(*a);
                 quote!(crate::special::sinc(#arg))
@@ -471,10 +480,13 @@ fn base_dag(gait: &Gait, der: &Derivation) -> (Dag, Vec<Ident>, Vec<usize>) {
     for tf in &der.time {
         let v = dag.add_atom(tf.value.as_view());
         let r = dag.add_atom(tf.rate.as_view());
+        let acc = dag.add_atom(tf.accel.as_view());
         dag.alias(&tf.name, v);
         dag.alias(&dot_name(&tf.name), r);
+        dag.alias(&ddot_name(&tf.name), acc);
         time_roots.push(v);
         time_roots.push(r);
+        time_roots.push(acc);
     }
     (dag, param_idents, time_roots)
 }
@@ -497,7 +509,13 @@ fn children(node: &Node) -> Vec<usize> {
     match node {
         Node::Const(_) | Node::Input(_) => vec![],
         Node::Add(c) | Node::Mul(c) => c.clone(),
-        Node::Powi(b, _) | Node::Sqrt(b) | Node::Call(_, b) | Node::Chord(b) | Node::Sinc(b) | Node::Field(b, _) => {
+        Node::Powi(b, _)
+        | Node::Sqrt(b)
+        | Node::Call(_, b)
+        | Node::Chord(b)
+        | Node::Chord2(b)
+        | Node::Sinc(b)
+        | Node::Field(b, _) => {
             vec![*b]
         }
     }
@@ -698,11 +716,13 @@ struct NestedDag {
     /// `sin φ`, `cos φ` at a prelude node.
     sin_phi: usize,
     cos_phi: usize,
+    /// `φ̇` at a prelude node, where the coefficients use it (`tail_phidot`).
+    phidot: Option<usize>,
 }
 
 impl NestedDag {
     fn roots(&self) -> Vec<usize> {
-        self.integrands.iter().copied().chain([self.sin_phi, self.cos_phi]).collect()
+        self.integrands.iter().copied().chain([self.sin_phi, self.cos_phi]).chain(self.phidot).collect()
     }
 }
 
@@ -710,7 +730,7 @@ impl NestedDag {
 /// integrals and `sin φ`, `cos φ` as inputs of the density loop (read from the
 /// prelude's arrays) and, with `_tip`, of the tip terms (the integrals over the
 /// whole tail, and the angle at `a = L`).
-fn nested_dag(dag: &mut Dag, tail: &crate::derive::NestedTail) -> NestedDag {
+fn nested_dag(dag: &mut Dag, tail: &crate::derive::NestedTail, uses_phidot: bool) -> NestedDag {
     dag.input(ARC, "a", Scope::Arc0);
     let mut names = Vec::new();
     let mut integrands = Vec::new();
@@ -730,7 +750,11 @@ fn nested_dag(dag: &mut Dag, tail: &crate::derive::NestedTail) -> NestedDag {
     let cos_tip = dag.add_atom(tail.phi_tip.cos().as_view());
     dag.alias("tail_sin_tip", sin_tip);
     dag.alias("tail_cos_tip", cos_tip);
-    NestedDag { names, integrands, sin_phi, cos_phi }
+    let phidot = uses_phidot.then(|| {
+        dag.input("tail_phidot", "tail_phidot", Scope::Arc);
+        dag.add_atom(tail.phidot.as_view())
+    });
+    NestedDag { names, integrands, sin_phi, cos_phi, phidot }
 }
 
 /// The scratch arrays and the body of a time node of a nested tail: the prelude
@@ -742,16 +766,15 @@ fn nested_loop(
     em: &Emitter<'_>,
     needed: &[bool],
     tail: &NestedDag,
-    time_acc: &TokenStream,
-    arc_acc: &TokenStream,
-    dens_to_acc: &TokenStream,
+    (time_acc, arc_acc, dens_to_acc): (&TokenStream, &TokenStream, &TokenStream),
+    nout: &Literal,
 ) -> (TokenStream, TokenStream) {
     let nf = Literal::usize_unsuffixed(tail.names.len());
     // what depends on the node but not on time: computed once per node, kept in `pre`
     // (a structure of special functions is kept by its fields)
     let kept: Vec<usize> = (0..needed.len())
         .filter(|&i| needed[i] && em.bound[i] && em.dag.scope[i] == Scope::Arc0)
-        .filter(|&i| !matches!(em.dag.nodes[i], Node::Chord(_) | Node::Sinc(_)))
+        .filter(|&i| !matches!(em.dag.nodes[i], Node::Chord(_) | Node::Chord2(_) | Node::Sinc(_)))
         .collect();
     let npre = Literal::usize_unsuffixed(kept.len());
     let arc0_lets = em.lets(Scope::Arc0, needed);
@@ -775,6 +798,17 @@ fn nested_loop(
         })
         .collect();
     let (sp, cp) = (em.bare(tail.sin_phi), em.bare(tail.cos_phi));
+    let (phidot_store, phidot_load, phidot_scratch) = match tail.phidot {
+        Some(pd) => {
+            let e = em.bare(pd);
+            (
+                quote!(phidot[node] = #e;),
+                quote!(let tail_phidot = phidot[i];),
+                quote!(let mut phidot = vec![0.0f64; n];),
+            )
+        }
+        None => (quote!(), quote!(), quote!()),
+    };
     let mut tip_inputs = TokenStream::new();
     let mut arc_inputs = TokenStream::new();
     for (k, name) in tail.names.iter().enumerate() {
@@ -796,6 +830,7 @@ fn nested_loop(
         let mut q = vec![0.0f64; #nf * n];
         let mut sphi = vec![0.0f64; n];
         let mut cphi = vec![0.0f64; n];
+        #phidot_scratch
         let mut pre = vec![0.0f64; #npre * n];
         for node in 0..n {
             let a = length * gauss.node[node];
@@ -811,17 +846,19 @@ fn nested_loop(
             #(#stores)*
             sphi[node] = #sp;
             cphi[node] = #cp;
+            #phidot_store
         }
         crate::quadrature::cumulate::<#nf>(&f, &mut q, cumulative, gauss.weight, (m, panels, panel, length));
         #tip_inputs
         #tip_lets
         #time_acc
-        let mut dens = [0.0f64; 12];
+        let mut dens = [0.0f64; #nout];
         for i in 0..n {
             let w = gauss.weight[i];
             #arc_inputs
             let tail_sin = sphi[i];
             let tail_cos = cphi[i];
+            #phidot_load
             #arc_lets
             #arc_acc
         }
@@ -845,26 +882,38 @@ pub struct EmitInput<'a> {
     pub header: Vec<String>,
 }
 
-/// Emit the Rust module for a gait, formatted by prettyplease.
-pub fn emit(input: &EmitInput<'_>) -> String {
-    let gait = input.gait;
-    let der = input.derivation;
+/// One emitted sum over the time rule (and the tail rule) of a list of
+/// coefficients: `coefficients_with` (the averaged balance) or
+/// `instantaneous_with` (the instantaneous force and moment, weighted by the rule).
+struct SumSpec<'a> {
+    coefs: Vec<&'a Coefficient>,
+    nested: Option<&'a NestedTail>,
+    name: &'static str,
+    doc: String,
+}
+
+/// The emitted function of `spec`, and whether it integrates over the tail numerically.
+fn sum_function(gait: &Gait, der: &Derivation, spec: &SumSpec<'_>) -> (TokenStream, bool) {
     let (mut dag, param_idents, time_roots) = base_dag(gait, der);
     // a nested tail: its angle at the prelude's nodes, its integrals' values in the
     // density loop and at the tip
-    let tail = match &der.nested {
+    let tail = match spec.nested {
         None => {
             dag.input(ARC, "a", Scope::Arc);
             None
         }
-        Some(t) => Some(nested_dag(&mut dag, t)),
+        Some(t) => {
+            let uses = spec.coefs.iter().any(|c| crate::symbols::mentions(c.density.as_view(), "tail_phidot"));
+            Some(nested_dag(&mut dag, t, uses))
+        }
     };
 
-    let coefs: Vec<_> = der.force.iter().chain(der.moment.iter()).collect();
+    let coefs = &spec.coefs;
+    let nout = Literal::usize_unsuffixed(coefs.len());
     let mut pointwise = Vec::new();
     let mut density = Vec::new();
     let mut constant = Vec::new();
-    for c in &coefs {
+    for c in coefs {
         pointwise.push((!c.pointwise.is_zero()).then(|| dag.add_atom(c.pointwise.as_view())));
         density.push((!c.density.is_zero()).then(|| dag.add_atom(c.density.as_view())));
         constant.push((!c.constant.is_zero()).then(|| dag.add_atom(c.constant.as_view())));
@@ -901,7 +950,8 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         if trivial || !needed[i] {
             continue;
         }
-        let expensive = matches!(node, Node::Chord(_) | Node::Sinc(_) | Node::Call(..) | Node::Sqrt(_));
+        let expensive =
+            matches!(node, Node::Chord(_) | Node::Chord2(_) | Node::Sinc(_) | Node::Call(..) | Node::Sqrt(_));
         bound[i] = uses[i] > 1 || expensive;
     }
     // bind every node whose parent lives in a deeper scope (loop-invariant hoisting)
@@ -927,8 +977,6 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     }
     let em = Emitter { dag: &dag, bound };
 
-    let nparams = gait.parameters.len();
-    let nparams_lit = Literal::usize_unsuffixed(nparams);
     let param_lets = em.lets(Scope::Params, &needed);
     let time_lets = em.lets(Scope::Time, &needed);
     let arc_lets = em.lets(Scope::Arc, &needed);
@@ -962,12 +1010,12 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     let length_expr = em.bare(length);
     let needs_gauss = density.iter().any(|d| d.is_some());
     let (scratch, arc_loop) = match &tail {
-        Some(t) => nested_loop(&em, &needed, t, &time_acc, &arc_acc, &dens_to_acc),
+        Some(t) => nested_loop(&em, &needed, t, (&time_acc, &arc_acc, &dens_to_acc), &nout),
         None if needs_gauss => (
             quote!(),
             quote! {
                 #time_acc
-                let mut dens = [0.0f64; 12];
+                let mut dens = [0.0f64; #nout];
                 for (&xi, &w) in gauss.node.iter().zip(gauss.weight.iter()) {
                     let a = length * xi;
                     #arc_lets
@@ -979,6 +1027,74 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         ),
         None => (quote!(), time_acc.clone()),
     };
+    let gauss_arg = if needs_gauss { quote!(gauss) } else { quote!(_gauss) };
+    let (derived_lets, time_inputs) = input_lets(&dag, &needed, quote!(time));
+    let (name, doc) = (ident(spec.name), &spec.doc);
+    let finish = if const_acc.is_empty() {
+        quote!(acc)
+    } else {
+        quote! {
+            let mut out = acc;
+            #const_acc
+            out
+        }
+    };
+    let code = quote! {
+        #[doc = #doc]
+        #[allow(non_snake_case, unused_variables, clippy::all)]
+        pub fn #name(x: &[f64; NPARAMS], time: &PeriodicRule<'_>, #gauss_arg: &GaussRule<'_>) -> [f64; #nout] {
+            let [#(#param_idents),*] = *x;
+            #derived_lets
+            #param_lets
+            let length = #length_expr;
+            #scratch
+            let mut acc = [0.0f64; #nout];
+            for j in 0..time.phase.len() {
+                let wt = time.weight[j];
+                #time_inputs
+                #time_lets
+                #arc_loop
+            }
+            #finish
+        }
+    };
+    (code, needs_gauss)
+}
+
+/// Emit the Rust module for a gait, formatted by prettyplease.
+pub fn emit(input: &EmitInput<'_>) -> String {
+    let gait = input.gait;
+    let der = input.derivation;
+    let name = &gait.name;
+    let doc_fn = format!(
+        "The 12 balance coefficients `[a0..a5, A0..A5]` of the `{name}` gait (paper normalisation: both equations \
+         multiplied by 2/m; monomials 1, w1, w1², v, w1·v, v²), from parameters in declaration order, with \
+         the given quadrature rules (a folded time rule only if `TIME_FOLDED`)."
+    );
+    let averaged = SumSpec {
+        coefs: der.force.iter().chain(der.moment.iter()).collect(),
+        nested: der.nested.as_ref(),
+        name: "coefficients_with",
+        doc: doc_fn,
+    };
+    let (coefficients_with_fn, needs_gauss) = sum_function(gait, der, &averaged);
+    let instant = SumSpec {
+        coefs: der.instant_force.iter().chain(der.instant_moment.iter()).collect(),
+        nested: der.instant_nested.as_ref(),
+        name: "instantaneous_with",
+        doc: format!(
+            "The instantaneous force along the heading and moment about O′ of the `{name}` gait, `(2/m)·F` and \
+             `(2/m)·τ` (tail only: no drag, no damping), as the 16 coefficients `[c0..c7, C0..C7]` of \
+             1, w1, w1², v, w1·v, v², dv/dt, dw1/dt, summed over the time rule with its weights: a rule of one \
+             node of weight 1 at phase s gives the values at s, a periodic rule their average over a beat \
+             (never folded). Nothing is dropped as an exact derivative."
+        ),
+    };
+    let (instantaneous_with_fn, instant_gauss) = sum_function(gait, der, &instant);
+    let needs_gauss = needs_gauss || instant_gauss;
+
+    let nparams = gait.parameters.len();
+    let nparams_lit = Literal::usize_unsuffixed(nparams);
 
     // rules as constants
     let folded = der.time_symmetric;
@@ -997,15 +1113,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         (0, vec![], vec![])
     };
     let na_lit = Literal::usize_unsuffixed(na);
-    let gauss_arg = if needs_gauss { quote!(gauss) } else { quote!(_gauss) };
-    let (derived_lets, time_inputs) = input_lets(&dag, &needed, quote!(time));
 
-    let name = &gait.name;
-    let doc_fn = format!(
-        "The 12 balance coefficients `[a0..a5, A0..A5]` of the `{name}` gait (paper normalisation: both equations \
-         multiplied by 2/m; monomials 1, w1, w1², v, w1·v, v²), from parameters in declaration order, with \
-         the given quadrature rules (a folded time rule only if `TIME_FOLDED`)."
-    );
     let doc_default = format!(
         "The 12 balance coefficients of the `{name}` gait with the built-in rules \
          ({} time nodes{}{}).",
@@ -1096,6 +1204,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             nested: NESTED,
             coefficients: coefficients_dyn,
             coefficients_with: coefficients_with_dyn,
+            instantaneous_with: instantaneous_with_dyn,
             bandwidths: #bandwidth_field,
         };
 
@@ -1107,6 +1216,11 @@ pub fn emit(input: &EmitInput<'_>) -> String {
         fn coefficients_with_dyn(x: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 12] {
             let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
             coefficients_with(x, time, gauss)
+        }
+
+        fn instantaneous_with_dyn(x: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 16] {
+            let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
+            instantaneous_with(x, time, gauss)
         }
 
         /// Number of parameters of this gait.
@@ -1136,25 +1250,9 @@ pub fn emit(input: &EmitInput<'_>) -> String {
 
         #bandwidth_fn
 
-        #[doc = #doc_fn]
-        #[allow(non_snake_case, unused_variables, clippy::all)]
-        pub fn coefficients_with(x: &[f64; NPARAMS], time: &PeriodicRule<'_>, #gauss_arg: &GaussRule<'_>) -> [f64; 12] {
-            let [#(#param_idents),*] = *x;
-            #derived_lets
-            #param_lets
-            let length = #length_expr;
-            #scratch
-            let mut acc = [0.0f64; 12];
-            for j in 0..time.phase.len() {
-                let wt = time.weight[j];
-                #time_inputs
-                #time_lets
-                #arc_loop
-            }
-            let mut out = acc;
-            #const_acc
-            out
-        }
+        #coefficients_with_fn
+
+        #instantaneous_with_fn
     };
     let syntax: syn::File = match syn::parse2(file.clone()) {
         Ok(f) => f,

@@ -99,6 +99,8 @@ pub fn to_latex(v: AtomView<'_>, rates: &[String]) -> String {
                 "chs0" => "S_0".to_string(),
                 "chc1" => "C_1".to_string(),
                 "chs1" => "S_1".to_string(),
+                "chc2" => "C_2".to_string(),
+                "chs2" => "S_2".to_string(),
                 "sinc" => "\\operatorname{sinc}".to_string(),
                 "sinc1" => "\\operatorname{sinc}'".to_string(),
                 "sinc2" => "\\operatorname{sinc}''".to_string(),

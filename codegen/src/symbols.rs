@@ -31,6 +31,10 @@ pub const OMEGA0: &str = "omega0";
 pub const CHORD_FUNCTIONS: &[(&str, &str)] =
     &[("chsin", "sin"), ("chcos", "cos"), ("chc0", "c0"), ("chs0", "s0"), ("chc1", "c1"), ("chs1", "s1")];
 
+/// The second moments `C2, S2` of the chord (`special::chord2`), needed only by the
+/// accelerations of the instantaneous force. `(name, field of special::Chord2)`.
+pub const CHORD2_FUNCTIONS: &[(&str, &str)] = &[("chc2", "c2"), ("chs2", "s2")];
+
 /// `sinc x = sin x / x` and its derivatives (`special::sinc` of the runtime
 /// library): gait expressions may call `sinc`; the others appear only from
 /// [`derivative`]. `(name, field of special::Sinc)`.
@@ -40,6 +44,16 @@ pub const SINC_FUNCTIONS: &[(&str, &str)] = &[("sinc", "f"), ("sinc1", "d1"), ("
 pub fn dot_name(q: &str) -> String {
     format!("{q}dot")
 }
+
+/// Name of the second-time-derivative symbol of time function `q`.
+pub fn ddot_name(q: &str) -> String {
+    format!("{q}ddot")
+}
+
+/// The symbol of `dv/dt` in the instantaneous force and moment.
+pub const SPEED_RATE: &str = "vdot";
+/// The symbol of `dw1/dt` in the instantaneous force and moment.
+pub const TURN_RATE: &str = "w1dot";
 
 /// The atom of a plain symbol in the `gait` namespace.
 pub fn var(name: &str) -> Atom {

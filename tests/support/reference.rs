@@ -207,14 +207,79 @@ fn tangent_angle(body: &Body, a: Out, inner: &[(f64, f64)], phi: impl Fn(Out) ->
     (a * x, k(-body.c) + a * z)
 }
 
-/// The 12 coefficients `[a0..a5, A0..A5]` in the paper's normalisation.
-pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
-    let w1 = In::var1(cfg.w1);
-    let v = In::var2(0.0);
+/// The tail's force along the heading and moment about O′ at time `tj` on the
+/// circle (eq. 5, constant ω1 and v), divided by m, in the body frame, as jets in
+/// (ω1, v); `ga` the tail rule, `inner` the rule of the centreline's integral.
+fn body_frame_at(
+    tail: &Tail,
+    body: &Body,
+    tj: f64,
+    (w1, v): (In, In),
+    ga: &[(f64, f64)],
+    inner: &[(f64, f64)],
+) -> (In, In) {
     let r = v / w1;
-    let m = PI * body.rho * body.b * body.b / 4.0;
     let l = tail.length();
-    let t0 = 1.0 / body.f;
+    let t = Out::var2(In::cst(tj));
+    let alpha = Out::constant(w1) * t;
+    let (sa, ca) = sc(alpha);
+    let (sa0, ca0) = (sa.v, ca.v);
+    // state at one point a of the tail: inertial X, Z jets and body-frame x', z'
+    let point = |aval: f64| {
+        let a = Out::var1(In::cst(aval));
+        let (xp, zp) = centreline(tail, body, a, t, inner);
+        let x = Out::constant(r) * ca + ca * xp - sa * zp;
+        let z = Out::constant(r) * sa + sa * xp + ca * zp;
+        (x, z, xp.v, zp.v)
+    };
+    // eqs. 3-4 and the pieces of eq. 1, 2 (all divided by m)
+    let kinematics = |x: Out, z: Out| {
+        let (xa, za, xt, zt, xat, zat, xtt, ztt) = (x.d1, z.d1, x.d2, z.d2, x.d12, z.d12, x.d22, z.d22);
+        let it = (-xa, -za);
+        let inn = (za, -xa);
+        let u = xt * it.0 + zt * it.1;
+        let w = xt * inn.0 + zt * inn.1;
+        let wt = xtt * za + xt * zat - ztt * xa - zt * xat;
+        let int = (zat, -xat);
+        (it, inn, u, w, wt, int)
+    };
+    let mut fx = In::cst(0.0);
+    let mut fz = In::cst(0.0);
+    let mut tau = In::cst(0.0);
+    for &(aval, wl) in ga {
+        let (x, z, xb, zb) = point(aval);
+        let (_, inn, _, w, wt, int) = kinematics(x, z);
+        // f/m = -d/dt (w i_n)
+        let fxa = -(wt * inn.0 + w * int.0);
+        let fza = -(wt * inn.1 + w * int.1);
+        let wl = In::cst(wl);
+        fx = fx + fxa * wl;
+        fz = fz + fza * wl;
+        // eq. 7 and 12: body-frame density and its moment about O'
+        let fxb = ca0 * fxa + sa0 * fza;
+        let fzb = -sa0 * fxa + ca0 * fza;
+        tau = tau + (fzb * xb - fxb * zb) * wl;
+    }
+    // eq. 2 at the tip
+    let (x, z, xb, zb) = point(l);
+    let (it, inn, u, w, _, _) = kinematics(x, z);
+    let half = In::cst(0.5);
+    let flx = half * w * w * it.0 - u * w * inn.0;
+    let flz = half * w * w * it.1 - u * w * inn.1;
+    let flxb = ca0 * flx + sa0 * flz;
+    let flzb = -sa0 * flx + ca0 * flz;
+    tau = tau + flzb * xb - flxb * zb;
+    // eq. 9: the total force in the body frame
+    let fzb_total = -sa0 * (fx + flx) + ca0 * (fz + flz);
+    (fzb_total, tau)
+}
+
+/// A quadrature rule as (node, weight) pairs.
+type Rule = Vec<(f64, f64)>;
+
+/// The tail rule on the smooth pieces of the tail and the inner rule.
+fn rules(tail: &Tail, cfg: &Config) -> (Rule, Rule) {
+    let l = tail.length();
     // Gauss–Legendre on each smooth piece [b_i, b_{i+1}] of [0, L]
     let mut breaks = vec![0.0];
     breaks.extend(tail.joints());
@@ -224,64 +289,22 @@ pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
         .windows(2)
         .flat_map(|w| unit.iter().map(move |&(x, g)| (w[0] + (w[1] - w[0]) * x, g * (w[1] - w[0]))))
         .collect();
-    let inner = golub_welsch(cfg.ninner);
+    (ga, golub_welsch(cfg.ninner))
+}
 
+/// The 12 coefficients `[a0..a5, A0..A5]` in the paper's normalisation.
+pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
+    let w1 = In::var1(cfg.w1);
+    let v = In::var2(0.0);
+    let m = PI * body.rho * body.b * body.b / 4.0;
+    let t0 = 1.0 / body.f;
+    let (ga, inner) = rules(tail, cfg);
     let mut fz_avg = In::cst(0.0);
     let mut tau_avg = In::cst(0.0);
     for j in 0..cfg.nt {
         let tj = t0 * j as f64 / cfg.nt as f64;
-        let t = Out::var2(In::cst(tj));
-        let alpha = Out::constant(w1) * t;
-        let (sa, ca) = sc(alpha);
-        let (sa0, ca0) = (sa.v, ca.v);
-        // state at one point a of the tail: inertial X, Z jets and body-frame x', z'
-        let point = |aval: f64| {
-            let a = Out::var1(In::cst(aval));
-            let (xp, zp) = centreline(tail, body, a, t, &inner);
-            let x = Out::constant(r) * ca + ca * xp - sa * zp;
-            let z = Out::constant(r) * sa + sa * xp + ca * zp;
-            (x, z, xp.v, zp.v)
-        };
-        // eqs. 3-4 and the pieces of eq. 1, 2 (all divided by m)
-        let kinematics = |x: Out, z: Out| {
-            let (xa, za, xt, zt, xat, zat, xtt, ztt) = (x.d1, z.d1, x.d2, z.d2, x.d12, z.d12, x.d22, z.d22);
-            let it = (-xa, -za);
-            let inn = (za, -xa);
-            let u = xt * it.0 + zt * it.1;
-            let w = xt * inn.0 + zt * inn.1;
-            let wt = xtt * za + xt * zat - ztt * xa - zt * xat;
-            let int = (zat, -xat);
-            (it, inn, u, w, wt, int)
-        };
-        let mut fx = In::cst(0.0);
-        let mut fz = In::cst(0.0);
-        let mut tau = In::cst(0.0);
-        for &(aval, wl) in &ga {
-            let (x, z, xb, zb) = point(aval);
-            let (_, inn, _, w, wt, int) = kinematics(x, z);
-            // f/m = -d/dt (w i_n)
-            let fxa = -(wt * inn.0 + w * int.0);
-            let fza = -(wt * inn.1 + w * int.1);
-            let wl = In::cst(wl);
-            fx = fx + fxa * wl;
-            fz = fz + fza * wl;
-            // eq. 7 and 12: body-frame density and its moment about O'
-            let fxb = ca0 * fxa + sa0 * fza;
-            let fzb = -sa0 * fxa + ca0 * fza;
-            tau = tau + (fzb * xb - fxb * zb) * wl;
-        }
-        // eq. 2 at the tip
-        let (x, z, xb, zb) = point(l);
-        let (it, inn, u, w, _, _) = kinematics(x, z);
-        let half = In::cst(0.5);
-        let flx = half * w * w * it.0 - u * w * inn.0;
-        let flz = half * w * w * it.1 - u * w * inn.1;
-        let flxb = ca0 * flx + sa0 * flz;
-        let flzb = -sa0 * flx + ca0 * flz;
-        tau = tau + flzb * xb - flxb * zb;
-        // eq. 9: the total force in the body frame
-        let fzb_total = -sa0 * (fx + flx) + ca0 * (fz + flz);
-        fz_avg = fz_avg + fzb_total;
+        let (fz, tau) = body_frame_at(tail, body, tj, (w1, v), &ga, &inner);
+        fz_avg = fz_avg + fz;
         tau_avg = tau_avg + tau;
     }
     let inv_n = In::cst(1.0 / cfg.nt as f64);
@@ -293,6 +316,75 @@ pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
     out[..6].copy_from_slice(&monomials(g_force, cfg.w1));
     out[6..].copy_from_slice(&monomials(g_moment, cfg.w1));
     out
+}
+
+/// The instantaneous `(2/m)·F` and `(2/m)·τ` of the tail at time `t` on the circle
+/// (constant ω1 and v, so no added-mass terms): the monomial coefficients
+/// `[c0..c5, C0..C5]` of 1, ω1, ω1², v, ω1·v, v² (`cfg.nt` unused).
+pub fn instantaneous(tail: &Tail, body: &Body, cfg: &Config, t: f64) -> [f64; 12] {
+    let w1 = In::var1(cfg.w1);
+    let v = In::var2(0.0);
+    let (ga, inner) = rules(tail, cfg);
+    let (fz, tau) = body_frame_at(tail, body, t, (w1, v), &ga, &inner);
+    let two = In::cst(2.0);
+    let mut out = [0.0; 12];
+    out[..6].copy_from_slice(&monomials(two * fz, cfg.w1));
+    out[6..].copy_from_slice(&monomials(two * tau, cfg.w1));
+    out
+}
+
+/// The tail's `(2/m)·F` along the heading and `(2/m)·τ` about O′ at time `tj` of
+/// a free body (no sideslip) whose O′ moves at speed `v` along its heading, turning
+/// at `w1`, with accelerations `vdot`, `w1dot` at that instant: the inertial
+/// position `X = X0(t) + Rot(ψ(t))·p′(a, t)` with, about `tj` (heading 0 there),
+/// `ψ = w1 τ + w1dot τ²/2` and `X0 = (0, v) τ + (−v w1, vdot) τ²/2`, `τ = t − tj`
+/// (exact to the second order in time, all the reactive force needs), and the force
+/// straight from eqs. 1–2 in the inertial frame.
+pub fn free_body(tail: &Tail, body: &Body, cfg: &Config, tj: f64, [v, w1, vdot, w1dot]: [f64; 4]) -> [f64; 2] {
+    let (ga, inner) = rules(tail, cfg);
+    let l = tail.length();
+    let t = Out::var2(In::cst(tj));
+    let tau = t - k(tj);
+    let half = In::cst(0.5);
+    let psi = tau.scale(In::cst(w1)) + (tau * tau).scale(half * In::cst(w1dot));
+    let (sp, cp) = sc(psi);
+    let x0 = (tau * tau).scale(half * In::cst(-v * w1));
+    let z0 = tau.scale(In::cst(v)) + (tau * tau).scale(half * In::cst(vdot));
+    let point = |aval: f64| {
+        let a = Out::var1(In::cst(aval));
+        let (xp, zp) = centreline(tail, body, a, t, &inner);
+        let x = x0 + cp * xp - sp * zp;
+        let z = z0 + sp * xp + cp * zp;
+        (x, z, xp.v, zp.v)
+    };
+    let kinematics = |x: Out, z: Out| {
+        let (xa, za, xt, zt, xat, zat, xtt, ztt) = (x.d1, z.d1, x.d2, z.d2, x.d12, z.d12, x.d22, z.d22);
+        let it = (-xa, -za);
+        let inn = (za, -xa);
+        let u = xt * it.0 + zt * it.1;
+        let w = xt * inn.0 + zt * inn.1;
+        let wt = xtt * za + xt * zat - ztt * xa - zt * xat;
+        let int = (zat, -xat);
+        (it, inn, u, w, wt, int)
+    };
+    // at tj the body frame is the inertial one (heading 0)
+    let (mut fz, mut moment) = (In::cst(0.0), In::cst(0.0));
+    for &(aval, wl) in &ga {
+        let (x, z, xb, zb) = point(aval);
+        let (_, inn, _, w, wt, int) = kinematics(x, z);
+        let fxa = -(wt * inn.0 + w * int.0);
+        let fza = -(wt * inn.1 + w * int.1);
+        let wl = In::cst(wl);
+        fz = fz + fza * wl;
+        moment = moment + (fza * xb - fxa * zb) * wl;
+    }
+    let (x, z, xb, zb) = point(l);
+    let (it, inn, u, w, _, _) = kinematics(x, z);
+    let flx = half * w * w * it.0 - u * w * inn.0;
+    let flz = half * w * w * it.1 - u * w * inn.1;
+    moment = moment + flz * xb - flx * zb;
+    fz = fz + flz;
+    [2.0 * fz.v, 2.0 * moment.v]
 }
 
 /// Monomial coefficients of a quadratic from its jet at (ω*, 0).
