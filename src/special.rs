@@ -351,8 +351,9 @@ mod tests {
                 s2 += w * t * t * (x * t).sin();
             }
             let m = chord2(x);
-            assert!((m.c2 - c2).abs() <= 2e-15 * c2.abs().max(0.1), "x={x}: C2 {} vs {c2}", m.c2);
-            assert!((m.s2 - s2).abs() <= 2e-15 * s2.abs().max(0.1), "x={x}: S2 {} vs {s2}", m.s2);
+            // the closed forms sum terms of size ~1/|x|: an absolute allowance of a few ulps of those
+            assert!((m.c2 - c2).abs() <= 2e-15 * c2.abs() + 5e-16, "x={x}: C2 {} vs {c2}", m.c2);
+            assert!((m.s2 - s2).abs() <= 2e-15 * s2.abs() + 5e-16, "x={x}: S2 {} vs {s2}", m.s2);
         }
         assert_eq!(chord2(0.0), Chord2 { c2: 1.0 / 3.0, s2: 0.0 });
     }
