@@ -161,6 +161,24 @@ impl GaitSpec {
         }
     }
 
+    /// The tail rule [`GaitSpec::coefficients`] uses at `values` (sized by the tail
+    /// bandwidth where the gait has one, a composite rule for a nested tail, else
+    /// the built-in rule; empty when the tail integrals are in closed form).
+    pub fn tail_rule(&self, values: &[f64]) -> crate::quadrature::OwnedGaussRule {
+        match self.bandwidths {
+            Some(f) => {
+                let tail = f(values)[1];
+                if self.nested {
+                    crate::quadrature::nested_gauss_for(tail).clone()
+                } else {
+                    crate::quadrature::gauss_for(tail).clone()
+                }
+            }
+            None if self.arc_nodes > 0 => crate::quadrature::gauss_legendre(self.arc_nodes),
+            None => crate::quadrature::OwnedGaussRule { node: vec![], weight: vec![], panels: 1 },
+        }
+    }
+
     /// The parameter index of `name`.
     pub fn index(&self, name: &str) -> Option<usize> {
         self.parameters.iter().position(|p| p.name == name)

@@ -14,6 +14,7 @@ pub mod gait;
 pub mod jet;
 pub mod plot;
 pub mod quadrature;
+pub mod simulate;
 pub mod special;
 pub mod sweep;
 pub mod turns;

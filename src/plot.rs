@@ -145,3 +145,161 @@ where
     }
     Ok(())
 }
+
+/// A simulated trajectory to draw.
+pub struct TrajectoryFigure<'a> {
+    /// Title.
+    pub title: String,
+    /// The trajectory's samples.
+    pub samples: &'a [crate::simulate::Sample],
+    /// The averaged model's circle for comparison: `(centre x, centre z, radius)`.
+    pub circle: Option<(f64, f64, f64)>,
+    /// The means of every beat, drawn over the samples.
+    pub beats: &'a [crate::simulate::BeatMean],
+    /// The averaged model's steady `(v, ω1)`, drawn as horizontal lines.
+    pub steady: Option<(f64, f64)>,
+}
+
+/// Draw a trajectory — the path (x, z) with the averaged circle, and v(t), ω1(t)
+/// against time — to an `.svg` or `.png` file.
+pub fn draw_trajectory(fig: &TrajectoryFigure<'_>, path: &Path) -> Result<(), String> {
+    register_font()?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let size = (900, 1000);
+    match ext.as_str() {
+        "svg" => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            render_trajectory(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
+        }
+        "png" => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            render_trajectory(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
+        }
+        other => Err(format!("cannot draw `.{other}` files: use .svg or .png")),
+    }
+}
+
+fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) =
+        values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        (-1.0, 1.0)
+    } else if hi - lo <= 1e-12 * (1.0 + lo.abs()) {
+        (lo - 0.5 * (1.0 + lo.abs()) * 1e-3, hi + 0.5 * (1.0 + hi.abs()) * 1e-3)
+    } else {
+        let pad = 0.05 * (hi - lo);
+        (lo - pad, hi + pad)
+    }
+}
+
+fn render_trajectory<DB: DrawingBackend>(
+    fig: &TrajectoryFigure<'_>,
+    root: &DrawingArea<DB, Shift>,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let (top, bottom) = root.split_vertically(560);
+    let (middle, lowest) = bottom.split_vertically(220);
+    // the path, with equal scales: a square box around path and circle
+    let mut xs: Vec<f64> = fig.samples.iter().map(|s| s.x).collect();
+    let mut zs: Vec<f64> = fig.samples.iter().map(|s| s.z).collect();
+    if let Some((cx, cz, r)) = fig.circle {
+        xs.extend([cx - r, cx + r]);
+        zs.extend([cz - r, cz + r]);
+    }
+    let (x0, x1) = span(xs.into_iter());
+    let (z0, z1) = span(zs.into_iter());
+    let (xc, zc) = (0.5 * (x0 + x1), 0.5 * (z0 + z1));
+    // equal scales on both axes: the ranges in the proportion of the plotting area
+    let (w, h) = top.dim_in_pixel();
+    let (pw, ph) = ((w as f64 - 94.0).max(1.0), (h as f64 - 94.0).max(1.0));
+    let per_pixel = ((x1 - x0) / pw).max((z1 - z0) / ph);
+    let (hx, hz) = (0.5 * per_pixel * pw, 0.5 * per_pixel * ph);
+    let mut chart = ChartBuilder::on(&top)
+        .caption(fig.title.as_str(), ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d((xc - hx)..(xc + hx), (zc - hz)..(zc + hz))
+        .map_err(err)?;
+    chart.configure_mesh().x_desc("x [m]").y_desc("z [m]").draw().map_err(err)?;
+    let blue = ShapeStyle::from(&BLUE).stroke_width(2);
+    chart
+        .draw_series(LineSeries::new(fig.samples.iter().map(|s| (s.x, s.z)), blue))
+        .map_err(err)?
+        .label("simulated path of O′")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue));
+    if let Some((cx, cz, r)) = fig.circle {
+        let red = ShapeStyle::from(&RED).stroke_width(1);
+        let circle: Vec<(f64, f64)> = (0..=360)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 360.0;
+                (cx + r * a.cos(), cz + r * a.sin())
+            })
+            .collect();
+        chart
+            .draw_series(LineSeries::new(circle, red))
+            .map_err(err)?
+            .label("averaged model's circle")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    let t_end = fig.samples.last().map_or(1.0, |s| s.t).max(1e-9);
+    type Panel<'p, DB> = (
+        &'p DrawingArea<DB, Shift>,
+        &'p str,
+        fn(&crate::simulate::Sample) -> f64,
+        fn(&crate::simulate::BeatMean) -> f64,
+        Option<f64>,
+    );
+    let panels: [Panel<'_, DB>; 2] = [
+        (&middle, "v [m/s]", |s| s.v, |b| b.v, fig.steady.map(|s| s.0)),
+        (&lowest, "ω1 [rad/s]", |s| s.omega1, |b| b.omega1, fig.steady.map(|s| s.1)),
+    ];
+    let faint = ShapeStyle::from(&RGBColor(150, 170, 230)).stroke_width(1);
+    for (area, label, get, mean, steady) in panels {
+        let (lo, hi) = span(fig.samples.iter().map(get).chain(steady));
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..t_end, lo..hi)
+            .map_err(err)?;
+        chart.configure_mesh().x_desc("t [s]").y_desc(label).draw().map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(fig.samples.iter().map(|s| (s.t, get(s))), faint))
+            .map_err(err)?
+            .label("samples (within the beat)")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], faint));
+        chart
+            .draw_series(LineSeries::new(fig.beats.iter().map(|b| (b.t, mean(b))), blue))
+            .map_err(err)?
+            .label("mean of each beat")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue));
+        if let Some(y) = steady {
+            let red = ShapeStyle::from(&RED).stroke_width(1);
+            chart
+                .draw_series(LineSeries::new([(0.0, y), (t_end, y)], red))
+                .map_err(err)?
+                .label("averaged model")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(err)?;
+    }
+    Ok(())
+}

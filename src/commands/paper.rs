@@ -6,11 +6,20 @@ use std::io::Write as _;
 use std::path::Path;
 
 use anyhow::Context;
+use clap::Args;
 use fishturn::gait::{self, GaitSpec};
 use fishturn::plot::{self, Figure};
 use fishturn::sweep::{self, Row, Vary};
 
-use crate::output;
+use super::output;
+
+/// Arguments of `paper`.
+#[derive(Args, Debug)]
+pub struct PaperArgs {
+    /// Directory for the figures, tables and summary (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: std::path::PathBuf,
+}
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 

@@ -1,0 +1,81 @@
+//! The commands of the `fishturn` command line, one module each; what they share
+//! (the gait point, usage errors, the root table) is here. The library knows
+//! nothing of these modules.
+
+pub mod coeffs;
+pub mod listing;
+pub mod output;
+pub mod paper;
+pub mod roots;
+pub mod simulate;
+pub mod sweep;
+
+use std::io::Write;
+
+use anyhow::Context;
+use clap::Args;
+use fishturn::gait::{self, GaitSpec};
+
+/// The gait point every command starts from: `--gait`, `--preset`, `--set`.
+#[derive(Args, Debug)]
+pub struct PointArgs {
+    /// Gait name (see `fishturn gaits`).
+    #[arg(long, default_value = "rigid")]
+    pub gait: String,
+    /// Preset of parameter values (see `fishturn presets`).
+    #[arg(long, default_value = "tan2010-sim")]
+    pub preset: String,
+    /// Override a parameter: KEY=VALUE in SI units; angles may carry a `deg` or `rad` suffix.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Arguments of the commands that take a gait point and print a table or JSON.
+#[derive(Args, Debug)]
+pub struct GaitArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// An error in what the user asked for: exit code 2.
+#[derive(Debug)]
+pub struct UsageError(String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+pub fn usage(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(UsageError(msg.into()))
+}
+
+pub fn fmt_num(x: f64) -> String {
+    format!("{x}")
+}
+
+/// The gait and parameter vector from `--gait`, `--preset` and `--set`.
+pub fn gait_point(args: &PointArgs) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)> {
+    let g = gait::find(&args.gait).map_err(|e| usage(format!("--gait: {e}")))?;
+    let mut values = g.preset(&args.preset).map_err(|e| usage(format!("--preset: {e}")))?;
+    for s in &args.set {
+        g.set(&mut values, s).map_err(|e| usage(format!("--set {s}: {e}")))?;
+    }
+    Ok((g, values))
+}
+
+pub fn print_turns(out: &mut impl Write, report: &fishturn::turns::Report, json: bool) -> anyhow::Result<()> {
+    if json {
+        let v = serde_json::to_string(report).context("serialising the roots")?;
+        writeln!(out, "{v}")?;
+    } else {
+        write!(out, "{}", report.table())?;
+    }
+    Ok(())
+}

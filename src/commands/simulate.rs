@@ -1,0 +1,288 @@
+//! `fishturn simulate`: the time-domain model behind the averages, from rest or
+//! from a steady turn, with the cycle means next to the averaged root.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use fishturn::simulate::{self, Body, Drag, Options, Simulation, DEFAULT_TOLERANCE};
+
+use super::{gait_point, output, usage, PointArgs};
+
+/// The drag law of `--drag`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DragArg {
+    /// ½·Cd·ρ·S·v·|v|: opposes the motion either way.
+    Abs,
+    /// ½·Cd·ρ·S·v², the averaged model's drag (differs from abs only for v < 0).
+    Square,
+}
+
+/// Arguments of `simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// Body mass M in kg (positive).
+    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
+    pub mass: f64,
+    /// Yaw moment of inertia J about O′ in kg·m² (positive).
+    #[arg(long, value_name = "KGM2", allow_hyphen_values = true)]
+    pub inertia: f64,
+    /// Initial state: `v=V,omega1=W` (m/s, rad/s; a key left out is 0), or `root=N` to start on
+    /// the N-th steady turn of the averaged model, counting from 0 in the order `roots` lists them.
+    #[arg(long, value_name = "STATE", default_value = "v=0,omega1=0")]
+    pub initial: String,
+    /// Simulated time in seconds [default: 400 tail beats].
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub duration: Option<f64>,
+    /// Interval of the trajectory's samples in seconds [default: 1/8 of a beat].
+    #[arg(long, value_name = "DT", allow_hyphen_values = true)]
+    pub sample: Option<f64>,
+    /// Drag law of the body.
+    #[arg(long, value_enum, default_value = "abs")]
+    pub drag: DragArg,
+    /// Relative tolerance of the integrator (Dormand–Prince 5(4)). The default gives cycle means
+    /// within ~5e-9 relative of those at a tolerance 100 times tighter (measured on the presets).
+    #[arg(long, value_name = "RTOL", default_value_t = DEFAULT_TOLERANCE, allow_hyphen_values = true)]
+    pub tolerance: f64,
+    /// Write the trajectory (t,x,z,heading,v,omega1) to FILE.csv or FILE.jsonl (atomically).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Draw the path with the averaged circle, and v(t), omega1(t), to FILE.svg or FILE.png.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// Print the summary as one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Where the run starts.
+enum Initial {
+    State(f64, f64),
+    Root(usize),
+}
+
+fn parse_initial(text: &str) -> anyhow::Result<Initial> {
+    let bad = |why: String| usage(format!("--initial {text}: {why}"));
+    if let Some(n) = text.trim().strip_prefix("root=") {
+        let n: usize = n.trim().parse().map_err(|_| bad(format!("`{n}` is not a root number (0, 1, ...)")))?;
+        return Ok(Initial::Root(n));
+    }
+    let (mut v, mut w1) = (0.0, 0.0);
+    for part in text.split(',') {
+        let Some((key, value)) = part.split_once('=') else {
+            return Err(bad(format!("expected KEY=VALUE pairs (v=..., omega1=...) or root=N, got `{part}`")));
+        };
+        let x: f64 = value.trim().parse().map_err(|_| bad(format!("`{}` is not a number", value.trim())))?;
+        if !x.is_finite() {
+            return Err(bad(format!("`{}` is not finite", value.trim())));
+        }
+        match key.trim() {
+            "v" => v = x,
+            "omega1" => w1 = x,
+            other => return Err(bad(format!("unknown key `{other}` (expected v, omega1 or root)"))),
+        }
+    }
+    Ok(Initial::State(v, w1))
+}
+
+/// Run `simulate`.
+pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    let (g, values) = gait_point(&args.point)?;
+    let f = values[g.index("f").expect("a common parameter")];
+    let beat = 1.0 / f;
+    // everything that can be checked is checked before any work
+    for (flag, x) in [("--mass", args.mass), ("--inertia", args.inertia), ("--tolerance", args.tolerance)] {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(usage(format!("{flag}: expected a positive finite number, got {x}")));
+        }
+    }
+    let duration = args.duration.unwrap_or(400.0 * beat);
+    let sample = args.sample.unwrap_or(beat / 8.0);
+    for (flag, x) in [("--duration", duration), ("--sample", sample)] {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(usage(format!("{flag}: expected a positive finite number of seconds, got {x}")));
+        }
+    }
+    if let Some(p) = &args.out {
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !matches!(ext, "csv" | "jsonl") {
+            return Err(usage(format!("--out {}: expected a .csv or .jsonl file name", p.display())));
+        }
+    }
+    if let Some(p) = &args.plot {
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !matches!(ext, "svg" | "png") {
+            return Err(usage(format!("--plot {}: expected a .svg or .png file name", p.display())));
+        }
+    }
+    for (flag, p) in [("--out", &args.out), ("--plot", &args.plot)] {
+        if let Some(p) = p {
+            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+            if !dir.is_dir() {
+                return Err(usage(format!("{flag} {}: the directory {} does not exist", p.display(), dir.display())));
+            }
+        }
+    }
+    let initial = match parse_initial(&args.initial)? {
+        Initial::State(v, w1) => (v, w1),
+        Initial::Root(n) => {
+            let c = fishturn::coefficients::coefficients(g, &values);
+            let report = fishturn::turns::steady_turns(&c, fishturn::sweep::bias_sign(g, &values))
+                .map_err(|e| usage(format!("--initial root={n}: {e}")))?;
+            let Some(r) = report.roots.get(n) else {
+                return Err(usage(format!(
+                    "--initial root={n}: the averaged model has {} steady turn(s) here{} (see `fishturn roots`)",
+                    report.roots.len(),
+                    if report.roots.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", numbered 0 to {}", report.roots.len() - 1)
+                    }
+                )));
+            };
+            (r.v, r.omega1)
+        }
+    };
+    let opts = Options {
+        body: Body { mass: args.mass, inertia: args.inertia },
+        initial,
+        duration,
+        sample,
+        drag: match args.drag {
+            DragArg::Abs => Drag::Abs,
+            DragArg::Square => Drag::Square,
+        },
+        tolerance: args.tolerance,
+    };
+    opts.check(f).map_err(|e| usage(e.to_string()))?;
+    // open the output before the work, so that an unwritable place fails first
+    let mut sink = match &args.out {
+        Some(p) => Some(output::Sink::open(Some(p)).map_err(|e| usage(format!("--out {}: {e:#}", p.display())))?),
+        None => None,
+    };
+    let sim = simulate::simulate(g, &values, &opts).map_err(|e| usage(e.to_string()))?;
+    if let (Some(sink), Some(p)) = (sink.as_mut(), &args.out) {
+        let jsonl = p.extension().and_then(|e| e.to_str()) == Some("jsonl");
+        write_trajectory(sink, &sim, jsonl).context("writing the trajectory")?;
+    }
+    if let Some(p) = &args.plot {
+        let circle = sim.summary.nearest.and_then(|n| {
+            let r = n.root.radius?;
+            let last = sim.samples.last()?;
+            // the averaged model's circle through the final position, tangent to the final heading
+            Some((last.x - r * last.heading.cos(), last.z - r * last.heading.sin(), r.abs()))
+        });
+        let fig = fishturn::plot::TrajectoryFigure {
+            title: format!(
+                "{} gait: simulated from {} (M = {} kg, J = {} kg·m²)",
+                g.name, args.initial, args.mass, args.inertia
+            ),
+            samples: &sim.samples,
+            beats: &sim.beats,
+            circle,
+            steady: sim.summary.nearest.map(|n| (n.root.v, n.root.omega1)),
+        };
+        output::write_atomically(p, |tmp| fishturn::plot::draw_trajectory(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;
+    }
+    if let Some(sink) = sink {
+        sink.commit()?;
+    }
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let v = serde_json::json!({
+            "gait": g.name,
+            "mass": args.mass,
+            "inertia": args.inertia,
+            "initial": { "v": initial.0, "omega1": initial.1 },
+            "tolerance": args.tolerance,
+            "summary": sim.summary,
+        });
+        writeln!(out, "{v}")?;
+    } else {
+        write!(out, "{}", summary_table(g.name, args, initial, &sim))?;
+    }
+    Ok(())
+}
+
+fn write_trajectory(sink: &mut output::Sink, sim: &Simulation, jsonl: bool) -> anyhow::Result<()> {
+    let mut line = String::new();
+    if !jsonl {
+        writeln!(sink, "t,x,z,heading,v,omega1")?;
+    }
+    for s in &sim.samples {
+        line.clear();
+        if jsonl {
+            line = serde_json::to_string(s)?;
+        } else {
+            let _ = write!(line, "{:e},{:e},{:e},{:e},{:e},{:e}", s.t, s.x, s.z, s.heading, s.v, s.omega1);
+        }
+        writeln!(sink, "{line}")?;
+    }
+    Ok(())
+}
+
+fn pct(x: f64) -> String {
+    format!("{:+.3} %", 100.0 * x)
+}
+
+fn summary_table(gait: &str, args: &SimulateArgs, initial: (f64, f64), sim: &Simulation) -> String {
+    let s = &sim.summary;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "simulate {gait} ({}): M = {} kg, J = {} kg·m², drag {}, from v = {:e} m/s, omega1 = {:e} rad/s",
+        args.point.preset,
+        args.mass,
+        args.inertia,
+        match s.drag {
+            Drag::Abs => "v|v|",
+            Drag::Square => "v² (as the averaged model)",
+        },
+        initial.0,
+        initial.1
+    );
+    let _ = writeln!(t, "{} s = {} whole beats; cycle means over the last {}:", s.duration, s.beats, s.beats_averaged);
+    let near = s.nearest;
+    let root_label =
+        near.map_or("averaged model: no steady turn".to_string(), |n| format!("averaged root #{}", n.index));
+    let _ = writeln!(t, "  {:<10} {:>16}   {:>16}   difference", "", "simulated", root_label);
+    let row = |t: &mut String, name: &str, unit: &str, sim: Option<f64>, root: Option<f64>, rel: Option<f64>| {
+        let f = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:+.6e}"));
+        let _ = writeln!(
+            t,
+            "  {:<10} {:>16}   {:>16}   {}  [{unit}]",
+            name,
+            f(sim),
+            f(root),
+            rel.map_or(String::new(), pct)
+        );
+    };
+    row(&mut t, "omega1", "rad/s", Some(s.mean_omega1), near.map(|n| n.root.omega1), near.map(|n| n.rel_omega1));
+    row(&mut t, "v", "m/s", Some(s.mean_v), near.map(|n| n.root.v), near.map(|n| n.rel_v));
+    row(&mut t, "R", "m", s.radius, near.and_then(|n| n.root.radius), near.and_then(|n| n.rel_radius));
+    row(&mut t, "T1", "s", s.period, near.and_then(|n| n.root.period), near.and_then(|n| n.rel_period));
+    let _ = writeln!(
+        t,
+        "within the last beat: omega1 peak-to-peak {:.4e} rad/s, v peak-to-peak {:.4e} m/s",
+        s.pp_omega1, s.pp_v
+    );
+    if s.settled {
+        let _ = writeln!(t, "settled: yes (the last two beats' means differ by {:.1e})", s.last_change);
+    } else {
+        let _ = writeln!(
+            t,
+            "settled: NO (the last two beats' means differ by {:.1e}, above 1e-6): simulate longer with --duration",
+            s.last_change
+        );
+    }
+    let _ = writeln!(
+        t,
+        "integration: {} steps ({} rejected), {} evaluations; tail forcing tabulated at {} phases",
+        s.counts.steps, s.counts.rejected, s.counts.evaluations, s.forcing_nodes
+    );
+    t
+}

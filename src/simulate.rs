@@ -1,0 +1,700 @@
+//! The time-domain model behind the averages: the same Lighthill tail, its force
+//! and moment *instantaneous* (nothing averaged), driving a free rigid body that
+//! moves along its heading without sideslip. Derivation in `docs/simulation.md`.
+//!
+//! * Body: mass `M`, yaw inertia `J` about O′; O′ moves at speed `v(t)` along its
+//!   heading `ψ(t)`, which turns at `ω1 = ψ̇`; inertial path `ẋ = −v sin ψ`,
+//!   `ż = v cos ψ` from `x = z = ψ = 0` (the conventions of eq. 5: on the circle
+//!   `ψ = ω1 t`).
+//! * Tail: at the phase `s = ω0 t` the generated `instantaneous_with` gives
+//!   `(2/m)·F = c(s)·(1, ω1, ω1², v, ω1v, v²) + d(s)·(v̇, ω̇1)` and likewise `(2/m)·τ`;
+//!   `d` is the tail's added mass.
+//! * Equations of motion: `M v̇ = F − ½ Cd ρ S v|v|` (or `v²`, the averaged model's
+//!   drag), `J ω̇1 = τ − γ ω1`, solved for `(v̇, ω̇1)` from the 2 × 2 system at every
+//!   evaluation.
+//!
+//! The phase dependence is tabulated once per run at `N = 2n + 1` equispaced
+//! phases (`n` the periodic rule the averaged coefficients use at this point) and
+//! evaluated as its trigonometric interpolant, which is exact at the nodes and
+//! converges like the periodic rule between them (checked against the direct
+//! evaluation in the tests). The integrator is the Dormand–Prince 5(4) pair with
+//! its continuous extension, steps landing exactly on every beat boundary.
+
+use std::f64::consts::TAU;
+
+use serde::Serialize;
+
+use crate::coefficients::coefficients;
+use crate::gait::GaitSpec;
+use crate::quadrature::OwnedPeriodicRule;
+use crate::turns::{steady_turns, Turn};
+
+/// The tail's instantaneous `(2/m)·F`, `(2/m)·τ` coefficients over a beat, as
+/// trigonometric interpolants in the phase.
+#[derive(Debug, Clone)]
+pub struct Forcing {
+    /// Number of tabulated phases (odd).
+    pub nodes: usize,
+    // (the harmonics kept: up to the last above 2e-16 of its coefficient's scale)
+    mean: [f64; 16],
+    /// `(cos, sin)` coefficients of the harmonics 1, 2, … (N − 1)/2.
+    harmonics: Vec<([f64; 16], [f64; 16])>,
+}
+
+/// A time rule of one node of weight 1 at phase `s`: the instantaneous values.
+pub fn at_phase(s: f64) -> OwnedPeriodicRule {
+    OwnedPeriodicRule { phase: vec![s], sin: vec![s.sin()], cos: vec![s.cos()], weight: vec![1.0] }
+}
+
+impl Forcing {
+    /// Tabulate at `2n + 1` phases, `n` the size of the time rule of the averaged
+    /// coefficients at `values` (for the sized gaits, from their time bandwidth).
+    pub fn new(g: &GaitSpec, values: &[f64]) -> Forcing {
+        let (nt, _) = g.rule_sizes(values);
+        Forcing::with_nodes(g, values, 2 * nt + 1)
+    }
+
+    /// Tabulate at `nodes` equispaced phases (made odd), the tail by the rule the
+    /// averaged coefficients use at `values`.
+    pub fn with_nodes(g: &GaitSpec, values: &[f64], nodes: usize) -> Forcing {
+        let n = nodes.max(3) | 1;
+        let tail = g.tail_rule(values);
+        let grid = crate::quadrature::periodic(n);
+        let samples: Vec<[f64; 16]> = (0..n)
+            .map(|j| {
+                let one = OwnedPeriodicRule {
+                    phase: vec![grid.phase[j]],
+                    sin: vec![grid.sin[j]],
+                    cos: vec![grid.cos[j]],
+                    weight: vec![1.0],
+                };
+                (g.instantaneous_with)(values, &one.as_rule(), &tail.as_rule())
+            })
+            .collect();
+        let inv = 1.0 / n as f64;
+        let mut mean = [0.0; 16];
+        for f in &samples {
+            for k in 0..16 {
+                mean[k] += f[k] * inv;
+            }
+        }
+        let mut harmonics: Vec<([f64; 16], [f64; 16])> = (1..=(n - 1) / 2)
+            .map(|h| {
+                let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
+                for (j, f) in samples.iter().enumerate() {
+                    // cos(h s_j), sin(h s_j) exactly from the node table
+                    let i = (h * j) % n;
+                    let (c, s) = (grid.cos[i], grid.sin[i]);
+                    for k in 0..16 {
+                        a[k] += 2.0 * inv * f[k] * c;
+                        b[k] += 2.0 * inv * f[k] * s;
+                    }
+                }
+                (a, b)
+            })
+            .collect();
+        // the harmonics beyond the last one that matters to any coefficient (above
+        // the rounding of that coefficient's values, 2e-16 of its largest over the beat) add nothing
+        let mut scale = [0.0f64; 16];
+        for f in &samples {
+            for k in 0..16 {
+                scale[k] = scale[k].max(f[k].abs());
+            }
+        }
+        let matters = |(a, b): &([f64; 16], [f64; 16])| (0..16).any(|k| a[k].abs() + b[k].abs() > 2e-16 * scale[k]);
+        let keep = harmonics.iter().rposition(matters).map_or(0, |i| i + 1);
+        harmonics.truncate(keep);
+        Forcing { nodes: n, mean, harmonics }
+    }
+
+    /// Number of harmonics evaluated.
+    pub fn harmonics(&self) -> usize {
+        self.harmonics.len()
+    }
+
+    /// The 16 coefficients `[c0..c7, C0..C7]` at phase `s`.
+    #[inline]
+    pub fn at(&self, s: f64) -> [f64; 16] {
+        let (sn, cs) = s.sin_cos();
+        let mut out = self.mean;
+        let (mut ch, mut sh) = (cs, sn);
+        for (a, b) in &self.harmonics {
+            for k in 0..16 {
+                out[k] += a[k] * ch + b[k] * sh;
+            }
+            let next = ch * cs - sh * sn;
+            sh = sh * cs + ch * sn;
+            ch = next;
+        }
+        out
+    }
+}
+
+/// How the body's drag depends on its speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Drag {
+    /// `½ Cd ρ S v|v|`: opposes the motion either way.
+    Abs,
+    /// `½ Cd ρ S v²`: the averaged model's drag (differs from `Abs` only for `v < 0`).
+    Square,
+}
+
+/// The rigid body the tail drives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    /// Mass `M` (kg).
+    pub mass: f64,
+    /// Yaw moment of inertia `J` about O′ (kg·m²).
+    pub inertia: f64,
+}
+
+/// What to simulate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// The body.
+    pub body: Body,
+    /// Initial speed `v` (m/s) and turn rate `ω1` (rad/s).
+    pub initial: (f64, f64),
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Interval of the trajectory's samples (s).
+    pub sample: f64,
+    /// Drag law.
+    pub drag: Drag,
+    /// Relative tolerance of the integrator (its absolute tolerances are this times
+    /// the scales `c` for positions, `c·f` for speeds, 1 rad, `f` for turn rates).
+    pub tolerance: f64,
+}
+
+/// Default relative tolerance: cycle means within ~1e-9 relative of those at a
+/// tolerance a hundred times tighter (docs/simulation.md).
+pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
+/// Most trajectory samples a run may produce.
+pub const MAX_SAMPLES: f64 = 1e7;
+
+/// A problem with the options, found before any work.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OptionsError {
+    /// A quantity that must be positive and finite is not.
+    NotPositive(&'static str, f64),
+    /// An initial state component is not finite.
+    NotFinite(&'static str),
+    /// The run would produce more samples than [`MAX_SAMPLES`].
+    TooManySamples(f64),
+    /// The run is shorter than one beat: no cycle means.
+    ShorterThanABeat(f64),
+}
+
+impl std::fmt::Display for OptionsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OptionsError::NotPositive(what, x) => write!(f, "{what} must be positive and finite, got {x}"),
+            OptionsError::NotFinite(what) => write!(f, "the initial {what} is not finite"),
+            OptionsError::TooManySamples(n) => write!(
+                f,
+                "the run would write {n:.3e} samples (at most {MAX_SAMPLES:.0e}): shorten the duration or lengthen the sample interval"
+            ),
+            OptionsError::ShorterThanABeat(beat) => {
+                write!(f, "the duration must cover at least one tail beat ({beat} s) for cycle means")
+            }
+        }
+    }
+}
+
+impl std::error::Error for OptionsError {}
+
+impl Options {
+    /// Check the options for a gait beating at `f` Hz.
+    pub fn check(&self, f: f64) -> Result<(), OptionsError> {
+        for (what, x) in [
+            ("the mass", self.body.mass),
+            ("the inertia", self.body.inertia),
+            ("the duration", self.duration),
+            ("the sample interval", self.sample),
+            ("the tolerance", self.tolerance),
+        ] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(OptionsError::NotPositive(what, x));
+            }
+        }
+        if !self.initial.0.is_finite() {
+            return Err(OptionsError::NotFinite("speed v"));
+        }
+        if !self.initial.1.is_finite() {
+            return Err(OptionsError::NotFinite("turn rate omega1"));
+        }
+        let n = self.duration / self.sample + 1.0;
+        if n > MAX_SAMPLES {
+            return Err(OptionsError::TooManySamples(n));
+        }
+        if self.duration * f < 1.0 - 1e-9 {
+            return Err(OptionsError::ShorterThanABeat(1.0 / f));
+        }
+        Ok(())
+    }
+}
+
+/// The right-hand side: tail forcing, body and drag.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// The tail's instantaneous force and moment.
+    pub forcing: Forcing,
+    half_m: f64,
+    half_drag: f64,
+    gamma: f64,
+    omega0: f64,
+    body: Body,
+    drag: Drag,
+}
+
+impl Model {
+    /// The model of gait `g` at `values` with the given body and drag law.
+    pub fn new(g: &GaitSpec, values: &[f64], body: Body, drag: Drag) -> Model {
+        let p = |k: &str| values[g.index(k).expect("a common parameter")];
+        let m = std::f64::consts::PI * p("rho") * p("b") * p("b") / 4.0;
+        Model {
+            forcing: Forcing::new(g, values),
+            half_m: 0.5 * m,
+            half_drag: 0.5 * p("Cd") * p("rho") * p("S"),
+            gamma: p("gamma"),
+            omega0: TAU * p("f"),
+            body,
+            drag,
+        }
+    }
+
+    /// `(v̇, ω̇1)` at time `t` in state `(v, ω1)`, and the tail's force and moment.
+    #[inline]
+    pub fn accelerations(&self, t: f64, v: f64, w1: f64) -> (f64, f64) {
+        let c = self.forcing.at(self.omega0 * t);
+        let mono = [1.0, w1, w1 * w1, v, w1 * v, v * v];
+        let (mut f0, mut t0) = (0.0, 0.0);
+        for k in 0..6 {
+            f0 += c[k] * mono[k];
+            t0 += c[8 + k] * mono[k];
+        }
+        let hm = self.half_m;
+        let drag = match self.drag {
+            Drag::Abs => self.half_drag * v * v.abs(),
+            Drag::Square => self.half_drag * v * v,
+        };
+        let r1 = hm * f0 - drag;
+        let r2 = hm * t0 - self.gamma * w1;
+        // (M − (m/2) c6) v̇ − (m/2) c7 ω̇1 = r1;  −(m/2) C6 v̇ + (J − (m/2) C7) ω̇1 = r2
+        let (a11, a12) = (self.body.mass - hm * c[6], -hm * c[7]);
+        let (a21, a22) = (-hm * c[14], self.body.inertia - hm * c[15]);
+        let det = a11 * a22 - a12 * a21;
+        ((r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det)
+    }
+
+    /// The state's rate: `y = (x, z, ψ, v, ω1, distance)`.
+    #[inline]
+    pub fn rate(&self, t: f64, y: &[f64; 6]) -> [f64; 6] {
+        let (sp, cp) = y[2].sin_cos();
+        let (vd, wd) = self.accelerations(t, y[3], y[4]);
+        [-y[3] * sp, y[3] * cp, y[4], vd, wd, y[3]]
+    }
+}
+
+// Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, Solving ODEs I, table 5.2) and
+// the continuous extension of order 4 (Shampine 1986, as in `dopri5`).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+type State = [f64; 6];
+
+fn axpy(y: &State, terms: &[(f64, &State)]) -> State {
+    let mut out = *y;
+    for (c, k) in terms {
+        for i in 0..6 {
+            out[i] += c * k[i];
+        }
+    }
+    out
+}
+
+/// One accepted step with its continuous extension.
+#[derive(Debug, Clone, Copy)]
+pub struct Step {
+    /// Start of the step.
+    pub t: f64,
+    /// Length.
+    pub h: f64,
+    r: [State; 5],
+}
+
+impl Step {
+    /// The state at `t` in `[self.t, self.t + self.h]`.
+    pub fn at(&self, t: f64) -> State {
+        let th = ((t - self.t) / self.h).clamp(0.0, 1.0);
+        let th1 = 1.0 - th;
+        let r = &self.r;
+        let mut out = [0.0; 6];
+        for i in 0..6 {
+            out[i] = r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
+        }
+        out
+    }
+}
+
+/// Counts of the integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Counts {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Evaluations of the right-hand side.
+    pub evaluations: u64,
+}
+
+/// Integrate `model` from `y0` at `t = 0` to `t_end`, landing on every multiple
+/// of `beat`; `step` sees every accepted step, `boundary` the state at each beat
+/// boundary. Absolute tolerances `tol·scale`.
+pub fn integrate(
+    model: &Model,
+    y0: State,
+    t_end: f64,
+    beat: f64,
+    (tol, scale): (f64, State),
+    mut step: impl FnMut(&Step),
+    mut boundary: impl FnMut(usize, f64, &State),
+) -> Counts {
+    let mut counts = Counts::default();
+    let mut t = 0.0;
+    let mut y = y0;
+    let mut k1 = model.rate(t, &y);
+    counts.evaluations += 1;
+    let mut h = beat / 32.0;
+    let mut beat_index = 1usize;
+    let mut rejected_last = false;
+    let mut facold = 1e-4f64;
+    while t < t_end {
+        let next_boundary = (beat_index as f64 * beat).min(t_end);
+        let (h_try, lands) = if t + h >= next_boundary - 1e-12 * beat { (next_boundary - t, true) } else { (h, false) };
+        let hh = h_try;
+        let k2 = model.rate(t + C2 * hh, &axpy(&y, &[(hh * A21, &k1)]));
+        let k3 = model.rate(t + C3 * hh, &axpy(&y, &[(hh * A31, &k1), (hh * A32, &k2)]));
+        let k4 = model.rate(t + C4 * hh, &axpy(&y, &[(hh * A41, &k1), (hh * A42, &k2), (hh * A43, &k3)]));
+        let k5 =
+            model.rate(t + C5 * hh, &axpy(&y, &[(hh * A51, &k1), (hh * A52, &k2), (hh * A53, &k3), (hh * A54, &k4)]));
+        let k6 = model.rate(
+            t + hh,
+            &axpy(&y, &[(hh * A61, &k1), (hh * A62, &k2), (hh * A63, &k3), (hh * A64, &k4), (hh * A65, &k5)]),
+        );
+        let y1 = axpy(&y, &[(hh * A71, &k1), (hh * A73, &k3), (hh * A74, &k4), (hh * A75, &k5), (hh * A76, &k6)]);
+        let t1 = if lands { next_boundary } else { t + hh };
+        let k7 = model.rate(t1, &y1);
+        counts.evaluations += 6;
+        let mut err = 0.0;
+        for i in 0..6 {
+            let e = hh * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let sc = tol * (scale[i] + y[i].abs().max(y1[i].abs()));
+            err += (e / sc) * (e / sc);
+        }
+        let err = (err / 6.0).sqrt();
+        // step-size control with the stabilising (PI) factor of `dopri5`: β = 0.04
+        let fac11 = err.powf(0.2 - 0.04 * 0.75);
+        let fac = (fac11 / facold.powf(0.04) / 0.9).clamp(0.1, 5.0);
+        if err <= 1.0 {
+            let mut r = [[0.0; 6]; 5];
+            for i in 0..6 {
+                let dy = y1[i] - y[i];
+                let bspl = hh * k1[i] - dy;
+                r[0][i] = y[i];
+                r[1][i] = dy;
+                r[2][i] = bspl;
+                r[3][i] = dy - hh * k7[i] - bspl;
+                r[4][i] = hh * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+            }
+            step(&Step { t, h: t1 - t, r });
+            counts.steps += 1;
+            t = t1;
+            y = y1;
+            k1 = k7;
+            if lands && next_boundary == beat_index as f64 * beat {
+                boundary(beat_index, t, &y);
+                beat_index += 1;
+            }
+            let proposal = if rejected_last { (hh / fac).min(hh) } else { hh / fac };
+            // a step cut short to land keeps the proposal unless its error says smaller
+            h = if lands { h.min(proposal.max(hh)) } else { proposal };
+            facold = err.max(1e-4);
+            rejected_last = false;
+        } else {
+            counts.rejected += 1;
+            h = hh / (fac11 / 0.9).min(5.0);
+            rejected_last = true;
+        }
+    }
+    counts
+}
+
+/// One sample of the trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// Inertial x of O′ (m).
+    pub x: f64,
+    /// Inertial z of O′ (m).
+    pub z: f64,
+    /// Heading ψ (rad).
+    pub heading: f64,
+    /// Speed along the heading (m/s).
+    pub v: f64,
+    /// Turn rate (rad/s).
+    pub omega1: f64,
+}
+
+/// The averaged model's steady turn nearest to the cycle means, and how far.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Nearest {
+    /// Index of the root in the order `roots` lists them.
+    pub index: usize,
+    /// The steady turn.
+    pub root: Turn,
+    /// `(simulated − steady)/steady` of ω1.
+    pub rel_omega1: f64,
+    /// Of v.
+    pub rel_v: f64,
+    /// Of R (`None` for straight swimming).
+    #[serde(rename = "rel_R")]
+    pub rel_radius: Option<f64>,
+    /// Of T1.
+    #[serde(rename = "rel_T1")]
+    pub rel_period: Option<f64>,
+}
+
+/// What a run found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Whole beats simulated.
+    pub beats: usize,
+    /// Whole beats the cycle means are over (the last ones).
+    pub beats_averaged: usize,
+    /// Heading change over those beats divided by their duration (rad/s).
+    pub mean_omega1: f64,
+    /// Distance along the path over those beats divided by their duration (m/s).
+    pub mean_v: f64,
+    /// `mean_v / mean_omega1` (m), `None` when not turning.
+    #[serde(rename = "R")]
+    pub radius: Option<f64>,
+    /// `2π / |mean_omega1|` (s).
+    #[serde(rename = "T1")]
+    pub period: Option<f64>,
+    /// Peak-to-peak ω1 within the last beat (rad/s).
+    pub pp_omega1: f64,
+    /// Peak-to-peak v within the last beat (m/s).
+    pub pp_v: f64,
+    /// Whether the last two beats' means of ω1 and v differ by less than 1e-6 relative.
+    pub settled: bool,
+    /// The larger relative change of the two beat means between the last two beats.
+    pub last_change: f64,
+    /// Drag law.
+    pub drag: Drag,
+    /// The averaged model's nearest steady turn (`None` if it has none).
+    pub nearest: Option<Nearest>,
+    /// Integration counts.
+    pub counts: Counts,
+    /// Tabulated phases of the tail's forcing.
+    pub forcing_nodes: usize,
+}
+
+/// The means of one beat.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BeatMean {
+    /// End of the beat (s).
+    pub t: f64,
+    /// Heading change over the beat divided by its duration (rad/s).
+    pub omega1: f64,
+    /// Distance along the path over the beat divided by its duration (m/s).
+    pub v: f64,
+}
+
+/// A run: the trajectory's samples and its summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// Samples at `0, sample, 2·sample, …` up to the duration.
+    pub samples: Vec<Sample>,
+    /// The means of every whole beat.
+    pub beats: Vec<BeatMean>,
+    /// Summary.
+    pub summary: Summary,
+}
+
+/// How many whole beats the cycle means average over (the last ones, at most 10).
+pub const BEATS_AVERAGED: usize = 10;
+
+/// Simulate gait `g` at `values`.
+pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulation, OptionsError> {
+    let p = |k: &str| values[g.index(k).expect("a common parameter")];
+    let f = p("f");
+    opts.check(f)?;
+    let beat = 1.0 / f;
+    let model = Model::new(g, values, opts.body, opts.drag);
+    let ell = p("c").max(1e-3);
+    let scale = [ell, ell, 1.0, ell * f, f, ell];
+    let y0 = [0.0, 0.0, 0.0, opts.initial.0, opts.initial.1, 0.0];
+    let whole = ((opts.duration / beat) * (1.0 + 1e-12)).floor() as usize;
+    let last_start = (whole.max(1) - 1) as f64 * beat;
+    let n_samples = (opts.duration / opts.sample * (1.0 + 1e-12)).floor() as usize + 1;
+    let mut samples = Vec::with_capacity(n_samples);
+    let mut next_sample = 0usize;
+    let mut last_beat: Vec<Step> = Vec::new();
+    let mut boundaries: Vec<(f64, State)> = vec![(0.0, y0)];
+    let sample_of = |t: f64, y: &State| Sample { t, x: y[0], z: y[1], heading: y[2], v: y[3], omega1: y[4] };
+    samples.push(sample_of(0.0, &y0));
+    next_sample += 1;
+    let counts = integrate(
+        &model,
+        y0,
+        opts.duration,
+        beat,
+        (opts.tolerance, scale),
+        |st| {
+            let end = st.t + st.h;
+            while next_sample < n_samples {
+                let ts = next_sample as f64 * opts.sample;
+                if ts > end * (1.0 + 1e-14) {
+                    break;
+                }
+                samples.push(sample_of(ts, &st.at(ts)));
+                next_sample += 1;
+            }
+            if end > last_start && st.t < whole as f64 * beat {
+                last_beat.push(*st);
+            }
+        },
+        |_, t, y| boundaries.push((t, *y)),
+    );
+    // the last sample may fall a rounding step past the end
+    while samples.len() < n_samples {
+        let ts = (samples.len() as f64 * opts.sample).min(opts.duration);
+        let y = last_beat.last().map_or(y0, |s| s.at(ts));
+        samples.push(sample_of(ts, &y));
+    }
+
+    let w = boundaries.len() - 1;
+    let k = BEATS_AVERAGED.min(w);
+    let span = |i: usize, j: usize| {
+        let (ti, yi) = boundaries[i];
+        let (tj, yj) = boundaries[j];
+        ((yj[2] - yi[2]) / (tj - ti), (yj[5] - yi[5]) / (tj - ti))
+    };
+    let (mean_omega1, mean_v) = span(w - k, w);
+    let (settled, last_change) = if w >= 2 {
+        let (w1a, va) = span(w - 2, w - 1);
+        let (w1b, vb) = span(w - 1, w);
+        let change_w = (w1b - w1a).abs() / (w1b.abs() + 1e-9 * TAU * f);
+        let change_v = (vb - va).abs() / (vb.abs() + 1e-9 * ell * f);
+        let change = change_w.max(change_v);
+        (change < 1e-6, change)
+    } else {
+        (false, f64::INFINITY)
+    };
+    // peak-to-peak within the last beat, from the continuous extension at 256 points
+    let (t_lo, t_hi) = (last_start, whole as f64 * beat);
+    let (mut vmin, mut vmax, mut wmin, mut wmax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let mut i = 0;
+    for j in 0..=256 {
+        let t = t_lo + (t_hi - t_lo) * j as f64 / 256.0;
+        while i + 1 < last_beat.len() && last_beat[i].t + last_beat[i].h < t {
+            i += 1;
+        }
+        if let Some(st) = last_beat.get(i) {
+            let y = st.at(t);
+            vmin = vmin.min(y[3]);
+            vmax = vmax.max(y[3]);
+            wmin = wmin.min(y[4]);
+            wmax = wmax.max(y[4]);
+        }
+    }
+    let turning = mean_omega1 != 0.0 && (mean_v / mean_omega1).abs() <= crate::turns::STRAIGHT_RADIUS;
+    let nearest = nearest_root(g, values, mean_omega1, mean_v);
+    let summary = Summary {
+        duration: opts.duration,
+        beats: whole,
+        beats_averaged: k,
+        mean_omega1,
+        mean_v,
+        radius: turning.then(|| mean_v / mean_omega1),
+        period: turning.then(|| TAU / mean_omega1.abs()),
+        pp_omega1: wmax - wmin,
+        pp_v: vmax - vmin,
+        settled,
+        last_change,
+        drag: opts.drag,
+        nearest,
+        counts,
+        forcing_nodes: model.forcing.nodes,
+    };
+    let beats = (1..boundaries.len())
+        .map(|i| {
+            let (w1, v) = span(i - 1, i);
+            BeatMean { t: boundaries[i].0, omega1: w1, v }
+        })
+        .collect();
+    Ok(Simulation { samples, beats, summary })
+}
+
+/// The steady turn of the averaged model nearest to `(ω1, v)` (each coordinate
+/// relative to the root's own size), with the relative differences.
+pub fn nearest_root(g: &GaitSpec, values: &[f64], w1: f64, v: f64) -> Option<Nearest> {
+    let c = coefficients(g, values);
+    let report = steady_turns(&c, crate::sweep::bias_sign(g, values)).ok()?;
+    let rel = |sim: f64, root: f64| (sim - root) / root;
+    let dist = |r: &Turn| {
+        let sw = r.omega1.abs().max(1e-12);
+        let sv = r.v.abs().max(1e-12);
+        ((w1 - r.omega1) / sw).powi(2) + ((v - r.v) / sv).powi(2)
+    };
+    let (index, root) = report.roots.iter().enumerate().min_by(|a, b| dist(a.1).total_cmp(&dist(b.1)))?;
+    let sim_r = (w1 != 0.0).then(|| v / w1);
+    Some(Nearest {
+        index,
+        root: *root,
+        rel_omega1: rel(w1, root.omega1),
+        rel_v: rel(v, root.v),
+        rel_radius: root.radius.zip(sim_r).map(|(r, s)| rel(s, r)),
+        rel_period: root.period.zip(sim_r).map(|(p, _)| rel(TAU / w1.abs(), p)),
+    })
+}
