@@ -337,7 +337,8 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-type State = [f64; 6];
+/// The state `(x, z, ψ, v, ω1, distance)`.
+pub type State = [f64; 6];
 
 fn axpy(y: &State, terms: &[(f64, &State)]) -> State {
     let mut out = *y;
@@ -384,11 +385,13 @@ pub struct Counts {
     pub evaluations: u64,
 }
 
-/// Integrate `model` from `y0` at `t = 0` to `t_end`, landing on every multiple
-/// of `beat`; `step` sees every accepted step, `boundary` the state at each beat
-/// boundary. Absolute tolerances `tol·scale`.
+/// Integrate `y' = rate(t, y)` from `y0` at `t = 0` to `t_end` by Dormand–Prince
+/// 5(4), landing on every multiple of `beat`; `step` sees every accepted step
+/// (with its continuous extension), `boundary` the state at each beat boundary.
+/// Error per step below 1 in the norm of `dopri5` with absolute tolerances
+/// `tol·scale` and relative tolerance `tol`.
 pub fn integrate(
-    model: &Model,
+    rate: impl Fn(f64, &State) -> State,
     y0: State,
     t_end: f64,
     beat: f64,
@@ -399,7 +402,7 @@ pub fn integrate(
     let mut counts = Counts::default();
     let mut t = 0.0;
     let mut y = y0;
-    let mut k1 = model.rate(t, &y);
+    let mut k1 = rate(t, &y);
     counts.evaluations += 1;
     let mut h = beat / 32.0;
     let mut beat_index = 1usize;
@@ -409,18 +412,18 @@ pub fn integrate(
         let next_boundary = (beat_index as f64 * beat).min(t_end);
         let (h_try, lands) = if t + h >= next_boundary - 1e-12 * beat { (next_boundary - t, true) } else { (h, false) };
         let hh = h_try;
-        let k2 = model.rate(t + C2 * hh, &axpy(&y, &[(hh * A21, &k1)]));
-        let k3 = model.rate(t + C3 * hh, &axpy(&y, &[(hh * A31, &k1), (hh * A32, &k2)]));
-        let k4 = model.rate(t + C4 * hh, &axpy(&y, &[(hh * A41, &k1), (hh * A42, &k2), (hh * A43, &k3)]));
+        let k2 = rate(t + C2 * hh, &axpy(&y, &[(hh * A21, &k1)]));
+        let k3 = rate(t + C3 * hh, &axpy(&y, &[(hh * A31, &k1), (hh * A32, &k2)]));
+        let k4 = rate(t + C4 * hh, &axpy(&y, &[(hh * A41, &k1), (hh * A42, &k2), (hh * A43, &k3)]));
         let k5 =
-            model.rate(t + C5 * hh, &axpy(&y, &[(hh * A51, &k1), (hh * A52, &k2), (hh * A53, &k3), (hh * A54, &k4)]));
-        let k6 = model.rate(
+            rate(t + C5 * hh, &axpy(&y, &[(hh * A51, &k1), (hh * A52, &k2), (hh * A53, &k3), (hh * A54, &k4)]));
+        let k6 = rate(
             t + hh,
             &axpy(&y, &[(hh * A61, &k1), (hh * A62, &k2), (hh * A63, &k3), (hh * A64, &k4), (hh * A65, &k5)]),
         );
         let y1 = axpy(&y, &[(hh * A71, &k1), (hh * A73, &k3), (hh * A74, &k4), (hh * A75, &k5), (hh * A76, &k6)]);
         let t1 = if lands { next_boundary } else { t + hh };
-        let k7 = model.rate(t1, &y1);
+        let k7 = rate(t1, &y1);
         counts.evaluations += 6;
         let mut err = 0.0;
         for i in 0..6 {
@@ -585,7 +588,7 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
     samples.push(sample_of(0.0, &y0));
     next_sample += 1;
     let counts = integrate(
-        &model,
+        |t, y| model.rate(t, y),
         y0,
         opts.duration,
         beat,

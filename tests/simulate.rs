@@ -1,0 +1,188 @@
+//! The time-domain model (`fishturn::simulate`): its pieces against independent
+//! computations, and what it must show about the averaged model.
+
+mod support;
+
+use fishturn::gait;
+use fishturn::simulate::{self, Body, Drag, Forcing, Options};
+use support::reference::{self, Config, Tail};
+
+/// A deterministic stream of numbers in [0, 1).
+struct Stream(u64);
+
+impl Stream {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// The tabulated forcing's trigonometric interpolant against the generated
+/// instantaneous coefficients evaluated directly at the phase, for every gait at
+/// both presets: 1e-13 of each coefficient group's scale over the beat.
+#[test]
+fn the_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
+    let mut rng = Stream(0xf0);
+    for g in gait::gaits() {
+        for preset in ["tan2010-sim", "tan2010-exp"] {
+            let v = g.preset(preset).unwrap();
+            let forcing = Forcing::new(g, &v);
+            let tail = g.tail_rule(&v);
+            let direct = |s: f64| (g.instantaneous_with)(&v, &simulate::at_phase(s).as_rule(), &tail.as_rule());
+            // the scale of each equation's coefficients over the beat
+            let mut scale = [0.0f64; 2];
+            for j in 0..64 {
+                let c = direct(std::f64::consts::TAU * j as f64 / 64.0);
+                for (k, x) in c.iter().enumerate() {
+                    scale[k / 8] = scale[k / 8].max(x.abs());
+                }
+            }
+            let mut worst = 0.0f64;
+            for _ in 0..50 {
+                let s = std::f64::consts::TAU * rng.next();
+                let (a, b) = (forcing.at(s), direct(s));
+                for k in 0..16 {
+                    let e = (a[k] - b[k]).abs() / scale[k / 8];
+                    worst = worst.max(e);
+                    assert!(e <= 1e-13, "{} {preset} s={s}: coefficient {k}: {} vs {} ({e:.1e})", g.name, a[k], b[k]);
+                }
+            }
+            println!(
+                "{} {preset}: {} phases, {} harmonics kept, worst {worst:.1e}",
+                g.name,
+                forcing.nodes,
+                forcing.harmonics()
+            );
+        }
+    }
+}
+
+/// The integrator on equations with known solutions: two oscillators, a
+/// logistic growth and `y' = y cos t` (so `exp(sin t)`), over 10 units of time.
+/// The end point and the continuous extension between steps agree with the exact
+/// solution to a small multiple of the tolerance, and tightening the tolerance 100
+/// times shrinks the error at least 10 times (a working error control of order 5).
+#[test]
+fn dormand_prince_meets_its_tolerance_on_known_solutions() {
+    let rate = |t: f64, y: &simulate::State| [y[1], -y[0], 3.0 * y[3], -3.0 * y[2], y[4] * (1.0 - y[4]), y[5] * t.cos()];
+    let exact = |t: f64| {
+        let l = 1.0 / (1.0 + 9.0 * (-t).exp());
+        [t.cos(), -t.sin(), (3.0 * t).sin(), (3.0 * t).cos(), l, t.sin().exp()]
+    };
+    let run = |tol: f64| {
+        let mut worst_dense = 0.0f64;
+        let mut y_end = [0.0; 6];
+        simulate::integrate(
+            rate,
+            exact(0.0),
+            10.0,
+            1.0,
+            (tol, [1.0; 6]),
+            |st| {
+                for k in 1..4 {
+                    let t = st.t + st.h * k as f64 / 4.0;
+                    let (y, e) = (st.at(t), exact(t));
+                    for i in 0..6 {
+                        worst_dense = worst_dense.max((y[i] - e[i]).abs());
+                    }
+                }
+            },
+            |beat, t, y| {
+                assert!((t - beat as f64).abs() < 1e-12, "landed at {t}, not on beat {beat}");
+                if beat == 10 {
+                    y_end = *y;
+                }
+            },
+        );
+        let e = exact(10.0);
+        let end = (0..6).map(|i| (y_end[i] - e[i]).abs()).fold(0.0, f64::max);
+        (end, worst_dense)
+    };
+    let (end_a, dense_a) = run(1e-8);
+    let (end_b, dense_b) = run(1e-10);
+    println!("tol 1e-8: end {end_a:.1e}, dense {dense_a:.1e}; tol 1e-10: end {end_b:.1e}, dense {dense_b:.1e}");
+    assert!(end_a <= 1e-6 && end_b <= 1e-8, "end errors {end_a:.1e}, {end_b:.1e}");
+    assert!(dense_a <= 1e-6 && dense_b <= 1e-8, "dense errors {dense_a:.1e}, {dense_b:.1e}");
+    assert!(end_b <= 0.1 * end_a, "the error does not follow the tolerance: {end_a:.1e} -> {end_b:.1e}");
+}
+
+/// `(v̇, ω̇1)` of the free body by the reference alone: the inertial-frame force
+/// and moment straight from eqs. 1–2 (`reference::free_body`, which is linear in
+/// the accelerations: read off by evaluating at three of them), the 2 × 2 system
+/// solved by hand.
+fn reference_accelerations(tail: &Tail, body: &reference::Body, fish: Body, t: f64, v: f64, w1: f64) -> [f64; 2] {
+    let cfg = Config { nt: 1, na: 12, ninner: 12, w1: 0.37 };
+    let f = |vd: f64, wd: f64| reference::free_body(tail, body, &cfg, t, [v, w1, vd, wd]);
+    let (base, dv, dw) = (f(0.0, 0.0), f(1.0, 0.0), f(0.0, 1.0));
+    let hm = 0.5 * std::f64::consts::PI * body.rho * body.b * body.b / 4.0;
+    let r1 = hm * base[0] - 0.5 * body.cd * body.rho * body.s * v * v.abs();
+    let r2 = hm * base[1] - body.gamma * w1;
+    let (a11, a12) = (fish.mass - hm * (dv[0] - base[0]), -hm * (dw[0] - base[0]));
+    let (a21, a22) = (-hm * (dv[1] - base[1]), fish.inertia - hm * (dw[1] - base[1]));
+    let det = a11 * a22 - a12 * a21;
+    [(r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det]
+}
+
+/// Classical Runge–Kutta with `n` fixed steps per beat over `beats` beats,
+/// returning `(v, ω1)` at every quarter beat.
+fn rk4(acc: &dyn Fn(f64, f64, f64) -> [f64; 2], y0: [f64; 2], beat: f64, beats: usize, n: usize) -> Vec<[f64; 2]> {
+    let h = beat / n as f64;
+    let mut y = y0;
+    let mut out = vec![y];
+    for i in 0..beats * n {
+        let t = i as f64 * h;
+        let k1 = acc(t, y[0], y[1]);
+        let k2 = acc(t + h / 2.0, y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]);
+        let k3 = acc(t + h / 2.0, y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]);
+        let k4 = acc(t + h, y[0] + h * k3[0], y[1] + h * k3[1]);
+        for j in 0..2 {
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        if (i + 1) % (n / 4) == 0 {
+            out.push(y);
+        }
+    }
+    out
+}
+
+/// An independent time-domain path: the reference's inertial-frame kinematics
+/// and forces (no generated coefficients, no tabulated forcing), integrated by
+/// classical Runge–Kutta at 800 and 1600 steps per beat with Richardson
+/// extrapolation, against `simulate` along 3 beats of the tan2010-sim rigid tail
+/// started on its forward turn: v and ω1 agree to 1e-8 relative to their largest
+/// values along the trajectory.
+#[test]
+fn simulate_agrees_with_an_independent_time_domain_path() {
+    let g = gait::find("rigid").unwrap();
+    let v = g.preset("tan2010-sim").unwrap();
+    let p = |k: &str| v[g.index(k).unwrap()];
+    let body = reference::Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") };
+    let tail = Tail::Rigid { l: p("L"), theta_b: p("theta_b"), theta_0: p("theta_0") };
+    let fish = Body { mass: 0.3, inertia: 1e-3 };
+    let root = simulate::nearest_root(g, &v, -0.11, 0.077).unwrap().root;
+    let beat = 1.0 / body.f;
+    let opts = Options {
+        body: fish,
+        initial: (root.v, root.omega1),
+        duration: 3.0 * beat,
+        sample: beat / 4.0,
+        drag: Drag::Abs,
+        tolerance: 1e-12,
+    };
+    let sim = simulate::simulate(g, &v, &opts).unwrap();
+    let acc = |t: f64, sv: f64, w1: f64| reference_accelerations(&tail, &body, fish, t, sv, w1);
+    let coarse = rk4(&acc, [root.v, root.omega1], beat, 3, 800);
+    let fine = rk4(&acc, [root.v, root.omega1], beat, 3, 1600);
+    assert_eq!(fine.len(), sim.samples.len());
+    let vmax = sim.samples.iter().fold(0.0f64, |a, s| a.max(s.v.abs()));
+    let wmax = sim.samples.iter().fold(0.0f64, |a, s| a.max(s.omega1.abs()));
+    let mut worst = [0.0f64; 3];
+    for ((c, f), s) in coarse.iter().zip(&fine).zip(&sim.samples) {
+        let extrapolated = [f[0] + (f[0] - c[0]) / 15.0, f[1] + (f[1] - c[1]) / 15.0];
+        worst[0] = worst[0].max((s.v - extrapolated[0]).abs() / vmax);
+        worst[1] = worst[1].max((s.omega1 - extrapolated[1]).abs() / wmax);
+        worst[2] = worst[2].max((f[1] - c[1]).abs() / wmax);
+    }
+    println!("v: {:.1e}, omega1: {:.1e} (the reference's own RK4 refinement moved omega1 by {:.1e})", worst[0], worst[1], worst[2]);
+    assert!(worst[0] <= 1e-8 && worst[1] <= 1e-8, "simulate vs the independent path: {worst:?}");
+}
