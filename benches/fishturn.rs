@@ -9,7 +9,7 @@ use fishturn::baseline::{self, Baseline};
 use fishturn::coefficients::coefficients;
 use fishturn::gait;
 use fishturn::sweep::{self, Vary};
-use fishturn::turns::steady_turns;
+use fishturn::turns::{gait_turns, steady_turns};
 use fishturn_solver::{solve, Quadratic};
 use rayon::prelude::*;
 
@@ -24,7 +24,7 @@ fn generated(c: &mut Criterion) {
         c.bench_function(&format!("gait_point/{name}"), |b| {
             b.iter(|| {
                 let k = coefficients(g, black_box(&v));
-                steady_turns(&k, 1.0).unwrap()
+                steady_turns(&k, 1.0, None).unwrap()
             })
         });
     }
@@ -113,7 +113,7 @@ fn sweeps(c: &mut Criterion) {
                         .map(|k| {
                             let mut v = base.clone();
                             v[vary[0].index] = vary[0].value(k);
-                            steady_turns(&coefficients(g, &v), 1.0).map_or(0, |r| r.roots.len())
+                            gait_turns(g, &v).map_or(0, |r| r.roots.len())
                         })
                         .sum::<usize>()
                 })
@@ -123,5 +123,28 @@ fn sweeps(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, generated, baselines, sweeps);
+/// 400 s of the time-domain model from rest (400 beats at the presets' 1 Hz), at
+/// the default tolerance, the trajectory sampled every 1/8 beat: the issue's
+/// targets are 20 ms (rigid) and 100 ms (curvature).
+fn simulations(c: &mut Criterion) {
+    use fishturn::simulate::{simulate, Body, Drag, Options, DEFAULT_TOLERANCE};
+    let mut group = c.benchmark_group("simulate_400s");
+    group.sample_size(20);
+    for name in ["rigid", "curvature", "wave"] {
+        let g = gait::find(name).unwrap();
+        let v = g.preset("tan2010-sim").unwrap();
+        let opts = Options {
+            body: Body { mass: 0.3, inertia: 1e-3 },
+            initial: (0.0, 0.0),
+            duration: 400.0,
+            sample: 1.0 / 8.0,
+            drag: Drag::Abs,
+            tolerance: DEFAULT_TOLERANCE,
+        };
+        group.bench_function(name, |b| b.iter(|| simulate(g, black_box(&v), &opts).unwrap().summary.mean_omega1));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, generated, baselines, sweeps, simulations);
 criterion_main!(benches);

@@ -24,10 +24,9 @@ use std::f64::consts::TAU;
 
 use serde::Serialize;
 
-use crate::coefficients::coefficients;
 use crate::gait::GaitSpec;
 use crate::quadrature::OwnedPeriodicRule;
-use crate::turns::{steady_turns, Turn};
+use crate::turns::{Stability, Turn};
 
 /// The tail's instantaneous `(2/m)·F`, `(2/m)·τ` coefficients over a beat, as
 /// trigonometric interpolants in the phase.
@@ -105,6 +104,12 @@ impl Forcing {
         let keep = harmonics.iter().rposition(matters).map_or(0, |i| i + 1);
         harmonics.truncate(keep);
         Forcing { nodes: n, mean, harmonics }
+    }
+
+    /// The beat averages of the 16 coefficients (the averaged model's, with the
+    /// tail's mean added mass in entries 6, 7, 14, 15).
+    pub fn mean(&self) -> [f64; 16] {
+        self.mean
     }
 
     /// Number of harmonics evaluated.
@@ -289,6 +294,55 @@ impl Model {
         ((r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det)
     }
 
+    /// The linearisation `A` of the beat-averaged dynamics of this body about the
+    /// steady turn `(ω1, v)`: `(δv̇, δω̇1) = A·(δv, δω1)` with
+    /// `M̄ (v̇, ω̇1) = (F̄ − D, τ̄ − γ ω1)`, `M̄` the body's mass and inertia plus,
+    /// with `added_mass`, the tail's mean added mass.
+    pub fn linearisation(&self, v: f64, w1: f64, added_mass: bool) -> [[f64; 2]; 2] {
+        let c = &self.forcing.mean;
+        let hm = self.half_m;
+        let d_drag = match self.drag {
+            Drag::Abs => 2.0 * self.half_drag * v.abs(),
+            Drag::Square => 2.0 * self.half_drag * v,
+        };
+        // Jacobian of the averaged right-hand side with respect to (v, ω1)
+        let j11 = hm * (c[3] + c[4] * w1 + 2.0 * c[5] * v) - d_drag;
+        let j12 = hm * (c[1] + 2.0 * c[2] * w1 + c[4] * v);
+        let j21 = hm * (c[11] + c[12] * w1 + 2.0 * c[13] * v);
+        let j22 = hm * (c[9] + 2.0 * c[10] * w1 + c[12] * v) - self.gamma;
+        let k = if added_mass { hm } else { 0.0 };
+        let (m11, m12) = (self.body.mass - k * c[6], -k * c[7]);
+        let (m21, m22) = (-k * c[14], self.body.inertia - k * c[15]);
+        let det_m = m11 * m22 - m12 * m21;
+        [
+            [(m22 * j11 - m12 * j21) / det_m, (m22 * j12 - m12 * j22) / det_m],
+            [(m11 * j21 - m21 * j11) / det_m, (m11 * j22 - m21 * j12) / det_m],
+        ]
+    }
+
+    /// The stability of the steady turn `(ω1, v)` of the beat-averaged dynamics of
+    /// this body (the eigenvalues of [`Model::linearisation`]). Unlike
+    /// [`crate::turns::stability`], which knows no body, the answer is never
+    /// `depends_on_inertia`; with `added_mass = false` it is the class for
+    /// `M̄ = diag(M, J)`, to show where the tail's added mass changes it.
+    pub fn body_class(&self, v: f64, w1: f64, added_mass: bool) -> Stability {
+        let [[a11, a12], [a21, a22]] = self.linearisation(v, w1, added_mass);
+        let det = a11 * a22 - a12 * a21;
+        let trace = a11 + a22;
+        let scale = (a11 * a22).abs() + (a12 * a21).abs();
+        if scale == 0.0 || det.abs() <= 1e-10 * scale {
+            Stability::Marginal
+        } else if det < 0.0 {
+            Stability::Saddle
+        } else if trace.abs() <= 1e-10 * (a11.abs() + a22.abs()) {
+            Stability::Marginal
+        } else if trace < 0.0 {
+            Stability::Stable
+        } else {
+            Stability::Unstable
+        }
+    }
+
     /// The state's rate: `y = (x, z, ψ, v, ω1, distance)`.
     #[inline]
     pub fn rate(&self, t: f64, y: &[f64; 6]) -> [f64; 6] {
@@ -390,6 +444,10 @@ pub struct Counts {
 /// (with its continuous extension), `boundary` the state at each beat boundary.
 /// Error per step below 1 in the norm of `dopri5` with absolute tolerances
 /// `tol·scale` and relative tolerance `tol`.
+///
+/// Returns the counts and, if the solution blew up before `t_end` (the state
+/// became non-finite, or the step size fell below `1e-10·beat`: the quadratic
+/// balance admits finite-time blow-up away from a stable turn), the time reached.
 pub fn integrate(
     rate: impl Fn(f64, &State) -> State,
     y0: State,
@@ -398,7 +456,7 @@ pub fn integrate(
     (tol, scale): (f64, State),
     mut step: impl FnMut(&Step),
     mut boundary: impl FnMut(usize, f64, &State),
-) -> Counts {
+) -> (Counts, Option<f64>) {
     let mut counts = Counts::default();
     let mut t = 0.0;
     let mut y = y0;
@@ -409,14 +467,16 @@ pub fn integrate(
     let mut rejected_last = false;
     let mut facold = 1e-4f64;
     while t < t_end {
+        if h.is_nan() || h < 1e-10 * beat || !y.iter().all(|x| x.is_finite()) {
+            return (counts, Some(t));
+        }
         let next_boundary = (beat_index as f64 * beat).min(t_end);
         let (h_try, lands) = if t + h >= next_boundary - 1e-12 * beat { (next_boundary - t, true) } else { (h, false) };
         let hh = h_try;
         let k2 = rate(t + C2 * hh, &axpy(&y, &[(hh * A21, &k1)]));
         let k3 = rate(t + C3 * hh, &axpy(&y, &[(hh * A31, &k1), (hh * A32, &k2)]));
         let k4 = rate(t + C4 * hh, &axpy(&y, &[(hh * A41, &k1), (hh * A42, &k2), (hh * A43, &k3)]));
-        let k5 =
-            rate(t + C5 * hh, &axpy(&y, &[(hh * A51, &k1), (hh * A52, &k2), (hh * A53, &k3), (hh * A54, &k4)]));
+        let k5 = rate(t + C5 * hh, &axpy(&y, &[(hh * A51, &k1), (hh * A52, &k2), (hh * A53, &k3), (hh * A54, &k4)]));
         let k6 = rate(
             t + hh,
             &axpy(&y, &[(hh * A61, &k1), (hh * A62, &k2), (hh * A63, &k3), (hh * A64, &k4), (hh * A65, &k5)]),
@@ -466,7 +526,7 @@ pub fn integrate(
             rejected_last = true;
         }
     }
-    counts
+    (counts, None)
 }
 
 /// One sample of the trajectory.
@@ -508,8 +568,12 @@ pub struct Nearest {
 /// What a run found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// Simulated time (s).
+    /// Simulated time (s): the requested duration, or the time reached when the
+    /// motion blew up.
     pub duration: f64,
+    /// Whether the motion blew up (left every bounded state in finite time, as the
+    /// quadratic balance allows away from a stable turn) before the duration.
+    pub blew_up: bool,
     /// Whole beats simulated.
     pub beats: usize,
     /// Whole beats the cycle means are over (the last ones).
@@ -536,6 +600,9 @@ pub struct Summary {
     pub drag: Drag,
     /// The averaged model's nearest steady turn (`None` if it has none).
     pub nearest: Option<Nearest>,
+    /// The nearest root's stability for this body (its mass and inertia plus the
+    /// tail's mean added mass; see [`Model::body_class`]).
+    pub body_stability: Option<Stability>,
     /// Integration counts.
     pub counts: Counts,
     /// Tabulated phases of the tail's forcing.
@@ -577,17 +644,18 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
     let ell = p("c").max(1e-3);
     let scale = [ell, ell, 1.0, ell * f, f, ell];
     let y0 = [0.0, 0.0, 0.0, opts.initial.0, opts.initial.1, 0.0];
-    let whole = ((opts.duration / beat) * (1.0 + 1e-12)).floor() as usize;
-    let last_start = (whole.max(1) - 1) as f64 * beat;
     let n_samples = (opts.duration / opts.sample * (1.0 + 1e-12)).floor() as usize + 1;
     let mut samples = Vec::with_capacity(n_samples);
     let mut next_sample = 0usize;
-    let mut last_beat: Vec<Step> = Vec::new();
+    // the steps of the beat in progress and of the last whole beat
+    let (mut current, mut previous): (Vec<Step>, Vec<Step>) = (Vec::new(), Vec::new());
+    let mut next_boundary = 1usize;
     let mut boundaries: Vec<(f64, State)> = vec![(0.0, y0)];
+    let mut reached = (0.0, y0);
     let sample_of = |t: f64, y: &State| Sample { t, x: y[0], z: y[1], heading: y[2], v: y[3], omega1: y[4] };
     samples.push(sample_of(0.0, &y0));
     next_sample += 1;
-    let counts = integrate(
+    let (counts, blew_up) = integrate(
         |t, y| model.rate(t, y),
         y0,
         opts.duration,
@@ -603,30 +671,36 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
                 samples.push(sample_of(ts, &st.at(ts)));
                 next_sample += 1;
             }
-            if end > last_start && st.t < whole as f64 * beat {
-                last_beat.push(*st);
+            current.push(*st);
+            reached = (end, st.at(end));
+            // (steps land exactly on the boundaries)
+            if end == next_boundary as f64 * beat {
+                std::mem::swap(&mut current, &mut previous);
+                current.clear();
+                next_boundary += 1;
             }
         },
         |_, t, y| boundaries.push((t, *y)),
     );
     // the last sample may fall a rounding step past the end
-    while samples.len() < n_samples {
-        let ts = (samples.len() as f64 * opts.sample).min(opts.duration);
-        let y = last_beat.last().map_or(y0, |s| s.at(ts));
-        samples.push(sample_of(ts, &y));
+    if blew_up.is_none() {
+        while samples.len() < n_samples {
+            let ts = (samples.len() as f64 * opts.sample).min(opts.duration);
+            let y = current.last().or(previous.last()).map_or(y0, |s| s.at(ts));
+            samples.push(sample_of(ts, &y));
+        }
     }
 
     let w = boundaries.len() - 1;
     let k = BEATS_AVERAGED.min(w);
-    let span = |i: usize, j: usize| {
-        let (ti, yi) = boundaries[i];
-        let (tj, yj) = boundaries[j];
-        ((yj[2] - yi[2]) / (tj - ti), (yj[5] - yi[5]) / (tj - ti))
-    };
-    let (mean_omega1, mean_v) = span(w - k, w);
-    let (settled, last_change) = if w >= 2 {
-        let (w1a, va) = span(w - 2, w - 1);
-        let (w1b, vb) = span(w - 1, w);
+    let span =
+        |(ti, yi): (f64, State), (tj, yj): (f64, State)| ((yj[2] - yi[2]) / (tj - ti), (yj[5] - yi[5]) / (tj - ti));
+    // over the last whole beats; a run that blew up within its first beat: up to there
+    let (mean_omega1, mean_v) =
+        if w == 0 { span(boundaries[0], reached) } else { span(boundaries[w - k], boundaries[w]) };
+    let (settled, last_change) = if w >= 2 && blew_up.is_none() {
+        let (w1a, va) = span(boundaries[w - 2], boundaries[w - 1]);
+        let (w1b, vb) = span(boundaries[w - 1], boundaries[w]);
         let change_w = (w1b - w1a).abs() / (w1b.abs() + 1e-9 * TAU * f);
         let change_v = (vb - va).abs() / (vb.abs() + 1e-9 * ell * f);
         let change = change_w.max(change_v);
@@ -634,8 +708,10 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
     } else {
         (false, f64::INFINITY)
     };
-    // peak-to-peak within the last beat, from the continuous extension at 256 points
-    let (t_lo, t_hi) = (last_start, whole as f64 * beat);
+    // peak-to-peak within the last whole beat (or what was reached), from the
+    // continuous extension at 256 points
+    let (last_beat, t_lo, t_hi) =
+        if w == 0 { (&current, 0.0, reached.0) } else { (&previous, boundaries[w - 1].0, boundaries[w].0) };
     let (mut vmin, mut vmax, mut wmin, mut wmax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     let mut i = 0;
     for j in 0..=256 {
@@ -654,8 +730,9 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
     let turning = mean_omega1 != 0.0 && (mean_v / mean_omega1).abs() <= crate::turns::STRAIGHT_RADIUS;
     let nearest = nearest_root(g, values, mean_omega1, mean_v);
     let summary = Summary {
-        duration: opts.duration,
-        beats: whole,
+        duration: blew_up.unwrap_or(opts.duration),
+        blew_up: blew_up.is_some(),
+        beats: w,
         beats_averaged: k,
         mean_omega1,
         mean_v,
@@ -666,13 +743,14 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
         settled,
         last_change,
         drag: opts.drag,
+        body_stability: nearest.as_ref().map(|n| model.body_class(n.root.v, n.root.omega1, true)),
         nearest,
         counts,
         forcing_nodes: model.forcing.nodes,
     };
     let beats = (1..boundaries.len())
         .map(|i| {
-            let (w1, v) = span(i - 1, i);
+            let (w1, v) = span(boundaries[i - 1], boundaries[i]);
             BeatMean { t: boundaries[i].0, omega1: w1, v }
         })
         .collect();
@@ -682,8 +760,7 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
 /// The steady turn of the averaged model nearest to `(ω1, v)` (each coordinate
 /// relative to the root's own size), with the relative differences.
 pub fn nearest_root(g: &GaitSpec, values: &[f64], w1: f64, v: f64) -> Option<Nearest> {
-    let c = coefficients(g, values);
-    let report = steady_turns(&c, crate::sweep::bias_sign(g, values)).ok()?;
+    let report = crate::turns::gait_turns(g, values).ok()?;
     let rel = |sim: f64, root: f64| (sim - root) / root;
     let dist = |r: &Turn| {
         let sw = r.omega1.abs().max(1e-12);

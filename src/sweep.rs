@@ -8,9 +8,8 @@
 
 use rayon::prelude::*;
 
-use crate::coefficients::coefficients;
 use crate::gait::{parse_value, GaitSpec, ParamError};
-use crate::turns::{steady_turns, Turn};
+use crate::turns::Turn;
 
 /// One swept parameter: its index in the gait's parameter vector and its
 /// equispaced values `start + k·step`, `k < count` (generated on the fly, so a
@@ -339,10 +338,8 @@ pub fn run(gait: &GaitSpec, base: &[f64], varies: &[Vary], observer: &mut impl O
                     if let (Some(yv), Some(second)) = (y, varies.get(1)) {
                         v[second.index] = yv;
                     }
-                    let c = coefficients(gait, v);
-                    let bias = bias_sign(gait, v);
                     // (finite coefficients: the solver's only error cannot occur)
-                    steady_turns(&c, bias).map_or((Vec::new(), false), |r| (r.roots, r.certified))
+                    crate::turns::gait_turns(gait, v).map_or((Vec::new(), false), |r| (r.roots, r.certified))
                 },
             )
             .collect()
@@ -418,7 +415,7 @@ pub fn csv_header(varies: &[Vary]) -> String {
         h.push(',');
         h.push_str(&v.key);
     }
-    h.push_str(",branch,omega1,v,R,T1,physical,direction,stability,residual,certified,event");
+    h.push_str(",branch,omega1,v,R,T1,physical,direction,stability,residual,certified,beat_ratio,valid,event");
     h
 }
 
@@ -449,14 +446,22 @@ pub fn push_csv_line(out: &mut String, r: &Row) {
     }
     let _ = write!(
         out,
-        ",{},{},{},{:e},{},{}",
+        ",{},{},{},{:e},{},",
         t.physical,
         t.direction.as_str(),
         t.stability.as_str(),
         t.residual,
         r.certified,
-        r.event.unwrap_or("")
     );
+    if let Some(b) = t.beat_ratio {
+        let _ = write!(out, "{b:e}");
+    }
+    out.push(',');
+    if let Some(v) = t.valid {
+        let _ = write!(out, "{v}");
+    }
+    out.push(',');
+    out.push_str(r.event.unwrap_or(""));
 }
 
 /// One JSON Lines record for a row.

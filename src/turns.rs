@@ -107,6 +107,26 @@ pub struct Turn {
     /// tangential), in the solver's balanced units (unchanged by rescaling ω1, v or
     /// either equation).
     pub crossing: f64,
+    /// `|ω1|/ω0 = T0/T1`: turns per tail beat (`None` when the beat is unknown,
+    /// as for bare coefficients).
+    pub beat_ratio: Option<f64>,
+    /// Whether the turn is slow against the beat, `|ω1|/ω0 ≤` [`MAX_BEAT_RATIO`],
+    /// the averaged model's assumption (`None` when the beat is unknown).
+    pub valid: Option<bool>,
+}
+
+/// The largest `|ω1|/ω0` of a `valid` turn: at most one turn per tail beat. Beyond
+/// it, the simulator's periodic turn departs from the averaged root by an amount
+/// that grows in proportion to `|ω1|/ω0` and exceeds the averaging's error on the
+/// slow turns of the same body (`docs/simulation.md`, "Where the averages hold").
+pub const MAX_BEAT_RATIO: f64 = 1.0;
+
+impl Turn {
+    /// Whether a fish can settle into this turn: forward, stable, and (when the
+    /// beat is known) valid.
+    pub fn settles(&self) -> bool {
+        self.physical && self.stability == Stability::Stable && self.valid != Some(false)
+    }
 }
 
 /// All steady turns at one gait point.
@@ -141,9 +161,22 @@ pub fn certificate_name(c: Certificate) -> &'static str {
 /// Radius beyond which a turn counts as straight swimming (m).
 pub const STRAIGHT_RADIUS: f64 = 1e12;
 
+/// Every steady turn of gait `g` at `values`: [`steady_turns`] of its coefficients,
+/// with the gait's bias side and beat frequency.
+pub fn gait_turns(g: &crate::gait::GaitSpec, values: &[f64]) -> Result<Report, SolveError> {
+    let c = crate::coefficients::coefficients(g, values);
+    let omega0 = g.index("f").map(|i| std::f64::consts::TAU * values[i]);
+    steady_turns(&c, crate::sweep::bias_sign(g, values), omega0)
+}
+
 /// Enumerate every real steady turn. `bias` is the sign of the gait's bias
-/// (+1: tail biased to +x'; -1: to -x'; 0: none), used for the direction.
-pub fn steady_turns(c: &Coefficients, bias: f64) -> Result<Report, SolveError> {
+/// (+1: tail biased to +x'; -1: to -x'; 0: none), used for the direction;
+/// `omega0` the tail's angular beat frequency 2πf, when known, for
+/// [`Turn::beat_ratio`] and [`Turn::valid`].
+///
+/// Order: the turns a fish can settle into ([`Turn::settles`]) first, then the
+/// others; within each, by speed from the fastest forward (then by ω1).
+pub fn steady_turns(c: &Coefficients, bias: f64, omega0: Option<f64>) -> Result<Report, SolveError> {
     // unknowns (x, y) = (ω1, v): the coefficient order is already 1, x, x², y, xy, y²
     let p = Quadratic(c.a);
     let q = Quadratic(c.big_a);
@@ -154,12 +187,15 @@ pub fn steady_turns(c: &Coefficients, bias: f64) -> Result<Report, SolveError> {
         Verdict::SharedLine { .. } => ("shared_line", 0),
         Verdict::Inconsistent => ("inconsistent", 0),
     };
-    let mut roots: Vec<Turn> =
-        sol.roots.iter().map(|r| turn(c, r.x, r.y, r.residual[0].max(r.residual[1]), r.crossing, bias)).collect();
+    let mut roots: Vec<Turn> = sol
+        .roots
+        .iter()
+        .map(|r| turn(c, r.x, r.y, r.residual[0].max(r.residual[1]), r.crossing, bias, omega0))
+        .collect();
     // fastest forward first. Not by ω1: a mirror-symmetric gait's straight-swimming
     // roots have ω1 = 0 up to rounding noise, whose sign would decide the order (and a
     // sweep's branch numbers); the speeds of distinct roots are rarely both noise.
-    roots.sort_by(|a, b| b.v.total_cmp(&a.v).then(a.omega1.total_cmp(&b.omega1)));
+    roots.sort_by(|a, b| b.settles().cmp(&a.settles()).then(b.v.total_cmp(&a.v)).then(a.omega1.total_cmp(&b.omega1)));
     Ok(Report {
         roots,
         verdict,
@@ -169,7 +205,8 @@ pub fn steady_turns(c: &Coefficients, bias: f64) -> Result<Report, SolveError> {
     })
 }
 
-fn turn(c: &Coefficients, w1: f64, v: f64, residual: f64, crossing: f64, bias: f64) -> Turn {
+fn turn(c: &Coefficients, w1: f64, v: f64, residual: f64, crossing: f64, bias: f64, omega0: Option<f64>) -> Turn {
+    let beat_ratio = omega0.map(|w0| w1.abs() / w0);
     let straight = w1 == 0.0 || (v / w1).abs() > STRAIGHT_RADIUS;
     let (radius, period) = if straight { (None, None) } else { (Some(v / w1), Some(std::f64::consts::TAU / w1.abs())) };
     // centre of the circle is at -R x' from the fish: side sign = -sign(R)
@@ -199,6 +236,8 @@ fn turn(c: &Coefficients, w1: f64, v: f64, residual: f64, crossing: f64, bias: f
         stability: stability(c, w1, v),
         residual,
         crossing,
+        beat_ratio,
+        valid: beat_ratio.map(|r| r <= MAX_BEAT_RATIO),
     }
 }
 
@@ -229,14 +268,23 @@ impl Report {
     /// An aligned, human-readable table.
     pub fn table(&self) -> String {
         let mut s = format!(
-            "{:>14} {:>14} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9}\n",
-            "omega1 [rad/s]", "v [m/s]", "R [m]", "T1 [s]", "physical", "direction", "stability", "residual"
+            "{:>14} {:>14} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9} {:>8} {:>5}\n",
+            "omega1 [rad/s]",
+            "v [m/s]",
+            "R [m]",
+            "T1 [s]",
+            "physical",
+            "direction",
+            "stability",
+            "residual",
+            "|w1|/w0",
+            "valid"
         );
         for t in &self.roots {
             let r = t.radius.map_or("straight".to_string(), |r| format!("{r:.6e}"));
             let p = t.period.map_or("-".to_string(), |p| format!("{p:.5}"));
             s.push_str(&format!(
-                "{:>14.6e} {:>14.6e} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9.1e}\n",
+                "{:>14.6e} {:>14.6e} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9.1e} {:>8} {:>5}\n",
                 t.omega1,
                 t.v,
                 r,
@@ -244,11 +292,19 @@ impl Report {
                 if t.physical { "yes" } else { "no" },
                 serde_json::to_value(t.direction).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
                 serde_json::to_value(t.stability).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
-                t.residual
+                t.residual,
+                t.beat_ratio.map_or("-".to_string(), |r| format!("{r:.4}")),
+                t.valid.map_or("-", |v| if v { "yes" } else { "NO" }),
             ));
         }
         if self.roots.is_empty() {
             s.push_str("(no real steady state)\n");
+        }
+        if self.roots.iter().any(|t| t.valid == Some(false)) {
+            s.push_str(&format!(
+                "note: valid = NO: the turn is faster than the tail beat (|w1|/w0 > {MAX_BEAT_RATIO}), outside the \
+                 averaged model's assumption (see docs/simulation.md)\n"
+            ));
         }
         if self.verdict != "isolated" {
             s.push_str(&format!(

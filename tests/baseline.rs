@@ -31,7 +31,7 @@ fn baseline_balances_equal_the_generated_quadratics() {
             assert!((g - c.moment(w, v)).abs() < 1e-11 * scale_g, "{name} G at ({w}, {v}): {g} vs {}", c.moment(w, v));
         }
         let (w, v) = b.solve_from(-0.1, 0.05).expect("Newton converges from a nearby guess");
-        let roots = steady_turns(&c, 1.0).unwrap();
+        let roots = steady_turns(&c, 1.0, None).unwrap();
         assert!(
             roots.roots.iter().any(|t| (t.omega1 - w).abs() < 1e-9 * w.abs() && (t.v - v).abs() < 1e-9 * v.abs()),
             "{name}"

@@ -122,3 +122,117 @@ fn bad_input_names_the_flag_and_exits_2() {
     let e = run_err(&["frobnicate"]);
     assert!(e.contains("frobnicate"), "{e}");
 }
+
+#[test]
+fn roots_carry_the_beat_ratio_and_list_the_settling_turns_first() {
+    // tan2010-exp at 30° bias: a forward saddle spinning faster than the beat
+    let v: serde_json::Value =
+        serde_json::from_str(&run_ok(&["roots", "--json", "--preset", "tan2010-exp", "--set", "theta_b=30deg"]))
+            .unwrap();
+    let roots = v["roots"].as_array().unwrap();
+    let w0 = std::f64::consts::TAU * 2.0;
+    for r in roots {
+        let ratio = r["beat_ratio"].as_f64().unwrap();
+        assert_eq!(ratio, r["omega1"].as_f64().unwrap().abs() / w0, "{r}");
+        assert_eq!(r["valid"].as_bool().unwrap(), ratio <= fishturn::turns::MAX_BEAT_RATIO, "{r}");
+    }
+    assert!(roots.iter().any(|r| r["physical"] == true && r["valid"] == false), "{roots:?}");
+    let first = &roots[0];
+    assert!(first["physical"] == true && first["stability"] == "stable" && first["valid"] == true, "{first}");
+    assert!(run_ok(&["roots", "--preset", "tan2010-exp", "--set", "theta_b=30deg"]).contains("valid = NO"));
+    // bare coefficients know no beat, unless told
+    let c: serde_json::Value =
+        serde_json::from_str(&run_ok(&["coeffs", "--json", "--preset", "tan2010-exp", "--set", "theta_b=30deg"]))
+            .unwrap();
+    let join = |k: &str| {
+        c[k].as_array().unwrap().iter().map(|x| format!("{:e}", x.as_f64().unwrap())).collect::<Vec<_>>().join(",")
+    };
+    let bare: serde_json::Value =
+        serde_json::from_str(&run_ok(&["solve", "--a", &join("a"), "--A", &join("A"), "--json"])).unwrap();
+    assert!(bare["roots"].as_array().unwrap().iter().all(|r| r["beat_ratio"].is_null() && r["valid"].is_null()));
+    let told: serde_json::Value =
+        serde_json::from_str(&run_ok(&["solve", "--a", &join("a"), "--A", &join("A"), "--f", "2", "--json"])).unwrap();
+    let told = told["roots"].as_array().unwrap();
+    assert_eq!(told.len(), roots.len());
+    for (x, y) in told.iter().zip(roots) {
+        assert_eq!(x["beat_ratio"], y["beat_ratio"]);
+        assert_eq!(x["omega1"], y["omega1"]);
+    }
+}
+
+#[test]
+fn simulate_reports_the_cycle_means_and_writes_the_trajectory() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let svg = dir.path().join("run.svg");
+    let text = run_ok(&[
+        "simulate",
+        "--mass",
+        "0.3",
+        "--inertia",
+        "1e-3",
+        "--initial",
+        "root=0",
+        "--duration",
+        "40",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let s = &v["summary"];
+    for key in ["duration", "beats_averaged", "mean_omega1", "mean_v", "R", "T1", "pp_omega1", "pp_v", "settled"] {
+        assert!(s.get(key).is_some(), "missing {key} in {s}");
+    }
+    let near = &s["nearest"];
+    assert_eq!(near["index"], 0);
+    for key in ["rel_omega1", "rel_v", "rel_R", "rel_T1"] {
+        // the robot-sized body: a few percent from the averaged root, not zero, not far
+        let x = near[key].as_f64().unwrap().abs();
+        assert!(x > 1e-4 && x < 0.2, "{key} = {x}");
+    }
+    let traj = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = traj.lines();
+    assert_eq!(lines.next(), Some("t,x,z,heading,v,omega1"));
+    // 40 s at 1/8 of a 1-s beat: 321 samples from t = 0
+    assert_eq!(lines.clone().count(), 321);
+    let first: Vec<f64> = lines.next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(&first[..4], &[0.0, 0.0, 0.0, 0.0]);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    let table = run_ok(&["simulate", "--mass", "0.3", "--inertia", "1e-3", "--duration", "20"]);
+    assert!(table.contains("cycle means") && table.contains("settled"), "{table}");
+}
+
+#[test]
+fn simulate_refuses_bad_input_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.csv");
+    let o = out.to_str().unwrap();
+    let body = ["simulate", "--mass", "0.3", "--inertia", "1e-3"];
+    let with = |extra: &[&str]| -> Vec<String> { body.iter().chain(extra).map(|s| s.to_string()).collect() };
+    let err = |args: Vec<String>| {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        run_err(&a)
+    };
+    let e = run_err(&["simulate", "--mass", "0", "--inertia", "1e-3", "--out", o]);
+    assert!(e.contains("--mass") && e.contains("positive"), "{e}");
+    let e = run_err(&["simulate", "--mass", "0.3", "--inertia", "-1", "--out", o]);
+    assert!(e.contains("--inertia") && e.contains("positive"), "{e}");
+    let e = err(with(&["--initial", "root=7", "--out", o]));
+    assert!(e.contains("root=7") && e.contains("steady turn"), "{e}");
+    let e = err(with(&["--initial", "speed=3"]));
+    assert!(e.contains("--initial") && e.contains("speed"), "{e}");
+    let e = err(with(&["--duration", "inf", "--out", o]));
+    assert!(e.contains("--duration") && e.contains("finite"), "{e}");
+    let e = err(with(&["--duration", "1e9", "--out", o]));
+    assert!(e.contains("sample"), "{e}");
+    let e = err(with(&["--out", "/nonexistent-dir/t.csv"]));
+    assert!(e.contains("--out") && e.contains("does not exist"), "{e}");
+    let e = err(with(&["--out", "t.txt"]));
+    assert!(e.contains("--out") && e.contains(".csv"), "{e}");
+    let e = err(with(&["--tolerance", "0"]));
+    assert!(e.contains("--tolerance"), "{e}");
+    assert!(!out.exists(), "an output file was written by a refused run");
+}

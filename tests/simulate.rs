@@ -5,6 +5,7 @@ mod support;
 
 use fishturn::gait;
 use fishturn::simulate::{self, Body, Drag, Forcing, Options};
+use fishturn::turns::{gait_turns, Stability, Turn};
 use support::reference::{self, Config, Tail};
 
 /// A deterministic stream of numbers in [0, 1).
@@ -64,7 +65,8 @@ fn the_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
 /// times shrinks the error at least 10 times (a working error control of order 5).
 #[test]
 fn dormand_prince_meets_its_tolerance_on_known_solutions() {
-    let rate = |t: f64, y: &simulate::State| [y[1], -y[0], 3.0 * y[3], -3.0 * y[2], y[4] * (1.0 - y[4]), y[5] * t.cos()];
+    let rate =
+        |t: f64, y: &simulate::State| [y[1], -y[0], 3.0 * y[3], -3.0 * y[2], y[4] * (1.0 - y[4]), y[5] * t.cos()];
     let exact = |t: f64| {
         let l = 1.0 / (1.0 + 9.0 * (-t).exp());
         [t.cos(), -t.sin(), (3.0 * t).sin(), (3.0 * t).cos(), l, t.sin().exp()]
@@ -156,7 +158,8 @@ fn simulate_agrees_with_an_independent_time_domain_path() {
     let g = gait::find("rigid").unwrap();
     let v = g.preset("tan2010-sim").unwrap();
     let p = |k: &str| v[g.index(k).unwrap()];
-    let body = reference::Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") };
+    let body =
+        reference::Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") };
     let tail = Tail::Rigid { l: p("L"), theta_b: p("theta_b"), theta_0: p("theta_0") };
     let fish = Body { mass: 0.3, inertia: 1e-3 };
     let root = simulate::nearest_root(g, &v, -0.11, 0.077).unwrap().root;
@@ -183,6 +186,174 @@ fn simulate_agrees_with_an_independent_time_domain_path() {
         worst[1] = worst[1].max((s.omega1 - extrapolated[1]).abs() / wmax);
         worst[2] = worst[2].max((f[1] - c[1]).abs() / wmax);
     }
-    println!("v: {:.1e}, omega1: {:.1e} (the reference's own RK4 refinement moved omega1 by {:.1e})", worst[0], worst[1], worst[2]);
+    println!(
+        "v: {:.1e}, omega1: {:.1e} (the reference's own RK4 refinement moved omega1 by {:.1e})",
+        worst[0], worst[1], worst[2]
+    );
     assert!(worst[0] <= 1e-8 && worst[1] <= 1e-8, "simulate vs the independent path: {worst:?}");
+}
+
+/// The stable forward root of a gait point (the one a fish settles into).
+fn stable_forward(g: &gait::GaitSpec, v: &[f64]) -> Turn {
+    let report = gait_turns(g, v).unwrap();
+    *report.roots.iter().find(|r| r.physical && r.stability == Stability::Stable).expect("a stable forward turn")
+}
+
+/// The averaging limit: with the body's mass and inertia scaled up together, the
+/// settled cycle means approach the averaged root, the difference shrinking in
+/// proportion to 1/M (the body's response to the tail's oscillating force is what
+/// averaging drops, and it is inversely proportional to the body's inertia).
+#[test]
+fn the_cycle_means_approach_the_averaged_root_as_the_body_grows() {
+    let g = gait::find("rigid").unwrap();
+    let v = g.preset("tan2010-sim").unwrap();
+    let root = stable_forward(g, &v);
+    let f = v[g.index("f").unwrap()];
+    let mut rows = Vec::new();
+    for k in [1.0, 3.0, 10.0, 30.0] {
+        let opts = Options {
+            body: Body { mass: 0.3 * k, inertia: 1e-3 * k },
+            initial: (root.v, root.omega1),
+            // the relaxation time grows with the body: simulate long enough to settle
+            duration: 600.0 * k / f,
+            sample: 100.0 / f,
+            drag: Drag::Square,
+            tolerance: simulate::DEFAULT_TOLERANCE,
+        };
+        let s = simulate::simulate(g, &v, &opts).unwrap().summary;
+        assert!(s.settled && !s.blew_up, "x{k}: not settled ({:e})", s.last_change);
+        let (dw, dv) = ((s.mean_omega1 - root.omega1) / root.omega1, (s.mean_v - root.v) / root.v);
+        rows.push((k, dw.abs(), dv.abs()));
+    }
+    for w in rows.windows(2) {
+        let ((k0, w0, v0), (k1, w1, v1)) = (w[0], w[1]);
+        let slope = |a: f64, b: f64| (b / a).ln() / (k1 / k0).ln();
+        for (name, s) in [("omega1", slope(w0, w1)), ("v", slope(v0, v1))] {
+            assert!((-1.15..=-0.85).contains(&s), "{name}: x{k0} -> x{k1}: slope {s} (rows {rows:?})");
+        }
+    }
+    let (_, w30, v30) = rows[3];
+    assert!(w30 < 5e-3 && v30 < 5e-3, "x30: {w30:e}, {v30:e}");
+    // and the difference at the real body is not negligible: what the simulator is for
+    assert!(rows[0].1 > 1e-2, "x1: {:e}", rows[0].1);
+}
+
+/// The eigenvalues' real parts of a 2 × 2 matrix, largest first.
+fn real_parts(a: [[f64; 2]; 2]) -> (f64, f64) {
+    let tr = a[0][0] + a[1][1];
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let disc = tr * tr / 4.0 - det;
+    if disc >= 0.0 {
+        (tr / 2.0 + disc.sqrt(), tr / 2.0 - disc.sqrt())
+    } else {
+        (tr / 2.0, tr / 2.0)
+    }
+}
+
+/// Start 1 % off `root` and simulate long enough for the linearisation's slowest
+/// (stable) or fastest (unstable) mode to act 8 e-folds; the largest relative
+/// distance from the root at the end, or infinity if the motion blew up.
+fn distance_after_start_near(g: &gait::GaitSpec, v: &[f64], body: Body, root: &Turn) -> (f64, Stability) {
+    let model = simulate::Model::new(g, v, body, Drag::Square);
+    let class = model.body_class(root.v, root.omega1, true);
+    let (hi, lo) = real_parts(model.linearisation(root.v, root.omega1, true));
+    let rate = if class == Stability::Stable { lo.abs() } else { hi.abs() };
+    let f = v[g.index("f").unwrap()];
+    let opts = Options {
+        body,
+        initial: (root.v * 1.01, root.omega1 * 0.99),
+        duration: (8.0 / rate).max(20.0 / f),
+        sample: 1e3,
+        drag: Drag::Square,
+        tolerance: 1e-9,
+    };
+    let s = simulate::simulate(g, v, &opts).unwrap().summary;
+    if s.blew_up {
+        return (f64::INFINITY, class);
+    }
+    let d = ((s.mean_omega1 - root.omega1) / root.omega1).abs().max(((s.mean_v - root.v) / root.v).abs());
+    (d, class)
+}
+
+/// The stability classes of the averaged model in the averaging regime (a body 100
+/// times the robot's): a start 1 % off a stable root ends near it, a start off a
+/// saddle or unstable one leaves it; for a root whose class depends on the
+/// inertias, both behaviours at two inertia ratios, as the body's linearisation
+/// (with the tail's added mass) predicts.
+#[test]
+fn starts_near_each_root_stay_or_leave_as_its_stability_says() {
+    let g = gait::find("rigid").unwrap();
+    let mut seen = std::collections::BTreeSet::new();
+    let body = Body { mass: 30.0, inertia: 0.1 };
+    for deg in [10.0, 20.0, 30.0] {
+        let mut v = g.preset("tan2010-exp").unwrap();
+        v[g.index("theta_b").unwrap()] = deg * std::f64::consts::PI / 180.0;
+        let report = gait_turns(g, &v).unwrap();
+        for (i, root) in report.roots.iter().enumerate() {
+            if root.stability == Stability::DependsOnInertia {
+                // the critical inertia, where the body's linearisation changes class
+                let class_at = |j: f64| {
+                    let b = Body { mass: body.mass, inertia: j };
+                    simulate::Model::new(g, &v, b, Drag::Square).body_class(root.v, root.omega1, true)
+                };
+                let (mut lo, mut hi) = (1e-6, 1e3);
+                assert_ne!(class_at(lo), class_at(hi), "{deg} deg root {i}: one class at every inertia");
+                for _ in 0..60 {
+                    let mid = (lo * hi).sqrt();
+                    if class_at(mid) == class_at(lo) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                for j in [lo / 4.0, hi * 4.0] {
+                    let (d, class) = distance_after_start_near(g, &v, Body { mass: body.mass, inertia: j }, root);
+                    seen.insert(format!("depends_on_inertia:{}", class.as_str()));
+                    check_behaviour(deg, i, class, d);
+                }
+            } else {
+                let (d, class) = distance_after_start_near(g, &v, body, root);
+                assert_eq!(class, root.stability, "{deg} deg root {i}: the body's class differs from the balance's");
+                seen.insert(class.as_str().to_string());
+                check_behaviour(deg, i, class, d);
+            }
+        }
+    }
+    for class in ["stable", "saddle", "unstable", "depends_on_inertia:stable", "depends_on_inertia:unstable"] {
+        assert!(seen.contains(class), "no {class} root among {seen:?}");
+    }
+}
+
+fn check_behaviour(deg: f64, i: usize, class: Stability, d: f64) {
+    match class {
+        // (the averaging's own error at this body: below 2 % even on the fast spin)
+        Stability::Stable => assert!(d < 3e-2, "{deg} deg root {i}: stable, but ended {d:e} away"),
+        Stability::Saddle | Stability::Unstable => {
+            assert!(d > 0.1, "{deg} deg root {i}: {}, but ended only {d:e} away", class.as_str())
+        }
+        other => panic!("{deg} deg root {i}: unexpected class {}", other.as_str()),
+    }
+}
+
+/// Away from a stable turn the quadratic balance can blow up in finite time: the
+/// run stops there and says so, instead of shrinking its step for ever.
+#[test]
+fn a_run_that_blows_up_stops_and_says_so() {
+    let g = gait::find("rigid").unwrap();
+    let mut v = g.preset("tan2010-exp").unwrap();
+    v[g.index("theta_b").unwrap()] = 27f64.to_radians();
+    let report = gait_turns(g, &v).unwrap();
+    let spin = report.roots.iter().find(|r| r.physical && r.stability == Stability::Saddle).unwrap();
+    let opts = Options {
+        body: Body { mass: 0.3, inertia: 1e-3 },
+        initial: (spin.v, spin.omega1),
+        duration: 10.0,
+        sample: 0.01,
+        drag: Drag::Square,
+        tolerance: simulate::DEFAULT_TOLERANCE,
+    };
+    let sim = simulate::simulate(g, &v, &opts).unwrap();
+    assert!(sim.summary.blew_up && sim.summary.duration < 10.0, "{:?}", sim.summary);
+    let last = sim.samples.last().unwrap();
+    assert!(last.t <= sim.summary.duration && sim.samples.iter().all(|s| s.v.is_finite()));
 }

@@ -36,7 +36,7 @@ fn sweep_rows_agree_with_roots_at_the_same_point() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "theta_b,branch,omega1,v,R,T1,physical,direction,stability,residual,certified,event"
+        "theta_b,branch,omega1,v,R,T1,physical,direction,stability,residual,certified,beat_ratio,valid,event"
     );
     let rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(String::from).collect()).collect();
     for deg in [10, 20, 30] {
@@ -163,7 +163,7 @@ fn bad_sweeps_exit_2_and_create_no_file() {
 fn paper_writes_every_promised_file_and_fig4_radius_decreases() {
     let d = tmpdir("paper");
     let summary = ok(&["paper", "--out", d.to_str().unwrap()]);
-    for f in ["fig4", "fig5", "fig8", "fig9", "comparison"] {
+    for f in ["fig4", "fig5", "fig8", "fig9", "comparison", "averaging"] {
         let csv = std::fs::read_to_string(d.join(format!("{f}.csv"))).unwrap();
         assert!(csv.lines().count() > 10, "{f}.csv");
         let svg = std::fs::read_to_string(d.join(format!("{f}.svg"))).unwrap();
@@ -171,6 +171,20 @@ fn paper_writes_every_promised_file_and_fig4_radius_decreases() {
     }
     assert_eq!(std::fs::read_to_string(d.join("summary.md")).unwrap(), summary);
     assert!(summary.contains("Fig. 4") && summary.contains("differs from the paper"));
+    // the spinning forward branch of the robot's tail is named as outside the model
+    assert!(summary.contains("Outside the averaged model: forward branch"), "{summary}");
+    // the averaging study: simulated cycle means a few percent from the averaged roots
+    assert!(summary.contains("Averaging study") && summary.contains("every run settled"), "{summary}");
+    let avg = std::fs::read_to_string(d.join("averaging.csv")).unwrap();
+    let mut n = 0;
+    for l in avg.lines().skip(1) {
+        let c: Vec<f64> = l.split(',').take(9).map(|x| x.parse().unwrap()).collect();
+        assert_eq!(c[5], (c[3] - c[1]) / c[1], "{l}");
+        assert_eq!(c[6], (c[4] - c[2]) / c[2], "{l}");
+        assert!(c[6].abs() > 1e-3 && c[6].abs() < 0.3, "{l}");
+        n += 1;
+    }
+    assert_eq!(n, 20);
     // Fig. 4: the forward-swimming branch's |R| decreases with the bias
     let csv = std::fs::read_to_string(d.join("fig4.csv")).unwrap();
     let mut forward: Vec<(f64, f64)> = csv

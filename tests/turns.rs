@@ -2,7 +2,7 @@
 
 use fishturn::coefficients::{coefficients, Coefficients};
 use fishturn::gait;
-use fishturn::turns::{stability, steady_turns, Direction, Stability};
+use fishturn::turns::{gait_turns, stability, steady_turns, Direction, Stability};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -18,7 +18,7 @@ fn the_rigid_tails_forward_turn_tightens_with_bias() {
     let mut last = f64::INFINITY;
     for deg in (2..=40).step_by(2) {
         let c = rigid_at(deg as f64 * DEG);
-        let report = steady_turns(&c, 1.0).unwrap();
+        let report = steady_turns(&c, 1.0, None).unwrap();
         let forward: Vec<_> = report.roots.iter().filter(|t| t.physical).collect();
         assert_eq!(forward.len(), 1, "bias {deg}°: {:?}", report.roots);
         let t = forward[0];
@@ -36,7 +36,7 @@ fn the_rigid_tails_forward_turn_tightens_with_bias() {
 #[test]
 fn zero_bias_gives_straight_swimming_at_the_lighthill_speed() {
     let c = rigid_at(0.0);
-    let report = steady_turns(&c, 0.0).unwrap();
+    let report = steady_turns(&c, 0.0, None).unwrap();
     // the moment equation factors as ω1 (A1 + A4 v) = 0: on ω1 = 0 the force balance gives v = ±U
     let u = (-c.a[0] / c.a[5]).sqrt();
     let straight: Vec<_> = report.roots.iter().filter(|t| t.direction == Direction::Straight).collect();
@@ -65,7 +65,7 @@ fn zero_bias_spinning_solutions_are_reported_and_classified() {
         v[g.index(k).unwrap()] = x;
     }
     let c = coefficients(g, &v);
-    let report = steady_turns(&c, 0.0).unwrap();
+    let report = steady_turns(&c, 0.0, None).unwrap();
     let vs = -c.big_a[1] / c.big_a[4];
     let w2 = -(c.a[0] + c.a[5] * vs * vs) / c.a[2];
     assert!(w2 > 0.0, "the test point should have real spinning solutions");
@@ -115,12 +115,12 @@ fn roots_are_certified_complete_over_the_boxes_and_through_a_fold() {
     for g in gait::gaits() {
         for _ in 0..500 {
             let v: Vec<f64> = g.parameters.iter().map(|p| rng.gen_range(p.min..=p.max)).collect();
-            let report = steady_turns(&coefficients(g, &v), 1.0).unwrap();
+            let report = gait_turns(g, &v).unwrap();
             assert!(report.certified, "{} at {v:?}: {}", g.name, report.certificate);
         }
     }
     // the fold of the tan2010-sim rigid tail between 30° (two roots) and 40° (four)
-    let count = |theta: f64| steady_turns(&rigid_at(theta), 1.0).unwrap().roots.len();
+    let count = |theta: f64| steady_turns(&rigid_at(theta), 1.0, None).unwrap().roots.len();
     let (mut lo, mut hi) = (30.0 * DEG, 40.0 * DEG);
     assert_eq!((count(lo), count(hi)), (2, 4));
     loop {
@@ -138,7 +138,7 @@ fn roots_are_certified_complete_over_the_boxes_and_through_a_fold() {
     for k in -2000i32..=2000 {
         let offset = f64::from(k.signum()) * 10f64.powf(-15.0 + 9.0 * f64::from(k.abs()) / 2000.0);
         let theta = lo * (1.0 + if k == 0 { 0.0 } else { offset });
-        let report = steady_turns(&rigid_at(theta), 1.0).unwrap();
+        let report = steady_turns(&rigid_at(theta), 1.0, None).unwrap();
         assert!(report.certified, "θb = {theta:e} (fold at {lo:e}): {}", report.table());
         certificates.insert(report.certificate);
     }

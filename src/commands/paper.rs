@@ -71,16 +71,46 @@ fn write_csv(path: &Path, header: &str, lines: impl Iterator<Item = String>) -> 
 /// Points `(x, |R|, T1)` of a branch.
 type Curve = Vec<(f64, f64, f64)>;
 
-/// Forward-swimming points of each branch, and the main branch (the longest).
+/// Forward-swimming points of each branch, and the main branch (the one with the
+/// most turns a fish can settle into: forward, stable, valid).
 fn forward(rows: &[Row]) -> (BTreeMap<usize, Curve>, Option<usize>) {
     let mut by: BTreeMap<usize, Curve> = BTreeMap::new();
+    let mut settles: BTreeMap<usize, usize> = BTreeMap::new();
     for r in rows.iter().filter(|r| r.turn.physical) {
         if let (Some(rad), Some(t1)) = (r.turn.radius, r.turn.period) {
             by.entry(r.branch).or_default().push((r.x, rad.abs(), t1));
+            *settles.entry(r.branch).or_default() += usize::from(r.turn.settles());
         }
     }
-    let main = by.iter().max_by_key(|(id, v)| (v.len(), std::cmp::Reverse(**id))).map(|(id, _)| *id);
+    let main = by.iter().max_by_key(|(id, v)| (settles[*id], v.len(), std::cmp::Reverse(**id))).map(|(id, _)| *id);
     (by, main)
+}
+
+/// One line per branch with forward turns faster than the beat (outside the
+/// averaged model): where, how fast, and its stability.
+fn outside(out: &mut String, rows: &[Row], x_label: &str, x_scale: f64) {
+    let mut by: BTreeMap<usize, (f64, f64, f64, Vec<&'static str>)> = BTreeMap::new();
+    for r in rows.iter().filter(|r| r.turn.physical && r.turn.valid == Some(false)) {
+        let e = by.entry(r.branch).or_insert((f64::INFINITY, f64::NEG_INFINITY, 0.0, Vec::new()));
+        e.0 = e.0.min(r.x);
+        e.1 = e.1.max(r.x);
+        e.2 = r.turn.beat_ratio.map_or(e.2, |b| e.2.max(b));
+        let st = r.turn.stability.as_str();
+        if !e.3.contains(&st) {
+            e.3.push(st);
+        }
+    }
+    for (id, (lo, hi, ratio, st)) in by {
+        let _ = writeln!(
+            out,
+            "  Outside the averaged model: forward branch {id} ({}) turns faster than the tail beats (|ω1|/ω0 up to \
+             {ratio:.1} > {}) for {x_label} = {:.3}…{:.3}; not a turn a fish settles into.",
+            st.join(", "),
+            fishturn::turns::MAX_BEAT_RATIO,
+            lo * x_scale,
+            hi * x_scale
+        );
+    }
 }
 
 fn describe(out: &mut String, name: &str, x_label: &str, x_scale: f64, fw: &[(f64, f64, f64)]) {
@@ -200,6 +230,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
                 );
             }
         }
+        outside(&mut summary, &rows, s.x_label, s.x_scale);
         if !folds.is_empty() {
             let _ = writeln!(
                 summary,
@@ -256,6 +287,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
         "- Rigid vs curvature (section III, comparable bias κb L/2 = θb, amplitudes 10° and κ0 L/2 = 10°): the curvature tail \
          turns with the smaller radius at {smaller_r} of {n} bias values and with the shorter period at {smaller_t} of {n}."
     );
+    averaging_study(dir, &mut summary)?;
     summary.push_str(
         "\n## Where this differs from the paper\n\nThe paper reports (section III) that the turning period has a minimum at an \
          intermediate bias for both tails. The lines above say where the period computed from the derived coefficients is \
@@ -265,6 +297,102 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
     );
     output::write_atomically(&dir.join("summary.md"), |tmp| std::fs::write(tmp, &summary).context("summary"))?;
     print!("{summary}");
+    Ok(())
+}
+
+/// The body of the averaging study: the paper gives none; a robot of the
+/// tan2010-sim tail's size (body 0.2 m long, 0.3 kg).
+const STUDY_BODY: fishturn::simulate::Body = fishturn::simulate::Body { mass: 0.3, inertia: 1e-3 };
+
+/// Simulated cycle means against the averaged roots, over the bias of Fig. 4.
+fn averaging_study(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
+    use fishturn::simulate::{simulate, Drag, Options};
+    use rayon::prelude::*;
+    let g = gait::find("rigid")?;
+    let base = point(g, "tan2010-sim", &[])?;
+    let (ib, f) = (g.index("theta_b").context("theta_b")?, base[g.index("f").context("f")?]);
+    let thetas: Vec<f64> = (1..=20).map(|k| 2.0 * k as f64 * DEG).collect();
+    let results: Vec<anyhow::Result<(f64, fishturn::turns::Turn, fishturn::simulate::Summary)>> = thetas
+        .par_iter()
+        .map(|&theta| {
+            let mut v = base.clone();
+            v[ib] = theta;
+            let report = fishturn::turns::gait_turns(g, &v)?;
+            let root = *report.roots.first().filter(|r| r.settles()).context("no stable forward turn")?;
+            // from the steady turn, long enough to settle (the body relaxes in ~100 beats)
+            let opts = Options {
+                body: STUDY_BODY,
+                initial: (root.v, root.omega1),
+                duration: 600.0 / f,
+                sample: 600.0 / f,
+                drag: Drag::Abs,
+                tolerance: fishturn::simulate::DEFAULT_TOLERANCE,
+            };
+            let sim = simulate(g, &v, &opts).map_err(|e| anyhow::anyhow!(e))?;
+            Ok((theta, root, sim.summary))
+        })
+        .collect();
+    let mut lines = Vec::new();
+    let mut rows = Vec::new();
+    let (mut worst_r, mut worst_t) = ((0.0f64, 0.0), (0.0f64, 0.0));
+    let mut unsettled = 0;
+    for r in results {
+        let (theta, root, s) = r?;
+        let (Some(r_avg), Some(t_avg), Some(r_sim), Some(t_sim)) = (root.radius, root.period, s.radius, s.period)
+        else {
+            continue;
+        };
+        let (dr, dt) = ((r_sim - r_avg) / r_avg, (t_sim - t_avg) / t_avg);
+        if dr.abs() > worst_r.0.abs() {
+            worst_r = (dr, theta);
+        }
+        if dt.abs() > worst_t.0.abs() {
+            worst_t = (dt, theta);
+        }
+        unsettled += usize::from(!s.settled);
+        lines.push(format!(
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
+            theta, r_avg, t_avg, r_sim, t_sim, dr, dt, s.pp_omega1, s.pp_v, s.settled
+        ));
+        rows.push(comparison_row(theta, 0, r_avg.abs(), t_avg));
+        rows.push(comparison_row(theta, 1, r_sim.abs(), t_sim));
+    }
+    write_csv(
+        &dir.join("averaging.csv"),
+        "theta_b,R_averaged,T1_averaged,R_simulated,T1_simulated,rel_R,rel_T1,pp_omega1,pp_v,settled",
+        lines.into_iter(),
+    )?;
+    let labels = BTreeMap::from([
+        (0, "averaged model (steady root)".to_string()),
+        (1, format!("simulated cycle means (M = {} kg, J = {} kg·m²)", STUDY_BODY.mass, STUDY_BODY.inertia)),
+    ]);
+    let fig = Figure {
+        title: "Averaging study: rigid tail (tan2010-sim), averaged root vs time-domain simulation".into(),
+        x_label: "bias θb [deg]".into(),
+        x_scale: 1.0 / DEG,
+        rows: &rows,
+        folds: &[],
+        labels,
+    };
+    output::write_atomically(&dir.join("averaging.svg"), |tmp| plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;
+    let _ = writeln!(
+        summary,
+        "- Averaging study (rigid tail, tan2010-sim, body M = {} kg, J = {} kg·m², simulated 600 beats from each steady \
+         turn, `fishturn simulate`): the simulated cycle-mean turn differs from the averaged root by up to {:+.2} % in R \
+         (at θb = {:.0}°) and {:+.2} % in T1 (at θb = {:.0}°); {}. The difference is the averaging alone (same forces, \
+         same body model) and shrinks in proportion to 1/M (docs/simulation.md).",
+        STUDY_BODY.mass,
+        STUDY_BODY.inertia,
+        100.0 * worst_r.0,
+        worst_r.1 / DEG,
+        100.0 * worst_t.0,
+        worst_t.1 / DEG,
+        if unsettled == 0 {
+            "every run settled (cycle means changing by < 1e-6 per beat)".to_string()
+        } else {
+            format!("{unsettled} runs had not settled to 1e-6 per beat")
+        }
+    );
     Ok(())
 }
 
@@ -284,6 +412,8 @@ fn comparison_row(theta: f64, id: usize, r: f64, t1: f64) -> Row {
             stability: fishturn::turns::Stability::Stable,
             residual: 0.0,
             crossing: 1.0,
+            beat_ratio: None,
+            valid: None,
         },
         event: None,
         certified: true,

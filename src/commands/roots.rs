@@ -2,7 +2,7 @@
 //! (every root for raw coefficients).
 
 use clap::Args;
-use fishturn::coefficients::{coefficients, Coefficients};
+use fishturn::coefficients::Coefficients;
 
 use super::{gait_point, print_turns, usage, GaitArgs};
 
@@ -10,9 +10,7 @@ use super::{gait_point, print_turns, usage, GaitArgs};
 pub fn run(args: &GaitArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     let (g, values) = gait_point(&args.point)?;
-    let c = coefficients(g, &values);
-    let report =
-        fishturn::turns::steady_turns(&c, fishturn::sweep::bias_sign(g, &values)).map_err(|e| usage(e.to_string()))?;
+    let report = fishturn::turns::gait_turns(g, &values).map_err(|e| usage(e.to_string()))?;
     print_turns(&mut out, &report, args.json)
 }
 
@@ -24,6 +22,9 @@ pub struct SolveArgs {
     /// Moment-balance coefficients A0,...,A5.
     #[arg(long = "A", value_name = "A0,...,A5", allow_hyphen_values = true)]
     pub big_a: String,
+    /// Tail beat frequency in Hz, when known: gives each root its |ω1|/ω0 and `valid` flag.
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
+    pub f: Option<f64>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -34,8 +35,14 @@ pub fn solve(args: &SolveArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     let a = parse_six("--a", &args.a)?;
     let big_a = parse_six("--A", &args.big_a)?;
+    if let Some(f) = args.f {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(usage(format!("--f: expected a positive finite frequency in Hz, got {f}")));
+        }
+    }
     let c = Coefficients { a, big_a };
-    let report = fishturn::turns::steady_turns(&c, 0.0).map_err(|e| usage(e.to_string()))?;
+    let omega0 = args.f.map(|f| std::f64::consts::TAU * f);
+    let report = fishturn::turns::steady_turns(&c, 0.0, omega0).map_err(|e| usage(e.to_string()))?;
     print_turns(&mut out, &report, args.json)
 }
 

@@ -130,9 +130,8 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let initial = match parse_initial(&args.initial)? {
         Initial::State(v, w1) => (v, w1),
         Initial::Root(n) => {
-            let c = fishturn::coefficients::coefficients(g, &values);
-            let report = fishturn::turns::steady_turns(&c, fishturn::sweep::bias_sign(g, &values))
-                .map_err(|e| usage(format!("--initial root={n}: {e}")))?;
+            let report =
+                fishturn::turns::gait_turns(g, &values).map_err(|e| usage(format!("--initial root={n}: {e}")))?;
             let Some(r) = report.roots.get(n) else {
                 return Err(usage(format!(
                     "--initial root={n}: the averaged model has {} steady turn(s) here{} (see `fishturn roots`)",
@@ -245,7 +244,14 @@ fn summary_table(gait: &str, args: &SimulateArgs, initial: (f64, f64), sim: &Sim
         initial.0,
         initial.1
     );
-    let _ = writeln!(t, "{} s = {} whole beats; cycle means over the last {}:", s.duration, s.beats, s.beats_averaged);
+    let _ = writeln!(
+        t,
+        "{} s = {} whole beats{}; cycle means over the last {}:",
+        s.duration,
+        s.beats,
+        if s.blew_up { " (then blew up)" } else { "" },
+        s.beats_averaged
+    );
     let near = s.nearest;
     let root_label =
         near.map_or("averaged model: no steady turn".to_string(), |n| format!("averaged root #{}", n.index));
@@ -270,7 +276,24 @@ fn summary_table(gait: &str, args: &SimulateArgs, initial: (f64, f64), sim: &Sim
         "within the last beat: omega1 peak-to-peak {:.4e} rad/s, v peak-to-peak {:.4e} m/s",
         s.pp_omega1, s.pp_v
     );
-    if s.settled {
+    if let (Some(n), Some(b)) = (near, s.body_stability) {
+        let _ = writeln!(
+            t,
+            "averaged root #{}: {} for this body (with the tail's added mass); {} from the balance alone",
+            n.index,
+            b.as_str(),
+            n.root.stability.as_str()
+        );
+    }
+    if s.blew_up {
+        let _ = writeln!(
+            t,
+            "BLEW UP at t = {:.6e} s: v and omega1 grew without bound (the balance is quadratic: away from a \
+             stable turn the motion can leave every bounded state in finite time); the means above are over \
+             the beats reached",
+            s.duration
+        );
+    } else if s.settled {
         let _ = writeln!(t, "settled: yes (the last two beats' means differ by {:.1e})", s.last_change);
     } else {
         let _ = writeln!(
