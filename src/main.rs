@@ -24,6 +24,9 @@ enum Command {
     )]
     Coeffs(GaitArgs),
     /// Enumerate every real steady turn of a gait (all real roots of the balance equations).
+    ///
+    /// The turns a fish can settle into (forward, stable, at most one turn per tail beat:
+    /// `valid`) come first, then the others, each group from the fastest forward speed down.
     #[command(
         after_help = "Examples:\n  fishturn roots\n  fishturn roots --gait curvature --json\n  fishturn roots --set theta_b=40deg --set f=2"
     )]
@@ -34,11 +37,16 @@ enum Command {
     )]
     Sweep(SweepArgs),
     /// Simulate the fish in time (the instantaneous Lighthill model behind the averages) and compare its cycle means with the averaged steady turn.
+    ///
+    /// The body moves along its heading (no sideslip) with mass --mass and yaw inertia --inertia; the
+    /// tail's force and moment are evaluated at every instant, added mass included. A run that blows
+    /// up (away from a stable turn the motion can diverge in finite time) stops and says so.
+    /// Model, accuracy and studies: docs/simulation.md.
     #[command(
         after_help = "Examples:\n  fishturn simulate --mass 0.3 --inertia 1e-3\n  fishturn simulate --mass 0.3 --inertia 1e-3 --initial root=0 --duration 60 --out run.csv --plot run.svg\n  fishturn simulate --gait curvature --mass 3 --inertia 1e-2 --drag square --json"
     )]
     Simulate(SimulateArgs),
-    /// Reproduce the paper's studies (Figs. 4, 5, 8, 9 and the rigid-vs-curvature comparison) into a directory.
+    /// Reproduce the paper's studies (Figs. 4, 5, 8, 9, the rigid-vs-curvature comparison and the averaging study) into a directory.
     #[command(after_help = "Example:\n  fishturn paper --out paper/")]
     Paper(PaperArgs),
     /// Enumerate every real root for raw coefficients.

@@ -357,3 +357,32 @@ fn a_run_that_blows_up_stops_and_says_so() {
     let last = sim.samples.last().unwrap();
     assert!(last.t <= sim.summary.duration && sim.samples.iter().all(|s| s.v.is_finite()));
 }
+
+/// The tail's added mass is the Gram matrix `m ∫ (n·e_z′, p′×n)ᵀ (n·e_z′, p′×n) da`:
+/// symmetric and positive semi-definite at every phase, for every gait (so the
+/// body's mass matrix stays invertible however light the body).
+#[test]
+fn the_added_mass_is_symmetric_and_positive_at_every_phase() {
+    for g in gait::gaits() {
+        for preset in ["tan2010-sim", "tan2010-exp"] {
+            let v = g.preset(preset).unwrap();
+            let forcing = Forcing::new(g, &v);
+            for j in 0..97 {
+                let c = forcing.at(std::f64::consts::TAU * j as f64 / 97.0);
+                // (2/m)·F = … + c6 v̇ + c7 ω̇1, (2/m)·τ = … + C6 v̇ + C7 ω̇1: added mass −(m/2)(c6 c7; C6 C7)
+                let (a, b, b2, d) = (-c[6], -c[7], -c[14], -c[15]);
+                let scale = a.abs() + d.abs();
+                assert!(
+                    (b - b2).abs() <= 1e-14 * scale,
+                    "{} {preset}: not symmetric at phase {j}: {b:e} vs {b2:e}",
+                    g.name
+                );
+                assert!(
+                    a >= 0.0 && d >= 0.0 && a * d - b * b2 >= -1e-14 * scale * scale,
+                    "{} {preset} phase {j}",
+                    g.name
+                );
+            }
+        }
+    }
+}

@@ -244,13 +244,17 @@ fn summary_table(gait: &str, args: &SimulateArgs, initial: (f64, f64), sim: &Sim
         initial.0,
         initial.1
     );
+    let over = if s.beats_averaged == 0 {
+        "means over the time reached".to_string()
+    } else {
+        format!("cycle means over the last {}", s.beats_averaged)
+    };
     let _ = writeln!(
         t,
-        "{} s = {} whole beats{}; cycle means over the last {}:",
+        "{} s = {} whole beats{}; {over}:",
         s.duration,
         s.beats,
         if s.blew_up { " (then blew up)" } else { "" },
-        s.beats_averaged
     );
     let near = s.nearest;
     let root_label =
@@ -273,8 +277,10 @@ fn summary_table(gait: &str, args: &SimulateArgs, initial: (f64, f64), sim: &Sim
     row(&mut t, "T1", "s", s.period, near.and_then(|n| n.root.period), near.and_then(|n| n.rel_period));
     let _ = writeln!(
         t,
-        "within the last beat: omega1 peak-to-peak {:.4e} rad/s, v peak-to-peak {:.4e} m/s",
-        s.pp_omega1, s.pp_v
+        "within the last beat{}: omega1 peak-to-peak {:.4e} rad/s, v peak-to-peak {:.4e} m/s",
+        if s.beats == 0 { " (or the time reached)" } else { "" },
+        s.pp_omega1,
+        s.pp_v
     );
     if let (Some(n), Some(b)) = (near, s.body_stability) {
         let _ = writeln!(
