@@ -10,6 +10,7 @@
 
 pub mod baseline;
 pub mod coefficients;
+pub mod data;
 pub mod gait;
 pub mod jet;
 pub mod plot;
@@ -17,6 +18,7 @@ pub mod quadrature;
 pub mod simulate;
 pub mod special;
 pub mod sweep;
+pub mod track;
 pub mod turns;
 pub mod units;
 

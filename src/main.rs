@@ -5,7 +5,10 @@ use std::process::ExitCode;
 mod commands;
 
 use clap::{Parser, Subcommand};
-use commands::{paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs, sweep::SweepArgs, GaitArgs, UsageError};
+use commands::{
+    paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs, sweep::SweepArgs, track::TrackArgs, GaitArgs,
+    UsageError,
+};
 
 /// Steady turning of tail-actuated robotic fish (Tan et al.'s model), with
 /// coefficients derived symbolically at build time.
@@ -46,6 +49,15 @@ enum Command {
         after_help = "Examples:\n  fishturn simulate --mass 0.3 --inertia 1e-3\n  fishturn simulate --mass 0.3 --inertia 1e-3 --initial root=0 --duration 60 --out run.csv --plot run.svg\n  fishturn simulate --gait curvature --mass 3 --inertia 1e-2 --drag square --json"
     )]
     Simulate(SimulateArgs),
+    /// Estimate the steady turn of measured trajectories (circle fit: centre, R with its standard error, omega1, T1, speed).
+    ///
+    /// Taubin's algebraic fit refined by geometric least squares (optionally robust); a path whose
+    /// curvature is below 3 standard deviations of its noise is reported as straight. The turn rate
+    /// comes from the heading column if given, else from the angle swept about the centre.
+    #[command(
+        after_help = "Examples:\n  fishturn track --data run1.csv --data run2.csv\n  fishturn track --data run.csv --columns time,px,py,yaw --skip 5 --loss huber --json\n  fishturn simulate --mass 0.3 --inertia 1e-3 --out sim.csv && fishturn track --data sim.csv --columns t,x,z --skip 200"
+    )]
+    Track(TrackArgs),
     /// Reproduce the paper's studies (Figs. 4, 5, 8, 9, the rigid-vs-curvature comparison and the averaging study) into a directory.
     #[command(after_help = "Example:\n  fishturn paper --out paper/")]
     Paper(PaperArgs),
@@ -84,6 +96,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Solve(args) => commands::roots::solve(&args),
         Command::Sweep(args) => commands::sweep::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Track(args) => commands::track::run(&args),
         Command::Paper(args) => commands::paper::run(&args.out),
         Command::Gaits => commands::listing::gaits(),
         Command::Presets => commands::listing::presets(),

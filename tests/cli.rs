@@ -236,3 +236,71 @@ fn simulate_refuses_bad_input_before_any_work() {
     assert!(e.contains("--tolerance"), "{e}");
     assert!(!out.exists(), "an output file was written by a refused run");
 }
+
+#[test]
+fn track_reads_a_simulated_trajectory_and_refuses_bad_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = dir.path().join("sim.csv");
+    let s: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "simulate",
+        "--mass",
+        "0.3",
+        "--inertia",
+        "1e-3",
+        "--initial",
+        "root=0",
+        "--duration",
+        "300",
+        "--out",
+        sim.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "track",
+        "--data",
+        sim.to_str().unwrap(),
+        "--columns",
+        "t,x,z,heading",
+        "--skip",
+        "150",
+        "--json",
+    ]))
+    .unwrap();
+    let tr = &v["tracks"][0];
+    // the fitted circle of the simulated path against the simulation's cycle means
+    let (r, r_sim) = (tr["R"].as_f64().unwrap(), s["summary"]["R"].as_f64().unwrap());
+    assert!(((r - r_sim) / r_sim).abs() < 1e-3, "R {r} vs {r_sim}");
+    assert_eq!(tr["rate_from"], "heading");
+    assert_eq!(tr["straight"], false);
+
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let cases = [
+        ("nocol.csv", "t,x\n0,1\n1,2\n2,3\n", vec!["no column `y`"]),
+        ("word.csv", "t,x,y\n0,1,2\n1,abc,3\n2,3,4\n", vec![":3", "column 2 (x)", "not a number"]),
+        ("nan.csv", "t,x,y\n0,1,2\n1,NaN,3\n2,3,4\n", vec![":3", "column 2 (x)", "finite"]),
+        ("two.csv", "t,x,y\n0,1,2\n1,2,3\n", vec!["three"]),
+        ("time.csv", "t,x,y\n0,1,2\n1,2,3\n1,3,4\n", vec![":4", "column 1 (t)", "does not increase"]),
+        ("ragged.csv", "t,x,y\n0,1,2\n1,2\n", vec![":3", "2 fields"]),
+        ("empty.csv", "", vec!["empty file"]),
+    ];
+    for (name, text, wants) in cases {
+        let p = write(name, text);
+        let e = run_err(&["track", "--data", &p]);
+        assert!(e.contains(name), "{name}: {e}");
+        for w in wants {
+            assert!(e.contains(w), "{name}: `{w}` not in {e}");
+        }
+    }
+    let e = run_err(&["track", "--data", "/nonexistent/run.csv"]);
+    assert!(e.contains("cannot read"), "{e}");
+    let good = sim.to_str().unwrap();
+    let e = run_err(&["track", "--data", good, "--columns", "t,x"]);
+    assert!(e.contains("--columns"), "{e}");
+    let e = run_err(&["track", "--data", good, "--columns", "t,x,z", "--skip", "-1"]);
+    assert!(e.contains("--skip"), "{e}");
+}

@@ -9,6 +9,7 @@ pub mod paper;
 pub mod roots;
 pub mod simulate;
 pub mod sweep;
+pub mod track;
 
 use std::io::Write;
 

@@ -1,0 +1,152 @@
+//! Measured data files: comma-separated tables with a header line, as the
+//! commands `track` and `fit` read them. Errors name the file, the line and the
+//! column, and say what was expected.
+//!
+//! Blank lines and lines starting with `#` are skipped; fields are trimmed. A
+//! number may carry a `deg` or `rad` suffix (as on the command line).
+
+use std::path::{Path, PathBuf};
+
+/// One data file, read whole.
+#[derive(Debug, Clone)]
+pub struct Table {
+    /// Where it came from (for messages).
+    pub path: PathBuf,
+    /// Column names.
+    pub header: Vec<String>,
+    /// The data rows with their line numbers (1-based, as an editor counts).
+    pub rows: Vec<(usize, Vec<String>)>,
+}
+
+/// What is wrong with a data file, and where.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{}{}: {message}", path.display(), line.map_or(String::new(), |l| format!(":{l}")), column.as_ref().map_or(String::new(), |c| format!(", column {c}")))]
+pub struct DataError {
+    /// The file.
+    pub path: PathBuf,
+    /// The line (1-based), where one is to blame.
+    pub line: Option<usize>,
+    /// The column (`3 (x)`: 1-based position and name), where one is to blame.
+    pub column: Option<String>,
+    /// What was expected.
+    pub message: String,
+}
+
+impl Table {
+    /// Read `path`.
+    pub fn read(path: &Path) -> Result<Table, DataError> {
+        let text = std::fs::read_to_string(path).map_err(|e| DataError {
+            path: path.into(),
+            line: None,
+            column: None,
+            message: format!("cannot read the file: {e}"),
+        })?;
+        Table::parse(path, &text)
+    }
+
+    /// Parse the text of a data file (`path` only names it in messages).
+    pub fn parse(path: &Path, text: &str) -> Result<Table, DataError> {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let err = |line: Option<usize>, message: String| DataError { path: path.into(), line, column: None, message };
+        let mut header: Option<Vec<String>> = None;
+        let mut rows = Vec::new();
+        for rec in reader.records() {
+            let rec = rec.map_err(|e| {
+                let line = e.position().map(|p| p.line() as usize);
+                err(line, format!("not a comma-separated line: {e}"))
+            })?;
+            let line = rec.position().map_or(0, |p| p.line() as usize);
+            if rec.iter().all(|f| f.is_empty()) {
+                continue;
+            }
+            let fields: Vec<String> = rec.iter().map(String::from).collect();
+            match &header {
+                None => {
+                    for (i, name) in fields.iter().enumerate() {
+                        if name.is_empty() {
+                            return Err(DataError {
+                                path: path.into(),
+                                line: Some(line),
+                                column: Some(format!("{}", i + 1)),
+                                message: "empty column name in the header".into(),
+                            });
+                        }
+                        if fields[..i].contains(name) {
+                            return Err(DataError {
+                                path: path.into(),
+                                line: Some(line),
+                                column: Some(format!("{} ({name})", i + 1)),
+                                message: format!("column `{name}` appears twice in the header"),
+                            });
+                        }
+                    }
+                    header = Some(fields);
+                }
+                Some(h) => {
+                    if fields.len() != h.len() {
+                        return Err(err(
+                            Some(line),
+                            format!(
+                                "{} fields, but the header has {} columns ({})",
+                                fields.len(),
+                                h.len(),
+                                h.join(",")
+                            ),
+                        ));
+                    }
+                    rows.push((line, fields));
+                }
+            }
+        }
+        let header = header.ok_or_else(|| err(None, "empty file: expected a header line and data rows".into()))?;
+        Ok(Table { path: path.into(), header, rows })
+    }
+
+    /// The position of column `name`, or an error listing the columns there are.
+    pub fn column(&self, name: &str) -> Result<usize, DataError> {
+        self.header.iter().position(|h| h == name).ok_or_else(|| DataError {
+            path: self.path.clone(),
+            line: None,
+            column: None,
+            message: format!("no column `{name}` (the header has: {})", self.header.join(", ")),
+        })
+    }
+
+    /// The error for row `row`, column `col`.
+    pub fn error_at(&self, row: usize, col: usize, message: impl Into<String>) -> DataError {
+        DataError {
+            path: self.path.clone(),
+            line: Some(self.rows[row].0),
+            column: Some(format!("{} ({})", col + 1, self.header[col])),
+            message: message.into(),
+        }
+    }
+
+    /// The finite number in row `row`, column `col` (a `deg`/`rad` suffix allowed).
+    pub fn number(&self, row: usize, col: usize) -> Result<f64, DataError> {
+        let text = &self.rows[row].1[col];
+        if text.is_empty() {
+            return Err(self.error_at(row, col, "empty field: expected a number"));
+        }
+        crate::units::parse_value(text).map_err(|m| self.error_at(row, col, m))
+    }
+
+    /// Like [`Table::number`], but an empty field is `None`.
+    pub fn optional_number(&self, row: usize, col: usize) -> Result<Option<f64>, DataError> {
+        if self.rows[row].1[col].is_empty() {
+            Ok(None)
+        } else {
+            self.number(row, col).map(Some)
+        }
+    }
+
+    /// A whole column of finite numbers.
+    pub fn numbers(&self, col: usize) -> Result<Vec<f64>, DataError> {
+        (0..self.rows.len()).map(|r| self.number(r, col)).collect()
+    }
+}
