@@ -6,8 +6,8 @@ mod commands;
 
 use clap::{Parser, Subcommand};
 use commands::{
-    paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs, sweep::SweepArgs, track::TrackArgs, GaitArgs,
-    UsageError,
+    fit::FitArgs, paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs, sweep::SweepArgs, track::TrackArgs,
+    GaitArgs, UsageError,
 };
 
 /// Steady turning of tail-actuated robotic fish (Tan et al.'s model), with
@@ -58,6 +58,16 @@ enum Command {
         after_help = "Examples:\n  fishturn track --data run1.csv --data run2.csv\n  fishturn track --data run.csv --columns time,px,py,yaw --skip 5 --loss huber --json\n  fishturn simulate --mass 0.3 --inertia 1e-3 --out sim.csv && fishturn track --data sim.csv --columns t,x,z --skip 200"
     )]
     Track(TrackArgs),
+    /// Calibrate gait parameters on measured turns (weighted nonlinear least squares, several starts).
+    ///
+    /// Each data row is one experiment: columns named after gait parameters set it, `R` and/or `T1`
+    /// are measured (optionally `sigma_R`, `sigma_T1`). The model's value is the forward-swimming turn
+    /// nearest to each measurement. Reports estimates, standard errors, correlations, chi2/dof and
+    /// per-row residuals.
+    #[command(
+        after_help = "Examples:\n  fishturn fit --preset tan2010-exp --data turns.csv --free Cd,gamma\n  fishturn fit --preset tan2010-exp --data turns.csv --free Cd,gamma,c --plot fit.svg --json"
+    )]
+    Fit(FitArgs),
     /// Reproduce the paper's studies (Figs. 4, 5, 8, 9, the rigid-vs-curvature comparison and the averaging study) into a directory.
     #[command(after_help = "Example:\n  fishturn paper --out paper/")]
     Paper(PaperArgs),
@@ -97,6 +107,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(args) => commands::sweep::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
         Command::Track(args) => commands::track::run(&args),
+        Command::Fit(args) => commands::fit::run(&args),
         Command::Paper(args) => commands::paper::run(&args.out),
         Command::Gaits => commands::listing::gaits(),
         Command::Presets => commands::listing::presets(),

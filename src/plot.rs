@@ -303,3 +303,129 @@ where
     }
     Ok(())
 }
+
+/// A measured experiment in a calibration figure: `(x, R, σ_R, T1, σ_T1)` (x in SI).
+pub type Measured = (f64, Option<f64>, Option<f64>, Option<f64>, Option<f64>);
+
+/// One series of a calibration figure: experiments that differ only in the
+/// varied parameter.
+pub struct FitGroup {
+    /// Legend label (the fixed values of the other data columns).
+    pub label: String,
+    /// Measured `(x, R, σ_R, T1, σ_T1)` (x in SI).
+    pub measured: Vec<Measured>,
+    /// The fitted model over x: `(x, R, se_R, T1, se_T1)` (the band is ±1 se).
+    pub curve: Vec<(f64, f64, f64, f64, f64)>,
+}
+
+/// A calibration figure: measured and fitted R and T1 against the varied parameter.
+pub struct FitFigure {
+    /// Title.
+    pub title: String,
+    /// Label of the x axis, with unit.
+    pub x_label: String,
+    /// Factor from SI to the displayed unit of x.
+    pub x_scale: f64,
+    /// The series.
+    pub groups: Vec<FitGroup>,
+}
+
+/// Draw a calibration figure to an `.svg` or `.png` file.
+pub fn draw_fit(fig: &FitFigure, path: &Path) -> Result<(), String> {
+    register_font()?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let size = (900, 800);
+    match ext.as_str() {
+        "svg" => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            render_fit(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
+        }
+        "png" => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            render_fit(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
+        }
+        other => Err(format!("cannot draw `.{other}` files: use .svg or .png")),
+    }
+}
+
+fn render_fit<DB: DrawingBackend>(fig: &FitFigure, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let (top, bottom) = root.split_vertically(400);
+    let xs = fig.groups.iter().flat_map(|g| g.measured.iter().map(|m| m.0).chain(g.curve.iter().map(|c| c.0)));
+    let (x0, x1) = span(xs.map(|x| x * fig.x_scale));
+    let colours = [BLUE, RED, RGBColor(0, 140, 0), MAGENTA, RGBColor(200, 120, 0), CYAN];
+    type Get = fn(&Measured) -> (Option<f64>, Option<f64>);
+    type GetC = fn(&(f64, f64, f64, f64, f64)) -> (f64, f64);
+    let panels: [(&DrawingArea<DB, Shift>, &str, Get, GetC); 2] = [
+        (&top, "turning radius R [m]", |m| (m.1, m.2), |c| (c.1, c.2)),
+        (&bottom, "turning period T1 [s]", |m| (m.3, m.4), |c| (c.3, c.4)),
+    ];
+    for (pi, (area, label, get, getc)) in panels.into_iter().enumerate() {
+        let ys = fig.groups.iter().flat_map(|g| {
+            g.measured
+                .iter()
+                .filter_map(move |m| {
+                    let (y, s) = get(m);
+                    y.map(|y| [y - s.unwrap_or(0.0), y + s.unwrap_or(0.0)])
+                })
+                .flatten()
+                .chain(g.curve.iter().flat_map(move |c| {
+                    let (y, s) = getc(c);
+                    [y - s, y + s]
+                }))
+        });
+        let (y0, y1) = span(ys);
+        let mut chart = ChartBuilder::on(area)
+            .caption(if pi == 0 { fig.title.as_str() } else { "" }, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart.configure_mesh().x_desc(fig.x_label.as_str()).y_desc(label).draw().map_err(err)?;
+        for (gi, g) in fig.groups.iter().enumerate() {
+            let col = colours[gi % colours.len()];
+            let band: Vec<(f64, f64)> = g
+                .curve
+                .iter()
+                .map(|c| (c.0 * fig.x_scale, getc(c).0 + getc(c).1))
+                .chain(g.curve.iter().rev().map(|c| (c.0 * fig.x_scale, getc(c).0 - getc(c).1)))
+                .collect();
+            if band.len() > 2 {
+                chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.2).filled()))).map_err(err)?;
+            }
+            let line = ShapeStyle::from(&col).stroke_width(2);
+            let s = chart
+                .draw_series(LineSeries::new(g.curve.iter().map(|c| (c.0 * fig.x_scale, getc(c).0)), line))
+                .map_err(err)?;
+            if pi == 0 {
+                s.label(format!("fitted ± 1 se, {}", g.label))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line));
+            }
+            for m in &g.measured {
+                let (Some(y), s) = get(m) else { continue };
+                let x = m.0 * fig.x_scale;
+                if let Some(s) = s {
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(vec![(x, y - s), (x, y + s)], line)))
+                        .map_err(err)?;
+                }
+                chart.draw_series(std::iter::once(Circle::new((x, y), 4, col.filled()))).map_err(err)?;
+            }
+        }
+        if pi == 0 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(err)?;
+        }
+    }
+    Ok(())
+}

@@ -304,3 +304,97 @@ fn track_reads_a_simulated_trajectory_and_refuses_bad_files() {
     let e = run_err(&["track", "--data", good, "--columns", "t,x,z", "--skip", "-1"]);
     assert!(e.contains("--skip"), "{e}");
 }
+
+#[test]
+fn fit_recovers_the_parameters_of_noiseless_data_and_refuses_bad_files() {
+    let dir = tempfile::tempdir().unwrap();
+    // noiseless measurements of the tan2010-exp tail at Cd = 0.2, gamma = 4e-4, from `roots`
+    let mut text = String::from("theta_b,f,R,T1\n");
+    for deg in [10, 20, 30] {
+        for f in ["1.5", "2"] {
+            let v: serde_json::Value = serde_json::from_str(&run_ok(&[
+                "roots",
+                "--json",
+                "--preset",
+                "tan2010-exp",
+                "--set",
+                &format!("theta_b={deg}deg"),
+                "--set",
+                &format!("f={f}"),
+                "--set",
+                "Cd=0.2",
+                "--set",
+                "gamma=4e-4",
+            ]))
+            .unwrap();
+            let r = &v["roots"][0];
+            text.push_str(&format!("{deg}deg,{f},{:e},{:e}\n", r["R"].as_f64().unwrap(), r["T1"].as_f64().unwrap()));
+        }
+    }
+    let data = dir.path().join("turns.csv");
+    std::fs::write(&data, &text).unwrap();
+    let d = data.to_str().unwrap();
+    let plot = dir.path().join("fit.svg");
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "fit",
+        "--preset",
+        "tan2010-exp",
+        "--data",
+        d,
+        "--free",
+        "Cd,gamma",
+        "--plot",
+        plot.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    let est = &v["fit"]["estimates"];
+    assert!((est[0]["value"].as_f64().unwrap() / 0.2 - 1.0).abs() < 1e-8, "{est}");
+    assert!((est[1]["value"].as_f64().unwrap() / 4e-4 - 1.0).abs() < 1e-8, "{est}");
+    assert!(std::fs::read_to_string(&plot).unwrap().contains("<svg"));
+    assert!(run_ok(&["fit", "--preset", "tan2010-exp", "--data", d, "--free", "Cd"]).contains("std. error"));
+
+    let write = |name: &str, body: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, body).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let fit_err = |file: &str, free: &str| {
+        let out = dir.path().join("never.svg");
+        let e = run_err(&[
+            "fit",
+            "--preset",
+            "tan2010-exp",
+            "--data",
+            file,
+            "--free",
+            free,
+            "--plot",
+            out.to_str().unwrap(),
+        ]);
+        assert!(!out.exists(), "a refused fit wrote its figure");
+        e
+    };
+    let cases = [
+        ("unknown.csv", "theta_b,speed,R\n20deg,1,0.3\n", "Cd", vec!["column 2 (speed)", "neither a parameter"]),
+        ("range.csv", "theta_b,R\n90deg,0.3\n", "Cd", vec![":2", "column 1 (theta_b)", "outside its range"]),
+        ("word.csv", "theta_b,R\n20deg,abc\n", "Cd", vec![":2", "column 2 (R)", "not a number"]),
+        ("nan.csv", "theta_b,R\n20deg,NaN\n", "Cd", vec![":2", "finite"]),
+        ("sigma.csv", "theta_b,R,sigma_R\n20deg,-0.3,-0.01\n", "Cd", vec![":2", "column 3 (sigma_R)", "positive"]),
+        ("none.csv", "theta_b,f\n20deg,2\n", "Cd", vec!["no measured column"]),
+        ("few.csv", "theta_b,R\n20deg,-0.3\n", "Cd,gamma", vec!["underdetermined"]),
+        ("still.csv", "theta_b,theta_0,R\n20deg,0,-0.3\n", "Cd", vec!["line 2", "no forward-swimming turn"]),
+        ("set.csv", "theta_b,R\n20deg,-0.3\n30deg,-0.2\n", "Cd,theta_b", vec!["theta_b", "both free and set"]),
+    ];
+    for (name, body, free, wants) in cases {
+        let p = write(name, body);
+        let e = fit_err(&p, free);
+        for w in wants {
+            assert!(e.contains(w), "{name}: `{w}` not in {e}");
+        }
+    }
+    let e = run_err(&["fit", "--data", d, "--free", "Cdx"]);
+    assert!(e.contains("--free") && e.contains("Cdx") && e.contains("gamma"), "{e}");
+    let e = run_err(&["fit", "--data", d, "--free", "Cd", "--plot", "fit.txt"]);
+    assert!(e.contains("--plot"), "{e}");
+}

@@ -99,3 +99,23 @@ pub fn progress(total: u64) -> Option<indicatif::ProgressBar> {
     }
     Some(bar)
 }
+
+/// Check up front that `path` (given with `flag`) names a file in an existing
+/// directory with one of the extensions `exts`.
+pub fn check_path(flag: &str, path: &Path, exts: &[&str]) -> anyhow::Result<()> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if !exts.contains(&ext) {
+        let list = exts.iter().map(|e| format!(".{e}")).collect::<Vec<_>>().join(" or ");
+        return Err(super::usage(format!("{flag} {}: expected a {list} file name", path.display())));
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(super::usage(format!("{flag} {}: the directory {} does not exist", path.display(), dir.display())));
+    }
+    Ok(())
+}
+
+/// [`check_path`] for a figure (`.svg` or `.png`).
+pub fn check_figure_path(flag: &str, path: &Path) -> anyhow::Result<()> {
+    check_path(flag, path, &["svg", "png"])
+}

@@ -108,24 +108,10 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(p) = &args.out {
-        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
-        if !matches!(ext, "csv" | "jsonl") {
-            return Err(usage(format!("--out {}: expected a .csv or .jsonl file name", p.display())));
-        }
+        output::check_path("--out", p, &["csv", "jsonl"])?;
     }
     if let Some(p) = &args.plot {
-        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
-        if !matches!(ext, "svg" | "png") {
-            return Err(usage(format!("--plot {}: expected a .svg or .png file name", p.display())));
-        }
-    }
-    for (flag, p) in [("--out", &args.out), ("--plot", &args.plot)] {
-        if let Some(p) = p {
-            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-            if !dir.is_dir() {
-                return Err(usage(format!("{flag} {}: the directory {} does not exist", p.display(), dir.display())));
-            }
-        }
+        output::check_figure_path("--plot", p)?;
     }
     let initial = match parse_initial(&args.initial)? {
         Initial::State(v, w1) => (v, w1),
