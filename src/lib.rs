@@ -11,6 +11,7 @@
 pub mod baseline;
 pub mod coefficients;
 pub mod data;
+pub mod design;
 pub mod fit;
 pub mod gait;
 pub mod jet;

@@ -6,8 +6,8 @@ mod commands;
 
 use clap::{Parser, Subcommand};
 use commands::{
-    fit::FitArgs, paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs, sweep::SweepArgs, track::TrackArgs,
-    GaitArgs, UsageError,
+    design::DesignArgs, fit::FitArgs, paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs, sweep::SweepArgs,
+    track::TrackArgs, GaitArgs, UsageError,
 };
 
 /// Steady turning of tail-actuated robotic fish (Tan et al.'s model), with
@@ -68,6 +68,15 @@ enum Command {
         after_help = "Examples:\n  fishturn fit --preset tan2010-exp --data turns.csv --free Cd,gamma\n  fishturn fit --preset tan2010-exp --data turns.csv --free Cd,gamma,c --plot fit.svg --json"
     )]
     Fit(FitArgs),
+    /// Find every gait that gives a wanted turn: values of one free parameter, curves of two, or points
+    /// of two with two targets, on forward-swimming branches, with their stability.
+    ///
+    /// Scans the free parameters' ranges with branch tracking, brackets every crossing of the target
+    /// along each forward branch and refines it by bisection on that branch.
+    #[command(
+        after_help = "Examples:\n  fishturn design --preset tan2010-exp --target R=-0.3 --free theta_b\n  fishturn design --preset tan2010-exp --target '|R|=0.3' --free theta_b=5deg:40deg,f=0.5:3\n  fishturn design --preset tan2010-exp --target R=-0.3,T1=30 --free theta_b,f --json"
+    )]
+    Design(DesignArgs),
     /// Reproduce the paper's studies (Figs. 4, 5, 8, 9, the rigid-vs-curvature comparison and the averaging study) into a directory.
     #[command(after_help = "Example:\n  fishturn paper --out paper/")]
     Paper(PaperArgs),
@@ -108,6 +117,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(args) => commands::simulate::run(&args),
         Command::Track(args) => commands::track::run(&args),
         Command::Fit(args) => commands::fit::run(&args),
+        Command::Design(args) => commands::design::run(&args),
         Command::Paper(args) => commands::paper::run(&args.out),
         Command::Gaits => commands::listing::gaits(),
         Command::Presets => commands::listing::presets(),

@@ -398,3 +398,57 @@ fn fit_recovers_the_parameters_of_noiseless_data_and_refuses_bad_files() {
     let e = run_err(&["fit", "--data", d, "--free", "Cd", "--plot", "fit.txt"]);
     assert!(e.contains("--plot"), "{e}");
 }
+
+#[test]
+fn design_round_trips_through_roots_and_refuses_bad_requests() {
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "design",
+        "--preset",
+        "tan2010-exp",
+        "--target",
+        "R=-0.3",
+        "--free",
+        "theta_b",
+        "--json",
+    ]))
+    .unwrap();
+    let designs = v["report"]["designs"].as_array().unwrap();
+    assert_eq!(designs.len(), 1, "{designs:?}");
+    let theta = designs[0]["values"][0].as_f64().unwrap();
+    let roots: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "roots",
+        "--json",
+        "--preset",
+        "tan2010-exp",
+        "--set",
+        &format!("theta_b={theta:e}"),
+    ]))
+    .unwrap();
+    let hit = roots["roots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|r| r["physical"] == true && r["R"].as_f64().is_some_and(|x| ((x + 0.3) / 0.3).abs() <= 1e-9));
+    assert!(hit, "{roots}");
+    // unreachable: exit 0, no design, and a clear line
+    let t = run_ok(&["design", "--preset", "tan2010-exp", "--target", "|R|=0.001", "--free", "theta_b"]);
+    assert!(t.contains("no forward-swimming turn in the range gives |R| = 0.001"), "{t}");
+    for (args, want) in [
+        (vec!["--target", "R=0", "--free", "theta_b"], "R=0"),
+        (vec!["--target", "T1=-3", "--free", "theta_b"], "T1=-3"),
+        (vec!["--target", "X=3", "--free", "theta_b"], "unknown quantity"),
+        (vec!["--target", "R=abc", "--free", "theta_b"], "not a number"),
+        (vec!["--target", "R=0.3", "--free", "nope"], "nope"),
+        (vec!["--target", "R=0.3,T1=20", "--free", "theta_b"], "two targets"),
+        (vec!["--target", "R=0.3", "--free", "theta_b=50deg:10deg"], "LO < HI"),
+        (vec!["--target", "R=0.3", "--free", "theta_b=0deg:90deg"], "outside its range"),
+        (vec!["--target", "R=0.3,R=0.2", "--free", "theta_b,f"], "a radius and a period"),
+        (vec!["--target", "R=0.3", "--free", "theta_b,theta_b"], "twice"),
+        (vec!["--target", "R=0.3", "--free", "theta_b", "--points", "3"], "--points"),
+    ] {
+        let mut a = vec!["design", "--preset", "tan2010-exp"];
+        a.extend(args.iter());
+        let e = run_err(&a);
+        assert!(e.contains(want), "{args:?}: `{want}` not in {e}");
+    }
+}

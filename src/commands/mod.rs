@@ -3,6 +3,7 @@
 //! nothing of these modules.
 
 pub mod coeffs;
+pub mod design;
 pub mod fit;
 pub mod listing;
 pub mod output;

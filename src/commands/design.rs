@@ -1,0 +1,168 @@
+//! `fishturn design`: every gait that gives a wanted turn.
+
+use std::fmt::Write as _;
+use std::io::Write;
+
+use clap::Args;
+use fishturn::design::{self, Design, Free, Target};
+use fishturn::gait::GaitSpec;
+
+use super::{gait_point, usage, PointArgs};
+
+/// Arguments of `design`.
+#[derive(Args, Debug)]
+pub struct DesignArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// The wanted turn: `R=VALUE` (signed radius in m, its sign the turn's side as `roots` prints
+    /// it), `|R|=VALUE` (either side), `T1=VALUE` (period in s); repeat or comma-separate for two.
+    #[arg(long = "target", value_name = "R=V|\\|R\\|=V|T1=V", required = true, allow_hyphen_values = true)]
+    pub target: Vec<String>,
+    /// The parameter(s) to design, comma-separated, each optionally with the part of its declared
+    /// range to search: `theta_b` or `theta_b=5deg:40deg,f=0.5:3`.
+    #[arg(long, value_name = "P[=LO:HI],...")]
+    pub free: String,
+    /// Scan points along each free parameter (the second one gets a quarter as many lines).
+    #[arg(long, value_name = "N", default_value_t = 801)]
+    pub points: usize,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_targets(args: &[String]) -> anyhow::Result<Vec<Target>> {
+    let mut out = Vec::new();
+    for text in args.iter().flat_map(|a| a.split(',')) {
+        let bad = |why: String| usage(format!("--target {text}: {why}"));
+        let (k, v) = text.split_once('=').ok_or_else(|| bad("expected R=VALUE, |R|=VALUE or T1=VALUE".into()))?;
+        let x: f64 = v.trim().parse().map_err(|_| bad(format!("`{}` is not a number", v.trim())))?;
+        let t = match k.trim() {
+            "R" => Target::R(x),
+            "|R|" | "absR" => Target::AbsR(x),
+            "T1" => Target::T1(x),
+            other => return Err(bad(format!("unknown quantity `{other}` (expected R, |R| or T1)"))),
+        };
+        out.push(t);
+    }
+    Ok(out)
+}
+
+fn parse_free(g: &GaitSpec, text: &str) -> anyhow::Result<Vec<Free>> {
+    let mut out = Vec::new();
+    for part in text.split(',').map(str::trim) {
+        let bad = |why: String| usage(format!("--free {text}: {why}"));
+        let (name, range) = match part.split_once('=') {
+            Some((n, r)) => (n.trim(), Some(r)),
+            None => (part, None),
+        };
+        let i = g.require(name).map_err(|e| bad(e.to_string()))?;
+        let p = &g.parameters[i];
+        let (lo, hi) = match range {
+            None => (p.min, p.max),
+            Some(r) => {
+                let (a, b) = r.split_once(':').ok_or_else(|| bad(format!("`{r}`: expected LO:HI")))?;
+                let parse = |s: &str| fishturn::units::parse_value(s).map_err(&bad);
+                let (a, b) = (parse(a)?, parse(b)?);
+                for x in [a, b] {
+                    g.check(i, x).map_err(|e| bad(e.to_string()))?;
+                }
+                if a >= b {
+                    return Err(bad(format!("`{r}`: expected LO < HI")));
+                }
+                (a, b)
+            }
+        };
+        if out.iter().any(|f: &Free| f.index == i) {
+            return Err(bad(format!("`{name}` is listed twice")));
+        }
+        out.push(Free { index: i, lo, hi });
+    }
+    Ok(out)
+}
+
+/// Run `design`.
+pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
+    let (g, base) = gait_point(&args.point)?;
+    let targets = parse_targets(&args.target)?;
+    let free = parse_free(g, &args.free)?;
+    if args.points < 16 || args.points > 1_000_000 {
+        return Err(usage(format!("--points {}: expected 16 to 1000000", args.points)));
+    }
+    let rep = design::design(g, &base, &free, &targets, args.points).map_err(|e| usage(e.to_string()))?;
+    let names: Vec<&str> = free.iter().map(|f| g.parameters[f.index].name).collect();
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let v = serde_json::json!({
+            "gait": g.name,
+            "free": names,
+            "targets": targets,
+            "report": rep,
+        });
+        writeln!(out, "{v}")?;
+        return Ok(());
+    }
+    let fmt_val = |k: usize, x: f64| {
+        let p = &g.parameters[free[k].index];
+        if p.unit == "rad" {
+            format!("{}={:.6}deg", p.name, x.to_degrees())
+        } else {
+            format!("{}={x:.6e}", p.name)
+        }
+    };
+    let line = |t: &mut String, d: &Design| {
+        let vals: Vec<String> = d.values.iter().enumerate().map(|(k, x)| fmt_val(k, *x)).collect();
+        let _ = writeln!(
+            t,
+            "  {:<40} R = {:+.6e} m  T1 = {:.6e} s  omega1 = {:+.4e} rad/s  v = {:.4e} m/s  {}{}  (branch {})",
+            vals.join(" "),
+            d.turn.radius.unwrap_or(f64::NAN),
+            d.turn.period.unwrap_or(f64::NAN),
+            d.turn.omega1,
+            d.turn.v,
+            d.turn.stability.as_str(),
+            if d.turn.valid == Some(false) { ", NOT valid (faster than the beat)" } else { "" },
+            d.branch
+        );
+    };
+    let want: Vec<String> = targets.iter().map(|t| format!("{} = {}", t.name(), t.value())).collect();
+    let ranges: Vec<String> = free
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            format!(
+                "{} in [{}, {}]",
+                names[k],
+                fmt_val(k, f.lo).split('=').nth(1).unwrap_or(""),
+                fmt_val(k, f.hi).split('=').nth(1).unwrap_or("")
+            )
+        })
+        .collect();
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "design {} for {} over {} ({} gait points scanned):",
+        g.name,
+        want.join(", "),
+        ranges.join(", "),
+        rep.scanned
+    );
+    if !rep.designs.is_empty() {
+        for d in &rep.designs {
+            line(&mut t, d);
+        }
+    } else if !rep.curves.is_empty() && targets.len() == 1 {
+        for (i, c) in rep.curves.iter().enumerate() {
+            let _ = writeln!(t, "curve {} ({} points, branch {}):", i + 1, c.len(), c[0].branch);
+            for d in c {
+                line(&mut t, d);
+            }
+        }
+    } else {
+        let reach = rep.reachable.map_or("no forward-swimming turn at all in the range".to_string(), |(a, b)| {
+            format!("the forward-swimming turns there have {} from {a:.6e} to {b:.6e}", targets[0].name())
+        });
+        let _ = writeln!(t, "  no forward-swimming turn in the range gives {}: {reach}", want.join(" and "));
+    }
+    write!(out, "{t}")?;
+    Ok(())
+}
