@@ -98,17 +98,7 @@ fn the_worked_calibration_is_current() {
     }
     let commands: [&[&str]; 3] = [
         &["track", "--data", "docs/calibration/run.csv", "--skip", "60"],
-        &[
-            "fit",
-            "--preset",
-            "tan2010-exp",
-            "--data",
-            "docs/calibration/turns.csv",
-            "--free",
-            "Cd,gamma",
-            "--plot",
-            "docs/calibration/fit.svg",
-        ],
+        &["fit", "--preset", "tan2010-exp", "--data", "docs/calibration/turns.csv", "--free", "Cd,gamma"],
         &[
             "design",
             "--preset",
@@ -123,6 +113,10 @@ fn the_worked_calibration_is_current() {
             "theta_b",
         ],
     ];
+    if bless {
+        let fig = ["--plot", "docs/calibration/fit.svg"];
+        run(&[commands[1], &fig].concat());
+    }
     let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/calibration.md")).unwrap();
     for args in commands {
         let out = run(args);
