@@ -91,6 +91,7 @@ fn sweeps(c: &mut Criterion) {
         start: 0.0,
         step: 0.7 / 1e5,
         count: 100_000,
+        values: None,
     }];
     let mut group = c.benchmark_group("sweep_1e5_rigid");
     group.sample_size(10);

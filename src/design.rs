@@ -161,6 +161,7 @@ pub fn design(
         start: f.lo,
         step: (f.hi - f.lo) / (count - 1) as f64,
         count,
+        values: None,
     };
     let lines = if free.len() == 2 { (n / 4).max(16) } else { 1 };
     let mut varies = vec![vary(&free[0], n)];

@@ -26,12 +26,31 @@ pub struct Vary {
     pub step: f64,
     /// Number of values.
     pub count: usize,
+    /// Explicit values (any order, any spacing) instead of `start + k·step`;
+    /// `count` is then their number.
+    pub values: Option<std::sync::Arc<[f64]>>,
 }
 
 impl Vary {
+    /// A sweep over explicit `values` of parameter `index` (named `key`).
+    pub fn list(key: &str, index: usize, values: Vec<f64>) -> Vary {
+        let count = values.len();
+        Vary {
+            key: key.into(),
+            index,
+            start: values.first().copied().unwrap_or(0.0),
+            step: 0.0,
+            count,
+            values: Some(values.into()),
+        }
+    }
+
     /// The `k`-th value.
     pub fn value(&self, k: usize) -> f64 {
-        self.start + self.step * k as f64
+        match &self.values {
+            Some(v) => v[k],
+            None => self.start + self.step * k as f64,
+        }
     }
 }
 
@@ -60,7 +79,7 @@ pub fn parse_vary(g: &GaitSpec, text: &str) -> Result<Vary, ParamError> {
     if n > MAX_STEPS as f64 {
         return Err(bad(format!("{n} steps is more than the {MAX_STEPS} allowed")));
     }
-    let vary = Vary { key: key.into(), index, start, step, count: n as usize };
+    let vary = Vary { key: key.into(), index, start, step, count: n as usize, values: None };
     for x in [vary.value(0), vary.value(vary.count - 1)] {
         g.check(index, x)?;
     }

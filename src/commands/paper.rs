@@ -53,7 +53,7 @@ fn run_study(s: &Study) -> anyhow::Result<(Vec<Vary>, sweep::Collected)> {
     let base = point(g, s.preset, &s.set)?;
     let index = g.index(s.vary).context("swept parameter")?;
     let (start, step, count) = s.values;
-    let varies = vec![Vary { key: s.vary.into(), index, start, step, count }];
+    let varies = vec![Vary { key: s.vary.into(), index, start, step, count, values: None }];
     let mut out = sweep::Collected::default();
     sweep::run(g, &base, &varies, &mut out)?;
     Ok((varies, out))

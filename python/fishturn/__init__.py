@@ -1,0 +1,144 @@
+"""fishturn: steady turning of tail-actuated robotic fish.
+
+The same Rust library as the ``fishturn`` command line, with numpy arrays:
+
+>>> import fishturn
+>>> a, A = fishturn.coefficients("rigid", "tan2010-exp")
+>>> turns = fishturn.steady_turns("rigid", "tan2010-exp", theta_b="30deg")
+>>> table = fishturn.sweep("rigid", "tan2010-sim", vary={"theta_b": numpy.linspace(0, 0.7, 1001)})
+
+Parameters are keywords in SI units (see :func:`gaits`); angles may also be
+strings with a ``deg`` or ``rad`` suffix (``theta_b="20deg"``). Bad input raises
+``ValueError`` with the command line's message.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _fishturn
+
+__all__ = ["gaits", "coefficients", "steady_turns", "sweep", "simulate", "fit", "DEFAULT_TOLERANCE", "MAX_BEAT_RATIO"]
+
+#: Default relative tolerance of :func:`simulate` (cycle means reproducible to ~5e-9).
+DEFAULT_TOLERANCE: float = _fishturn.DEFAULT_TOLERANCE
+#: Largest |ω1|/ω0 of a turn flagged ``valid`` (at most one turn per tail beat).
+MAX_BEAT_RATIO: float = _fishturn.MAX_BEAT_RATIO
+
+Number = Union[float, int, str]
+
+
+def gaits() -> List[Dict[str, Any]]:
+    """The built-in gaits: a list of dicts with ``name``, ``description``,
+    ``parameters`` (each with ``name``, ``unit``, ``default``, ``min``, ``max``,
+    ``description``) and ``presets`` (name -> ``description`` and ``values``)."""
+    return _fishturn.gaits()
+
+
+def coefficients(gait: str = "rigid", preset: str = "tan2010-sim", **params: Number) -> Tuple[np.ndarray, np.ndarray]:
+    """The balance coefficients ``(a, A)`` (a0..a5, A0..A5, each a float64 array of
+    six) of ``gait`` at ``preset`` with ``params`` overridden, in the paper's
+    normalisation (monomials 1, ω1, ω1², v, ω1·v, v²)."""
+    return _fishturn.coefficients(gait, preset, params)
+
+
+def steady_turns(gait: str = "rigid", preset: str = "tan2010-sim", **params: Number) -> Dict[str, Any]:
+    """Every steady turn, as ``fishturn roots --json``: a dict with ``roots`` (a
+    list of dicts with ``omega1``, ``v``, ``R``, ``T1``, ``physical``,
+    ``direction``, ``stability``, ``residual``, ``crossing``, ``beat_ratio``,
+    ``valid``), ``verdict``, ``at_infinity``, ``certified``, ``certificate``. The
+    turns a fish can settle into (forward, stable, valid) come first."""
+    return _fishturn.steady_turns(gait, preset, params)
+
+
+def sweep(
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    vary: Mapping[str, Sequence[float]],
+    **params: Number,
+) -> Dict[str, np.ndarray]:
+    """Every steady turn at every point of a sweep, tracked into branches.
+
+    ``vary`` maps one or two parameter names to arrays of values (SI units, any
+    order and spacing; with two, the grid of both, branches tracked along the
+    first). Returns a dict of equal-length numpy arrays, one entry per root and
+    point — the columns of ``fishturn sweep``'s CSV: the varied parameters,
+    ``branch`` (int64), ``omega1``, ``v``, ``R``, ``T1`` (NaN when straight),
+    ``physical``, ``direction``, ``stability``, ``residual``, ``certified``,
+    ``beat_ratio``, ``valid``, ``event`` (``"appears"``, ``"vanishes"`` or ``""``).
+    ``pandas.DataFrame(result)`` takes it as is.
+
+    Runs in parallel (rayon, as the CLI) with the GIL released; Ctrl-C raises
+    ``KeyboardInterrupt`` between chunks.
+
+    >>> t = sweep("rigid", "tan2010-sim", vary={"theta_b": np.radians(np.arange(0, 41))})
+    >>> t["R"][t["physical"]]
+    """
+    arrays = {}
+    for k, v in vary.items():
+        a = np.ascontiguousarray(np.asarray(v, dtype=np.float64))
+        if a.ndim != 1:
+            raise ValueError(f"vary[{k!r}]: expected a one-dimensional array, got shape {a.shape}")
+        arrays[k] = a
+    out = _fishturn.sweep(gait, preset, arrays, params)
+    for k in ("direction", "stability", "event"):
+        out[k] = np.asarray(out[k], dtype=str)
+    return out
+
+
+def simulate(
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    mass: float,
+    inertia: float,
+    initial: Union[None, int, Mapping[str, float]] = None,
+    duration: Optional[float] = None,
+    sample: Optional[float] = None,
+    drag: str = "abs",
+    tolerance: Optional[float] = None,
+    **params: Number,
+) -> Dict[str, Any]:
+    """The time-domain model (``fishturn simulate``): body of ``mass`` kg and yaw
+    ``inertia`` kg·m², from ``initial`` = ``{"v": ..., "omega1": ...}`` (default at
+    rest) or the index of a steady turn (as :func:`steady_turns` lists them), for
+    ``duration`` s (default 400 beats), sampled every ``sample`` s (default 1/8
+    beat), drag ``"abs"`` (v·|v|) or ``"square"`` (v², the averaged model's).
+
+    Returns ``t``, ``x``, ``z``, ``heading``, ``v``, ``omega1`` (numpy arrays) and
+    ``summary`` (a dict as ``simulate --json``'s)."""
+    root: Optional[int] = None
+    v0 = w0 = 0.0
+    if isinstance(initial, (int, np.integer)) and not isinstance(initial, bool):
+        if initial < 0:
+            raise ValueError(f"initial={initial}: a root index counts from 0")
+        root = int(initial)
+    elif initial is not None:
+        unknown = set(initial) - {"v", "omega1"}
+        if unknown:
+            raise ValueError(f"initial: unknown key(s) {sorted(unknown)} (expected v, omega1)")
+        v0 = float(initial.get("v", 0.0))
+        w0 = float(initial.get("omega1", 0.0))
+    return _fishturn.simulate(
+        gait, preset, float(mass), float(inertia), v0, w0, root, duration, sample, drag, tolerance, params
+    )
+
+
+def fit(
+    data: Union[str, os.PathLike],
+    free: Union[str, Sequence[str]],
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    starts: int = 8,
+    **params: Number,
+) -> Dict[str, Any]:
+    """Calibrate ``free`` parameters on the measured turns of the CSV file
+    ``data`` (``fishturn fit``): returns the report of ``fit --json`` — estimates
+    with standard errors, correlation and covariance, χ², dof, per-row residuals."""
+    names = [s.strip() for s in free.split(",")] if isinstance(free, str) else list(free)
+    return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), params)

@@ -1,0 +1,353 @@
+//! The Python binding of fishturn: thin wrappers that call the same library
+//! functions the CLI calls, with numpy arrays in and out. The Python-facing
+//! signatures, docstrings and conversions of strings are in
+//! `python/fishturn/__init__.py`; everything here raises `ValueError` (never
+//! panics) on bad input, with the library's message.
+
+use fishturn::gait::{self, GaitSpec};
+use fishturn::sweep::{Fold, Observer, Row, Vary};
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+fn err(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A JSON value as the equivalent plain Python object (exact floats).
+fn to_py(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
+    Ok(match v {
+        serde_json::Value::Null => py.None(),
+        serde_json::Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any().unbind(),
+        serde_json::Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) if !n.is_f64() => i.into_pyobject(py)?.into_any().unbind(),
+            (_, Some(f)) => f.into_pyobject(py)?.into_any().unbind(),
+            _ => py.None(),
+        },
+        serde_json::Value::String(s) => s.into_pyobject(py)?.into_any().unbind(),
+        serde_json::Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(to_py(py, x)?)?;
+            }
+            l.into_any().unbind()
+        }
+        serde_json::Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, to_py(py, x)?)?;
+            }
+            d.into_any().unbind()
+        }
+    })
+}
+
+fn serialise(py: Python<'_>, x: &impl serde::Serialize) -> PyResult<Py<PyAny>> {
+    to_py(py, &serde_json::to_value(x).map_err(err)?)
+}
+
+/// The gait point from `gait`, `preset` and the parameter settings (SI floats,
+/// or strings with an optional `deg`/`rad` suffix, as `--set` takes them).
+fn point(gait: &str, preset: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<(&'static GaitSpec, Vec<f64>)> {
+    let g = gait::find(gait).map_err(err)?;
+    let mut values = g.preset(preset).map_err(err)?;
+    if let Some(p) = params {
+        for (k, v) in p.iter() {
+            let key: String = k.extract()?;
+            set(g, &mut values, &key, &v)?;
+        }
+    }
+    Ok((g, values))
+}
+
+fn set(g: &GaitSpec, values: &mut [f64], key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+    if let Ok(s) = v.extract::<String>() {
+        return g.set(values, &format!("{key}={s}")).map_err(err);
+    }
+    let x: f64 = v.extract().map_err(|_| err(format!("`{key}`: expected a number or a string such as \"20deg\"")))?;
+    let i = g.require(key).map_err(err)?;
+    g.check(i, x).map_err(err)?;
+    values[i] = x;
+    Ok(())
+}
+
+/// Gaits with parameters, units, defaults, ranges and presets.
+#[pyfunction]
+fn gaits(py: Python<'_>) -> PyResult<Py<PyAny>> {
+    let out = PyList::empty(py);
+    for g in gait::gaits() {
+        let d = PyDict::new(py);
+        d.set_item("name", g.name)?;
+        d.set_item("description", g.description)?;
+        let params = PyList::empty(py);
+        for p in g.parameters {
+            let pd = PyDict::new(py);
+            pd.set_item("name", p.name)?;
+            pd.set_item("unit", p.unit)?;
+            pd.set_item("default", p.default)?;
+            pd.set_item("min", p.min)?;
+            pd.set_item("max", p.max)?;
+            pd.set_item("description", p.description)?;
+            params.append(pd)?;
+        }
+        d.set_item("parameters", params)?;
+        let presets = PyDict::new(py);
+        for pr in g.presets {
+            let pd = PyDict::new(py);
+            pd.set_item("description", pr.description)?;
+            let vals = PyDict::new(py);
+            for (p, x) in g.parameters.iter().zip(pr.values) {
+                vals.set_item(p.name, *x)?;
+            }
+            pd.set_item("values", vals)?;
+            presets.set_item(pr.name, pd)?;
+        }
+        d.set_item("presets", presets)?;
+        out.append(d)?;
+    }
+    Ok(out.into_any().unbind())
+}
+
+/// A float64 numpy array.
+type Array<'py> = Bound<'py, PyArray1<f64>>;
+
+/// `(a, A)`: the balance coefficients a0..a5 and A0..A5.
+#[pyfunction]
+#[pyo3(signature = (gait, preset, params=None))]
+fn coefficients<'py>(
+    py: Python<'py>,
+    gait: &str,
+    preset: &str,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Array<'py>, Array<'py>)> {
+    let (g, values) = point(gait, preset, params)?;
+    let c = fishturn::coefficients::coefficients(g, &values);
+    Ok((PyArray1::from_slice(py, &c.a), PyArray1::from_slice(py, &c.big_a)))
+}
+
+/// Every steady turn: the report of `roots --json`.
+#[pyfunction]
+#[pyo3(signature = (gait, preset, params=None))]
+fn steady_turns(py: Python<'_>, gait: &str, preset: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
+    let (g, values) = point(gait, preset, params)?;
+    let report = fishturn::turns::gait_turns(g, &values).map_err(err)?;
+    serialise(py, &report)
+}
+
+/// The sweep's rows as columns.
+#[derive(Default)]
+struct Columns {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    branch: Vec<i64>,
+    omega1: Vec<f64>,
+    v: Vec<f64>,
+    radius: Vec<f64>,
+    period: Vec<f64>,
+    physical: Vec<bool>,
+    direction: Vec<&'static str>,
+    stability: Vec<&'static str>,
+    residual: Vec<f64>,
+    certified: Vec<bool>,
+    beat_ratio: Vec<f64>,
+    valid: Vec<bool>,
+    event: Vec<&'static str>,
+    interrupted: Option<PyErr>,
+}
+
+impl Observer for Columns {
+    fn row(&mut self, r: &Row) -> std::io::Result<()> {
+        let t = &r.turn;
+        self.x.push(r.x);
+        self.y.push(r.y.unwrap_or(f64::NAN));
+        self.branch.push(r.branch as i64);
+        self.omega1.push(t.omega1);
+        self.v.push(t.v);
+        self.radius.push(t.radius.unwrap_or(f64::NAN));
+        self.period.push(t.period.unwrap_or(f64::NAN));
+        self.physical.push(t.physical);
+        self.direction.push(t.direction.as_str());
+        self.stability.push(t.stability.as_str());
+        self.residual.push(t.residual);
+        self.certified.push(r.certified);
+        self.beat_ratio.push(t.beat_ratio.unwrap_or(f64::NAN));
+        self.valid.push(t.valid.unwrap_or(true));
+        self.event.push(r.event.unwrap_or(""));
+        Ok(())
+    }
+
+    fn fold(&mut self, _fold: &Fold) {}
+
+    fn progress(&mut self, _done: u64) -> std::io::Result<()> {
+        // between chunks: let Python deliver a pending Ctrl-C
+        if let Err(e) = Python::attach(|py| py.check_signals()) {
+            self.interrupted = Some(e);
+            return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted"));
+        }
+        Ok(())
+    }
+}
+
+/// A sweep over one or two parameters' values (any arrays): the CSV's columns.
+#[pyfunction]
+#[pyo3(signature = (gait, preset, vary, params=None))]
+fn sweep<'py>(
+    py: Python<'py>,
+    gait: &str,
+    preset: &str,
+    vary: &Bound<'py, PyDict>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (g, base) = point(gait, preset, params)?;
+    if vary.is_empty() || vary.len() > 2 {
+        return Err(err(format!("vary: expected one or two parameters, got {}", vary.len())));
+    }
+    let mut varies = Vec::new();
+    for (k, v) in vary.iter() {
+        let key: String = k.extract()?;
+        let i = g.require(&key).map_err(err)?;
+        if varies.iter().any(|x: &Vary| x.index == i) {
+            return Err(err(format!("vary: `{key}` given twice")));
+        }
+        let arr: PyReadonlyArray1<'_, f64> =
+            v.extract().map_err(|_| err(format!("vary[{key:?}]: expected a one-dimensional array of numbers")))?;
+        let values = arr.as_slice().map(|s| s.to_vec()).unwrap_or_else(|_| arr.as_array().to_vec());
+        if values.is_empty() {
+            return Err(err(format!("vary[{key:?}]: no values")));
+        }
+        for x in &values {
+            g.check(i, *x).map_err(err)?;
+        }
+        varies.push(Vary::list(&key, i, values));
+    }
+    let mut cols = Columns::default();
+    let result = py.detach(|| fishturn::sweep::run(g, &base, &varies, &mut cols));
+    if let Some(e) = cols.interrupted.take() {
+        return Err(e);
+    }
+    result.map_err(err)?;
+    let d = PyDict::new(py);
+    d.set_item(&varies[0].key, PyArray1::from_vec(py, std::mem::take(&mut cols.x)))?;
+    if let Some(v2) = varies.get(1) {
+        d.set_item(&v2.key, PyArray1::from_vec(py, std::mem::take(&mut cols.y)))?;
+    }
+    d.set_item("branch", PyArray1::from_vec(py, cols.branch))?;
+    d.set_item("omega1", PyArray1::from_vec(py, cols.omega1))?;
+    d.set_item("v", PyArray1::from_vec(py, cols.v))?;
+    d.set_item("R", PyArray1::from_vec(py, cols.radius))?;
+    d.set_item("T1", PyArray1::from_vec(py, cols.period))?;
+    d.set_item("physical", PyArray1::from_vec(py, cols.physical))?;
+    d.set_item("direction", cols.direction)?;
+    d.set_item("stability", cols.stability)?;
+    d.set_item("residual", PyArray1::from_vec(py, cols.residual))?;
+    d.set_item("certified", PyArray1::from_vec(py, cols.certified))?;
+    d.set_item("beat_ratio", PyArray1::from_vec(py, cols.beat_ratio))?;
+    d.set_item("valid", PyArray1::from_vec(py, cols.valid))?;
+    d.set_item("event", cols.event)?;
+    Ok(d)
+}
+
+/// The time-domain model: the trajectory's columns and the summary.
+#[pyfunction]
+#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, root, duration, sample, drag, tolerance, params=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    gait: &str,
+    preset: &str,
+    mass: f64,
+    inertia: f64,
+    v0: f64,
+    omega1_0: f64,
+    root: Option<usize>,
+    duration: Option<f64>,
+    sample: Option<f64>,
+    drag: &str,
+    tolerance: Option<f64>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use fishturn::simulate::{Body, Drag, Options};
+    let (g, values) = point(gait, preset, params)?;
+    let f = values[g.require("f").map_err(err)?];
+    let drag = match drag {
+        "abs" => Drag::Abs,
+        "square" => Drag::Square,
+        other => return Err(err(format!("drag: expected \"abs\" or \"square\", got {other:?}"))),
+    };
+    let initial = match root {
+        Some(n) => {
+            let report = fishturn::turns::gait_turns(g, &values).map_err(err)?;
+            let r = report.roots.get(n).ok_or_else(|| {
+                err(format!("root={n}: the averaged model has {} steady turn(s) here", report.roots.len()))
+            })?;
+            (r.v, r.omega1)
+        }
+        None => (v0, omega1_0),
+    };
+    let opts = Options {
+        body: Body { mass, inertia },
+        initial,
+        duration: duration.unwrap_or(400.0 / f),
+        sample: sample.unwrap_or(0.125 / f),
+        drag,
+        tolerance: tolerance.unwrap_or(fishturn::simulate::DEFAULT_TOLERANCE),
+    };
+    opts.check(f).map_err(err)?;
+    let sim = py.detach(|| fishturn::simulate::simulate(g, &values, &opts)).map_err(err)?;
+    let d = PyDict::new(py);
+    let col = |get: fn(&fishturn::simulate::Sample) -> f64| sim.samples.iter().map(get).collect::<Vec<f64>>();
+    d.set_item("t", PyArray1::from_vec(py, col(|s| s.t)))?;
+    d.set_item("x", PyArray1::from_vec(py, col(|s| s.x)))?;
+    d.set_item("z", PyArray1::from_vec(py, col(|s| s.z)))?;
+    d.set_item("heading", PyArray1::from_vec(py, col(|s| s.heading)))?;
+    d.set_item("v", PyArray1::from_vec(py, col(|s| s.v)))?;
+    d.set_item("omega1", PyArray1::from_vec(py, col(|s| s.omega1)))?;
+    d.set_item("summary", serialise(py, &sim.summary)?)?;
+    Ok(d)
+}
+
+/// Calibration: the CLI's `fit` on a data file.
+#[pyfunction]
+#[pyo3(signature = (gait, preset, data, free, starts, params=None))]
+fn fit(
+    py: Python<'_>,
+    gait: &str,
+    preset: &str,
+    data: std::path::PathBuf,
+    free: Vec<String>,
+    starts: usize,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    let (g, base) = point(gait, preset, params)?;
+    let mut idx = Vec::new();
+    for name in &free {
+        let i = g.require(name).map_err(err)?;
+        if idx.contains(&i) {
+            return Err(err(format!("free: `{name}` is listed twice")));
+        }
+        idx.push(i);
+    }
+    if starts == 0 {
+        return Err(err("starts: expected at least 1"));
+    }
+    let table = fishturn::data::Table::read(&data).map_err(err)?;
+    let rows = fishturn::fit::experiments_from_table(g, &table).map_err(err)?;
+    let problem = fishturn::fit::Problem { gait: g, base, free: idx, rows, starts };
+    let report = py.detach(|| problem.fit()).map_err(err)?;
+    serialise(py, &report)
+}
+
+/// The compiled part of the `fishturn` package.
+#[pymodule]
+fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(gaits, m)?)?;
+    m.add_function(wrap_pyfunction!(coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(steady_turns, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(fit, m)?)?;
+    m.add("DEFAULT_TOLERANCE", fishturn::simulate::DEFAULT_TOLERANCE)?;
+    m.add("MAX_BEAT_RATIO", fishturn::turns::MAX_BEAT_RATIO)?;
+    Ok(())
+}

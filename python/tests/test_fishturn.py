@@ -1,0 +1,164 @@
+"""The Python package against the command line: the same library, the same f64s."""
+
+import _thread
+import json
+import math
+import os
+import pathlib
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import fishturn
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def cli(*args):
+    """Run the fishturn binary (FISHTURN_BIN, or the repository's release build)."""
+    exe = os.environ.get("FISHTURN_BIN") or str(ROOT / "target" / "release" / "fishturn")
+    if not os.path.exists(exe):
+        cmd = ["cargo", "run", "--release", "--quiet", "--manifest-path", str(ROOT / "Cargo.toml"), "--"]
+    else:
+        cmd = [exe]
+    out = subprocess.run(cmd + list(args), capture_output=True, text=True, check=True)
+    return out.stdout
+
+
+GAITS = [g["name"] for g in fishturn.gaits()]
+
+
+def test_gaits_list_parameters_and_presets():
+    gs = {g["name"]: g for g in fishturn.gaits()}
+    assert {"rigid", "curvature", "wave", "carangiform"} <= set(gs)
+    rigid = gs["rigid"]
+    names = [p["name"] for p in rigid["parameters"]]
+    assert "theta_b" in names and "f" in names
+    theta = next(p for p in rigid["parameters"] if p["name"] == "theta_b")
+    assert theta["unit"] == "rad" and theta["min"] < 0 < theta["max"]
+    assert rigid["presets"]["tan2010-exp"]["values"]["f"] == 2.0
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_coefficients_and_roots_equal_the_cli(gait):
+    for preset in ["tan2010-sim", "tan2010-exp"]:
+        c = json.loads(cli("coeffs", "--gait", gait, "--preset", preset, "--json"))
+        a, A = fishturn.coefficients(gait, preset)
+        assert a.dtype == np.float64 and a.shape == (6,)
+        assert a.tolist() == c["a"] and A.tolist() == c["A"]
+        r = json.loads(cli("roots", "--gait", gait, "--preset", preset, "--json"))
+        assert fishturn.steady_turns(gait, preset) == r
+
+
+def test_parameters_by_keyword_with_units():
+    a1, _ = fishturn.coefficients("rigid", "tan2010-sim", theta_b="30deg")
+    a2, _ = fishturn.coefficients("rigid", "tan2010-sim", theta_b=math.radians(30))
+    c = json.loads(cli("coeffs", "--set", "theta_b=30deg", "--json"))
+    assert a1.tolist() == a2.tolist() == c["a"]
+    t = fishturn.steady_turns("rigid", "tan2010-exp", theta_b="30deg", f=2)
+    assert t == json.loads(cli("roots", "--preset", "tan2010-exp", "--set", "theta_b=30deg", "--set", "f=2", "--json"))
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_sweep_equals_the_cli(gait):
+    g = next(x for x in fishturn.gaits() if x["name"] == gait)
+    par = next(p for p in g["parameters"] if p["name"].endswith("_b"))
+    bias = par["name"]
+    lo, hi = (0.0, 0.6) if par["unit"] == "rad" else (0.0, 10.0)
+    values = np.linspace(lo, hi, 7)
+    out = fishturn.sweep(gait, "tan2010-exp", vary={bias: values})
+    text = cli("sweep", "--gait", gait, "--preset", "tan2010-exp", "--vary", f"{bias}={lo}:{hi}:{(hi - lo) / 6!r}", "--format", "jsonl")
+    rows = [json.loads(l) for l in text.splitlines()]
+    n = len(out["omega1"])
+    assert n == len(rows)
+    for k, arr in out.items():
+        assert len(arr) == n, k
+    for i, r in enumerate(rows):
+        assert out[bias][i] == r[bias]
+        assert out["branch"][i] == r["branch"]
+        for k in ["omega1", "v", "residual", "beat_ratio"]:
+            assert out[k][i] == r[k], (k, i)
+        for k in ["R", "T1"]:
+            if r[k] is None:
+                assert math.isnan(out[k][i])
+            else:
+                assert out[k][i] == r[k]
+        for k in ["physical", "certified", "valid"]:
+            assert bool(out[k][i]) == r[k]
+        for k in ["direction", "stability"]:
+            assert out[k][i] == r[k]
+        assert out["event"][i] == (r["event"] or "")
+
+
+def test_a_large_sweep_returns_arrays_of_the_right_length_and_dtype():
+    x = np.linspace(0.0, 0.7, 100_000)
+    out = fishturn.sweep("rigid", "tan2010-sim", vary={"theta_b": x})
+    n = len(out["omega1"])
+    assert n >= 200_000  # two roots per point at least
+    assert out["theta_b"].dtype == np.float64 and out["branch"].dtype == np.int64
+    assert out["physical"].dtype == np.bool_ and out["stability"].dtype.kind == "U"
+    assert all(len(v) == n for v in out.values())
+    # a grid of two parameters, values in any order
+    grid = fishturn.sweep("rigid", "tan2010-sim", vary={"theta_b": [0.3, 0.1, 0.2], "f": [2.0, 1.0]})
+    assert set(grid["f"]) == {1.0, 2.0} and len(grid["f"]) == len(grid["theta_b"])
+
+
+def test_a_sweep_can_be_interrupted():
+    x = np.linspace(0.0, 0.7, 3_000_000)
+    timer = threading.Timer(0.2, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            fishturn.sweep("rigid", "tan2010-sim", vary={"theta_b": x})
+    finally:
+        timer.cancel()
+
+
+@pytest.mark.parametrize(
+    "call, words",
+    [
+        (lambda: fishturn.coefficients("eel"), ["eel", "rigid"]),
+        (lambda: fishturn.coefficients("rigid", "nope"), ["nope", "tan2010-sim"]),
+        (lambda: fishturn.coefficients(thetab=0.3), ["thetab", "theta_b"]),
+        (lambda: fishturn.coefficients(theta_b="90deg"), ["theta_b", "outside its range"]),
+        (lambda: fishturn.coefficients(theta_b=float("nan")), ["theta_b"]),
+        (lambda: fishturn.coefficients(theta_b="abc"), ["theta_b", "not a number"]),
+        (lambda: fishturn.coefficients(theta_b=[1, 2]), ["theta_b"]),
+        (lambda: fishturn.sweep(vary={}), ["vary"]),
+        (lambda: fishturn.sweep(vary={"theta_b": [0.1, 5.0]}), ["theta_b", "outside its range"]),
+        (lambda: fishturn.sweep(vary={"nope": [0.1]}), ["nope"]),
+        (lambda: fishturn.simulate(mass=0, inertia=1e-3), ["mass"]),
+        (lambda: fishturn.simulate(mass=0.3, inertia=1e-3, initial=9), ["root=9"]),
+        (lambda: fishturn.simulate(mass=0.3, inertia=1e-3, drag="cubic"), ["drag"]),
+        (lambda: fishturn.fit("/nonexistent.csv", "Cd"), ["nonexistent", "cannot read"]),
+        (lambda: fishturn.fit("/nonexistent.csv", "Cdx"), ["Cdx"]),
+    ],
+)
+def test_bad_input_raises_value_error_naming_it(call, words):
+    with pytest.raises(ValueError) as e:
+        call()
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))
+
+
+def test_simulate_equals_the_cli():
+    s = fishturn.simulate("rigid", "tan2010-sim", mass=0.3, inertia=1e-3, initial=0, duration=30.0)
+    c = json.loads(cli("simulate", "--mass", "0.3", "--inertia", "1e-3", "--initial", "root=0", "--duration", "30", "--json"))
+    assert s["summary"] == c["summary"]
+    assert len(s["t"]) == 241 and s["t"][0] == 0.0 and s["x"].dtype == np.float64
+    r = fishturn.simulate(mass=0.3, inertia=1e-3, initial={"v": 0.05}, duration=20.0)
+    assert r["v"][0] == 0.05
+
+
+def test_fit_equals_the_cli():
+    data = ROOT / "docs" / "calibration" / "turns.csv"
+    p = fishturn.fit(data, "Cd,gamma", "rigid", "tan2010-exp")
+    c = json.loads(cli("fit", "--preset", "tan2010-exp", "--data", str(data), "--free", "Cd,gamma", "--json"))
+    assert p == c["fit"]
+
+
+def test_help_tells_how_to_use_sweep():
+    doc = fishturn.sweep.__doc__
+    assert "vary" in doc and "pandas.DataFrame" in doc
