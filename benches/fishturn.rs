@@ -147,5 +147,54 @@ fn simulations(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, generated, baselines, sweeps, simulations);
+/// The end-to-end CSV sweep of 10^6 rigid points (the CLI's formatter, into an
+/// in-memory sink) against the same sweep without output, on 1 and 2 threads.
+fn sweep_output(c: &mut Criterion) {
+    /// As the CLI: rows kept, formatted in the pool after every chunk, written to a sink.
+    struct Csv {
+        rows: sweep::CsvRows,
+        out: std::io::BufWriter<std::io::Sink>,
+    }
+    impl sweep::Observer for Csv {
+        fn row(&mut self, r: &sweep::Row) -> std::io::Result<()> {
+            self.rows.push(r);
+            Ok(())
+        }
+        fn progress(&mut self, _done: u64) -> std::io::Result<()> {
+            self.rows.flush(&mut self.out)
+        }
+    }
+    let g = gait::find("rigid").unwrap();
+    let base = g.preset("tan2010-sim").unwrap();
+    let n = 1_000_000;
+    let vary = vec![Vary {
+        key: "theta_b".into(),
+        index: g.index("theta_b").unwrap(),
+        start: 0.0,
+        step: 0.7 / n as f64,
+        count: n,
+        values: None,
+    }];
+    let mut group = c.benchmark_group("sweep_1e6_rigid");
+    group.sample_size(10);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        group.bench_function(format!("no_output_{threads}_thread"), |b| {
+            b.iter(|| {
+                let mut k = 0usize;
+                pool.install(|| sweep::run(g, &base, &vary, &mut Count(&mut k))).unwrap();
+                k
+            })
+        });
+        group.bench_function(format!("csv_{threads}_thread"), |b| {
+            b.iter(|| {
+                let mut w = Csv { rows: Default::default(), out: std::io::BufWriter::new(std::io::sink()) };
+                pool.install(|| sweep::run(g, &base, &vary, &mut w).and_then(|()| w.rows.flush(&mut w.out))).unwrap();
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, generated, baselines, sweeps, simulations, sweep_output);
 criterion_main!(benches);

@@ -441,46 +441,107 @@ pub fn csv_header(varies: &[Vary]) -> String {
 /// One CSV line for a row (SI units; empty fields for R and T1 when straight).
 pub fn csv_line(r: &Row) -> String {
     let mut s = String::with_capacity(160);
-    push_csv_line(&mut s, r);
+    CsvWriter::default().push(&mut s, r);
     s
 }
 
-/// Append the CSV line of a row (no newline) to `out`; [`csv_line`] without the
-/// allocation, for writers that reuse one buffer.
-pub fn push_csv_line(out: &mut String, r: &Row) {
-    use std::fmt::Write;
-    let t = &r.turn;
-    // writing to a String cannot fail
-    let _ = write!(out, "{:e}", r.x);
-    if let Some(y) = r.y {
-        let _ = write!(out, ",{y:e}");
+/// Formats CSV lines of rows: every float in its shortest round-trip form
+/// (`ryu`: parsing it back gives the same f64), the point's parameter values
+/// formatted once per point rather than once per row.
+#[derive(Default)]
+pub struct CsvWriter {
+    float: ryu::Buffer,
+    x: Option<(u64, String)>,
+    y: Option<(u64, String)>,
+}
+
+impl CsvWriter {
+    /// Append the CSV line of `r` (no newline) to `out`.
+    pub fn push(&mut self, out: &mut String, r: &Row) {
+        let cached = |slot: &mut Option<(u64, String)>, float: &mut ryu::Buffer, v: f64| {
+            if slot.as_ref().map(|c| c.0) != Some(v.to_bits()) {
+                *slot = Some((v.to_bits(), float.format(v).to_owned()));
+            }
+        };
+        cached(&mut self.x, &mut self.float, r.x);
+        out.push_str(self.x.as_ref().map_or("", |c| c.1.as_str()));
+        if let Some(y) = r.y {
+            cached(&mut self.y, &mut self.float, y);
+            out.push(',');
+            out.push_str(self.y.as_ref().map_or("", |c| c.1.as_str()));
+        }
+        let t = &r.turn;
+        out.push(',');
+        out.push_str(itoa::Buffer::new().format(r.branch));
+        let mut f = |out: &mut String, v: Option<f64>| {
+            out.push(',');
+            if let Some(v) = v {
+                out.push_str(self.float.format(v));
+            }
+        };
+        f(out, Some(t.omega1));
+        f(out, Some(t.v));
+        f(out, t.radius);
+        f(out, t.period);
+        out.push(',');
+        out.push_str(if t.physical { "true" } else { "false" });
+        out.push(',');
+        out.push_str(t.direction.as_str());
+        out.push(',');
+        out.push_str(t.stability.as_str());
+        f(out, Some(t.residual));
+        out.push(',');
+        out.push_str(if r.certified { "true" } else { "false" });
+        f(out, t.beat_ratio);
+        out.push(',');
+        if let Some(v) = t.valid {
+            out.push_str(if v { "true" } else { "false" });
+        }
+        out.push(',');
+        out.push_str(r.event.unwrap_or(""));
     }
-    let _ = write!(out, ",{},{:e},{:e},", r.branch, t.omega1, t.v);
-    if let Some(radius) = t.radius {
-        let _ = write!(out, "{radius:e}");
+}
+
+/// Rows waiting to be written as CSV: collected as the sweep releases them and
+/// formatted in the worker threads (blocks of rows, one [`CsvWriter`] each, so
+/// the bytes are the same for any number of threads) when flushed — the CLI
+/// flushes after every chunk (in `Observer::progress`).
+#[derive(Default)]
+pub struct CsvRows {
+    pending: Vec<Row>,
+}
+
+impl CsvRows {
+    /// Keep a row for the next flush.
+    pub fn push(&mut self, r: &Row) {
+        self.pending.push(r.clone());
     }
-    out.push(',');
-    if let Some(period) = t.period {
-        let _ = write!(out, "{period:e}");
+
+    /// Format the kept rows in parallel (in the current rayon pool) and write
+    /// them, in order, to `out`.
+    pub fn flush(&mut self, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let blocks: Vec<String> = self
+            .pending
+            .par_chunks(2048)
+            .map(|rows| {
+                let mut w = CsvWriter::default();
+                let mut s = String::with_capacity(rows.len() * 180);
+                for r in rows {
+                    w.push(&mut s, r);
+                    s.push('\n');
+                }
+                s
+            })
+            .collect();
+        self.pending.clear();
+        for b in blocks {
+            out.write_all(b.as_bytes())?;
+        }
+        Ok(())
     }
-    let _ = write!(
-        out,
-        ",{},{},{},{:e},{},",
-        t.physical,
-        t.direction.as_str(),
-        t.stability.as_str(),
-        t.residual,
-        r.certified,
-    );
-    if let Some(b) = t.beat_ratio {
-        let _ = write!(out, "{b:e}");
-    }
-    out.push(',');
-    if let Some(v) = t.valid {
-        let _ = write!(out, "{v}");
-    }
-    out.push(',');
-    out.push_str(r.event.unwrap_or(""));
 }
 
 /// One JSON Lines record for a row.

@@ -217,3 +217,38 @@ fn grid_lines_keep_the_branch_ids_of_the_line_before() {
         assert_eq!(set.len(), 1, "physical={physical}: ids {set:?} across the grid\n{text}");
     }
 }
+
+/// The CSV's floats are shortest round-trip forms: parsing a field gives exactly
+/// the f64 the library computed, for every column, at irregular points of every
+/// gait (the grid's steps are not round numbers).
+#[test]
+fn csv_values_parse_back_to_the_library_values() {
+    use fishturn::sweep::{self, Collected};
+    for g in fishturn::gait::gaits() {
+        let p = g.parameters.iter().find(|p| p.name.ends_with("_b")).unwrap();
+        let (lo, hi) = if p.unit == "rad" { (-0.61, 0.67) } else { (-13.3, 17.9) };
+        let step = (hi - lo) / 37.3;
+        let vary = format!("{}={lo}:{hi}:{step}", p.name);
+        let text =
+            ok(&["sweep", "--gait", g.name, "--preset", "tan2010-exp", "--vary", &vary, "--vary", "f=0.7:2.9:0.37"]);
+        let base = g.preset("tan2010-exp").unwrap();
+        let varies = [sweep::parse_vary(g, &vary).unwrap(), sweep::parse_vary(g, "f=0.7:2.9:0.37").unwrap()];
+        let mut c = Collected::default();
+        sweep::run(g, &base, &varies, &mut c).unwrap();
+        let lines: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(lines.len(), c.rows.len(), "{}", g.name);
+        let opt = |s: &str| (!s.is_empty()).then(|| s.parse::<f64>().unwrap());
+        for (l, r) in lines.iter().zip(&c.rows) {
+            let f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f[0].parse::<f64>().unwrap(), r.x, "{l}");
+            assert_eq!(f[1].parse::<f64>().unwrap(), r.y.unwrap(), "{l}");
+            assert_eq!(f[2].parse::<usize>().unwrap(), r.branch, "{l}");
+            assert_eq!(f[3].parse::<f64>().unwrap(), r.turn.omega1, "{l}");
+            assert_eq!(f[4].parse::<f64>().unwrap(), r.turn.v, "{l}");
+            assert_eq!(opt(f[5]), r.turn.radius, "{l}");
+            assert_eq!(opt(f[6]), r.turn.period, "{l}");
+            assert_eq!(f[10].parse::<f64>().unwrap(), r.turn.residual, "{l}");
+            assert_eq!(opt(f[12]), r.turn.beat_ratio, "{l}");
+        }
+    }
+}

@@ -78,7 +78,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         sink: &'a mut output::Sink,
         format: Format,
         varies: &'a [sweep::Vary],
-        line: String,
+        pending: sweep::CsvRows,
         kept: Option<Vec<sweep::Row>>,
         folds: Vec<sweep::Fold>,
         uncertified: Vec<(f64, Option<f64>)>,
@@ -87,12 +87,8 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     impl sweep::Observer for Writer<'_> {
         fn row(&mut self, r: &sweep::Row) -> std::io::Result<()> {
             match self.format {
-                Format::Csv => {
-                    self.line.clear();
-                    sweep::push_csv_line(&mut self.line, r);
-                    self.line.push('\n');
-                    self.sink.write_all(self.line.as_bytes())?;
-                }
+                // formatted in parallel when the chunk is done (`progress`)
+                Format::Csv => self.pending.push(r),
                 Format::Jsonl => writeln!(self.sink, "{}", sweep::json_line(r, self.varies))?,
             }
             if let Some(kept) = &mut self.kept {
@@ -107,17 +103,23 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
             self.uncertified.push((x, y));
         }
         fn progress(&mut self, done: u64) -> std::io::Result<()> {
+            self.flush_pending()?;
             if let Some(b) = &self.bar {
                 b.set_position(done);
             }
             Ok(())
         }
     }
+    impl Writer<'_> {
+        fn flush_pending(&mut self) -> std::io::Result<()> {
+            self.pending.flush(self.sink)
+        }
+    }
     let mut writer = Writer {
         sink: &mut sink,
         format,
         varies: &varies,
-        line: String::new(),
+        pending: sweep::CsvRows::default(),
         kept: args.plot.is_some().then(Vec::new),
         folds: Vec::new(),
         uncertified: Vec::new(),
@@ -127,7 +129,8 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("starting worker threads")?;
-    pool.install(|| sweep::run(g, &values, &varies, &mut writer)).context("writing the sweep")?;
+    pool.install(|| sweep::run(g, &values, &varies, &mut writer).and_then(|()| writer.flush_pending()))
+        .context("writing the sweep")?;
     let Writer { kept, folds, uncertified, bar, .. } = writer;
     if let Some(b) = bar {
         b.finish_and_clear();
