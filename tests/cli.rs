@@ -273,6 +273,24 @@ fn track_reads_a_simulated_trajectory_and_refuses_bad_files() {
     assert!(((r - r_sim) / r_sim).abs() < 1e-3, "R {r} vs {r_sim}");
     assert_eq!(tr["rate_from"], "heading");
     assert_eq!(tr["straight"], false);
+    // several files: one row each, in order
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "track",
+        "--data",
+        sim.to_str().unwrap(),
+        "--data",
+        sim.to_str().unwrap(),
+        "--columns",
+        "t,x,z",
+        "--skip",
+        "150",
+        "--json",
+    ]))
+    .unwrap();
+    let tracks = v["tracks"].as_array().unwrap();
+    assert_eq!(tracks.len(), 2);
+    assert_eq!(tracks[0]["R"], tracks[1]["R"]);
+    assert_eq!(tracks[0]["rate_from"], "swept_angle");
 
     let write = |name: &str, text: &str| {
         let p = dir.path().join(name);
