@@ -446,11 +446,11 @@ pub fn csv_line(r: &Row) -> String {
 }
 
 /// Formats CSV lines of rows: every float in its shortest round-trip form
-/// (`ryu`: parsing it back gives the same f64), the point's parameter values
+/// (`zmij`, Schubfach: parsing it back gives the same f64), the point's parameter values
 /// formatted once per point rather than once per row.
 #[derive(Default)]
 pub struct CsvWriter {
-    float: ryu::Buffer,
+    float: zmij::Buffer,
     x: Option<(u64, String)>,
     y: Option<(u64, String)>,
 }
@@ -458,10 +458,14 @@ pub struct CsvWriter {
 impl CsvWriter {
     /// Append the CSV line of `r` (no newline) to `out`.
     pub fn push(&mut self, out: &mut String, r: &Row) {
-        let cached = |slot: &mut Option<(u64, String)>, float: &mut ryu::Buffer, v: f64| {
-            if slot.as_ref().map(|c| c.0) != Some(v.to_bits()) {
-                *slot = Some((v.to_bits(), float.format(v).to_owned()));
+        let cached = |slot: &mut Option<(u64, String)>, float: &mut zmij::Buffer, v: f64| match slot {
+            Some((bits, _)) if *bits == v.to_bits() => {}
+            Some((bits, text)) => {
+                *bits = v.to_bits();
+                text.clear();
+                text.push_str(float.format(v));
             }
+            None => *slot = Some((v.to_bits(), float.format(v).to_owned())),
         };
         cached(&mut self.x, &mut self.float, r.x);
         out.push_str(self.x.as_ref().map_or("", |c| c.1.as_str()));
@@ -509,35 +513,52 @@ impl CsvWriter {
 #[derive(Default)]
 pub struct CsvRows {
     pending: Vec<Row>,
+    // one text buffer per block, kept between flushes (no fresh pages per chunk)
+    blocks: Vec<String>,
+    // on one thread: formatted at once into `direct` (no copy of the row)
+    direct: Option<(CsvWriter, String)>,
 }
 
 impl CsvRows {
-    /// Keep a row for the next flush.
+    /// Keep a row for the next flush (in a pool of one thread: format it now).
     pub fn push(&mut self, r: &Row) {
-        self.pending.push(r.clone());
+        if self.direct.is_none() && self.pending.is_empty() && rayon::current_num_threads() == 1 {
+            self.direct = Some((CsvWriter::default(), String::new()));
+        }
+        match &mut self.direct {
+            Some((w, s)) => {
+                w.push(s, r);
+                s.push('\n');
+            }
+            None => self.pending.push(r.clone()),
+        }
     }
 
     /// Format the kept rows in parallel (in the current rayon pool) and write
     /// them, in order, to `out`.
     pub fn flush(&mut self, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        const BLOCK: usize = 2048;
+        if let Some((_, s)) = &mut self.direct {
+            out.write_all(s.as_bytes())?;
+            s.clear();
+        }
         if self.pending.is_empty() {
             return Ok(());
         }
-        let blocks: Vec<String> = self
-            .pending
-            .par_chunks(2048)
-            .map(|rows| {
-                let mut w = CsvWriter::default();
-                let mut s = String::with_capacity(rows.len() * 180);
-                for r in rows {
-                    w.push(&mut s, r);
-                    s.push('\n');
-                }
-                s
-            })
-            .collect();
+        let n = self.pending.len().div_ceil(BLOCK);
+        if self.blocks.len() < n {
+            self.blocks.resize_with(n, String::new);
+        }
+        self.pending.par_chunks(BLOCK).zip(self.blocks[..n].par_iter_mut()).for_each(|(rows, s)| {
+            let mut w = CsvWriter::default();
+            s.clear();
+            for r in rows {
+                w.push(s, r);
+                s.push('\n');
+            }
+        });
         self.pending.clear();
-        for b in blocks {
+        for b in &self.blocks[..n] {
             out.write_all(b.as_bytes())?;
         }
         Ok(())
