@@ -21,7 +21,18 @@ import numpy as np
 
 from . import _fishturn
 
-__all__ = ["gaits", "coefficients", "steady_turns", "sweep", "simulate", "fit", "DEFAULT_TOLERANCE", "MAX_BEAT_RATIO"]
+__all__ = [
+    "gaits",
+    "coefficients",
+    "steady_turns",
+    "sweep",
+    "simulate",
+    "fit",
+    "track",
+    "design",
+    "DEFAULT_TOLERANCE",
+    "MAX_BEAT_RATIO",
+]
 
 #: Default relative tolerance of :func:`simulate` (cycle means reproducible to ~5e-9).
 DEFAULT_TOLERANCE: float = _fishturn.DEFAULT_TOLERANCE
@@ -142,3 +153,48 @@ def fit(
     with standard errors, correlation and covariance, χ², dof, per-row residuals."""
     names = [s.strip() for s in free.split(",")] if isinstance(free, str) else list(free)
     return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), params)
+
+
+def track(
+    t: Sequence[float],
+    x: Sequence[float],
+    y: Sequence[float],
+    heading: Optional[Sequence[float]] = None,
+    *,
+    skip: float = 0.0,
+    loss: str = "linear",
+) -> Dict[str, Any]:
+    """The steady turn of a measured trajectory (``fishturn track``): positions
+    ``x``, ``y`` (m) at strictly increasing times ``t`` (s), optionally the heading
+    (rad, counter-clockwise positive); ``skip`` drops the first seconds, ``loss``
+    is ``"linear"``, ``"huber"`` or ``"cauchy"``. Returns the report of
+    ``track --json`` (centre, ``R`` and ``se_R``, ``omega1``, ``T1``, speed,
+    residual, ``straight``, ...)."""
+    col = lambda a: np.asarray(a, dtype=np.float64).ravel().tolist()
+    h = None if heading is None else col(heading)
+    return _fishturn.track(col(t), col(x), col(y), h, float(skip), loss)
+
+
+def design(
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    target: Mapping[str, float],
+    free: Union[str, Sequence[str], Mapping[str, Tuple[float, float]]],
+    points: int = 801,
+    **params: Number,
+) -> Dict[str, Any]:
+    """Every gait that gives a wanted turn (``fishturn design``): ``target`` maps
+    ``"R"`` (signed, m), ``"|R|"`` or ``"T1"`` (s) to values (one, or R and T1);
+    ``free`` names one or two parameters (their declared ranges) or maps them to
+    ``(lo, hi)`` in SI units. Returns the report of ``design --json``:
+    ``designs`` (values, turn, branch, error), ``curves`` (two free, one target),
+    ``reachable`` and ``scanned``."""
+    if isinstance(free, str):
+        spec = [(s.strip(), None, None) for s in free.split(",")]
+    elif isinstance(free, Mapping):
+        spec = [(k, float(lo), float(hi)) for k, (lo, hi) in free.items()]
+    else:
+        spec = [(s, None, None) for s in free]
+    targets = [(k, float(v)) for k, v in target.items()]
+    return _fishturn.design(gait, preset, targets, spec, int(points), params)

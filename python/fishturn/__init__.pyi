@@ -36,3 +36,21 @@ def fit(
     starts: int = 8,
     **params: Number,
 ) -> Dict[str, Any]: ...
+def track(
+    t: Sequence[float],
+    x: Sequence[float],
+    y: Sequence[float],
+    heading: Optional[Sequence[float]] = None,
+    *,
+    skip: float = 0.0,
+    loss: str = "linear",
+) -> Dict[str, Any]: ...
+def design(
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    target: Mapping[str, float],
+    free: Union[str, Sequence[str], Mapping[str, Tuple[float, float]]],
+    points: int = 801,
+    **params: Number,
+) -> Dict[str, Any]: ...

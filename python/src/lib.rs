@@ -338,6 +338,85 @@ fn fit(
     serialise(py, &report)
 }
 
+/// The steady turn of a measured trajectory: the CLI's `track`.
+#[pyfunction]
+#[pyo3(signature = (t, x, y, heading, skip, loss))]
+fn track(
+    py: Python<'_>,
+    t: Vec<f64>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    heading: Option<Vec<f64>>,
+    skip: f64,
+    loss: &str,
+) -> PyResult<Py<PyAny>> {
+    use fishturn::track::{Loss, Options, Trajectory};
+    let n = t.len();
+    if x.len() != n || y.len() != n || heading.as_ref().is_some_and(|h| h.len() != n) {
+        return Err(err("t, x, y (and heading) must have the same length"));
+    }
+    for (name, col) in [("t", &t), ("x", &x), ("y", &y)].into_iter().chain(heading.as_ref().map(|h| ("heading", h))) {
+        if let Some(i) = col.iter().position(|v| !v.is_finite()) {
+            return Err(err(format!("{name}[{i}] = {}: expected a finite number", col[i])));
+        }
+    }
+    if let Some(i) = (1..n).find(|&i| t[i] <= t[i - 1]) {
+        return Err(err(format!("t[{i}] = {} does not increase (t[{}] = {})", t[i], i - 1, t[i - 1])));
+    }
+    if !(skip.is_finite() && skip >= 0.0) {
+        return Err(err(format!("skip: expected a non-negative number of seconds, got {skip}")));
+    }
+    let loss = match loss {
+        "linear" => Loss::Linear,
+        "huber" => Loss::Huber,
+        "cauchy" => Loss::Cauchy,
+        other => return Err(err(format!("loss: expected \"linear\", \"huber\" or \"cauchy\", got {other:?}"))),
+    };
+    let traj = Trajectory { t, x, y, heading };
+    let rep = fishturn::track::track(&traj, &Options { skip, loss }).map_err(err)?;
+    serialise(py, &rep)
+}
+
+/// Inverse design: the CLI's `design`.
+#[pyfunction]
+#[pyo3(signature = (gait, preset, targets, free, points, params=None))]
+fn design(
+    py: Python<'_>,
+    gait: &str,
+    preset: &str,
+    targets: Vec<(String, f64)>,
+    free: Vec<(String, Option<f64>, Option<f64>)>,
+    points: usize,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    use fishturn::design::{Free, Target};
+    let (g, base) = point(gait, preset, params)?;
+    let targets = targets
+        .into_iter()
+        .map(|(k, v)| match k.as_str() {
+            "R" => Ok(Target::R(v)),
+            "|R|" | "absR" => Ok(Target::AbsR(v)),
+            "T1" => Ok(Target::T1(v)),
+            other => Err(err(format!("target: unknown quantity `{other}` (expected R, |R| or T1)"))),
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let mut fr = Vec::new();
+    for (name, lo, hi) in free {
+        let i = g.require(&name).map_err(err)?;
+        let p = &g.parameters[i];
+        let (lo, hi) = (lo.unwrap_or(p.min), hi.unwrap_or(p.max));
+        for v in [lo, hi] {
+            g.check(i, v).map_err(err)?;
+        }
+        fr.push(Free { index: i, lo, hi });
+    }
+    if !(16..=1_000_000).contains(&points) {
+        return Err(err(format!("points: expected 16 to 1000000, got {points}")));
+    }
+    let rep = py.detach(|| fishturn::design::design(g, &base, &fr, &targets, points)).map_err(err)?;
+    serialise(py, &rep)
+}
+
 /// The compiled part of the `fishturn` package.
 #[pymodule]
 fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -347,6 +426,8 @@ fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
+    m.add_function(wrap_pyfunction!(track, m)?)?;
+    m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add("DEFAULT_TOLERANCE", fishturn::simulate::DEFAULT_TOLERANCE)?;
     m.add("MAX_BEAT_RATIO", fishturn::turns::MAX_BEAT_RATIO)?;
     Ok(())

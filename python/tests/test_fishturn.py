@@ -162,3 +162,29 @@ def test_fit_equals_the_cli():
 def test_help_tells_how_to_use_sweep():
     doc = fishturn.sweep.__doc__
     assert "vary" in doc and "pandas.DataFrame" in doc
+
+
+def test_track_equals_the_cli():
+    import csv
+
+    path = ROOT / "docs" / "calibration" / "run.csv"
+    rows = [r for r in csv.reader(l for l in open(path) if not l.startswith("#"))][1:]
+    t, x, y = (np.array([float(r[k]) for r in rows]) for k in range(3))
+    p = fishturn.track(t, x, y, skip=60.0)
+    c = json.loads(cli("track", "--data", str(path), "--skip", "60", "--json"))["tracks"][0]
+    c.pop("file")
+    assert p == c
+    with pytest.raises(ValueError, match="does not increase"):
+        fishturn.track([0, 1, 1], [0, 1, 2], [0, 1, 0])
+    with pytest.raises(ValueError, match="loss"):
+        fishturn.track(t, x, y, loss="l2")
+
+
+def test_design_equals_the_cli():
+    p = fishturn.design("rigid", "tan2010-exp", target={"R": -0.3}, free="theta_b")
+    c = json.loads(cli("design", "--preset", "tan2010-exp", "--target", "R=-0.3", "--free", "theta_b", "--json"))
+    assert p == c["report"]
+    q = fishturn.design("rigid", "tan2010-exp", target={"R": -0.3}, free={"theta_b": (0.1, 0.6), "f": (1.0, 3.0)}, points=64)
+    assert q["curves"]
+    with pytest.raises(ValueError, match="unknown quantity"):
+        fishturn.design(target={"X": 1.0}, free="theta_b")

@@ -16,7 +16,7 @@ pub struct DesignArgs {
     pub point: PointArgs,
     /// The wanted turn: `R=VALUE` (signed radius in m, its sign the turn's side as `roots` prints
     /// it), `|R|=VALUE` (either side), `T1=VALUE` (period in s); repeat or comma-separate for two.
-    #[arg(long = "target", value_name = "R=V|\\|R\\|=V|T1=V", required = true, allow_hyphen_values = true)]
+    #[arg(long = "target", value_name = "QTY=VALUE", required = true, allow_hyphen_values = true)]
     pub target: Vec<String>,
     /// The parameter(s) to design, comma-separated, each optionally with the part of its declared
     /// range to search: `theta_b` or `theta_b=5deg:40deg,f=0.5:3`.
