@@ -183,7 +183,6 @@ pub fn design(
     for r in &scan.rows {
         by_line.entry(r.y.unwrap_or(0.0).to_bits()).or_default().entry(r.branch).or_default().push(r);
     }
-    let clamp = |f: &Free, x: f64| x.clamp(f.lo, f.hi);
     let mut per_line: Vec<(Option<f64>, Vec<Design>)> = Vec::new();
     let mut lines_sorted: Vec<(f64, &std::collections::BTreeMap<usize, Vec<&Row>>)> =
         by_line.iter().map(|(k, v)| (f64::from_bits(*k), v)).collect();
@@ -205,7 +204,7 @@ pub fn design(
                 if ga.signum() == gb.signum() {
                     continue;
                 }
-                if let Some((x, t)) = bisect(gait, base, free, y, a, b, target, &clamp) {
+                if let Some((x, t)) = bisect(gait, base, free, y, a, b, target) {
                     if let Some(err) = target.residual(&t).map(f64::abs).filter(|e| *e <= 1e-9) {
                         found.push(Design { values: point(x, y), turn: t, branch, error: err });
                     }
@@ -300,7 +299,6 @@ fn nearest_at(gait: &GaitSpec, base: &[f64], free: &[Free], values: &[f64], stat
 /// Bisection on the branch between scan rows `a` and `b` (target residual of
 /// opposite signs), following the branch by the nearest root to the
 /// interpolated state.
-#[allow(clippy::too_many_arguments)]
 fn bisect(
     gait: &GaitSpec,
     base: &[f64],
@@ -309,13 +307,12 @@ fn bisect(
     a: &Row,
     b: &Row,
     target: Target,
-    clamp: &impl Fn(&Free, f64) -> f64,
 ) -> Option<(f64, Turn)> {
     let (mut lo, mut hi) = (a.x, b.x);
     let (mut tlo, mut thi) = (a.turn, b.turn);
     let mut glo = target.residual(&tlo)?;
     for _ in 0..200 {
-        let mid = clamp(&free[0], 0.5 * (lo + hi));
+        let mid = (0.5 * (lo + hi)).clamp(free[0].lo, free[0].hi);
         if mid <= lo.min(hi) || mid >= lo.max(hi) {
             break;
         }

@@ -21,6 +21,26 @@ fn register_font() -> Result<(), String> {
     .clone()
 }
 
+/// Draw with `render` on an SVG or PNG backend of `size`, chosen by the file's extension.
+macro_rules! draw_to_file {
+    ($path:expr, $size:expr, $render:ident, $fig:expr) => {{
+        register_font()?;
+        let path: &Path = $path;
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        match ext.as_str() {
+            "svg" => {
+                let root = SVGBackend::new(path, $size).into_drawing_area();
+                $render($fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
+            }
+            "png" => {
+                let root = BitMapBackend::new(path, $size).into_drawing_area();
+                $render($fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
+            }
+            other => Err(format!("cannot draw `.{other}` files: use .svg or .png")),
+        }
+    }};
+}
+
 /// What to draw.
 pub struct Figure<'a> {
     /// Title.
@@ -39,21 +59,7 @@ pub struct Figure<'a> {
 
 /// Draw the figure to an `.svg` or `.png` file.
 pub fn draw(fig: &Figure<'_>, path: &Path) -> Result<(), String> {
-    register_font()?;
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let size = (900, 700);
-    let res = match ext.as_str() {
-        "svg" => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            render(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        "png" => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            render(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        other => return Err(format!("cannot draw `.{other}` files: use .svg or .png")),
-    };
-    res
+    draw_to_file!(path, (900, 700), render, fig)
 }
 
 type Series = BTreeMap<usize, (bool, Vec<(f64, f64, f64)>)>;
@@ -163,20 +169,7 @@ pub struct TrajectoryFigure<'a> {
 /// Draw a trajectory — the path (x, z) with the averaged circle, and v(t), ω1(t)
 /// against time — to an `.svg` or `.png` file.
 pub fn draw_trajectory(fig: &TrajectoryFigure<'_>, path: &Path) -> Result<(), String> {
-    register_font()?;
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let size = (900, 1000);
-    match ext.as_str() {
-        "svg" => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            render_trajectory(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        "png" => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            render_trajectory(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        other => Err(format!("cannot draw `.{other}` files: use .svg or .png")),
-    }
+    draw_to_file!(path, (900, 1000), render_trajectory, fig)
 }
 
 fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -332,20 +325,7 @@ pub struct FitFigure {
 
 /// Draw a calibration figure to an `.svg` or `.png` file.
 pub fn draw_fit(fig: &FitFigure, path: &Path) -> Result<(), String> {
-    register_font()?;
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let size = (900, 800);
-    match ext.as_str() {
-        "svg" => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            render_fit(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        "png" => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            render_fit(fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        other => Err(format!("cannot draw `.{other}` files: use .svg or .png")),
-    }
+    draw_to_file!(path, (900, 800), render_fit, fig)
 }
 
 fn render_fit<DB: DrawingBackend>(fig: &FitFigure, root: &DrawingArea<DB, Shift>) -> Result<(), String>

@@ -178,10 +178,10 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
     let duration = t[n - 1] - t[0];
     let heading_rate = heading.as_ref().map(|h| slope(&t, &unwrap(h)));
 
-    let turning = circle.and_then(|c| {
-        let d: Vec<f64> = (0..n).map(|i| distance(&x, &y, i, c)).collect();
-        let ss: f64 = d.iter().zip(&weights).map(|(d, w)| w * d * d).sum();
-        let dof = n as f64 - 3.0;
+    // the circle's weighted sum of squares and the curvature's significance against the line
+    let dof = n as f64 - 3.0;
+    let (ss_circle, z) = circle.map_or((ss_line, 0.0), |c| {
+        let ss: f64 = (0..n).map(|i| weights[i] * distance(&x, &y, i, c).powi(2)).sum();
         let sigma2 = if dof > 0.0 { ss / dof } else { 0.0 };
         let z = if sigma2 > 0.0 {
             ((ss_line - ss).max(0.0) / sigma2).sqrt()
@@ -190,9 +190,10 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
         } else {
             0.0
         };
-        if z.is_nan() || z < 3.0 {
-            return None;
-        }
+        (ss, z)
+    });
+    let turning = circle.filter(|_| z >= 3.0).and_then(|c| {
+        let sigma2 = if dof > 0.0 { ss_circle / dof } else { 0.0 };
         // covariance of (cx, cy, r): σ² (JᵀWJ)⁻¹
         let mut jtj = Matrix3::zeros();
         for i in 0..n {
@@ -206,12 +207,12 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
             }
         }
         let cov = jtj.try_inverse()? * sigma2;
-        Some((c, cov, ss, z))
+        Some((c, cov))
     });
 
     let rms = |ss: f64| (ss / wsum).sqrt();
     match turning {
-        Some((c, cov, ss, z)) => {
+        Some((c, cov)) => {
             // angle swept about the centre
             let theta: Vec<f64> = (0..n).map(|i| (y[i] - c[1]).atan2(x[i] - c[0])).collect();
             let theta = unwrap(&theta);
@@ -240,7 +241,7 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
                 se_period: Some(period * se_w / w.abs()),
                 speed,
                 se_speed: speed * rel,
-                residual_rms: rms(ss),
+                residual_rms: rms(ss_circle),
                 arc: (theta[n - 1] - theta[0]).abs(),
                 rate_from: from,
                 outliers,
@@ -252,14 +253,6 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
                 (0..n).map(|i| (x[i] - line.mean[0]) * line.dir[0] + (y[i] - line.mean[1]) * line.dir[1]).collect();
             let (v, se_v) = slope(&t, &s);
             let (w, se_w, from) = heading_rate.map_or((0.0, 0.0, "none"), |(w, se)| (w, se, "heading"));
-            let ss_circle =
-                circle.map_or(ss_line, |c| (0..n).map(|i| weights[i] * distance(&x, &y, i, c).powi(2)).sum::<f64>());
-            let dof = n as f64 - 3.0;
-            let z = if dof > 0.0 && ss_circle > 0.0 {
-                ((ss_line - ss_circle).max(0.0) / (ss_circle / dof)).sqrt()
-            } else {
-                0.0
-            };
             Ok(TrackReport {
                 points: n,
                 duration,

@@ -4,20 +4,17 @@
 //! commands print now. `FISHTURN_BLESS=1 cargo test --test calibration`
 //! rewrites the data files and prints the outputs to paste.
 
+#[path = "support/random.rs"]
+mod random;
+use random::gauss;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use fishturn::gait;
 use fishturn::simulate::{simulate, Body, Drag, Options, DEFAULT_TOLERANCE};
 use fishturn::turns::gait_turns;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u: f64 = rng.gen_range(f64::EPSILON..1.0);
-    let v: f64 = rng.gen();
-    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-}
 
 fn dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/calibration")

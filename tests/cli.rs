@@ -20,6 +20,11 @@ fn run_err(args: &[&str]) -> String {
     String::from_utf8(out.stderr).unwrap()
 }
 
+/// A JSON array of numbers as `solve` takes it: comma-separated, exact.
+fn joined(a: &serde_json::Value) -> String {
+    a.as_array().unwrap().iter().map(|x| format!("{:e}", x.as_f64().unwrap())).collect::<Vec<_>>().join(",")
+}
+
 #[test]
 fn coeffs_json_round_trips_to_the_library_values() {
     for g in gait::gaits() {
@@ -68,9 +73,7 @@ fn roots_json_has_the_documented_fields() {
 #[test]
 fn solve_matches_roots_on_the_same_coefficients() {
     let c: serde_json::Value = serde_json::from_str(&run_ok(&["coeffs", "--json"])).unwrap();
-    let join = |k: &str| {
-        c[k].as_array().unwrap().iter().map(|x| format!("{:e}", x.as_f64().unwrap())).collect::<Vec<_>>().join(",")
-    };
+    let join = |k: &str| joined(&c[k]);
     let solved: serde_json::Value =
         serde_json::from_str(&run_ok(&["solve", "--a", &join("a"), "--A", &join("A"), "--json"])).unwrap();
     let roots: serde_json::Value = serde_json::from_str(&run_ok(&["roots", "--json"])).unwrap();
@@ -144,9 +147,7 @@ fn roots_carry_the_beat_ratio_and_list_the_settling_turns_first() {
     let c: serde_json::Value =
         serde_json::from_str(&run_ok(&["coeffs", "--json", "--preset", "tan2010-exp", "--set", "theta_b=30deg"]))
             .unwrap();
-    let join = |k: &str| {
-        c[k].as_array().unwrap().iter().map(|x| format!("{:e}", x.as_f64().unwrap())).collect::<Vec<_>>().join(",")
-    };
+    let join = |k: &str| joined(&c[k]);
     let bare: serde_json::Value =
         serde_json::from_str(&run_ok(&["solve", "--a", &join("a"), "--A", &join("A"), "--json"])).unwrap();
     assert!(bare["roots"].as_array().unwrap().iter().all(|r| r["beat_ratio"].is_null() && r["valid"].is_null()));

@@ -3,8 +3,11 @@
 //! of each gait's accuracy box, the error of the built-in rule (against a rule
 //! four times larger) must be below 1e-14 of each equation's largest coefficient.
 
+#[path = "support/random.rs"]
+mod random;
 use fishturn::gait::{self, GaitSpec};
 use fishturn::quadrature::{composite_gauss_legendre, gauss_legendre, nested_size};
+use random::Stream;
 
 /// The common body parameters, listed first in every gait.
 const BODY: usize = 7;
@@ -179,16 +182,6 @@ fn built_in_rules_are_converged_over_the_accuracy_box() {
         let (table, worst) = study(g.name);
         println!("{table}");
         assert!(worst <= 1e-14, "{table}");
-    }
-}
-
-/// A deterministic stream of numbers in [0, 1) (64-bit LCG, top 53 bits).
-struct Stream(u64);
-
-impl Stream {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 

@@ -2,17 +2,14 @@
 //! made with other values, the coverage of the reported standard errors, and
 //! the refusals.
 
+#[path = "support/random.rs"]
+mod random;
 use fishturn::fit::{Experiment, FitError, Problem};
 use fishturn::gait::{self, GaitSpec};
 use fishturn::turns::gait_turns;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u: f64 = rng.gen_range(f64::EPSILON..1.0);
-    let v: f64 = rng.gen();
-    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-}
+use random::gauss;
 
 /// Synthetic experiments of the tan2010-exp rigid tail with Cd = 0.2, γ = 4e-4:
 /// bias 10°…35° at 1.5 and 2 Hz, R and T1 of the turn the fish settles into,

@@ -11,6 +11,7 @@ use fishturn::gait::{self, GaitSpec};
 use fishturn::quadrature::{
     composite_gauss_legendre, gauss_legendre, nested_size, periodic, OwnedGaussRule, OwnedPeriodicRule,
 };
+use support::random::Stream;
 use support::reference::{self, Body, Config, Tail};
 
 /// A tail rule larger than the one `coefficients` picks at `v`.
@@ -21,16 +22,6 @@ fn big_tail_rule(g: &GaitSpec, v: &[f64]) -> OwnedGaussRule {
     } else {
         let (_, na) = g.rule_sizes(v);
         gauss_legendre(2 * na.max(4) + 8)
-    }
-}
-
-/// A deterministic stream of numbers in [0, 1).
-struct Stream(u64);
-
-impl Stream {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 

@@ -6,17 +6,8 @@ mod support;
 use fishturn::gait;
 use fishturn::simulate::{self, Body, Drag, Forcing, Options};
 use fishturn::turns::{gait_turns, Stability, Turn};
+use support::random::Stream;
 use support::reference::{self, Config, Tail};
-
-/// A deterministic stream of numbers in [0, 1).
-struct Stream(u64);
-
-impl Stream {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// The tabulated forcing's trigonometric interpolant against the generated
 /// instantaneous coefficients evaluated directly at the phase, for every gait at

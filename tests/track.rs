@@ -2,16 +2,12 @@
 //! reported standard error), outliers, straight lines, and the simulator's own
 //! trajectory.
 
+#[path = "support/random.rs"]
+mod random;
 use fishturn::track::{track, Loss, Options, Trajectory};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-/// A standard normal deviate (Box–Muller).
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u: f64 = rng.gen_range(f64::EPSILON..1.0);
-    let v: f64 = rng.gen();
-    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-}
+use random::gauss;
 
 /// `n` points of a turn of radius `r` (signed: > 0 counter-clockwise) centred at
 /// `(cx, cy)`, sweeping `arc` radians in `duration` seconds, with noise `sigma`.

@@ -5,7 +5,7 @@
 //! panics) on bad input, with the library's message.
 
 use fishturn::gait::{self, GaitSpec};
-use fishturn::sweep::{Fold, Observer, Row, Vary};
+use fishturn::sweep::{Observer, Row, Vary};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -176,8 +176,6 @@ impl Observer for Columns {
         self.event.push(r.event.unwrap_or(""));
         Ok(())
     }
-
-    fn fold(&mut self, _fold: &Fold) {}
 
     fn progress(&mut self, _done: u64) -> std::io::Result<()> {
         // between chunks: let Python deliver a pending Ctrl-C

@@ -55,10 +55,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         return Err(usage("--plot: figures are drawn for 1-D sweeps (one --vary)"));
     }
     if let Some(p) = &args.plot {
-        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
-        if !matches!(ext, "svg" | "png") {
-            return Err(usage(format!("--plot {}: expected a .svg or .png file name", p.display())));
-        }
+        output::check_figure_path("--plot", p)?;
     }
     if args.threads == Some(0) {
         return Err(usage("--threads: expected at least 1"));

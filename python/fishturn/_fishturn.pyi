@@ -1,0 +1,48 @@
+# Stubs of the compiled module; the public, documented API is `fishturn/__init__.py`
+# (typed inline, see py.typed), which wraps these.
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+DEFAULT_TOLERANCE: float
+MAX_BEAT_RATIO: float
+
+def gaits() -> List[Dict[str, Any]]: ...
+def coefficients(gait: str, preset: str, params: Optional[Mapping[str, Any]] = None) -> Tuple[np.ndarray, np.ndarray]: ...
+def steady_turns(gait: str, preset: str, params: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]: ...
+def sweep(
+    gait: str, preset: str, vary: Mapping[str, np.ndarray], params: Optional[Mapping[str, Any]] = None
+) -> Dict[str, Any]: ...
+def simulate(
+    gait: str,
+    preset: str,
+    mass: float,
+    inertia: float,
+    v0: float,
+    omega1_0: float,
+    root: Optional[int],
+    duration: Optional[float],
+    sample: Optional[float],
+    drag: str,
+    tolerance: Optional[float],
+    params: Optional[Mapping[str, Any]] = None,
+) -> Dict[str, Any]: ...
+def fit(
+    gait: str, preset: str, data: str, free: Sequence[str], starts: int, params: Optional[Mapping[str, Any]] = None
+) -> Dict[str, Any]: ...
+def track(
+    t: Sequence[float],
+    x: Sequence[float],
+    y: Sequence[float],
+    heading: Optional[Sequence[float]],
+    skip: float,
+    loss: str,
+) -> Dict[str, Any]: ...
+def design(
+    gait: str,
+    preset: str,
+    targets: Sequence[Tuple[str, float]],
+    free: Sequence[Tuple[str, Optional[float], Optional[float]]],
+    points: int,
+    params: Optional[Mapping[str, Any]] = None,
+) -> Dict[str, Any]: ...
