@@ -31,6 +31,22 @@ pub struct PresetSpec {
     pub values: &'static [f64],
 }
 
+/// The monomials of the instantaneous force, moment and lateral force, in the order
+/// of their coefficients in each group of [`GaitSpec::instantaneous_with`] (`u` the
+/// body's lateral velocity, the dots time derivatives).
+pub const INSTANT_MONOMIALS: [&str; INSTANT_TERMS] =
+    ["1", "w1", "w1^2", "v", "w1*v", "v^2", "vdot", "w1dot", "u", "w1*u", "v*u", "u^2", "udot"];
+
+/// Coefficients per group (force, moment, lateral force) of the instantaneous forces.
+pub const INSTANT_TERMS: usize = 13;
+
+/// The instantaneous forces' coefficients: three groups.
+pub const INSTANT_LEN: usize = 3 * INSTANT_TERMS;
+
+/// The leading coefficients of each group that a body without sideslip uses
+/// (`1, w1, w1², v, w1·v, v², dv/dt, dw1/dt`).
+pub const INSTANT_PLAIN: usize = 8;
+
 /// The generated bandwidths `[time, tail]` of a gait at a parameter vector.
 pub type BandwidthFn = fn(&[f64]) -> [f64; 2];
 
@@ -58,11 +74,13 @@ pub struct GaitSpec {
     pub coefficients: fn(&[f64]) -> [f64; 12],
     /// The generated coefficients with caller-supplied rules (convergence studies).
     pub coefficients_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; 12],
-    /// The instantaneous force along the heading and moment about O′, `(2/m)·F` and
-    /// `(2/m)·τ` of the tail alone, as the coefficients `[c0..c7, C0..C7]` of
-    /// `1, w1, w1², v, w1·v, v², dv/dt, dw1/dt`, summed over the given time rule with
-    /// its weights (a one-node rule of weight 1 gives the values at its phase).
-    pub instantaneous_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; 16],
+    /// The instantaneous force along the heading, moment about O′ and lateral force
+    /// along x′, `(2/m)·F`, `(2/m)·τ` and `(2/m)·F_x` of the tail alone on a body that
+    /// may slip sideways at `u`, as the coefficients `[c0..c12, C0..C12, L0..L12]`
+    /// of [`INSTANT_MONOMIALS`], summed over the given time rule with its weights
+    /// (a one-node rule of weight 1 gives the values at its phase). Without sideslip
+    /// the first [`INSTANT_PLAIN`] of each group.
+    pub instantaneous_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; INSTANT_LEN],
     /// For gaits whose rules are sized per parameter point (tangent-angle tails): the
     /// bandwidths `[time, tail]` from which [`GaitSpec::coefficients`] sizes its rules.
     pub bandwidths: Option<BandwidthFn>,

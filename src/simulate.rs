@@ -24,20 +24,31 @@ use std::f64::consts::TAU;
 
 use serde::Serialize;
 
-use crate::gait::GaitSpec;
+use crate::gait::{GaitSpec, INSTANT_LEN, INSTANT_PLAIN, INSTANT_TERMS};
 use crate::quadrature::OwnedPeriodicRule;
 use crate::turns::{Stability, Turn};
 
-/// The tail's instantaneous `(2/m)·F`, `(2/m)·τ` coefficients over a beat, as
-/// trigonometric interpolants in the phase.
+/// The tail's instantaneous force coefficients over a beat, as trigonometric
+/// interpolants in the phase: `W = 16` the `(2/m)·F`, `(2/m)·τ` coefficients
+/// `[c0..c7, C0..C7]` a body without sideslip uses (the default), `W = 39` all of
+/// [`GaitSpec::instantaneous_with`] (with the lateral force and the sideslip terms).
 #[derive(Debug, Clone)]
-pub struct Forcing {
+pub struct Forcing<const W: usize = 16> {
     /// Number of tabulated phases (odd).
     pub nodes: usize,
     // (the harmonics kept: up to the last above 2e-16 of its coefficient's scale)
-    mean: [f64; 16],
+    mean: [f64; W],
     /// `(cos, sin)` coefficients of the harmonics 1, 2, … (N − 1)/2.
-    harmonics: Vec<([f64; 16], [f64; 16])>,
+    harmonics: Vec<([f64; W], [f64; W])>,
+}
+
+/// The coefficients a body without sideslip uses, `[c0..c7, C0..C7]`, of the
+/// generated instantaneous force and moment.
+pub fn without_sideslip(all: &[f64; INSTANT_LEN]) -> [f64; 16] {
+    let mut out = [0.0; 16];
+    out[..INSTANT_PLAIN].copy_from_slice(&all[..INSTANT_PLAIN]);
+    out[INSTANT_PLAIN..].copy_from_slice(&all[INSTANT_TERMS..INSTANT_TERMS + INSTANT_PLAIN]);
+    out
 }
 
 /// A time rule of one node of weight 1 at phase `s`: the instantaneous values.
@@ -45,7 +56,7 @@ pub fn at_phase(s: f64) -> OwnedPeriodicRule {
     OwnedPeriodicRule { phase: vec![s], sin: vec![s.sin()], cos: vec![s.cos()], weight: vec![1.0] }
 }
 
-impl Forcing {
+impl Forcing<16> {
     /// Tabulate at `2n + 1` phases, `n` the size of the time rule of the averaged
     /// coefficients at `values` (for the sized gaits, from their time bandwidth).
     pub fn new(g: &GaitSpec, values: &[f64]) -> Forcing {
@@ -56,10 +67,32 @@ impl Forcing {
     /// Tabulate at `nodes` equispaced phases (made odd), the tail by the rule the
     /// averaged coefficients use at `values`.
     pub fn with_nodes(g: &GaitSpec, values: &[f64], nodes: usize) -> Forcing {
+        Forcing::tabulate(g, values, nodes, without_sideslip)
+    }
+}
+
+impl Forcing<INSTANT_LEN> {
+    /// All the instantaneous coefficients (sideslip included), at `2n + 1` phases as
+    /// [`Forcing::new`].
+    pub fn with_sideslip(g: &GaitSpec, values: &[f64]) -> Forcing<INSTANT_LEN> {
+        let (nt, _) = g.rule_sizes(values);
+        Forcing::tabulate(g, values, 2 * nt + 1, |all| *all)
+    }
+}
+
+impl<const W: usize> Forcing<W> {
+    /// Tabulate `pick` of the generated coefficients at `nodes` equispaced phases
+    /// (made odd), the tail by the rule the averaged coefficients use at `values`.
+    pub fn tabulate(
+        g: &GaitSpec,
+        values: &[f64],
+        nodes: usize,
+        pick: impl Fn(&[f64; INSTANT_LEN]) -> [f64; W],
+    ) -> Forcing<W> {
         let n = nodes.max(3) | 1;
         let tail = g.tail_rule(values);
         let grid = crate::quadrature::periodic(n);
-        let samples: Vec<[f64; 16]> = (0..n)
+        let samples: Vec<[f64; W]> = (0..n)
             .map(|j| {
                 let one = OwnedPeriodicRule {
                     phase: vec![grid.phase[j]],
@@ -67,24 +100,24 @@ impl Forcing {
                     cos: vec![grid.cos[j]],
                     weight: vec![1.0],
                 };
-                (g.instantaneous_with)(values, &one.as_rule(), &tail.as_rule())
+                pick(&(g.instantaneous_with)(values, &one.as_rule(), &tail.as_rule()))
             })
             .collect();
         let inv = 1.0 / n as f64;
-        let mut mean = [0.0; 16];
+        let mut mean = [0.0; W];
         for f in &samples {
-            for k in 0..16 {
+            for k in 0..W {
                 mean[k] += f[k] * inv;
             }
         }
-        let mut harmonics: Vec<([f64; 16], [f64; 16])> = (1..=(n - 1) / 2)
+        let mut harmonics: Vec<([f64; W], [f64; W])> = (1..=(n - 1) / 2)
             .map(|h| {
-                let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
+                let (mut a, mut b) = ([0.0; W], [0.0; W]);
                 for (j, f) in samples.iter().enumerate() {
                     // cos(h s_j), sin(h s_j) exactly from the node table
                     let i = (h * j) % n;
                     let (c, s) = (grid.cos[i], grid.sin[i]);
-                    for k in 0..16 {
+                    for k in 0..W {
                         a[k] += 2.0 * inv * f[k] * c;
                         b[k] += 2.0 * inv * f[k] * s;
                     }
@@ -94,21 +127,21 @@ impl Forcing {
             .collect();
         // the harmonics beyond the last one that matters to any coefficient (above
         // the rounding of that coefficient's values, 2e-16 of its largest over the beat) add nothing
-        let mut scale = [0.0f64; 16];
+        let mut scale = [0.0f64; W];
         for f in &samples {
-            for k in 0..16 {
+            for k in 0..W {
                 scale[k] = scale[k].max(f[k].abs());
             }
         }
-        let matters = |(a, b): &([f64; 16], [f64; 16])| (0..16).any(|k| a[k].abs() + b[k].abs() > 2e-16 * scale[k]);
+        let matters = |(a, b): &([f64; W], [f64; W])| (0..W).any(|k| a[k].abs() + b[k].abs() > 2e-16 * scale[k]);
         let keep = harmonics.iter().rposition(matters).map_or(0, |i| i + 1);
         harmonics.truncate(keep);
         Forcing { nodes: n, mean, harmonics }
     }
 
-    /// The beat averages of the 16 coefficients (the averaged model's, with the
-    /// tail's mean added mass in entries 6, 7, 14, 15).
-    pub fn mean(&self) -> [f64; 16] {
+    /// The beat averages of the coefficients (for `W = 16` the averaged model's,
+    /// with the tail's mean added mass in entries 6, 7, 14, 15).
+    pub fn mean(&self) -> [f64; W] {
         self.mean
     }
 
@@ -117,14 +150,14 @@ impl Forcing {
         self.harmonics.len()
     }
 
-    /// The 16 coefficients `[c0..c7, C0..C7]` at phase `s`.
+    /// The coefficients at phase `s` (for `W = 16`: `[c0..c7, C0..C7]`).
     #[inline]
-    pub fn at(&self, s: f64) -> [f64; 16] {
+    pub fn at(&self, s: f64) -> [f64; W] {
         let (sn, cs) = s.sin_cos();
         let mut out = self.mean;
         let (mut ch, mut sh) = (cs, sn);
         for (a, b) in &self.harmonics {
-            for k in 0..16 {
+            for k in 0..W {
                 out[k] += a[k] * ch + b[k] * sh;
             }
             let next = ch * cs - sh * sn;

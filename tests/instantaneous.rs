@@ -7,7 +7,7 @@
 
 mod support;
 
-use fishturn::gait::{self, GaitSpec};
+use fishturn::gait::{self, GaitSpec, INSTANT_TERMS};
 use fishturn::quadrature::{
     composite_gauss_legendre, gauss_legendre, nested_size, periodic, OwnedGaussRule, OwnedPeriodicRule,
 };
@@ -62,14 +62,14 @@ fn the_instantaneous_force_and_moment_average_to_the_steady_balance_for_every_ga
                         (1, 1) => -2.0 * v[5] / m,
                         _ => 0.0,
                     };
-                    let e = (inst[eq * 8 + k] + constant - s[k]).abs() / scale;
+                    let e = (inst[eq * INSTANT_TERMS + k] + constant - s[k]).abs() / scale;
                     worst = worst.max(e);
                     assert!(
                         e <= 1e-13,
                         "{} at {v:?}: {}{k}: averaged instantaneous {} vs steady {} ({e:.1e} of the scale)",
                         g.name,
                         if eq == 0 { "a" } else { "A" },
-                        inst[eq * 8 + k] + constant,
+                        inst[eq * INSTANT_TERMS + k] + constant,
                         s[k]
                     );
                 }
@@ -152,14 +152,14 @@ fn the_instantaneous_force_and_moment_match_the_inertial_frame_reference_at_ever
                 for eq in 0..2 {
                     let scale = (0..6).map(|k| want[eq * 6 + k].abs()).fold(0.0f64, f64::max);
                     for k in 0..6 {
-                        let e = (got[eq * 8 + k] - want[eq * 6 + k]).abs() / scale;
+                        let e = (got[eq * INSTANT_TERMS + k] - want[eq * 6 + k]).abs() / scale;
                         worst = worst.max(e);
                         assert!(
                             e <= 1e-13,
                             "{} {preset} s={s:.3}: {}{k}: generated {} vs reference {} ({e:.1e} of the scale)",
                             g.name,
                             if eq == 0 { "c" } else { "C" },
-                            got[eq * 8 + k],
+                            got[eq * INSTANT_TERMS + k],
                             want[eq * 6 + k]
                         );
                     }
@@ -170,13 +170,15 @@ fn the_instantaneous_force_and_moment_match_the_inertial_frame_reference_at_ever
     }
 }
 
-/// The added mass: with the body accelerating and turning ever faster, the
-/// instantaneous force and moment (the coefficients of dv/dt and dw1/dt included)
-/// against the reference's free body, whose inertial trajectory has those
-/// accelerations (eqs. 1–2 straight, no coefficients): random states and phases
-/// of the presets of every gait, to 1e-12 of the largest term.
+/// The added mass and the sideslip: with the body accelerating, slipping sideways
+/// and turning ever faster, the instantaneous force, moment and lateral force (all
+/// 39 coefficients: of the accelerations, of the lateral velocity `u` and its
+/// products) against the reference's free body, whose inertial trajectory has
+/// those velocities and accelerations (eqs. 1–2 straight, no coefficients): random
+/// states and phases of the presets of every gait, to 1e-12 of the largest term;
+/// the states without sideslip (`u = u̇ = 0`) among them.
 #[test]
-fn the_added_mass_terms_match_a_free_body_in_the_inertial_frame() {
+fn the_added_mass_and_sideslip_terms_match_a_free_body_in_the_inertial_frame() {
     let mut rng = Stream(0xadd);
     for g in gait::gaits() {
         let v = g.preset("tan2010-sim").unwrap();
@@ -185,24 +187,40 @@ fn the_added_mass_terms_match_a_free_body_in_the_inertial_frame() {
         let tail = reference_tail(g, &v);
         let cfg = Config { nt: 1, na: 48, ninner: 48, w1: 0.37 };
         let rule = big_tail_rule(g, &v);
-        for _ in 0..12 {
+        for case in 0..16 {
             let t = rng.next() / body.f;
             let s = std::f64::consts::TAU * body.f * t;
-            let state =
-                [rng.next() * 0.4 - 0.1, rng.next() * 4.0 - 2.0, rng.next() * 2.0 - 1.0, rng.next() * 20.0 - 10.0];
+            let mut state = [
+                rng.next() * 0.2 - 0.1,
+                rng.next() * 0.4 - 0.1,
+                rng.next() * 4.0 - 2.0,
+                rng.next() * 2.0 - 1.0,
+                rng.next() * 2.0 - 1.0,
+                rng.next() * 20.0 - 10.0,
+            ];
+            if case % 4 == 0 {
+                // no sideslip: the simulator's plain model
+                state[0] = 0.0;
+                state[3] = 0.0;
+            }
             let c = (g.instantaneous_with)(&v, &at_phase(s).as_rule(), &rule.as_rule());
-            let [sp, w1, vdot, w1dot] = state;
-            let monomials = [1.0, w1, w1 * w1, sp, w1 * sp, sp * sp, vdot, w1dot];
-            let want = reference::free_body(&tail, &body, &cfg, t, state);
-            for eq in 0..2 {
-                let terms: Vec<f64> = (0..8).map(|k| c[eq * 8 + k] * monomials[k]).collect();
+            let [u, sp, w1, udot, vdot, w1dot] = state;
+            let monomials =
+                [1.0, w1, w1 * w1, sp, w1 * sp, sp * sp, vdot, w1dot, u, w1 * u, sp * u, u * u, udot];
+            let want = reference::free_body_slipping(&tail, &body, &cfg, t, state);
+            if case % 4 == 0 {
+                let plain = reference::free_body(&tail, &body, &cfg, t, [sp, w1, vdot, w1dot]);
+                assert_eq!(plain, [want[0], want[1]]);
+            }
+            for eq in 0..3 {
+                let terms: Vec<f64> = (0..INSTANT_TERMS).map(|k| c[eq * INSTANT_TERMS + k] * monomials[k]).collect();
                 let got: f64 = terms.iter().sum();
                 let scale = terms.iter().fold(want[eq].abs(), |a, x| a.max(x.abs()));
                 assert!(
                     (got - want[eq]).abs() <= 1e-12 * scale,
                     "{} s={s:.3} state {state:?}: {} generated {got} vs free body {} (scale {scale:.2e})",
                     g.name,
-                    if eq == 0 { "force" } else { "moment" },
+                    ["force", "moment", "lateral force"][eq],
                     want[eq]
                 );
             }

@@ -20,7 +20,9 @@ fn the_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
             let v = g.preset(preset).unwrap();
             let forcing = Forcing::new(g, &v);
             let tail = g.tail_rule(&v);
-            let direct = |s: f64| (g.instantaneous_with)(&v, &simulate::at_phase(s).as_rule(), &tail.as_rule());
+            let direct = |s: f64| {
+                simulate::without_sideslip(&(g.instantaneous_with)(&v, &simulate::at_phase(s).as_rule(), &tail.as_rule()))
+            };
             // the scale of each equation's coefficients over the beat
             let mut scale = [0.0f64; 2];
             for j in 0..64 {

@@ -47,8 +47,8 @@ use symbolica::atom::{Atom, AtomCore};
 use crate::error::CodegenError;
 use crate::gait::{Centreline, Gait};
 use crate::symbols::{
-    self, call, ddot_name, dot_name, parse_checked, reduce_trig, split_power, var, ARC, PHASE, SPEED, SPEED_RATE, TURN,
-    TURN_RATE,
+    self, call, ddot_name, dot_name, parse_checked, reduce_trig, split_power, var, ARC, PHASE, SLIP, SLIP_RATE, SPEED,
+    SPEED_RATE, TURN, TURN_RATE,
 };
 
 /// One coefficient: `<∫_0^L density da + pointwise>` (+ `constant`).
@@ -176,12 +176,15 @@ pub struct Derivation {
     pub sources: Vec<Source>,
     /// A tangent angle that is not affine in `a` (nested integrals at the tail nodes).
     pub nested: Option<NestedTail>,
-    /// The instantaneous force along the heading at a phase, `(2/m) F`: the
-    /// coefficients of `1, w1, w1², v, w1 v, v², v̇, ẇ1` (nothing averaged, nothing
-    /// dropped; no drag).
+    /// The instantaneous force along the heading at a phase, `(2/m) F`, of a body
+    /// that may also slip sideways at `u`: the 13 coefficients of
+    /// `1, w1, w1², v, w1 v, v², v̇, ẇ1, u, w1 u, v u, u², u̇` ([`INSTANT_MONOMIALS`];
+    /// nothing averaged, nothing dropped; no drag). Without sideslip the first 8.
     pub instant_force: Vec<Coefficient>,
     /// The instantaneous moment about O′, `(2/m) τ`, likewise (no damping).
     pub instant_moment: Vec<Coefficient>,
+    /// The instantaneous lateral force (along x′), `(2/m) F_x`, likewise (no drag).
+    pub instant_lateral: Vec<Coefficient>,
     /// The nested integrals the instantaneous coefficients use (they also need the
     /// second time derivatives of the centreline).
     pub instant_nested: Option<NestedTail>,
@@ -395,24 +398,37 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         (force_density, force_tip, moment_density, moment_tip)
     };
     let per_piece: Vec<_> = pieces.iter().map(integrands).collect();
-    // the instantaneous force and moment (×2/m), nothing averaged:
+    // the instantaneous force, moment and lateral force (×2/m), nothing averaged,
+    // of a body that may also slip sideways (velocity u along x′):
     // f = −m (∂t(w n) + w1 J (w n)), ∂t(w n) = ẇ n + w ṅ,
-    // ẇ = <p̈ + ẇ1 J p + w1 J ṗ + v̇ e_z, n> + <V, ṅ>; the tip terms as above
+    // ẇ = <p̈ + ẇ1 J p + w1 J ṗ + u̇ e_x + v̇ e_z, n> + <V, ṅ>, V = ṗ + w1 J p + u e_x + v e_z;
+    // at the tip (eq. 2) (2/m) F_L = −w² t − 2 u_t w n with u_t = −<V, t>
     let w1dot = var(TURN_RATE);
     let vdot = var(SPEED_RATE);
+    let slip = var(SLIP);
+    let slipdot = var(SLIP_RATE);
     let instant = |pc: &Piece| {
         let (p, tangent, pdot, pddot) = (&pc.p, &pc.tangent, &pc.pdot, &pc.pddot);
         let n = Vec2 { x: tangent.z.clone(), z: -&tangent.x };
         let ndot = Vec2 { x: pc.tangent_dot.z.clone(), z: -&pc.tangent_dot.x };
         let jp = Vec2 { x: -&p.z, z: p.x.clone() };
         let jpdot = Vec2 { x: -&pdot.z, z: pdot.x.clone() };
-        let velocity = Vec2 { x: &pdot.x + &w1 * &jp.x, z: &pdot.z + &w1 * &jp.z + &v };
+        let velocity = Vec2 { x: &pdot.x + &w1 * &jp.x + &slip, z: &pdot.z + &w1 * &jp.z + &v };
         let w = dot(&velocity, &n);
-        let wdot =
-            dot(pddot, &n) + &w1dot * dot(&jp, &n) + &w1 * dot(&jpdot, &n) + &vdot * &n.z + dot(&velocity, &ndot);
+        let ut = -dot(&velocity, tangent);
+        let wdot = dot(pddot, &n)
+            + &w1dot * dot(&jp, &n)
+            + &w1 * dot(&jpdot, &n)
+            + &vdot * &n.z
+            + &slipdot * &n.x
+            + dot(&velocity, &ndot);
         let force_density = -(&two * (&wdot * &n.z + &w * &ndot.z + &w1 * &w * &n.x));
         let moment_density = -(&two * (&wdot * cross(p, &n) + &w * cross(p, &ndot) + &w1 * &w * dot(p, &n)));
-        (force_density, moment_density)
+        let lateral_density = -(&two * (&wdot * &n.x + &w * &ndot.x - &w1 * &w * &n.z));
+        let force_tip = -(&w * &w * &tangent.z) - &two * &ut * &w * &n.z;
+        let moment_tip = -(&w * &w * cross(p, tangent)) - &two * &ut * &w * cross(p, &n);
+        let lateral_tip = -(&w * &w * &tangent.x) - &two * &ut * &w * &n.x;
+        [(force_density, force_tip), (moment_density, moment_tip), (lateral_density, lateral_tip)]
     };
     let instant_per_piece: Vec<_> = pieces.iter().map(instant).collect();
 
@@ -482,18 +498,16 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
             out.push(Coefficient { density, pointwise, constant });
         }
     }
-    // the instantaneous coefficients: the same tip terms, the densities above, no
-    // exact derivative dropped, no drag or damping
+    // the instantaneous coefficients: the densities and tip terms above, no exact
+    // derivative dropped, no drag or damping
     let mut instant_force = Vec::new();
     let mut instant_moment = Vec::new();
-    for (eq, out) in [(0usize, &mut instant_force), (1usize, &mut instant_moment)] {
-        let tip = if eq == 0 { &per_piece[last].1 } else { &per_piece[last].3 };
-        let tip_c = by_monomial_with_rates(&tip.expand());
-        let dens_c: Vec<Vec<Atom>> = instant_per_piece
-            .iter()
-            .map(|ig| by_monomial_with_rates(&(if eq == 0 { &ig.0 } else { &ig.1 }).expand()))
-            .collect();
-        for k in 0..8 {
+    let mut instant_lateral = Vec::new();
+    for (eq, out) in [(0usize, &mut instant_force), (1usize, &mut instant_moment), (2usize, &mut instant_lateral)] {
+        let tip_c = by_instant_monomial(&instant_per_piece[last][eq].1.expand());
+        let dens_c: Vec<Vec<Atom>> =
+            instant_per_piece.iter().map(|ig| by_instant_monomial(&ig[eq].0.expand())).collect();
+        for k in 0..INSTANT_MONOMIALS.len() {
             let mut pointwise = reduce_trig(&to_tip(&tip_c[k]).expand());
             let mut density = Atom::num(0);
             for (pc, dc) in pieces.iter().zip(&dens_c) {
@@ -544,8 +558,9 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         t.integrals.retain(|(n, _)| used(n));
         t
     };
-    let instant_nested =
-        nested.as_ref().map(|t| prune(t, &instant_force.iter().chain(instant_moment.iter()).collect::<Vec<_>>()));
+    let instant_nested = nested.as_ref().map(|t| {
+        prune(t, &instant_force.iter().chain(instant_moment.iter()).chain(instant_lateral.iter()).collect::<Vec<_>>())
+    });
     let nested = nested.as_ref().map(|t| prune(t, &force.iter().chain(moment.iter()).collect::<Vec<_>>()));
 
     Ok(Derivation {
@@ -562,6 +577,7 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         nested,
         instant_force,
         instant_moment,
+        instant_lateral,
         instant_nested,
     })
 }
@@ -910,29 +926,53 @@ fn by_monomial(e: &Atom) -> Vec<Atom> {
     out
 }
 
-/// Coefficients of `1, w1, w1², v, w1 v, v², v̇, ẇ1` of an expanded expression
-/// quadratic in `(w1, v)` and linear in `(v̇, ẇ1)` (which appear only alone).
-fn by_monomial_with_rates(e: &Atom) -> Vec<Atom> {
-    let mut plain = Atom::num(0);
-    let mut rates = [Atom::num(0), Atom::num(0)];
+/// The monomials of the instantaneous force and moment, in the order of their
+/// coefficients: the averaged model's six, the accelerations of a body without
+/// sideslip, then what its lateral velocity `u` adds.
+pub const INSTANT_MONOMIALS: [&str; 13] =
+    ["1", "w1", "w1^2", "v", "w1*v", "v^2", "vdot", "w1dot", "u", "w1*u", "v*u", "u^2", "udot"];
+
+/// Coefficients of [`INSTANT_MONOMIALS`] of an expanded expression quadratic in
+/// `(w1, v, u)` and linear in the accelerations `(v̇, ẇ1, u̇)` (which appear only
+/// alone).
+fn by_instant_monomial(e: &Atom) -> Vec<Atom> {
+    let mut out = vec![Atom::num(0); INSTANT_MONOMIALS.len()];
     for term in symbols::terms(e.as_view()) {
-        let mut which = None;
-        for (k, name) in [SPEED_RATE, TURN_RATE].iter().enumerate() {
-            if let Some((1, rest)) = split_power(term, name) {
-                assert!(
-                    !symbols::mentions(rest.as_view(), TURN) && !symbols::mentions(rest.as_view(), SPEED),
-                    "internal: the accelerations multiply kinematics only"
-                );
-                which = Some((k, rest));
+        let (mut i, mut j, mut k) = (0, 0, 0);
+        let mut rate = None;
+        let mut rest = Atom::num(1);
+        for f in symbols::factors(term) {
+            if let Some(p) = symbols::power_of(f, TURN) {
+                i += p;
+            } else if let Some(p) = symbols::power_of(f, SPEED) {
+                j += p;
+            } else if let Some(p) = symbols::power_of(f, SLIP) {
+                k += p;
+            } else if let Some(r) = [SPEED_RATE, TURN_RATE, SLIP_RATE].iter().position(|n| symbols::power_of(f, n) == Some(1)) {
+                assert!(rate.is_none(), "internal: the accelerations appear linearly");
+                rate = Some(r);
+            } else {
+                rest *= f.to_owned();
             }
         }
-        match which {
-            Some((k, rest)) => rates[k] = &rates[k] + rest,
-            None => plain = &plain + term.to_owned(),
-        }
+        let idx = match (rate, i, j, k) {
+            (None, 0, 0, 0) => 0,
+            (None, 1, 0, 0) => 1,
+            (None, 2, 0, 0) => 2,
+            (None, 0, 1, 0) => 3,
+            (None, 1, 1, 0) => 4,
+            (None, 0, 2, 0) => 5,
+            (Some(0), 0, 0, 0) => 6,
+            (Some(1), 0, 0, 0) => 7,
+            (None, 0, 0, 1) => 8,
+            (None, 1, 0, 1) => 9,
+            (None, 0, 1, 1) => 10,
+            (None, 0, 0, 2) => 11,
+            (Some(2), 0, 0, 0) => 12,
+            _ => unreachable!("the instantaneous force is quadratic in (w1, v, u), the accelerations alone, by construction"),
+        };
+        out[idx] = &out[idx] + rest;
     }
-    let mut out = by_monomial(&plain);
-    out.extend(rates);
     out
 }
 

@@ -1079,17 +1079,19 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     };
     let (coefficients_with_fn, needs_gauss) = sum_function(gait, der, &averaged);
     let instant = SumSpec {
-        coefs: der.instant_force.iter().chain(der.instant_moment.iter()).collect(),
+        coefs: der.instant_force.iter().chain(der.instant_moment.iter()).chain(der.instant_lateral.iter()).collect(),
         nested: der.instant_nested.as_ref(),
         name: "instantaneous_with",
         doc: format!(
-            "The instantaneous force along the heading and moment about O′ of the `{name}` gait, `(2/m)·F` and \
-             `(2/m)·τ` (tail only: no drag, no damping), as the 16 coefficients `[c0..c7, C0..C7]` of \
-             1, w1, w1², v, w1·v, v², dv/dt, dw1/dt, summed over the time rule with its weights: a rule of one \
-             node of weight 1 at phase s gives the values at s, a periodic rule their average over a beat \
-             (never folded). Nothing is dropped as an exact derivative."
+            "The instantaneous force along the heading, moment about O′ and lateral force (along x′) of the \
+             `{name}` gait, `(2/m)·F`, `(2/m)·τ` and `(2/m)·F_x` (tail only: no drag, no damping), of a body \
+             that may slip sideways at u, as the 39 coefficients `[c0..c12, C0..C12, L0..L12]` of \
+             1, w1, w1², v, w1·v, v², dv/dt, dw1/dt, u, w1·u, v·u, u², du/dt, summed over the time rule with \
+             its weights: a rule of one node of weight 1 at phase s gives the values at s, a periodic rule \
+             their average over a beat (never folded). Nothing is dropped as an exact derivative."
         ),
     };
+    let ninstant = Literal::usize_unsuffixed(instant.coefs.len());
     let (instantaneous_with_fn, instant_gauss) = sum_function(gait, der, &instant);
     let needs_gauss = needs_gauss || instant_gauss;
 
@@ -1218,7 +1220,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             coefficients_with(x, time, gauss)
         }
 
-        fn instantaneous_with_dyn(x: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 16] {
+        fn instantaneous_with_dyn(x: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; #ninstant] {
             let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
             instantaneous_with(x, time, gauss)
         }

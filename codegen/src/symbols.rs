@@ -54,6 +54,11 @@ pub fn ddot_name(q: &str) -> String {
 pub const SPEED_RATE: &str = "vdot";
 /// The symbol of `dw1/dt` in the instantaneous force and moment.
 pub const TURN_RATE: &str = "w1dot";
+/// The symbol of the body's lateral (sideslip) velocity `u` of O′ along x′ in the
+/// instantaneous force and moment (reserved prefix: no gait can use the name).
+pub const SLIP: &str = "tail_u";
+/// The symbol of `du/dt`.
+pub const SLIP_RATE: &str = "tail_udot";
 
 /// The atom of a plain symbol in the `gait` namespace.
 pub fn var(name: &str) -> Atom {

@@ -334,13 +334,28 @@ pub fn instantaneous(tail: &Tail, body: &Body, cfg: &Config, t: f64) -> [f64; 12
 }
 
 /// The tail's `(2/m)·F` along the heading and `(2/m)·τ` about O′ at time `tj` of
-/// a free body (no sideslip) whose O′ moves at speed `v` along its heading, turning
-/// at `w1`, with accelerations `vdot`, `w1dot` at that instant: the inertial
-/// position `X = X0(t) + Rot(ψ(t))·p′(a, t)` with, about `tj` (heading 0 there),
-/// `ψ = w1 τ + w1dot τ²/2` and `X0 = (0, v) τ + (−v w1, vdot) τ²/2`, `τ = t − tj`
-/// (exact to the second order in time, all the reactive force needs), and the force
-/// straight from eqs. 1–2 in the inertial frame.
+/// a free body without sideslip: [`free_body_slipping`] with `u = u̇ = 0`.
 pub fn free_body(tail: &Tail, body: &Body, cfg: &Config, tj: f64, [v, w1, vdot, w1dot]: [f64; 4]) -> [f64; 2] {
+    let [f, tau, _] = free_body_slipping(tail, body, cfg, tj, [0.0, v, w1, 0.0, vdot, w1dot]);
+    [f, tau]
+}
+
+/// The tail's `(2/m)·F` along the heading, `(2/m)·τ` about O′ and `(2/m)·F_x`
+/// across the heading at time `tj` of a free body whose O′ moves at `u` across and
+/// `v` along its heading, turning at `w1`, with accelerations `udot`, `vdot`,
+/// `w1dot` (body-frame components) at that instant: the inertial position
+/// `X = X0(t) + Rot(ψ(t))·p′(a, t)` with, about `tj` (heading 0 there),
+/// `ψ = w1 τ + w1dot τ²/2` and
+/// `X0 = (u, v) τ + (udot − v w1, vdot + u w1) τ²/2`, `τ = t − tj` (exact to the
+/// second order in time, all the reactive force needs), and the force straight
+/// from eqs. 1–2 in the inertial frame.
+pub fn free_body_slipping(
+    tail: &Tail,
+    body: &Body,
+    cfg: &Config,
+    tj: f64,
+    [u, v, w1, udot, vdot, w1dot]: [f64; 6],
+) -> [f64; 3] {
     let (ga, inner) = rules(tail, cfg);
     let l = tail.length();
     let t = Out::var2(In::cst(tj));
@@ -348,8 +363,8 @@ pub fn free_body(tail: &Tail, body: &Body, cfg: &Config, tj: f64, [v, w1, vdot, 
     let half = In::cst(0.5);
     let psi = tau.scale(In::cst(w1)) + (tau * tau).scale(half * In::cst(w1dot));
     let (sp, cp) = sc(psi);
-    let x0 = (tau * tau).scale(half * In::cst(-v * w1));
-    let z0 = tau.scale(In::cst(v)) + (tau * tau).scale(half * In::cst(vdot));
+    let x0 = tau.scale(In::cst(u)) + (tau * tau).scale(half * In::cst(udot - v * w1));
+    let z0 = tau.scale(In::cst(v)) + (tau * tau).scale(half * In::cst(vdot + u * w1));
     let point = |aval: f64| {
         let a = Out::var1(In::cst(aval));
         let (xp, zp) = centreline(tail, body, a, t, &inner);
@@ -368,13 +383,14 @@ pub fn free_body(tail: &Tail, body: &Body, cfg: &Config, tj: f64, [v, w1, vdot, 
         (it, inn, u, w, wt, int)
     };
     // at tj the body frame is the inertial one (heading 0)
-    let (mut fz, mut moment) = (In::cst(0.0), In::cst(0.0));
+    let (mut fx, mut fz, mut moment) = (In::cst(0.0), In::cst(0.0), In::cst(0.0));
     for &(aval, wl) in &ga {
         let (x, z, xb, zb) = point(aval);
         let (_, inn, _, w, wt, int) = kinematics(x, z);
         let fxa = -(wt * inn.0 + w * int.0);
         let fza = -(wt * inn.1 + w * int.1);
         let wl = In::cst(wl);
+        fx = fx + fxa * wl;
         fz = fz + fza * wl;
         moment = moment + (fza * xb - fxa * zb) * wl;
     }
@@ -384,7 +400,8 @@ pub fn free_body(tail: &Tail, body: &Body, cfg: &Config, tj: f64, [v, w1, vdot, 
     let flz = half * w * w * it.1 - u * w * inn.1;
     moment = moment + flz * xb - flx * zb;
     fz = fz + flz;
-    [2.0 * fz.v, 2.0 * moment.v]
+    fx = fx + flx;
+    [2.0 * fz.v, 2.0 * moment.v, 2.0 * fx.v]
 }
 
 /// Monomial coefficients of a quadratic from its jet at (ω*, 0).
