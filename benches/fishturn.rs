@@ -141,6 +141,7 @@ fn simulations(c: &mut Criterion) {
             sample: 1.0 / 8.0,
             drag: Drag::Abs,
             tolerance: DEFAULT_TOLERANCE,
+            sideslip: None,
         };
         group.bench_function(name, |b| b.iter(|| simulate(g, black_box(&v), &opts).unwrap().summary.mean_omega1));
     }

@@ -203,6 +203,25 @@ pub struct Options {
     /// Relative tolerance of the integrator (its absolute tolerances are this times
     /// the scales `c` for positions, `c·f` for speeds, 1 rad, `f` for turn rates).
     pub tolerance: f64,
+    /// `None`: O′ moves along the heading (the averaged model's assumption); `Some`:
+    /// the body may also slip sideways against a lateral drag.
+    pub sideslip: Option<Sideslip>,
+}
+
+/// A body that may slip sideways: O′ moves at `u` across its heading (along x′)
+/// as well as `v` along it, against the lateral drag `½ ρ S_lat C_lat u|u|`, by the
+/// rigid-body equations in the body frame `M(u̇ − ω1 v) = F_x − D_lat`,
+/// `M(v̇ + ω1 u) = F − D`, `J ω̇1 = τ − γ ω1` (the tail's forces with its added mass
+/// in all three accelerations). No lateral added mass or moment of the body's own
+/// lateral drag: the averaged model's body, free to slip.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sideslip {
+    /// Lateral area `S_lat` (m²).
+    pub area: f64,
+    /// Lateral drag coefficient `C_lat`.
+    pub coefficient: f64,
+    /// Initial lateral velocity `u` (m/s).
+    pub initial_u: f64,
 }
 
 /// Default relative tolerance: cycle means within ~1e-9 relative of those at a
@@ -262,6 +281,18 @@ impl Options {
         }
         if !self.initial.1.is_finite() {
             return Err(OptionsError::NotFinite("turn rate omega1"));
+        }
+        if let Some(slip) = self.sideslip {
+            for (what, x) in
+                [("the lateral area S_lat", slip.area), ("the lateral drag coefficient C_lat", slip.coefficient)]
+            {
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(OptionsError::NotPositive(what, x));
+                }
+            }
+            if !slip.initial_u.is_finite() {
+                return Err(OptionsError::NotFinite("lateral velocity u"));
+            }
         }
         let n = self.duration / self.sample + 1.0;
         if n > MAX_SAMPLES {
@@ -385,6 +416,91 @@ impl Model {
     }
 }
 
+/// The right-hand side of a body that may slip sideways ([`Sideslip`]).
+#[derive(Debug, Clone)]
+pub struct SlipModel {
+    /// The tail's instantaneous force, moment and lateral force.
+    pub forcing: Forcing<INSTANT_LEN>,
+    half_m: f64,
+    half_drag: f64,
+    half_lateral_drag: f64,
+    gamma: f64,
+    omega0: f64,
+    body: Body,
+    drag: Drag,
+}
+
+impl SlipModel {
+    /// The model of gait `g` at `values` with the given body, drag law and lateral drag.
+    pub fn new(g: &GaitSpec, values: &[f64], body: Body, drag: Drag, slip: Sideslip) -> SlipModel {
+        let p = |k: &str| values[g.index(k).expect("a common parameter")];
+        let m = std::f64::consts::PI * p("rho") * p("b") * p("b") / 4.0;
+        SlipModel {
+            forcing: Forcing::with_sideslip(g, values),
+            half_m: 0.5 * m,
+            half_drag: 0.5 * p("Cd") * p("rho") * p("S"),
+            half_lateral_drag: 0.5 * p("rho") * slip.area * slip.coefficient,
+            gamma: p("gamma"),
+            omega0: TAU * p("f"),
+            body,
+            drag,
+        }
+    }
+
+    /// `(u̇, v̇, ω̇1)` at time `t` in state `(u, v, ω1)`: the 3 × 3 system of the
+    /// body-frame equations with the tail's added mass, solved by Cramer's rule.
+    #[inline]
+    pub fn accelerations(&self, t: f64, u: f64, v: f64, w1: f64) -> [f64; 3] {
+        let c = self.forcing.at(self.omega0 * t);
+        let n = INSTANT_TERMS;
+        // the monomials without the accelerations (slots 6, 7, 12)
+        let mono = [1.0, w1, w1 * w1, v, w1 * v, v * v, 0.0, 0.0, u, w1 * u, v * u, u * u, 0.0];
+        let (mut f0, mut t0, mut x0) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            f0 += c[k] * mono[k];
+            t0 += c[n + k] * mono[k];
+            x0 += c[2 * n + k] * mono[k];
+        }
+        let hm = self.half_m;
+        let (mass, inertia) = (self.body.mass, self.body.inertia);
+        let drag = match self.drag {
+            Drag::Abs => self.half_drag * v * v.abs(),
+            Drag::Square => self.half_drag * v * v,
+        };
+        let lateral = self.half_lateral_drag * u * u.abs();
+        // unknowns (u̇, v̇, ω̇1); coefficient slots 12, 6, 7
+        let (x, f, m) = (&c[2 * n..], &c[..n], &c[n..2 * n]);
+        let a = [
+            [mass - hm * x[12], -hm * x[6], -hm * x[7]],
+            [-hm * f[12], mass - hm * f[6], -hm * f[7]],
+            [-hm * m[12], -hm * m[6], inertia - hm * m[7]],
+        ];
+        let r = [hm * x0 - lateral + mass * w1 * v, hm * f0 - drag - mass * w1 * u, hm * t0 - self.gamma * w1];
+        let det3 = |m: &[[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let det = det3(&a);
+        let mut out = [0.0; 3];
+        for (j, o) in out.iter_mut().enumerate() {
+            let mut aj = a;
+            for i in 0..3 {
+                aj[i][j] = r[i];
+            }
+            *o = det3(&aj) / det;
+        }
+        out
+    }
+
+    /// The state's rate: `y = (x, z, ψ, v, ω1, ∫v, u, ∫u)`.
+    #[inline]
+    pub fn rate(&self, t: f64, y: &[f64; 8]) -> [f64; 8] {
+        let (sp, cp) = y[2].sin_cos();
+        let [ud, vd, wd] = self.accelerations(t, y[6], y[3], y[4]);
+        [-y[3] * sp + y[6] * cp, y[3] * cp + y[6] * sp, y[4], vd, wd, y[3], ud, y[6]]
+    }
+}
+
 // Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, Solving ODEs I, table 5.2) and
 // the continuous extension of order 4 (Shampine 1986, as in `dopri5`).
 const C2: f64 = 1.0 / 5.0;
@@ -424,13 +540,14 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-/// The state `(x, z, ψ, v, ω1, distance)`.
-pub type State = [f64; 6];
+/// The state `(x, z, ψ, v, ω1, distance)` of a body without sideslip; with it
+/// `(x, z, ψ, v, ω1, ∫v, u, ∫u)`.
+pub type State<const N: usize = 6> = [f64; N];
 
-fn axpy(y: &State, terms: &[(f64, &State)]) -> State {
+fn axpy<const N: usize>(y: &State<N>, terms: &[(f64, &State<N>)]) -> State<N> {
     let mut out = *y;
     for (c, k) in terms {
-        for i in 0..6 {
+        for i in 0..N {
             out[i] += c * k[i];
         }
     }
@@ -439,22 +556,22 @@ fn axpy(y: &State, terms: &[(f64, &State)]) -> State {
 
 /// One accepted step with its continuous extension.
 #[derive(Debug, Clone, Copy)]
-pub struct Step {
+pub struct Step<const N: usize = 6> {
     /// Start of the step.
     pub t: f64,
     /// Length.
     pub h: f64,
-    r: [State; 5],
+    r: [State<N>; 5],
 }
 
-impl Step {
+impl<const N: usize> Step<N> {
     /// The state at `t` in `[self.t, self.t + self.h]`.
-    pub fn at(&self, t: f64) -> State {
+    pub fn at(&self, t: f64) -> State<N> {
         let th = ((t - self.t) / self.h).clamp(0.0, 1.0);
         let th1 = 1.0 - th;
         let r = &self.r;
-        let mut out = [0.0; 6];
-        for i in 0..6 {
+        let mut out = [0.0; N];
+        for i in 0..N {
             out[i] = r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
         }
         out
@@ -481,14 +598,14 @@ pub struct Counts {
 /// Returns the counts and, if the solution blew up before `t_end` (the state
 /// became non-finite, or the step size fell below `1e-10·beat`: the quadratic
 /// balance admits finite-time blow-up away from a stable turn), the time reached.
-pub fn integrate(
-    rate: impl Fn(f64, &State) -> State,
-    y0: State,
+pub fn integrate<const N: usize>(
+    rate: impl Fn(f64, &State<N>) -> State<N>,
+    y0: State<N>,
     t_end: f64,
     beat: f64,
-    (tol, scale): (f64, State),
-    mut step: impl FnMut(&Step),
-    mut boundary: impl FnMut(usize, f64, &State),
+    (tol, scale): (f64, State<N>),
+    mut step: impl FnMut(&Step<N>),
+    mut boundary: impl FnMut(usize, f64, &State<N>),
 ) -> (Counts, Option<f64>) {
     let mut counts = Counts::default();
     let mut t = 0.0;
@@ -519,18 +636,18 @@ pub fn integrate(
         let k7 = rate(t1, &y1);
         counts.evaluations += 6;
         let mut err = 0.0;
-        for i in 0..6 {
+        for i in 0..N {
             let e = hh * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             let sc = tol * (scale[i] + y[i].abs().max(y1[i].abs()));
             err += (e / sc) * (e / sc);
         }
-        let err = (err / 6.0).sqrt();
+        let err = (err / N as f64).sqrt();
         // step-size control with the stabilising (PI) factor of `dopri5`: β = 0.04
         let fac11 = err.powf(0.2 - 0.04 * 0.75);
         let fac = (fac11 / facold.powf(0.04) / 0.9).clamp(0.1, 5.0);
         if err <= 1.0 {
-            let mut r = [[0.0; 6]; 5];
-            for i in 0..6 {
+            let mut r = [[0.0; N]; 5];
+            for i in 0..N {
                 let dy = y1[i] - y[i];
                 let bspl = hh * k1[i] - dy;
                 r[0][i] = y[i];
@@ -577,6 +694,9 @@ pub struct Sample {
     pub v: f64,
     /// Turn rate (rad/s).
     pub omega1: f64,
+    /// Lateral velocity of O′ across the heading (m/s), with sideslip only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub u: Option<f64>,
 }
 
 /// The averaged model's steady turn nearest to the cycle means, and how far.
@@ -613,9 +733,11 @@ pub struct Summary {
     pub beats_averaged: usize,
     /// Heading change over those beats divided by their duration (rad/s).
     pub mean_omega1: f64,
-    /// Distance along the path over those beats divided by their duration (m/s).
+    /// Mean speed along the heading over those beats (m/s): without sideslip the
+    /// distance along the path over their duration.
     pub mean_v: f64,
-    /// `mean_v / mean_omega1` (m), `None` when not turning.
+    /// `mean_v / mean_omega1` (m), `None` when not turning; with sideslip the path's
+    /// mean speed `±hypot(mean_v, mean_u)` (the sign of `mean_v`) over `mean_omega1`.
     #[serde(rename = "R")]
     pub radius: Option<f64>,
     /// `2π / |mean_omega1|` (s).
@@ -631,6 +753,8 @@ pub struct Summary {
     pub last_change: f64,
     /// Drag law.
     pub drag: Drag,
+    /// With sideslip: the lateral drag and what the body's slip did (`None` without).
+    pub sideslip: Option<SlipSummary>,
     /// The averaged model's nearest steady turn (`None` if it has none).
     pub nearest: Option<Nearest>,
     /// The nearest root's stability for this body (its mass and inertia plus the
@@ -640,6 +764,24 @@ pub struct Summary {
     pub counts: Counts,
     /// Tabulated phases of the tail's forcing.
     pub forcing_nodes: usize,
+}
+
+/// What a body that may slip sideways did (over the same beats as the cycle means).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SlipSummary {
+    /// Lateral area `S_lat` (m²).
+    #[serde(rename = "S_lat")]
+    pub area: f64,
+    /// Lateral drag coefficient `C_lat`.
+    #[serde(rename = "C_lat")]
+    pub coefficient: f64,
+    /// Mean lateral velocity `u` of O′ (m/s; positive towards +x′).
+    pub mean_u: f64,
+    /// Peak-to-peak `u` within the last beat (m/s).
+    pub pp_u: f64,
+    /// The mean drift (sideslip) angle `atan2(mean_u, mean_v)` (rad): the angle of
+    /// O′'s mean velocity from the heading.
+    pub drift_angle: f64,
 }
 
 /// The means of one beat.
@@ -672,37 +814,71 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
     let p = |k: &str| values[g.index(k).expect("a common parameter")];
     let f = p("f");
     opts.check(f)?;
-    let beat = 1.0 / f;
     let model = Model::new(g, values, opts.body, opts.drag);
     let ell = p("c").max(1e-3);
-    let scale = [ell, ell, 1.0, ell * f, f, ell];
-    let y0 = [0.0, 0.0, 0.0, opts.initial.0, opts.initial.1, 0.0];
+    let (v0, w0) = opts.initial;
+    match opts.sideslip {
+        None => {
+            let run =
+                run(opts, f, |t, y| model.rate(t, y), [0.0, 0.0, 0.0, v0, w0, 0.0], [ell, ell, 1.0, ell * f, f, ell]);
+            Ok(finish(g, values, opts, &model, model.forcing.nodes, run))
+        }
+        Some(slip) => {
+            let slipping = SlipModel::new(g, values, opts.body, opts.drag, slip);
+            let u0 = slip.initial_u;
+            let run = run(
+                opts,
+                f,
+                |t, y| slipping.rate(t, y),
+                [0.0, 0.0, 0.0, v0, w0, 0.0, u0, 0.0],
+                [ell, ell, 1.0, ell * f, f, ell, ell * f, ell],
+            );
+            Ok(finish(g, values, opts, &model, slipping.forcing.nodes, run))
+        }
+    }
+}
+
+/// What the integration of one run left: samples, beat boundaries, the steps of
+/// the last whole beat (or of the beat reached), counts.
+struct Run<const N: usize> {
+    samples: Vec<(f64, State<N>)>,
+    boundaries: Vec<(f64, State<N>)>,
+    reached: (f64, State<N>),
+    last_beat: Vec<Step<N>>,
+    counts: Counts,
+    blew_up: Option<f64>,
+}
+
+fn run<const N: usize>(
+    opts: &Options,
+    f: f64,
+    rate: impl Fn(f64, &State<N>) -> State<N>,
+    y0: State<N>,
+    scale: State<N>,
+) -> Run<N> {
+    let beat = 1.0 / f;
     let n_samples = (opts.duration / opts.sample * (1.0 + 1e-12)).floor() as usize + 1;
     let mut samples = Vec::with_capacity(n_samples);
-    let mut next_sample = 0usize;
     // the steps of the beat in progress and of the last whole beat
-    let (mut current, mut previous): (Vec<Step>, Vec<Step>) = (Vec::new(), Vec::new());
+    let (mut current, mut previous): (Vec<Step<N>>, Vec<Step<N>>) = (Vec::new(), Vec::new());
     let mut next_boundary = 1usize;
-    let mut boundaries: Vec<(f64, State)> = vec![(0.0, y0)];
+    let mut boundaries: Vec<(f64, State<N>)> = vec![(0.0, y0)];
     let mut reached = (0.0, y0);
-    let sample_of = |t: f64, y: &State| Sample { t, x: y[0], z: y[1], heading: y[2], v: y[3], omega1: y[4] };
-    samples.push(sample_of(0.0, &y0));
-    next_sample += 1;
+    samples.push((0.0, y0));
     let (counts, blew_up) = integrate(
-        |t, y| model.rate(t, y),
+        rate,
         y0,
         opts.duration,
         beat,
         (opts.tolerance, scale),
         |st| {
             let end = st.t + st.h;
-            while next_sample < n_samples {
-                let ts = next_sample as f64 * opts.sample;
+            while samples.len() < n_samples {
+                let ts = samples.len() as f64 * opts.sample;
                 if ts > end * (1.0 + 1e-14) {
                     break;
                 }
-                samples.push(sample_of(ts, &st.at(ts)));
-                next_sample += 1;
+                samples.push((ts, st.at(ts)));
             }
             current.push(*st);
             reached = (end, st.at(end));
@@ -720,22 +896,42 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
         while samples.len() < n_samples {
             let ts = (samples.len() as f64 * opts.sample).min(opts.duration);
             let y = current.last().or(previous.last()).map_or(y0, |s| s.at(ts));
-            samples.push(sample_of(ts, &y));
+            samples.push((ts, y));
         }
     }
+    let last_beat = if boundaries.len() == 1 { current } else { previous };
+    Run { samples, boundaries, reached, last_beat, counts, blew_up }
+}
 
+/// The summary of a run (`N = 6` without sideslip, `8` with it).
+fn finish<const N: usize>(
+    g: &GaitSpec,
+    values: &[f64],
+    opts: &Options,
+    model: &Model,
+    forcing_nodes: usize,
+    run: Run<N>,
+) -> Simulation {
+    let f = values[g.index("f").expect("a common parameter")];
+    let ell = values[g.index("c").expect("a common parameter")].max(1e-3);
+    let slip = N == 8;
+    let Run { samples, boundaries, reached, last_beat, counts, blew_up } = run;
     let w = boundaries.len() - 1;
     let k = BEATS_AVERAGED.min(w);
-    let span =
-        |(ti, yi): (f64, State), (tj, yj): (f64, State)| ((yj[2] - yi[2]) / (tj - ti), (yj[5] - yi[5]) / (tj - ti));
+    // means of (ω1, v, u) between two states
+    let span = |(ti, yi): (f64, State<N>), (tj, yj): (f64, State<N>)| {
+        let dt = tj - ti;
+        ((yj[2] - yi[2]) / dt, (yj[5] - yi[5]) / dt, if slip { (yj[7] - yi[7]) / dt } else { 0.0 })
+    };
     // over the last whole beats; a run that blew up within its first beat: up to there
-    let (mean_omega1, mean_v) =
+    let (mean_omega1, mean_v, mean_u) =
         if w == 0 { span(boundaries[0], reached) } else { span(boundaries[w - k], boundaries[w]) };
     let (settled, last_change) = if w >= 2 && blew_up.is_none() {
-        let (w1a, va) = span(boundaries[w - 2], boundaries[w - 1]);
-        let (w1b, vb) = span(boundaries[w - 1], boundaries[w]);
+        let (w1a, va, ua) = span(boundaries[w - 2], boundaries[w - 1]);
+        let (w1b, vb, ub) = span(boundaries[w - 1], boundaries[w]);
         let change_w = (w1b - w1a).abs() / (w1b.abs() + 1e-9 * TAU * f);
-        let change_v = (vb - va).abs() / (vb.abs() + 1e-9 * ell * f);
+        let speed = vb.hypot(ub);
+        let change_v = (vb - va).abs().max((ub - ua).abs()) / (speed + 1e-9 * ell * f);
         let change = change_w.max(change_v);
         (change < 1e-6, change)
     } else {
@@ -743,9 +939,9 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
     };
     // peak-to-peak within the last whole beat (or what was reached), from the
     // continuous extension at 256 points
-    let (last_beat, t_lo, t_hi) =
-        if w == 0 { (&current, 0.0, reached.0) } else { (&previous, boundaries[w - 1].0, boundaries[w].0) };
-    let (mut vmin, mut vmax, mut wmin, mut wmax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (t_lo, t_hi) = if w == 0 { (0.0, reached.0) } else { (boundaries[w - 1].0, boundaries[w].0) };
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
     let mut i = 0;
     for j in 0..=256 {
         let t = t_lo + (t_hi - t_lo) * j as f64 / 256.0;
@@ -754,14 +950,29 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
         }
         if let Some(st) = last_beat.get(i) {
             let y = st.at(t);
-            vmin = vmin.min(y[3]);
-            vmax = vmax.max(y[3]);
-            wmin = wmin.min(y[4]);
-            wmax = wmax.max(y[4]);
+            for (q, idx) in [3, 4, if slip { 6 } else { 3 }].into_iter().enumerate() {
+                lo[q] = lo[q].min(y[idx]);
+                hi[q] = hi[q].max(y[idx]);
+            }
         }
     }
-    let turning = mean_omega1 != 0.0 && (mean_v / mean_omega1).abs() <= crate::turns::STRAIGHT_RADIUS;
-    let nearest = nearest_root(g, values, mean_omega1, mean_v);
+    // the path's radius: its speed over the turn rate, on the side of the turn
+    let path_speed = if slip { mean_v.signum() * mean_v.hypot(mean_u) } else { mean_v };
+    let turning = mean_omega1 != 0.0 && (path_speed / mean_omega1).abs() <= crate::turns::STRAIGHT_RADIUS;
+    let radius = turning.then(|| path_speed / mean_omega1);
+    let nearest = nearest_root(g, values, mean_omega1, mean_v).map(|mut n| {
+        if slip {
+            n.rel_radius = n.root.radius.zip(radius).map(|(r, s)| (s - r) / r);
+        }
+        n
+    });
+    let sideslip = opts.sideslip.filter(|_| slip).map(|s| SlipSummary {
+        area: s.area,
+        coefficient: s.coefficient,
+        mean_u,
+        pp_u: hi[2] - lo[2],
+        drift_angle: mean_u.atan2(mean_v),
+    });
     let summary = Summary {
         duration: blew_up.unwrap_or(opts.duration),
         blew_up: blew_up.is_some(),
@@ -769,25 +980,30 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
         beats_averaged: k,
         mean_omega1,
         mean_v,
-        radius: turning.then(|| mean_v / mean_omega1),
+        radius,
         period: turning.then(|| TAU / mean_omega1.abs()),
-        pp_omega1: wmax - wmin,
-        pp_v: vmax - vmin,
+        pp_omega1: hi[1] - lo[1],
+        pp_v: hi[0] - lo[0],
         settled,
         last_change,
         drag: opts.drag,
+        sideslip,
         body_stability: nearest.as_ref().map(|n| model.body_class(n.root.v, n.root.omega1, true)),
         nearest,
         counts,
-        forcing_nodes: model.forcing.nodes,
+        forcing_nodes,
     };
     let beats = (1..boundaries.len())
         .map(|i| {
-            let (w1, v) = span(boundaries[i - 1], boundaries[i]);
+            let (w1, v, _) = span(boundaries[i - 1], boundaries[i]);
             BeatMean { t: boundaries[i].0, omega1: w1, v }
         })
         .collect();
-    Ok(Simulation { samples, beats, summary })
+    let samples = samples
+        .into_iter()
+        .map(|(t, y)| Sample { t, x: y[0], z: y[1], heading: y[2], v: y[3], omega1: y[4], u: slip.then(|| y[6]) })
+        .collect();
+    Simulation { samples, beats, summary }
 }
 
 /// The steady turn of the averaged model nearest to `(ω1, v)` (each coordinate

@@ -43,6 +43,7 @@ fn run_csv() -> String {
         sample: 0.1,
         drag: Drag::Abs,
         tolerance: DEFAULT_TOLERANCE,
+        sideslip: None,
     };
     let sim = simulate(g, &v, &opts).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(2026);

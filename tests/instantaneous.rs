@@ -205,8 +205,7 @@ fn the_added_mass_and_sideslip_terms_match_a_free_body_in_the_inertial_frame() {
             }
             let c = (g.instantaneous_with)(&v, &at_phase(s).as_rule(), &rule.as_rule());
             let [u, sp, w1, udot, vdot, w1dot] = state;
-            let monomials =
-                [1.0, w1, w1 * w1, sp, w1 * sp, sp * sp, vdot, w1dot, u, w1 * u, sp * u, u * u, udot];
+            let monomials = [1.0, w1, w1 * w1, sp, w1 * sp, sp * sp, vdot, w1dot, u, w1 * u, sp * u, u * u, udot];
             let want = reference::free_body_slipping(&tail, &body, &cfg, t, state);
             if case % 4 == 0 {
                 let plain = reference::free_body(&tail, &body, &cfg, t, [sp, w1, vdot, w1dot]);

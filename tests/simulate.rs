@@ -4,7 +4,7 @@
 mod support;
 
 use fishturn::gait;
-use fishturn::simulate::{self, Body, Drag, Forcing, Options};
+use fishturn::simulate::{self, Body, Drag, Forcing, Options, Sideslip};
 use fishturn::turns::{gait_turns, Stability, Turn};
 use support::random::Stream;
 use support::reference::{self, Config, Tail};
@@ -21,7 +21,11 @@ fn the_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
             let forcing = Forcing::new(g, &v);
             let tail = g.tail_rule(&v);
             let direct = |s: f64| {
-                simulate::without_sideslip(&(g.instantaneous_with)(&v, &simulate::at_phase(s).as_rule(), &tail.as_rule()))
+                simulate::without_sideslip(&(g.instantaneous_with)(
+                    &v,
+                    &simulate::at_phase(s).as_rule(),
+                    &tail.as_rule(),
+                ))
             };
             // the scale of each equation's coefficients over the beat
             let mut scale = [0.0f64; 2];
@@ -118,19 +122,77 @@ fn reference_accelerations(tail: &Tail, body: &reference::Body, fish: Body, t: f
     [(r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det]
 }
 
-/// Classical Runge–Kutta with `n` fixed steps per beat over `beats` beats,
-/// returning `(v, ω1)` at every quarter beat.
-fn rk4(acc: &dyn Fn(f64, f64, f64) -> [f64; 2], y0: [f64; 2], beat: f64, beats: usize, n: usize) -> Vec<[f64; 2]> {
+/// `(u̇, v̇, ω̇1)` of a free body that slips sideways, by the reference alone: its
+/// inertial-frame force, moment and lateral force (`reference::free_body_slipping`,
+/// linear in the accelerations: read off at four of them), Newton's law for the
+/// centre O′ in the inertial frame (heading 0 at `t`: `M·Ẍ0 = F − D` with
+/// `Ẍ0 = (u̇ − ω1 v, v̇ + ω1 u)`), Euler's for the yaw, the 3 × 3 system solved by
+/// Gaussian elimination with partial pivoting.
+fn reference_accelerations_slipping(
+    tail: &Tail,
+    body: &reference::Body,
+    fish: Body,
+    lateral: (f64, f64),
+    t: f64,
+    [u, v, w1]: [f64; 3],
+) -> [f64; 3] {
+    let cfg = Config { nt: 1, na: 12, ninner: 12, w1: 0.37 };
+    let f = |acc: [f64; 3]| reference::free_body_slipping(tail, body, &cfg, t, [u, v, w1, acc[0], acc[1], acc[2]]);
+    let base = f([0.0; 3]);
+    let unit = [f([1.0, 0.0, 0.0]), f([0.0, 1.0, 0.0]), f([0.0, 0.0, 1.0])];
+    let hm = 0.5 * std::f64::consts::PI * body.rho * body.b * body.b / 4.0;
+    // rows: lateral (x), along the heading (z), yaw; the reference returns [F_z, τ, F_x]
+    let row_of = [2usize, 0, 1];
+    let inertia = [fish.mass, fish.mass, fish.inertia];
+    let mut a = [[0.0; 4]; 3];
+    for (i, &r) in row_of.iter().enumerate() {
+        for j in 0..3 {
+            a[i][j] = if i == j { inertia[i] } else { 0.0 } - hm * (unit[j][r] - base[r]);
+        }
+    }
+    let drag = 0.5 * body.cd * body.rho * body.s * v * v.abs();
+    let side = 0.5 * body.rho * lateral.0 * lateral.1 * u * u.abs();
+    a[0][3] = hm * base[2] - side + fish.mass * w1 * v;
+    a[1][3] = hm * base[0] - drag - fish.mass * w1 * u;
+    a[2][3] = hm * base[1] - body.gamma * w1;
+    for col in 0..3 {
+        let p = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap();
+        a.swap(col, p);
+        let pivot = a[col];
+        for row in a.iter_mut().skip(col + 1) {
+            let m = row[col] / pivot[col];
+            for (x, p) in row.iter_mut().zip(pivot).skip(col) {
+                *x -= m * p;
+            }
+        }
+    }
+    let mut x = [0.0; 3];
+    for i in (0..3).rev() {
+        x[i] = (a[i][3] - (i + 1..3).map(|j| a[i][j] * x[j]).sum::<f64>()) / a[i][i];
+    }
+    x
+}
+
+/// Classical Runge–Kutta with `n` fixed steps per beat over `beats` beats of
+/// `y' = acc(t, y)`, returning `y` at every quarter beat.
+fn rk4<const N: usize>(
+    acc: &dyn Fn(f64, [f64; N]) -> [f64; N],
+    y0: [f64; N],
+    beat: f64,
+    beats: usize,
+    n: usize,
+) -> Vec<[f64; N]> {
     let h = beat / n as f64;
+    let step = |y: [f64; N], k: [f64; N], c: f64| std::array::from_fn(|j| y[j] + c * k[j]);
     let mut y = y0;
     let mut out = vec![y];
     for i in 0..beats * n {
         let t = i as f64 * h;
-        let k1 = acc(t, y[0], y[1]);
-        let k2 = acc(t + h / 2.0, y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]);
-        let k3 = acc(t + h / 2.0, y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]);
-        let k4 = acc(t + h, y[0] + h * k3[0], y[1] + h * k3[1]);
-        for j in 0..2 {
+        let k1 = acc(t, y);
+        let k2 = acc(t + h / 2.0, step(y, k1, h / 2.0));
+        let k3 = acc(t + h / 2.0, step(y, k2, h / 2.0));
+        let k4 = acc(t + h, step(y, k3, h));
+        for j in 0..N {
             y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
         }
         if (i + 1) % (n / 4) == 0 {
@@ -164,9 +226,10 @@ fn simulate_agrees_with_an_independent_time_domain_path() {
         sample: beat / 4.0,
         drag: Drag::Abs,
         tolerance: 1e-12,
+        sideslip: None,
     };
     let sim = simulate::simulate(g, &v, &opts).unwrap();
-    let acc = |t: f64, sv: f64, w1: f64| reference_accelerations(&tail, &body, fish, t, sv, w1);
+    let acc = |t: f64, [sv, w1]: [f64; 2]| reference_accelerations(&tail, &body, fish, t, sv, w1);
     let coarse = rk4(&acc, [root.v, root.omega1], beat, 3, 800);
     let fine = rk4(&acc, [root.v, root.omega1], beat, 3, 1600);
     assert_eq!(fine.len(), sim.samples.len());
@@ -184,6 +247,104 @@ fn simulate_agrees_with_an_independent_time_domain_path() {
         worst[0], worst[1], worst[2]
     );
     assert!(worst[0] <= 1e-8 && worst[1] <= 1e-8, "simulate vs the independent path: {worst:?}");
+}
+
+/// The same independent path for a body that slips sideways (`--sideslip`): the
+/// reference's free body with lateral velocity and acceleration, its own 3 × 3
+/// solve, RK4 with Richardson extrapolation, against `simulate` with sideslip along
+/// 3 beats from the forward turn (where the body starts to slip): u, v and ω1
+/// agree to 1e-8 relative to their largest values.
+#[test]
+fn simulate_with_sideslip_agrees_with_an_independent_time_domain_path() {
+    let g = gait::find("rigid").unwrap();
+    let v = g.preset("tan2010-sim").unwrap();
+    let p = |k: &str| v[g.index(k).unwrap()];
+    let body =
+        reference::Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") };
+    let tail = Tail::Rigid { l: p("L"), theta_b: p("theta_b"), theta_0: p("theta_0") };
+    let fish = Body { mass: 0.3, inertia: 1e-3 };
+    let lateral = (0.01, 1.0);
+    let root = simulate::nearest_root(g, &v, -0.11, 0.077).unwrap().root;
+    let beat = 1.0 / body.f;
+    let u0 = -0.004;
+    let opts = Options {
+        body: fish,
+        initial: (root.v, root.omega1),
+        duration: 3.0 * beat,
+        sample: beat / 4.0,
+        drag: Drag::Abs,
+        tolerance: 1e-12,
+        sideslip: Some(Sideslip { area: lateral.0, coefficient: lateral.1, initial_u: u0 }),
+    };
+    let sim = simulate::simulate(g, &v, &opts).unwrap();
+    let acc = |t: f64, y: [f64; 3]| reference_accelerations_slipping(&tail, &body, fish, lateral, t, y);
+    let y0 = [u0, root.v, root.omega1];
+    let coarse = rk4(&acc, y0, beat, 3, 800);
+    let fine = rk4(&acc, y0, beat, 3, 1600);
+    assert_eq!(fine.len(), sim.samples.len());
+    let got = |s: &simulate::Sample| [s.u.expect("a sideslip run reports u"), s.v, s.omega1];
+    let mut max = [0.0f64; 3];
+    for s in &sim.samples {
+        for (m, x) in max.iter_mut().zip(got(s)) {
+            *m = m.max(x.abs());
+        }
+    }
+    let mut worst = [0.0f64; 3];
+    for ((c, f), s) in coarse.iter().zip(&fine).zip(&sim.samples) {
+        for j in 0..3 {
+            let extrapolated = f[j] + (f[j] - c[j]) / 15.0;
+            worst[j] = worst[j].max((got(s)[j] - extrapolated).abs() / max[j]);
+        }
+    }
+    println!("u: {:.1e}, v: {:.1e}, omega1: {:.1e}", worst[0], worst[1], worst[2]);
+    // the body does slip: u changes along the run by more than its start
+    let du = sim.samples.iter().fold(0.0f64, |a, s| a.max((s.u.unwrap() - u0).abs()));
+    assert!(du > 0.1 * u0.abs(), "u hardly moved ({du:.1e}): the check would not see the lateral equation");
+    assert!(worst.iter().all(|&e| e <= 1e-8), "simulate with sideslip vs the independent path: {worst:?}");
+}
+
+/// What the no-sideslip assumption costs, and that it is the limit: as the lateral
+/// drag grows (C_lat ×10, ×100) the settled cycle means approach those without
+/// sideslip, the gap shrinking like C_lat^(−1/2) (the mean lateral velocity that
+/// balances the centripetal force against a drag quadratic in u), and a body with
+/// an ordinary lateral drag turns much more slowly than the averaged model says.
+#[test]
+fn sideslip_costs_turn_rate_and_vanishes_as_the_lateral_drag_grows() {
+    let g = gait::find("rigid").unwrap();
+    let v = g.preset("tan2010-sim").unwrap();
+    let root = stable_forward(g, &v);
+    let run = |lateral: Option<f64>| {
+        let opts = Options {
+            body: Body { mass: 0.3, inertia: 1e-3 },
+            initial: (root.v, root.omega1),
+            duration: 600.0,
+            sample: 1.0,
+            drag: Drag::Square,
+            tolerance: simulate::DEFAULT_TOLERANCE,
+            sideslip: lateral.map(|c| Sideslip { area: 0.01, coefficient: c, initial_u: 0.0 }),
+        };
+        let s = simulate::simulate(g, &v, &opts).unwrap().summary;
+        assert!(s.settled, "C_lat {lateral:?}: not settled ({:.1e})", s.last_change);
+        s
+    };
+    let plain = run(None);
+    assert!(plain.sideslip.is_none());
+    let mut gaps = Vec::new();
+    for c in [1.0, 1e3, 1e4, 1e5] {
+        let s = run(Some(c));
+        let slip = s.sideslip.unwrap();
+        // the body slips outward of the turn (towards −x′ for a turn to the right, ω1 < 0)
+        assert!(slip.mean_u * s.mean_omega1 > 0.0, "C_lat {c}: mean u {} on the wrong side", slip.mean_u);
+        let gap = ((s.mean_omega1 - plain.mean_omega1) / plain.mean_omega1).abs();
+        println!("C_lat {c:e}: omega1 {:.6e} (gap {gap:.3e}), mean u {:.3e}", s.mean_omega1, slip.mean_u);
+        gaps.push((c, gap));
+    }
+    assert!(gaps[0].1 > 0.3, "an ordinary lateral drag should cost a large part of the turn rate: {:?}", gaps[0]);
+    for w in gaps[1..].windows(2) {
+        let slope = (w[1].1 / w[0].1).ln() / (w[1].0 / w[0].0).ln();
+        assert!((-0.6..=-0.4).contains(&slope), "gap slope {slope:.3} between C_lat {} and {}", w[0].0, w[1].0);
+    }
+    assert!(gaps[3].1 < 0.01, "at C_lat 1e5 the sideslip runs should be within 1 % of the plain one: {:?}", gaps[3]);
 }
 
 /// The stable forward root of a gait point (the one a fish settles into).
@@ -212,6 +373,7 @@ fn the_cycle_means_approach_the_averaged_root_as_the_body_grows() {
             sample: 100.0 / f,
             drag: Drag::Square,
             tolerance: simulate::DEFAULT_TOLERANCE,
+            sideslip: None,
         };
         let s = simulate::simulate(g, &v, &opts).unwrap().summary;
         assert!(s.settled && !s.blew_up, "x{k}: not settled ({:e})", s.last_change);
@@ -259,6 +421,7 @@ fn distance_after_start_near(g: &gait::GaitSpec, v: &[f64], body: Body, root: &T
         sample: 1e3,
         drag: Drag::Square,
         tolerance: 1e-9,
+        sideslip: None,
     };
     let s = simulate::simulate(g, v, &opts).unwrap().summary;
     if s.blew_up {
@@ -344,6 +507,7 @@ fn a_run_that_blows_up_stops_and_says_so() {
         sample: 0.01,
         drag: Drag::Square,
         tolerance: simulate::DEFAULT_TOLERANCE,
+        sideslip: None,
     };
     let sim = simulate::simulate(g, &v, &opts).unwrap();
     assert!(sim.summary.blew_up && sim.summary.duration < 10.0, "{:?}", sim.summary);

@@ -948,7 +948,9 @@ fn by_instant_monomial(e: &Atom) -> Vec<Atom> {
                 j += p;
             } else if let Some(p) = symbols::power_of(f, SLIP) {
                 k += p;
-            } else if let Some(r) = [SPEED_RATE, TURN_RATE, SLIP_RATE].iter().position(|n| symbols::power_of(f, n) == Some(1)) {
+            } else if let Some(r) =
+                [SPEED_RATE, TURN_RATE, SLIP_RATE].iter().position(|n| symbols::power_of(f, n) == Some(1))
+            {
                 assert!(rate.is_none(), "internal: the accelerations appear linearly");
                 rate = Some(r);
             } else {
@@ -969,7 +971,9 @@ fn by_instant_monomial(e: &Atom) -> Vec<Atom> {
             (None, 0, 1, 1) => 10,
             (None, 0, 0, 2) => 11,
             (Some(2), 0, 0, 0) => 12,
-            _ => unreachable!("the instantaneous force is quadratic in (w1, v, u), the accelerations alone, by construction"),
+            _ => unreachable!(
+                "the instantaneous force is quadratic in (w1, v, u), the accelerations alone, by construction"
+            ),
         };
         out[idx] = &out[idx] + rest;
     }

@@ -290,6 +290,7 @@ fn simulate<'py>(
         sample: sample.unwrap_or(0.125 / f),
         drag,
         tolerance: tolerance.unwrap_or(fishturn::simulate::DEFAULT_TOLERANCE),
+        sideslip: None,
     };
     opts.check(f).map_err(err)?;
     let sim = py.detach(|| fishturn::simulate::simulate(g, &values, &opts)).map_err(err)?;

@@ -327,6 +327,7 @@ fn averaging_study(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
                 sample: 600.0 / f,
                 drag: Drag::Abs,
                 tolerance: fishturn::simulate::DEFAULT_TOLERANCE,
+                sideslip: None,
             };
             let sim = simulate(g, &v, &opts).map_err(|e| anyhow::anyhow!(e))?;
             Ok((theta, root, sim.summary))

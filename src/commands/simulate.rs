@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
-use fishturn::simulate::{self, Body, Drag, Options, Simulation, DEFAULT_TOLERANCE};
+use fishturn::simulate::{self, Body, Drag, Options, Sideslip, Simulation, DEFAULT_TOLERANCE};
 
 use super::{gait_point, output, usage, PointArgs};
 
@@ -31,10 +31,16 @@ pub struct SimulateArgs {
     /// Yaw moment of inertia J about O′ in kg·m² (positive).
     #[arg(long, value_name = "KGM2", allow_hyphen_values = true)]
     pub inertia: f64,
-    /// Initial state: `v=V,omega1=W` (m/s, rad/s; a key left out is 0), or `root=N` to start on
-    /// the N-th steady turn of the averaged model, counting from 0 in the order `roots` lists them.
+    /// Initial state: `v=V,omega1=W` (m/s, rad/s; a key left out is 0; with --sideslip also
+    /// `u=U`, the lateral velocity), or `root=N` to start on the N-th steady turn of the averaged
+    /// model, counting from 0 in the order `roots` lists them.
     #[arg(long, value_name = "STATE", default_value = "v=0,omega1=0")]
     pub initial: String,
+    /// Let the body slip sideways against the lateral drag ½·ρ·S_lat·C_lat·u·|u| (S_lat in m²,
+    /// both positive): the rigid-body equations in the body frame instead of motion along the
+    /// heading, to show what the averaged model's no-sideslip assumption costs.
+    #[arg(long, value_name = "S_lat=A,C_lat=C")]
+    pub sideslip: Option<String>,
     /// Simulated time in seconds [default: 400 tail beats].
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub duration: Option<f64>,
@@ -48,7 +54,8 @@ pub struct SimulateArgs {
     /// within ~5e-9 relative of those at a tolerance 100 times tighter (measured on the presets).
     #[arg(long, value_name = "RTOL", default_value_t = DEFAULT_TOLERANCE, allow_hyphen_values = true)]
     pub tolerance: f64,
-    /// Write the trajectory (t,x,z,heading,v,omega1) to FILE.csv or FILE.jsonl (atomically).
+    /// Write the trajectory (t,x,z,heading,v,omega1; with --sideslip also u) to FILE.csv or
+    /// FILE.jsonl (atomically).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Draw the path with the averaged circle, and v(t), omega1(t), to FILE.svg or FILE.png.
@@ -61,32 +68,64 @@ pub struct SimulateArgs {
 
 /// Where the run starts.
 enum Initial {
-    State(f64, f64),
+    /// `(v, ω1, u)`
+    State(f64, f64, f64),
     Root(usize),
 }
 
-fn parse_initial(text: &str) -> anyhow::Result<Initial> {
-    let bad = |why: String| usage(format!("--initial {text}: {why}"));
-    if let Some(n) = text.trim().strip_prefix("root=") {
-        let n: usize = n.trim().parse().map_err(|_| bad(format!("`{n}` is not a root number (0, 1, ...)")))?;
-        return Ok(Initial::Root(n));
-    }
-    let (mut v, mut w1) = (0.0, 0.0);
+/// `KEY=VALUE,...` pairs of finite numbers, each key one of `keys`.
+fn parse_pairs(flag: &str, text: &str, keys: &[&str]) -> anyhow::Result<Vec<(usize, f64)>> {
+    let bad = |why: String| usage(format!("{flag} {text}: {why}"));
+    let mut out = Vec::new();
     for part in text.split(',') {
         let Some((key, value)) = part.split_once('=') else {
-            return Err(bad(format!("expected KEY=VALUE pairs (v=..., omega1=...) or root=N, got `{part}`")));
+            return Err(bad(format!("expected KEY=VALUE pairs ({}), got `{part}`", keys.join(", "))));
         };
         let x: f64 = value.trim().parse().map_err(|_| bad(format!("`{}` is not a number", value.trim())))?;
         if !x.is_finite() {
             return Err(bad(format!("`{}` is not finite", value.trim())));
         }
-        match key.trim() {
-            "v" => v = x,
-            "omega1" => w1 = x,
-            other => return Err(bad(format!("unknown key `{other}` (expected v, omega1 or root)"))),
+        let Some(k) = keys.iter().position(|k| *k == key.trim()) else {
+            return Err(bad(format!("unknown key `{}` (expected {})", key.trim(), keys.join(", "))));
+        };
+        if out.iter().any(|(j, _)| *j == k) {
+            return Err(bad(format!("`{}` is given twice", key.trim())));
         }
+        out.push((k, x));
     }
-    Ok(Initial::State(v, w1))
+    Ok(out)
+}
+
+fn parse_sideslip(text: &str) -> anyhow::Result<(f64, f64)> {
+    let pairs = parse_pairs("--sideslip", text, &["S_lat", "C_lat"])?;
+    let get = |k: usize, name: &str| {
+        let x = pairs.iter().find(|(j, _)| *j == k).map(|(_, x)| *x);
+        match x {
+            Some(x) if x > 0.0 => Ok(x),
+            Some(x) => Err(usage(format!("--sideslip {text}: {name} must be positive, got {x}"))),
+            None => Err(usage(format!("--sideslip {text}: {name} is missing (expected S_lat=A,C_lat=C)"))),
+        }
+    };
+    Ok((get(0, "S_lat")?, get(1, "C_lat")?))
+}
+
+fn parse_initial(text: &str, sideslip: bool) -> anyhow::Result<Initial> {
+    let bad = |why: String| usage(format!("--initial {text}: {why}"));
+    if let Some(n) = text.trim().strip_prefix("root=") {
+        let n: usize = n.trim().parse().map_err(|_| bad(format!("`{n}` is not a root number (0, 1, ...)")))?;
+        return Ok(Initial::Root(n));
+    }
+    if !text.contains('=') {
+        return Err(bad("expected KEY=VALUE pairs (v, omega1; u with --sideslip) or root=N".into()));
+    }
+    let mut state = [0.0; 3];
+    for (k, x) in parse_pairs("--initial", text, &["v", "omega1", "u"])? {
+        if k == 2 && !sideslip {
+            return Err(bad("the lateral velocity `u` needs --sideslip".into()));
+        }
+        state[k] = x;
+    }
+    Ok(Initial::State(state[0], state[1], state[2]))
 }
 
 /// Run `simulate`.
@@ -113,8 +152,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.plot {
         output::check_figure_path("--plot", p)?;
     }
-    let initial = match parse_initial(&args.initial)? {
-        Initial::State(v, w1) => (v, w1),
+    let lateral = args.sideslip.as_deref().map(parse_sideslip).transpose()?;
+    let (initial, u0) = match parse_initial(&args.initial, lateral.is_some())? {
+        Initial::State(v, w1, u) => ((v, w1), u),
         Initial::Root(n) => {
             let report =
                 fishturn::turns::gait_turns(g, &values).map_err(|e| usage(format!("--initial root={n}: {e}")))?;
@@ -129,7 +169,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
                     }
                 )));
             };
-            (r.v, r.omega1)
+            ((r.v, r.omega1), 0.0)
         }
     };
     let opts = Options {
@@ -142,6 +182,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             DragArg::Square => Drag::Square,
         },
         tolerance: args.tolerance,
+        sideslip: lateral.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0 }),
     };
     opts.check(f).map_err(|e| usage(e.to_string()))?;
     // open the output before the work, so that an unwritable place fails first
@@ -182,7 +223,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             "gait": g.name,
             "mass": args.mass,
             "inertia": args.inertia,
-            "initial": { "v": initial.0, "omega1": initial.1 },
+            "initial": if lateral.is_some() {
+                serde_json::json!({ "v": initial.0, "omega1": initial.1, "u": u0 })
+            } else {
+                serde_json::json!({ "v": initial.0, "omega1": initial.1 })
+            },
             "tolerance": args.tolerance,
             "summary": sim.summary,
         });
@@ -195,8 +240,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
 
 fn write_trajectory(sink: &mut output::Sink, sim: &Simulation, jsonl: bool) -> anyhow::Result<()> {
     let mut line = String::new();
+    let slip = sim.summary.sideslip.is_some();
     if !jsonl {
-        writeln!(sink, "t,x,z,heading,v,omega1")?;
+        writeln!(sink, "t,x,z,heading,v,omega1{}", if slip { ",u" } else { "" })?;
     }
     for s in &sim.samples {
         line.clear();
@@ -204,6 +250,9 @@ fn write_trajectory(sink: &mut output::Sink, sim: &Simulation, jsonl: bool) -> a
             line = serde_json::to_string(s)?;
         } else {
             let _ = write!(line, "{:e},{:e},{:e},{:e},{:e},{:e}", s.t, s.x, s.z, s.heading, s.v, s.omega1);
+            if let Some(u) = s.u {
+                let _ = write!(line, ",{u:e}");
+            }
         }
         writeln!(sink, "{line}")?;
     }
@@ -268,6 +317,18 @@ fn summary_table(gait: &str, args: &SimulateArgs, initial: (f64, f64), sim: &Sim
         s.pp_omega1,
         s.pp_v
     );
+    if let Some(slip) = &s.sideslip {
+        let _ = writeln!(
+            t,
+            "sideslip (S_lat = {} m², C_lat = {}): mean u {:+.6e} m/s, peak-to-peak {:.4e} m/s, drift angle {:+.4} deg \
+             (R from the path's speed; the averaged model has no sideslip)",
+            slip.area,
+            slip.coefficient,
+            slip.mean_u,
+            slip.pp_u,
+            slip.drift_angle.to_degrees()
+        );
+    }
     if let (Some(n), Some(b)) = (near, s.body_stability) {
         let _ = writeln!(
             t,
