@@ -239,6 +239,94 @@ fn simulate_refuses_bad_input_before_any_work() {
 }
 
 #[test]
+fn simulate_with_sideslip_reports_the_slip_and_writes_u() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let jsonl = dir.path().join("run.jsonl");
+    let args = |out: &str| {
+        vec![
+            "simulate".to_string(),
+            "--mass".into(),
+            "0.3".into(),
+            "--inertia".into(),
+            "1e-3".into(),
+            "--initial".into(),
+            "v=0.07,omega1=-0.1,u=-0.01".into(),
+            "--sideslip".into(),
+            "S_lat=0.01,C_lat=1".into(),
+            "--duration".into(),
+            "10".into(),
+            "--out".into(),
+            out.into(),
+            "--json".into(),
+        ]
+    };
+    let text = run_ok(&args(csv.to_str().unwrap()).iter().map(String::as_str).collect::<Vec<_>>());
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["initial"]["u"], -0.01);
+    let slip = &v["summary"]["sideslip"];
+    assert_eq!(slip["S_lat"], 0.01);
+    assert_eq!(slip["C_lat"], 1.0);
+    for key in ["mean_u", "pp_u", "drift_angle"] {
+        assert!(slip[key].is_f64(), "missing {key} in {slip}");
+    }
+    // a turn to the right (omega1 < 0): the body slips outward, to −x′
+    assert!(slip["mean_u"].as_f64().unwrap() < 0.0, "{slip}");
+    let traj = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = traj.lines();
+    assert_eq!(lines.next(), Some("t,x,z,heading,v,omega1,u"));
+    let first: Vec<f64> = lines.next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(first, [0.0, 0.0, 0.0, 0.0, 0.07, -0.1, -0.01]);
+    run_ok(&args(jsonl.to_str().unwrap()).iter().map(String::as_str).collect::<Vec<_>>());
+    let line: serde_json::Value =
+        serde_json::from_str(std::fs::read_to_string(&jsonl).unwrap().lines().next().unwrap()).unwrap();
+    assert_eq!(line["u"], -0.01);
+    // without sideslip: no slip in the summary, no u column
+    let plain = run_ok(&["simulate", "--mass", "0.3", "--inertia", "1e-3", "--duration", "5", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&plain).unwrap();
+    assert!(v["summary"]["sideslip"].is_null() && v["initial"].get("u").is_none(), "{v}");
+    let table = run_ok(&[
+        "simulate",
+        "--mass",
+        "0.3",
+        "--inertia",
+        "1e-3",
+        "--duration",
+        "5",
+        "--sideslip",
+        "C_lat=2,S_lat=0.02",
+    ]);
+    assert!(table.contains("sideslip (S_lat = 0.02 m², C_lat = 2)") && table.contains("drift angle"), "{table}");
+}
+
+#[test]
+fn simulate_refuses_bad_sideslip_input_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.csv");
+    let o = out.to_str().unwrap();
+    let err = |extra: &[&str]| {
+        let mut a = vec!["simulate", "--mass", "0.3", "--inertia", "1e-3", "--out", o];
+        a.extend_from_slice(extra);
+        run_err(&a)
+    };
+    let e = err(&["--sideslip", "S_lat=0.01"]);
+    assert!(e.contains("--sideslip") && e.contains("C_lat is missing"), "{e}");
+    let e = err(&["--sideslip", "S_lat=0.01,C_lat=0"]);
+    assert!(e.contains("--sideslip") && e.contains("C_lat must be positive"), "{e}");
+    let e = err(&["--sideslip", "S_lat=-1,C_lat=1"]);
+    assert!(e.contains("S_lat must be positive"), "{e}");
+    let e = err(&["--sideslip", "S_lat=0.01,C_lat=1,C_d=3"]);
+    assert!(e.contains("unknown key `C_d`") && e.contains("S_lat, C_lat"), "{e}");
+    let e = err(&["--sideslip", "S_lat=0.01,C_lat=nan"]);
+    assert!(e.contains("not finite"), "{e}");
+    let e = err(&["--sideslip", "S_lat=0.01,S_lat=0.02,C_lat=1"]);
+    assert!(e.contains("twice"), "{e}");
+    let e = err(&["--initial", "v=0.1,u=0.01"]);
+    assert!(e.contains("--initial") && e.contains("needs --sideslip"), "{e}");
+    assert!(!out.exists(), "an output file was written by a refused run");
+}
+
+#[test]
 fn track_reads_a_simulated_trajectory_and_refuses_bad_files() {
     let dir = tempfile::tempdir().unwrap();
     let sim = dir.path().join("sim.csv");
