@@ -112,30 +112,47 @@ def simulate(
     sample: Optional[float] = None,
     drag: str = "abs",
     tolerance: Optional[float] = None,
+    sideslip: Optional[Mapping[str, float]] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """The time-domain model (``fishturn simulate``): body of ``mass`` kg and yaw
     ``inertia`` kg·m², from ``initial`` = ``{"v": ..., "omega1": ...}`` (default at
-    rest) or the index of a steady turn (as :func:`steady_turns` lists them), for
-    ``duration`` s (default 400 beats), sampled every ``sample`` s (default 1/8
-    beat), drag ``"abs"`` (v·|v|) or ``"square"`` (v², the averaged model's).
+    rest; with ``sideslip`` also ``"u"``) or the index of a steady turn (as
+    :func:`steady_turns` lists them), for ``duration`` s (default 400 beats),
+    sampled every ``sample`` s (default 1/8 beat), drag ``"abs"`` (v·|v|) or
+    ``"square"`` (v², the averaged model's). ``sideslip={"S_lat": m², "C_lat": ...}``
+    lets the body slip sideways against the lateral drag ½·ρ·S_lat·C_lat·u·|u|
+    (``simulate --sideslip``).
 
-    Returns ``t``, ``x``, ``z``, ``heading``, ``v``, ``omega1`` (numpy arrays) and
-    ``summary`` (a dict as ``simulate --json``'s)."""
+    Returns ``t``, ``x``, ``z``, ``heading``, ``v``, ``omega1`` (with ``sideslip``
+    also ``u``; numpy arrays) and ``summary`` (a dict as ``simulate --json``'s)."""
     root: Optional[int] = None
-    v0 = w0 = 0.0
+    v0 = w0 = u0 = 0.0
+    keys = {"v", "omega1", "u"} if sideslip is not None else {"v", "omega1"}
     if isinstance(initial, (int, np.integer)) and not isinstance(initial, bool):
         if initial < 0:
             raise ValueError(f"initial={initial}: a root index counts from 0")
         root = int(initial)
     elif initial is not None:
-        unknown = set(initial) - {"v", "omega1"}
+        unknown = set(initial) - keys
         if unknown:
-            raise ValueError(f"initial: unknown key(s) {sorted(unknown)} (expected v, omega1)")
+            hint = " (u needs sideslip)" if "u" in unknown else ""
+            raise ValueError(f"initial: unknown key(s) {sorted(unknown)}{hint} (expected {', '.join(sorted(keys))})")
         v0 = float(initial.get("v", 0.0))
         w0 = float(initial.get("omega1", 0.0))
+        u0 = float(initial.get("u", 0.0))
+    lateral = None
+    if sideslip is not None:
+        unknown = set(sideslip) - {"S_lat", "C_lat"}
+        missing = {"S_lat", "C_lat"} - set(sideslip)
+        if unknown or missing:
+            raise ValueError(
+                f"sideslip: expected the keys S_lat and C_lat"
+                f"{'; unknown ' + str(sorted(unknown)) if unknown else ''}{'; missing ' + str(sorted(missing)) if missing else ''}"
+            )
+        lateral = (float(sideslip["S_lat"]), float(sideslip["C_lat"]))
     return _fishturn.simulate(
-        gait, preset, float(mass), float(inertia), v0, w0, root, duration, sample, drag, tolerance, params
+        gait, preset, float(mass), float(inertia), v0, w0, u0, root, duration, sample, drag, tolerance, lateral, params
     )
 
 

@@ -20,11 +20,13 @@ def simulate(
     inertia: float,
     v0: float,
     omega1_0: float,
+    u0: float,
     root: Optional[int],
     duration: Optional[float],
     sample: Optional[float],
     drag: str,
     tolerance: Optional[float],
+    sideslip: Optional[Tuple[float, float]],
     params: Optional[Mapping[str, Any]] = None,
 ) -> Dict[str, Any]: ...
 def fit(

@@ -248,7 +248,7 @@ fn sweep<'py>(
 
 /// The time-domain model: the trajectory's columns and the summary.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, root, duration, sample, drag, tolerance, params=None))]
+#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, params=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -258,14 +258,16 @@ fn simulate<'py>(
     inertia: f64,
     v0: f64,
     omega1_0: f64,
+    u0: f64,
     root: Option<usize>,
     duration: Option<f64>,
     sample: Option<f64>,
     drag: &str,
     tolerance: Option<f64>,
+    sideslip: Option<(f64, f64)>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use fishturn::simulate::{Body, Drag, Options};
+    use fishturn::simulate::{Body, Drag, Options, Sideslip};
     let (g, values) = point(gait, preset, params)?;
     let f = values[g.require("f").map_err(err)?];
     let drag = match drag {
@@ -290,7 +292,7 @@ fn simulate<'py>(
         sample: sample.unwrap_or(0.125 / f),
         drag,
         tolerance: tolerance.unwrap_or(fishturn::simulate::DEFAULT_TOLERANCE),
-        sideslip: None,
+        sideslip: sideslip.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0 }),
     };
     opts.check(f).map_err(err)?;
     let sim = py.detach(|| fishturn::simulate::simulate(g, &values, &opts)).map_err(err)?;
@@ -302,6 +304,9 @@ fn simulate<'py>(
     d.set_item("heading", PyArray1::from_vec(py, col(|s| s.heading)))?;
     d.set_item("v", PyArray1::from_vec(py, col(|s| s.v)))?;
     d.set_item("omega1", PyArray1::from_vec(py, col(|s| s.omega1)))?;
+    if sideslip.is_some() {
+        d.set_item("u", PyArray1::from_vec(py, col(|s| s.u.unwrap_or(0.0))))?;
+    }
     d.set_item("summary", serialise(py, &sim.summary)?)?;
     Ok(d)
 }

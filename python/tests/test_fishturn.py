@@ -132,6 +132,9 @@ def test_a_sweep_can_be_interrupted():
         (lambda: fishturn.simulate(mass=0, inertia=1e-3), ["mass"]),
         (lambda: fishturn.simulate(mass=0.3, inertia=1e-3, initial=9), ["root=9"]),
         (lambda: fishturn.simulate(mass=0.3, inertia=1e-3, drag="cubic"), ["drag"]),
+        (lambda: fishturn.simulate(mass=0.3, inertia=1e-3, sideslip={"S_lat": 0.01}), ["sideslip", "C_lat"]),
+        (lambda: fishturn.simulate(mass=0.3, inertia=1e-3, sideslip={"S_lat": 0.01, "C_lat": -1}), ["C_lat"]),
+        (lambda: fishturn.simulate(mass=0.3, inertia=1e-3, initial={"u": 0.1}), ["u", "sideslip"]),
         (lambda: fishturn.fit("/nonexistent.csv", "Cd"), ["nonexistent", "cannot read"]),
         (lambda: fishturn.fit("/nonexistent.csv", "Cdx"), ["Cdx"]),
     ],
@@ -150,6 +153,22 @@ def test_simulate_equals_the_cli():
     assert len(s["t"]) == 241 and s["t"][0] == 0.0 and s["x"].dtype == np.float64
     r = fishturn.simulate(mass=0.3, inertia=1e-3, initial={"v": 0.05}, duration=20.0)
     assert r["v"][0] == 0.05
+    assert "u" not in r and r["summary"]["sideslip"] is None
+
+
+def test_simulate_with_sideslip_equals_the_cli():
+    s = fishturn.simulate(
+        mass=0.3, inertia=1e-3, initial={"v": 0.07, "u": -0.01}, duration=20.0, sideslip={"S_lat": 0.01, "C_lat": 1}
+    )
+    c = json.loads(
+        cli(
+            "simulate", "--mass", "0.3", "--inertia", "1e-3", "--initial", "v=0.07,u=-0.01", "--duration", "20",
+            "--sideslip", "S_lat=0.01,C_lat=1", "--json",
+        )
+    )
+    assert s["summary"] == c["summary"]
+    assert s["u"][0] == -0.01 and s["u"].dtype == np.float64 and len(s["u"]) == len(s["t"])
+    assert s["summary"]["sideslip"]["C_lat"] == 1.0
 
 
 def test_fit_equals_the_cli():
