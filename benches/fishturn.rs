@@ -128,10 +128,11 @@ fn sweeps(c: &mut Criterion) {
 /// the default tolerance, the trajectory sampled every 1/8 beat: the issue's
 /// targets are 20 ms (rigid) and 100 ms (curvature).
 fn simulations(c: &mut Criterion) {
-    use fishturn::simulate::{simulate, Body, Drag, Options, DEFAULT_TOLERANCE};
+    use fishturn::simulate::{simulate, Body, Drag, Options, Sideslip, DEFAULT_TOLERANCE};
     let mut group = c.benchmark_group("simulate_400s");
     group.sample_size(20);
-    for name in ["rigid", "curvature", "wave"] {
+    for label in ["rigid", "curvature", "wave", "rigid_sideslip"] {
+        let name = label.trim_end_matches("_sideslip");
         let g = gait::find(name).unwrap();
         let v = g.preset("tan2010-sim").unwrap();
         let opts = Options {
@@ -141,9 +142,10 @@ fn simulations(c: &mut Criterion) {
             sample: 1.0 / 8.0,
             drag: Drag::Abs,
             tolerance: DEFAULT_TOLERANCE,
-            sideslip: None,
+            // an ordinary lateral drag of a 0.2 m × 5 cm body (docs/simulation.md)
+            sideslip: (label != name).then_some(Sideslip { area: 0.01, coefficient: 1.0, initial_u: 0.0 }),
         };
-        group.bench_function(name, |b| b.iter(|| simulate(g, black_box(&v), &opts).unwrap().summary.mean_omega1));
+        group.bench_function(label, |b| b.iter(|| simulate(g, black_box(&v), &opts).unwrap().summary.mean_omega1));
     }
     group.finish();
 }

@@ -347,6 +347,47 @@ fn sideslip_costs_turn_rate_and_vanishes_as_the_lateral_drag_grows() {
     assert!(gaps[3].1 < 0.01, "at C_lat 1e5 the sideslip runs should be within 1 % of the plain one: {:?}", gaps[3]);
 }
 
+/// Mirror symmetry of the sideslip model: the tail mirrored (θb, θ0 → −θb, −θ0)
+/// and the start mirrored (u, ω1 → −u, −ω1) give the mirrored run — x, heading,
+/// ω1 and u change sign, z and v stay — sample by sample, to rounding.
+#[test]
+fn the_sideslip_model_is_mirror_symmetric() {
+    let g = gait::find("rigid").unwrap();
+    let v = g.preset("tan2010-sim").unwrap();
+    let (ib, i0) = (g.index("theta_b").unwrap(), g.index("theta_0").unwrap());
+    let mut mirrored = v.clone();
+    mirrored[ib] = -v[ib];
+    mirrored[i0] = -v[i0];
+    let opts = |sign: f64| Options {
+        body: Body { mass: 0.3, inertia: 1e-3 },
+        initial: (0.03, sign * -0.05),
+        duration: 20.0,
+        sample: 0.25,
+        drag: Drag::Abs,
+        tolerance: simulate::DEFAULT_TOLERANCE,
+        sideslip: Some(Sideslip { area: 0.01, coefficient: 1.0, initial_u: sign * -0.004 }),
+    };
+    let a = simulate::simulate(g, &v, &opts(1.0)).unwrap();
+    let b = simulate::simulate(g, &mirrored, &opts(-1.0)).unwrap();
+    let scale = |f: &dyn Fn(&simulate::Sample) -> f64| a.samples.iter().fold(0.0f64, |m, s| m.max(f(s).abs()));
+    let fields: [(&str, f64, &dyn Fn(&simulate::Sample) -> f64); 6] = [
+        ("x", -1.0, &|s| s.x),
+        ("z", 1.0, &|s| s.z),
+        ("heading", -1.0, &|s| s.heading),
+        ("v", 1.0, &|s| s.v),
+        ("omega1", -1.0, &|s| s.omega1),
+        ("u", -1.0, &|s| s.u.unwrap()),
+    ];
+    for (name, sign, f) in fields {
+        let sc = scale(f);
+        assert!(sc > 0.0, "{name} is zero along the run");
+        for (sa, sb) in a.samples.iter().zip(&b.samples) {
+            assert!((f(sa) - sign * f(sb)).abs() <= 1e-12 * sc, "{name} at t = {}: {} vs {}", sa.t, f(sa), f(sb));
+        }
+    }
+    assert!(a.summary.sideslip.unwrap().mean_u * b.summary.sideslip.unwrap().mean_u < 0.0);
+}
+
 /// The stable forward root of a gait point (the one a fish settles into).
 fn stable_forward(g: &gait::GaitSpec, v: &[f64]) -> Turn {
     let report = gait_turns(g, v).unwrap();
@@ -539,6 +580,56 @@ fn the_added_mass_is_symmetric_and_positive_at_every_phase() {
                     "{} {preset} phase {j}",
                     g.name
                 );
+            }
+        }
+    }
+}
+
+/// With sideslip the tail's added mass is the 3 × 3 Gram matrix
+/// `m ∫ g gᵀ da`, `g = (n·e_x′, n·e_z′, p′×n)`: symmetric and positive
+/// semi-definite at every phase, for every gait (its leading principal minors and
+/// its determinant non-negative to rounding), and its surge–yaw block the 2 × 2
+/// matrix of the body without sideslip.
+#[test]
+fn the_added_mass_with_sideslip_is_a_gram_matrix_at_every_phase() {
+    use fishturn::gait::INSTANT_TERMS as N;
+    for g in gait::gaits() {
+        for preset in ["tan2010-sim", "tan2010-exp"] {
+            let v = g.preset(preset).unwrap();
+            let all = Forcing::with_sideslip(g, &v);
+            let plain = Forcing::new(g, &v);
+            for j in 0..97 {
+                let s = std::f64::consts::TAU * j as f64 / 97.0;
+                let c = all.at(s);
+                // rows (lateral, force, moment), columns (u̇, v̇, ω̇1): slots 12, 6, 7
+                let row = |eq: usize| [-c[eq * N + 12], -c[eq * N + 6], -c[eq * N + 7]];
+                let a = [row(2), row(0), row(1)];
+                let scale = a[0][0].abs() + a[1][1].abs() + a[2][2].abs();
+                for i in 0..3 {
+                    for k in 0..i {
+                        assert!(
+                            (a[i][k] - a[k][i]).abs() <= 1e-14 * scale,
+                            "{} {preset} phase {j}: not symmetric ({i},{k}): {:e} vs {:e}",
+                            g.name,
+                            a[i][k],
+                            a[k][i]
+                        );
+                    }
+                }
+                let m2 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+                let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                    - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                    + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+                assert!(
+                    a[0][0] >= 0.0 && m2 >= -1e-14 * scale * scale && det >= -1e-14 * scale.powi(3),
+                    "{} {preset} phase {j}: not positive semi-definite: {a:?}",
+                    g.name
+                );
+                let p = plain.at(s);
+                let block = [[-p[6], -p[7]], [-p[14], -p[15]]];
+                for (i, k) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                    assert!((block[i][k] - a[i + 1][k + 1]).abs() <= 1e-14 * scale, "{} {preset} phase {j}", g.name);
+                }
             }
         }
     }
