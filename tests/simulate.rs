@@ -369,14 +369,15 @@ fn the_sideslip_model_is_mirror_symmetric() {
     };
     let a = simulate::simulate(g, &v, &opts(1.0)).unwrap();
     let b = simulate::simulate(g, &mirrored, &opts(-1.0)).unwrap();
-    let scale = |f: &dyn Fn(&simulate::Sample) -> f64| a.samples.iter().fold(0.0f64, |m, s| m.max(f(s).abs()));
-    let fields: [(&str, f64, &dyn Fn(&simulate::Sample) -> f64); 6] = [
-        ("x", -1.0, &|s| s.x),
-        ("z", 1.0, &|s| s.z),
-        ("heading", -1.0, &|s| s.heading),
-        ("v", 1.0, &|s| s.v),
-        ("omega1", -1.0, &|s| s.omega1),
-        ("u", -1.0, &|s| s.u.unwrap()),
+    type Field = fn(&simulate::Sample) -> f64;
+    let scale = |f: Field| a.samples.iter().fold(0.0f64, |m, s| m.max(f(s).abs()));
+    let fields: [(&str, f64, Field); 6] = [
+        ("x", -1.0, |s| s.x),
+        ("z", 1.0, |s| s.z),
+        ("heading", -1.0, |s| s.heading),
+        ("v", 1.0, |s| s.v),
+        ("omega1", -1.0, |s| s.omega1),
+        ("u", -1.0, |s| s.u.unwrap()),
     ];
     for (name, sign, f) in fields {
         let sc = scale(f);
@@ -605,16 +606,14 @@ fn the_added_mass_with_sideslip_is_a_gram_matrix_at_every_phase() {
                 let row = |eq: usize| [-c[eq * N + 12], -c[eq * N + 6], -c[eq * N + 7]];
                 let a = [row(2), row(0), row(1)];
                 let scale = a[0][0].abs() + a[1][1].abs() + a[2][2].abs();
-                for i in 0..3 {
-                    for k in 0..i {
-                        assert!(
-                            (a[i][k] - a[k][i]).abs() <= 1e-14 * scale,
-                            "{} {preset} phase {j}: not symmetric ({i},{k}): {:e} vs {:e}",
-                            g.name,
-                            a[i][k],
-                            a[k][i]
-                        );
-                    }
+                for (i, k) in [(1, 0), (2, 0), (2, 1)] {
+                    assert!(
+                        (a[i][k] - a[k][i]).abs() <= 1e-14 * scale,
+                        "{} {preset} phase {j}: not symmetric ({i},{k}): {:e} vs {:e}",
+                        g.name,
+                        a[i][k],
+                        a[k][i]
+                    );
                 }
                 let m2 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
                 let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
