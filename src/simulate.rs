@@ -12,6 +12,9 @@
 //! * Equations of motion: `M v̇ = F − ½ Cd ρ S v|v|` (or `v²`, the averaged model's
 //!   drag), `J ω̇1 = τ − γ ω1`, solved for `(v̇, ω̇1)` from the 2 × 2 system at every
 //!   evaluation.
+//! * With [`Sideslip`] ([`SlipModel`]): O′ may also move at `u` across the heading
+//!   against a lateral drag; the tail's lateral force and the `u` terms are the
+//!   rest of `instantaneous_with`, the body-frame equations a 3 × 3 system.
 //!
 //! The phase dependence is tabulated once per run at `N = 2n + 1` equispaced
 //! phases (`n` the periodic rule the averaged coefficients use at this point) and
