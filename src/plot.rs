@@ -253,14 +253,18 @@ where
         fn(&crate::simulate::Sample) -> f64,
         fn(&crate::simulate::BeatMean) -> f64,
         Option<f64>,
+        // a second quantity drawn in the panel, where the run has it (u with sideslip)
+        fn(&crate::simulate::Sample) -> Option<f64>,
     );
+    let v_label = if fig.samples.iter().any(|s| s.u.is_some()) { "v, u [m/s]" } else { "v [m/s]" };
     let panels: [Panel<'_, DB>; 2] = [
-        (&middle, "v [m/s]", |s| s.v, |b| b.v, fig.steady.map(|s| s.0)),
-        (&lowest, "ω1 [rad/s]", |s| s.omega1, |b| b.omega1, fig.steady.map(|s| s.1)),
+        (&middle, v_label, |s| s.v, |b| b.v, fig.steady.map(|s| s.0), |s| s.u),
+        (&lowest, "ω1 [rad/s]", |s| s.omega1, |b| b.omega1, fig.steady.map(|s| s.1), |_| None),
     ];
     let faint = ShapeStyle::from(&RGBColor(150, 170, 230)).stroke_width(1);
-    for (area, label, get, mean, steady) in panels {
-        let (lo, hi) = span(fig.samples.iter().map(get).chain(steady));
+    for (area, label, get, mean, steady, extra) in panels {
+        let has_extra = fig.samples.iter().any(|s| extra(s).is_some());
+        let (lo, hi) = span(fig.samples.iter().map(get).chain(steady).chain(fig.samples.iter().filter_map(extra)));
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
@@ -268,6 +272,14 @@ where
             .build_cartesian_2d(0.0..t_end, lo..hi)
             .map_err(err)?;
         chart.configure_mesh().x_desc("t [s]").y_desc(label).draw().map_err(err)?;
+        if has_extra {
+            let green = ShapeStyle::from(&RGBColor(40, 150, 60)).stroke_width(1);
+            chart
+                .draw_series(LineSeries::new(fig.samples.iter().filter_map(|s| Some((s.t, extra(s)?))), green))
+                .map_err(err)?
+                .label("lateral velocity u (sideslip)")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], green));
+        }
         chart
             .draw_series(LineSeries::new(fig.samples.iter().map(|s| (s.t, get(s))), faint))
             .map_err(err)?

@@ -204,8 +204,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         });
         let fig = fishturn::plot::TrajectoryFigure {
             title: format!(
-                "{} gait: simulated from {} (M = {} kg, J = {} kg·m²)",
-                g.name, args.initial, args.mass, args.inertia
+                "{} gait: simulated from {} (M = {} kg, J = {} kg·m²{})",
+                g.name,
+                args.initial,
+                args.mass,
+                args.inertia,
+                args.sideslip.as_deref().map_or(String::new(), |t| format!(", sideslip {t}"))
             ),
             samples: &sim.samples,
             beats: &sim.beats,
