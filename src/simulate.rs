@@ -917,7 +917,8 @@ fn finish<const N: usize>(
 ) -> Simulation {
     let f = values[g.index("f").expect("a common parameter")];
     let ell = values[g.index("c").expect("a common parameter")].max(1e-3);
-    let slip = N == 8;
+    let slip = opts.sideslip.is_some();
+    debug_assert_eq!(N, if slip { 8 } else { 6 }, "the state of a run with or without sideslip");
     let Run { samples, boundaries, reached, last_beat, counts, blew_up } = run;
     let w = boundaries.len() - 1;
     let k = BEATS_AVERAGED.min(w);
@@ -969,7 +970,7 @@ fn finish<const N: usize>(
         }
         n
     });
-    let sideslip = opts.sideslip.filter(|_| slip).map(|s| SlipSummary {
+    let sideslip = opts.sideslip.map(|s| SlipSummary {
         area: s.area,
         coefficient: s.coefficient,
         mean_u,

@@ -178,7 +178,7 @@ pub struct Derivation {
     pub nested: Option<NestedTail>,
     /// The instantaneous force along the heading at a phase, `(2/m) F`, of a body
     /// that may also slip sideways at `u`: the 13 coefficients of
-    /// `1, w1, w1², v, w1 v, v², v̇, ẇ1, u, w1 u, v u, u², u̇` ([`INSTANT_MONOMIALS`];
+    /// `1, w1, w1², v, w1 v, v², v̇, ẇ1, u, w1 u, v u, u², u̇` (`INSTANT_MONOMIALS`;
     /// nothing averaged, nothing dropped; no drag). Without sideslip the first 8.
     pub instant_force: Vec<Coefficient>,
     /// The instantaneous moment about O′, `(2/m) τ`, likewise (no damping).
@@ -928,8 +928,10 @@ fn by_monomial(e: &Atom) -> Vec<Atom> {
 
 /// The monomials of the instantaneous force and moment, in the order of their
 /// coefficients: the averaged model's six, the accelerations of a body without
-/// sideslip, then what its lateral velocity `u` adds.
-pub const INSTANT_MONOMIALS: [&str; 13] =
+/// sideslip, then what its lateral velocity `u` adds (the runtime's
+/// `gait::INSTANT_MONOMIALS` names the same order; the generated code does not
+/// depend on the names, only on the order, which the free-body test checks).
+const INSTANT_MONOMIALS: [&str; 13] =
     ["1", "w1", "w1^2", "v", "w1*v", "v^2", "vdot", "w1dot", "u", "w1*u", "v*u", "u^2", "udot"];
 
 /// Coefficients of [`INSTANT_MONOMIALS`] of an expanded expression quadratic in
