@@ -4,6 +4,11 @@
 //! regenerates with symbolica — the only symbolica user in this test binary, on
 //! the build script's one thread), and use the new gaits at once in `gaits`,
 //! `coeffs`, `roots` and `sweep`.
+//!
+//! The scratch build shares the target directory of the build that runs this test
+//! (same dev profile, so every compiled dependency, symbolica included, is reused);
+//! its binary is renamed `fishturn-worked-example` so that it cannot replace the
+//! repository's own `fishturn` there.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -34,9 +39,19 @@ fn the_documented_example_gait_builds_and_is_usable_at_once() {
     let copy = work.join("repo");
     let _ = std::fs::remove_dir_all(&copy);
     std::fs::create_dir_all(&copy).unwrap();
-    for f in ["Cargo.toml", "Cargo.lock", "build.rs"] {
+    for f in ["Cargo.lock", "build.rs"] {
         std::fs::copy(root.join(f), copy.join(f)).unwrap();
     }
+    let manifest = std::fs::read_to_string(root.join("Cargo.toml")).unwrap();
+    let bin_target = "[[bin]]\nname = \"fishturn\"\n";
+    assert!(manifest.contains(bin_target), "Cargo.toml no longer declares the `fishturn` binary as expected");
+    std::fs::write(
+        copy.join("Cargo.toml"),
+        manifest.replace(bin_target, "[[bin]]\nname = \"fishturn-worked-example\"\n"),
+    )
+    .unwrap();
+    // the target directory of this build: <target>/<profile>/fishturn
+    let target = Path::new(env!("CARGO_BIN_EXE_fishturn")).parent().and_then(Path::parent).unwrap().to_path_buf();
     for d in [".cargo", "src", "codegen", "solver", "gaits", "generated", "assets", "benches", "tests"] {
         copy_tree(&root.join(d), &copy.join(d));
     }
@@ -47,9 +62,9 @@ fn the_documented_example_gait_builds_and_is_usable_at_once() {
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
-        .args(["build", "--offline", "--quiet", "--bin", "fishturn"])
+        .args(["build", "--offline", "--quiet", "--bin", "fishturn-worked-example"])
         .current_dir(&copy)
-        .env("CARGO_TARGET_DIR", work.join("target"))
+        .env("CARGO_TARGET_DIR", &target)
         .env("SYMBOLICA_HIDE_BANNER", "1")
         .status()
         .unwrap();
@@ -60,7 +75,7 @@ fn the_documented_example_gait_builds_and_is_usable_at_once() {
     }
     assert!(std::fs::read_to_string(copy.join("generated/mod.rs")).unwrap().contains("pub mod heave;"));
 
-    let bin = work.join("target/debug/fishturn");
+    let bin = target.join("debug/fishturn-worked-example");
     let gaits = run(&bin, &["gaits"]);
     assert!(gaits.contains("heave") && gaits.contains("h_0") && gaits.contains("psi"), "{gaits}");
     assert!(run(&bin, &["presets"]).contains("heave"));
