@@ -153,8 +153,7 @@ struct Columns {
     beat_ratio: Vec<f64>,
     valid: Vec<bool>,
     event: Vec<&'static str>,
-    // set by the thread that watches for Ctrl-C: stop at the next chunk
-    cancel: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    interrupted: Option<PyErr>,
 }
 
 impl Observer for Columns {
@@ -179,8 +178,9 @@ impl Observer for Columns {
     }
 
     fn progress(&mut self, _done: u64) -> std::io::Result<()> {
-        // between chunks: stop if the calling thread saw a Ctrl-C
-        if self.cancel.load(std::sync::atomic::Ordering::Relaxed) {
+        // between chunks: let Python deliver a pending Ctrl-C
+        if let Err(e) = Python::attach(|py| py.check_signals()) {
+            self.interrupted = Some(e);
             return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted"));
         }
         Ok(())
@@ -220,40 +220,10 @@ fn sweep<'py>(
         varies.push(Vary::list(&key, i, values));
     }
     let mut cols = Columns::default();
-    let cancel = cols.cancel.clone();
-    // The sweep runs on its own thread (and the rayon pool); the calling thread,
-    // the GIL released, watches for signals: Python delivers them (Ctrl-C as
-    // KeyboardInterrupt) only on the main thread, which may not be the one that
-    // calls the observer between chunks.
-    let (result, interrupted) = py.detach(|| {
-        std::thread::scope(|scope| {
-            let (done, finished) = std::sync::mpsc::channel::<()>();
-            let cols = &mut cols;
-            let (g, base, varies) = (g, &base, &varies);
-            let worker = scope.spawn(move || {
-                let r = fishturn::sweep::run(g, base, varies, cols);
-                let _ = done.send(());
-                r
-            });
-            let mut interrupted = None;
-            // (a worker that panicked drops the sender: disconnected, stop waiting)
-            while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
-                finished.recv_timeout(std::time::Duration::from_millis(10))
-            {
-                if interrupted.is_none() {
-                    if let Err(e) = Python::attach(|py| py.check_signals()) {
-                        cancel.store(true, std::sync::atomic::Ordering::Relaxed);
-                        interrupted = Some(e);
-                    }
-                }
-            }
-            (worker.join(), interrupted)
-        })
-    });
-    if let Some(e) = interrupted {
+    let result = py.detach(|| fishturn::sweep::run(g, &base, &varies, &mut cols));
+    if let Some(e) = cols.interrupted.take() {
         return Err(e);
     }
-    let result = result.map_err(|_| err("internal error: the sweep thread panicked"))?;
     result.map_err(err)?;
     let d = PyDict::new(py);
     d.set_item(&varies[0].key, PyArray1::from_vec(py, std::mem::take(&mut cols.x)))?;

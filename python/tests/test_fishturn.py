@@ -5,6 +5,7 @@ import json
 import math
 import os
 import pathlib
+import signal
 import subprocess
 import threading
 
@@ -106,6 +107,10 @@ def test_a_large_sweep_returns_arrays_of_the_right_length_and_dtype():
 
 
 def test_a_sweep_can_be_interrupted():
+    # Python's own Ctrl-C handler, as in an interactive session: a process started in
+    # the background by a non-interactive shell inherits SIGINT ignored, and then
+    # interrupt_main() does nothing
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     x = np.linspace(0.0, 0.7, 3_000_000)
     timer = threading.Timer(0.2, _thread.interrupt_main)
     timer.start()
@@ -114,6 +119,7 @@ def test_a_sweep_can_be_interrupted():
             fishturn.sweep("rigid", "tan2010-sim", vary={"theta_b": x})
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
 
 
 @pytest.mark.parametrize(
