@@ -55,6 +55,38 @@ fn the_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
     }
 }
 
+/// The same for the sideslip model's forcing: all 39 coefficients (force, moment,
+/// lateral force; each with the lateral-velocity terms) of every gait at both
+/// presets, 1e-13 of each group's scale over the beat.
+#[test]
+fn the_sideslip_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
+    use fishturn::gait::{INSTANT_LEN, INSTANT_TERMS};
+    let mut rng = Stream(0xf1);
+    for g in gait::gaits() {
+        for preset in ["tan2010-sim", "tan2010-exp"] {
+            let v = g.preset(preset).unwrap();
+            let forcing = Forcing::with_sideslip(g, &v);
+            let tail = g.tail_rule(&v);
+            let direct = |s: f64| (g.instantaneous_with)(&v, &simulate::at_phase(s).as_rule(), &tail.as_rule());
+            let mut scale = [0.0f64; 3];
+            for j in 0..64 {
+                let c = direct(std::f64::consts::TAU * j as f64 / 64.0);
+                for (k, x) in c.iter().enumerate() {
+                    scale[k / INSTANT_TERMS] = scale[k / INSTANT_TERMS].max(x.abs());
+                }
+            }
+            for _ in 0..50 {
+                let s = std::f64::consts::TAU * rng.next();
+                let (a, b) = (forcing.at(s), direct(s));
+                for k in 0..INSTANT_LEN {
+                    let e = (a[k] - b[k]).abs() / scale[k / INSTANT_TERMS];
+                    assert!(e <= 1e-13, "{} {preset} s={s}: coefficient {k}: {} vs {} ({e:.1e})", g.name, a[k], b[k]);
+                }
+            }
+        }
+    }
+}
+
 /// The integrator on equations with known solutions: two oscillators, a
 /// logistic growth and `y' = y cos t` (so `exp(sin t)`), over 10 units of time.
 /// The end point and the continuous extension between steps agree with the exact
