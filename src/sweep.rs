@@ -457,7 +457,12 @@ pub struct CsvWriter {
 
 impl CsvWriter {
     /// Append the CSV line of `r` (no newline) to `out`.
+    ///
+    /// Every label is pushed as a literal of its own length (a `match` per field), so
+    /// the compiler copies it inline; only the floats' texts are copies of variable
+    /// length (a call to `memcpy` each, which dominated the labels' cost).
     pub fn push(&mut self, out: &mut String, r: &Row) {
+        use crate::turns::{Direction as D, Stability as S};
         let cached = |slot: &mut Option<(u64, String)>, float: &mut zmij::Buffer, v: f64| match slot {
             Some((bits, _)) if *bits == v.to_bits() => {}
             Some((bits, text)) => {
@@ -476,33 +481,57 @@ impl CsvWriter {
         }
         let t = &r.turn;
         out.push(',');
-        out.push_str(itoa::Buffer::new().format(r.branch));
+        match u8::try_from(r.branch) {
+            Ok(b) if b < 10 => out.push(char::from(b'0' + b)),
+            _ => out.push_str(itoa::Buffer::new().format(r.branch)),
+        }
         let mut f = |out: &mut String, v: Option<f64>| {
             out.push(',');
-            if let Some(v) = v {
-                out.push_str(self.float.format(v));
+            match v {
+                Some(v) if v.is_finite() => out.push_str(self.float.format_finite(v)),
+                Some(v) => out.push_str(self.float.format(v)),
+                None => {}
             }
         };
         f(out, Some(t.omega1));
         f(out, Some(t.v));
         f(out, t.radius);
         f(out, t.period);
-        out.push(',');
-        out.push_str(if t.physical { "true" } else { "false" });
-        out.push(',');
-        out.push_str(t.direction.as_str());
-        out.push(',');
-        out.push_str(t.stability.as_str());
-        f(out, Some(t.residual));
-        out.push(',');
-        out.push_str(if r.certified { "true" } else { "false" });
-        f(out, t.beat_ratio);
-        out.push(',');
-        if let Some(v) = t.valid {
-            out.push_str(if v { "true" } else { "false" });
+        match t.physical {
+            true => out.push_str(",true,"),
+            false => out.push_str(",false,"),
         }
-        out.push(',');
-        out.push_str(r.event.unwrap_or(""));
+        match t.direction {
+            D::Straight => out.push_str("straight,"),
+            D::TowardBias => out.push_str("toward_bias,"),
+            D::AwayFromBias => out.push_str("away_from_bias,"),
+            D::Ccw => out.push_str("ccw,"),
+            D::Cw => out.push_str("cw,"),
+        }
+        match t.stability {
+            S::Stable => out.push_str("stable"),
+            S::Unstable => out.push_str("unstable"),
+            S::Saddle => out.push_str("saddle"),
+            S::DependsOnInertia => out.push_str("depends_on_inertia"),
+            S::Marginal => out.push_str("marginal"),
+        }
+        f(out, Some(t.residual));
+        match r.certified {
+            true => out.push_str(",true"),
+            false => out.push_str(",false"),
+        }
+        f(out, t.beat_ratio);
+        match t.valid {
+            Some(true) => out.push_str(",true,"),
+            Some(false) => out.push_str(",false,"),
+            None => out.push_str(",,"),
+        }
+        match r.event {
+            Some("appears") => out.push_str("appears"),
+            Some("vanishes") => out.push_str("vanishes"),
+            Some(e) => out.push_str(e),
+            None => {}
+        }
     }
 }
 
@@ -579,4 +608,79 @@ pub fn json_line(r: &Row, varies: &[Vary]) -> String {
     m.insert("certified".into(), r.certified.into());
     m.insert("event".into(), r.event.map_or(serde_json::Value::Null, |e| e.into()));
     serde_json::Value::Object(m).to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::turns::{Direction, Stability};
+
+    /// The CSV writer spells each label itself (a literal per variant, for speed):
+    /// every combination must read back as the enums' own names, with the floats
+    /// and empty fields where they belong.
+    #[test]
+    fn csv_labels_are_the_enums_names_for_every_combination() {
+        use Direction::*;
+        use Stability::*;
+        let turn = |direction, stability, physical, valid: Option<bool>| Turn {
+            omega1: -0.25,
+            v: 0.125,
+            radius: Some(-0.5),
+            period: None,
+            physical,
+            direction,
+            stability,
+            residual: 3e-17,
+            crossing: 1.0,
+            beat_ratio: valid.map(|_| 0.0625),
+            valid,
+        };
+        let mut w = CsvWriter::default();
+        let mut n = 0;
+        for direction in [Straight, TowardBias, AwayFromBias, Ccw, Cw] {
+            for stability in [Stable, Unstable, Saddle, DependsOnInertia, Marginal] {
+                for (physical, certified) in [(true, false), (false, true)] {
+                    for valid in [None, Some(true), Some(false)] {
+                        for (branch, event) in [(0, None), (7, Some("appears")), (12, Some("vanishes")), (345, None)] {
+                            let y = (branch == 12).then_some(2.5);
+                            let row = Row {
+                                x: 0.1 * branch as f64,
+                                y,
+                                branch,
+                                turn: turn(direction, stability, physical, valid),
+                                event,
+                                certified,
+                            };
+                            let mut line = String::new();
+                            w.push(&mut line, &row);
+                            let mut f: Vec<&str> = line.split(',').collect();
+                            assert_eq!(f.remove(0).parse::<f64>().unwrap(), row.x, "{line}");
+                            if let Some(y) = y {
+                                assert_eq!(f.remove(0).parse::<f64>().unwrap(), y, "{line}");
+                            }
+                            let valid_text = valid.map_or(String::new(), |v| v.to_string());
+                            let expected = [
+                                branch.to_string(),
+                                "-0.25".into(),
+                                "0.125".into(),
+                                "-0.5".into(),
+                                String::new(),
+                                physical.to_string(),
+                                direction.as_str().into(),
+                                stability.as_str().into(),
+                                "3e-17".into(),
+                                certified.to_string(),
+                                valid.map_or(String::new(), |_| "0.0625".into()),
+                                valid_text,
+                                event.unwrap_or("").into(),
+                            ];
+                            assert_eq!(f, expected, "{line}");
+                            n += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(n, 5 * 5 * 2 * 3 * 4);
+    }
 }
