@@ -107,6 +107,42 @@ impl Table {
         Ok(Table { path: path.into(), header, rows })
     }
 
+    /// A table given as named columns of text fields (a caller's in-memory data,
+    /// e.g. the Python package's dict or DataFrame), checked as a file's would be:
+    /// non-empty, distinct names and columns of one length. Rows are numbered from 1,
+    /// so messages read `NAME:ROW, column K (name): …`.
+    pub fn from_columns(name: &str, columns: Vec<(String, Vec<String>)>) -> Result<Table, DataError> {
+        let path = PathBuf::from(name);
+        let err =
+            |column: Option<String>, message: String| DataError { path: path.clone(), line: None, column, message };
+        if columns.is_empty() {
+            return Err(err(None, "no columns: expected named columns of data rows".into()));
+        }
+        let n = columns[0].1.len();
+        for (i, (c, values)) in columns.iter().enumerate() {
+            let at = Some(format!("{} ({c})", i + 1));
+            if c.trim().is_empty() {
+                return Err(err(Some(format!("{}", i + 1)), "empty column name".into()));
+            }
+            if columns[..i].iter().any(|(d, _)| d.trim() == c.trim()) {
+                return Err(err(at, format!("column `{}` appears twice", c.trim())));
+            }
+            if values.len() != n {
+                return Err(err(
+                    at,
+                    format!(
+                        "{} values, but column 1 ({}) has {n}: the columns must be of one length",
+                        values.len(),
+                        columns[0].0
+                    ),
+                ));
+            }
+        }
+        let header: Vec<String> = columns.iter().map(|(c, _)| c.trim().to_string()).collect();
+        let rows = (0..n).map(|k| (k + 1, columns.iter().map(|(_, v)| v[k].trim().to_string()).collect())).collect();
+        Ok(Table { path, header, rows })
+    }
+
     /// The position of column `name`, or an error listing the columns there are.
     pub fn column(&self, name: &str) -> Result<usize, DataError> {
         self.header.iter().position(|h| h == name).ok_or_else(|| DataError {
@@ -148,5 +184,40 @@ impl Table {
     /// A whole column of finite numbers.
     pub fn numbers(&self, col: usize) -> Result<Vec<f64>, DataError> {
         (0..self.rows.len()).map(|r| self.number(r, col)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cols(spec: &[(&str, &[&str])]) -> Vec<(String, Vec<String>)> {
+        spec.iter().map(|(c, v)| (c.to_string(), v.iter().map(|s| s.to_string()).collect())).collect()
+    }
+
+    /// Columns in memory make the table a file with the same fields makes, rows
+    /// numbered from 1; bad tables are refused naming the column.
+    #[test]
+    fn columns_make_the_table_a_file_makes() {
+        let file = Table::parse(Path::new("t.csv"), "# c\ntheta_b,f,R\n10deg,1.5,-0.8\n20deg, 2 ,\n").unwrap();
+        let mem = Table::from_columns(
+            "data",
+            cols(&[("theta_b", &["10deg", "20deg"]), ("f", &["1.5", " 2 "]), ("R", &["-0.8", ""])]),
+        )
+        .unwrap();
+        assert_eq!(mem.header, file.header);
+        let fields = |t: &Table| t.rows.iter().map(|r| r.1.clone()).collect::<Vec<_>>();
+        assert_eq!(fields(&mem), fields(&file));
+        assert_eq!(mem.rows.iter().map(|r| r.0).collect::<Vec<_>>(), [1, 2]);
+        assert_eq!(mem.number(1, 1).unwrap(), 2.0);
+        assert_eq!(mem.error_at(1, 2, "x").to_string(), "data:2, column 3 (R): x");
+        let refused = |spec: &[(&str, &[&str])]| Table::from_columns("data", cols(spec)).unwrap_err().to_string();
+        assert!(
+            refused(&[("f", &["1"]), ("R", &["1", "2"])]).contains("column 2 (R): 2 values, but column 1 (f) has 1")
+        );
+        assert!(refused(&[("f", &["1"]), ("f", &["2"])]).contains("column 2 (f): column `f` appears twice"));
+        assert!(refused(&[("f", &["1"]), (" f", &["2"])]).contains("column `f` appears twice"));
+        assert!(refused(&[(" ", &["1"])]).contains("column 1: empty column name"));
+        assert!(refused(&[]).contains("no columns"));
     }
 }

@@ -14,6 +14,7 @@ strings with a ``deg`` or ``rad`` suffix (``theta_b="20deg"``). Bad input raises
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -157,7 +158,7 @@ def simulate(
 
 
 def fit(
-    data: Union[str, os.PathLike],
+    data: Union[str, os.PathLike, Mapping[str, Sequence[Any]], Any],
     free: Union[str, Sequence[str]],
     gait: str = "rigid",
     preset: str = "tan2010-sim",
@@ -165,11 +166,60 @@ def fit(
     starts: int = 8,
     **params: Number,
 ) -> Dict[str, Any]:
-    """Calibrate ``free`` parameters on the measured turns of the CSV file
-    ``data`` (``fishturn fit``): returns the report of ``fit --json`` — estimates
-    with standard errors, correlation and covariance, χ², dof, per-row residuals."""
+    """Calibrate ``free`` parameters on measured turns (``fishturn fit``): returns
+    the report of ``fit --json`` — estimates with standard errors, correlation
+    and covariance, χ², dof, per-row residuals.
+
+    ``data`` is the path of a CSV file as the command line takes it, or the same
+    table in memory: a dict of columns (``{"theta_b": [...], "f": [...], "R": [...]}``,
+    lists or numpy arrays) or a ``pandas``/``polars`` DataFrame. One row per
+    experiment: columns named after gait parameters (numbers in SI units, or
+    strings such as ``"20deg"``), measured ``R`` and/or ``T1``, optional
+    ``sigma_R``, ``sigma_T1``; ``None`` or NaN leaves an optional field empty.
+    Errors name the row (counted from 1) and the column: ``data:3, column 2 (f): …``.
+
+    >>> fishturn.fit({"theta_b": ["10deg", "20deg", "30deg"], "R": [-0.82, -0.41, -0.29]},
+    ...              "Cd", "rigid", "tan2010-exp")                       # doctest: +SKIP
+    """
     names = [s.strip() for s in free.split(",")] if isinstance(free, str) else list(free)
-    return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), params)
+    if isinstance(data, (str, os.PathLike)):
+        return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), params)
+    return _fishturn.fit_columns(gait, preset, _columns(data), names, int(starts), params)
+
+
+def _columns(data: Any) -> List[Tuple[str, List[str]]]:
+    """Named columns of text fields from a dict of sequences or a DataFrame
+    (anything with ``columns`` and ``data[name]``), each value written as the
+    command line would read it from a file (floats in their shortest round-trip form)."""
+    if hasattr(data, "columns") and not isinstance(data, Mapping):
+        pairs = [(str(c), data[c]) for c in data.columns]
+    elif isinstance(data, Mapping):
+        pairs = [(str(c), v) for c, v in data.items()]
+    else:
+        raise ValueError(
+            f"data: expected a CSV path, a dict of columns or a DataFrame, not {type(data).__name__}"
+        )
+    out = []
+    for k, (name, values) in enumerate(pairs, start=1):
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+            raise ValueError(f"data, column {k} ({name}): expected a sequence of values, not {type(values).__name__}")
+        out.append((name, [_field(name, k, v) for v in values]))
+    return out
+
+
+def _field(name: str, k: int, v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, str):
+        return v
+    if isinstance(v, (bool, np.bool_)):
+        raise ValueError(f"data, column {k} ({name}): expected a number or a string such as '20deg', not {v!r}")
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        x = float(v)
+        return "" if math.isnan(x) else repr(x)
+    raise ValueError(f"data, column {k} ({name}): expected a number or a string such as '20deg', not {type(v).__name__}")
 
 
 def track(

@@ -32,6 +32,14 @@ def simulate(
 def fit(
     gait: str, preset: str, data: str, free: Sequence[str], starts: int, params: Optional[Mapping[str, Any]] = None
 ) -> Dict[str, Any]: ...
+def fit_columns(
+    gait: str,
+    preset: str,
+    columns: Sequence[Tuple[str, Sequence[str]]],
+    free: Sequence[str],
+    starts: int,
+    params: Optional[Mapping[str, Any]] = None,
+) -> Dict[str, Any]: ...
 def track(
     t: Sequence[float],
     x: Sequence[float],

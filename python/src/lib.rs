@@ -323,9 +323,40 @@ fn fit(
     starts: usize,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
+    let problem = fit_problem(gait, preset, &free, starts, params)?;
+    let table = fishturn::data::Table::read(&data).map_err(err)?;
+    fit_table_with(py, problem, &table)
+}
+
+/// Calibration on named columns of text fields (the wrapper's dict or
+/// DataFrame, each value as the CLI would read it from a file).
+#[pyfunction]
+#[pyo3(signature = (gait, preset, columns, free, starts, params=None))]
+fn fit_columns(
+    py: Python<'_>,
+    gait: &str,
+    preset: &str,
+    columns: Vec<(String, Vec<String>)>,
+    free: Vec<String>,
+    starts: usize,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    let problem = fit_problem(gait, preset, &free, starts, params)?;
+    let table = fishturn::data::Table::from_columns("data", columns).map_err(err)?;
+    fit_table_with(py, problem, &table)
+}
+
+/// The fit's gait point and free parameters, checked before any data is read.
+fn fit_problem(
+    gait: &str,
+    preset: &str,
+    free: &[String],
+    starts: usize,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<fishturn::fit::Problem<'static>> {
     let (g, base) = point(gait, preset, params)?;
     let mut idx = Vec::new();
-    for name in &free {
+    for name in free {
         let i = g.require(name).map_err(err)?;
         if idx.contains(&i) {
             return Err(err(format!("free: `{name}` is listed twice")));
@@ -335,9 +366,16 @@ fn fit(
     if starts == 0 {
         return Err(err("starts: expected at least 1"));
     }
-    let table = fishturn::data::Table::read(&data).map_err(err)?;
-    let rows = fishturn::fit::experiments_from_table(g, &table).map_err(err)?;
-    let problem = fishturn::fit::Problem { gait: g, base, free: idx, rows, starts };
+    Ok(fishturn::fit::Problem { gait: g, base, free: idx, rows: Vec::new(), starts })
+}
+
+/// Run the fit of `problem` on the experiments of `table` (GIL released).
+fn fit_table_with(
+    py: Python<'_>,
+    mut problem: fishturn::fit::Problem<'_>,
+    table: &fishturn::data::Table,
+) -> PyResult<Py<PyAny>> {
+    problem.rows = fishturn::fit::experiments_from_table(problem.gait, table).map_err(err)?;
     let report = py.detach(|| problem.fit()).map_err(err)?;
     serialise(py, &report)
 }
@@ -430,6 +468,7 @@ fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_columns, m)?)?;
     m.add_function(wrap_pyfunction!(track, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add("DEFAULT_TOLERANCE", fishturn::simulate::DEFAULT_TOLERANCE)?;

@@ -184,6 +184,62 @@ def test_fit_equals_the_cli():
     assert p == c["fit"]
 
 
+def _turns_columns():
+    """docs/calibration/turns.csv as a dict of columns, read with the csv module."""
+    import csv
+
+    path = ROOT / "docs" / "calibration" / "turns.csv"
+    lines = [l for l in path.read_text().splitlines() if l.strip() and not l.startswith("#")]
+    rows = list(csv.reader(lines))
+    return {name: [r[k] for r in rows[1:]] for k, name in enumerate(rows[0])}
+
+
+def _without_lines(report):
+    """A fit report with its rows' `line` (file line, or row number of columns) dropped."""
+    return dict(report, rows=[{k: v for k, v in r.items() if k != "line"} for r in report["rows"]])
+
+
+def test_fit_on_columns_equals_the_fit_on_the_file():
+    path = ROOT / "docs" / "calibration" / "turns.csv"
+    on_file = fishturn.fit(path, "Cd,gamma", "rigid", "tan2010-exp")
+    cols = _turns_columns()
+    p = fishturn.fit(cols, "Cd,gamma", "rigid", "tan2010-exp")
+    assert [r["line"] for r in p["rows"]] == list(range(1, len(cols["f"]) + 1))
+    assert _without_lines(p) == _without_lines(on_file)
+    on_file = _without_lines(on_file)
+    # numbers as numpy arrays (angles converted to radians as floats): the same f64s
+    as_numbers = {k: (np.array([float(x) for x in v]) if k != "theta_b" else v) for k, v in cols.items()}
+    assert _without_lines(fishturn.fit(as_numbers, "Cd,gamma", "rigid", "tan2010-exp")) == on_file
+    rad = [math.radians(float(x.removesuffix("deg"))) for x in cols["theta_b"]]
+    with_rad = dict(as_numbers, theta_b=np.array(rad))
+    p = fishturn.fit(with_rad, "Cd,gamma", "rigid", "tan2010-exp")
+    for a, b in zip(p["estimates"], on_file["estimates"]):
+        assert a["value"] == pytest.approx(b["value"], rel=1e-9)
+    # an optional field left empty by None / NaN is the same as an empty CSV field
+    t1_only = {k: v for k, v in as_numbers.items() if k not in ("R", "sigma_R")}
+    blank = dict(t1_only, R=[None] * len(cols["f"]), sigma_R=np.full(len(cols["f"]), np.nan))
+    assert fishturn.fit(blank, "Cd,gamma", "rigid", "tan2010-exp") == fishturn.fit(
+        t1_only, "Cd,gamma", "rigid", "tan2010-exp"
+    )
+
+
+def test_fit_on_columns_refuses_bad_tables_naming_row_and_column():
+    cols = _turns_columns()
+    cases = [
+        (dict(cols, f=cols["f"][:-1]), ["column", "(f)", "one length"]),
+        (dict(cols, f=["1.5"] + ["x"] * (len(cols["f"]) - 1)), ["data:2", "(f)"]),
+        (dict(cols, f=[True] * len(cols["f"])), ["column", "(f)", "True"]),
+        (dict(cols, f="1.5"), ["column", "(f)", "sequence"]),
+        ({}, ["no columns"]),
+        ([1, 2, 3], ["dict of columns"]),
+    ]
+    for data, words in cases:
+        with pytest.raises(ValueError) as e:
+            fishturn.fit(data, "Cd", "rigid", "tan2010-exp")
+        for w in words:
+            assert w in str(e.value), (w, str(e.value))
+
+
 def test_help_tells_how_to_use_sweep():
     doc = fishturn.sweep.__doc__
     assert "vary" in doc and "pandas.DataFrame" in doc
