@@ -215,6 +215,17 @@ def test_fit_on_columns_equals_the_fit_on_the_file():
     p = fishturn.fit(with_rad, "Cd,gamma", "rigid", "tan2010-exp")
     for a, b in zip(p["estimates"], on_file["estimates"]):
         assert a["value"] == pytest.approx(b["value"], rel=1e-9)
+    # a DataFrame is read through `columns` and `frame[name]` (pandas and polars alike;
+    # neither is a test dependency, so a minimal frame of numpy columns stands in)
+    class Frame:
+        def __init__(self, d):
+            self._d = d
+            self.columns = list(d)
+
+        def __getitem__(self, name):
+            return np.asarray(self._d[name], dtype=object if name == "theta_b" else float)
+
+    assert _without_lines(fishturn.fit(Frame(cols), "Cd,gamma", "rigid", "tan2010-exp")) == on_file
     # an optional field left empty by None / NaN is the same as an empty CSV field
     t1_only = {k: v for k, v in as_numbers.items() if k not in ("R", "sigma_R")}
     blank = dict(t1_only, R=[None] * len(cols["f"]), sigma_R=np.full(len(cols["f"]), np.nan))
