@@ -83,6 +83,19 @@ impl Forcing<INSTANT_LEN> {
     }
 }
 
+impl Forcing<INSTANT_LEN> {
+    /// The coefficients a body without sideslip uses (the same tabulation: the
+    /// interpolant is linear in the samples, so this is the [`Forcing::with_nodes`]
+    /// of as many phases, with the harmonics the 39 coefficients keep).
+    pub fn without_sideslip(&self) -> Forcing {
+        Forcing {
+            nodes: self.nodes,
+            mean: without_sideslip(&self.mean),
+            harmonics: self.harmonics.iter().map(|(a, b)| (without_sideslip(a), without_sideslip(b))).collect(),
+        }
+    }
+}
+
 impl<const W: usize> Forcing<W> {
     /// Tabulate `pick` of the generated coefficients at `nodes` equispaced phases
     /// (made odd), the tail by the rule the averaged coefficients use at `values`.
@@ -324,10 +337,15 @@ pub struct Model {
 impl Model {
     /// The model of gait `g` at `values` with the given body and drag law.
     pub fn new(g: &GaitSpec, values: &[f64], body: Body, drag: Drag) -> Model {
+        Model::with_forcing(g, values, body, drag, Forcing::new(g, values))
+    }
+
+    /// The model with a forcing tabulated already (the sideslip model's, projected).
+    fn with_forcing(g: &GaitSpec, values: &[f64], body: Body, drag: Drag, forcing: Forcing) -> Model {
         let p = |k: &str| values[g.index(k).expect("a common parameter")];
         let m = std::f64::consts::PI * p("rho") * p("b") * p("b") / 4.0;
         Model {
-            forcing: Forcing::new(g, values),
+            forcing,
             half_m: 0.5 * m,
             half_drag: 0.5 * p("Cd") * p("rho") * p("S"),
             gamma: p("gamma"),
@@ -424,37 +442,26 @@ impl Model {
 pub struct SlipModel {
     /// The tail's instantaneous force, moment and lateral force.
     pub forcing: Forcing<INSTANT_LEN>,
-    half_m: f64,
-    half_drag: f64,
+    /// The same body without sideslip (its forcing projected from `forcing`): the
+    /// constants, and the averaged model's classes for the summary.
+    pub plain: Model,
     half_lateral_drag: f64,
-    gamma: f64,
-    omega0: f64,
-    body: Body,
-    drag: Drag,
 }
 
 impl SlipModel {
     /// The model of gait `g` at `values` with the given body, drag law and lateral drag.
     pub fn new(g: &GaitSpec, values: &[f64], body: Body, drag: Drag, slip: Sideslip) -> SlipModel {
-        let p = |k: &str| values[g.index(k).expect("a common parameter")];
-        let m = std::f64::consts::PI * p("rho") * p("b") * p("b") / 4.0;
-        SlipModel {
-            forcing: Forcing::with_sideslip(g, values),
-            half_m: 0.5 * m,
-            half_drag: 0.5 * p("Cd") * p("rho") * p("S"),
-            half_lateral_drag: 0.5 * p("rho") * slip.area * slip.coefficient,
-            gamma: p("gamma"),
-            omega0: TAU * p("f"),
-            body,
-            drag,
-        }
+        let forcing = Forcing::with_sideslip(g, values);
+        let plain = Model::with_forcing(g, values, body, drag, forcing.without_sideslip());
+        let rho = values[g.index("rho").expect("a common parameter")];
+        SlipModel { forcing, plain, half_lateral_drag: 0.5 * rho * slip.area * slip.coefficient }
     }
 
     /// `(u̇, v̇, ω̇1)` at time `t` in state `(u, v, ω1)`: the 3 × 3 system of the
     /// body-frame equations with the tail's added mass, solved by Cramer's rule.
     #[inline]
     pub fn accelerations(&self, t: f64, u: f64, v: f64, w1: f64) -> [f64; 3] {
-        let c = self.forcing.at(self.omega0 * t);
+        let c = self.forcing.at(self.plain.omega0 * t);
         let n = INSTANT_TERMS;
         // the monomials without the accelerations (slots 6, 7, 12)
         let mono = [1.0, w1, w1 * w1, v, w1 * v, v * v, 0.0, 0.0, u, w1 * u, v * u, u * u, 0.0];
@@ -464,11 +471,12 @@ impl SlipModel {
             t0 += c[n + k] * mono[k];
             x0 += c[2 * n + k] * mono[k];
         }
-        let hm = self.half_m;
-        let (mass, inertia) = (self.body.mass, self.body.inertia);
-        let drag = match self.drag {
-            Drag::Abs => self.half_drag * v * v.abs(),
-            Drag::Square => self.half_drag * v * v,
+        let pm = &self.plain;
+        let hm = pm.half_m;
+        let (mass, inertia) = (pm.body.mass, pm.body.inertia);
+        let drag = match pm.drag {
+            Drag::Abs => pm.half_drag * v * v.abs(),
+            Drag::Square => pm.half_drag * v * v,
         };
         let lateral = self.half_lateral_drag * u * u.abs();
         // unknowns (u̇, v̇, ω̇1); coefficient slots 12, 6, 7
@@ -478,7 +486,7 @@ impl SlipModel {
             [-hm * f[12], mass - hm * f[6], -hm * f[7]],
             [-hm * m[12], -hm * m[6], inertia - hm * m[7]],
         ];
-        let r = [hm * x0 - lateral + mass * w1 * v, hm * f0 - drag - mass * w1 * u, hm * t0 - self.gamma * w1];
+        let r = [hm * x0 - lateral + mass * w1 * v, hm * f0 - drag - mass * w1 * u, hm * t0 - pm.gamma * w1];
         let det3 = |m: &[[f64; 3]; 3]| {
             m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
                 + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
@@ -817,14 +825,14 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
     let p = |k: &str| values[g.index(k).expect("a common parameter")];
     let f = p("f");
     opts.check(f)?;
-    let model = Model::new(g, values, opts.body, opts.drag);
     let ell = p("c").max(1e-3);
     let (v0, w0) = opts.initial;
     match opts.sideslip {
         None => {
+            let model = Model::new(g, values, opts.body, opts.drag);
             let run =
                 run(opts, f, |t, y| model.rate(t, y), [0.0, 0.0, 0.0, v0, w0, 0.0], [ell, ell, 1.0, ell * f, f, ell]);
-            Ok(finish(g, values, opts, &model, model.forcing.nodes, run))
+            Ok(finish(g, values, opts, &model, run))
         }
         Some(slip) => {
             let slipping = SlipModel::new(g, values, opts.body, opts.drag, slip);
@@ -836,7 +844,7 @@ pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulati
                 [0.0, 0.0, 0.0, v0, w0, 0.0, u0, 0.0],
                 [ell, ell, 1.0, ell * f, f, ell, ell * f, ell],
             );
-            Ok(finish(g, values, opts, &model, slipping.forcing.nodes, run))
+            Ok(finish(g, values, opts, &slipping.plain, run))
         }
     }
 }
@@ -907,14 +915,7 @@ fn run<const N: usize>(
 }
 
 /// The summary of a run (`N = 6` without sideslip, `8` with it).
-fn finish<const N: usize>(
-    g: &GaitSpec,
-    values: &[f64],
-    opts: &Options,
-    model: &Model,
-    forcing_nodes: usize,
-    run: Run<N>,
-) -> Simulation {
+fn finish<const N: usize>(g: &GaitSpec, values: &[f64], opts: &Options, model: &Model, run: Run<N>) -> Simulation {
     let f = values[g.index("f").expect("a common parameter")];
     let ell = values[g.index("c").expect("a common parameter")].max(1e-3);
     let slip = opts.sideslip.is_some();
@@ -995,7 +996,7 @@ fn finish<const N: usize>(
         body_stability: nearest.as_ref().map(|n| model.body_class(n.root.v, n.root.omega1, true)),
         nearest,
         counts,
-        forcing_nodes,
+        forcing_nodes: model.forcing.nodes,
     };
     let beats = (1..boundaries.len())
         .map(|i| {

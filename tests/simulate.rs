@@ -9,6 +9,41 @@ use fishturn::turns::{gait_turns, Stability, Turn};
 use support::random::Stream;
 use support::reference::{self, Config, Tail};
 
+/// The worst error of a tabulated forcing's interpolant against the generated
+/// instantaneous coefficients (`pick`ed) evaluated directly, at 50 random phases,
+/// relative to the scale over the beat of each group of `group` coefficients (one
+/// group per equation); asserts 1e-13 at every coefficient.
+fn interpolant_error<const W: usize>(
+    g: &gait::GaitSpec,
+    preset: &str,
+    forcing: &Forcing<W>,
+    pick: impl Fn(&[f64; gait::INSTANT_LEN]) -> [f64; W],
+    group: usize,
+    rng: &mut Stream,
+) -> f64 {
+    let v = g.preset(preset).unwrap();
+    let tail = g.tail_rule(&v);
+    let direct = |s: f64| pick(&(g.instantaneous_with)(&v, &simulate::at_phase(s).as_rule(), &tail.as_rule()));
+    let mut scale = vec![0.0f64; W / group];
+    for j in 0..64 {
+        let c = direct(std::f64::consts::TAU * j as f64 / 64.0);
+        for (k, x) in c.iter().enumerate() {
+            scale[k / group] = scale[k / group].max(x.abs());
+        }
+    }
+    let mut worst = 0.0f64;
+    for _ in 0..50 {
+        let s = std::f64::consts::TAU * rng.next();
+        let (a, b) = (forcing.at(s), direct(s));
+        for k in 0..W {
+            let e = (a[k] - b[k]).abs() / scale[k / group];
+            worst = worst.max(e);
+            assert!(e <= 1e-13, "{} {preset} s={s}: coefficient {k}: {} vs {} ({e:.1e})", g.name, a[k], b[k]);
+        }
+    }
+    worst
+}
+
 /// The tabulated forcing's trigonometric interpolant against the generated
 /// instantaneous coefficients evaluated directly at the phase, for every gait at
 /// both presets: 1e-13 of each coefficient group's scale over the beat.
@@ -17,34 +52,8 @@ fn the_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
     let mut rng = Stream(0xf0);
     for g in gait::gaits() {
         for preset in ["tan2010-sim", "tan2010-exp"] {
-            let v = g.preset(preset).unwrap();
-            let forcing = Forcing::new(g, &v);
-            let tail = g.tail_rule(&v);
-            let direct = |s: f64| {
-                simulate::without_sideslip(&(g.instantaneous_with)(
-                    &v,
-                    &simulate::at_phase(s).as_rule(),
-                    &tail.as_rule(),
-                ))
-            };
-            // the scale of each equation's coefficients over the beat
-            let mut scale = [0.0f64; 2];
-            for j in 0..64 {
-                let c = direct(std::f64::consts::TAU * j as f64 / 64.0);
-                for (k, x) in c.iter().enumerate() {
-                    scale[k / 8] = scale[k / 8].max(x.abs());
-                }
-            }
-            let mut worst = 0.0f64;
-            for _ in 0..50 {
-                let s = std::f64::consts::TAU * rng.next();
-                let (a, b) = (forcing.at(s), direct(s));
-                for k in 0..16 {
-                    let e = (a[k] - b[k]).abs() / scale[k / 8];
-                    worst = worst.max(e);
-                    assert!(e <= 1e-13, "{} {preset} s={s}: coefficient {k}: {} vs {} ({e:.1e})", g.name, a[k], b[k]);
-                }
-            }
+            let forcing = Forcing::new(g, &g.preset(preset).unwrap());
+            let worst = interpolant_error(g, preset, &forcing, simulate::without_sideslip, 8, &mut rng);
             println!(
                 "{} {preset}: {} phases, {} harmonics kept, worst {worst:.1e}",
                 g.name,
@@ -57,30 +66,34 @@ fn the_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
 
 /// The same for the sideslip model's forcing: all 39 coefficients (force, moment,
 /// lateral force; each with the lateral-velocity terms) of every gait at both
-/// presets, 1e-13 of each group's scale over the beat.
+/// presets, 1e-13 of each group's scale over the beat; and its projection on the
+/// 16 of a body without sideslip (what the sideslip run's averaged classes use) is
+/// the plain forcing at every phase.
 #[test]
 fn the_sideslip_forcing_interpolant_matches_the_direct_evaluation_at_any_phase() {
-    use fishturn::gait::{INSTANT_LEN, INSTANT_TERMS};
+    use fishturn::gait::INSTANT_TERMS;
     let mut rng = Stream(0xf1);
     for g in gait::gaits() {
         for preset in ["tan2010-sim", "tan2010-exp"] {
             let v = g.preset(preset).unwrap();
             let forcing = Forcing::with_sideslip(g, &v);
-            let tail = g.tail_rule(&v);
-            let direct = |s: f64| (g.instantaneous_with)(&v, &simulate::at_phase(s).as_rule(), &tail.as_rule());
-            let mut scale = [0.0f64; 3];
-            for j in 0..64 {
-                let c = direct(std::f64::consts::TAU * j as f64 / 64.0);
-                for (k, x) in c.iter().enumerate() {
-                    scale[k / INSTANT_TERMS] = scale[k / INSTANT_TERMS].max(x.abs());
-                }
-            }
-            for _ in 0..50 {
-                let s = std::f64::consts::TAU * rng.next();
-                let (a, b) = (forcing.at(s), direct(s));
-                for k in 0..INSTANT_LEN {
-                    let e = (a[k] - b[k]).abs() / scale[k / INSTANT_TERMS];
-                    assert!(e <= 1e-13, "{} {preset} s={s}: coefficient {k}: {} vs {} ({e:.1e})", g.name, a[k], b[k]);
+            interpolant_error(g, preset, &forcing, |all| *all, INSTANT_TERMS, &mut rng);
+            let (projected, plain) = (forcing.without_sideslip(), Forcing::new(g, &v));
+            assert_eq!(projected.nodes, plain.nodes, "{} {preset}", g.name);
+            assert_eq!(projected.mean(), plain.mean(), "{} {preset}", g.name);
+            for j in 0..16 {
+                let s = std::f64::consts::TAU * j as f64 / 16.0 + 0.1;
+                let (a, b) = (projected.at(s), plain.at(s));
+                for k in 0..16 {
+                    // (the plain tabulation may drop harmonics below 2e-16 of a coefficient's scale)
+                    let group = b[k / 8 * 8..k / 8 * 8 + 8].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    assert!(
+                        (a[k] - b[k]).abs() <= 1e-14 * group,
+                        "{} {preset} s={s} k={k}: {} vs {}",
+                        g.name,
+                        a[k],
+                        b[k]
+                    );
                 }
             }
         }
