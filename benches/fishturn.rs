@@ -4,6 +4,8 @@
 //! generation on the same points, and a 10⁵-point sweep, serial and parallel
 //! (with the same points solved by a plain parallel map, for the scaling ceiling).
 
+mod support;
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fishturn::baseline::{self, Baseline};
 use fishturn::coefficients::coefficients;
@@ -32,16 +34,6 @@ fn generated(c: &mut Criterion) {
     let k = coefficients(g, &g.preset("tan2010-exp").unwrap());
     let (p, q) = (Quadratic(k.a), Quadratic(k.big_a));
     c.bench_function("solve/tan2010-exp (4 real roots)", |b| b.iter(|| solve(black_box(&p), black_box(&q)).unwrap()));
-}
-
-/// Counts the rows of a sweep.
-struct Count<'a>(&'a mut usize);
-
-impl sweep::Observer for Count<'_> {
-    fn row(&mut self, _: &sweep::Row) -> std::io::Result<()> {
-        *self.0 += 1;
-        Ok(())
-    }
 }
 
 fn baselines(c: &mut Criterion) {
@@ -100,7 +92,7 @@ fn sweeps(c: &mut Criterion) {
         group.bench_function(format!("{threads}_thread"), |b| {
             b.iter(|| {
                 let mut n = 0usize;
-                pool.install(|| sweep::run(g, &base, &vary, &mut Count(&mut n))).unwrap();
+                pool.install(|| sweep::run(g, &base, &vary, &mut support::Count(&mut n))).unwrap();
                 n
             })
         });
@@ -153,48 +145,14 @@ fn simulations(c: &mut Criterion) {
 /// The end-to-end CSV sweep of 10^6 rigid points (the CLI's formatter, into an
 /// in-memory sink) against the same sweep without output, on 1 and 2 threads.
 fn sweep_output(c: &mut Criterion) {
-    /// As the CLI: rows kept, formatted in the pool after every chunk, written to a sink.
-    struct Csv {
-        rows: sweep::CsvRows,
-        out: std::io::BufWriter<std::io::Sink>,
-    }
-    impl sweep::Observer for Csv {
-        fn row(&mut self, r: &sweep::Row) -> std::io::Result<()> {
-            self.rows.push(r);
-            Ok(())
-        }
-        fn progress(&mut self, _done: u64) -> std::io::Result<()> {
-            self.rows.flush(&mut self.out)
-        }
-    }
-    let g = gait::find("rigid").unwrap();
-    let base = g.preset("tan2010-sim").unwrap();
-    let n = 1_000_000;
-    let vary = vec![Vary {
-        key: "theta_b".into(),
-        index: g.index("theta_b").unwrap(),
-        start: 0.0,
-        step: 0.7 / n as f64,
-        count: n,
-        values: None,
-    }];
+    let million = support::Million::new();
     let mut group = c.benchmark_group("sweep_1e6_rigid");
     group.sample_size(10);
     for threads in [1usize, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        group.bench_function(format!("no_output_{threads}_thread"), |b| {
-            b.iter(|| {
-                let mut k = 0usize;
-                pool.install(|| sweep::run(g, &base, &vary, &mut Count(&mut k))).unwrap();
-                k
-            })
-        });
-        group.bench_function(format!("csv_{threads}_thread"), |b| {
-            b.iter(|| {
-                let mut w = Csv { rows: Default::default(), out: std::io::BufWriter::new(std::io::sink()) };
-                pool.install(|| sweep::run(g, &base, &vary, &mut w).and_then(|()| w.rows.flush(&mut w.out))).unwrap();
-            })
-        });
+        group
+            .bench_function(format!("no_output_{threads}_thread"), |b| b.iter(|| pool.install(|| million.no_output())));
+        group.bench_function(format!("csv_{threads}_thread"), |b| b.iter(|| pool.install(|| million.csv())));
     }
     group.finish();
 }
