@@ -28,21 +28,49 @@ pub fn gait_files(root: &Path) -> std::io::Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-/// Files the generator's output depends on, besides the gait file itself.
+/// Files the generator's output depends on, besides the gait file itself: every
+/// Rust file under `codegen/src` (recursively), its manifest, the shared quadrature
+/// and units code and the common gait file.
 pub fn generator_inputs(root: &Path) -> std::io::Result<Vec<PathBuf>> {
-    let mut files = Vec::new();
-    for entry in std::fs::read_dir(root.join("codegen/src"))? {
-        let p = entry?.path();
-        if p.extension().is_some_and(|e| e == "rs") {
-            files.push(p);
+    fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+        for entry in std::fs::read_dir(dir)? {
+            let p = entry?.path();
+            if p.is_dir() {
+                rust_files(&p, out)?;
+            } else if p.extension().is_some_and(|e| e == "rs") {
+                out.push(p);
+            }
         }
+        Ok(())
     }
+    let mut files = Vec::new();
+    rust_files(&root.join("codegen/src"), &mut files)?;
     files.sort();
     files.push(root.join("codegen/Cargo.toml"));
     files.push(root.join("src/quadrature.rs"));
     files.push(root.join("src/units.rs"));
     files.push(root.join("gaits/common.toml"));
     Ok(files)
+}
+
+/// Write `text` to `path` through a temporary file and a rename, if it differs.
+///
+/// With `mtime`, the new file's modification time is set to it (the build script
+/// passes a moment before it started): cargo re-runs a build script when a path it
+/// watches is newer than its last run, and the generated files are watched (so that
+/// a hand-edited or checked-out file is re-checked), which would otherwise make the
+/// build after a regeneration run the script and recompile the library a second time.
+pub fn write_if_changed(path: &Path, text: &str, mtime: Option<std::time::SystemTime>) -> Result<(), String> {
+    if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
+        return Ok(());
+    }
+    let tmp = path.with_extension("tmp~");
+    std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    if let Some(t) = mtime {
+        // best effort: if the time cannot be set, the only cost is one more rebuild
+        let _ = std::fs::File::options().write(true).open(&tmp).and_then(|f| f.set_modified(t));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// SHA-256 (hex) over the generator inputs and one gait file.

@@ -33,12 +33,30 @@ macro_rules! draw_to_file {
                 $render($fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
             }
             "png" => {
-                let root = BitMapBackend::new(path, $size).into_drawing_area();
-                $render($fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))
+                // drawn into an RGB buffer, encoded by the `png` crate (plotters' own
+                // encoder pulls in the whole `image` crate)
+                let (w, h): (u32, u32) = $size;
+                let mut buf = vec![0u8; 3 * w as usize * h as usize];
+                {
+                    let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+                    $render($fig, &root).and_then(|_| root.present().map_err(|e| e.to_string()))?;
+                }
+                write_png(path, w, h, &buf)
             }
             other => Err(format!("cannot draw `.{other}` files: use .svg or .png")),
         }
     }};
+}
+
+/// Encode an RGB8 buffer as a PNG file.
+fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut writer = enc.write_header().map_err(|e| format!("{}: {e}", path.display()))?;
+    writer.write_image_data(rgb).map_err(|e| format!("{}: {e}", path.display()))?;
+    writer.finish().map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// What to draw.
