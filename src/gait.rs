@@ -47,6 +47,17 @@ pub const INSTANT_LEN: usize = 3 * INSTANT_TERMS;
 /// (`1, w1, w1², v, w1·v, v², dv/dt, dw1/dt`).
 pub const INSTANT_PLAIN: usize = 8;
 
+/// The monomials of the planar body's averaged balances, in the order of the ten
+/// coefficients of each balance in [`GaitSpec::planar`] (`u` the lateral velocity).
+pub const PLANAR_MONOMIALS: [&str; PLANAR_TERMS] = ["1", "w1", "w1^2", "v", "w1*v", "v^2", "u", "w1*u", "v*u", "u^2"];
+
+/// Coefficients per balance (surge, yaw, sway) of the planar body's averages.
+pub const PLANAR_TERMS: usize = 10;
+
+/// What [`GaitSpec::planar`] returns: the 3 × 10 averaged coefficients, then the
+/// 3 × 3 mean added mass of the tail.
+pub const PLANAR_LEN: usize = 3 * PLANAR_TERMS + 9;
+
 /// The generated bandwidths `[time, tail]` of a gait at a parameter vector.
 pub type BandwidthFn = fn(&[f64]) -> [f64; 2];
 
@@ -81,6 +92,14 @@ pub struct GaitSpec {
     /// (a one-node rule of weight 1 gives the values at its phase). Without sideslip
     /// the first [`INSTANT_PLAIN`] of each group.
     pub instantaneous_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; INSTANT_LEN],
+    /// The period averages at constant `(ω1, v, u)` of the tail's `(2/m)·F_z`, `(2/m)·τ`
+    /// and `(2/m)·F_x` on a body that may slip sideways (tail only), as
+    /// `[F0..F9, G0..G9, L0..L9]` of [`PLANAR_MONOMIALS`], then the tail's mean
+    /// added mass `[Fu, Fv, Fw, Gu, Gv, Gw, Lu, Lv, Lw]` (per balance, the averaged
+    /// coefficients of `u̇, v̇, ω̇1`), with the rules [`GaitSpec::coefficients`] uses.
+    pub planar: fn(&[f64]) -> [f64; PLANAR_LEN],
+    /// [`GaitSpec::planar`] with caller-supplied rules (convergence studies).
+    pub planar_with: fn(&[f64], &PeriodicRule<'_>, &GaussRule<'_>) -> [f64; PLANAR_LEN],
     /// For gaits whose rules are sized per parameter point (tangent-angle tails): the
     /// bandwidths `[time, tail]` from which [`GaitSpec::coefficients`] sizes its rules.
     pub bandwidths: Option<BandwidthFn>,

@@ -524,3 +524,143 @@ fn travelling_waves_match_the_inertial_frame_reference() {
     }
     println!("travelling waves: worst error as a fraction of the tolerance: {worst:.2e}");
 }
+
+/// A random point of gait `name` with its reference tail and rules (travelling
+/// waves within the reference's 15 rad of wave, as above).
+fn random_point(name: &str, rng: &mut ChaCha8Rng) -> (Vec<(&'static str, f64)>, Tail, Config) {
+    let mut set = random_body(rng).to_vec();
+    let deg = |r: &mut ChaCha8Rng, lo: f64, hi: f64| sample(r, lo, hi) * DEG;
+    let plain = Config { nt: 96, na: 24, ninner: 4, w1: 0.37 };
+    let (tail, cfg) = match name {
+        "rigid" => {
+            let (l, tb, t0) = (sample(rng, 0.02, 0.2), deg(rng, -60.0, 60.0), deg(rng, 0.0, 60.0));
+            set.extend([("L", l), ("theta_b", tb), ("theta_0", t0)]);
+            (Tail::Rigid { l, theta_b: tb, theta_0: t0 }, Config { nt: 64, ..plain })
+        }
+        "curvature" => {
+            let (kb, k0) = (sample(rng, -50.0, 50.0), sample(rng, -50.0, 50.0));
+            set.extend([("kappa_b", kb), ("kappa_0", k0)]);
+            (Tail::Curvature { l: 0.08, kappa_b: kb, kappa_0: k0 }, Config { nt: 128, na: 40, ninner: 40, w1: 0.37 })
+        }
+        "harmonic" => {
+            let (l, tb, t0, t2, p2) = (
+                sample(rng, 0.02, 0.2),
+                deg(rng, -60.0, 60.0),
+                deg(rng, 0.0, 60.0),
+                deg(rng, -30.0, 30.0),
+                deg(rng, -180.0, 180.0),
+            );
+            set.extend([("L", l), ("theta_b", tb), ("theta_0", t0), ("theta_2", t2), ("phi_2", p2)]);
+            (Tail::Harmonic { l, theta_b: tb, theta_0: t0, theta_2: t2, phi_2: p2 }, plain)
+        }
+        "composite" => {
+            let (kb, k0) = (sample(rng, -50.0, 50.0), sample(rng, -50.0, 50.0));
+            let (tb, t0, psi) = (deg(rng, -60.0, 60.0), deg(rng, 0.0, 60.0), deg(rng, -180.0, 180.0));
+            set.extend([("L", 0.08), ("theta_b", tb), ("theta_0", t0), ("kappa_b", kb), ("kappa_0", k0), ("psi", psi)]);
+            let tail = Tail::Composite { l: 0.08, theta_b: tb, theta_0: t0, kappa_b: kb, kappa_0: k0, psi };
+            (tail, Config { nt: 128, na: 40, ninner: 40, w1: 0.37 })
+        }
+        "twolink" => {
+            let (l1, l2) = (sample(rng, 0.01, 0.1), sample(rng, 0.01, 0.1));
+            let link1 = [deg(rng, -60.0, 60.0), deg(rng, 0.0, 60.0), deg(rng, -180.0, 180.0)];
+            let link2 = [deg(rng, -60.0, 60.0), deg(rng, 0.0, 60.0), deg(rng, -180.0, 180.0)];
+            set.extend([
+                ("L1", l1),
+                ("L2", l2),
+                ("theta1_b", link1[0]),
+                ("theta1_0", link1[1]),
+                ("phi_1", link1[2]),
+                ("theta2_b", link2[0]),
+                ("theta2_0", link2[1]),
+                ("phi_2", link2[2]),
+            ]);
+            (Tail::TwoLink { l1, l2, link1, link2 }, plain)
+        }
+        _ => {
+            let l = sample(rng, 0.02, 0.15);
+            let k = sample(rng, 0.0, 15.0 / l);
+            let (tb, a, b) = (deg(rng, -60.0, 60.0), sample(rng, -40.0, 40.0), sample(rng, -40.0, 40.0));
+            let (tail, rate) = if name == "wave" {
+                set.extend([("L", l), ("theta_b", tb), ("kappa_b", a), ("kappa_0", b), ("k", k)]);
+                (Tail::Angle { l, phi: reference::wave_angle, p: [tb, a, b, k, 0.0, 0.0] }, a.abs() + b.abs() + k)
+            } else {
+                let (ab, at) = (a * DEG, b * DEG);
+                set.extend([("L", l), ("theta_b", tb), ("alpha_b", ab), ("alpha_t", at), ("k", k)]);
+                let rate = (ab.abs() + at.abs()) * k + at.abs() / l + k;
+                (Tail::Angle { l, phi: reference::carangiform_angle, p: [tb, ab, at, k, l, 0.0] }, rate)
+            };
+            let n = ((rate * l).max(10.0) * 1.3 + 24.0).ceil() as usize;
+            (tail, Config { nt: 64, na: n, ninner: n, w1: 0.37 })
+        }
+    };
+    (set, tail, cfg)
+}
+
+/// The planar body's 30 averages and 9 mean added-mass coefficients against the
+/// reference's steady turn with sideslip, by the tolerance rule of [`check_noisy`]
+/// per group of ten (the added mass as a fourth group), the reference's own noise
+/// measured by rules 25 % larger; and with `u = 0` the 12 of the paper's model.
+fn check_planar(name: &str, points: usize, seed: u64) -> f64 {
+    let g = gait::find(name).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut worst = 0.0f64;
+    for _ in 0..points {
+        let (set, tail, cfg) = random_point(name, &mut rng);
+        let v = values(g, &set);
+        let gen = (g.planar)(&v);
+        let body = body_of(g, &v);
+        let r = reference::planar(&tail, &body, &cfg);
+        let larger = Config { nt: cfg.nt * 5 / 4, na: cfg.na * 5 / 4, ninner: cfg.ninner * 5 / 4, ..cfg };
+        let other = reference::planar(&tail, &body, &larger);
+        let label = format!("{name} {set:?}");
+        let mut report = String::new();
+        for (group, range) in [(0, 0..10), (1, 10..20), (2, 20..30), (3, 30..39)] {
+            let scale = r[range.clone()].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for i in range {
+                let (gv, rv) = (gen[i], r[i]);
+                let noise = (rv - other[i]).abs();
+                assert!(noise <= 1e-13 * scale, "{label}: the reference disagrees with itself by {noise:.2e} at {i}");
+                let e = (gv - rv).abs() / (1e-12 * rv.abs()).max(2e-14 * scale).max(4.0 * noise);
+                report.push_str(&format!("{group}/{i}: gen {gv:+.16e} ref {rv:+.16e} err {e:.2e}\n"));
+                worst = worst.max(e);
+            }
+        }
+        assert!(worst <= 1.0, "{label}: worst normalised error {worst:.2e} > 1\n{report}");
+        // u = 0: the paper's 12, drag and damping added
+        let c = (g.coefficients)(&v);
+        let m = std::f64::consts::PI * body.rho * body.b * body.b / 4.0;
+        let (drag, damping) = (-body.cd * body.rho * body.s / m, -2.0 * body.gamma / m);
+        for eq in 0..2 {
+            let scale = (0..6).map(|k| c[6 * eq + k].abs()).fold(0.0, f64::max);
+            for k in 0..6 {
+                let extra = match (eq, k) {
+                    (0, 5) => drag,
+                    (1, 1) => damping,
+                    _ => 0.0,
+                };
+                let (p, want) = (gen[10 * eq + k] + extra, c[6 * eq + k]);
+                assert!((p - want).abs() <= 4.0 * f64::EPSILON * scale, "{label}: {eq}/{k}: {p:e} vs the 12's {want:e}");
+            }
+        }
+    }
+    worst
+}
+
+const ALL_GAITS: [&str; 7] = ["rigid", "curvature", "harmonic", "composite", "twolink", "wave", "carangiform"];
+
+#[test]
+fn planar_averages_match_the_reference_with_sideslip() {
+    for (i, name) in ALL_GAITS.iter().enumerate() {
+        let worst = check_planar(name, if *name == "rigid" { 2 } else { 1 }, 0x5eed_0100 + i as u64);
+        println!("{name}: planar averages, worst error as a fraction of the tolerance: {worst:.2e}");
+    }
+}
+
+#[test]
+#[ignore = "exhaustive tier (cargo test -- --include-ignored): 20 points per gait"]
+fn planar_averages_match_the_reference_with_sideslip_at_twenty_points_per_gait() {
+    for (i, name) in ALL_GAITS.iter().enumerate() {
+        let worst = check_planar(name, 20, 0x5eed_0200 + i as u64);
+        println!("{name}: planar averages, worst error as a fraction of the tolerance: {worst:.2e}");
+    }
+}

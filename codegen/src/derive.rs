@@ -188,6 +188,16 @@ pub struct Derivation {
     /// The nested integrals the instantaneous coefficients use (they also need the
     /// second time derivatives of the centreline).
     pub instant_nested: Option<NestedTail>,
+    /// The period averages, at constant `(w1, v, u)`, of the tail's force along the
+    /// heading, moment about O′ and lateral force (`(2/m)·<F_z>`, `(2/m)·<τ>`,
+    /// `(2/m)·<F_x>`) of a body that may slip sideways at `u`: 30 coefficients, ten per
+    /// balance, of [`PLANAR_MONOMIALS`], then the 9 mean added-mass coefficients
+    /// (per balance those of `u̇, v̇, ẇ1` of the instantaneous force, averaged). Tail
+    /// only: no drag, no damping, no body. Exact time derivatives and terms odd in the
+    /// rates are dropped as for the paper's 12 (the averages are the same).
+    pub planar: Vec<Coefficient>,
+    /// The nested integrals the planar averages use.
+    pub planar_nested: Option<NestedTail>,
 }
 
 struct Vec2 {
@@ -431,6 +441,25 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         [(force_density, force_tip), (moment_density, moment_tip), (lateral_density, lateral_tip)]
     };
     let instant_per_piece: Vec<_> = pieces.iter().map(instant).collect();
+    // the averaged integrands of a body that may slip sideways: as the paper's, with
+    // V = ṗ + w1 J p + u e_x + v e_z, and the lateral force
+    // <f_x> = −m <∂t(w n_x) − w1 w n_z> = m w1 <w n_z> (the derivative averages out)
+    let planar_integrands = |pc: &Piece| {
+        let (p, tangent, pdot) = (&pc.p, &pc.tangent, &pc.pdot);
+        let n = Vec2 { x: tangent.z.clone(), z: -&tangent.x };
+        let jp = Vec2 { x: -&p.z, z: p.x.clone() };
+        let velocity = Vec2 { x: &pdot.x + &w1 * &jp.x + &slip, z: &pdot.z + &w1 * &jp.z + &v };
+        let w = dot(&velocity, &n);
+        let ut = -dot(&velocity, tangent);
+        let force_density = -(&two * &w1 * &w * &n.x);
+        let force_tip = -(&w * &w * &tangent.z) - &two * &ut * &w * &n.z;
+        let moment_density = &two * &w * cross(pdot, &n) - &two * &w1 * &w * dot(p, &n);
+        let moment_tip = -(&w * &w * cross(p, tangent)) - &two * &ut * &w * cross(p, &n);
+        let lateral_density = &two * &w1 * &w * &n.z;
+        let lateral_tip = -(&w * &w * &tangent.x) - &two * &ut * &w * &n.x;
+        [(force_density, force_tip), (moment_density, moment_tip), (lateral_density, lateral_tip)]
+    };
+    let planar_per_piece: Vec<_> = pieces.iter().map(planar_integrands).collect();
 
     // h(q) q̇ averages to zero for a time function q (∮ h dq over its closed path),
     // not for the phase: ∫ h(s) ṡ dt = ∫_0^{2π} h(s) ds
@@ -527,6 +556,39 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         }
     }
 
+    // the planar averages: the averaged integrands with sideslip by monomial, exact
+    // derivatives dropped as for the 12; then the mean added mass, from the
+    // instantaneous coefficients of the accelerations (geometry alone: nothing to drop)
+    let mut planar = Vec::new();
+    for eq in 0..3 {
+        let tip_c = by_planar_monomial(&planar_per_piece[last][eq].1.expand());
+        let dens_c: Vec<Vec<Atom>> = planar_per_piece.iter().map(|ig| by_planar_monomial(&ig[eq].0.expand())).collect();
+        for k in 0..PLANAR_MONOMIALS.len() {
+            let mut pointwise = finish(&to_tip(&tip_c[k]).expand());
+            let mut density = Atom::num(0);
+            for (pc, dc) in pieces.iter().zip(&dens_c) {
+                let d = finish(&dc[k]);
+                if !needs_gauss && is_polynomial_in_arc(&d) {
+                    pointwise = finish(&(pointwise + integrate_polynomial(&d, &pc.length)?).expand());
+                } else if pieces.len() == 1 {
+                    density = d;
+                } else {
+                    return Err(CodegenError::at(
+                        &gait.length,
+                        "a piecewise centreline must be polynomial in `a` on every segment (its integrals are done in closed form)",
+                    ));
+                }
+            }
+            planar.push(Coefficient { density, pointwise, constant: Atom::num(0) });
+        }
+    }
+    for group in [&instant_force, &instant_moment, &instant_lateral] {
+        // u̇, v̇, ẇ1: slots 12, 6, 7 of INSTANT_MONOMIALS
+        for k in [12, 6, 7] {
+            planar.push(group[k].clone());
+        }
+    }
+
     // Quarter-period symmetry: if every time function depends on s only through
     // sin s (and no centreline expression on s itself), then s → π − s leaves
     // them unchanged and reverses every rate, so a term of odd total degree in the
@@ -537,15 +599,16 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         && force
             .iter()
             .chain(moment.iter())
+            .chain(planar.iter())
             .all(|c| rate_parity_known(&c.pointwise, &dots) && rate_parity_known(&c.density, &dots));
     if time_symmetric {
-        for c in force.iter_mut().chain(moment.iter_mut()) {
+        for c in force.iter_mut().chain(moment.iter_mut()).chain(planar.iter_mut()) {
             c.pointwise = drop_odd_in_rates(&c.pointwise, &dots);
             c.density = drop_odd_in_rates(&c.density, &dots);
         }
     }
 
-    let needs_gauss = force.iter().chain(moment.iter()).any(|c| !c.density.is_zero());
+    let needs_gauss = force.iter().chain(moment.iter()).chain(planar.iter()).any(|c| !c.density.is_zero());
     // a nested tail keeps only the integrals the coefficients use
     let prune = |tail: &NestedTail, coefs: &[&Coefficient]| {
         let used = |name: &str| {
@@ -561,6 +624,7 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     let instant_nested = nested.as_ref().map(|t| {
         prune(t, &instant_force.iter().chain(instant_moment.iter()).chain(instant_lateral.iter()).collect::<Vec<_>>())
     });
+    let planar_nested = nested.as_ref().map(|t| prune(t, &planar.iter().collect::<Vec<_>>()));
     let nested = nested.as_ref().map(|t| prune(t, &force.iter().chain(moment.iter()).collect::<Vec<_>>()));
 
     Ok(Derivation {
@@ -579,6 +643,8 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
         instant_moment,
         instant_lateral,
         instant_nested,
+        planar,
+        planar_nested,
     })
 }
 
@@ -976,6 +1042,47 @@ fn by_instant_monomial(e: &Atom) -> Vec<Atom> {
             _ => unreachable!(
                 "the instantaneous force is quadratic in (w1, v, u), the accelerations alone, by construction"
             ),
+        };
+        out[idx] = &out[idx] + rest;
+    }
+    out
+}
+
+/// The monomials of the planar body's averaged balances, in the order of their
+/// coefficients (the runtime's `gait::PLANAR_MONOMIALS` names the same order): the
+/// paper's six, then what the lateral velocity `u` adds.
+pub const PLANAR_MONOMIALS: [&str; 10] = ["1", "w1", "w1^2", "v", "w1*v", "v^2", "u", "w1*u", "v*u", "u^2"];
+
+/// Coefficients of [`PLANAR_MONOMIALS`] of an expanded polynomial in `(w1, v, u)`
+/// of degree at most two.
+fn by_planar_monomial(e: &Atom) -> Vec<Atom> {
+    let mut out = vec![Atom::num(0); PLANAR_MONOMIALS.len()];
+    for term in symbols::terms(e.as_view()) {
+        let (mut i, mut j, mut k) = (0, 0, 0);
+        let mut rest = Atom::num(1);
+        for f in symbols::factors(term) {
+            if let Some(p) = symbols::power_of(f, TURN) {
+                i += p;
+            } else if let Some(p) = symbols::power_of(f, SPEED) {
+                j += p;
+            } else if let Some(p) = symbols::power_of(f, SLIP) {
+                k += p;
+            } else {
+                rest *= f.to_owned();
+            }
+        }
+        let idx = match (i, j, k) {
+            (0, 0, 0) => 0,
+            (1, 0, 0) => 1,
+            (2, 0, 0) => 2,
+            (0, 1, 0) => 3,
+            (1, 1, 0) => 4,
+            (0, 2, 0) => 5,
+            (0, 0, 1) => 6,
+            (1, 0, 1) => 7,
+            (0, 1, 1) => 8,
+            (0, 0, 2) => 9,
+            _ => unreachable!("the planar balance integrands are quadratic in (w1, v, u) by construction"),
         };
         out[idx] = &out[idx] + rest;
     }

@@ -1093,7 +1093,23 @@ pub fn emit(input: &EmitInput<'_>) -> String {
     };
     let ninstant = Literal::usize_unsuffixed(instant.coefs.len());
     let (instantaneous_with_fn, instant_gauss) = sum_function(gait, der, &instant);
-    let needs_gauss = needs_gauss || instant_gauss;
+    let planar = SumSpec {
+        coefs: der.planar.iter().collect(),
+        nested: der.planar_nested.as_ref(),
+        name: "planar_with",
+        doc: format!(
+            "The period averages at constant (w1, v, u) of the `{name}` gait's force along the heading, moment \
+             about O′ and lateral force (along x′), `(2/m)·<F_z>`, `(2/m)·<τ>`, `(2/m)·<F_x>` (tail only: no \
+             drag, no damping, no body), of a body that may slip sideways at u: `[F0..F9, G0..G9, L0..L9]` of \
+             1, w1, w1², v, w1·v, v², u, w1·u, v·u, u², then the mean added mass `[Fu, Fv, Fw, Gu, Gv, Gw, Lu, \
+             Lv, Lw]` (the coefficients of du/dt, dv/dt, dw1/dt averaged), with the given quadrature rules (a \
+             folded time rule only if `TIME_FOLDED`). With u = 0 the first six of each of F and G are the \
+             paper's a0..a5 and A0..A5 without drag and damping."
+        ),
+    };
+    let nplanar = Literal::usize_unsuffixed(planar.coefs.len());
+    let (planar_with_fn, planar_gauss) = sum_function(gait, der, &planar);
+    let needs_gauss = needs_gauss || instant_gauss || planar_gauss;
 
     let nparams = gait.parameters.len();
     let nparams_lit = Literal::usize_unsuffixed(nparams);
@@ -1126,7 +1142,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
 
     let nested = der.nested.is_some();
     let gauss_for = if nested { ident("nested_gauss_for") } else { ident("gauss_for") };
-    let (default_fn, bandwidth_fn, bandwidth_field) = match &der.bandwidth {
+    let (default_fn, planar_default_fn, bandwidth_fn, bandwidth_field) = match &der.bandwidth {
         Some(bw) => {
             let bandwidth_code = emit_bandwidths(gait, der, bw);
             let doc = format!(
@@ -1148,6 +1164,16 @@ pub fn emit(input: &EmitInput<'_>) -> String {
                     }
                 },
                 quote! {
+                    /// The planar body's averages ([`planar_with`]) with the rules [`coefficients`] uses at this point.
+                    #[inline]
+                    pub fn planar(x: &[f64; NPARAMS]) -> [f64; #nplanar] {
+                        let [time, tail] = bandwidths(x);
+                        let time = crate::quadrature::periodic_for(time, TIME_FOLDED);
+                        let gauss = crate::quadrature::#gauss_for(tail);
+                        planar_with(x, &time.as_rule(), &gauss.as_rule())
+                    }
+                },
+                quote! {
                     #bandwidth_code
 
                     fn bandwidths_dyn(x: &[f64]) -> [f64; 2] {
@@ -1164,6 +1190,13 @@ pub fn emit(input: &EmitInput<'_>) -> String {
                 #[inline]
                 pub fn coefficients(x: &[f64; NPARAMS]) -> [f64; 12] {
                     coefficients_with(x, &TIME_RULE, &GAUSS_RULE)
+                }
+            },
+            quote! {
+                /// The planar body's averages ([`planar_with`]) with the built-in rules.
+                #[inline]
+                pub fn planar(x: &[f64; NPARAMS]) -> [f64; #nplanar] {
+                    planar_with(x, &TIME_RULE, &GAUSS_RULE)
                 }
             },
             quote!(),
@@ -1207,8 +1240,20 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             coefficients: coefficients_dyn,
             coefficients_with: coefficients_with_dyn,
             instantaneous_with: instantaneous_with_dyn,
+            planar: planar_dyn,
+            planar_with: planar_with_dyn,
             bandwidths: #bandwidth_field,
         };
+
+        fn planar_dyn(x: &[f64]) -> [f64; #nplanar] {
+            let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
+            planar(x)
+        }
+
+        fn planar_with_dyn(x: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; #nplanar] {
+            let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
+            planar_with(x, time, gauss)
+        }
 
         fn coefficients_dyn(x: &[f64]) -> [f64; 12] {
             let x: &[f64; NPARAMS] = x.try_into().expect("parameter vector of the gait's length");
@@ -1250,11 +1295,15 @@ pub fn emit(input: &EmitInput<'_>) -> String {
 
         #default_fn
 
+        #planar_default_fn
+
         #bandwidth_fn
 
         #coefficients_with_fn
 
         #instantaneous_with_fn
+
+        #planar_with_fn
     };
     let syntax: syn::File = match syn::parse2(file.clone()) {
         Ok(f) => f,

@@ -3,7 +3,7 @@
 use symbolica::atom::{Atom, AtomView};
 use symbolica::coefficient::CoefficientView;
 
-use crate::derive::Derivation;
+use crate::derive::{Coefficient, Derivation};
 use crate::gait::Gait;
 use crate::symbols::{self, dot_name};
 
@@ -268,40 +268,89 @@ pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: us
         }
     ));
     for (title, letter, list) in
-        [("Force balance (eq. 11)", "a", &der.force), ("Moment balance (eq. 14)", "A", &der.moment)]
+        [("Force balance (eq. 11)", "a", &der.force[..]), ("Moment balance (eq. 14)", "A", &der.moment[..])]
     {
         md.push_str(&format!("\n## {title}\n\n"));
-        for (k, c) in list.iter().enumerate() {
-            md.push_str(&format!("### ${letter}_{k}$ (coefficient of ${}$)\n\n", monomial_tex(k)));
-            if c.is_zero() {
-                md.push_str(&format!("$${letter}_{k} = 0$$\n\n"));
-                continue;
-            }
-            let mut parts = Vec::new();
-            if !c.density.is_zero() {
-                parts.push(format!("\\int_0^{{L}} \\Big[{}\\Big]\\,da", tex(&c.density)));
-            }
-            if !c.pointwise.is_zero() {
-                parts.push(tex(&c.pointwise));
-            }
-            let avg = if parts.is_empty() {
-                String::new()
-            } else {
-                format!("\\Big\\langle {} \\Big\\rangle", parts.join(" + "))
-            };
-            let cst = if c.constant.is_zero() { String::new() } else { tex(&c.constant) };
-            let body = match (avg.is_empty(), cst.is_empty()) {
-                (false, false) => format!("{avg} {}{cst}", if cst.starts_with('-') { "" } else { "+ " }),
-                (false, true) => avg,
-                (true, false) => cst,
-                (true, true) => "0".into(),
-            };
-            md.push_str(&format!("$${letter}_{k} = {body}$$\n\n"));
+        coefficient_list(&mut md, "###", letter, list, &monomial_tex, &tex);
+    }
+    md.push_str(
+        "\n## Planar body: the averages with sideslip\n\n\
+         A body that may slip sideways moves at $(u, v)$ in its own frame, $u$ across the heading (along $x'$); \
+         the tail's velocity is then $V = \\dot p' + \\omega_1 J p' + u\\,e_{x'} + v\\,e_{z'}$. At constant \
+         $(\\omega_1, v, u)$ the period averages of the tail's force along the heading, moment about $O'$ and \
+         lateral force, $\\tfrac{2}{m}\\langle F_z\\rangle$, $\\tfrac{2}{m}\\langle\\tau\\rangle$ and \
+         $\\tfrac{2}{m}\\langle F_x\\rangle = \\langle 2\\omega_1 \\int_0^L w\\,n_z\\,da - w^2 t_x - 2 u_t w\\, n_x \\rangle$ \
+         (tail only: the body's drag, damping, inertia and added mass are added by the runtime; \
+         `docs/planar.md`), are quadratic in $(\\omega_1, v, u)$: $F_k$, $G_k$, $L_k$ below, with the same \
+         terms dropped as above. With $u = 0$, $F_0..F_5$ and $G_0..G_5$ are $a_0..a_5$ and $A_0..A_5$ without \
+         the drag and the damping.\n",
+    );
+    let planar = &der.planar;
+    for (title, letter, range) in [
+        ("Surge (force along the heading)", "F", 0..10),
+        ("Yaw (moment about O')", "G", 10..20),
+        ("Sway (lateral force along x')", "L", 20..30),
+    ] {
+        md.push_str(&format!("\n### {title}\n\n"));
+        coefficient_list(&mut md, "####", letter, &planar[range], &planar_monomial_tex, &tex);
+    }
+    md.push_str(
+        "\n### Mean added mass of the tail\n\n\
+         The averaged coefficients of $\\dot u$, $\\dot v$, $\\dot\\omega_1$ in the instantaneous force, moment \
+         and lateral force ($\\tfrac{2}{m}$ times; the stability of a steady turn uses them).\n\n",
+    );
+    for (g, letter) in ["F", "G", "L"].iter().enumerate() {
+        for (k, rate) in ["\\dot u", "\\dot v", "\\dot\\omega_1"].iter().enumerate() {
+            let c = &planar[30 + 3 * g + k];
+            md.push_str(&format!("$${letter}_{{{rate}}} = {}$$\n\n", coefficient_body(c, &tex)));
+        }
+    }
+    md
+}
+
+/// The formula of one averaged coefficient: `<∫ density da + pointwise> + constant`.
+fn coefficient_body(c: &Coefficient, tex: &dyn Fn(&Atom) -> String) -> String {
+    if c.is_zero() {
+        return "0".into();
+    }
+    let mut parts = Vec::new();
+    if !c.density.is_zero() {
+        parts.push(format!("\\int_0^{{L}} \\Big[{}\\Big]\\,da", tex(&c.density)));
+    }
+    if !c.pointwise.is_zero() {
+        parts.push(tex(&c.pointwise));
+    }
+    let avg = if parts.is_empty() { String::new() } else { format!("\\Big\\langle {} \\Big\\rangle", parts.join(" + ")) };
+    let cst = if c.constant.is_zero() { String::new() } else { tex(&c.constant) };
+    match (avg.is_empty(), cst.is_empty()) {
+        (false, false) => format!("{avg} {}{cst}", if cst.starts_with('-') { "" } else { "+ " }),
+        (false, true) => avg,
+        (true, false) => cst,
+        (true, true) => "0".into(),
+    }
+}
+
+/// A section of coefficients `letter_k`, each with its monomial, formula and size.
+fn coefficient_list(
+    md: &mut String,
+    heading: &str,
+    letter: &str,
+    list: &[Coefficient],
+    monomial: &dyn Fn(usize) -> &'static str,
+    tex: &dyn Fn(&Atom) -> String,
+) {
+    for (k, c) in list.iter().enumerate() {
+        md.push_str(&format!("{heading} ${letter}_{k}$ (coefficient of ${}$)\n\n", monomial(k)));
+        md.push_str(&format!("${letter}_{k} = {}$$\n\n", coefficient_body(c, tex)).replacen('$', "$$", 1));
+        if !c.is_zero() {
             let nterms = symbols::terms(c.density.as_view()).len() + symbols::terms(c.pointwise.as_view()).len();
             md.push_str(&format!("<sub>{nterms} terms</sub>\n\n"));
         }
     }
-    md
+}
+
+fn planar_monomial_tex(k: usize) -> &'static str {
+    ["1", "\\omega_1", "\\omega_1^2", "v", "\\omega_1 v", "v^2", "u", "\\omega_1 u", "v u", "u^2"][k]
 }
 
 fn monomial_tex(k: usize) -> &'static str {

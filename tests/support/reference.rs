@@ -218,7 +218,25 @@ fn body_frame_at(
     ga: &[(f64, f64)],
     inner: &[(f64, f64)],
 ) -> (In, In) {
-    let r = v / w1;
+    let (fz, tau, _) = body_frame_slipping_at(tail, body, tj, (w1, v, In::cst(0.0)), ga, inner);
+    (fz, tau)
+}
+
+/// The tail's force along the heading, moment about O′ and lateral force at time
+/// `tj` of a steady turn with sideslip, divided by m, in the body frame, as jets:
+/// the heading turns at `w1` (ψ = ω1 t) and O′ moves at `(u, v)` in the body frame,
+/// so that `dX0/dt = Rot(ω1 t)(u, v)` integrates to `X0 = Rot(ω1 t)(v, −u)/ω1` (a
+/// circle about the origin; with `u = 0` eq. 5's), and the tail is at
+/// `X = Rot(ω1 t)((v, −u)/ω1 + p′(a, t))`.
+fn body_frame_slipping_at(
+    tail: &Tail,
+    body: &Body,
+    tj: f64,
+    (w1, v, u): (In, In, In),
+    ga: &[(f64, f64)],
+    inner: &[(f64, f64)],
+) -> (In, In, In) {
+    let (rx, rz) = (v / w1, -(u / w1));
     let l = tail.length();
     let t = Out::var2(In::cst(tj));
     let alpha = Out::constant(w1) * t;
@@ -228,8 +246,9 @@ fn body_frame_at(
     let point = |aval: f64| {
         let a = Out::var1(In::cst(aval));
         let (xp, zp) = centreline(tail, body, a, t, inner);
-        let x = Out::constant(r) * ca + ca * xp - sa * zp;
-        let z = Out::constant(r) * sa + sa * xp + ca * zp;
+        let (bx, bz) = (Out::constant(rx) + xp, Out::constant(rz) + zp);
+        let x = ca * bx - sa * bz;
+        let z = sa * bx + ca * bz;
         (x, z, xp.v, zp.v)
     };
     // eqs. 3-4 and the pieces of eq. 1, 2 (all divided by m)
@@ -271,7 +290,8 @@ fn body_frame_at(
     tau = tau + flzb * xb - flxb * zb;
     // eq. 9: the total force in the body frame
     let fzb_total = -sa0 * (fx + flx) + ca0 * (fz + flz);
-    (fzb_total, tau)
+    let fxb_total = ca0 * (fx + flx) + sa0 * (fz + flz);
+    (fzb_total, tau, fxb_total)
 }
 
 /// A quadrature rule as (node, weight) pairs.
@@ -315,6 +335,64 @@ pub fn coefficients(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 12] {
     let mut out = [0.0; 12];
     out[..6].copy_from_slice(&monomials(g_force, cfg.w1));
     out[6..].copy_from_slice(&monomials(g_moment, cfg.w1));
+    out
+}
+
+/// The planar body's averages `[F0..F9, G0..G9, L0..L9]` (surge, yaw, sway) of
+/// 1, ω1, ω1², v, ω1·v, v², u, ω1·u, v·u, u² of the tail alone (no drag, no damping),
+/// then its mean added mass `[Fu, Fv, Fw, Gu, Gv, Gw, Lu, Lv, Lw]`, in the paper's
+/// normalisation. The period averages of the forces on a steady turn with sideslip
+/// are taken as jets in two of the three unknowns at a time — (ω1, v) at u = 0,
+/// (ω1, u) at v = `cfg.w1`·c, (v, u) at ω1 = `cfg.w1` — each exactly quadratic, so
+/// value, gradient and Hessian give every coefficient; the added mass from the
+/// free body's forces at unit accelerations ([`free_body_slipping`], linear in them).
+pub fn planar(tail: &Tail, body: &Body, cfg: &Config) -> [f64; 39] {
+    let t0 = 1.0 / body.f;
+    let (ga, inner) = rules(tail, cfg);
+    let average = |w1: In, v: In, u: In| {
+        let (mut f, mut g, mut l) = (In::cst(0.0), In::cst(0.0), In::cst(0.0));
+        for j in 0..cfg.nt {
+            let tj = t0 * j as f64 / cfg.nt as f64;
+            let (fz, tau, fx) = body_frame_slipping_at(tail, body, tj, (w1, v, u), &ga, &inner);
+            (f, g, l) = (f + fz, g + tau, l + fx);
+        }
+        let k = In::cst(2.0 / cfg.nt as f64);
+        [f * k, g * k, l * k]
+    };
+    let w = cfg.w1;
+    let vstar = cfg.w1 * body.c;
+    // jets: value, first and second derivatives at the base point
+    let a = average(In::var1(w), In::var2(0.0), In::cst(0.0));
+    let b = average(In::var1(w), In::cst(vstar), In::var2(0.0));
+    let c = average(In::cst(w), In::var1(0.0), In::var2(0.0));
+    let mut out = [0.0; 39];
+    for eq in 0..3 {
+        let o = &mut out[10 * eq..10 * eq + 10];
+        // (ω1, v) at u = 0: the paper's six
+        o[..6].copy_from_slice(&monomials(a[eq], w));
+        // (ω1, u) at v*: the ω1·u and u² coefficients
+        let (bj, cj) = (b[eq], c[eq]);
+        o[7] = bj.d12;
+        o[9] = bj.d22 / 2.0;
+        // (v, u) at ω1 = w: v·u, and the u coefficient there is F6 + F7 w
+        o[8] = cj.d12;
+        o[6] = cj.d2 - o[7] * w;
+    }
+    // mean added mass: the reactive force is linear in the accelerations
+    let mut mass = [0.0; 9];
+    for j in 0..cfg.nt {
+        let tj = t0 * j as f64 / cfg.nt as f64;
+        let state = [0.1 * vstar, vstar, w];
+        let base = free_body_slipping(tail, body, cfg, tj, [state[0], state[1], state[2], 0.0, 0.0, 0.0]);
+        for (k, unit) in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]].iter().enumerate() {
+            let f = free_body_slipping(tail, body, cfg, tj, [state[0], state[1], state[2], unit[0], unit[1], unit[2]]);
+            // free_body_slipping returns [F, τ, F_x]
+            for (eq, idx) in [(0, 0), (1, 1), (2, 2)] {
+                mass[3 * eq + k] += (f[idx] - base[idx]) / cfg.nt as f64;
+            }
+        }
+    }
+    out[30..].copy_from_slice(&mass);
     out
 }
 
