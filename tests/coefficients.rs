@@ -639,7 +639,10 @@ fn check_planar(name: &str, points: usize, seed: u64) -> f64 {
                     _ => 0.0,
                 };
                 let (p, want) = (gen[10 * eq + k] + extra, c[6 * eq + k]);
-                assert!((p - want).abs() <= 4.0 * f64::EPSILON * scale, "{label}: {eq}/{k}: {p:e} vs the 12's {want:e}");
+                assert!(
+                    (p - want).abs() <= 4.0 * f64::EPSILON * scale,
+                    "{label}: {eq}/{k}: {p:e} vs the 12's {want:e}"
+                );
             }
         }
     }

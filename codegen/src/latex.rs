@@ -320,7 +320,8 @@ fn coefficient_body(c: &Coefficient, tex: &dyn Fn(&Atom) -> String) -> String {
     if !c.pointwise.is_zero() {
         parts.push(tex(&c.pointwise));
     }
-    let avg = if parts.is_empty() { String::new() } else { format!("\\Big\\langle {} \\Big\\rangle", parts.join(" + ")) };
+    let avg =
+        if parts.is_empty() { String::new() } else { format!("\\Big\\langle {} \\Big\\rangle", parts.join(" + ")) };
     let cst = if c.constant.is_zero() { String::new() } else { tex(&c.constant) };
     match (avg.is_empty(), cst.is_empty()) {
         (false, false) => format!("{avg} {}{cst}", if cst.starts_with('-') { "" } else { "+ " }),

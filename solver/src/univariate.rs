@@ -1,0 +1,356 @@
+//! Real roots of a univariate polynomial with a rounding scale: isolation by the
+//! knots (critical points, found recursively, and a root bound), simple roots by
+//! safeguarded Newton, clusters where the sign is uncertain.
+
+use twofloat::TwoFloat;
+
+use crate::few::Few;
+/// `|R|` below this fraction of its rounding scale at a critical point: a near-double
+/// root, whose abscissa gets every candidate.
+pub(crate) const NEAR_DOUBLE: f64 = 1e-10;
+
+/// A simple root `u` of the resultant, alone in `[lo, hi]`.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Bracket {
+    pub(crate) lo: f64,
+    pub(crate) hi: f64,
+    pub(crate) u: f64,
+}
+
+/// An interval `[lo, hi]` around critical points where `|R|` is within rounding of
+/// zero: it holds an unknown number of roots, odd or even as `R` changes sign across it.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Cluster {
+    pub(crate) lo: f64,
+    pub(crate) hi: f64,
+    pub(crate) odd: bool,
+}
+
+/// The real-root structure of a resultant (see the module documentation, step 4).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Isolation {
+    /// Roots between two knots of certain sign.
+    pub(crate) simple: Few<Bracket, 4>,
+    /// Regions of uncertain sign.
+    pub(crate) clusters: Few<Cluster, 4>,
+    /// Abscissae that get every candidate: roots and knots in clusters, near-double
+    /// critical points.
+    pub(crate) doubtful: Few<f64, 10>,
+    /// Every real critical point (the exhaustive pass).
+    pub(crate) critical: Few<f64, 8>,
+    /// The outermost knots' signs are not certain (the resultant is rounding noise
+    /// everywhere): nothing is certain.
+    pub(crate) unsure: bool,
+}
+
+/// Real-root structure of the polynomial `c` (ascending coefficients, degree
+/// 1..=4, leading one non-zero), whose accurate value at `u` is `eval(u).0`
+/// with an error below `threshold·eval(u).1` (the rounding scale); `scale` is that
+/// scale's polynomial in `|u|` (for the derivatives).
+pub(crate) fn isolate(c: &[f64], scale: &[f64], eval: impl Fn(f64) -> (f64, f64), threshold: f64) -> Isolation {
+    let n = c.len() - 1;
+    let mut iso = Isolation::default();
+    // knots: critical points (near-double ones of the derivatives included, so that
+    // no pair of close critical points is lost) and the bound on the roots
+    let mut d = [0.0; 4];
+    let mut ds = [0.0; 4];
+    for k in 1..=n {
+        d[k - 1] = k as f64 * c[k];
+        ds[k - 1] = k as f64 * scale[k];
+    }
+    let crit = if n >= 2 { real_roots(&d[..n], &ds[..n], NEAR_DOUBLE) } else { Few::new() };
+    // the outer knots, beyond every root, moved out (a little) until the leading
+    // term dominates the rounding there
+    let bound = root_bound(c, crit.as_slice());
+    let outer = |sign: f64| {
+        let mut b = sign * bound;
+        for _ in 0..8 {
+            let (f, s) = eval(b);
+            if f.abs() > threshold * s {
+                break;
+            }
+            b *= 2.0;
+        }
+        b
+    };
+    let mut knots: Few<f64, 10> = Few::new();
+    knots.push(outer(-1.0));
+    crit.as_slice().iter().for_each(|&e| {
+        knots.push(e);
+        iso.critical.push(e);
+    });
+    knots.push(outer(1.0));
+    let nk = knots.len;
+    let k = &knots.items;
+    let mut f = [0.0; 10];
+    let mut certain = [false; 10];
+    let mut near = [false; 10];
+    for i in 0..nk {
+        let (fi, s) = eval(k[i]);
+        f[i] = fi;
+        certain[i] = f[i].abs() > threshold * s;
+        near[i] = f[i].abs() <= NEAR_DOUBLE * s;
+    }
+    iso.unsure = !certain[0] || !certain[nk - 1];
+    let sign_change = |a: f64, b: f64| a != 0.0 && b != 0.0 && (a < 0.0) != (b < 0.0);
+    let root_in = |w: usize| root_between(c, &d[..n], &k[..nk], w, (f[w - 1], f[w]));
+    let mut w = 1;
+    while w < nk {
+        if w < nk - 1 && !certain[w] {
+            // a run of uncertain knots w..end, between the certain knots w - 1 and end
+            let start = w - 1;
+            let mut end = w;
+            while end < nk - 1 && !certain[end] {
+                end += 1;
+            }
+            for i in start + 1..=end {
+                if sign_change(f[i - 1], f[i]) {
+                    iso.doubtful.push(root_in(i));
+                }
+                if i < end {
+                    iso.doubtful.push(k[i]);
+                }
+            }
+            iso.clusters.push(Cluster { lo: k[start], hi: k[end], odd: sign_change(f[start], f[end]) });
+            w = end + 1;
+        } else {
+            if sign_change(f[w - 1], f[w]) {
+                iso.simple.push(Bracket { lo: k[w - 1], hi: k[w], u: root_in(w) });
+            }
+            if w < nk - 1 && near[w] {
+                iso.doubtful.push(k[w]);
+            }
+            w += 1;
+        }
+    }
+    iso
+}
+
+/// The root of `c` between the knots `knots[w − 1]` and `knots[w]`, where `c` is
+/// monotone and changes sign (`f_lo`, `f_hi` its values there; `d` its derivative):
+/// safeguarded Newton from the quadratic model at an adjacent critical point (the
+/// one with the smaller `|c|`), or from the centroid of the roots if neither end is one.
+pub(crate) fn root_between(c: &[f64], d: &[f64], knots: &[f64], w: usize, (f_lo, f_hi): (f64, f64)) -> f64 {
+    let n = c.len() - 1;
+    let (lo, hi) = (knots[w - 1], knots[w]);
+    let from_crit = |e: f64, fe: f64, toward: f64| {
+        let curvature = horner(d, e).1;
+        let h = (-2.0 * fe / curvature).sqrt();
+        (h.is_finite(), e + h.copysign(toward - e))
+    };
+    let lo_crit = w > 1;
+    let hi_crit = w < knots.len() - 1;
+    let guess = match (lo_crit, hi_crit) {
+        (true, true) if f_lo.abs() <= f_hi.abs() => from_crit(lo, f_lo, hi),
+        (_, true) => from_crit(hi, f_hi, lo),
+        (true, false) => from_crit(lo, f_lo, hi),
+        (false, false) => (true, -c[n - 1] / (n as f64 * c[n])),
+    };
+    let start = if guess.0 && guess.1 > lo && guess.1 < hi { guess.1 } else { 0.5 * (lo + hi) };
+    bracketed_root(c, lo, hi, f_lo, start)
+}
+
+/// Twice Fujiwara's bound on the moduli of the roots of `c`, and at least twice
+/// the largest critical point (and `1e-60`): a knot beyond every root.
+pub(crate) fn root_bound(c: &[f64], crit: &[f64]) -> f64 {
+    let n = c.len() - 1;
+    let lead = c[n].abs();
+    let mut bound = 0.0f64;
+    for (k, ck) in c.iter().enumerate().take(n) {
+        let y = ck.abs() / lead * if k == 0 { 0.5 } else { 1.0 };
+        let r = match n - k {
+            1 => y,
+            2 => y.sqrt(),
+            3 => y.cbrt(),
+            _ => y.sqrt().sqrt(),
+        };
+        bound = bound.max(r);
+    }
+    let mut bound = 2.0 * bound;
+    for &e in crit {
+        bound = bound.max(2.0 * e.abs());
+    }
+    // (only a polynomial whose lower coefficients vanish has a tiny bound: keep the
+    // outer knots where its values are normal numbers)
+    bound.max(1e-60)
+}
+
+/// `c(x)` in double-double by Horner's scheme, rounded (its sign is right).
+pub(crate) fn horner_extended(c: &[TwoFloat], x: f64) -> f64 {
+    let mut f = TwoFloat::from(0.0);
+    for &ck in c.iter().rev() {
+        f = f * x + ck;
+    }
+    f.hi() + f.lo()
+}
+
+/// `c(x)` and `s(|x|)` by Horner's scheme in one loop (ascending coefficients;
+/// `s` may be longer than `c`): a value and its rounding scale, whose two
+/// dependency chains then overlap.
+#[inline]
+pub(crate) fn horner_with_scale(c: &[f64], s: &[f64], x: f64) -> (f64, f64) {
+    let ax = x.abs();
+    let (mut f, mut m) = (0.0, 0.0);
+    for k in (0..s.len()).rev() {
+        f = f * x + c.get(k).copied().unwrap_or(0.0);
+        m = m * ax + s[k];
+    }
+    (f, m)
+}
+
+/// `c(x)` and `c'(x)` by Horner's scheme (ascending coefficients).
+#[inline]
+pub(crate) fn horner(c: &[f64], x: f64) -> (f64, f64) {
+    let mut f = 0.0;
+    let mut d = 0.0;
+    for &ck in c.iter().rev() {
+        d = d * x + f;
+        f = f * x + ck;
+    }
+    (f, d)
+}
+
+/// Every real root of a polynomial with ascending coefficients `c` (leading
+/// coefficient non-zero, degree ≤ 4), sorted, plus its near-double roots (for the
+/// critical points of the resultant, and recursively of its derivatives).
+///
+/// Roots are isolated by the real roots of the derivative (recursively): `c` is
+/// monotone between consecutive critical points, so each interval with a sign
+/// change holds exactly one root, found by Newton's method safeguarded by
+/// bisection. A critical point where `|c|` is within `near_double` of the
+/// rounding scale `scale(|x|)` is a (near-)double root that rounding may have
+/// lifted off zero; it is returned too, for the caller to verify.
+pub(crate) fn real_roots(c: &[f64], scale: &[f64], near_double: f64) -> Few<f64, 8> {
+    let n = c.len() - 1;
+    let mut out = Few::new();
+    match n {
+        0 => return out,
+        1 => {
+            out.push(-c[0] / c[1]);
+            return out;
+        }
+        2 => {
+            let mut r = quadratic_roots(c[2], c[1], c[0]);
+            r.items[..r.len].sort_by(f64::total_cmp);
+            r.as_slice().iter().for_each(|&x| out.push(x));
+            if r.len == 0 {
+                // a vertex just above zero is a near-double root
+                let e = -c[1] / (2.0 * c[2]);
+                push_near_double(&mut out, c, scale, near_double, e);
+            }
+            return out;
+        }
+        _ => {}
+    }
+    // derivative of the polynomial and of its rounding scale
+    let mut d = [0.0; 4];
+    let mut ds = [0.0; 4];
+    for k in 1..=n {
+        d[k - 1] = k as f64 * c[k];
+        ds[k - 1] = k as f64 * scale[k];
+    }
+    // near-double roots of the derivative are knots too: a pair of close critical
+    // points that rounding turned complex would otherwise break the monotonicity
+    let crit = real_roots(&d[..n], &ds[..n], near_double);
+    let bound = root_bound(c, crit.as_slice());
+    let mut knots: Few<f64, 10> = Few::new();
+    knots.push(-bound);
+    crit.as_slice().iter().for_each(|&e| knots.push(e));
+    knots.push(bound);
+    let (knots, nk) = (knots.as_slice(), knots.len);
+    let mut f_lo = horner(c, knots[0]).0;
+    for w in 1..nk {
+        let (lo, hi) = (knots[w - 1], knots[w]);
+        let f_hi = horner(c, hi).0;
+        if f_lo == 0.0 {
+            // a zero at a critical point was taken below, when that knot was the upper end
+            if w == 1 {
+                out.push(lo);
+            }
+        } else if f_hi != 0.0 && (f_lo < 0.0) != (f_hi < 0.0) {
+            out.push(root_between(c, &d[..n], knots, w, (f_lo, f_hi)));
+        }
+        if w < nk - 1 {
+            // knots[w] is a critical point
+            if f_hi == 0.0 {
+                out.push(hi);
+            } else {
+                push_near_double(&mut out, c, scale, near_double, hi);
+            }
+        } else if f_hi == 0.0 {
+            out.push(hi);
+        }
+        f_lo = f_hi;
+    }
+    out
+}
+
+pub(crate) fn push_near_double(out: &mut Few<f64, 8>, c: &[f64], scale: &[f64], near_double: f64, e: f64) {
+    if near_double > 0.0 {
+        let (f, s) = horner_with_scale(c, scale, e);
+        if f.abs() <= near_double * s {
+            out.push(e);
+        }
+    }
+}
+
+/// The root of `c` in `[lo, hi]`, where `c` is monotone and changes sign
+/// (`f_lo = c(lo)`): Newton's method from `start`, with a bisection whenever a step would
+/// leave the bracket; at most 200 steps. Once a step is below `1e-10` of the
+/// iterate the next error is below rounding, and that step is the last. (Critical
+/// points need this accuracy too: at a tangency the critical point is the
+/// resultant's double root, and where it lies decides what is certain around it.)
+pub(crate) fn bracketed_root(c: &[f64], mut lo: f64, mut hi: f64, f_lo: f64, start: f64) -> f64 {
+    let neg_lo = f_lo < 0.0;
+    let mut x = start;
+    for _ in 0..200 {
+        let (f, d) = horner(c, x);
+        if f == 0.0 {
+            return x;
+        }
+        if (f < 0.0) == neg_lo {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let step = f / d;
+        let next = x - step;
+        // quadratic convergence: after a step this small the next error is below rounding
+        if step.abs() <= 1e-10 * x.abs() {
+            return next.clamp(lo, hi);
+        }
+        if d != 0.0 && next > lo && next < hi {
+            x = next;
+        } else {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                return x;
+            }
+            x = mid;
+        }
+    }
+    x
+}
+
+/// Real roots of `a v² + b v + c` (any of `a`, `b` may vanish), computed without cancellation.
+pub(crate) fn quadratic_roots(a: f64, b: f64, c: f64) -> Few<f64, 2> {
+    let m = a.abs().max(b.abs()).max(c.abs());
+    if m == 0.0 {
+        return Few::new();
+    }
+    let (a, b, c) = (a / m, b / m, c / m);
+    if a.abs() <= 1e-14 * (b.abs() + c.abs()) {
+        return if b != 0.0 { Few::from_slice(&[-c / b]) } else { Few::new() };
+    }
+    let disc = b * b - 4.0 * a * c;
+    let tol = 1e-10 * (b * b + (4.0 * a * c).abs());
+    if disc < -tol {
+        return Few::new();
+    }
+    let d = disc.max(0.0).sqrt();
+    let qv = -0.5 * (b + b.signum() * d);
+    if qv == 0.0 {
+        return Few::from_slice(&[0.0]);
+    }
+    Few::from_slice(&[qv / a, c / qv])
+}
