@@ -20,8 +20,14 @@ fn fail(msg: &str) -> ! {
 fn main() {
     let before = SystemTime::now() - Duration::from_secs(2);
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
-    for p in ["gaits", "codegen/src", "codegen/Cargo.toml", "src/quadrature.rs", "src/units.rs", "src/build_support.rs"]
-    {
+    for p in [
+        "gaits",
+        "codegen/src",
+        "codegen/Cargo.toml",
+        "src/numerics/quadrature.rs",
+        "src/io/units.rs",
+        "src/build_support.rs",
+    ] {
         println!("cargo:rerun-if-changed={p}");
     }
     let gaits = build_support::gait_files(&root).unwrap_or_else(|e| fail(&format!("gaits/: {e}")));

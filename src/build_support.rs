@@ -47,8 +47,8 @@ pub fn generator_inputs(root: &Path) -> std::io::Result<Vec<PathBuf>> {
     rust_files(&root.join("codegen/src"), &mut files)?;
     files.sort();
     files.push(root.join("codegen/Cargo.toml"));
-    files.push(root.join("src/quadrature.rs"));
-    files.push(root.join("src/units.rs"));
+    files.push(root.join("src/numerics/quadrature.rs"));
+    files.push(root.join("src/io/units.rs"));
     files.push(root.join("gaits/common.toml"));
     Ok(files)
 }

@@ -1,28 +1,36 @@
 //! fishturn: steady turning of tail-actuated robotic fish.
 //!
-//! The balance coefficients `a0..a5`, `A0..A5` of Tan et al.'s steady-turning
-//! model are derived symbolically at build time (crate `fishturn-codegen`,
-//! from `gaits/*.toml`) and emitted as plain Rust into `generated/`; this
-//! library exposes them ([`coefficients`]) and solves the balance equations for
-//! every steady turn with [`fishturn_solver`].
+//! The balance coefficients of Tan et al.'s steady-turning model — the paper's
+//! twelve `a0..a5`, `A0..A5`, and the thirty of a free planar body that may slip
+//! sideways — are derived symbolically at build time (crate `fishturn-codegen`,
+//! from `gaits/*.toml`) and emitted as plain Rust into `generated/`; this library
+//! exposes them, solves the balance equations for every steady turn with
+//! [`fishturn_solver`], simulates the fish in time, and fits, sweeps and designs.
+//!
+//! The modules are grouped by layer; each layer may use the ones above it only:
+//!
+//! * [`numerics`] — quadrature rules, special functions, jets (no fish);
+//! * [`model`] — the fish: gaits and their generated coefficients, the body, the
+//!   steady turns of the paper's model and of the planar body, the time-domain model;
+//! * [`analysis`] — what is built on the model: sweeps with branch tracking, circle
+//!   fits of tracked runs, calibration, design;
+//! * [`io`] — data files, units, figures.
+//!
+//! The command line (`src/commands/`) and the Python package call these modules;
+//! nothing here knows of either. Every module is also re-exported at the crate root
+//! (`fishturn::gait` is `fishturn::model::gait`).
 
 #![warn(missing_docs)]
 
-pub mod baseline;
-pub mod coefficients;
-pub mod data;
-pub mod design;
-pub mod fit;
-pub mod gait;
-pub mod jet;
-pub mod plot;
-pub mod quadrature;
-pub mod simulate;
-pub mod special;
-pub mod sweep;
-pub mod track;
-pub mod turns;
-pub mod units;
+pub mod analysis;
+pub mod io;
+pub mod model;
+pub mod numerics;
+
+pub use analysis::{design, fit, sweep, track};
+pub use io::{data, plot, units};
+pub use model::{baseline, body, coefficients, gait, planar, simulate, turns, BodyModel, Model};
+pub use numerics::{jet, quadrature, special};
 
 /// Code generated from `gaits/*.toml` (do not edit; see `build.rs`).
 #[path = "../generated/mod.rs"]

@@ -5,10 +5,13 @@
 //! the build script's one thread), and use the new gaits at once in `gaits`,
 //! `coeffs`, `roots` and `sweep`.
 //!
-//! The scratch build shares the target directory of the build that runs this test
-//! (same dev profile, so every compiled dependency, symbolica included, is reused);
-//! its binary is renamed `fishturn-worked-example` so that it cannot replace the
-//! repository's own `fishturn` there.
+//! The scratch build has its own target directories (`target/worked-example/target`,
+//! and `target/worked-example/codegen` for the generator it builds), kept between
+//! runs: cargo's artifact names of a workspace's crates do not depend on where the
+//! workspace is, so a scratch copy building into the repository's own target
+//! directory would leave artifacts that the repository's next build takes for its
+//! own — it did, once: a solver change went unnoticed by `cargo build` until a
+//! `cargo clean`. Its binary is named `fishturn-worked-example` all the same.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -50,8 +53,8 @@ fn the_documented_example_gait_builds_and_is_usable_at_once() {
         manifest.replace(bin_target, "[[bin]]\nname = \"fishturn-worked-example\"\n"),
     )
     .unwrap();
-    // the target directory of this build: <target>/<profile>/fishturn
-    let target = Path::new(env!("CARGO_BIN_EXE_fishturn")).parent().and_then(Path::parent).unwrap().to_path_buf();
+    // the scratch build's own target directories (see the module documentation)
+    let target = work.join("target");
     for d in [".cargo", "src", "codegen", "solver", "gaits", "generated", "assets", "benches", "tests"] {
         copy_tree(&root.join(d), &copy.join(d));
     }
@@ -65,6 +68,7 @@ fn the_documented_example_gait_builds_and_is_usable_at_once() {
         .args(["build", "--offline", "--quiet", "--bin", "fishturn-worked-example"])
         .current_dir(&copy)
         .env("CARGO_TARGET_DIR", &target)
+        .env("FISHTURN_CODEGEN_TARGET_DIR", work.join("codegen"))
         .env("SYMBOLICA_HIDE_BANNER", "1")
         .status()
         .unwrap();

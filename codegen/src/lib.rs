@@ -14,10 +14,10 @@ pub mod emit;
 pub mod error;
 pub mod gait;
 pub mod latex;
-#[path = "../../src/quadrature.rs"]
+#[path = "../../src/numerics/quadrature.rs"]
 pub mod quadrature;
 pub mod symbols;
-#[path = "../../src/units.rs"]
+#[path = "../../src/io/units.rs"]
 pub mod units;
 
 use std::path::Path;

@@ -32,7 +32,7 @@ pub(crate) struct Elimination {
     /// Magnitude scale of the resultant's coefficients.
     pub(crate) scale: Poly,
     pub(crate) degree: usize,
-    pub(crate) iso: Isolation,
+    pub(crate) iso: Isolation<10>,
 }
 
 impl Elimination {
@@ -50,7 +50,7 @@ impl Elimination {
         let iso = if degree == 0 {
             Isolation::default()
         } else {
-            isolate(r, &scale, |u| horner_with_scale(r, &scale, u), ROUNDING)
+            isolate(r, &scale, |u| horner_with_scale(r, &scale, u), ROUNDING, false)
         };
         Some(Elimination { swap, t, base: (p, q), ps, qs, scale, degree, iso })
     }
@@ -68,7 +68,7 @@ impl Elimination {
             Isolation::default()
         } else {
             let scale = |u: f64| horner(&self.scale, u.abs()).0;
-            isolate(r, &self.scale, |u| (horner_extended(&exact[..=degree], u), scale(u)), EXTENDED_ROUNDING)
+            isolate(r, &self.scale, |u| (horner_extended(&exact[..=degree], u), scale(u)), EXTENDED_ROUNDING, false)
         };
         Some(Elimination { degree, iso, ..*self })
     }

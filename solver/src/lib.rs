@@ -100,6 +100,7 @@
 mod degenerate;
 mod elimination;
 mod few;
+pub mod planar;
 mod polish;
 mod resultant;
 mod scaling;

@@ -32,28 +32,37 @@ pub(crate) fn normalise(p: &Quadratic) -> Quadratic {
     Quadratic(p.0.map(|c| c / s))
 }
 
-/// Powers of two `(sx, sy)` that balance the coefficient magnitudes: least
-/// squares on `log2|c_ij| + i·log2 sx + j·log2 sy ≈ k_eq` over the non-zero
-/// coefficients, with a small ridge that keeps the system regular when an
-/// unknown is absent. The offsets `k_eq` are eliminated exactly (each is the
-/// ridge-damped mean of its equation's rows), leaving a 2 × 2 system in
-/// `(log2 sx, log2 sy)`.
+/// Powers of two `(sx, sy)` that balance the coefficient magnitudes of two conics
+/// ([`balance_n`] with two unknowns).
 pub(crate) fn balance(p: &Quadratic, q: &Quadratic) -> (f64, f64) {
-    const DEG: [(f64, f64); 6] = [(0., 0.), (1., 0.), (2., 0.), (0., 1.), (1., 1.), (0., 2.)];
+    const DEG: [[f64; 2]; 6] = [[0., 0.], [1., 0.], [2., 0.], [0., 1.], [1., 1.], [0., 2.]];
+    let [sx, sy] = balance_n(&[&p.0, &q.0], &DEG);
+    (sx, sy)
+}
+
+/// Powers of two, one per unknown, that balance the coefficient magnitudes: least
+/// squares on `log2|c_m| + Σ_u deg_m[u]·log2 s_u ≈ k_eq` over the non-zero
+/// coefficients `c_m` of every equation (`deg[m]` the exponents of monomial `m`),
+/// with a small ridge that keeps the system regular when an unknown is absent. The
+/// offsets `k_eq` are eliminated exactly (each is the ridge-damped mean of its
+/// equation's rows), leaving a `U × U` system in the `log2 s_u`.
+pub(crate) fn balance_n<const U: usize>(eqs: &[&[f64]], deg: &[[f64; U]]) -> [f64; U] {
+    type M<const U: usize> = nalgebra::SMatrix<f64, U, U>;
+    type V<const U: usize> = nalgebra::SVector<f64, U>;
     const RIDGE: f64 = 1e-6;
-    // normal equations of rows (i, j | -1 for the row's equation), right side b = -log2|c|
-    let mut a = nalgebra::Matrix2::<f64>::identity() * RIDGE;
-    let mut rhs = nalgebra::Vector2::<f64>::zeros();
+    // normal equations of rows (deg | -1 for the row's equation), right side b = -log2|c|
+    let mut a = M::<U>::identity() * RIDGE;
+    let mut rhs = V::<U>::zeros();
     let mut rows = 0;
-    for eq in [p, q] {
-        // per equation: count, Σ(i, j), Σ b, Σ(i, j)(i, j)ᵀ, Σ(i, j) b
-        let (mut n, mut s, mut sb) = (0.0, nalgebra::Vector2::<f64>::zeros(), 0.0);
-        let (mut ss, mut sib) = (nalgebra::Matrix2::<f64>::zeros(), nalgebra::Vector2::<f64>::zeros());
-        for (k, &c) in eq.0.iter().enumerate() {
+    for eq in eqs {
+        // per equation: count, Σ deg, Σ b, Σ deg degᵀ, Σ deg b
+        let (mut n, mut s, mut sb) = (0.0, V::<U>::zeros(), 0.0);
+        let (mut ss, mut sib) = (M::<U>::zeros(), V::<U>::zeros());
+        for (k, &c) in eq.iter().enumerate() {
             if c == 0.0 {
                 continue;
             }
-            let d = nalgebra::Vector2::new(DEG[k].0, DEG[k].1);
+            let d = V::<U>::from(deg[k]);
             let b = -approx_log2(c);
             n += 1.0;
             s += d;
@@ -62,19 +71,18 @@ pub(crate) fn balance(p: &Quadratic, q: &Quadratic) -> (f64, f64) {
             sib += d * b;
             rows += 1;
         }
-        // k_eq = (sᵀ l − sb) / (n + ridge), substituted into the (i, j) equations
+        // k_eq = (sᵀ l − sb) / (n + ridge), substituted into the unknowns' equations
         let damp = 1.0 / (n + RIDGE);
         a += ss - s * s.transpose() * damp;
         rhs += sib - s * (sb * damp);
     }
     if rows == 0 {
-        return (1.0, 1.0);
+        return [1.0; U];
     }
     match a.try_inverse().map(|inv| inv * rhs) {
-        Some(l) if l[0].is_finite() && l[1].is_finite() => {
-            let clamp = |l: f64| 2f64.powi(l.round().clamp(-300.0, 300.0) as i32);
-            (clamp(l[0]), clamp(l[1]))
+        Some(l) if l.iter().all(|x| x.is_finite()) => {
+            std::array::from_fn(|u| 2f64.powi(l[u].round().clamp(-300.0, 300.0) as i32))
         }
-        _ => (1.0, 1.0),
+        _ => [1.0; U],
     }
 }

@@ -26,39 +26,150 @@ pub(crate) struct Cluster {
     pub(crate) odd: bool,
 }
 
-/// The real-root structure of a resultant (see the module documentation, step 4).
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct Isolation {
+/// The real-root structure of a resultant (see the module documentation, step 4),
+/// in lists of capacity `N`: 10 for the conics' resultants (degree ≤ 4), 32 for the
+/// planar solver's eliminants (degree ≤ 8).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Isolation<const N: usize> {
     /// Roots between two knots of certain sign.
-    pub(crate) simple: Few<Bracket, 4>,
+    pub(crate) simple: Few<Bracket, N>,
     /// Regions of uncertain sign.
-    pub(crate) clusters: Few<Cluster, 4>,
+    pub(crate) clusters: Few<Cluster, N>,
     /// Abscissae that get every candidate: roots and knots in clusters, near-double
     /// critical points.
-    pub(crate) doubtful: Few<f64, 10>,
+    pub(crate) doubtful: Few<f64, N>,
     /// Every real critical point (the exhaustive pass).
-    pub(crate) critical: Few<f64, 8>,
+    pub(crate) critical: Few<f64, N>,
     /// The outermost knots' signs are not certain (the resultant is rounding noise
     /// everywhere): nothing is certain.
     pub(crate) unsure: bool,
 }
 
+impl<const N: usize> Default for Isolation<N> {
+    fn default() -> Self {
+        Isolation {
+            simple: Few::new(),
+            clusters: Few::new(),
+            doubtful: Few::new(),
+            critical: Few::new(),
+            unsure: false,
+        }
+    }
+}
+
+/// Relative size above which a coefficient's sign is taken as robust for Descartes'
+/// rule: far beyond any rounding of its computation.
+const ROBUST: f64 = 1e-8;
+
+/// Descartes' count of sign variations of `c` when every coefficient's sign is
+/// robust (each non-zero coefficient above [`ROBUST`] of its scale, each zero one
+/// with a zero scale); then it is exact for the true polynomial too: 0 means no
+/// positive root, 1 exactly one (simple). `None` when a sign is in doubt.
+pub(crate) fn descartes(c: &[f64], scale: &[f64]) -> Option<usize> {
+    let mut last: Option<bool> = None;
+    let mut changes = 0;
+    for (k, &x) in c.iter().enumerate() {
+        if x == 0.0 {
+            if scale[k] != 0.0 {
+                return None;
+            }
+            continue;
+        }
+        if x.abs() <= ROBUST * scale[k] {
+            return None;
+        }
+        let p = x > 0.0;
+        if last.is_some_and(|q| q != p) {
+            changes += 1;
+        }
+        last = Some(p);
+    }
+    Some(changes)
+}
+
+/// The one root of `c` in `(0, b]`, where `c(0)` and `c(b)` differ in sign and
+/// there is exactly one root: geometric bisection between the bounds on the
+/// positive roots' size (a root of `c` is at least `1/bound` of the reversed
+/// polynomial) until they are within a factor 4, then safeguarded Newton. (Newton
+/// from far away crawls on a polynomial of high degree.)
+fn positive_root_in(c: &[f64], b: f64, f0: f64) -> f64 {
+    let n = c.len() - 1;
+    let mut rev = [0.0; 16];
+    for k in 0..=n {
+        rev[k] = c[n - k];
+    }
+    let mut lo = if c[0] != 0.0 { 1.0 / root_bound(&rev[..=n], &[]) } else { 0.0 };
+    let mut hi = b;
+    if !(lo > 0.0 && lo < hi) {
+        return bracketed_root_geometric(c, 0.0, b, f0, 0.5 * b);
+    }
+    let neg0 = f0 < 0.0;
+    for _ in 0..64 {
+        if hi <= 4.0 * lo {
+            break;
+        }
+        let mid = (lo * hi).sqrt();
+        let f = horner(c, mid).0;
+        if f == 0.0 {
+            return mid;
+        }
+        if (f < 0.0) == neg0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let flo = horner(c, lo).0;
+    bracketed_root(c, lo, hi, if flo == 0.0 { f0 } else { flo }, (lo * hi).sqrt())
+}
+
 /// Real-root structure of the polynomial `c` (ascending coefficients, degree
-/// 1..=4, leading one non-zero), whose accurate value at `u` is `eval(u).0`
-/// with an error below `threshold·eval(u).1` (the rounding scale); `scale` is that
-/// scale's polynomial in `|u|` (for the derivatives).
-pub(crate) fn isolate(c: &[f64], scale: &[f64], eval: impl Fn(f64) -> (f64, f64), threshold: f64) -> Isolation {
+/// 1..=8 with `N` large enough — see [`Isolation`] — leading one non-zero), whose
+/// accurate value at `u` is `eval(u).0` with an error below `threshold·eval(u).1`
+/// (the rounding scale); `scale` is that scale's polynomial in `|u|` (for the
+/// derivatives). With `positive`, on the half-line `u ≥ 0` only (its first knot is
+/// 0, whose sign the caller has made sure is certain).
+pub(crate) fn isolate<const N: usize>(
+    c: &[f64],
+    scale: &[f64],
+    eval: impl Fn(f64) -> (f64, f64),
+    threshold: f64,
+    positive: bool,
+) -> Isolation<N> {
     let n = c.len() - 1;
     let mut iso = Isolation::default();
+    if positive {
+        // Descartes with robust signs: no positive root, or exactly one (simple),
+        // bracketed by 0 and the root bound without any critical point
+        match descartes(c, scale) {
+            Some(0) => return iso,
+            Some(1) => {
+                let mut b = root_bound(c, &[]);
+                for _ in 0..8 {
+                    let (f, s) = eval(b);
+                    if f.abs() > threshold * s {
+                        break;
+                    }
+                    b *= 2.0;
+                }
+                let ((f0, s0), (fb, sb)) = (eval(0.0), eval(b));
+                if f0.abs() > threshold * s0 && fb.abs() > threshold * sb && (f0 < 0.0) != (fb < 0.0) {
+                    iso.simple.push(Bracket { lo: 0.0, hi: b, u: positive_root_in(c, b, f0) });
+                    return iso;
+                }
+            }
+            _ => {}
+        }
+    }
     // knots: critical points (near-double ones of the derivatives included, so that
     // no pair of close critical points is lost) and the bound on the roots
-    let mut d = [0.0; 4];
-    let mut ds = [0.0; 4];
+    let mut d = [0.0; N];
+    let mut ds = [0.0; N];
     for k in 1..=n {
         d[k - 1] = k as f64 * c[k];
         ds[k - 1] = k as f64 * scale[k];
     }
-    let crit = if n >= 2 { real_roots(&d[..n], &ds[..n], NEAR_DOUBLE) } else { Few::new() };
+    let crit: Few<f64, N> = if n >= 2 { real_roots(&d[..n], &ds[..n], NEAR_DOUBLE, positive) } else { Few::new() };
     // the outer knots, beyond every root, moved out (a little) until the leading
     // term dominates the rounding there
     let bound = root_bound(c, crit.as_slice());
@@ -73,18 +184,18 @@ pub(crate) fn isolate(c: &[f64], scale: &[f64], eval: impl Fn(f64) -> (f64, f64)
         }
         b
     };
-    let mut knots: Few<f64, 10> = Few::new();
-    knots.push(outer(-1.0));
-    crit.as_slice().iter().for_each(|&e| {
+    let mut knots: Few<f64, N> = Few::new();
+    knots.push(if positive { 0.0 } else { outer(-1.0) });
+    crit.as_slice().iter().filter(|&&e| !positive || e > 0.0).for_each(|&e| {
         knots.push(e);
         iso.critical.push(e);
     });
     knots.push(outer(1.0));
     let nk = knots.len;
     let k = &knots.items;
-    let mut f = [0.0; 10];
-    let mut certain = [false; 10];
-    let mut near = [false; 10];
+    let mut f = [0.0; N];
+    let mut certain = [false; N];
+    let mut near = [false; N];
     for i in 0..nk {
         let (fi, s) = eval(k[i]);
         f[i] = fi;
@@ -93,7 +204,7 @@ pub(crate) fn isolate(c: &[f64], scale: &[f64], eval: impl Fn(f64) -> (f64, f64)
     }
     iso.unsure = !certain[0] || !certain[nk - 1];
     let sign_change = |a: f64, b: f64| a != 0.0 && b != 0.0 && (a < 0.0) != (b < 0.0);
-    let root_in = |w: usize| root_between(c, &d[..n], &k[..nk], w, (f[w - 1], f[w]));
+    let root_in = |w: usize| root_between(c, &d[..n], &k[..nk], w, (f[w - 1], f[w]), positive);
     let mut w = 1;
     while w < nk {
         if w < nk - 1 && !certain[w] {
@@ -130,7 +241,15 @@ pub(crate) fn isolate(c: &[f64], scale: &[f64], eval: impl Fn(f64) -> (f64, f64)
 /// monotone and changes sign (`f_lo`, `f_hi` its values there; `d` its derivative):
 /// safeguarded Newton from the quadratic model at an adjacent critical point (the
 /// one with the smaller `|c|`), or from the centroid of the roots if neither end is one.
-pub(crate) fn root_between(c: &[f64], d: &[f64], knots: &[f64], w: usize, (f_lo, f_hi): (f64, f64)) -> f64 {
+/// With `geometric`, on `lo ≥ 0`: bisection by geometric means (see [`bracketed_root`]).
+pub(crate) fn root_between(
+    c: &[f64],
+    d: &[f64],
+    knots: &[f64],
+    w: usize,
+    (f_lo, f_hi): (f64, f64),
+    geometric: bool,
+) -> f64 {
     let n = c.len() - 1;
     let (lo, hi) = (knots[w - 1], knots[w]);
     let from_crit = |e: f64, fe: f64, toward: f64| {
@@ -147,7 +266,11 @@ pub(crate) fn root_between(c: &[f64], d: &[f64], knots: &[f64], w: usize, (f_lo,
         (false, false) => (true, -c[n - 1] / (n as f64 * c[n])),
     };
     let start = if guess.0 && guess.1 > lo && guess.1 < hi { guess.1 } else { 0.5 * (lo + hi) };
-    bracketed_root(c, lo, hi, f_lo, start)
+    if geometric {
+        bracketed_root_geometric(c, lo, hi, f_lo, start)
+    } else {
+        bracketed_root(c, lo, hi, f_lo, start)
+    }
 }
 
 /// Twice Fujiwara's bound on the moduli of the roots of `c`, and at least twice
@@ -160,9 +283,19 @@ pub(crate) fn root_bound(c: &[f64], crit: &[f64]) -> f64 {
         let y = ck.abs() / lead * if k == 0 { 0.5 } else { 1.0 };
         let r = match n - k {
             1 => y,
-            2 => y.sqrt(),
-            3 => y.cbrt(),
-            _ => y.sqrt().sqrt(),
+            2 if n <= 4 => y.sqrt(),
+            3 if n <= 4 => y.cbrt(),
+            4 if n <= 4 => y.sqrt().sqrt(),
+            // (the conics' resultants, degree ≤ 4, keep their exact roots above; for the
+            // planar eliminants a power of two above y^(1/j): a bound need not be tight)
+            j => {
+                if y == 0.0 {
+                    0.0
+                } else {
+                    let e = (crate::scaling::approx_log2(y) + 0.1) / j as f64;
+                    2f64.powi(e.ceil().clamp(-1000.0, 1000.0) as i32)
+                }
+            }
         };
         bound = bound.max(r);
     }
@@ -211,7 +344,7 @@ pub(crate) fn horner(c: &[f64], x: f64) -> (f64, f64) {
 }
 
 /// Every real root of a polynomial with ascending coefficients `c` (leading
-/// coefficient non-zero, degree ≤ 4), sorted, plus its near-double roots (for the
+/// coefficient non-zero, degree below `N`), sorted, plus its near-double roots (for the
 /// critical points of the resultant, and recursively of its derivatives).
 ///
 /// Roots are isolated by the real roots of the derivative (recursively): `c` is
@@ -219,43 +352,67 @@ pub(crate) fn horner(c: &[f64], x: f64) -> (f64, f64) {
 /// change holds exactly one root, found by Newton's method safeguarded by
 /// bisection. A critical point where `|c|` is within `near_double` of the
 /// rounding scale `scale(|x|)` is a (near-)double root that rounding may have
-/// lifted off zero; it is returned too, for the caller to verify.
-pub(crate) fn real_roots(c: &[f64], scale: &[f64], near_double: f64) -> Few<f64, 8> {
+/// lifted off zero; it is returned too, for the caller to verify. With `positive`,
+/// only the roots (and near-double roots) at or above 0.
+pub(crate) fn real_roots<const N: usize>(c: &[f64], scale: &[f64], near_double: f64, positive: bool) -> Few<f64, N> {
     let n = c.len() - 1;
     let mut out = Few::new();
+    let keep = |x: f64| !positive || x >= 0.0;
+    if positive && n >= 3 {
+        // Descartes with robust signs (see [`descartes`]): no positive root, or one
+        match descartes(c, scale) {
+            Some(0) => return out,
+            Some(1) => {
+                let b = root_bound(c, &[]);
+                let (f0, fb) = (horner(c, 0.0).0, horner(c, b).0);
+                if f0 == 0.0 {
+                    out.push(0.0);
+                } else if (f0 < 0.0) != (fb < 0.0) {
+                    out.push(positive_root_in(c, b, f0));
+                }
+                return out;
+            }
+            _ => {}
+        }
+    }
     match n {
         0 => return out,
         1 => {
-            out.push(-c[0] / c[1]);
+            let x = -c[0] / c[1];
+            if keep(x) {
+                out.push(x);
+            }
             return out;
         }
         2 => {
             let mut r = quadratic_roots(c[2], c[1], c[0]);
             r.items[..r.len].sort_by(f64::total_cmp);
-            r.as_slice().iter().for_each(|&x| out.push(x));
+            r.as_slice().iter().filter(|&&x| keep(x)).for_each(|&x| out.push(x));
             if r.len == 0 {
                 // a vertex just above zero is a near-double root
                 let e = -c[1] / (2.0 * c[2]);
-                push_near_double(&mut out, c, scale, near_double, e);
+                if keep(e) {
+                    push_near_double(&mut out, c, scale, near_double, e);
+                }
             }
             return out;
         }
         _ => {}
     }
     // derivative of the polynomial and of its rounding scale
-    let mut d = [0.0; 4];
-    let mut ds = [0.0; 4];
+    let mut d = [0.0; N];
+    let mut ds = [0.0; N];
     for k in 1..=n {
         d[k - 1] = k as f64 * c[k];
         ds[k - 1] = k as f64 * scale[k];
     }
     // near-double roots of the derivative are knots too: a pair of close critical
     // points that rounding turned complex would otherwise break the monotonicity
-    let crit = real_roots(&d[..n], &ds[..n], near_double);
+    let crit: Few<f64, N> = real_roots(&d[..n], &ds[..n], near_double, positive);
     let bound = root_bound(c, crit.as_slice());
-    let mut knots: Few<f64, 10> = Few::new();
-    knots.push(-bound);
-    crit.as_slice().iter().for_each(|&e| knots.push(e));
+    let mut knots: Few<f64, N> = Few::new();
+    knots.push(if positive { 0.0 } else { -bound });
+    crit.as_slice().iter().filter(|&&e| !positive || e > 0.0).for_each(|&e| knots.push(e));
     knots.push(bound);
     let (knots, nk) = (knots.as_slice(), knots.len);
     let mut f_lo = horner(c, knots[0]).0;
@@ -268,7 +425,7 @@ pub(crate) fn real_roots(c: &[f64], scale: &[f64], near_double: f64) -> Few<f64,
                 out.push(lo);
             }
         } else if f_hi != 0.0 && (f_lo < 0.0) != (f_hi < 0.0) {
-            out.push(root_between(c, &d[..n], knots, w, (f_lo, f_hi)));
+            out.push(root_between(c, &d[..n], knots, w, (f_lo, f_hi), positive));
         }
         if w < nk - 1 {
             // knots[w] is a critical point
@@ -285,7 +442,13 @@ pub(crate) fn real_roots(c: &[f64], scale: &[f64], near_double: f64) -> Few<f64,
     out
 }
 
-pub(crate) fn push_near_double(out: &mut Few<f64, 8>, c: &[f64], scale: &[f64], near_double: f64, e: f64) {
+pub(crate) fn push_near_double<const N: usize>(
+    out: &mut Few<f64, N>,
+    c: &[f64],
+    scale: &[f64],
+    near_double: f64,
+    e: f64,
+) {
     if near_double > 0.0 {
         let (f, s) = horner_with_scale(c, scale, e);
         if f.abs() <= near_double * s {
@@ -323,6 +486,48 @@ pub(crate) fn bracketed_root(c: &[f64], mut lo: f64, mut hi: f64, f_lo: f64, sta
             x = next;
         } else {
             let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                return x;
+            }
+            x = mid;
+        }
+    }
+    x
+}
+
+/// [`bracketed_root`] for the planar eliminants' half-lines: its bisections are by
+/// geometric means where the bracket spans decades.
+pub(crate) fn bracketed_root_geometric(c: &[f64], mut lo: f64, mut hi: f64, f_lo: f64, start: f64) -> f64 {
+    let neg_lo = f_lo < 0.0;
+    let mut x = start;
+    for _ in 0..200 {
+        let (f, d) = horner(c, x);
+        if f == 0.0 {
+            return x;
+        }
+        if (f < 0.0) == neg_lo {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let step = f / d;
+        let next = x - step;
+        // quadratic convergence: after a step this small the next error is below rounding
+        if step.abs() <= 1e-10 * x.abs() {
+            return next.clamp(lo, hi);
+        }
+        if d != 0.0 && next > lo && next < hi {
+            x = next;
+        } else {
+            // on a bracket in [0, ∞) spanning decades, the geometric mean (from 0:
+            // a thousandth of the upper end) halves the decades, not the length
+            let mid = if lo > 0.0 && hi > 4.0 * lo {
+                (lo * hi).sqrt()
+            } else if lo == 0.0 && hi > 0.0 && x > 1e-3 * hi {
+                1e-3 * hi
+            } else {
+                0.5 * (lo + hi)
+            };
             if mid <= lo || mid >= hi {
                 return x;
             }

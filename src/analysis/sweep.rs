@@ -421,12 +421,6 @@ pub fn run(gait: &GaitSpec, base: &[f64], varies: &[Vary], observer: &mut impl O
     Ok(())
 }
 
-/// Sign of the gait's bias: that of the first non-zero parameter whose name ends
-/// in `_b` (0 if there is none: a gait without bias, or every bias zero).
-pub fn bias_sign(g: &GaitSpec, values: &[f64]) -> f64 {
-    g.parameters.iter().zip(values).find(|(p, v)| p.name.ends_with("_b") && **v != 0.0).map_or(0.0, |(_, v)| v.signum())
-}
-
 /// CSV header for a sweep.
 pub fn csv_header(varies: &[Vary]) -> String {
     let mut h = varies[0].key.clone();
@@ -634,6 +628,7 @@ mod tests {
             crossing: 1.0,
             beat_ratio: valid.map(|_| 0.0625),
             valid,
+            planar: None,
         };
         let mut w = CsvWriter::default();
         let mut n = 0;

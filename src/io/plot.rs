@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use crate::sweep::{Fold, Row};
 
 /// DejaVu Sans (see `assets/DejaVuSans-LICENSE.txt`), embedded so figures need no system fonts.
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 fn register_font() -> Result<(), String> {
     static ONCE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();

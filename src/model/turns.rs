@@ -113,6 +113,10 @@ pub struct Turn {
     /// Whether the turn is slow against the beat, `|ω1|/ω0 ≤` [`MAX_BEAT_RATIO`],
     /// the averaged model's assumption (`None` when the beat is unknown).
     pub valid: Option<bool>,
+    /// With the free planar body: its sway, drift angle, speed and eigenvalues
+    /// ([`crate::planar`]); `None` for the paper's model (and then not serialised).
+    #[serde(flatten)]
+    pub planar: Option<crate::planar::PlanarTurn>,
 }
 
 /// The largest `|ω1|/ω0` of a `valid` turn: at most one turn per tail beat. Beyond
@@ -166,7 +170,7 @@ pub const STRAIGHT_RADIUS: f64 = 1e12;
 pub fn gait_turns(g: &crate::gait::GaitSpec, values: &[f64]) -> Result<Report, SolveError> {
     let c = crate::coefficients::coefficients(g, values);
     let omega0 = g.index("f").map(|i| std::f64::consts::TAU * values[i]);
-    steady_turns(&c, crate::sweep::bias_sign(g, values), omega0)
+    steady_turns(&c, g.bias_sign(values), omega0)
 }
 
 /// Enumerate every real steady turn. `bias` is the sign of the gait's bias
@@ -238,6 +242,7 @@ fn turn(c: &Coefficients, w1: f64, v: f64, residual: f64, crossing: f64, bias: f
         crossing,
         beat_ratio,
         valid: beat_ratio.map(|r| r <= MAX_BEAT_RATIO),
+        planar: None,
     }
 }
 

@@ -216,6 +216,16 @@ impl GaitSpec {
         }
     }
 
+    /// Sign of the gait's bias at `values`: that of the first non-zero parameter whose
+    /// name ends in `_b` (0 if there is none: a gait without bias, or every bias zero).
+    pub fn bias_sign(&self, values: &[f64]) -> f64 {
+        self.parameters
+            .iter()
+            .zip(values)
+            .find(|(p, v)| p.name.ends_with("_b") && **v != 0.0)
+            .map_or(0.0, |(_, v)| v.signum())
+    }
+
     /// The parameter index of `name`.
     pub fn index(&self, name: &str) -> Option<usize> {
         self.parameters.iter().position(|p| p.name == name)

@@ -1,0 +1,842 @@
+//! The elimination of two unknowns from three quadrics: the frame (hidden unknown
+//! and shear), the normal form, the eliminant of degree 8 with its rounding scale,
+//! the candidates it gives, the certificate's bookkeeping, and the degenerate cases.
+
+use std::ops::{Add, Mul, Sub};
+
+use twofloat::TwoFloat;
+
+use super::polish::{copy_of_double3, solve_3x3, tangency3, Found3, System};
+use super::{Quadric, Root3, Solution3, Verdict3};
+use crate::few::Few;
+use crate::univariate::{horner_extended, horner_with_scale, isolate, Isolation};
+use crate::{solve, Certificate, Quadratic, Verdict};
+
+/// Capacity of the eliminant's root structure (degree ≤ 8; see [`Isolation`]).
+const CAP: usize = 32;
+/// `|E|` below this fraction of its rounding scale: the sign of `E` is unknown.
+const ROUNDING: f64 = 1e-12;
+/// The same in double-double arithmetic.
+const EXTENDED_ROUNDING: f64 = 1e-26;
+/// The rounding error of the eliminant's computation is below about `100 ε` of its
+/// magnitude scale; a normal form whose leading block is `I + Δ` adds about
+/// `16 |Δ|` (the eliminant of a system perturbed by `Δ`): the scale is inflated by
+/// `1 + 16|Δ| / (100 ε)`.
+const DELTA_WEIGHT: f64 = 16.0 / (100.0 * f64::EPSILON);
+/// Bézout's number of three quadrics.
+const BEZOUT: usize = 8;
+
+/// The arithmetic of the eliminant: `f64`, its magnitudes, or double-double.
+trait Ring: Copy + Default + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {}
+impl<T: Copy + Default + Add<Output = T> + Sub<Output = T> + Mul<Output = T>> Ring for T {}
+
+/// A polynomial in `t` of degree ≤ 8, ascending coefficients.
+type Poly<T> = [T; 9];
+
+fn padd<T: Ring>(a: &Poly<T>, b: &Poly<T>) -> Poly<T> {
+    std::array::from_fn(|k| a[k] + b[k])
+}
+
+/// The product of polynomials of degrees at most `da` and `db` (`da + db ≤ 8`).
+#[inline]
+fn pmul<T: Ring>(a: &Poly<T>, da: usize, b: &Poly<T>, db: usize) -> Poly<T> {
+    let mut out = [T::default(); 9];
+    for i in 0..=da {
+        for j in 0..=db {
+            out[i + j] = out[i + j] + a[i] * b[j];
+        }
+    }
+    out
+}
+
+/// The eliminant `E(t)` of a normal form (module documentation of `planar`, step 4)
+/// with `A_j`, `B_j` of degree 1 and `C_j` of degree 2 in `t`; `minus` is the
+/// subtraction (addition on magnitudes gives the magnitude of every term).
+fn eliminant<T: Ring>(
+    a: &[Poly<T>; 3],
+    b: &[Poly<T>; 3],
+    c: &[Poly<T>; 3],
+    minus: impl Fn(T, T) -> T + Copy,
+) -> Poly<T> {
+    let sub = |x: &Poly<T>, y: &Poly<T>| -> Poly<T> { std::array::from_fn(|k| minus(x[k], y[k])) };
+    let neg = |x: &Poly<T>| -> Poly<T> { std::array::from_fn(|k| minus(T::default(), x[k])) };
+    // degrees: A, B 1; C 2; p1, q1, p2, q2 2; r1, r2 3; p3, q3 3; r3 4
+    let m = |x: &Poly<T>, dx: usize, y: &Poly<T>, dy: usize| pmul(x, dx, y, dy);
+    let [a1, a2, a3] = a;
+    let [b1, b2, b3] = b;
+    let [c1, c2, c3] = c;
+    let p1 = sub(&sub(&m(a2, 1, b2, 1), &m(a3, 1, b1, 1)), c2);
+    let q1 = padd(&sub(&padd(&sub(&m(a2, 1, b1, 1), &m(a1, 1, b2, 1)), &m(b2, 1, b2, 1)), &m(b1, 1, b3, 1)), c1);
+    let r1 = sub(&padd(&sub(&m(a2, 1, c1, 2), &m(a1, 1, c2, 2)), &m(b2, 1, c2, 2)), &m(b1, 1, c3, 2));
+    let p2 = sub(&sub(&padd(&sub(&m(a1, 1, a3, 1), &m(a2, 1, a2, 1)), &m(a2, 1, b3, 1)), &m(a3, 1, b2, 1)), c3);
+    let q2 = padd(&sub(&m(a3, 1, b1, 1), &m(a2, 1, b2, 1)), c2);
+    let r2 = sub(&padd(&sub(&m(a3, 1, c1, 2), &m(a2, 1, c2, 2)), &m(b3, 1, c2, 2)), &m(b2, 1, c3, 2));
+    let p3 = neg(&padd(&m(&p1, 2, a2, 1), &m(&q1, 2, a3, 1)));
+    let q3 = sub(&sub(&r1, &m(&p1, 2, b2, 1)), &m(&q1, 2, b3, 1));
+    let r3 = neg(&padd(&m(&p1, 2, c2, 2), &m(&q1, 2, c3, 2)));
+    let d1 = sub(&m(&q2, 2, &r3, 4), &m(&r2, 3, &q3, 3));
+    let d2 = sub(&m(&p2, 2, &r3, 4), &m(&r2, 3, &p3, 3));
+    let d3 = sub(&m(&p2, 2, &q3, 3), &m(&q2, 2, &p3, 3));
+    padd(&sub(&m(&p1, 2, &d1, 6), &m(&q1, 2, &d2, 6)), &m(&r1, 3, &d3, 5))
+}
+
+/// The hidden unknown `a`, its orientation and the shear: `x_a = σ t + s₁ p + s₂ q`,
+/// `x_b = p`, `x_c = q` with `(b, c)` the other unknowns in order. In a region
+/// where `a` has the sign `σ` and `b`, `c` signs of their own, the shears are chosen
+/// with `−σ s₁ x_b ≥ 0`, `−σ s₂ x_c ≥ 0` there (zero for an unrestricted one), so that
+/// `t = σ(x_a − s₁ x_b − s₂ x_c) ≥ 0` at every point of the region: only the half-line
+/// of the eliminant matters ([`Frame::positive`]).
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    axis: usize,
+    sign: f64,
+    s: [f64; 2],
+    /// Whether only `t ≥ 0` matters.
+    positive: bool,
+}
+
+/// Dyadic shear magnitudes (exact products).
+const SHEARS: [[f64; 2]; 6] = [[0.5, 0.25], [0.25, 0.5], [0.5, 0.5], [1.0, 0.5], [0.5, 1.0], [0.25, 0.25]];
+/// Signs of the shears where no region fixes them.
+const FREE_SIGNS: [[f64; 2]; 6] = [[1.0, 1.0], [-1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0]];
+
+fn others(axis: usize) -> [usize; 2] {
+    match axis {
+        0 => [1, 2],
+        1 => [0, 2],
+        _ => [0, 1],
+    }
+}
+
+impl Frame {
+    fn others(&self) -> [usize; 2] {
+        others(self.axis)
+    }
+
+    /// `T` with `x = T·(t, p, q)`.
+    fn matrix(&self) -> [[f64; 3]; 3] {
+        let [b, c] = self.others();
+        let mut t = [[0.0; 3]; 3];
+        t[self.axis][0] = self.sign;
+        t[self.axis][1] = self.s[0];
+        t[self.axis][2] = self.s[1];
+        t[b][1] = 1.0;
+        t[c][2] = 1.0;
+        t
+    }
+
+    fn hidden(&self, x: [f64; 3]) -> f64 {
+        let [b, c] = self.others();
+        self.sign * (x[self.axis] - self.s[0] * x[b] - self.s[1] * x[c])
+    }
+
+    fn point(&self, t: f64, p: f64, q: f64) -> [f64; 3] {
+        let [b, c] = self.others();
+        let mut x = [0.0; 3];
+        x[self.axis] = self.sign * t + self.s[0] * p + self.s[1] * q;
+        x[b] = p;
+        x[c] = q;
+        x
+    }
+
+    /// A quadric in `(t, p, q)`: the frame's substitution, by the formulas of a shear
+    /// after the unknowns are put in the order `(a, b, c)`; with `abs`, the same on
+    /// absolute values (the magnitudes of the new coefficients' terms).
+    fn substitute(&self, e: &Quadric, abs: bool) -> Quadric {
+        let [b, c] = self.others();
+        let a = self.axis;
+        let f = |v: f64| if abs { v.abs() } else { v };
+        // coefficient of x_i x_j (i ≤ j), of x_i, in the quadric's order
+        let lin = |i: usize| f(e.0[[1, 3, 6][i]]);
+        let quad = |i: usize, j: usize| {
+            let (i, j) = (i.min(j), i.max(j));
+            f(e.0[match (i, j) {
+                (0, 0) => 2,
+                (0, 1) => 4,
+                (1, 1) => 5,
+                (0, 2) => 7,
+                (1, 2) => 8,
+                _ => 9,
+            }])
+        };
+        let (sg, s1, s2) = (f(self.sign), f(self.s[0]), f(self.s[1]));
+        let (la, lb, lc) = (lin(a), lin(b), lin(c));
+        let (aa, ab, ac, bb, bc, cc) = (quad(a, a), quad(a, b), quad(a, c), quad(b, b), quad(b, c), quad(c, c));
+        Quadric([
+            f(e.0[0]),
+            sg * la,
+            aa,
+            lb + s1 * la,
+            sg * (ab + 2.0 * s1 * aa),
+            bb + s1 * ab + s1 * s1 * aa,
+            lc + s2 * la,
+            sg * (ac + 2.0 * s2 * aa),
+            bc + s2 * ab + s1 * ac + 2.0 * s1 * s2 * aa,
+            cc + s2 * ac + s2 * s2 * aa,
+        ])
+    }
+}
+
+/// The coefficients of `p², pq, q²` of each equation in a frame.
+fn leading_block(eqs: &System, f: &Frame) -> [[f64; 3]; 3] {
+    eqs.map(|e| {
+        let q = f.substitute(&e, false).0;
+        [q[5], q[8], q[9]]
+    })
+}
+
+/// `C⁻¹` and its conditioning `|Δ| = max|C⁻¹C − I|` (with the rounding of that
+/// product); `None` if singular.
+#[allow(clippy::needless_range_loop)]
+fn inverse(c: &[[f64; 3]; 3]) -> Option<([[f64; 3]; 3], f64)> {
+    let mut w = [[0.0; 3]; 3];
+    for (j, col) in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]].iter().enumerate() {
+        let x = solve_3x3(c, *col)?;
+        for i in 0..3 {
+            w[i][j] = x[i];
+        }
+    }
+    let mut delta = 0.0f64;
+    for j in 0..3 {
+        for k in 0..3 {
+            let prod: f64 = (0..3).map(|i| w[j][i] * c[i][k]).sum();
+            let mag: f64 = (0..3).map(|i| (w[j][i] * c[i][k]).abs()).sum();
+            let id = if j == k { 1.0 } else { 0.0 };
+            delta = delta.max((prod - id).abs() + 2.0 * f64::EPSILON * mag);
+        }
+    }
+    delta.is_finite().then_some((w, delta))
+}
+
+/// The frame of hidden unknown `axis` whose leading block is best conditioned, and
+/// that conditioning. In a region (`region[axis] ≠ 0`) the orientation and the
+/// shears' signs are the region's and only `t ≥ 0` matters; elsewhere any signs.
+fn frame(eqs: &System, axis: usize, region: [i8; 3]) -> (Frame, f64) {
+    let positive = region[axis] != 0;
+    let sign = if region[axis] < 0 { -1.0 } else { 1.0 };
+    let [b, c] = others(axis);
+    let mut best = (Frame { axis, sign, s: [0.0; 2], positive }, f64::INFINITY);
+    for (k, mag) in SHEARS.iter().enumerate() {
+        let s = if positive {
+            // −σ s_k x_k ≥ 0 in the region: s_k of the sign of −σ·sign(x_k), zero if x_k is free
+            let shear = |m: f64, r: i8| if r == 0 { 0.0 } else { -sign * f64::from(r) * m };
+            [shear(mag[0], region[b]), shear(mag[1], region[c])]
+        } else {
+            [FREE_SIGNS[k][0] * mag[0], FREE_SIGNS[k][1] * mag[1]]
+        };
+        let f = Frame { axis, sign, s, positive };
+        if let Some((_, delta)) = inverse(&leading_block(eqs, &f)) {
+            if delta < best.1 {
+                best = (f, delta);
+            }
+        }
+        // well conditioned already: no need to look further
+        if best.1 < 1e-14 {
+            return best;
+        }
+    }
+    if !best.1.is_finite() || best.1 > 1e-10 {
+        // the unsheared frame, if it is better (a region keeps its half-line)
+        let f = Frame { axis, sign, s: [0.0; 2], positive };
+        if let Some((_, delta)) = inverse(&leading_block(eqs, &f)) {
+            if delta < best.1 {
+                best = (f, delta);
+            }
+        }
+    }
+    best
+}
+
+/// Where an accepted point lies in the root structure of an elimination.
+enum Region {
+    Simple(usize),
+    Cluster(usize),
+    None,
+}
+
+/// The sheared equations, the normal form, the eliminant and its root structure.
+struct Elimination {
+    frame: Frame,
+    /// The equations in `(t, p, q)`.
+    sheared: System,
+    /// The normal form's `A_j`, `B_j`, `C_j` (degrees 1, 1, 2 in `t`).
+    nf: NormalForm<f64>,
+    /// Magnitude scale of the eliminant's coefficients.
+    scale: Poly<f64>,
+    degree: usize,
+    iso: Isolation<CAP>,
+}
+
+/// A normal form's `A_j`, `B_j`, `C_j` as polynomials in `t`.
+type NormalForm<T> = ([Poly<T>; 3], [Poly<T>; 3], [Poly<T>; 3]);
+
+/// The normal form of `sheared` by `w` (`C⁻¹`), in the arithmetic of `T`; `lift`
+/// turns a coefficient into `T` (its magnitude for the scale).
+fn normal_form<T: Ring>(sheared: &System, w: &[[T; 3]; 3], lift: impl Fn(f64) -> T) -> NormalForm<T> {
+    // monomials in (t, p, q): 1, t, t², p, tp, p², q, tq, pq, q²
+    let part = |idx: &[usize]| -> [Poly<T>; 3] {
+        std::array::from_fn(|j| {
+            let mut out = [T::default(); 9];
+            for i in 0..3 {
+                for (k, &m) in idx.iter().enumerate() {
+                    out[k] = out[k] + w[j][i] * lift(sheared[i].0[m]);
+                }
+            }
+            out
+        })
+    };
+    (part(&[3, 4]), part(&[6, 7]), part(&[0, 1, 2]))
+}
+
+impl Elimination {
+    /// The elimination with hidden unknown `axis` (in `region`, see [`frame`]);
+    /// `None` if the eliminant vanishes identically (a common component) or no frame
+    /// has a regular leading block. `Err(())` if, in a region, the region is
+    /// certainly free of solutions (Descartes: the eliminant's coefficients on the
+    /// half-line have one certain sign).
+    fn new(eqs: &System, axis: usize, region: [i8; 3]) -> Result<Option<Elimination>, ()> {
+        let (mut frame, delta) = frame(eqs, axis, region);
+        if !delta.is_finite() {
+            return Ok(None);
+        }
+        let sheared = eqs.map(|e| frame.substitute(&e, false));
+        let magnitude = eqs.map(|e| frame.substitute(&e, true));
+        let c: [[f64; 3]; 3] = std::array::from_fn(|i| [sheared[i].0[5], sheared[i].0[8], sheared[i].0[9]]);
+        let Some((w, _)) = inverse(&c) else { return Ok(None) };
+        let nf = normal_form(&sheared, &w, |x| x);
+        let wabs = w.map(|r| r.map(f64::abs));
+        let (a, b, cc) = normal_form(&magnitude, &wabs, |x| x);
+        let e = eliminant(&nf.0, &nf.1, &nf.2, |x, y| x - y);
+        let inflate = 1.0 + DELTA_WEIGHT * delta;
+        let scale = eliminant(&a, &b, &cc, |x, y| x + y).map(|s| s * inflate);
+        // a coefficient is zero when it is below the rounding noise of its computation
+        let Some(degree) = (0..=BEZOUT).rev().find(|&k| e[k].abs() > 1e-13 * scale[k]) else { return Ok(None) };
+        let r = &e[..=degree];
+        if frame.positive {
+            // Descartes on t ≥ 0: every coefficient of certain sign, all the same
+            let certain = |k: usize| e[k].abs() > ROUNDING * scale[k] || (e[k] == 0.0 && scale[k] == 0.0);
+            let signs = (0..=degree).filter(|&k| e[k] != 0.0).map(|k| e[k] > 0.0);
+            if (0..=degree).all(certain) && e[0] != 0.0 && signs.clone().all(|p| p) | signs.clone().all(|p| !p) {
+                return Err(());
+            }
+            // a root within rounding of t = 0: the whole line
+            if !certain(0) || e[0] == 0.0 {
+                frame.positive = false;
+            }
+        }
+        let iso = if degree == 0 {
+            Isolation::default()
+        } else {
+            isolate(r, &scale, |u| horner_with_scale(r, &scale, u), ROUNDING, frame.positive)
+        };
+        Ok(Some(Elimination { frame, sheared, nf, scale, degree, iso }))
+    }
+
+    /// The same elimination in double-double arithmetic: the frame's transformation,
+    /// the normal form (with `C⁻¹` from double-double solves) and the eliminant.
+    #[allow(clippy::needless_range_loop)]
+    fn extended(&self, eqs: &System) -> Option<Elimination> {
+        let dd = TwoFloat::from;
+        let t = self.frame.matrix();
+        // the transformation in double-double: A' = Mᵀ A M, M = diag(1, T)
+        let sheared_dd: [[TwoFloat; 10]; 3] = eqs.map(|e| {
+            let a = e.matrix();
+            let mut m = [[dd(0.0); 4]; 4];
+            m[0][0] = dd(1.0);
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[i + 1][j + 1] = dd(t[i][j]);
+                }
+            }
+            let mut out = [[dd(0.0); 4]; 4];
+            for i in 0..4 {
+                for j in 0..4 {
+                    let mut s = dd(0.0);
+                    for k in 0..4 {
+                        for l in 0..4 {
+                            s += m[k][i] * dd(a[k][l]) * m[l][j];
+                        }
+                    }
+                    out[i][j] = s;
+                }
+            }
+            let two = dd(2.0);
+            [
+                out[0][0],
+                two * out[0][1],
+                out[1][1],
+                two * out[0][2],
+                two * out[1][2],
+                out[2][2],
+                two * out[0][3],
+                two * out[1][3],
+                two * out[2][3],
+                out[3][3],
+            ]
+        });
+        // C and its inverse in double-double (Cramer's rule)
+        let c: [[TwoFloat; 3]; 3] = std::array::from_fn(|i| [sheared_dd[i][5], sheared_dd[i][8], sheared_dd[i][9]]);
+        let det = |m: &[[TwoFloat; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let d = det(&c);
+        if d.hi() == 0.0 {
+            return None;
+        }
+        let mut w = [[dd(0.0); 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let mut m = c;
+                for (k, row) in m.iter_mut().enumerate() {
+                    row[j] = if k == i { dd(1.0) } else { dd(0.0) };
+                }
+                // (C⁻¹)[j][i] = det(C with column j replaced by e_i) / det C
+                w[j][i] = det(&m) / d;
+            }
+        }
+        let part = |idx: &[usize]| -> [Poly<TwoFloat>; 3] {
+            std::array::from_fn(|j| {
+                let mut out = [dd(0.0); 9];
+                for i in 0..3 {
+                    for (k, &m) in idx.iter().enumerate() {
+                        out[k] += w[j][i] * sheared_dd[i][m];
+                    }
+                }
+                out
+            })
+        };
+        let (a, b, cc) = (part(&[3, 4]), part(&[6, 7]), part(&[0, 1, 2]));
+        let exact = eliminant(&a, &b, &cc, |x, y| x - y);
+        let degree = (0..=BEZOUT).rev().find(|&k| exact[k].hi().abs() > EXTENDED_ROUNDING * self.scale[k])?;
+        let rounded: Poly<f64> = std::array::from_fn(|k| exact[k].hi() + exact[k].lo());
+        let r = &rounded[..=degree];
+        let iso = if degree == 0 {
+            Isolation::default()
+        } else {
+            let scale = |u: f64| horner_with_scale(&[], &self.scale, u).1;
+            isolate(
+                r,
+                &self.scale,
+                |u| (horner_extended(&exact[..=degree], u), scale(u)),
+                EXTENDED_ROUNDING,
+                self.frame.positive,
+            )
+        };
+        Some(Elimination { degree, iso, ..*self })
+    }
+
+    /// The three linear forms `(p_k, q_k, r_k)` at `t` (module documentation, step 4).
+    fn rows(&self, t: f64) -> [[f64; 3]; 3] {
+        let at = |p: &Poly<f64>| horner_with_scale(p, &[0.0; 9], t).0;
+        let (a, b, c) = &self.nf;
+        let [a1, a2, a3] = [at(&a[0]), at(&a[1]), at(&a[2])];
+        let [b1, b2, b3] = [at(&b[0]), at(&b[1]), at(&b[2])];
+        let [c1, c2, c3] = [at(&c[0]), at(&c[1]), at(&c[2])];
+        let p1 = a2 * b2 - a3 * b1 - c2;
+        let q1 = a2 * b1 - a1 * b2 + b2 * b2 - b1 * b3 + c1;
+        let r1 = a2 * c1 - a1 * c2 + b2 * c2 - b1 * c3;
+        let p2 = a1 * a3 - a2 * a2 + a2 * b3 - a3 * b2 - c3;
+        let q2 = a3 * b1 - a2 * b2 + c2;
+        let r2 = a3 * c1 - a2 * c2 + b3 * c2 - b2 * c3;
+        let p3 = -(p1 * a2 + q1 * a3);
+        let q3 = r1 - p1 * b2 - q1 * b3;
+        let r3 = -(p1 * c2 + q1 * c3);
+        [[p1, q1, r1], [p2, q2, r2], [p3, q3, r3]]
+    }
+
+    /// The one solution at a simple root `t`: `(p, q, 1)` spans the kernel of the
+    /// linear forms, from the best-conditioned pair; `None` where every pair is
+    /// ill-conditioned (two solutions share `t`).
+    fn kernel(&self, t: f64) -> Option<[f64; 3]> {
+        let l = self.rows(t);
+        let cross = |a: &[f64; 3], b: &[f64; 3]| {
+            [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+        };
+        let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let mut best = (0.0, [0.0; 3]);
+        for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+            let k = cross(&l[i], &l[j]);
+            let size = norm(&l[i]) * norm(&l[j]);
+            let quality = if size > 0.0 { k[2].abs() / size } else { 0.0 };
+            if quality > best.0 {
+                best = (quality, k);
+            }
+        }
+        let (quality, k) = best;
+        (quality > 1e-6).then(|| self.frame.point(t, k[0] / k[2], k[1] / k[2]))
+    }
+
+    /// Every real intersection of two of the conics `P_i(t, ·, ·)`, as points: the
+    /// first pair whose solution set is finite, else every pair's.
+    fn every_candidate(&self, t: f64, mut each: impl FnMut([f64; 3])) {
+        let conic = |e: &Quadric| {
+            let c = &e.0;
+            Quadratic([c[0] + t * (c[1] + t * c[2]), c[3] + c[4] * t, c[5], c[6] + c[7] * t, c[8], c[9]])
+        };
+        let conics = self.sheared.map(|e| conic(&e));
+        for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+            let Ok(sol) = solve(&conics[i], &conics[j]) else { continue };
+            for r in &sol.roots {
+                each(self.frame.point(t, r.x, r.y));
+            }
+            if matches!(sol.verdict, Verdict::Isolated { .. }) {
+                return;
+            }
+        }
+    }
+
+    /// Every candidate at every root and critical point of the eliminant.
+    fn exhaust(&self, mut each: impl FnMut([f64; 3])) {
+        let iso = &self.iso;
+        let ts = iso.simple.as_slice().iter().map(|b| b.u).chain(iso.doubtful.as_slice().iter().copied());
+        for t in ts.chain(iso.critical.as_slice().iter().copied()) {
+            self.every_candidate(t, &mut each);
+        }
+    }
+
+    fn region(&self, x: [f64; 3]) -> Region {
+        let t = self.frame.hidden(x);
+        let within = |lo: f64, hi: f64| lo <= t && t <= hi;
+        if let Some(i) = self.iso.simple.as_slice().iter().position(|b| within(b.lo, b.hi)) {
+            Region::Simple(i)
+        } else if let Some(j) = self.iso.clusters.as_slice().iter().position(|c| within(c.lo, c.hi)) {
+            Region::Cluster(j)
+        } else {
+            Region::None
+        }
+    }
+
+    /// The roots among the accepted points, by region, and whether they account for
+    /// every real root of the eliminant (see the module documentation, step 8).
+    /// A simple root marked `outside` is known to lie outside the region: it needs no point.
+    fn assemble(&self, eqs: &System, found: &Found3, outside: &[bool]) -> (Vec<Root3>, bool) {
+        const NONE: usize = usize::MAX;
+        let iso = &self.iso;
+        let points = found.points.as_slice();
+        let worst = |r: &Root3| r.residual[0].max(r.residual[1]).max(r.residual[2]);
+        let mut simple = [NONE; CAP];
+        let mut cluster_of = [NONE; 16];
+        for (i, r) in points.iter().enumerate() {
+            match self.region(r.point()) {
+                Region::Simple(b) => {
+                    if simple[b] == NONE || worst(r) < worst(&points[simple[b]]) {
+                        simple[b] = i;
+                    }
+                }
+                Region::Cluster(j) => cluster_of[i] = j,
+                Region::None => {}
+            }
+        }
+        let mut certified = !iso.unsure && !found.overflow;
+        let mut roots = Vec::with_capacity(8);
+        for (b, &i) in simple[..iso.simple.len].iter().enumerate() {
+            match i {
+                NONE if outside.get(b).copied().unwrap_or(false) => {}
+                NONE => certified = false,
+                i => roots.push(Root3 { multiple: false, ..points[i] }),
+            }
+        }
+        for (j, c) in iso.clusters.as_slice().iter().enumerate() {
+            let first = roots.len();
+            let refined = |r: &Root3| match (!r.multiple).then(|| tangency3(eqs, r)).flatten() {
+                Some(t) => Root3 { multiple: true, ..t },
+                None => *r,
+            };
+            let mut here: Few<Root3, 16> = Few::new();
+            points.iter().enumerate().filter(|&(i, _)| cluster_of[i] == j).for_each(|(_, r)| here.push(refined(r)));
+            here.items[..here.len].sort_by_key(|r| !r.multiple);
+            for r in here.as_slice() {
+                match roots[first..].iter_mut().find(|s| super::polish::same3(s, r) || copy_of_double3(s, r)) {
+                    Some(s) if !s.multiple && (r.multiple || worst(r) < worst(s)) => *s = *r,
+                    Some(_) => {}
+                    None => roots.push(*r),
+                }
+            }
+            let count: usize = roots[first..].iter().map(|r| if r.multiple { 2 } else { 1 }).sum();
+            // an empty cluster is not known free of real solutions
+            if (count % 2 == 1) != c.odd || count == 0 {
+                certified = false;
+            }
+        }
+        (roots, certified)
+    }
+}
+
+/// Whether two equations are proportional (or one is zero): `|p·q|² ≥ |p|²|q|²`
+/// within `1e-26` (the cross products below `1e-13` of `|p||q|`).
+fn proportional(p: &Quadric, q: &Quadric) -> bool {
+    let (mut pp, mut qq, mut pq) = (0.0, 0.0, 0.0);
+    for i in 0..10 {
+        pp += p.0[i] * p.0[i];
+        qq += q.0[i] * q.0[i];
+        pq += p.0[i] * q.0[i];
+    }
+    pp == 0.0 || qq == 0.0 || pp * qq - pq * pq <= 1e-26 * pp * qq
+}
+
+fn closed(roots: Vec<Root3>, verdict: Verdict3, certificate: Certificate) -> Solution3 {
+    Solution3 { roots, verdict, certificate }
+}
+
+/// The axes to hide, in order of preference: the region's restricted ones first
+/// (each gives a half-line), then the others.
+fn axes(region: [i8; 3]) -> [usize; 3] {
+    let mut a = [0, 1, 2];
+    a.sort_by_key(|&k| region[k] == 0);
+    a
+}
+
+/// Whether `x` is in the closed region (a coordinate of the wrong sign within
+/// `1e-13` of the point's size counts as on the boundary).
+pub(crate) fn in_region(x: [f64; 3], region: [i8; 3]) -> bool {
+    in_region_within(x, region, 1e-13)
+}
+
+/// [`in_region`] with the boundary's width `margin` (relative to the point's size).
+fn in_region_within(x: [f64; 3], region: [i8; 3], margin: f64) -> bool {
+    let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    (0..3).all(|k| region[k] == 0 || x[k] * f64::from(region[k]) >= -margin * size)
+}
+
+/// Solve the normalised, balanced system in `region` (signs of the unknowns, 0 for
+/// one that may have either): every root there.
+pub(crate) fn solve_scaled(eqs: &System, region: [i8; 3]) -> Solution3 {
+    let mut sol = solve_all(eqs, region);
+    sol.roots.retain(|r| in_region(r.point(), region));
+    sol
+}
+
+fn solve_all(eqs: &System, region: [i8; 3]) -> Solution3 {
+    // degenerate structure first
+    let zero = eqs.iter().filter(|e| e.is_zero()).count();
+    if eqs.iter().any(|e| !e.is_zero() && e.is_constant()) {
+        return closed(vec![], Verdict3::Inconsistent, Certificate::Direct);
+    }
+    let pairs = [(0, 1), (0, 2), (1, 2)].map(|(i, j)| proportional(&eqs[i], &eqs[j]));
+    if zero >= 2 || pairs.iter().all(|&p| p) {
+        return closed(vec![], Verdict3::Surface, Certificate::Direct);
+    }
+    if zero == 1 || pairs.iter().any(|&p| p) {
+        return closed(vec![], Verdict3::Curve, Certificate::Direct);
+    }
+    if let Some(sol) = plane(eqs) {
+        return sol;
+    }
+    let order = axes(region);
+    let first = match Elimination::new(eqs, order[0], region) {
+        Err(()) => return closed(vec![], Verdict3::Isolated { at_infinity: 0 }, Certificate::Direct),
+        Ok(None) => return second_only(eqs, region, order),
+        Ok(Some(e)) => e,
+    };
+    let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(first.degree) };
+    let mut found = Found3::default();
+    // a simple root whose one solution is clearly outside the region (a coordinate of
+    // the wrong sign beyond 1e-6 of its size, far beyond the kernel's error) needs
+    // no polishing: it is accounted for, and not a root here
+    let mut outside = [false; CAP];
+    for (i, b) in first.iso.simple.as_slice().iter().enumerate() {
+        match first.kernel(b.u) {
+            Some(x) if !in_region_within(x, region, 1e-6) => outside[i] = true,
+            Some(x) => found.polish(eqs, x),
+            None => first.every_candidate(b.u, |x| found.polish(eqs, x)),
+        }
+    }
+    for &t in first.iso.doubtful.as_slice() {
+        first.every_candidate(t, |x| found.polish(eqs, x));
+    }
+    let (roots, certified) = first.assemble(eqs, &found, &outside);
+    if certified {
+        return closed(roots, verdict, Certificate::Direct);
+    }
+    look_again(eqs, &first, found, verdict, region, order)
+}
+
+/// The fallbacks of the certificate, each with every root found so far.
+#[cold]
+#[inline(never)]
+fn look_again(
+    eqs: &System,
+    first: &Elimination,
+    mut found: Found3,
+    verdict: Verdict3,
+    region: [i8; 3],
+    order: [usize; 3],
+) -> Solution3 {
+    first.exhaust(|x| found.polish(eqs, x));
+    let (roots, certified) = first.assemble(eqs, &found, &[]);
+    if certified {
+        return closed(roots, verdict, Certificate::Exhaustive);
+    }
+    let mut others: Vec<Elimination> = Vec::new();
+    for &axis in &order[1..] {
+        match Elimination::new(eqs, axis, region) {
+            // another hidden unknown finds the region empty
+            Err(()) => return closed(vec![], verdict, Certificate::SecondElimination),
+            Ok(Some(e)) => others.push(e),
+            Ok(None) => {}
+        }
+    }
+    for e in &others {
+        e.exhaust(|x| found.polish(eqs, x));
+    }
+    for e in others.iter().chain(std::iter::once(first)) {
+        let (roots, certified) = e.assemble(eqs, &found, &[]);
+        if certified {
+            return closed(roots, verdict, Certificate::SecondElimination);
+        }
+    }
+    let extended = first.extended(eqs);
+    if let Some(e) = &extended {
+        e.exhaust(|x| found.polish(eqs, x));
+        let (roots, certified) = e.assemble(eqs, &found, &[]);
+        if certified {
+            let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(e.degree) };
+            return closed(roots, verdict, Certificate::ExtendedPrecision);
+        }
+    }
+    // not certified: every root an elimination accepts
+    let mut roots: Vec<Root3> = Vec::new();
+    for e in std::iter::once(first).chain(others.iter()).chain(extended.iter()) {
+        for r in e.assemble(eqs, &found, &[]).0 {
+            if !roots.iter().any(|s| super::polish::same3(s, &r)) {
+                roots.push(r);
+            }
+        }
+    }
+    closed(roots, verdict, Certificate::Uncertified)
+}
+
+/// No first elimination (its eliminant vanishes identically, or no frame of the
+/// first unknown is regular): the other unknowns, else a common component.
+#[cold]
+fn second_only(eqs: &System, region: [i8; 3], order: [usize; 3]) -> Solution3 {
+    for &axis in &order[1..] {
+        match Elimination::new(eqs, axis, region) {
+            Err(()) => return closed(vec![], Verdict3::Isolated { at_infinity: 0 }, Certificate::SecondElimination),
+            Ok(Some(e)) => {
+                let mut found = Found3::default();
+                e.exhaust(|x| found.polish(eqs, x));
+                let (roots, certified) = e.assemble(eqs, &found, &[]);
+                let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(e.degree) };
+                let certificate = if certified { Certificate::SecondElimination } else { Certificate::Uncertified };
+                return closed(roots, verdict, certificate);
+            }
+            Ok(None) => {}
+        }
+    }
+    closed(vec![], Verdict3::Curve, Certificate::Uncertified)
+}
+
+/// A combination of the equations without quadratic part (the quadratic parts are
+/// linearly dependent): a plane (or a constant), substituted into two others, which
+/// the conic solver finishes. `None` when the quadratic parts are independent.
+fn plane(eqs: &System) -> Option<Solution3> {
+    const QUAD: [usize; 6] = [2, 4, 5, 7, 8, 9];
+    let m = nalgebra::SMatrix::<f64, 3, 6>::from_fn(|i, k| eqs[i].0[QUAD[k]]);
+    // the quick test: the Gram matrix of the quadratic parts well away from singular
+    let g = m * m.transpose();
+    let diagonal = g[(0, 0)] * g[(1, 1)] * g[(2, 2)];
+    if diagonal > 0.0 && g.determinant() > 1e-18 * diagonal {
+        return None;
+    }
+    let svd = m.transpose().svd(false, true);
+    let v_t = svd.v_t?;
+    // the right singular vector of mᵀ for the smallest singular value
+    let (k, _) = svd.singular_values.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1))?;
+    let lambda = [v_t[(k, 0)], v_t[(k, 1)], v_t[(k, 2)]];
+    let combo: [f64; 10] = std::array::from_fn(|c| (0..3).map(|i| lambda[i] * eqs[i].0[c]).sum());
+    let lin = [combo[1], combo[3], combo[6]];
+    let lin_size = lin.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let total = (0..10).map(|c| (0..3).map(|i| (lambda[i] * eqs[i].0[c]).abs()).sum::<f64>()).fold(0.0, f64::max);
+    if lin_size <= 1e-12 * total {
+        // a constant combination: no solution unless it vanishes (dependent equations)
+        let verdict = if combo[0].abs() <= 1e-12 * total { Verdict3::Curve } else { Verdict3::Inconsistent };
+        let certificate = if verdict == Verdict3::Curve { Certificate::Uncertified } else { Certificate::Direct };
+        return Some(closed(vec![], verdict, certificate));
+    }
+    // x_a = −(c0 + Σ_{k≠a} c_k x_k)/c_a
+    let a = (0..3).max_by(|&i, &j| lin[i].abs().total_cmp(&lin[j].abs()))?;
+    let others: Vec<usize> = (0..3).filter(|&i| i != a).collect();
+    let mut map = [[0.0; 4]; 4];
+    map[0][0] = 1.0;
+    map[a + 1][0] = -combo[0] / lin[a];
+    for (col, &k) in others.iter().enumerate() {
+        map[a + 1][col + 1] = -lin[k] / lin[a];
+        map[k + 1][col + 1] = 1.0;
+    }
+    // the two equations least like the combination
+    let drop = (0..3).max_by(|&i, &j| lambda[i].abs().total_cmp(&lambda[j].abs()))?;
+    let keep: Vec<usize> = (0..3).filter(|&i| i != drop).collect();
+    let conic = |e: &Quadric| {
+        let am = e.matrix();
+        let mut out = [[0.0; 4]; 4];
+        for i in 0..4 {
+            for j in 0..4 {
+                out[i][j] = (0..4).map(|k| (0..4).map(|l| map[k][i] * am[k][l] * map[l][j]).sum::<f64>()).sum();
+            }
+        }
+        let q = Quadric::from_matrix(&out).0;
+        Quadratic([q[0], q[1], q[2], q[3], q[4], q[5]])
+    };
+    let sol = solve(&conic(&eqs[keep[0]]), &conic(&eqs[keep[1]])).ok()?;
+    let at = |p: f64, q: f64| {
+        let mut x = [0.0; 3];
+        x[a] = map[a + 1][0] + map[a + 1][1] * p + map[a + 1][2] * q;
+        x[others[0]] = p;
+        x[others[1]] = q;
+        x
+    };
+    let mut found = Found3::default();
+    for r in &sol.roots {
+        found.polish(eqs, at(r.x, r.y));
+    }
+    let verdict = match sol.verdict {
+        Verdict::Isolated { at_infinity } => Verdict3::Isolated { at_infinity: at_infinity + 4 },
+        Verdict::Curve | Verdict::SharedLine { .. } => Verdict3::Curve,
+        Verdict::Inconsistent => Verdict3::Inconsistent,
+    };
+    let certificate = if found.points.len == sol.roots.len() { sol.certificate } else { Certificate::Uncertified };
+    Some(closed(found.points.as_slice().to_vec(), verdict, certificate))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `(x − a)(x − b)` etc. mixed: the eliminant vanishes at the hidden coordinate
+    /// of every solution and has degree 8.
+    #[test]
+    fn the_eliminant_vanishes_at_the_solutions() {
+        // eight solutions: the corners of a box, mixed by an invertible matrix
+        let f = |r: [f64; 2], k: usize| {
+            let mut c = [0.0; 10];
+            let (lin, sq) = match k {
+                0 => (1, 2),
+                1 => (3, 5),
+                _ => (6, 9),
+            };
+            c[0] = r[0] * r[1];
+            c[lin] = -(r[0] + r[1]);
+            c[sq] = 1.0;
+            c
+        };
+        let base = [f([1.0, -2.0], 0), f([0.5, 3.0], 1), f([-1.5, 0.25], 2)];
+        let mix = [[1.0, 0.5, -0.25], [0.25, 1.0, 0.5], [-0.5, 0.25, 1.0]];
+        let eqs: System =
+            std::array::from_fn(|i| Quadric(std::array::from_fn(|c| (0..3).map(|j| mix[i][j] * base[j][c]).sum())));
+        let e = Elimination::new(&eqs, 0, [0; 3]).unwrap().expect("an elimination");
+        assert_eq!(e.degree, 8);
+        let full = eliminant(&e.nf.0, &e.nf.1, &e.nf.2, |x, y| x - y);
+        let ep = &full[..];
+        for x in [1.0, -2.0] {
+            for y in [0.5, 3.0] {
+                for z in [-1.5, 0.25] {
+                    let t = e.frame.hidden([x, y, z]);
+                    let (v, s) = horner_with_scale(ep, &e.scale, t);
+                    assert!(v.abs() <= 1e-12 * s, "E({t}) = {v:e}, scale {s:e}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,337 @@
+//! Steady turns of the free planar body: O′ moves at `(u, v)` in the body frame
+//! (`u` the sway across the heading, `v` the surge), the heading turns at `ω1`, and
+//! on a steady turn all three are constant. Derivation and conventions:
+//! `docs/planar.md`.
+//!
+//! Kirchhoff's equations of the body with the fluid's kinetic energy
+//! `T = ½(M + m_x)u² + ½(M + m_z)v² + ½(J + J_a)ω1²`, in the body frame
+//! (`J` the rotation by +90°, x′ → z′):
+//!
+//! ```text
+//! (M + m_x) u̇ − (M + m_z) ω1 v = F_x − ½ρ S_lat (C_lat |u| + C_L |v|) u
+//! (M + m_z) v̇ + (M + m_x) ω1 u = F_z − ½ρ S Cd v|v|
+//! (J + J_a) ω̇1 + (m_z − m_x) u v = τ − γ ω1 − C_M ω1|ω1|
+//! ```
+//!
+//! with the tail's reactive force `F_x`, `F_z` and moment `τ` (its own added mass
+//! in them, through `u̇, v̇, ω̇1`). At a steady turn the period averages of the tail
+//! are the generated [`GaitSpec::planar`] coefficients; multiplied by `2/m` like the
+//! paper's balances, each equation is quadratic in `(ω1, v, u)` on every orthant of
+//! the signs in the `|·|` terms. [`steady_turns`] solves each orthant's three
+//! quadrics with [`fishturn_solver::planar::solve3`] and keeps the roots that lie in
+//! their own orthant.
+//!
+//! # Stability
+//!
+//! Beat-averaged, `M̄ (u̇, v̇, ω̇1) = (m/2)·(sway, surge, yaw)` with the mass matrix
+//! `M̄ = diag(M + m_x, M + m_z, J + J_a)` less the tail's mean added mass. A steady
+//! turn is stable if every eigenvalue of `M̄⁻¹ (m/2) ∂(sway, surge, yaw)/∂(u, v, ω1)`
+//! has a negative real part, unstable if every one has a positive real part, a
+//! saddle if the signs are mixed, marginal if one is zero within `1e-10` of the
+//! largest; the body is known, so there is no `depends_on_inertia`.
+
+use fishturn_solver::planar::{balance3, solve3_scaled_in, Quadric, Verdict3};
+use fishturn_solver::{Certificate, SolveError};
+use serde::Serialize;
+
+use crate::body::Body;
+use crate::gait::{GaitSpec, PLANAR_TERMS};
+use crate::turns::{certificate_name, Direction, Report, Stability, Turn, MAX_BEAT_RATIO, STRAIGHT_RADIUS};
+
+/// The tail's period averages at constant `(ω1, v, u)`, in the paper's
+/// normalisation (×2/m), on the monomials of [`crate::gait::PLANAR_MONOMIALS`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TailAverages {
+    /// Surge (force along the heading): `F0..F9`.
+    pub surge: [f64; PLANAR_TERMS],
+    /// Yaw (moment about O′): `G0..G9`.
+    pub yaw: [f64; PLANAR_TERMS],
+    /// Sway (lateral force along x′): `L0..L9`.
+    pub sway: [f64; PLANAR_TERMS],
+    /// Mean added mass of the tail: rows surge, yaw, sway; columns the coefficients
+    /// of `u̇, v̇, ω̇1`.
+    pub added_mass: [[f64; 3]; 3],
+}
+
+impl TailAverages {
+    /// From the generated [`GaitSpec::planar`] array.
+    pub fn from_array(x: &[f64; crate::gait::PLANAR_LEN]) -> TailAverages {
+        let group = |k: usize| -> [f64; PLANAR_TERMS] { std::array::from_fn(|i| x[k * PLANAR_TERMS + i]) };
+        let m = |r: usize| -> [f64; 3] { std::array::from_fn(|i| x[3 * PLANAR_TERMS + 3 * r + i]) };
+        TailAverages { surge: group(0), yaw: group(1), sway: group(2), added_mass: [m(0), m(1), m(2)] }
+    }
+}
+
+/// The water and the paper's body constants a planar balance needs besides the
+/// body: `m = πρb²/4` and the surge drag and linear yaw damping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Common {
+    /// Tail width `b` (m).
+    pub b: f64,
+    /// Water density `ρ` (kg/m³).
+    pub rho: f64,
+    /// Surge drag coefficient `Cd`.
+    pub cd: f64,
+    /// Wetted area `S` (m²).
+    pub s: f64,
+    /// Linear yaw damping `γ` (N·m·s).
+    pub gamma: f64,
+}
+
+impl Common {
+    /// From a gait's parameter vector (its common parameters).
+    pub fn of(g: &GaitSpec, values: &[f64]) -> Common {
+        let p = |k: &str| values[g.index(k).expect("a common parameter")];
+        Common { b: p("b"), rho: p("rho"), cd: p("Cd"), s: p("S"), gamma: p("gamma") }
+    }
+
+    /// The virtual mass per unit length `m = πρb²/4`.
+    pub fn m(&self) -> f64 {
+        std::f64::consts::PI * self.rho * self.b * self.b / 4.0
+    }
+}
+
+/// The three balances of the planar body at one gait point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Balance {
+    /// The tail's averages.
+    pub tail: TailAverages,
+    /// The water and the paper's body constants.
+    pub common: Common,
+    /// The body.
+    pub body: Body,
+}
+
+/// Unknowns in the solver's order: `(ω1, v, u)`.
+const W: usize = 0;
+const V: usize = 1;
+const U: usize = 2;
+
+impl Balance {
+    /// The balances of gait `g` at `values` with `body`.
+    pub fn new(g: &GaitSpec, values: &[f64], body: Body) -> Balance {
+        assert_eq!(values.len(), g.parameters.len(), "one value per parameter of gait `{}`", g.name);
+        Balance { tail: TailAverages::from_array(&(g.planar)(values)), common: Common::of(g, values), body }
+    }
+
+    /// The three quadrics `[surge, yaw, sway]` in `(ω1, v, u)` on the orthant of the
+    /// signs `s = (sign ω1, sign v, sign u)`, in the paper's normalisation.
+    pub fn system(&self, s: [f64; 3]) -> [Quadric; 3] {
+        let (c, b) = (&self.common, &self.body);
+        let k = 2.0 / c.m();
+        let (mut surge, mut yaw, mut sway) = (self.tail.surge, self.tail.yaw, self.tail.sway);
+        // monomials 1, w, w², v, wv, v², u, wu, vu, u²
+        surge[7] -= k * (b.mass + b.m_x);
+        surge[5] -= 0.5 * k * c.rho * c.s * c.cd * s[V];
+        yaw[8] -= k * (b.m_z - b.m_x);
+        yaw[1] -= k * c.gamma;
+        yaw[2] -= k * b.c_m * s[W];
+        sway[4] += k * (b.mass + b.m_z);
+        sway[9] -= 0.5 * k * c.rho * b.s_lat * b.c_lat * s[U];
+        sway[8] -= 0.5 * k * c.rho * b.s_lat * b.c_l * s[V];
+        [Quadric(surge), Quadric(yaw), Quadric(sway)]
+    }
+
+    /// Which signs matter: `ω1` with quadratic yaw damping, `v` with surge drag or
+    /// lift, `u` with cross-flow drag.
+    fn relevant(&self) -> [bool; 3] {
+        let (c, b) = (&self.common, &self.body);
+        [b.c_m > 0.0, c.cd * c.s > 0.0 || b.c_l * b.s_lat > 0.0, b.c_lat * b.s_lat > 0.0]
+    }
+
+    /// The beat-averaged mass matrix in `(u̇, v̇, ω̇1)`, rows sway, surge, yaw: the
+    /// body's mass, inertia and added masses less the tail's mean added mass.
+    pub fn mass_matrix(&self) -> [[f64; 3]; 3] {
+        let (b, hm) = (&self.body, 0.5 * self.common.m());
+        let [fm, gm, lm] = self.tail.added_mass;
+        [
+            [b.mass + b.m_x - hm * lm[0], -hm * lm[1], -hm * lm[2]],
+            [-hm * fm[0], b.mass + b.m_z - hm * fm[1], -hm * fm[2]],
+            [-hm * gm[0], -hm * gm[1], b.inertia + b.j_a - hm * gm[2]],
+        ]
+    }
+
+    /// The linearisation `A` of the beat-averaged dynamics about `(ω1, v, u)`:
+    /// `d/dt (δu, δv, δω1) = A (δu, δv, δω1)`.
+    pub fn linearisation(&self, x: [f64; 3]) -> [[f64; 3]; 3] {
+        let s = x.map(|c| if c < 0.0 { -1.0 } else { 1.0 });
+        let [surge, yaw, sway] = self.system(s);
+        let hm = 0.5 * self.common.m();
+        // gradients in (w, v, u), reordered to (u, v, w)
+        let row = |q: &Quadric| {
+            let g = q.grad(x);
+            [hm * g[U], hm * g[V], hm * g[W]]
+        };
+        let jac = [row(&sway), row(&surge), row(&yaw)];
+        let m = nalgebra::Matrix3::from_fn(|i, j| self.mass_matrix()[i][j]);
+        let j = nalgebra::Matrix3::from_fn(|i, k| jac[i][k]);
+        let a = m.lu().solve(&j).unwrap_or_else(|| nalgebra::Matrix3::from_element(f64::NAN));
+        std::array::from_fn(|i| std::array::from_fn(|k| a[(i, k)]))
+    }
+
+    /// The eigenvalues `(re, im)` of [`Balance::linearisation`], by real part.
+    pub fn eigenvalues(&self, x: [f64; 3]) -> [[f64; 2]; 3] {
+        let a = self.linearisation(x);
+        let m = nalgebra::Matrix3::from_fn(|i, k| a[i][k]);
+        let ev = m.complex_eigenvalues();
+        let mut out: [[f64; 2]; 3] = std::array::from_fn(|i| [ev[i].re, ev[i].im]);
+        out.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
+        out
+    }
+}
+
+/// The stability class of eigenvalues (module documentation).
+pub fn classify(ev: &[[f64; 2]; 3]) -> Stability {
+    let size = ev.iter().map(|e| e[0].hypot(e[1])).fold(0.0f64, f64::max);
+    if !size.is_finite() {
+        return Stability::Marginal;
+    }
+    let tol = 1e-10 * size;
+    if size == 0.0 || ev.iter().any(|e| e[0].abs() <= tol) {
+        Stability::Marginal
+    } else if ev.iter().all(|e| e[0] < 0.0) {
+        Stability::Stable
+    } else if ev.iter().all(|e| e[0] > 0.0) {
+        Stability::Unstable
+    } else {
+        Stability::Saddle
+    }
+}
+
+/// What the free planar body adds to a steady turn.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlanarTurn {
+    /// Sway velocity `u` (m/s): O′'s velocity across the heading, along x′.
+    pub u: f64,
+    /// Drift angle `β = atan2(u, v)` (rad): from the heading to O′'s velocity,
+    /// positive towards x′.
+    pub beta: f64,
+    /// Speed of O′ along its path, `√(u² + v²)` (m/s).
+    pub speed: f64,
+    /// Eigenvalues `[re, im]` of the body's beat-averaged linearisation, by real part.
+    pub eigenvalues: [[f64; 2]; 3],
+}
+
+/// How far a certificate is from the direct one (for the weakest of several).
+fn rank(c: Certificate) -> u8 {
+    match c {
+        Certificate::Direct => 0,
+        Certificate::Exhaustive => 1,
+        Certificate::SecondElimination => 2,
+        Certificate::ExtendedPrecision => 3,
+        Certificate::Uncertified => 4,
+    }
+}
+
+/// Every steady turn of the planar body of `balance`; `bias` and `omega0` as for
+/// [`crate::turns::steady_turns`]. Each orthant of the signs that matter is solved
+/// as three quadrics; a root counts only in its own orthant, where the quadrics are
+/// the true balances. A root on an orthant boundary (a coordinate exactly zero,
+/// as the solver reports one zero within rounding, or within `1e-13` of the root's
+/// size on the wrong side) belongs to both orthants, where both systems agree: it
+/// is kept once. The report is certified when every orthant's solution is.
+pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result<Report, SolveError> {
+    let relevant = balance.relevant();
+    let axes: Vec<usize> = (0..3).filter(|&k| relevant[k]).collect();
+    let mut points: Vec<([f64; 3], f64, f64)> = Vec::new();
+    let mut worst_certificate = Certificate::Direct;
+    let mut verdict = "isolated";
+    let mut at_infinity = 0;
+    // one balance of the unknowns for every orthant (their systems differ in a few terms)
+    let scaling = balance3(&balance.system([1.0; 3]));
+    for mask in 0..(1usize << axes.len()) {
+        let (mut s, mut region) = ([1.0; 3], [0i8; 3]);
+        for (bit, &k) in axes.iter().enumerate() {
+            let negative = mask >> bit & 1 == 1;
+            s[k] = if negative { -1.0 } else { 1.0 };
+            region[k] = if negative { -1 } else { 1 };
+        }
+        let sol = solve3_scaled_in(&balance.system(s), region, scaling)?;
+        if rank(sol.certificate) > rank(worst_certificate) {
+            worst_certificate = sol.certificate;
+        }
+        match sol.verdict {
+            Verdict3::Isolated { at_infinity: n } => at_infinity = at_infinity.max(n),
+            Verdict3::Curve => verdict = "curve",
+            Verdict3::Surface => verdict = "surface",
+            Verdict3::Inconsistent => {}
+        }
+        for r in &sol.roots {
+            let x = r.point();
+            let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+            let inside = axes.iter().all(|&k| x[k] * s[k] >= -1e-13 * size);
+            if !inside {
+                continue;
+            }
+            let residual = r.residual[0].max(r.residual[1]).max(r.residual[2]);
+            let same = |y: &[f64; 3]| (0..3).all(|k| (y[k] - x[k]).abs() <= 1e-9 * size.max(f64::MIN_POSITIVE));
+            match points.iter_mut().find(|p| same(&p.0)) {
+                Some(p) if residual < p.1 => *p = (x, residual, r.conditioning),
+                Some(_) => {}
+                None => points.push((x, residual, r.conditioning)),
+            }
+        }
+    }
+    let mut roots: Vec<Turn> = points
+        .iter()
+        .map(|&(x, residual, conditioning)| turn(balance, x, residual, conditioning, bias, omega0))
+        .collect();
+    roots.sort_by(|a, b| b.settles().cmp(&a.settles()).then(b.v.total_cmp(&a.v)).then(a.omega1.total_cmp(&b.omega1)));
+    Ok(Report {
+        roots,
+        verdict,
+        at_infinity,
+        certified: worst_certificate != Certificate::Uncertified,
+        certificate: certificate_name(worst_certificate),
+    })
+}
+
+/// Every steady turn of the planar body of gait `g` at `values` with `body`.
+pub fn gait_turns(g: &GaitSpec, values: &[f64], body: &Body) -> Result<Report, SolveError> {
+    let balance = Balance::new(g, values, *body);
+    let omega0 = g.index("f").map(|i| std::f64::consts::TAU * values[i]);
+    steady_turns(&balance, g.bias_sign(values), omega0)
+}
+
+fn turn(balance: &Balance, x: [f64; 3], residual: f64, crossing: f64, bias: f64, omega0: Option<f64>) -> Turn {
+    let [w1, v, u] = x;
+    let speed = v.hypot(u);
+    let beat_ratio = omega0.map(|w0| w1.abs() / w0);
+    let straight = w1 == 0.0 || speed / w1.abs() > STRAIGHT_RADIUS;
+    // signed as the paper's R = v/ω1: the sign of v·ω1
+    let sign = if v * w1 < 0.0 { -1.0 } else { 1.0 };
+    let (radius, period) =
+        if straight { (None, None) } else { (Some(sign * speed / w1.abs()), Some(std::f64::consts::TAU / w1.abs())) };
+    let direction = match radius {
+        None => Direction::Straight,
+        Some(_) if bias == 0.0 => {
+            if w1 > 0.0 {
+                Direction::Ccw
+            } else {
+                Direction::Cw
+            }
+        }
+        Some(r) => {
+            if -r.signum() == bias.signum() {
+                Direction::TowardBias
+            } else {
+                Direction::AwayFromBias
+            }
+        }
+    };
+    let eigenvalues = balance.eigenvalues(x);
+    Turn {
+        omega1: w1,
+        v,
+        radius,
+        period,
+        physical: v > 0.0,
+        direction,
+        stability: classify(&eigenvalues),
+        residual,
+        crossing,
+        beat_ratio,
+        valid: beat_ratio.map(|r| r <= MAX_BEAT_RATIO),
+        planar: Some(PlanarTurn { u, beta: u.atan2(v), speed, eigenvalues }),
+    }
+}

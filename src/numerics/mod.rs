@@ -1,0 +1,8 @@
+//! Numerical building blocks that know nothing of fish: quadrature rules (shared
+//! verbatim with the generator, which bakes them into the generated code), the
+//! special functions of the curvature tails, and forward-mode jets. Uses `std` and
+//! nalgebra only.
+
+pub mod jet;
+pub mod quadrature;
+pub mod special;
