@@ -254,6 +254,11 @@ pub enum Certificate {
     /// either resultant. The roots listed are every one found (each verified);
     /// one may be missing, typically where two curves almost touch within rounding.
     Uncertified,
+    /// (Three quadrics only.) Every one of Bézout's eight complex solutions found,
+    /// each proved by the Newton–Kantorovich theorem in a ball of its own, the balls
+    /// disjoint, and each real or not by the symmetry of a real system: the real
+    /// ones are all the real solutions. Independent of the eliminant's rounding.
+    Bezout,
 }
 
 /// Roots and verdict.

@@ -219,7 +219,8 @@ fn rank(c: Certificate) -> u8 {
         Certificate::Exhaustive => 1,
         Certificate::SecondElimination => 2,
         Certificate::ExtendedPrecision => 3,
-        Certificate::Uncertified => 4,
+        Certificate::Bezout => 4,
+        Certificate::Uncertified => 5,
     }
 }
 

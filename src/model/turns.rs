@@ -159,6 +159,7 @@ pub fn certificate_name(c: Certificate) -> &'static str {
         Certificate::SecondElimination => "second_elimination",
         Certificate::ExtendedPrecision => "extended_precision",
         Certificate::Uncertified => "uncertified",
+        Certificate::Bezout => "bezout",
     }
 }
 

@@ -23,6 +23,9 @@ const EXTENDED_ROUNDING: f64 = 1e-26;
 /// `16 |Δ|` (the eliminant of a system perturbed by `Δ`): the scale is inflated by
 /// `1 + 16|Δ| / (100 ε)`.
 const DELTA_WEIGHT: f64 = 16.0 / (100.0 * f64::EPSILON);
+/// Largest width of a cluster, relative to its abscissa (at least 1 in the
+/// balanced coordinates), whose parity certifies it: a near-double root's.
+const NARROW: f64 = 1e-6;
 /// Bézout's number of three quadrics.
 const BEZOUT: usize = 8;
 
@@ -93,6 +96,10 @@ struct Frame {
     s: [f64; 2],
     /// Whether only `t ≥ 0` matters.
     positive: bool,
+    /// The origin of `(t, p, q)`: `x = centre + T (t, p, q)` (zero but in a centred
+    /// elimination, which conditions an eliminant whose solutions lie far from the
+    /// origin against their spread).
+    centre: [f64; 3],
 }
 
 /// Dyadic shear magnitudes (exact products).
@@ -127,15 +134,16 @@ impl Frame {
 
     fn hidden(&self, x: [f64; 3]) -> f64 {
         let [b, c] = self.others();
-        self.sign * (x[self.axis] - self.s[0] * x[b] - self.s[1] * x[c])
+        let d: [f64; 3] = std::array::from_fn(|k| x[k] - self.centre[k]);
+        self.sign * (d[self.axis] - self.s[0] * d[b] - self.s[1] * d[c])
     }
 
     fn point(&self, t: f64, p: f64, q: f64) -> [f64; 3] {
         let [b, c] = self.others();
-        let mut x = [0.0; 3];
-        x[self.axis] = self.sign * t + self.s[0] * p + self.s[1] * q;
-        x[b] = p;
-        x[c] = q;
+        let mut x = self.centre;
+        x[self.axis] += self.sign * t + self.s[0] * p + self.s[1] * q;
+        x[b] += p;
+        x[c] += q;
         x
     }
 
@@ -146,6 +154,7 @@ impl Frame {
         let [b, c] = self.others();
         let a = self.axis;
         let f = |v: f64| if abs { v.abs() } else { v };
+        let e = &translated(e, self.centre, abs);
         // coefficient of x_i x_j (i ≤ j), of x_i, in the quadric's order
         let lin = |i: usize| f(e.0[[1, 3, 6][i]]);
         let quad = |i: usize, j: usize| {
@@ -175,6 +184,57 @@ impl Frame {
             cc + s2 * ac + s2 * s2 * aa,
         ])
     }
+}
+
+/// `e(centre + x)`: the constant its value at the centre, the linear part its
+/// gradient there; with `abs`, the magnitudes of those terms.
+fn translated(e: &Quadric, centre: [f64; 3], abs: bool) -> Quadric {
+    if centre == [0.0; 3] {
+        return *e;
+    }
+    let c = &e.0;
+    let [x, y, z] = centre;
+    let mut out = *e;
+    if abs {
+        let a = |v: f64| v.abs();
+        out.0[0] = e.magnitude(centre);
+        out.0[1] = a(c[1]) + a(2.0 * c[2] * x) + a(c[4] * y) + a(c[7] * z);
+        out.0[3] = a(c[3]) + a(c[4] * x) + a(2.0 * c[5] * y) + a(c[8] * z);
+        out.0[6] = a(c[6]) + a(c[7] * x) + a(c[8] * y) + a(2.0 * c[9] * z);
+        for k in [2, 4, 5, 7, 8, 9] {
+            out.0[k] = a(c[k]);
+        }
+    } else {
+        let g = e.grad(centre);
+        out.0[0] = e.eval(centre);
+        out.0[1] = g[0];
+        out.0[3] = g[1];
+        out.0[6] = g[2];
+    }
+    out
+}
+
+/// `e(centre + x)` with its constant and linear coefficients computed in
+/// double-double and rounded once.
+fn translated_exactly(e: &Quadric, centre: [f64; 3]) -> Quadric {
+    let dd = TwoFloat::from;
+    let c = &e.0;
+    let [x, y, z] = centre.map(dd);
+    let value = dd(c[0])
+        + x * (dd(c[1]) + dd(c[2]) * x + dd(c[4]) * y + dd(c[7]) * z)
+        + y * (dd(c[3]) + dd(c[5]) * y + dd(c[8]) * z)
+        + z * (dd(c[6]) + dd(c[9]) * z);
+    let two = dd(2.0);
+    let gx = dd(c[1]) + two * dd(c[2]) * x + dd(c[4]) * y + dd(c[7]) * z;
+    let gy = dd(c[3]) + dd(c[4]) * x + two * dd(c[5]) * y + dd(c[8]) * z;
+    let gz = dd(c[6]) + dd(c[7]) * x + dd(c[8]) * y + two * dd(c[9]) * z;
+    let f = |v: TwoFloat| v.hi() + v.lo();
+    let mut out = *e;
+    out.0[0] = f(value);
+    out.0[1] = f(gx);
+    out.0[3] = f(gy);
+    out.0[6] = f(gz);
+    out
 }
 
 /// The coefficients of `p², pq, q²` of each equation in a frame.
@@ -211,11 +271,12 @@ fn inverse(c: &[[f64; 3]; 3]) -> Option<([[f64; 3]; 3], f64)> {
 /// The frame of hidden unknown `axis` whose leading block is best conditioned, and
 /// that conditioning. In a region (`region[axis] ≠ 0`) the orientation and the
 /// shears' signs are the region's and only `t ≥ 0` matters; elsewhere any signs.
-fn frame(eqs: &System, axis: usize, region: [i8; 3]) -> (Frame, f64) {
+fn frame(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> (Frame, f64) {
+    let region = if centre == [0.0; 3] { region } else { [0; 3] };
     let positive = region[axis] != 0;
     let sign = if region[axis] < 0 { -1.0 } else { 1.0 };
     let [b, c] = others(axis);
-    let mut best = (Frame { axis, sign, s: [0.0; 2], positive }, f64::INFINITY);
+    let mut best = (Frame { axis, sign, s: [0.0; 2], positive, centre }, f64::INFINITY);
     for (k, mag) in SHEARS.iter().enumerate() {
         let s = if positive {
             // −σ s_k x_k ≥ 0 in the region: s_k of the sign of −σ·sign(x_k), zero if x_k is free
@@ -224,7 +285,7 @@ fn frame(eqs: &System, axis: usize, region: [i8; 3]) -> (Frame, f64) {
         } else {
             [FREE_SIGNS[k][0] * mag[0], FREE_SIGNS[k][1] * mag[1]]
         };
-        let f = Frame { axis, sign, s, positive };
+        let f = Frame { axis, sign, s, positive, centre };
         if let Some((_, delta)) = inverse(&leading_block(eqs, &f)) {
             if delta < best.1 {
                 best = (f, delta);
@@ -237,7 +298,7 @@ fn frame(eqs: &System, axis: usize, region: [i8; 3]) -> (Frame, f64) {
     }
     if !best.1.is_finite() || best.1 > 1e-10 {
         // the unsheared frame, if it is better (a region keeps its half-line)
-        let f = Frame { axis, sign, s: [0.0; 2], positive };
+        let f = Frame { axis, sign, s: [0.0; 2], positive, centre };
         if let Some((_, delta)) = inverse(&leading_block(eqs, &f)) {
             if delta < best.1 {
                 best = (f, delta);
@@ -245,6 +306,107 @@ fn frame(eqs: &System, axis: usize, region: [i8; 3]) -> (Frame, f64) {
         }
     }
     best
+}
+
+/// Largest `|t|` (balanced coordinates) at which an eliminant whose every other
+/// coefficient is lost to rounding must still have a certain sign for its roots to
+/// count as at infinity.
+const FAR: f64 = 1024.0;
+
+/// Whether the eliminant keeps a certain sign, that of its leading kept term, from
+/// beyond its roots out to [`FAR`] (on both sides, or the positive one): its
+/// coefficients taken as zero (below rounding) are uncertain, and their uncertainty
+/// grows faster with `|t|` than the kept terms, so roots they govern must lie
+/// beyond `FAR`, where they count as at infinity.
+fn far_certain(c: &[f64], scale: &Poly<f64>, threshold: f64, positive: bool, value: impl Fn(f64) -> f64) -> bool {
+    let n = c.len() - 1;
+    let lead = c[n];
+    // a bound beyond every root of the kept polynomial (Cauchy)
+    let mut b = c[..n].iter().fold(0.0f64, |m, x| m.max((x / lead).abs())) + 1.0;
+    let sides: &[f64] = if positive { &[1.0] } else { &[1.0, -1.0] };
+    loop {
+        for &side in sides {
+            let t = side * b;
+            let v = value(t);
+            let want = if side > 0.0 || n.is_multiple_of(2) { lead } else { -lead };
+            if v.abs() <= threshold * horner_with_scale(&[], scale, t).1 || (v < 0.0) != (want < 0.0) {
+                return false;
+            }
+        }
+        if b >= FAR {
+            return true;
+        }
+        b = (4.0 * b).min(FAR);
+    }
+}
+
+/// A critical point of the eliminant is only located to rounding: the true minimum
+/// of `|E|` can lie next to it, and touch zero (a double root) where `|E|` at the
+/// computed point is small but certain. With `δ` the critical point's uncertainty
+/// (`E'` there and the rounding of `E'`, over `E''`), `|E|` there must exceed its own
+/// rounding plus `|E'|δ + |E''|δ²` for the minimum to be certainly away from zero;
+/// else the critical point becomes a narrow cluster of even parity, out to where the
+/// sign is certain on both sides — found (a double root, counting two) or not
+/// certified. `c` is the kept eliminant, `scale` its rounding scale's polynomial.
+fn near_doubles<const N: usize>(
+    iso: &mut Isolation<N>,
+    c: &[f64],
+    scale: &Poly<f64>,
+    eval: impl Fn(f64) -> (f64, f64),
+    threshold: f64,
+) {
+    let n = c.len() - 1;
+    let mut d1 = [0.0; 9];
+    let mut s1 = [0.0; 9];
+    for k in 1..=n {
+        d1[k - 1] = k as f64 * c[k];
+    }
+    for k in 1..9 {
+        s1[k - 1] = k as f64 * scale[k];
+    }
+    let critical: Vec<f64> = iso.critical.as_slice().to_vec();
+    for tc in critical {
+        let (f, s) = eval(tc);
+        let inside = |x: f64| iso.clusters.as_slice().iter().any(|cl| cl.lo <= x && x <= cl.hi);
+        if f.abs() <= threshold * s || inside(tc) {
+            continue;
+        }
+        let (e1, e2) = crate::univariate::horner(&d1[..n.max(1)], tc);
+        let s1v = horner_with_scale(&[], &s1, tc).1;
+        let delta = (e1.abs() + 1e-14 * s1v) / e2.abs().max(f64::MIN_POSITIVE);
+        if f.abs() > 1e-10 * s || f.abs() > threshold * s + e1.abs() * delta + e2.abs() * delta * delta {
+            continue;
+        }
+        let mut w = delta.max(1e-15 * tc.abs().max(f64::MIN_POSITIVE));
+        let certain = |x: f64| {
+            let (g, sg) = eval(x);
+            g.abs() > threshold * sg && (g < 0.0) == (f < 0.0)
+        };
+        let mut ok = false;
+        for _ in 0..60 {
+            if certain(tc - w) && certain(tc + w) {
+                ok = true;
+                break;
+            }
+            w *= 4.0;
+        }
+        if !ok {
+            iso.unsure = true;
+            continue;
+        }
+        iso.clusters.push(crate::univariate::Cluster { lo: tc - w, hi: tc + w, odd: false });
+        iso.doubtful.push(tc);
+    }
+}
+
+/// The root structure of an eliminant that is the constant `e0` within rounding:
+/// no root, if its sign is certain out to [`FAR`] (the dropped coefficients'
+/// rounding included); else nothing is certain.
+fn constant_isolation(e0: f64, scale: &Poly<f64>, threshold: f64) -> Isolation<CAP> {
+    let mut iso = Isolation::default();
+    let s = horner_with_scale(&[], scale, FAR).1;
+    iso.unsure = e0.abs() <= threshold * s;
+    iso
 }
 
 /// Where an accepted point lies in the root structure of an elimination.
@@ -295,7 +457,12 @@ impl Elimination {
     /// certainly free of solutions (Descartes: the eliminant's coefficients on the
     /// half-line have one certain sign).
     fn new(eqs: &System, axis: usize, region: [i8; 3]) -> Result<Option<Elimination>, ()> {
-        let (mut frame, delta) = frame(eqs, axis, region);
+        Elimination::centred(eqs, axis, region, [0.0; 3])
+    }
+
+    /// [`Elimination::new`] about `centre` (on the whole line unless it is the origin).
+    fn centred(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> Result<Option<Elimination>, ()> {
+        let (mut frame, delta) = frame(eqs, axis, region, centre);
         if !delta.is_finite() {
             return Ok(None);
         }
@@ -315,8 +482,10 @@ impl Elimination {
         if frame.positive {
             // Descartes on t ≥ 0: every coefficient of certain sign, all the same
             let certain = |k: usize| e[k].abs() > ROUNDING * scale[k] || (e[k] == 0.0 && scale[k] == 0.0);
-            let signs = (0..=degree).filter(|&k| e[k] != 0.0).map(|k| e[k] > 0.0);
-            if (0..=degree).all(certain) && e[0] != 0.0 && signs.clone().all(|p| p) | signs.clone().all(|p| !p) {
+            // (every coefficient, the dropped ones too: a coefficient lost to rounding
+            // may have either sign)
+            let signs = (0..=BEZOUT).filter(|&k| e[k] != 0.0).map(|k| e[k] > 0.0);
+            if (0..=BEZOUT).all(certain) && e[0] != 0.0 && signs.clone().all(|p| p) | signs.clone().all(|p| !p) {
                 return Err(());
             }
             // a root within rounding of t = 0: the whole line
@@ -325,22 +494,39 @@ impl Elimination {
             }
         }
         let iso = if degree == 0 {
-            Isolation::default()
+            constant_isolation(e[0], &scale, ROUNDING)
         } else {
-            isolate(r, &scale, |u| horner_with_scale(r, &scale, u), ROUNDING, frame.positive)
+            let eval = |u: f64| horner_with_scale(r, &scale, u);
+            let mut iso = isolate(r, &scale, eval, ROUNDING, frame.positive);
+            iso.unsure |= !far_certain(r, &scale, ROUNDING, frame.positive, |u| eval(u).0);
+            near_doubles(&mut iso, r, &scale, eval, ROUNDING);
+            iso
         };
-        Ok(Some(Elimination { frame, sheared, nf, scale, degree, iso }))
+        let elim = Elimination { frame, sheared, nf, scale, degree, iso };
+        if degree < BEZOUT {
+            // a coefficient lost to rounding is at infinity only if it vanishes in
+            // double-double too (a structural zero); else it was a cancelled one, and the
+            // double-double eliminant is the one to use
+            return Ok(Some(elim.extended(eqs).unwrap_or(elim)));
+        }
+        Ok(Some(elim))
     }
 
     /// The same elimination in double-double arithmetic: the frame's transformation,
     /// the normal form (with `C⁻¹` from double-double solves) and the eliminant.
-    #[allow(clippy::needless_range_loop)]
     fn extended(&self, eqs: &System) -> Option<Elimination> {
+        let exact = self.extended_coefficients(eqs)?;
+        self.extended_from(exact)
+    }
+
+    /// The eliminant's coefficients in double-double arithmetic.
+    #[allow(clippy::needless_range_loop)]
+    fn extended_coefficients(&self, eqs: &System) -> Option<Poly<TwoFloat>> {
         let dd = TwoFloat::from;
         let t = self.frame.matrix();
         // the transformation in double-double: A' = Mᵀ A M, M = diag(1, T)
         let sheared_dd: [[TwoFloat; 10]; 3] = eqs.map(|e| {
-            let a = e.matrix();
+            let a = translated(&e, self.frame.centre, false).matrix();
             let mut m = [[dd(0.0); 4]; 4];
             m[0][0] = dd(1.0);
             for i in 0..3 {
@@ -407,23 +593,86 @@ impl Elimination {
             })
         };
         let (a, b, cc) = (part(&[3, 4]), part(&[6, 7]), part(&[0, 1, 2]));
-        let exact = eliminant(&a, &b, &cc, |x, y| x - y);
+        Some(eliminant(&a, &b, &cc, |x, y| x - y))
+    }
+
+    /// [`Elimination::extended`]'s part before the isolation.
+    fn extended_from(&self, exact: Poly<TwoFloat>) -> Option<Elimination> {
         let degree = (0..=BEZOUT).rev().find(|&k| exact[k].hi().abs() > EXTENDED_ROUNDING * self.scale[k])?;
         let rounded: Poly<f64> = std::array::from_fn(|k| exact[k].hi() + exact[k].lo());
         let r = &rounded[..=degree];
         let iso = if degree == 0 {
-            Isolation::default()
+            constant_isolation(rounded[0], &self.scale, EXTENDED_ROUNDING)
         } else {
             let scale = |u: f64| horner_with_scale(&[], &self.scale, u).1;
-            isolate(
-                r,
-                &self.scale,
-                |u| (horner_extended(&exact[..=degree], u), scale(u)),
-                EXTENDED_ROUNDING,
-                self.frame.positive,
-            )
+            let value = |u: f64| horner_extended(&exact[..=degree], u);
+            let mut iso = isolate(r, &self.scale, |u| (value(u), scale(u)), EXTENDED_ROUNDING, self.frame.positive);
+            iso.unsure |= !far_certain(r, &self.scale, EXTENDED_ROUNDING, self.frame.positive, value);
+            near_doubles(&mut iso, r, &self.scale, |u| (value(u), scale(u)), EXTENDED_ROUNDING);
+            iso
         };
         Some(Elimination { degree, iso, ..*self })
+    }
+
+    /// Starting points for the Bézout certificate ([`super::bezout`]): the complex
+    /// roots of the eliminant (its companion matrix's eigenvalues), each lifted by
+    /// the kernel of the linear forms at that `t`.
+    fn complex_starts(&self) -> Vec<[nalgebra::Complex<f64>; 3]> {
+        use nalgebra::Complex;
+        let e = eliminant(&self.nf.0, &self.nf.1, &self.nf.2, |x, y| x - y);
+        let d = self.degree;
+        if d == 0 || e[d] == 0.0 {
+            return vec![];
+        }
+        let companion = nalgebra::DMatrix::from_fn(d, d, |i, j| {
+            if i == 0 {
+                -e[d - 1 - j] / e[d]
+            } else if i == j + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let roots = companion.complex_eigenvalues();
+        let at = |p: &Poly<f64>, t: Complex<f64>| p.iter().rev().fold(Complex::from(0.0), |acc, &c| acc * t + c);
+        let (a, b, c) = &self.nf;
+        let mut out = Vec::with_capacity(d);
+        for &t in roots.iter() {
+            let [a1, a2, a3] = [at(&a[0], t), at(&a[1], t), at(&a[2], t)];
+            let [b1, b2, b3] = [at(&b[0], t), at(&b[1], t), at(&b[2], t)];
+            let [c1, c2, c3] = [at(&c[0], t), at(&c[1], t), at(&c[2], t)];
+            let p1 = a2 * b2 - a3 * b1 - c2;
+            let q1 = a2 * b1 - a1 * b2 + b2 * b2 - b1 * b3 + c1;
+            let r1 = a2 * c1 - a1 * c2 + b2 * c2 - b1 * c3;
+            let p2 = a1 * a3 - a2 * a2 + a2 * b3 - a3 * b2 - c3;
+            let q2 = a3 * b1 - a2 * b2 + c2;
+            let r2 = a3 * c1 - a2 * c2 + b3 * c2 - b2 * c3;
+            let p3 = -(p1 * a2 + q1 * a3);
+            let q3 = r1 - p1 * b2 - q1 * b3;
+            let r3 = -(p1 * c2 + q1 * c3);
+            let l = [[p1, q1, r1], [p2, q2, r2], [p3, q3, r3]];
+            let cross = |u: &[Complex<f64>; 3], v: &[Complex<f64>; 3]| {
+                [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+            };
+            let best = [(0, 1), (0, 2), (1, 2)]
+                .iter()
+                .map(|&(i, j)| cross(&l[i], &l[j]))
+                .max_by(|u, v| u[2].norm().total_cmp(&v[2].norm()));
+            let Some(k) = best else { continue };
+            if k[2].norm() == 0.0 {
+                continue;
+            }
+            let (p, q) = (k[0] / k[2], k[1] / k[2]);
+            // x = centre + T (t, p, q)
+            let tm = self.frame.matrix();
+            let x: [Complex<f64>; 3] = std::array::from_fn(|r| {
+                Complex::from(self.frame.centre[r]) + t * tm[r][0] + p * tm[r][1] + q * tm[r][2]
+            });
+            if x.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+                out.push(x);
+            }
+        }
+        out
     }
 
     /// The three linear forms `(p_k, q_k, r_k)` at `t` (module documentation, step 4).
@@ -554,8 +803,12 @@ impl Elimination {
                 }
             }
             let count: usize = roots[first..].iter().map(|r| if r.multiple { 2 } else { 1 }).sum();
-            // an empty cluster is not known free of real solutions
-            if (count % 2 == 1) != c.odd || count == 0 {
+            // an empty cluster is not known free of real solutions; and a cluster's
+            // parity says how many solutions it holds only where it is the narrow
+            // neighbourhood of a near-double root, not a stretch of the line where
+            // the eliminant is lost to rounding
+            let narrow = c.hi - c.lo <= NARROW * c.lo.abs().max(c.hi.abs()).max(1.0);
+            if (count % 2 == 1) != c.odd || count == 0 || !narrow {
                 certified = false;
             }
         }
@@ -602,12 +855,13 @@ fn in_region_within(x: [f64; 3], region: [i8; 3], margin: f64) -> bool {
 /// Solve the normalised, balanced system in `region` (signs of the unknowns, 0 for
 /// one that may have either): every root there.
 pub(crate) fn solve_scaled(eqs: &System, region: [i8; 3]) -> Solution3 {
-    let mut sol = solve_all(eqs, region);
+    let mut sol = solve_all(eqs, region, 0);
     sol.roots.retain(|r| in_region(r.point(), region));
     sol
 }
 
-fn solve_all(eqs: &System, region: [i8; 3]) -> Solution3 {
+/// `depth` 1 inside a centred solve ([`solve_centred`]), which does not centre again.
+fn solve_all(eqs: &System, region: [i8; 3], depth: u8) -> Solution3 {
     // degenerate structure first
     let zero = eqs.iter().filter(|e| e.is_zero()).count();
     if eqs.iter().any(|e| !e.is_zero() && e.is_constant()) {
@@ -626,8 +880,10 @@ fn solve_all(eqs: &System, region: [i8; 3]) -> Solution3 {
     let order = axes(region);
     let first = match Elimination::new(eqs, order[0], region) {
         Err(()) => return closed(vec![], Verdict3::Isolated { at_infinity: 0 }, Certificate::Direct),
-        Ok(None) => return second_only(eqs, region, order),
         Ok(Some(e)) => e,
+        // the eliminant lost to rounding (solutions far from the origin against their
+        // spread), or no regular frame: about a centre near the solutions
+        Ok(None) => return second_only(eqs, region, order),
     };
     let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(first.degree) };
     let mut found = Found3::default();
@@ -649,7 +905,7 @@ fn solve_all(eqs: &System, region: [i8; 3]) -> Solution3 {
     if certified {
         return closed(roots, verdict, Certificate::Direct);
     }
-    look_again(eqs, &first, found, verdict, region, order)
+    look_again(eqs, &first, found, verdict, region, order, depth)
 }
 
 /// The fallbacks of the certificate, each with every root found so far.
@@ -662,6 +918,7 @@ fn look_again(
     verdict: Verdict3,
     region: [i8; 3],
     order: [usize; 3],
+    depth: u8,
 ) -> Solution3 {
     first.exhaust(|x| found.polish(eqs, x));
     let (roots, certified) = first.assemble(eqs, &found, &[]);
@@ -686,6 +943,24 @@ fn look_again(
             return closed(roots, verdict, Certificate::SecondElimination);
         }
     }
+    // the system moved to the centre of the points found (or near a solution) and
+    // scaled to their spread: candidates, where solutions lie far from the origin
+    // against their spread (its certificate is not the original's: the move rounds,
+    // and a double root of the original need not survive that rounding as a real one)
+    if depth == 0 {
+        let centre = centroid(&found).unwrap_or_else(|| newton_centre(eqs));
+        if let Some(sol) = solve_centred(eqs, centre, spread(&found)) {
+            for r in &sol.roots {
+                found.polish(eqs, r.point());
+            }
+            for e in others.iter().chain(std::iter::once(first)) {
+                let (roots, certified) = e.assemble(eqs, &found, &[]);
+                if certified {
+                    return closed(roots, verdict, Certificate::SecondElimination);
+                }
+            }
+        }
+    }
     let extended = first.extended(eqs);
     if let Some(e) = &extended {
         e.exhaust(|x| found.polish(eqs, x));
@@ -693,6 +968,25 @@ fn look_again(
         if certified {
             let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(e.degree) };
             return closed(roots, verdict, Certificate::ExtendedPrecision);
+        }
+    }
+    // Bézout: the eight complex solutions, each proved in a ball of its own
+    let mut starts = first.complex_starts();
+    for e in others.iter().chain(extended.iter()) {
+        starts.extend(e.complex_starts());
+    }
+    // all eight: whether a solution is at infinity cannot be told from an eliminant
+    // coefficient that is merely small against its (pessimistic) scale
+    let count = BEZOUT;
+    if let Some(real) = super::bezout::certify(eqs, &starts, count) {
+        let mut proved = Found3::default();
+        for x in &real {
+            proved.polish(eqs, *x);
+        }
+        if proved.points.len == real.len() {
+            // (each proved simple: a regular Jacobian in its ball)
+            let roots = proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect();
+            return closed(roots, Verdict3::Isolated { at_infinity: BEZOUT - count }, Certificate::Bezout);
         }
     }
     // not certified: every root an elimination accepts
@@ -705,6 +999,75 @@ fn look_again(
         }
     }
     closed(roots, verdict, Certificate::Uncertified)
+}
+
+/// A centre near a solution: the best point of Newton's method from the origin
+/// and from the corners of the unit cube (the balanced coordinates' scale).
+fn newton_centre(eqs: &System) -> [f64; 3] {
+    let mut best = ([0.0; 3], f64::INFINITY);
+    let starts =
+        (0..9)
+            .map(|k| if k == 0 { [0.0; 3] } else { [0, 1, 2].map(|b| if (k - 1) >> b & 1 == 1 { 1.0 } else { -1.0 }) });
+    for x0 in starts {
+        if let Some((x, r)) = super::polish::newton3(eqs, x0) {
+            let worst = r[0].max(r[1]).max(r[2]);
+            if worst < best.1 {
+                best = (x, worst);
+            }
+            if worst < 1e-12 {
+                break;
+            }
+        }
+    }
+    best.0
+}
+
+/// The system moved to `centre` (`x = centre + y`), normalised and scaled again
+/// (to `spread`, else balanced), solved on the whole line, its roots polished on the
+/// original system: candidates for the original's eliminations.
+fn solve_centred(eqs: &System, centre: [f64; 3], spread: Option<[f64; 3]>) -> Option<Solution3> {
+    if centre == [0.0; 3] || !centre.iter().all(|c| c.is_finite()) {
+        return None;
+    }
+    // the translation in double-double, rounded once: the moved system is within
+    // rounding of its own coefficients (smaller than the original's) of the exact move
+    let moved = eqs.map(|e| super::normalise3(&translated_exactly(&e, centre)));
+    // the unknowns scaled to the points' spread where there are points, else balanced
+    let s = spread.map_or_else(|| super::balance3(&moved), |d| d.map(crate::scaling::pow2_near));
+    let scaled = moved.map(|e| e.scaled(s));
+    let sol = solve_all(&scaled, [0; 3], 1);
+    // a degenerate verdict of the moved system (its balance may hide small terms)
+    // says nothing of the original's
+    if !matches!(sol.verdict, Verdict3::Isolated { .. }) {
+        return None;
+    }
+    let mut found = Found3::default();
+    for r in &sol.roots {
+        found.polish(eqs, std::array::from_fn(|k| centre[k] + s[k] * r.point()[k]));
+    }
+    let certified = sol.certified() && found.points.len == sol.roots.len() && !found.overflow;
+    let certificate = if certified { Certificate::SecondElimination } else { Certificate::Uncertified };
+    Some(closed(found.points.as_slice().to_vec(), sol.verdict, certificate))
+}
+
+/// The points' spread per unknown (half the range, at least `1e-3` of their size),
+/// if there are two or more.
+fn spread(found: &Found3) -> Option<[f64; 3]> {
+    let p = found.points.as_slice();
+    (p.len() >= 2).then(|| {
+        std::array::from_fn(|k| {
+            let (lo, hi) = p
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r.point()[k]), b.max(r.point()[k])));
+            (0.5 * (hi - lo)).max(1e-3 * lo.abs().max(hi.abs())).max(f64::MIN_POSITIVE)
+        })
+    })
+}
+
+/// The mean of the points found, if any.
+fn centroid(found: &Found3) -> Option<[f64; 3]> {
+    let p = found.points.as_slice();
+    (!p.is_empty()).then(|| std::array::from_fn(|k| p.iter().map(|r| r.point()[k]).sum::<f64>() / p.len() as f64))
 }
 
 /// No first elimination (its eliminant vanishes identically, or no frame of the
@@ -746,6 +1109,14 @@ fn plane(eqs: &System) -> Option<Solution3> {
     let (k, _) = svd.singular_values.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1))?;
     let lambda = [v_t[(k, 0)], v_t[(k, 1)], v_t[(k, 2)]];
     let combo: [f64; 10] = std::array::from_fn(|c| (0..3).map(|i| lambda[i] * eqs[i].0[c]).sum());
+    // a plane only if the combination's quadratic part vanishes within the rounding
+    // of its terms (nearly dependent quadratic parts are not a plane)
+    // (relative to the system's quadratic scale — λ is a unit vector — not to the
+    // combination's own terms, which a λ of rounding size would make tiny)
+    let terms = (0..3).map(|i| QUAD.iter().fold(0.0f64, |m, &k| m.max(eqs[i].0[k].abs()))).fold(0.0, f64::max);
+    if QUAD.iter().any(|&k| combo[k].abs() > 1e-13 * terms) {
+        return None;
+    }
     let lin = [combo[1], combo[3], combo[6]];
     let lin_size = lin.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let total = (0..10).map(|c| (0..3).map(|i| (lambda[i] * eqs[i].0[c]).abs()).sum::<f64>()).fold(0.0, f64::max);

@@ -54,9 +54,14 @@
 //!    has its point and every cluster's count (a double root counting twice) has the
 //!    cluster's parity and is not zero. Otherwise: every candidate at every root and
 //!    critical point ([`Certificate::Exhaustive`]), another hidden unknown
-//!    ([`Certificate::SecondElimination`]), the first eliminant in double-double
-//!    arithmetic ([`Certificate::ExtendedPrecision`]); else
-//!    [`Certificate::Uncertified`] with every root found.
+//!    ([`Certificate::SecondElimination`]), the system moved to the centre of the
+//!    points found and scaled to their spread (solutions far from the origin
+//!    against their spread make the eliminant's coefficients cancel; also
+//!    [`Certificate::SecondElimination`]), the first eliminant in double-double
+//!    arithmetic ([`Certificate::ExtendedPrecision`]), and last a certificate
+//!    independent of the eliminant's rounding: all eight complex solutions, each
+//!    proved by Newton–Kantorovich in a ball of its own ([`Certificate::Bezout`]);
+//!    else [`Certificate::Uncertified`] with every root found.
 //!
 //! **Degenerate cases.** Equations that are all proportional: a surface of
 //! solutions ([`Verdict3::Surface`]); two proportional: a curve ([`Verdict3::Curve`]).
@@ -68,6 +73,7 @@
 //!
 //! Every loop is bounded; finite input never panics; NaN or infinite input is an error.
 
+mod bezout;
 mod eliminant;
 mod polish;
 
@@ -267,7 +273,7 @@ pub fn balance3(eqs: &[Quadric; 3]) -> [f64; 3] {
     balance_n(&rows, &deg)
 }
 
-fn normalise3(p: &Quadric) -> Quadric {
+pub(crate) fn normalise3(p: &Quadric) -> Quadric {
     let m = p.max_abs();
     if m == 0.0 {
         return *p;

@@ -57,3 +57,4 @@ pub fn assert_roots(sol: &Solution, expected: &[(f64, f64)], tol: f64) {
 }
 
 pub mod exact;
+pub mod exact3;

@@ -1,0 +1,200 @@
+//! A certificate that does not depend on the eliminant's rounding: every one of
+//! Bézout's eight complex solutions, each proved to exist, alone, in a ball.
+//!
+//! Starts: the complex roots of the eliminant (the eigenvalues of its companion
+//! matrix; an eliminant whose signs are lost to rounding still places its roots well
+//! enough to start from), each lifted to `(p, q)` by the kernel of the linear forms,
+//! then Newton's method in complex arithmetic on the balanced system.
+//!
+//! Proof at a point `x₀` (Newton–Kantorovich, the affine-invariant form for the
+//! preconditioned map `G = Y F` with `Y ≈ J(x₀)⁻¹`): with `ε ≥ ‖I − Y J(x₀)‖ < 1`,
+//! `η ≥ ‖Y F(x₀)‖/(1 − ε)`, `K ≥ ‖Y‖ L/(1 − ε)` where `L` bounds the constant second
+//! derivative of `F` (`‖F''(u, v)‖ ≤ L ‖u‖ ‖v‖`, max norms), `h = K η ≤ 1/2` gives a
+//! unique solution in the ball of radius `r₀ = (1 − √(1 − 2h))/K` about `x₀`, and none
+//! other within `r₁ = (1 + √(1 − 2h))/K`. Every norm is bounded with the rounding of
+//! its computation added (a few `ε` of the magnitudes, doubled). Balls whose
+//! centres are farther apart than the sum of their radii hold distinct solutions.
+//! A ball about a real point holds its solution's conjugate too, so that solution
+//! is real; a ball farther from the real space than its radius holds a non-real one.
+//! Eight distinct solutions so proved are all of them (a zero-dimensional system has
+//! at most eight): the real ones are every real solution. (With solutions at
+//! infinity there are fewer than eight finite ones, and this certificate does not
+//! apply: an eliminant coefficient that is small against its scale does not tell a
+//! solution at infinity from a finite one.)
+
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::Complex;
+
+use super::polish::System;
+use super::Quadric;
+
+type C = Complex<f64>;
+
+fn eval(e: &Quadric, x: &[C; 3]) -> C {
+    let c = &e.0;
+    let [a, b, z] = *x;
+    C::from(c[0])
+        + a * (C::from(c[1]) + a * c[2] + b * c[4] + z * c[7])
+        + b * (C::from(c[3]) + b * c[5] + z * c[8])
+        + z * (C::from(c[6]) + z * c[9])
+}
+
+fn grad(e: &Quadric, x: &[C; 3]) -> [C; 3] {
+    let c = &e.0;
+    let [a, b, z] = *x;
+    [
+        C::from(c[1]) + a * (2.0 * c[2]) + b * c[4] + z * c[7],
+        C::from(c[3]) + a * c[4] + b * (2.0 * c[5]) + z * c[8],
+        C::from(c[6]) + a * c[7] + b * c[8] + z * (2.0 * c[9]),
+    ]
+}
+
+/// `|terms|` of the value at `x` (the rounding scale of [`eval`]).
+fn magnitude(e: &Quadric, x: &[C; 3]) -> f64 {
+    let m = [x[0].norm(), x[1].norm(), x[2].norm()];
+    e.magnitude(m)
+}
+
+fn det3(m: &[[C; 3]; 3]) -> C {
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+}
+
+/// The inverse by the adjugate.
+fn inverse(m: &[[C; 3]; 3]) -> Option<[[C; 3]; 3]> {
+    let d = det3(m);
+    if d.norm() == 0.0 || !d.re.is_finite() || !d.im.is_finite() {
+        return None;
+    }
+    let cof = |r: usize, c: usize| {
+        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+        let (c1, c2) = ((c + 1) % 3, (c + 2) % 3);
+        m[r1][c1] * m[r2][c2] - m[r1][c2] * m[r2][c1]
+    };
+    let mut inv = [[C::from(0.0); 3]; 3];
+    for r in 0..3 {
+        for c in 0..3 {
+            inv[c][r] = cof(r, c) / d;
+        }
+    }
+    Some(inv)
+}
+
+fn newton(eqs: &System, mut x: [C; 3]) -> Option<[C; 3]> {
+    for _ in 0..40 {
+        let f = [eval(&eqs[0], &x), eval(&eqs[1], &x), eval(&eqs[2], &x)];
+        let j = [grad(&eqs[0], &x), grad(&eqs[1], &x), grad(&eqs[2], &x)];
+        let y = inverse(&j)?;
+        let mut step = 0.0f64;
+        let mut next = x;
+        for r in 0..3 {
+            let d = y[r][0] * f[0] + y[r][1] * f[1] + y[r][2] * f[2];
+            next[r] = x[r] - d;
+            step = step.max(d.norm());
+        }
+        x = next;
+        let size = x.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        if !size.is_finite() {
+            return None;
+        }
+        if step <= 1e-15 * size.max(f64::MIN_POSITIVE) {
+            break;
+        }
+    }
+    Some(x)
+}
+
+/// The Newton–Kantorovich proof at `x0` (module documentation): the radii
+/// `(r₀, r₁)` of existence and uniqueness, if it holds.
+fn kantorovich(eqs: &System, x0: &[C; 3], lipschitz: f64) -> Option<(f64, f64)> {
+    const U: f64 = f64::EPSILON;
+    let f = [eval(&eqs[0], x0), eval(&eqs[1], x0), eval(&eqs[2], x0)];
+    let fm = [magnitude(&eqs[0], x0), magnitude(&eqs[1], x0), magnitude(&eqs[2], x0)];
+    let j = [grad(&eqs[0], x0), grad(&eqs[1], x0), grad(&eqs[2], x0)];
+    let y = inverse(&j)?;
+    // |J| entries' rounding scale: the gradient's terms
+    let jm: [[f64; 3]; 3] = std::array::from_fn(|i| {
+        let c = &eqs[i].0;
+        let m = [x0[0].norm(), x0[1].norm(), x0[2].norm()];
+        [
+            c[1].abs() + (2.0 * c[2] * m[0]).abs() + (c[4] * m[1]).abs() + (c[7] * m[2]).abs(),
+            c[3].abs() + (c[4] * m[0]).abs() + (2.0 * c[5] * m[1]).abs() + (c[8] * m[2]).abs(),
+            c[6].abs() + (c[7] * m[0]).abs() + (c[8] * m[1]).abs() + (2.0 * c[9] * m[2]).abs(),
+        ]
+    });
+    let (mut eps, mut ynorm, mut eta) = (0.0f64, 0.0f64, 0.0f64);
+    for r in 0..3 {
+        let mut row_eps = 0.0;
+        let mut row_y = 0.0;
+        for c in 0..3 {
+            let mut prod = C::from(if r == c { -1.0 } else { 0.0 });
+            let mut mag = 0.0;
+            for k in 0..3 {
+                prod += y[r][k] * j[k][c];
+                mag += y[r][k].norm() * jm[k][c];
+            }
+            // I − Y J, with its rounding and that of J's entries (a few ε each)
+            row_eps += prod.norm() + 16.0 * U * mag;
+            row_y += y[r][c].norm();
+        }
+        eps = eps.max(row_eps);
+        ynorm = ynorm.max(row_y);
+        let g: C = (0..3).map(|k| y[r][k] * f[k]).sum();
+        let gm: f64 = (0..3).map(|k| y[r][k].norm() * (f[k].norm() + 8.0 * U * fm[k])).sum();
+        eta = eta.max(g.norm().max(gm) * (1.0 + 8.0 * U));
+    }
+    if eps.is_nan() || eps >= 0.5 {
+        return None;
+    }
+    let k = ynorm * lipschitz / (1.0 - eps) * (1.0 + 1e-12);
+    let eta = eta / (1.0 - eps);
+    let h = k * eta;
+    if !h.is_finite() || h > 0.49 {
+        return None;
+    }
+    let s = (1.0 - 2.0 * h).sqrt();
+    if k == 0.0 {
+        return Some((eta, f64::INFINITY));
+    }
+    Some(((1.0 - s) / k * (1.0 + 1e-12), (1.0 + s) / k * (1.0 - 1e-12)))
+}
+
+/// Every real solution of the (balanced) system proved by `count` (eight)
+/// disjoint Kantorovich balls, started from `starts`; `None` if fewer are proved.
+pub(crate) fn certify(eqs: &System, starts: &[[C; 3]], count: usize) -> Option<Vec<[f64; 3]>> {
+    // L: the largest row sum of |Hessian| over the equations (max norms)
+    let lipschitz =
+        eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max);
+    let mut proved: Vec<([C; 3], f64, bool)> = Vec::new();
+    for s in starts {
+        let Some(x) = newton(eqs, *s) else { continue };
+        let size = x.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        let imag = x.iter().fold(0.0f64, |m, v| m.max(v.im.abs()));
+        // nearly real: prove it at the real point (then it is real)
+        let (centre, real) =
+            if imag <= 1e-8 * size.max(1e-300) { (x.map(|v| C::from(v.re)), true) } else { (x, false) };
+        let Some((r0, _r1)) = kantorovich(eqs, &centre, lipschitz) else { continue };
+        if !real && imag <= r0 {
+            // a ball about a non-real point that reaches the real space: undecided
+            continue;
+        }
+        let dist = |a: &[C; 3], b: &[C; 3]| (0..3).map(|k| (a[k] - b[k]).norm()).fold(0.0f64, f64::max);
+        if proved.iter().any(|(c, r, _)| dist(c, &centre) <= r + r0) {
+            // the same solution again (or balls that overlap: not provably distinct)
+            if proved.iter().any(|(c, r, _)| dist(c, &centre) <= (r + r0) && dist(c, &centre) > 1e-9 * size) {
+                return None;
+            }
+            continue;
+        }
+        proved.push((centre, r0, real));
+        // and its conjugate, a solution of a real system
+        if !real {
+            let conj = centre.map(|v| v.conj());
+            if !proved.iter().any(|(c, r, _)| dist(c, &conj) <= r + r0) {
+                proved.push((conj, r0, false));
+            }
+        }
+    }
+    (count > 0 && proved.len() >= count).then(|| proved.iter().filter(|p| p.2).map(|p| p.0.map(|v| v.re)).collect())
+}

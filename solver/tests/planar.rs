@@ -1,0 +1,183 @@
+//! The three-quadric solver on constructed systems whose real solutions are known
+//! exactly (`common::exact3`): every class as a run of seeded cases in the suite
+//! (2 000 each), and 10⁶ each in the exhaustive tier
+//! (`cargo test -p fishturn-solver --release --test planar -- --include-ignored`;
+//! `PLANAR_CASES` sets the count). Every case must be certified and exact; the
+//! certificates used are counted.
+
+mod common;
+
+use common::exact3::{self, Class, CLASSES};
+use fishturn_solver::planar::{solve3, solve3_in, Quadric};
+use fishturn_solver::Certificate;
+
+/// Runs `n` cases of `class` from seed `first`: the wrong answers (certified but
+/// not the case's roots), the uncertified cases, and how many cases each
+/// certificate certified (in the order of [`Certificate`]).
+fn run(class: Class, first: u64, n: u64) -> (Vec<(u64, String)>, usize, [usize; 6]) {
+    let mut wrong = Vec::new();
+    let mut uncertified = 0;
+    let mut how = [0; 6];
+    for seed in first..first + n {
+        let case = exact3::case(class, seed);
+        let sol = solve3(&case.eqs).unwrap();
+        how[sol.certificate as usize] += 1;
+        if !sol.certified() {
+            uncertified += 1;
+        } else if let Err(e) = exact3::check(&case, &sol) {
+            wrong.push((seed, format!("{e} [{:?}]", sol.certificate)));
+        }
+    }
+    (wrong, uncertified, how)
+}
+
+/// The share of uncertified cases each class is held to (measured over 2 000
+/// seeds, with a margin): the eliminant's rounding scale is pessimistic on these
+/// strongly structured systems (exact dyadic data, whose cancellations are
+/// exact), and what the fallbacks cannot certify is reported so. A double root at
+/// every solution is a declared degenerate class (the Bézout certificate needs
+/// regular Jacobians, the clusters' parity a found double root).
+fn ceiling(class: Class) -> f64 {
+    match class {
+        Class::General => 0.25,
+        Class::Shared => 0.10,
+        Class::Spread => 0.35,
+        Class::Coefficients => 0.25,
+        Class::Double => 1.0,
+        Class::Mixed => 0.38,
+        Class::Mirror => 0.75,
+    }
+}
+
+fn assert_class(class: Class, n: u64) {
+    let (wrong, uncertified, how) = run(class, 1 << 32, n);
+    let share = uncertified as f64 / n as f64;
+    println!("{}: {n} cases, certificates {how:?}, uncertified {:.1} %", class.name(), 100.0 * share);
+    assert!(
+        wrong.is_empty(),
+        "{}: {} of {n} certified wrongly, first: {:?}",
+        class.name(),
+        wrong.len(),
+        &wrong[..wrong.len().min(3)]
+    );
+    assert!(
+        share <= ceiling(class),
+        "{}: {:.1} % uncertified (held to {:.0} %)",
+        class.name(),
+        100.0 * share,
+        100.0 * ceiling(class)
+    );
+}
+
+/// No constructed case is ever certified with a wrong answer (every real root,
+/// within the error a backward-stable answer allows, nothing else, double roots
+/// flagged), and each class stays within its measured share of uncertified cases.
+#[test]
+fn no_case_is_certified_wrongly_and_each_class_keeps_its_certification_rate() {
+    for class in CLASSES {
+        assert_class(class, 2_000);
+    }
+}
+
+#[test]
+#[ignore = "exhaustive tier: 10^6 cases per class (PLANAR_CASES to change)"]
+fn a_million_cases_per_class() {
+    let n = std::env::var("PLANAR_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    for class in CLASSES {
+        assert_class(class, n);
+    }
+}
+
+/// In a sign region the solver returns exactly the roots in it (the boundary
+/// included) wherever both answers are certified, whichever unknowns are restricted.
+#[test]
+fn regions_keep_exactly_their_roots() {
+    let regions: Vec<[i8; 3]> =
+        (0..27).map(|k| [(k % 3) as i8 - 1, (k / 3 % 3) as i8 - 1, (k / 9) as i8 - 1]).collect();
+    let mut compared = 0;
+    for class in CLASSES {
+        for seed in 0..100 {
+            let case = exact3::case(class, 7_000 + seed);
+            let all = solve3(&case.eqs).unwrap();
+            if !all.certified() {
+                continue;
+            }
+            for &region in &regions {
+                let sol = solve3_in(&case.eqs, region).unwrap();
+                if !sol.certified() {
+                    continue;
+                }
+                compared += 1;
+                // the boundary as the solver has it: a coordinate of the wrong sign within
+                // 1e-13 of the root's size is on it (a zero coordinate computed as 1e-15)
+                let inside = |x: [f64; 3]| {
+                    let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+                    (0..3).all(|k| region[k] == 0 || x[k] * f64::from(region[k]) >= -1e-13 * size)
+                };
+                let want = all.roots.iter().filter(|r| inside(r.point())).count();
+                assert_eq!(sol.roots.len(), want, "{} seed {seed} region {region:?}", class.name());
+            }
+        }
+    }
+    assert!(compared > 5_000, "only {compared} certified region answers compared");
+}
+
+#[test]
+fn degenerate_systems_get_their_verdicts() {
+    use fishturn_solver::planar::Verdict3;
+    let q = Quadric([1.0, 0.5, -1.0, 0.25, 2.0, 1.0, -0.5, 0.75, 1.5, -2.0]);
+    let r = Quadric([0.5, -1.0, 0.25, 2.0, 1.0, -0.5, 0.75, 1.5, -2.0, 1.0]);
+    let twice = Quadric(q.0.map(|c| 2.0 * c));
+    assert_eq!(solve3(&[q, twice, q]).unwrap().verdict, Verdict3::Surface);
+    assert_eq!(solve3(&[q, twice, r]).unwrap().verdict, Verdict3::Curve);
+    let constant = Quadric([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(solve3(&[q, r, constant]).unwrap().verdict, Verdict3::Inconsistent);
+    // a plane (no quadratic part) and two quadrics: the conic solver finishes
+    let plane = Quadric([-1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    let sphere = Quadric([-3.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+    let cyl = Quadric([-1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    let sol = solve3(&[sphere, plane, cyl]).unwrap();
+    assert!(sol.certified(), "{sol:?}");
+    for root in &sol.roots {
+        for e in [sphere, plane, cyl] {
+            assert!(e.relative_residual(root.point()) < 1e-13);
+        }
+    }
+    // x + y + z = 1, x² + y² + z² = 3, x² + y² = 1: z = ±√2; at z = √2 the circle
+    // meets the line x + y = 1 − √2 twice, at z = −√2 the line x + y = 1 + √2 misses it
+    assert_eq!(sol.roots.len(), 2, "{sol:?}");
+    assert!(solve3(&[q, r, Quadric([f64::NAN; 10])]).is_err());
+}
+
+/// Every certificate of the chain certifies some case here, so each is tested.
+#[test]
+fn every_fallback_is_exercised() {
+    let mut how = [0usize; 6];
+    for class in CLASSES {
+        how = std::array::from_fn(|k| how[k] + run(class, 1 << 34, 500).2[k]);
+    }
+    println!("certificates {how:?}");
+    for c in [Certificate::Direct, Certificate::SecondElimination, Certificate::ExtendedPrecision, Certificate::Bezout]
+    {
+        assert!(how[c as usize] > 0, "{c:?} never needed: {how:?}");
+    }
+}
+
+#[test]
+fn constructed_roots_are_roots() {
+    for class in CLASSES {
+        for seed in 0..200 {
+            let case = exact3::case(class, seed);
+            for r in case.simple.iter().chain(case.double.iter()) {
+                for e in &case.eqs {
+                    assert!(
+                        e.eval(*r) == 0.0 || e.relative_residual(*r) < 1e-15,
+                        "{} seed {seed}: {r:?} residual {}",
+                        class.name(),
+                        e.relative_residual(*r)
+                    );
+                }
+            }
+        }
+    }
+}
