@@ -92,7 +92,8 @@ fn sweeps(c: &mut Criterion) {
         group.bench_function(format!("{threads}_thread"), |b| {
             b.iter(|| {
                 let mut n = 0usize;
-                pool.install(|| sweep::run(g, &base, &vary, &mut support::Count(&mut n))).unwrap();
+                pool.install(|| sweep::run(&fishturn::Model::paper(g), &base, &vary, &mut support::Count(&mut n)))
+                    .unwrap();
                 n
             })
         });
@@ -135,7 +136,12 @@ fn simulations(c: &mut Criterion) {
             drag: Drag::Abs,
             tolerance: DEFAULT_TOLERANCE,
             // an ordinary lateral drag of a 0.2 m × 5 cm body (docs/simulation.md)
-            sideslip: (label != name).then_some(Sideslip { area: 0.01, coefficient: 1.0, initial_u: 0.0 }),
+            sideslip: (label != name).then_some(Sideslip {
+                area: 0.01,
+                coefficient: 1.0,
+                initial_u: 0.0,
+                ..Default::default()
+            }),
         };
         group.bench_function(label, |b| b.iter(|| simulate(g, black_box(&v), &opts).unwrap().summary.mean_omega1));
     }

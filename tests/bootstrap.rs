@@ -63,8 +63,9 @@ fn changing_a_gait_file_changes_its_hash() {
         std::fs::create_dir_all(dir.join(sub)).unwrap();
     }
     for f in build_support::generator_inputs(root()).unwrap() {
-        let rel = f.strip_prefix(root()).unwrap();
-        std::fs::copy(&f, dir.join(rel)).unwrap();
+        let to = dir.join(f.strip_prefix(root()).unwrap());
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(&f, to).unwrap();
     }
     let g = &gaits[0];
     let copy = dir.join("gaits").join(g.file_name().unwrap());

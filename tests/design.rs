@@ -38,8 +38,8 @@ fn one_free_parameter_round_trips_and_misses_nothing() {
     for target in
         [Target::R(-0.3), Target::R(0.3), Target::AbsR(0.3), Target::AbsR(0.0205), Target::T1(20.0), Target::T1(0.05)]
     {
-        let coarse = design(g, &base, &fb, &[target], 801).unwrap();
-        let fine = design(g, &base, &fb, &[target], 8001).unwrap();
+        let coarse = design(&fishturn::Model::paper(g), &base, &fb, &[target], 801).unwrap();
+        let fine = design(&fishturn::Model::paper(g), &base, &fb, &[target], 8001).unwrap();
         assert!(!coarse.designs.is_empty(), "{target:?}: nothing found");
         assert_eq!(
             coarse.designs.len(),
@@ -57,18 +57,18 @@ fn one_free_parameter_round_trips_and_misses_nothing() {
         }
     }
     // |R| = 0.3: the two sides, mirror images in the bias
-    let both = design(g, &base, &fb, &[Target::AbsR(0.3)], 801).unwrap().designs;
+    let both = design(&fishturn::Model::paper(g), &base, &fb, &[Target::AbsR(0.3)], 801).unwrap().designs;
     assert_eq!(both.len(), 2, "{both:?}");
     assert!((both[0].values[0] + both[1].values[0]).abs() < 1e-9, "{both:?}");
     // the spinning forward branch reaches |R| = 0.0205 on both sides, outside the model
-    let spin = design(g, &base, &fb, &[Target::AbsR(0.0205)], 801).unwrap().designs;
+    let spin = design(&fishturn::Model::paper(g), &base, &fb, &[Target::AbsR(0.0205)], 801).unwrap().designs;
     assert!(spin.iter().all(|d| d.turn.valid == Some(false)), "{spin:?}");
 }
 
 #[test]
 fn an_unreachable_target_gives_no_design_and_the_reachable_range() {
     let (g, base) = rigid();
-    let rep = design(g, &base, &[free(g, "theta_b")], &[Target::AbsR(1e-3)], 801).unwrap();
+    let rep = design(&fishturn::Model::paper(g), &base, &[free(g, "theta_b")], &[Target::AbsR(1e-3)], 801).unwrap();
     assert!(rep.designs.is_empty());
     let (lo, hi) = rep.reachable.unwrap();
     assert!(lo > 1e-3 && hi > lo, "{lo} {hi}");
@@ -81,7 +81,7 @@ fn two_free_parameters_give_curves_and_points() {
         Free { index: g.index("theta_b").unwrap(), lo: 5f64.to_radians(), hi: 40f64.to_radians() },
         Free { index: g.index("f").unwrap(), lo: 1.0, hi: 3.0 },
     ];
-    let curves = design(g, &base, &fs, &[Target::R(-0.3)], 200).unwrap().curves;
+    let curves = design(&fishturn::Model::paper(g), &base, &fs, &[Target::R(-0.3)], 200).unwrap().curves;
     assert!(!curves.is_empty());
     for c in &curves {
         for d in c {
@@ -89,7 +89,7 @@ fn two_free_parameters_give_curves_and_points() {
         }
     }
     let targets = [Target::R(-0.3), Target::T1(30.0)];
-    let points = design(g, &base, &fs, &targets, 200).unwrap().designs;
+    let points = design(&fishturn::Model::paper(g), &base, &fs, &targets, 200).unwrap().designs;
     assert!(!points.is_empty());
     for d in &points {
         round_trips(g, &base, &fs, &targets, d);
@@ -101,10 +101,14 @@ fn targets_and_free_parameters_must_match() {
     let (g, base) = rigid();
     let fb = free(g, "theta_b");
     let ff = free(g, "f");
-    let shape = |f: &[Free], t: &[Target]| matches!(design(g, &base, f, t, 100), Err(DesignError::Shape(_)));
+    let shape = |f: &[Free], t: &[Target]| {
+        matches!(design(&fishturn::Model::paper(g), &base, f, t, 100), Err(DesignError::Shape(_)))
+    };
     assert!(shape(&[fb], &[Target::R(0.3), Target::T1(20.0)]));
     assert!(shape(&[fb, ff], &[Target::R(0.3), Target::AbsR(0.3)]));
     assert!(shape(&[fb, fb], &[Target::R(0.3)]));
-    let bad = |t: Target| matches!(design(g, &base, &[fb], &[t], 100), Err(DesignError::BadTarget(_)));
+    let bad = |t: Target| {
+        matches!(design(&fishturn::Model::paper(g), &base, &[fb], &[t], 100), Err(DesignError::BadTarget(_)))
+    };
     assert!(bad(Target::R(0.0)) && bad(Target::T1(-1.0)) && bad(Target::AbsR(-0.3)) && bad(Target::R(f64::NAN)));
 }

@@ -42,8 +42,10 @@ fn experiments(g: &GaitSpec, noise: f64, rng: &mut ChaCha8Rng) -> Vec<Experiment
 }
 
 fn problem(g: &'static GaitSpec, rows: Vec<Experiment>, starts: usize) -> Problem<'static> {
+    // (a model for the whole test: the problem borrows it)
+    let model: &'static fishturn::Model = Box::leak(Box::new(fishturn::Model::paper(g)));
     Problem {
-        gait: g,
+        gait: model,
         base: g.preset("tan2010-exp").unwrap(),
         free: vec![g.index("Cd").unwrap(), g.index("gamma").unwrap()],
         rows,
@@ -133,7 +135,7 @@ fn fits_that_cannot_be_made_are_refused() {
     base[c.index("kappa_0").unwrap()] = 0.0;
     let t = gait_turns(c, &base).unwrap().roots[0];
     let p = Problem {
-        gait: c,
+        gait: &fishturn::Model::paper(c),
         base,
         free: vec![c.index("psi").unwrap()],
         rows: vec![Experiment {

@@ -262,7 +262,7 @@ fn simulate_agrees_with_an_independent_time_domain_path() {
         reference::Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") };
     let tail = Tail::Rigid { l: p("L"), theta_b: p("theta_b"), theta_0: p("theta_0") };
     let fish = Body { mass: 0.3, inertia: 1e-3 };
-    let root = simulate::nearest_root(g, &v, -0.11, 0.077).unwrap().root;
+    let root = simulate::nearest_root(g, &v, -0.11, 0.077, None).unwrap().root;
     let beat = 1.0 / body.f;
     let opts = Options {
         body: fish,
@@ -309,7 +309,7 @@ fn simulate_with_sideslip_agrees_with_an_independent_time_domain_path() {
     let tail = Tail::Rigid { l: p("L"), theta_b: p("theta_b"), theta_0: p("theta_0") };
     let fish = Body { mass: 0.3, inertia: 1e-3 };
     let lateral = (0.01, 1.0);
-    let root = simulate::nearest_root(g, &v, -0.11, 0.077).unwrap().root;
+    let root = simulate::nearest_root(g, &v, -0.11, 0.077, None).unwrap().root;
     let beat = 1.0 / body.f;
     let u0 = -0.004;
     let opts = Options {
@@ -319,7 +319,7 @@ fn simulate_with_sideslip_agrees_with_an_independent_time_domain_path() {
         sample: beat / 4.0,
         drag: Drag::Abs,
         tolerance: 1e-12,
-        sideslip: Some(Sideslip { area: lateral.0, coefficient: lateral.1, initial_u: u0 }),
+        sideslip: Some(Sideslip { area: lateral.0, coefficient: lateral.1, initial_u: u0, ..Default::default() }),
     };
     let sim = simulate::simulate(g, &v, &opts).unwrap();
     let acc = |t: f64, y: [f64; 3]| reference_accelerations_slipping(&tail, &body, fish, lateral, t, y);
@@ -366,7 +366,7 @@ fn sideslip_costs_turn_rate_and_vanishes_as_the_lateral_drag_grows() {
             sample: 1.0,
             drag: Drag::Square,
             tolerance: simulate::DEFAULT_TOLERANCE,
-            sideslip: lateral.map(|c| Sideslip { area: 0.01, coefficient: c, initial_u: 0.0 }),
+            sideslip: lateral.map(|c| Sideslip { area: 0.01, coefficient: c, initial_u: 0.0, ..Default::default() }),
         };
         let s = simulate::simulate(g, &v, &opts).unwrap().summary;
         assert!(s.settled, "C_lat {lateral:?}: not settled ({:.1e})", s.last_change);
@@ -410,7 +410,7 @@ fn the_sideslip_model_is_mirror_symmetric() {
         sample: 0.25,
         drag: Drag::Abs,
         tolerance: simulate::DEFAULT_TOLERANCE,
-        sideslip: Some(Sideslip { area: 0.01, coefficient: 1.0, initial_u: sign * -0.004 }),
+        sideslip: Some(Sideslip { area: 0.01, coefficient: 1.0, initial_u: sign * -0.004, ..Default::default() }),
     };
     let a = simulate::simulate(g, &v, &opts(1.0)).unwrap();
     let b = simulate::simulate(g, &mirrored, &opts(-1.0)).unwrap();

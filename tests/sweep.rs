@@ -232,9 +232,12 @@ fn csv_values_parse_back_to_the_library_values() {
         let text =
             ok(&["sweep", "--gait", g.name, "--preset", "tan2010-exp", "--vary", &vary, "--vary", "f=0.7:2.9:0.37"]);
         let base = g.preset("tan2010-exp").unwrap();
-        let varies = [sweep::parse_vary(g, &vary).unwrap(), sweep::parse_vary(g, "f=0.7:2.9:0.37").unwrap()];
+        let varies = [
+            sweep::parse_vary(&fishturn::Model::paper(g), &vary).unwrap(),
+            sweep::parse_vary(&fishturn::Model::paper(g), "f=0.7:2.9:0.37").unwrap(),
+        ];
         let mut c = Collected::default();
-        sweep::run(g, &base, &varies, &mut c).unwrap();
+        sweep::run(&fishturn::Model::paper(g), &base, &varies, &mut c).unwrap();
         let lines: Vec<&str> = text.lines().skip(1).collect();
         assert_eq!(lines.len(), c.rows.len(), "{}", g.name);
         let opt = |s: &str| (!s.is_empty()).then(|| s.parse::<f64>().unwrap());

@@ -55,13 +55,15 @@ impl Million {
     /// The sweep without output (rows counted), in the current rayon pool.
     pub fn no_output(&self) -> usize {
         let mut k = 0;
-        sweep::run(self.gait, &self.base, &self.vary, &mut Count(&mut k)).expect("sweep");
+        sweep::run(&fishturn::Model::paper(self.gait), &self.base, &self.vary, &mut Count(&mut k)).expect("sweep");
         k
     }
 
     /// The sweep with the CLI's CSV output into a sink, in the current rayon pool.
     pub fn csv(&self) {
         let mut w = Csv { rows: Default::default(), out: std::io::BufWriter::new(std::io::sink()) };
-        sweep::run(self.gait, &self.base, &self.vary, &mut w).and_then(|()| w.rows.flush(&mut w.out)).expect("sweep");
+        sweep::run(&fishturn::Model::paper(self.gait), &self.base, &self.vary, &mut w)
+            .and_then(|()| w.rows.flush(&mut w.out))
+            .expect("sweep");
     }
 }

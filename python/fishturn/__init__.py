@@ -31,6 +31,7 @@ __all__ = [
     "fit",
     "track",
     "design",
+    "bodies",
     "DEFAULT_TOLERANCE",
     "MAX_BEAT_RATIO",
 ]
@@ -50,6 +51,15 @@ def gaits() -> List[Dict[str, Any]]:
     return _fishturn.gaits()
 
 
+def bodies() -> List[Dict[str, Any]]:
+    """The planar body's presets (``body_preset``): for each a ``name``, a
+    ``description``, its ``values`` (``M``, ``J``, ``m_x``, ``m_z``, ``J_a``,
+    ``S_lat``, ``C_lat``, ``C_L``, ``C_M``; SI units), the ``shape`` they are
+    estimated from and the ``sources`` of each value (every one an estimate: the
+    paper gives no body)."""
+    return _fishturn.bodies()
+
+
 def coefficients(gait: str = "rigid", preset: str = "tan2010-sim", **params: Number) -> Tuple[np.ndarray, np.ndarray]:
     """The balance coefficients ``(a, A)`` (a0..a5, A0..A5, each a float64 array of
     six) of ``gait`` at ``preset`` with ``params`` overridden, in the paper's
@@ -57,13 +67,27 @@ def coefficients(gait: str = "rigid", preset: str = "tan2010-sim", **params: Num
     return _fishturn.coefficients(gait, preset, params)
 
 
-def steady_turns(gait: str = "rigid", preset: str = "tan2010-sim", **params: Number) -> Dict[str, Any]:
+def steady_turns(
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    body: str = "paper",
+    body_preset: Optional[str] = None,
+    **params: Number,
+) -> Dict[str, Any]:
     """Every steady turn, as ``fishturn roots --json``: a dict with ``roots`` (a
     list of dicts with ``omega1``, ``v``, ``R``, ``T1``, ``physical``,
     ``direction``, ``stability``, ``residual``, ``crossing``, ``beat_ratio``,
     ``valid``), ``verdict``, ``at_infinity``, ``certified``, ``certificate``. The
-    turns a fish can settle into (forward, stable, valid) come first."""
-    return _fishturn.steady_turns(gait, preset, params)
+    turns a fish can settle into (forward, stable, valid) come first.
+
+    ``body="planar"`` is the free planar body (``--body planar``): each turn also
+    has ``u`` (sway, m/s), ``beta`` (drift angle, rad), ``speed`` and the
+    ``eigenvalues`` of the body's linearisation; its parameters (``M``, ``J``,
+    ``m_x``, ``m_z``, ``J_a``, ``S_lat``, ``C_lat``, ``C_L``, ``C_M``, or
+    ``spheroid="0.16x0.05"``) go in ``params``, their defaults from ``body_preset``
+    (default: the one named as ``preset``)."""
+    return _fishturn.steady_turns(gait, preset, body, body_preset, params)
 
 
 def sweep(
@@ -71,6 +95,8 @@ def sweep(
     preset: str = "tan2010-sim",
     *,
     vary: Mapping[str, Sequence[float]],
+    body: str = "paper",
+    body_preset: Optional[str] = None,
     **params: Number,
 ) -> Dict[str, np.ndarray]:
     """Every steady turn at every point of a sweep, tracked into branches.
@@ -81,8 +107,9 @@ def sweep(
     point — the columns of ``fishturn sweep``'s CSV: the varied parameters,
     ``branch`` (int64), ``omega1``, ``v``, ``R``, ``T1`` (NaN when straight),
     ``physical``, ``direction``, ``stability``, ``residual``, ``certified``,
-    ``beat_ratio``, ``valid``, ``event`` (``"appears"``, ``"vanishes"`` or ``""``).
-    ``pandas.DataFrame(result)`` takes it as is.
+    ``beat_ratio``, ``valid``, ``event`` (``"appears"``, ``"vanishes"`` or ``""``);
+    with ``body="planar"`` also ``u``, ``beta``, ``speed`` (its parameters may be
+    varied too). ``pandas.DataFrame(result)`` takes it as is.
 
     Runs in parallel (rayon, as the CLI) with the GIL released; Ctrl-C raises
     ``KeyboardInterrupt`` between chunks.
@@ -96,7 +123,7 @@ def sweep(
         if a.ndim != 1:
             raise ValueError(f"vary[{k!r}]: expected a one-dimensional array, got shape {a.shape}")
         arrays[k] = a
-    out = _fishturn.sweep(gait, preset, arrays, params)
+    out = _fishturn.sweep(gait, preset, arrays, body, body_preset, params)
     for k in ("direction", "stability", "event"):
         out[k] = np.asarray(out[k], dtype=str)
     return out
@@ -106,17 +133,22 @@ def simulate(
     gait: str = "rigid",
     preset: str = "tan2010-sim",
     *,
-    mass: float,
-    inertia: float,
+    mass: Optional[float] = None,
+    inertia: Optional[float] = None,
     initial: Union[None, int, Mapping[str, float]] = None,
     duration: Optional[float] = None,
     sample: Optional[float] = None,
     drag: str = "abs",
     tolerance: Optional[float] = None,
     sideslip: Optional[Mapping[str, float]] = None,
+    body: str = "paper",
+    body_preset: Optional[str] = None,
     **params: Number,
 ) -> Dict[str, Any]:
-    """The time-domain model (``fishturn simulate``): body of ``mass`` kg and yaw
+    """The time-domain model (``fishturn simulate``). ``body="planar"``: the free
+    planar body, its mass, inertia, added masses and lateral forces from
+    ``body_preset`` and ``params`` (no ``mass``, ``inertia`` or ``sideslip``). Else a
+    body of ``mass`` kg and yaw
     ``inertia`` kg·m², from ``initial`` = ``{"v": ..., "omega1": ...}`` (default at
     rest; with ``sideslip`` also ``"u"``) or the index of a steady turn (as
     :func:`steady_turns` lists them), for ``duration`` s (default 400 beats),
@@ -129,7 +161,7 @@ def simulate(
     also ``u``; numpy arrays) and ``summary`` (a dict as ``simulate --json``'s)."""
     root: Optional[int] = None
     v0 = w0 = u0 = 0.0
-    keys = {"v", "omega1", "u"} if sideslip is not None else {"v", "omega1"}
+    keys = {"v", "omega1", "u"} if sideslip is not None or body == "planar" else {"v", "omega1"}
     if isinstance(initial, (int, np.integer)) and not isinstance(initial, bool):
         if initial < 0:
             raise ValueError(f"initial={initial}: a root index counts from 0")
@@ -152,8 +184,10 @@ def simulate(
                 f"{'; unknown ' + str(sorted(unknown)) if unknown else ''}{'; missing ' + str(sorted(missing)) if missing else ''}"
             )
         lateral = (float(sideslip["S_lat"]), float(sideslip["C_lat"]))
+    as_float = lambda x: None if x is None else float(x)
     return _fishturn.simulate(
-        gait, preset, float(mass), float(inertia), v0, w0, u0, root, duration, sample, drag, tolerance, lateral, params
+        gait, preset, as_float(mass), as_float(inertia), v0, w0, u0, root, duration, sample, drag, tolerance, lateral,
+        body, body_preset, params,
     )
 
 
@@ -164,6 +198,8 @@ def fit(
     preset: str = "tan2010-sim",
     *,
     starts: int = 8,
+    body: str = "paper",
+    body_preset: Optional[str] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """Calibrate ``free`` parameters on measured turns (``fishturn fit``): returns
@@ -177,14 +213,15 @@ def fit(
     strings such as ``"20deg"``), measured ``R`` and/or ``T1``, optional
     ``sigma_R``, ``sigma_T1``; ``None`` or NaN leaves an optional field empty.
     Errors name the row (counted from 1) and the column: ``data:3, column 2 (f): …``.
+    With ``body="planar"`` the body's parameters may be free too (``C_lat``, ``C_L``, …).
 
     >>> fishturn.fit({"theta_b": ["10deg", "20deg", "30deg"], "R": [-0.82, -0.41, -0.29]},
     ...              "Cd", "rigid", "tan2010-exp")                       # doctest: +SKIP
     """
     names = [s.strip() for s in free.split(",")] if isinstance(free, str) else list(free)
     if isinstance(data, (str, os.PathLike)):
-        return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), params)
-    return _fishturn.fit_columns(gait, preset, _columns(data), names, int(starts), params)
+        return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), body, body_preset, params)
+    return _fishturn.fit_columns(gait, preset, _columns(data), names, int(starts), body, body_preset, params)
 
 
 def _columns(data: Any) -> List[Tuple[str, List[str]]]:
@@ -249,6 +286,8 @@ def design(
     target: Mapping[str, float],
     free: Union[str, Sequence[str], Mapping[str, Tuple[float, float]]],
     points: int = 801,
+    body: str = "paper",
+    body_preset: Optional[str] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """Every gait that gives a wanted turn (``fishturn design``): ``target`` maps
@@ -264,4 +303,4 @@ def design(
     else:
         spec = [(s, None, None) for s in free]
     targets = [(k, float(v)) for k, v in target.items()]
-    return _fishturn.design(gait, preset, targets, spec, int(points), params)
+    return _fishturn.design(gait, preset, targets, spec, int(points), body, body_preset, params)

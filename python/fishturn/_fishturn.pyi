@@ -8,16 +8,24 @@ DEFAULT_TOLERANCE: float
 MAX_BEAT_RATIO: float
 
 def gaits() -> List[Dict[str, Any]]: ...
+def bodies() -> List[Dict[str, Any]]: ...
 def coefficients(gait: str, preset: str, params: Optional[Mapping[str, Any]] = None) -> Tuple[np.ndarray, np.ndarray]: ...
-def steady_turns(gait: str, preset: str, params: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]: ...
+def steady_turns(
+    gait: str, preset: str, body: str, body_preset: Optional[str], params: Optional[Mapping[str, Any]] = None
+) -> Dict[str, Any]: ...
 def sweep(
-    gait: str, preset: str, vary: Mapping[str, np.ndarray], params: Optional[Mapping[str, Any]] = None
+    gait: str,
+    preset: str,
+    vary: Mapping[str, np.ndarray],
+    body: str,
+    body_preset: Optional[str],
+    params: Optional[Mapping[str, Any]] = None,
 ) -> Dict[str, Any]: ...
 def simulate(
     gait: str,
     preset: str,
-    mass: float,
-    inertia: float,
+    mass: Optional[float],
+    inertia: Optional[float],
     v0: float,
     omega1_0: float,
     u0: float,
@@ -27,10 +35,19 @@ def simulate(
     drag: str,
     tolerance: Optional[float],
     sideslip: Optional[Tuple[float, float]],
+    body: str,
+    body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
 ) -> Dict[str, Any]: ...
 def fit(
-    gait: str, preset: str, data: str, free: Sequence[str], starts: int, params: Optional[Mapping[str, Any]] = None
+    gait: str,
+    preset: str,
+    data: str,
+    free: Sequence[str],
+    starts: int,
+    body: str,
+    body_preset: Optional[str],
+    params: Optional[Mapping[str, Any]] = None,
 ) -> Dict[str, Any]: ...
 def fit_columns(
     gait: str,
@@ -38,6 +55,8 @@ def fit_columns(
     columns: Sequence[Tuple[str, Sequence[str]]],
     free: Sequence[str],
     starts: int,
+    body: str,
+    body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
 ) -> Dict[str, Any]: ...
 def track(
@@ -54,5 +73,7 @@ def design(
     targets: Sequence[Tuple[str, float]],
     free: Sequence[Tuple[str, Optional[float], Optional[float]]],
     points: int,
+    body: str,
+    body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
 ) -> Dict[str, Any]: ...

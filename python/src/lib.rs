@@ -4,8 +4,9 @@
 //! `python/fishturn/__init__.py`; everything here raises `ValueError` (never
 //! panics) on bad input, with the library's message.
 
-use fishturn::gait::{self, GaitSpec};
+use fishturn::gait;
 use fishturn::sweep::{Observer, Row, Vary};
+use fishturn::{BodyModel, Model};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -47,21 +48,35 @@ fn serialise(py: Python<'_>, x: &impl serde::Serialize) -> PyResult<Py<PyAny>> {
     to_py(py, &serde_json::to_value(x).map_err(err)?)
 }
 
-/// The gait point from `gait`, `preset` and the parameter settings (SI floats,
-/// or strings with an optional `deg`/`rad` suffix, as `--set` takes them).
-fn point(gait: &str, preset: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<(&'static GaitSpec, Vec<f64>)> {
+/// The model and its parameter vector from `gait`, `preset`, `body` (`"paper"` or
+/// `"planar"`), `body_preset` and the parameter settings (SI floats, or strings with
+/// an optional `deg`/`rad` suffix, as `--set` takes them; with the planar body also
+/// its parameters and `spheroid="LxD"`).
+fn point(
+    gait: &str,
+    preset: &str,
+    body: &str,
+    body_preset: Option<&str>,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(Model, Vec<f64>)> {
     let g = gait::find(gait).map_err(err)?;
-    let mut values = g.preset(preset).map_err(err)?;
+    let kind = BodyModel::parse(body).map_err(err)?;
+    if body_preset.is_some() && kind != BodyModel::Planar {
+        return Err(err("body_preset: the paper's body has no body preset; pass body=\"planar\""));
+    }
+    let model = Model::new(g, kind);
+    g.preset(preset).map_err(err)?;
+    let mut values = model.point(preset, body_preset).map_err(err)?;
     if let Some(p) = params {
         for (k, v) in p.iter() {
             let key: String = k.extract()?;
-            set(g, &mut values, &key, &v)?;
+            set(&model, &mut values, &key, &v)?;
         }
     }
-    Ok((g, values))
+    Ok((model, values))
 }
 
-fn set(g: &GaitSpec, values: &mut [f64], key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+fn set(g: &Model, values: &mut [f64], key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
     if let Ok(s) = v.extract::<String>() {
         return g.set(values, &format!("{key}={s}")).map_err(err);
     }
@@ -109,6 +124,28 @@ fn gaits(py: Python<'_>) -> PyResult<Py<PyAny>> {
     Ok(out.into_any().unbind())
 }
 
+/// The planar body's parameters and presets, each preset value with its source.
+#[pyfunction]
+fn bodies(py: Python<'_>) -> PyResult<Py<PyAny>> {
+    let out = PyList::empty(py);
+    for pr in fishturn::body::presets() {
+        let d = PyDict::new(py);
+        d.set_item("name", pr.name)?;
+        d.set_item("description", &pr.description)?;
+        let vals = PyDict::new(py);
+        let sources = PyDict::new(py);
+        for ((p, x), src) in fishturn::body::PARAMETERS.iter().zip(pr.body.values()).zip(&pr.sources) {
+            vals.set_item(p.name, x)?;
+            sources.set_item(p.name, src)?;
+        }
+        d.set_item("values", vals)?;
+        d.set_item("sources", sources)?;
+        d.set_item("shape", &pr.shape)?;
+        out.append(d)?;
+    }
+    Ok(out.into_any().unbind())
+}
+
 /// A float64 numpy array.
 type Array<'py> = Bound<'py, PyArray1<f64>>;
 
@@ -121,17 +158,24 @@ fn coefficients<'py>(
     preset: &str,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Array<'py>, Array<'py>)> {
-    let (g, values) = point(gait, preset, params)?;
-    let c = fishturn::coefficients::coefficients(g, &values);
+    let (m, values) = point(gait, preset, "paper", None, params)?;
+    let c = fishturn::coefficients::coefficients(m.gait, &values);
     Ok((PyArray1::from_slice(py, &c.a), PyArray1::from_slice(py, &c.big_a)))
 }
 
 /// Every steady turn: the report of `roots --json`.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, params=None))]
-fn steady_turns(py: Python<'_>, gait: &str, preset: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Py<PyAny>> {
-    let (g, values) = point(gait, preset, params)?;
-    let report = fishturn::turns::gait_turns(g, &values).map_err(err)?;
+#[pyo3(signature = (gait, preset, body, body_preset, params=None))]
+fn steady_turns(
+    py: Python<'_>,
+    gait: &str,
+    preset: &str,
+    body: &str,
+    body_preset: Option<&str>,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    let (m, values) = point(gait, preset, body, body_preset, params)?;
+    let report = m.turns(&values).map_err(err)?;
     serialise(py, &report)
 }
 
@@ -153,6 +197,9 @@ struct Columns {
     beat_ratio: Vec<f64>,
     valid: Vec<bool>,
     event: Vec<&'static str>,
+    u: Vec<f64>,
+    beta: Vec<f64>,
+    speed: Vec<f64>,
     interrupted: Option<PyErr>,
 }
 
@@ -174,6 +221,11 @@ impl Observer for Columns {
         self.beat_ratio.push(t.beat_ratio.unwrap_or(f64::NAN));
         self.valid.push(t.valid.unwrap_or(true));
         self.event.push(r.event.unwrap_or(""));
+        if let Some(p) = t.planar {
+            self.u.push(p.u);
+            self.beta.push(p.beta);
+            self.speed.push(p.speed);
+        }
         Ok(())
     }
 
@@ -189,15 +241,18 @@ impl Observer for Columns {
 
 /// A sweep over one or two parameters' values (any arrays): the CSV's columns.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, vary, params=None))]
+#[pyo3(signature = (gait, preset, vary, body, body_preset, params=None))]
 fn sweep<'py>(
     py: Python<'py>,
     gait: &str,
     preset: &str,
     vary: &Bound<'py, PyDict>,
+    body: &str,
+    body_preset: Option<&str>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (g, base) = point(gait, preset, params)?;
+    let (model, base) = point(gait, preset, body, body_preset, params)?;
+    let g = &model;
     if vary.is_empty() || vary.len() > 2 {
         return Err(err(format!("vary: expected one or two parameters, got {}", vary.len())));
     }
@@ -243,19 +298,24 @@ fn sweep<'py>(
     d.set_item("beat_ratio", PyArray1::from_vec(py, cols.beat_ratio))?;
     d.set_item("valid", PyArray1::from_vec(py, cols.valid))?;
     d.set_item("event", cols.event)?;
+    if model.is_planar() {
+        d.set_item("u", PyArray1::from_vec(py, cols.u))?;
+        d.set_item("beta", PyArray1::from_vec(py, cols.beta))?;
+        d.set_item("speed", PyArray1::from_vec(py, cols.speed))?;
+    }
     Ok(d)
 }
 
 /// The time-domain model: the trajectory's columns and the summary.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, params=None))]
+#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
     gait: &str,
     preset: &str,
-    mass: f64,
-    inertia: f64,
+    mass: Option<f64>,
+    inertia: Option<f64>,
     v0: f64,
     omega1_0: f64,
     u0: f64,
@@ -265,10 +325,26 @@ fn simulate<'py>(
     drag: &str,
     tolerance: Option<f64>,
     sideslip: Option<(f64, f64)>,
+    body: &str,
+    body_preset: Option<&str>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use fishturn::simulate::{Body, Drag, Options, Sideslip};
-    let (g, values) = point(gait, preset, params)?;
+    let (model, all_values) = point(gait, preset, body, body_preset, params)?;
+    let g = model.gait;
+    let values = model.gait_values(&all_values).to_vec();
+    let planar = model.body_of(&all_values);
+    let (mass, inertia) = match (planar, mass, inertia) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+            return Err(err("mass/inertia: with body=\"planar\" the body's own M and J are used (params M, J)"))
+        }
+        (Some(b), None, None) => (b.mass, b.inertia),
+        (None, Some(m), Some(j)) => (m, j),
+        _ => return Err(err("mass and inertia are required with the paper's body (or body=\"planar\")")),
+    };
+    if planar.is_some() && sideslip.is_some() {
+        return Err(err("sideslip: with body=\"planar\" the body's own lateral drag, lift and added masses are used"));
+    }
     let f = values[g.require("f").map_err(err)?];
     let drag = match drag {
         "abs" => Drag::Abs,
@@ -277,14 +353,15 @@ fn simulate<'py>(
     };
     let initial = match root {
         Some(n) => {
-            let report = fishturn::turns::gait_turns(g, &values).map_err(err)?;
+            let report = model.turns(&all_values).map_err(err)?;
             let r = report.roots.get(n).ok_or_else(|| {
                 err(format!("root={n}: the averaged model has {} steady turn(s) here", report.roots.len()))
             })?;
-            (r.v, r.omega1)
+            ((r.v, r.omega1), r.planar.map_or(u0, |p| p.u))
         }
-        None => (v0, omega1_0),
+        None => ((v0, omega1_0), u0),
     };
+    let (initial, u0) = initial;
     let opts = Options {
         body: Body { mass, inertia },
         initial,
@@ -292,7 +369,12 @@ fn simulate<'py>(
         sample: sample.unwrap_or(0.125 / f),
         drag,
         tolerance: tolerance.unwrap_or(fishturn::simulate::DEFAULT_TOLERANCE),
-        sideslip: sideslip.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0 }),
+        sideslip: match planar {
+            Some(b) => Some(Sideslip::of(&b, u0)),
+            None => {
+                sideslip.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0, ..Default::default() })
+            }
+        },
     };
     opts.check(f).map_err(err)?;
     let sim = py.detach(|| fishturn::simulate::simulate(g, &values, &opts)).map_err(err)?;
@@ -304,7 +386,7 @@ fn simulate<'py>(
     d.set_item("heading", PyArray1::from_vec(py, col(|s| s.heading)))?;
     d.set_item("v", PyArray1::from_vec(py, col(|s| s.v)))?;
     d.set_item("omega1", PyArray1::from_vec(py, col(|s| s.omega1)))?;
-    if sideslip.is_some() {
+    if sideslip.is_some() || planar.is_some() {
         d.set_item("u", PyArray1::from_vec(py, col(|s| s.u.unwrap_or(0.0))))?;
     }
     d.set_item("summary", serialise(py, &sim.summary)?)?;
@@ -313,7 +395,8 @@ fn simulate<'py>(
 
 /// Calibration: the CLI's `fit` on a data file.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, data, free, starts, params=None))]
+#[pyo3(signature = (gait, preset, data, free, starts, body, body_preset, params=None))]
+#[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,
     gait: &str,
@@ -321,17 +404,20 @@ fn fit(
     data: std::path::PathBuf,
     free: Vec<String>,
     starts: usize,
+    body: &str,
+    body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
-    let problem = fit_problem(gait, preset, &free, starts, params)?;
+    let (model, base, idx) = fit_problem(gait, preset, &free, starts, body, body_preset, params)?;
     let table = fishturn::data::Table::read(&data).map_err(err)?;
-    fit_table_with(py, problem, &table)
+    fit_table_with(py, fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts }, &table)
 }
 
 /// Calibration on named columns of text fields (the wrapper's dict or
 /// DataFrame, each value as the CLI would read it from a file).
 #[pyfunction]
-#[pyo3(signature = (gait, preset, columns, free, starts, params=None))]
+#[pyo3(signature = (gait, preset, columns, free, starts, body, body_preset, params=None))]
+#[allow(clippy::too_many_arguments)]
 fn fit_columns(
     py: Python<'_>,
     gait: &str,
@@ -339,22 +425,27 @@ fn fit_columns(
     columns: Vec<(String, Vec<String>)>,
     free: Vec<String>,
     starts: usize,
+    body: &str,
+    body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
-    let problem = fit_problem(gait, preset, &free, starts, params)?;
+    let (model, base, idx) = fit_problem(gait, preset, &free, starts, body, body_preset, params)?;
     let table = fishturn::data::Table::from_columns("data", columns).map_err(err)?;
-    fit_table_with(py, problem, &table)
+    fit_table_with(py, fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts }, &table)
 }
 
-/// The fit's gait point and free parameters, checked before any data is read.
+/// The fit's model, gait point and free parameters, checked before any data is read.
 fn fit_problem(
     gait: &str,
     preset: &str,
     free: &[String],
     starts: usize,
+    body: &str,
+    body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
-) -> PyResult<fishturn::fit::Problem<'static>> {
-    let (g, base) = point(gait, preset, params)?;
+) -> PyResult<(Model, Vec<f64>, Vec<usize>)> {
+    let (model, base) = point(gait, preset, body, body_preset, params)?;
+    let g = &model;
     let mut idx = Vec::new();
     for name in free {
         let i = g.require(name).map_err(err)?;
@@ -366,7 +457,7 @@ fn fit_problem(
     if starts == 0 {
         return Err(err("starts: expected at least 1"));
     }
-    Ok(fishturn::fit::Problem { gait: g, base, free: idx, rows: Vec::new(), starts })
+    Ok((model, base, idx))
 }
 
 /// Run the fit of `problem` on the experiments of `table` (GIL released).
@@ -421,7 +512,8 @@ fn track(
 
 /// Inverse design: the CLI's `design`.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, targets, free, points, params=None))]
+#[pyo3(signature = (gait, preset, targets, free, points, body, body_preset, params=None))]
+#[allow(clippy::too_many_arguments)]
 fn design(
     py: Python<'_>,
     gait: &str,
@@ -429,10 +521,13 @@ fn design(
     targets: Vec<(String, f64)>,
     free: Vec<(String, Option<f64>, Option<f64>)>,
     points: usize,
+    body: &str,
+    body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
     use fishturn::design::{Free, Target};
-    let (g, base) = point(gait, preset, params)?;
+    let (model, base) = point(gait, preset, body, body_preset, params)?;
+    let g = &model;
     let targets = targets
         .into_iter()
         .map(|(k, v)| match k.as_str() {
@@ -463,6 +558,7 @@ fn design(
 #[pymodule]
 fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gaits, m)?)?;
+    m.add_function(wrap_pyfunction!(bodies, m)?)?;
     m.add_function(wrap_pyfunction!(coefficients, m)?)?;
     m.add_function(wrap_pyfunction!(steady_turns, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;

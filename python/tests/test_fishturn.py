@@ -280,3 +280,63 @@ def test_design_equals_the_cli():
     assert q["curves"]
     with pytest.raises(ValueError, match="unknown quantity"):
         fishturn.design(target={"X": 1.0}, free="theta_b")
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_planar_steady_turns_equal_the_cli(gait):
+    for preset in ["tan2010-sim", "tan2010-exp"]:
+        r = json.loads(cli("roots", "--gait", gait, "--preset", preset, "--body", "planar", "--json"))
+        t = fishturn.steady_turns(gait, preset, body="planar")
+        assert t == r
+        for root in t["roots"]:
+            assert {"u", "beta", "speed", "eigenvalues"} <= set(root)
+            assert root["speed"] == pytest.approx(math.hypot(root["u"], root["v"]), rel=1e-15)
+
+
+def test_planar_body_parameters_and_presets():
+    names = {b["name"] for b in fishturn.bodies()}
+    assert names == {"tan2010-exp", "tan2010-sim"}
+    b = next(b for b in fishturn.bodies() if b["name"] == "tan2010-sim")
+    assert set(b["values"]) == {"M", "J", "m_x", "m_z", "J_a", "S_lat", "C_lat", "C_L", "C_M"}
+    assert set(b["sources"]) == set(b["values"]) and "spheroid" in b["shape"]
+    # a body parameter by keyword, the same as --set
+    t = fishturn.steady_turns("rigid", "tan2010-sim", body="planar", theta_b="20deg", C_lat=3.0)
+    c = json.loads(cli("roots", "--body", "planar", "--set", "theta_b=20deg", "--set", "C_lat=3", "--json"))
+    assert t == c
+    # the body of another preset under the gait's preset
+    t = fishturn.steady_turns("rigid", "tan2010-sim", body="planar", body_preset="tan2010-exp")
+    c = json.loads(cli("roots", "--body", "planar", "--body-preset", "tan2010-exp", "--json"))
+    assert t == c
+    # with a bias the fish drifts: u is not zero on the forward turn
+    fwd = [r for r in fishturn.steady_turns(theta_b="20deg", body="planar")["roots"] if r["physical"]]
+    assert fwd and all(abs(r["u"]) > 1e-4 for r in fwd)
+
+
+def test_planar_sweep_equals_the_cli():
+    values = np.linspace(0.0, 0.5, 6)
+    out = fishturn.sweep("rigid", "tan2010-sim", vary={"theta_b": values}, body="planar")
+    text = cli("sweep", "--vary", "theta_b=0:0.5:0.1", "--body", "planar", "--format", "jsonl")
+    rows = [json.loads(l) for l in text.splitlines()]
+    assert len(rows) == len(out["omega1"])
+    for i, r in enumerate(rows):
+        for k in ["omega1", "v", "u", "beta", "speed"]:
+            assert out[k][i] == r[k], (k, i)
+
+
+@pytest.mark.parametrize(
+    "call, words",
+    [
+        (lambda: fishturn.steady_turns(body="round"), ["body", "paper", "planar"]),
+        (lambda: fishturn.steady_turns(body="planar", M=-1.0), ["M"]),
+        (lambda: fishturn.steady_turns(body="planar", C_lat=float("inf")), ["C_lat"]),
+        (lambda: fishturn.steady_turns(body="planar", body_preset="nope"), ["nope", "tan2010-sim"]),
+        (lambda: fishturn.steady_turns(body_preset="tan2010-sim"), ["body_preset", "planar"]),
+        (lambda: fishturn.steady_turns(C_lat=1.0), ["C_lat"]),
+        (lambda: fishturn.simulate(body="planar", mass=0.3), ["mass", "planar"]),
+    ],
+)
+def test_bad_planar_input_raises_value_error_naming_it(call, words):
+    with pytest.raises(ValueError) as e:
+        call()
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))

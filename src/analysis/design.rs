@@ -9,9 +9,9 @@
 
 use serde::Serialize;
 
-use crate::gait::GaitSpec;
+use crate::model::Model;
 use crate::sweep::{self, Row, Vary};
-use crate::turns::{gait_turns, Turn};
+use crate::turns::Turn;
 
 /// A wanted property of the steady turn.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -109,7 +109,7 @@ pub enum DesignError {
 /// varying `free` over their ranges with `points` scan points per parameter
 /// (at least 16).
 pub fn design(
-    gait: &GaitSpec,
+    gait: &Model,
     base: &[f64],
     free: &[Free],
     targets: &[Target],
@@ -284,12 +284,12 @@ fn point(x: f64, y: Option<f64>) -> Vec<f64> {
 }
 
 /// The forward root at the free values nearest (relatively) to the state `(ω1, v)`.
-fn nearest_at(gait: &GaitSpec, base: &[f64], free: &[Free], values: &[f64], state: (f64, f64)) -> Option<Turn> {
+fn nearest_at(gait: &Model, base: &[f64], free: &[Free], values: &[f64], state: (f64, f64)) -> Option<Turn> {
     let mut v = base.to_vec();
     for (f, x) in free.iter().zip(values) {
         v[f.index] = *x;
     }
-    let rep = gait_turns(gait, &v).ok()?;
+    let rep = gait.turns(&v).ok()?;
     let d = |t: &Turn| {
         ((t.omega1 - state.0) / state.0.abs().max(1e-12)).powi(2) + ((t.v - state.1) / state.1.abs().max(1e-12)).powi(2)
     };
@@ -300,7 +300,7 @@ fn nearest_at(gait: &GaitSpec, base: &[f64], free: &[Free], values: &[f64], stat
 /// opposite signs), following the branch by the nearest root to the
 /// interpolated state.
 fn bisect(
-    gait: &GaitSpec,
+    gait: &Model,
     base: &[f64],
     free: &[Free],
     y: Option<f64>,
@@ -340,7 +340,7 @@ fn bisect(
 /// Newton's method on both targets in both free parameters (central
 /// differences), following the branch from `state`.
 fn newton2(
-    gait: &GaitSpec,
+    gait: &Model,
     base: &[f64],
     free: &[Free],
     targets: &[Target],

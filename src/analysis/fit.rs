@@ -15,8 +15,8 @@ use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationRe
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use serde::Serialize;
 
-use crate::gait::GaitSpec;
-use crate::turns::{gait_turns, Turn};
+use crate::model::Model;
+use crate::turns::Turn;
 
 /// One experiment: the parameters it sets and what was measured.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,8 +38,8 @@ pub struct Experiment {
 /// A calibration problem.
 #[derive(Debug, Clone)]
 pub struct Problem<'a> {
-    /// The gait.
-    pub gait: &'a GaitSpec,
+    /// The gait and its body.
+    pub gait: &'a Model,
     /// The fixed parameter values (and the start of the free ones).
     pub base: Vec<f64>,
     /// Indices of the free parameters.
@@ -169,7 +169,7 @@ impl Problem<'_> {
     /// The model's forward-swimming turn nearest to experiment `row`'s
     /// measurement at free values `p` (`None`: none there).
     pub fn predict(&self, p: &[f64], row: &Experiment) -> Option<Turn> {
-        let report = gait_turns(self.gait, &self.values(p, row)).ok()?;
+        let report = self.gait.turns(&self.values(p, row)).ok()?;
         let dist = |t: &Turn| {
             let mut d = 0.0;
             if let (Some(m), Some(r)) = (row.radius, t.radius) {
@@ -502,7 +502,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Lm<'_, '_> {
 /// range), and `R`, `T1`, `sigma_R`, `sigma_T1` (empty fields allowed for the
 /// measured values where a row gives only one of them).
 pub fn experiments_from_table(
-    gait: &GaitSpec,
+    gait: &Model,
     table: &crate::data::Table,
 ) -> Result<Vec<Experiment>, crate::data::DataError> {
     const MEASURED: [&str; 4] = ["R", "T1", "sigma_R", "sigma_T1"];
@@ -520,7 +520,7 @@ pub fn experiments_from_table(
                     column: Some(format!("{} ({name})", c + 1)),
                     message: format!(
                         "`{name}` is neither a parameter of gait `{}` ({}) nor one of {}",
-                        gait.name,
+                        gait.gait.name,
                         gait.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
                         MEASURED.join(", ")
                     ),

@@ -8,7 +8,8 @@
 
 use rayon::prelude::*;
 
-use crate::gait::{parse_value, GaitSpec, ParamError};
+use crate::gait::{parse_value, ParamError};
+use crate::model::Model;
 use crate::turns::Turn;
 
 /// One swept parameter: its index in the gait's parameter vector and its
@@ -57,8 +58,9 @@ impl Vary {
 /// Largest number of points of one swept parameter.
 pub const MAX_STEPS: usize = 100_000_000;
 
-/// Parse `KEY=START:STOP:STEP` (each number with an optional `deg`/`rad` suffix).
-pub fn parse_vary(g: &GaitSpec, text: &str) -> Result<Vary, ParamError> {
+/// Parse `KEY=START:STOP:STEP` (each number with an optional `deg`/`rad` suffix);
+/// `KEY` any parameter of the model, the planar body's included.
+pub fn parse_vary(g: &Model, text: &str) -> Result<Vary, ParamError> {
     let bad = |message: String| ParamError::BadNumber { key: text.to_string(), message };
     let (key, range) = text.split_once('=').ok_or_else(|| ParamError::NotKeyValue { text: text.into() })?;
     let key = key.trim();
@@ -139,19 +141,25 @@ pub struct Fold {
 /// Largest relative distance for continuing a branch (the step-size guard).
 pub const CONTINUATION_GUARD: f64 = 0.6;
 
+/// A root's state `(ω1, v, u)` (`u = 0` without sideslip).
+type State = [f64; 3];
+
+fn state(t: &Turn) -> State {
+    [t.omega1, t.v, t.planar.map_or(0.0, |p| p.u)]
+}
+
 struct Branch {
     id: usize,
-    last: (f64, f64),
-    prev: Option<(f64, f64)>,
+    last: State,
+    prev: Option<State>,
     rows_pending: Option<Row>,
 }
 
-/// Relative distance between two (ω1, v) states; `floor` keeps it meaningful
+/// Relative distance between two `(ω1, v, u)` states; `floor` keeps it meaningful
 /// near zero (the largest magnitude among the roots compared).
-fn distance(a: (f64, f64), b: (f64, f64), floor: (f64, f64)) -> f64 {
-    let dw = (a.0 - b.0).abs() / (a.0.abs() + b.0.abs() + floor.0 + 1e-300);
-    let dv = (a.1 - b.1).abs() / (a.1.abs() + b.1.abs() + floor.1 + 1e-300);
-    dw.max(dv)
+fn distance(a: State, b: State, floor: State) -> f64 {
+    let d = |k: usize| (a[k] - b[k]).abs() / (a[k].abs() + b[k].abs() + floor[k] + 1e-300);
+    d(0).max(d(1)).max(d(2))
 }
 
 /// A sweep point as the tracker sees it.
@@ -175,7 +183,7 @@ struct Out {
 struct Tracker {
     branches: Vec<Branch>,
     first: bool,
-    pred: Vec<(f64, f64)>,
+    pred: Vec<State>,
     pairs: Vec<(f64, usize, usize)>,
     branch_of: Vec<Option<usize>>,
     taken: Vec<bool>,
@@ -186,7 +194,7 @@ struct Tracker {
 impl Tracker {
     /// A tracker for a new line; `seeds` are the branches `(id, state)` at the first
     /// point of the previous line, which roots at this line's first point continue.
-    fn new(seeds: &[(usize, (f64, f64))]) -> Self {
+    fn new(seeds: &[(usize, State)]) -> Self {
         Tracker {
             branches: seeds.iter().map(|&(id, last)| Branch { id, last, prev: None, rows_pending: None }).collect(),
             first: true,
@@ -208,17 +216,17 @@ impl Tracker {
         // predicted states by linear extrapolation
         self.pred.clear();
         self.pred.extend(self.branches.iter().map(|b| match b.prev {
-            Some(p) => (2.0 * b.last.0 - p.0, 2.0 * b.last.1 - p.1),
+            Some(p) => std::array::from_fn(|k| 2.0 * b.last[k] - p[k]),
             None => b.last,
         }));
-        let mut floor = (0.0f64, 0.0f64);
-        for st in self.branches.iter().map(|b| b.last).chain(turns.iter().map(|t| (t.omega1, t.v))) {
-            floor = (floor.0.max(st.0.abs()), floor.1.max(st.1.abs()));
+        let mut floor = [0.0f64; 3];
+        for st in self.branches.iter().map(|b| b.last).chain(turns.iter().map(state)) {
+            floor = std::array::from_fn(|k| floor[k].max(st[k].abs()));
         }
         self.pairs.clear();
         for (bi, p) in self.pred.iter().enumerate() {
             for (ri, t) in turns.iter().enumerate() {
-                let here = (t.omega1, t.v);
+                let here = state(t);
                 let d = distance(*p, here, floor).min(distance(self.branches[bi].last, here, floor));
                 if d <= CONTINUATION_GUARD {
                     self.pairs.push((d, bi, ri));
@@ -258,7 +266,7 @@ impl Tracker {
             // (a seed from the previous line that no root here continues just ends)
         }
         for (ri, t) in turns.iter().enumerate() {
-            let state = (t.omega1, t.v);
+            let state = state(t);
             match self.branch_of[ri] {
                 Some(bi) => {
                     let b = &mut self.next[self.new_index[bi]];
@@ -292,7 +300,7 @@ impl Tracker {
     }
 
     /// The branches and their states: after the first point, the seeds of the next line.
-    fn states(&self) -> Vec<(usize, (f64, f64))> {
+    fn states(&self) -> Vec<(usize, State)> {
         self.branches.iter().map(|b| (b.id, b.last)).collect()
     }
 
@@ -333,7 +341,7 @@ impl Observer for Collected {
 /// points and progress to `observer`, in order. Roots are computed in parallel
 /// chunks, and each chunk is tracked and reported (on the calling thread) while the
 /// next one is being solved (in the current rayon pool).
-pub fn run(gait: &GaitSpec, base: &[f64], varies: &[Vary], observer: &mut impl Observer) -> std::io::Result<()> {
+pub fn run(model: &Model, base: &[f64], varies: &[Vary], observer: &mut impl Observer) -> std::io::Result<()> {
     let first = &varies[0];
     let ys: Vec<Option<f64>> = match varies.get(1) {
         Some(v) => (0..v.count).map(|k| Some(v.value(k))).collect(),
@@ -358,7 +366,7 @@ pub fn run(gait: &GaitSpec, base: &[f64], varies: &[Vary], observer: &mut impl O
                         v[second.index] = yv;
                     }
                     // (finite coefficients: the solver's only error cannot occur)
-                    crate::turns::gait_turns(gait, v).map_or((Vec::new(), false), |r| (r.roots, r.certified))
+                    model.turns(v).map_or((Vec::new(), false), |r| (r.roots, r.certified))
                 },
             )
             .collect()
@@ -421,14 +429,17 @@ pub fn run(gait: &GaitSpec, base: &[f64], varies: &[Vary], observer: &mut impl O
     Ok(())
 }
 
-/// CSV header for a sweep.
-pub fn csv_header(varies: &[Vary]) -> String {
+/// CSV header for a sweep; `planar`: the planar body's columns `u,beta,speed` at the end.
+pub fn csv_header(varies: &[Vary], planar: bool) -> String {
     let mut h = varies[0].key.clone();
     if let Some(v) = varies.get(1) {
         h.push(',');
         h.push_str(&v.key);
     }
     h.push_str(",branch,omega1,v,R,T1,physical,direction,stability,residual,certified,beat_ratio,valid,event");
+    if planar {
+        h.push_str(",u,beta,speed");
+    }
     h
 }
 
@@ -525,6 +536,11 @@ impl CsvWriter {
             Some("vanishes") => out.push_str("vanishes"),
             Some(e) => out.push_str(e),
             None => {}
+        }
+        if let Some(p) = t.planar {
+            f(out, Some(p.u));
+            f(out, Some(p.beta));
+            f(out, Some(p.speed));
         }
     }
 }

@@ -5,12 +5,12 @@ use std::io::Write;
 use fishturn::coefficients::{coefficients, Coefficients};
 use fishturn::gait::GaitSpec;
 
-use super::{fmt_num, gait_point, GaitArgs};
+use super::{fmt_num, paper_point, GaitArgs};
 
 /// Run `coeffs`.
 pub fn run(args: &GaitArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
-    let (g, values) = gait_point(&args.point)?;
+    let (g, values) = paper_point(&args.point, "coeffs")?;
     let c = coefficients(g, &values);
     if args.json {
         let v = serde_json::json!({ "gait": g.name, "a": c.a, "A": c.big_a });

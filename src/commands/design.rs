@@ -5,7 +5,7 @@ use std::io::Write;
 
 use clap::Args;
 use fishturn::design::{self, Design, Free, Target};
-use fishturn::gait::GaitSpec;
+use fishturn::Model;
 
 use super::{gait_point, usage, PointArgs};
 
@@ -47,7 +47,7 @@ fn parse_targets(args: &[String]) -> anyhow::Result<Vec<Target>> {
     Ok(out)
 }
 
-fn parse_free(g: &GaitSpec, text: &str) -> anyhow::Result<Vec<Free>> {
+fn parse_free(g: &Model, text: &str) -> anyhow::Result<Vec<Free>> {
     let mut out = Vec::new();
     for part in text.split(',').map(str::trim) {
         let bad = |why: String| usage(format!("--free {text}: {why}"));
@@ -82,7 +82,8 @@ fn parse_free(g: &GaitSpec, text: &str) -> anyhow::Result<Vec<Free>> {
 
 /// Run `design`.
 pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
-    let (g, base) = gait_point(&args.point)?;
+    let (model, base) = gait_point(&args.point)?;
+    let g = &model;
     let targets = parse_targets(&args.target)?;
     let free = parse_free(g, &args.free)?;
     if args.points < 16 || args.points > 1_000_000 {
@@ -93,7 +94,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     if args.json {
         let v = serde_json::json!({
-            "gait": g.name,
+            "gait": g.gait.name,
             "free": names,
             "targets": targets,
             "report": rep,
@@ -141,7 +142,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let _ = writeln!(
         t,
         "design {} for {} over {} ({} gait points scanned):",
-        g.name,
+        g.gait.name,
         want.join(", "),
         ranges.join(", "),
         rep.scanned

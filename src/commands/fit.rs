@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use clap::Args;
 use fishturn::data::Table;
 use fishturn::fit::{experiments_from_table, Experiment, FitReport, Problem};
-use fishturn::gait::GaitSpec;
+use fishturn::Model;
 
 use super::{gait_point, output, usage, PointArgs};
 
@@ -38,7 +38,8 @@ pub struct FitArgs {
 
 /// Run `fit`.
 pub fn run(args: &FitArgs) -> anyhow::Result<()> {
-    let (g, base) = gait_point(&args.point)?;
+    let (model, base) = gait_point(&args.point)?;
+    let g = &model;
     let mut free = Vec::new();
     for name in args.free.split(',').map(str::trim) {
         let i = g.require(name).map_err(|e| usage(format!("--free {}: {e}", args.free)))?;
@@ -64,7 +65,7 @@ pub fn run(args: &FitArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     if args.json {
         let v = serde_json::json!({
-            "gait": g.name,
+            "gait": g.gait.name,
             "data": args.data.display().to_string(),
             "fit": report,
         });
@@ -75,12 +76,12 @@ pub fn run(args: &FitArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn table_text(g: &GaitSpec, problem: &Problem, rep: &FitReport, path: &std::path::Path) -> String {
+fn table_text(g: &Model, problem: &Problem, rep: &FitReport, path: &std::path::Path) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
         "fit {} on {}: {} experiments, {} measured values, {} free; {}",
-        g.name,
+        g.gait.name,
         path.display(),
         problem.rows.len(),
         problem.data_count(),
@@ -168,7 +169,7 @@ fn groups(problem: &Problem) -> (Option<usize>, BTreeMap<Vec<u64>, Vec<usize>>) 
     (varied, by)
 }
 
-fn figure(g: &GaitSpec, problem: &Problem, rep: &FitReport, path: &std::path::Path) -> fishturn::plot::FitFigure {
+fn figure(g: &Model, problem: &Problem, rep: &FitReport, path: &std::path::Path) -> fishturn::plot::FitFigure {
     let (varied, by) = groups(problem);
     let angle = varied.is_some_and(|i| g.parameters[i].unit == "rad");
     let x_of = |r: &Experiment| varied.and_then(|i| r.set.iter().find(|(j, _)| *j == i).map(|(_, x)| *x));
@@ -218,7 +219,7 @@ fn figure(g: &GaitSpec, problem: &Problem, rep: &FitReport, path: &std::path::Pa
         title: format!(
             "fit of {} ({} gait) on {}",
             rep.estimates.iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", "),
-            g.name,
+            g.gait.name,
             path.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned())
         ),
         x_label: varied.map_or("experiment".to_string(), |i| {

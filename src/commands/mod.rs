@@ -18,8 +18,10 @@ use std::io::Write;
 use anyhow::Context;
 use clap::Args;
 use fishturn::gait::{self, GaitSpec};
+use fishturn::{BodyModel, Model};
 
-/// The gait point every command starts from: `--gait`, `--preset`, `--set`.
+/// The gait point every command starts from: `--gait`, `--preset`, `--body`,
+/// `--body-preset`, `--set`.
 #[derive(Args, Debug)]
 pub struct PointArgs {
     /// Gait name (see `fishturn gaits`).
@@ -28,7 +30,16 @@ pub struct PointArgs {
     /// Preset of parameter values (see `fishturn presets`).
     #[arg(long, default_value = "tan2010-sim")]
     pub preset: String,
+    /// The body: `paper` (O' moves along its heading, the paper's model) or `planar`
+    /// (the free planar body: sideslip, added masses, cross-flow drag, lift; docs/planar.md).
+    #[arg(long, default_value = "paper", value_name = "paper|planar")]
+    pub body: String,
+    /// Preset of the planar body's values (default: the one named as --preset; see `fishturn presets`).
+    #[arg(long, value_name = "NAME")]
+    pub body_preset: Option<String>,
     /// Override a parameter: KEY=VALUE in SI units; angles may carry a `deg` or `rad` suffix.
+    /// With --body planar also the body's (M, J, m_x, m_z, J_a, S_lat, C_lat, C_L, C_M) and
+    /// spheroid=LENGTHxDIAMETER.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }
@@ -63,14 +74,36 @@ pub fn fmt_num(x: f64) -> String {
     format!("{x}")
 }
 
-/// The gait and parameter vector from `--gait`, `--preset` and `--set`.
-pub fn gait_point(args: &PointArgs) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)> {
+/// The model (gait and body) and parameter vector from `--gait`, `--preset`,
+/// `--body`, `--body-preset` and `--set`.
+pub fn gait_point(args: &PointArgs) -> anyhow::Result<(Model, Vec<f64>)> {
     let g = gait::find(&args.gait).map_err(|e| usage(format!("--gait: {e}")))?;
-    let mut values = g.preset(&args.preset).map_err(|e| usage(format!("--preset: {e}")))?;
-    for s in &args.set {
-        g.set(&mut values, s).map_err(|e| usage(format!("--set {s}: {e}")))?;
+    let body = BodyModel::parse(&args.body).map_err(|e| usage(format!("--body: {e}")))?;
+    if args.body_preset.is_some() && body != BodyModel::Planar {
+        return Err(usage("--body-preset: the paper's body has no body preset; add --body planar"));
     }
-    Ok((g, values))
+    let model = Model::new(g, body);
+    g.preset(&args.preset).map_err(|e| usage(format!("--preset: {e}")))?;
+    let mut values = model.point(&args.preset, args.body_preset.as_deref()).map_err(|e| {
+        let flag = if args.body_preset.is_some() { "--body-preset" } else { "--preset (its planar body)" };
+        usage(format!("{flag}: {e}"))
+    })?;
+    for s in &args.set {
+        model.set(&mut values, s).map_err(|e| usage(format!("--set {s}: {e}")))?;
+    }
+    Ok((model, values))
+}
+
+/// The gait point of a command that works with the paper's body only.
+pub fn paper_point(args: &PointArgs, command: &str) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)> {
+    if args.body != "paper" {
+        return Err(usage(format!(
+            "--body {}: `{command}` works with the paper's body only (its coefficients are the paper's twelve)",
+            args.body
+        )));
+    }
+    let (m, values) = gait_point(args)?;
+    Ok((m.gait, values))
 }
 
 pub fn print_turns(out: &mut impl Write, report: &fishturn::turns::Report, json: bool) -> anyhow::Result<()> {

@@ -55,7 +55,7 @@ fn run_study(s: &Study) -> anyhow::Result<(Vec<Vary>, sweep::Collected)> {
     let (start, step, count) = s.values;
     let varies = vec![Vary { key: s.vary.into(), index, start, step, count, values: None }];
     let mut out = sweep::Collected::default();
-    sweep::run(g, &base, &varies, &mut out)?;
+    sweep::run(&fishturn::Model::paper(g), &base, &varies, &mut out)?;
     Ok((varies, out))
 }
 
@@ -200,7 +200,11 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
     let mut forwards = BTreeMap::new();
     for s in &studies {
         let (varies, sweep::Collected { rows, folds, uncertified }) = run_study(s)?;
-        write_csv(&dir.join(format!("{}.csv", s.file)), &sweep::csv_header(&varies), rows.iter().map(sweep::csv_line))?;
+        write_csv(
+            &dir.join(format!("{}.csv", s.file)),
+            &sweep::csv_header(&varies, false),
+            rows.iter().map(sweep::csv_line),
+        )?;
         let fig = Figure {
             title: s.title.into(),
             x_label: s.x_label.into(),

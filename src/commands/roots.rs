@@ -9,8 +9,8 @@ use super::{gait_point, print_turns, usage, GaitArgs};
 /// Run `roots`.
 pub fn run(args: &GaitArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
-    let (g, values) = gait_point(&args.point)?;
-    let report = fishturn::turns::gait_turns(g, &values).map_err(|e| usage(e.to_string()))?;
+    let (model, values) = gait_point(&args.point)?;
+    let report = model.turns(&values).map_err(|e| usage(e.to_string()))?;
     print_turns(&mut out, &report, args.json)
 }
 

@@ -25,20 +25,20 @@ pub enum DragArg {
 pub struct SimulateArgs {
     #[command(flatten)]
     pub point: PointArgs,
-    /// Body mass M in kg (positive).
+    /// Body mass M in kg (positive); with --body planar the body's M (`--set M=...`).
     #[arg(long, value_name = "KG", allow_hyphen_values = true)]
-    pub mass: f64,
-    /// Yaw moment of inertia J about O′ in kg·m² (positive).
+    pub mass: Option<f64>,
+    /// Yaw moment of inertia J about O′ in kg·m² (positive); with --body planar the body's J.
     #[arg(long, value_name = "KGM2", allow_hyphen_values = true)]
-    pub inertia: f64,
+    pub inertia: Option<f64>,
     /// Initial state: `v=V,omega1=W` (m/s, rad/s; a key left out is 0; with --sideslip also
     /// `u=U`, the lateral velocity), or `root=N` to start on the N-th steady turn of the averaged
     /// model, counting from 0 in the order `roots` lists them.
     #[arg(long, value_name = "STATE", default_value = "v=0,omega1=0")]
     pub initial: String,
-    /// Let the body slip sideways against the lateral drag ½·ρ·S_lat·C_lat·u·|u| (S_lat in m²,
-    /// both positive): the rigid-body equations in the body frame instead of motion along the
-    /// heading, to show what the averaged model's no-sideslip assumption costs.
+    /// Let the paper's body slip sideways against the lateral drag ½·ρ·S_lat·C_lat·u·|u| alone
+    /// (S_lat in m², both positive): the minimal planar body (no added masses, lift or quadratic
+    /// damping). `--body planar` simulates the whole planar body instead.
     #[arg(long, value_name = "S_lat=A,C_lat=C")]
     pub sideslip: Option<String>,
     /// Simulated time in seconds [default: 400 tail beats].
@@ -121,7 +121,7 @@ fn parse_initial(text: &str, sideslip: bool) -> anyhow::Result<Initial> {
     let mut state = [0.0; 3];
     for (k, x) in parse_pairs("--initial", text, &["v", "omega1", "u"])? {
         if k == 2 && !sideslip {
-            return Err(bad("the lateral velocity `u` needs --sideslip".into()));
+            return Err(bad("the lateral velocity `u` needs --sideslip or --body planar".into()));
         }
         state[k] = x;
     }
@@ -130,11 +130,30 @@ fn parse_initial(text: &str, sideslip: bool) -> anyhow::Result<Initial> {
 
 /// Run `simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let (g, values) = gait_point(&args.point)?;
+    let (model, all_values) = gait_point(&args.point)?;
+    let g = model.gait;
+    let values = model.gait_values(&all_values).to_vec();
+    let planar = model.body_of(&all_values);
     let f = values[g.index("f").expect("a common parameter")];
     let beat = 1.0 / f;
     // everything that can be checked is checked before any work
-    for (flag, x) in [("--mass", args.mass), ("--inertia", args.inertia), ("--tolerance", args.tolerance)] {
+    let (mass, inertia) = match (planar, args.mass, args.inertia) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+            return Err(usage("--mass/--inertia: with --body planar the body's own M and J are used (--set M=..,J=..)"))
+        }
+        (Some(b), None, None) => (b.mass, b.inertia),
+        (None, Some(m), Some(j)) => (m, j),
+        (None, None, _) => return Err(usage("--mass: the body's mass in kg is required (or --body planar)")),
+        (None, _, None) => {
+            return Err(usage("--inertia: the body's yaw inertia in kg*m^2 is required (or --body planar)"))
+        }
+    };
+    if planar.is_some() && args.sideslip.is_some() {
+        return Err(usage(
+            "--sideslip: with --body planar the body's own lateral drag, lift and added masses are used",
+        ));
+    }
+    for (flag, x) in [("--mass", mass), ("--inertia", inertia), ("--tolerance", args.tolerance)] {
         if !(x.is_finite() && x > 0.0) {
             return Err(usage(format!("{flag}: expected a positive finite number, got {x}")));
         }
@@ -153,11 +172,10 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         output::check_figure_path("--plot", p)?;
     }
     let lateral = args.sideslip.as_deref().map(parse_sideslip).transpose()?;
-    let (initial, u0) = match parse_initial(&args.initial, lateral.is_some())? {
+    let (initial, u0) = match parse_initial(&args.initial, lateral.is_some() || planar.is_some())? {
         Initial::State(v, w1, u) => ((v, w1), u),
         Initial::Root(n) => {
-            let report =
-                fishturn::turns::gait_turns(g, &values).map_err(|e| usage(format!("--initial root={n}: {e}")))?;
+            let report = model.turns(&all_values).map_err(|e| usage(format!("--initial root={n}: {e}")))?;
             let Some(r) = report.roots.get(n) else {
                 return Err(usage(format!(
                     "--initial root={n}: the averaged model has {} steady turn(s) here{} (see `fishturn roots`)",
@@ -169,11 +187,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
                     }
                 )));
             };
-            ((r.v, r.omega1), 0.0)
+            ((r.v, r.omega1), r.planar.map_or(0.0, |p| p.u))
         }
     };
     let opts = Options {
-        body: Body { mass: args.mass, inertia: args.inertia },
+        body: Body { mass, inertia },
         initial,
         duration,
         sample,
@@ -182,7 +200,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             DragArg::Square => Drag::Square,
         },
         tolerance: args.tolerance,
-        sideslip: lateral.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0 }),
+        sideslip: match planar {
+            Some(b) => Some(Sideslip::of(&b, u0)),
+            None => {
+                lateral.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0, ..Default::default() })
+            }
+        },
     };
     opts.check(f).map_err(|e| usage(e.to_string()))?;
     // open the output before the work, so that an unwritable place fails first
@@ -207,9 +230,13 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
                 "{} gait: simulated from {} (M = {} kg, J = {} kg·m²{})",
                 g.name,
                 args.initial,
-                args.mass,
-                args.inertia,
-                args.sideslip.as_deref().map_or(String::new(), |t| format!(", sideslip {t}"))
+                opts.body.mass,
+                opts.body.inertia,
+                if planar.is_some() {
+                    ", planar body".to_string()
+                } else {
+                    args.sideslip.as_deref().map_or(String::new(), |t| format!(", sideslip {t}"))
+                }
             ),
             samples: &sim.samples,
             beats: &sim.beats,
@@ -237,7 +264,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         });
         writeln!(out, "{v}")?;
     } else {
-        write!(out, "{}", summary_table(g.name, args, initial, &sim))?;
+        write!(out, "{}", summary_table(g.name, args, opts.body, initial, &sim))?;
     }
     Ok(())
 }
@@ -267,15 +294,15 @@ fn pct(x: f64) -> String {
     format!("{:+.3} %", 100.0 * x)
 }
 
-fn summary_table(gait: &str, args: &SimulateArgs, initial: (f64, f64), sim: &Simulation) -> String {
+fn summary_table(gait: &str, args: &SimulateArgs, body: Body, initial: (f64, f64), sim: &Simulation) -> String {
     let s = &sim.summary;
     let mut t = String::new();
     let _ = writeln!(
         t,
         "simulate {gait} ({}): M = {} kg, J = {} kg·m², drag {}, from v = {:e} m/s, omega1 = {:e} rad/s",
         args.point.preset,
-        args.mass,
-        args.inertia,
+        body.mass,
+        body.inertia,
         match s.drag {
             Drag::Abs => "v|v|",
             Drag::Square => "v² (as the averaged model)",

@@ -40,7 +40,8 @@ pub struct SweepArgs {
 /// Run `sweep`.
 pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     use fishturn::sweep;
-    let (g, values) = gait_point(&args.point)?;
+    let (model, values) = gait_point(&args.point)?;
+    let g = &model;
     if args.vary.len() > 2 {
         return Err(usage("--vary: at most two parameters can be swept (a 2-D grid)"));
     }
@@ -67,7 +68,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let total = varies.iter().map(|v| v.count as u64).product::<u64>();
     let mut sink = output::Sink::open(args.out.as_deref())?;
     if format == Format::Csv {
-        writeln!(sink, "{}", sweep::csv_header(&varies))?;
+        writeln!(sink, "{}", sweep::csv_header(&varies, g.is_planar()))?;
     }
     /// Writes rows as they come, keeps them for the figure, and collects folds
     /// and uncertified points for stderr.
@@ -151,7 +152,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         let spec = &g.parameters[varies[0].index];
         let (scale, unit) = if spec.unit == "rad" { (180.0 / std::f64::consts::PI, "deg") } else { (1.0, spec.unit) };
         let fig = fishturn::plot::Figure {
-            title: format!("{} gait: steady turns against {}", g.name, spec.name),
+            title: format!("{} gait: steady turns against {}", g.gait.name, spec.name),
             x_label: format!("{} [{unit}]", spec.name),
             x_scale: scale,
             rows: &kept,

@@ -263,6 +263,8 @@ pub struct BodyPreset {
     pub name: &'static str,
     /// One line of description.
     pub description: String,
+    /// The shape every value is estimated from.
+    pub shape: String,
     /// The body.
     pub body: Body,
     /// Where each value comes from, in the order of [`PARAMETERS`].
@@ -274,27 +276,22 @@ fn spheroid_preset(name: &'static str, what: &str, c: f64, area: f64, rho: f64) 
     let diameter = diameter_for_area(length, area).expect("the preset's area is that of a spheroid");
     let body = spheroid(length, diameter, rho, CROSS_FLOW_DRAG);
     let shape = format!(
-        "estimate: prolate spheroid {:.1} cm x {:.2} cm (half-length c = {c} m, wetted area S = {area} m^2 of {what})",
+        "a prolate spheroid {:.1} cm x {:.2} cm: half-length c = {c} m and wetted area S = {area} m^2 of {what}",
         100.0 * length,
         100.0 * diameter
     );
     let sources = [
-        format!("{shape}, neutrally buoyant: M = rho V"),
-        format!("{shape}, uniform solid: J = M (a^2 + b^2)/5"),
-        format!("{shape}: Lamb's transverse coefficient k2 = {:.4}", body.m_x / body.mass),
-        format!("{shape}: Lamb's longitudinal coefficient k1 = {:.4}", body.m_z / body.mass),
-        format!("{shape}: Lamb's rotational coefficient k' = {:.4}", body.j_a / body.inertia),
-        format!("{shape}: side view pi a b"),
-        "estimate: circular cylinder in subcritical cross-flow (Hoerner 1965)".to_string(),
-        format!("{shape}: slender-wing lift slope (pi/2) AR = 2b/a (Jones 1946)"),
-        "the paper's linear damping gamma is the body's yaw damping: no quadratic part (its cross-flow estimate would count it twice)".to_string(),
+        "spheroid, neutrally buoyant: M = rho V".to_string(),
+        "spheroid, uniform solid: J = M (a^2 + b^2)/5".to_string(),
+        format!("spheroid: Lamb's transverse coefficient k2 = {:.4}", body.m_x / body.mass),
+        format!("spheroid: Lamb's longitudinal coefficient k1 = {:.4}", body.m_z / body.mass),
+        format!("spheroid: Lamb's rotational coefficient k' = {:.4}", body.j_a / body.inertia),
+        "spheroid: side view pi a b".to_string(),
+        "circular cylinder in subcritical cross-flow (Hoerner 1965)".to_string(),
+        "spheroid: slender-wing lift slope (pi/2) AR = 2b/a (Jones 1946)".to_string(),
+        "none: the paper's linear gamma is the body's yaw damping already".to_string(),
     ];
-    BodyPreset {
-        name,
-        description: format!("{what}: a spheroid of the paper's c and S (every value an estimate)"),
-        body,
-        sources,
-    }
+    BodyPreset { name, description: format!("{what}, as a spheroid (every value an estimate)"), shape, body, sources }
 }
 
 /// The body presets, one per gait preset of the paper.

@@ -224,20 +224,44 @@ pub struct Options {
     pub sideslip: Option<Sideslip>,
 }
 
-/// A body that may slip sideways: O′ moves at `u` across its heading (along x′)
-/// as well as `v` along it, against the lateral drag `½ ρ S_lat C_lat u|u|`, by the
-/// rigid-body equations in the body frame `M(u̇ − ω1 v) = F_x − D_lat`,
-/// `M(v̇ + ω1 u) = F − D`, `J ω̇1 = τ − γ ω1` (the tail's forces with its added mass
-/// in all three accelerations). No lateral added mass or moment of the body's own
-/// lateral drag: the averaged model's body, free to slip.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// A body that may slip sideways — the free planar body of [`crate::planar`], the
+/// same body for the time domain and the averages: O′ moves at `u` across its
+/// heading (along x′) as well as `v` along it, by Kirchhoff's equations in the body
+/// frame with the body's added masses,
+/// `(M + m_x) u̇ − (M + m_z) ω1 v = F_x − ½ρS_lat(C_lat|u| + C_L|v|) u`,
+/// `(M + m_z) v̇ + (M + m_x) ω1 u = F − D`,
+/// `(J + J_a) ω̇1 + (m_z − m_x) u v = τ − γ ω1 − C_M ω1|ω1|`
+/// (the tail's forces with its added mass in all three accelerations). With no added
+/// mass, lift or quadratic damping it is the averaged model's body, free to slip
+/// against a lateral drag alone (`--sideslip S_lat=A,C_lat=C`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Sideslip {
     /// Lateral area `S_lat` (m²).
     pub area: f64,
-    /// Lateral drag coefficient `C_lat`.
+    /// Cross-flow drag coefficient `C_lat`.
     pub coefficient: f64,
+    /// Lift slope `C_L` of a drift angle.
+    pub lift: f64,
+    /// The body's added masses `[m_x, m_z]` (kg) and added yaw inertia `J_a` (kg·m²).
+    pub added: [f64; 3],
+    /// Quadratic yaw damping `C_M` (N·m·s²).
+    pub yaw_damping: f64,
     /// Initial lateral velocity `u` (m/s).
     pub initial_u: f64,
+}
+
+impl Sideslip {
+    /// The sideslip of the planar body `b` (its mass and inertia go in [`Body`]).
+    pub fn of(b: &crate::body::Body, initial_u: f64) -> Sideslip {
+        Sideslip {
+            area: b.s_lat,
+            coefficient: b.c_lat,
+            lift: b.c_l,
+            added: [b.m_x, b.m_z, b.j_a],
+            yaw_damping: b.c_m,
+            initial_u,
+        }
+    }
 }
 
 /// Default relative tolerance: cycle means within ~1e-9 relative of those at a
@@ -252,6 +276,8 @@ pub const MAX_SAMPLES: f64 = 1e7;
 pub enum OptionsError {
     /// A quantity that must be positive and finite is not.
     NotPositive(&'static str, f64),
+    /// A quantity that must be non-negative and finite is not.
+    Negative(&'static str, f64),
     /// An initial state component is not finite.
     NotFinite(&'static str),
     /// The run would produce more samples than [`MAX_SAMPLES`].
@@ -264,6 +290,7 @@ impl std::fmt::Display for OptionsError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             OptionsError::NotPositive(what, x) => write!(f, "{what} must be positive and finite, got {x}"),
+            OptionsError::Negative(what, x) => write!(f, "{what} must be non-negative and finite, got {x}"),
             OptionsError::NotFinite(what) => write!(f, "the initial {what} is not finite"),
             OptionsError::TooManySamples(n) => write!(
                 f,
@@ -304,6 +331,17 @@ impl Options {
             {
                 if !(x.is_finite() && x > 0.0) {
                     return Err(OptionsError::NotPositive(what, x));
+                }
+            }
+            for (what, x) in [
+                ("the lift slope C_L", slip.lift),
+                ("the added mass m_x", slip.added[0]),
+                ("the added mass m_z", slip.added[1]),
+                ("the added inertia J_a", slip.added[2]),
+                ("the quadratic yaw damping C_M", slip.yaw_damping),
+            ] {
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(OptionsError::Negative(what, x));
                 }
             }
             if !slip.initial_u.is_finite() {
@@ -445,7 +483,8 @@ pub struct SlipModel {
     /// The same body without sideslip (its forcing projected from `forcing`): the
     /// constants, and the averaged model's classes for the summary.
     pub plain: Model,
-    half_lateral_drag: f64,
+    slip: Sideslip,
+    half_rho_lateral: f64,
 }
 
 impl SlipModel {
@@ -454,7 +493,7 @@ impl SlipModel {
         let forcing = Forcing::with_sideslip(g, values);
         let plain = Model::with_forcing(g, values, body, drag, forcing.without_sideslip());
         let rho = values[g.index("rho").expect("a common parameter")];
-        SlipModel { forcing, plain, half_lateral_drag: 0.5 * rho * slip.area * slip.coefficient }
+        SlipModel { forcing, plain, slip, half_rho_lateral: 0.5 * rho * slip.area }
     }
 
     /// `(u̇, v̇, ω̇1)` at time `t` in state `(u, v, ω1)`: the 3 × 3 system of the
@@ -478,15 +517,21 @@ impl SlipModel {
             Drag::Abs => pm.half_drag * v * v.abs(),
             Drag::Square => pm.half_drag * v * v,
         };
-        let lateral = self.half_lateral_drag * u * u.abs();
+        let sl = &self.slip;
+        let lateral = self.half_rho_lateral * (sl.coefficient * u.abs() + sl.lift * v.abs()) * u;
+        let [mx, mz, ja] = sl.added;
         // unknowns (u̇, v̇, ω̇1); coefficient slots 12, 6, 7
         let (x, f, m) = (&c[2 * n..], &c[..n], &c[n..2 * n]);
         let a = [
-            [mass - hm * x[12], -hm * x[6], -hm * x[7]],
-            [-hm * f[12], mass - hm * f[6], -hm * f[7]],
-            [-hm * m[12], -hm * m[6], inertia - hm * m[7]],
+            [mass + mx - hm * x[12], -hm * x[6], -hm * x[7]],
+            [-hm * f[12], mass + mz - hm * f[6], -hm * f[7]],
+            [-hm * m[12], -hm * m[6], inertia + ja - hm * m[7]],
         ];
-        let r = [hm * x0 - lateral + mass * w1 * v, hm * f0 - drag - mass * w1 * u, hm * t0 - pm.gamma * w1];
+        let r = [
+            hm * x0 - lateral + (mass + mz) * w1 * v,
+            hm * f0 - drag - (mass + mx) * w1 * u,
+            hm * t0 - pm.gamma * w1 - sl.yaw_damping * w1 * w1.abs() - (mz - mx) * u * v,
+        ];
         let det3 = |m: &[[f64; 3]; 3]| {
             m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
                 + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
@@ -965,7 +1010,19 @@ fn finish<const N: usize>(g: &GaitSpec, values: &[f64], opts: &Options, model: &
     let path_speed = if slip { mean_v.signum() * mean_v.hypot(mean_u) } else { mean_v };
     let turning = mean_omega1 != 0.0 && (path_speed / mean_omega1).abs() <= crate::turns::STRAIGHT_RADIUS;
     let radius = turning.then(|| path_speed / mean_omega1);
-    let nearest = nearest_root(g, values, mean_omega1, mean_v).map(|mut n| {
+    // the averaged model of the same body: the planar body's steady turns with sideslip
+    let planar_body = opts.sideslip.map(|s| crate::body::Body {
+        mass: opts.body.mass,
+        inertia: opts.body.inertia,
+        m_x: s.added[0],
+        m_z: s.added[1],
+        j_a: s.added[2],
+        s_lat: s.area,
+        c_lat: s.coefficient,
+        c_l: s.lift,
+        c_m: s.yaw_damping,
+    });
+    let nearest = nearest_root(g, values, mean_omega1, mean_v, planar_body.as_ref()).map(|mut n| {
         if slip {
             n.rel_radius = n.root.radius.zip(radius).map(|(r, s)| (s - r) / r);
         }
@@ -993,7 +1050,14 @@ fn finish<const N: usize>(g: &GaitSpec, values: &[f64], opts: &Options, model: &
         last_change,
         drag: opts.drag,
         sideslip,
-        body_stability: nearest.as_ref().map(|n| model.body_class(n.root.v, n.root.omega1, true)),
+        // (the planar root's stability is already the body's own, its 3 × 3 linearisation)
+        body_stability: nearest.as_ref().map(|n| {
+            if planar_body.is_some() {
+                n.root.stability
+            } else {
+                model.body_class(n.root.v, n.root.omega1, true)
+            }
+        }),
         nearest,
         counts,
         forcing_nodes: model.forcing.nodes,
@@ -1012,9 +1076,19 @@ fn finish<const N: usize>(g: &GaitSpec, values: &[f64], opts: &Options, model: &
 }
 
 /// The steady turn of the averaged model nearest to `(ω1, v)` (each coordinate
-/// relative to the root's own size), with the relative differences.
-pub fn nearest_root(g: &GaitSpec, values: &[f64], w1: f64, v: f64) -> Option<Nearest> {
-    let report = crate::turns::gait_turns(g, values).ok()?;
+/// relative to the root's own size), with the relative differences: the paper's
+/// model, or with `body` the planar body's steady turns.
+pub fn nearest_root(
+    g: &GaitSpec,
+    values: &[f64],
+    w1: f64,
+    v: f64,
+    body: Option<&crate::body::Body>,
+) -> Option<Nearest> {
+    let report = match body {
+        None => crate::turns::gait_turns(g, values).ok()?,
+        Some(b) => crate::planar::gait_turns(g, values, b).ok()?,
+    };
     let rel = |sim: f64, root: f64| (sim - root) / root;
     let dist = |r: &Turn| {
         let sw = r.omega1.abs().max(1e-12);

@@ -273,8 +273,9 @@ pub fn stability(c: &Coefficients, w1: f64, v: f64) -> Stability {
 impl Report {
     /// An aligned, human-readable table.
     pub fn table(&self) -> String {
+        let planar = self.roots.iter().any(|t| t.planar.is_some());
         let mut s = format!(
-            "{:>14} {:>14} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9} {:>8} {:>5}\n",
+            "{:>14} {:>14} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9} {:>8} {:>5}{}\n",
             "omega1 [rad/s]",
             "v [m/s]",
             "R [m]",
@@ -284,13 +285,15 @@ impl Report {
             "stability",
             "residual",
             "|w1|/w0",
-            "valid"
+            "valid",
+            if planar { format!(" {:>14} {:>10}", "u [m/s]", "beta [deg]") } else { String::new() }
         );
         for t in &self.roots {
             let r = t.radius.map_or("straight".to_string(), |r| format!("{r:.6e}"));
             let p = t.period.map_or("-".to_string(), |p| format!("{p:.5}"));
+            let extra = t.planar.map_or(String::new(), |p| format!(" {:>14.6e} {:>10.3}", p.u, p.beta.to_degrees()));
             s.push_str(&format!(
-                "{:>14.6e} {:>14.6e} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9.1e} {:>8} {:>5}\n",
+                "{:>14.6e} {:>14.6e} {:>14} {:>12} {:>8} {:>15} {:>18} {:>9.1e} {:>8} {:>5}{extra}\n",
                 t.omega1,
                 t.v,
                 r,
