@@ -559,3 +559,58 @@ fn design_round_trips_through_roots_and_refuses_bad_requests() {
         assert!(e.contains(want), "{args:?}: `{want}` not in {e}");
     }
 }
+
+#[test]
+fn the_planar_body_reports_the_sideslip_and_refuses_bad_bodies() {
+    // the paper's JSON is unchanged: no planar fields
+    let paper: serde_json::Value = serde_json::from_str(&run_ok(&["roots", "--json"])).unwrap();
+    assert!(paper["roots"][0].get("u").is_none());
+    let text = run_ok(&["roots", "--body", "planar", "--set", "theta_b=20deg", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["certified"], true);
+    let roots = v["roots"].as_array().unwrap();
+    assert!(!roots.is_empty());
+    for r in roots {
+        for key in ["omega1", "v", "u", "beta", "speed", "eigenvalues", "stability", "R"] {
+            assert!(r.get(key).is_some(), "missing {key} in {r}");
+        }
+        let (w, sv, u) = (r["omega1"].as_f64().unwrap(), r["v"].as_f64().unwrap(), r["u"].as_f64().unwrap());
+        assert_eq!(r["beta"].as_f64().unwrap(), u.atan2(sv));
+        // R from the path's speed, signed as the paper's v / w1
+        let radius = r["R"].as_f64().unwrap();
+        assert!((radius.abs() - u.hypot(sv) / w.abs()).abs() <= 1e-15 * radius.abs());
+        assert_eq!(r["eigenvalues"].as_array().unwrap().len(), 3);
+    }
+    // the table gains u and the drift angle
+    let table = run_ok(&["roots", "--body", "planar"]);
+    assert!(table.lines().next().unwrap().contains("u [m/s]") && table.contains("beta [deg]"));
+    // a body parameter by --set; a spheroid by its length and diameter
+    let other = run_ok(&["roots", "--body", "planar", "--set", "theta_b=20deg", "--set", "C_lat=3", "--json"]);
+    assert_ne!(text, other);
+    run_ok(&["roots", "--body", "planar", "--set", "spheroid=0.16x0.05"]);
+    // the presets list the bodies with the source of each value
+    let presets = run_ok(&["presets"]);
+    assert!(presets.contains("planar bodies") && presets.contains("Lamb") && presets.contains("Hoerner"));
+    // sweep: u, beta and speed columns
+    let csv = run_ok(&["sweep", "--body", "planar", "--vary", "theta_b=0:0.4:0.2"]);
+    assert!(csv.lines().next().unwrap().ends_with(",u,beta,speed"), "{}", csv.lines().next().unwrap());
+    // bad input: exit 2, naming the flag or parameter and what was expected
+    for (args, words) in [
+        (vec!["roots", "--body", "round"], vec!["--body", "paper", "planar"]),
+        (vec!["roots", "--body", "planar", "--set", "M=-1"], vec!["M", "range"]),
+        (vec!["roots", "--body", "planar", "--set", "C_lat=nan"], vec!["C_lat"]),
+        (vec!["roots", "--body", "planar", "--set", "S_lat=inf"], vec!["S_lat"]),
+        (vec!["roots", "--body", "planar", "--set", "spheroid=0.05x0.16"], vec!["spheroid", "diameter"]),
+        (vec!["roots", "--body", "planar", "--set", "spheroid=0.16"], vec!["spheroid", "LENGTHxDIAMETER"]),
+        (vec!["roots", "--body", "planar", "--body-preset", "nope"], vec!["--body-preset", "nope", "tan2010-sim"]),
+        (vec!["roots", "--body-preset", "tan2010-sim"], vec!["--body-preset", "planar"]),
+        (vec!["roots", "--set", "C_lat=1"], vec!["C_lat", "--body planar"]),
+        (vec!["simulate", "--body", "planar", "--mass", "0.3"], vec!["--mass", "planar"]),
+        (vec!["simulate", "--body", "planar", "--sideslip", "S_lat=0.01,C_lat=1"], vec!["--sideslip", "planar"]),
+    ] {
+        let err = run_err(&args);
+        for w in words {
+            assert!(err.contains(w), "{args:?}: `{w}` not in: {err}");
+        }
+    }
+}

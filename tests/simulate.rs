@@ -167,17 +167,36 @@ fn reference_accelerations(tail: &Tail, body: &reference::Body, fish: Body, t: f
     [(r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det]
 }
 
+/// The body's lateral forces and added masses for [`reference_accelerations_slipping`].
+#[derive(Clone, Copy)]
+struct Lateral {
+    area: f64,
+    c_lat: f64,
+    c_l: f64,
+    /// `[m_x, m_z, J_a]`
+    added: [f64; 3],
+    c_m: f64,
+}
+
+impl Lateral {
+    /// The minimal model: cross-flow drag alone.
+    fn drag(area: f64, c_lat: f64) -> Lateral {
+        Lateral { area, c_lat, c_l: 0.0, added: [0.0; 3], c_m: 0.0 }
+    }
+}
+
 /// `(u̇, v̇, ω̇1)` of a free body that slips sideways, by the reference alone: its
 /// inertial-frame force, moment and lateral force (`reference::free_body_slipping`,
-/// linear in the accelerations: read off at four of them), Newton's law for the
-/// centre O′ in the inertial frame (heading 0 at `t`: `M·Ẍ0 = F − D` with
-/// `Ẍ0 = (u̇ − ω1 v, v̇ + ω1 u)`), Euler's for the yaw, the 3 × 3 system solved by
+/// linear in the accelerations: read off at four of them), Kirchhoff's equations
+/// for the body with its added masses written out here (heading 0 at `t`: the
+/// impulse `P = ((M + m_x) u, (M + m_z) v)` changes as `Ṗ + ω1 × P`, the angular
+/// impulse with the Munk moment `u P_z − v P_x`), the 3 × 3 system solved by
 /// Gaussian elimination with partial pivoting.
 fn reference_accelerations_slipping(
     tail: &Tail,
     body: &reference::Body,
     fish: Body,
-    lateral: (f64, f64),
+    lateral: Lateral,
     t: f64,
     [u, v, w1]: [f64; 3],
 ) -> [f64; 3] {
@@ -188,7 +207,9 @@ fn reference_accelerations_slipping(
     let hm = 0.5 * std::f64::consts::PI * body.rho * body.b * body.b / 4.0;
     // rows: lateral (x), along the heading (z), yaw; the reference returns [F_z, τ, F_x]
     let row_of = [2usize, 0, 1];
-    let inertia = [fish.mass, fish.mass, fish.inertia];
+    let [m_x, m_z, j_a] = lateral.added;
+    let inertia = [fish.mass + m_x, fish.mass + m_z, fish.inertia + j_a];
+    let (px, pz) = ((fish.mass + m_x) * u, (fish.mass + m_z) * v);
     let mut a = [[0.0; 4]; 3];
     for (i, &r) in row_of.iter().enumerate() {
         for j in 0..3 {
@@ -196,10 +217,11 @@ fn reference_accelerations_slipping(
         }
     }
     let drag = 0.5 * body.cd * body.rho * body.s * v * v.abs();
-    let side = 0.5 * body.rho * lateral.0 * lateral.1 * u * u.abs();
-    a[0][3] = hm * base[2] - side + fish.mass * w1 * v;
-    a[1][3] = hm * base[0] - drag - fish.mass * w1 * u;
-    a[2][3] = hm * base[1] - body.gamma * w1;
+    let side = 0.5 * body.rho * lateral.area * (lateral.c_lat * u.abs() + lateral.c_l * v.abs()) * u;
+    // ω1 × P = ω1 (−P_z, P_x)
+    a[0][3] = hm * base[2] - side + w1 * pz;
+    a[1][3] = hm * base[0] - drag - w1 * px;
+    a[2][3] = hm * base[1] - body.gamma * w1 - lateral.c_m * w1 * w1.abs() - (u * pz - v * px);
     for col in 0..3 {
         let p = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap();
         a.swap(col, p);
@@ -294,36 +316,19 @@ fn simulate_agrees_with_an_independent_time_domain_path() {
     assert!(worst[0] <= 1e-8 && worst[1] <= 1e-8, "simulate vs the independent path: {worst:?}");
 }
 
-/// The same independent path for a body that slips sideways (`--sideslip`): the
-/// reference's free body with lateral velocity and acceleration, its own 3 × 3
-/// solve, RK4 with Richardson extrapolation, against `simulate` with sideslip along
-/// 3 beats from the forward turn (where the body starts to slip): u, v and ω1
-/// agree to 1e-8 relative to their largest values.
-#[test]
-fn simulate_with_sideslip_agrees_with_an_independent_time_domain_path() {
-    let g = gait::find("rigid").unwrap();
-    let v = g.preset("tan2010-sim").unwrap();
-    let p = |k: &str| v[g.index(k).unwrap()];
-    let body =
-        reference::Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") };
-    let tail = Tail::Rigid { l: p("L"), theta_b: p("theta_b"), theta_0: p("theta_0") };
-    let fish = Body { mass: 0.3, inertia: 1e-3 };
-    let lateral = (0.01, 1.0);
-    let root = simulate::nearest_root(g, &v, -0.11, 0.077, None).unwrap().root;
+/// The independent path for a body that slips sideways against `sim`, a run of 3
+/// beats sampled at quarter beats from `y0 = (u, v, ω1)`: the largest difference
+/// of u, v and ω1 relative to their largest values along the run.
+fn against_the_independent_path(
+    tail: &Tail,
+    body: &reference::Body,
+    fish: Body,
+    lateral: Lateral,
+    y0: [f64; 3],
+    sim: &simulate::Simulation,
+) -> [f64; 3] {
     let beat = 1.0 / body.f;
-    let u0 = -0.004;
-    let opts = Options {
-        body: fish,
-        initial: (root.v, root.omega1),
-        duration: 3.0 * beat,
-        sample: beat / 4.0,
-        drag: Drag::Abs,
-        tolerance: 1e-12,
-        sideslip: Some(Sideslip { area: lateral.0, coefficient: lateral.1, initial_u: u0, ..Default::default() }),
-    };
-    let sim = simulate::simulate(g, &v, &opts).unwrap();
-    let acc = |t: f64, y: [f64; 3]| reference_accelerations_slipping(&tail, &body, fish, lateral, t, y);
-    let y0 = [u0, root.v, root.omega1];
+    let acc = |t: f64, y: [f64; 3]| reference_accelerations_slipping(tail, body, fish, lateral, t, y);
     let coarse = rk4(&acc, y0, beat, 3, 800);
     let fine = rk4(&acc, y0, beat, 3, 1600);
     assert_eq!(fine.len(), sim.samples.len());
@@ -341,11 +346,85 @@ fn simulate_with_sideslip_agrees_with_an_independent_time_domain_path() {
             worst[j] = worst[j].max((got(s)[j] - extrapolated).abs() / max[j]);
         }
     }
+    // the body does slip: u changes along the run by more than a tenth of its start
+    let du = sim.samples.iter().fold(0.0f64, |a, s| a.max((s.u.unwrap() - y0[0]).abs()));
+    assert!(du > 0.1 * y0[0].abs(), "u hardly moved ({du:.1e}): the check would not see the lateral equation");
+    worst
+}
+
+/// The preset's reference body and rigid tail.
+fn reference_rigid(g: &gait::GaitSpec, v: &[f64]) -> (reference::Body, Tail) {
+    let p = |k: &str| v[g.index(k).unwrap()];
+    let body =
+        reference::Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") };
+    (body, Tail::Rigid { l: p("L"), theta_b: p("theta_b"), theta_0: p("theta_0") })
+}
+
+/// The same independent path for a body that slips sideways (`--sideslip`): the
+/// reference's free body with lateral velocity and acceleration, its own 3 × 3
+/// solve, RK4 with Richardson extrapolation, against `simulate` with sideslip along
+/// 3 beats from the forward turn (where the body starts to slip): u, v and ω1
+/// agree to 1e-8 relative to their largest values.
+#[test]
+fn simulate_with_sideslip_agrees_with_an_independent_time_domain_path() {
+    let g = gait::find("rigid").unwrap();
+    let v = g.preset("tan2010-sim").unwrap();
+    let (body, tail) = reference_rigid(g, &v);
+    let fish = Body { mass: 0.3, inertia: 1e-3 };
+    let lateral = Lateral::drag(0.01, 1.0);
+    let root = simulate::nearest_root(g, &v, -0.11, 0.077, None).unwrap().root;
+    let beat = 1.0 / body.f;
+    let u0 = -0.004;
+    let opts = Options {
+        body: fish,
+        initial: (root.v, root.omega1),
+        duration: 3.0 * beat,
+        sample: beat / 4.0,
+        drag: Drag::Abs,
+        tolerance: 1e-12,
+        sideslip: Some(Sideslip {
+            area: lateral.area,
+            coefficient: lateral.c_lat,
+            initial_u: u0,
+            ..Default::default()
+        }),
+    };
+    let sim = simulate::simulate(g, &v, &opts).unwrap();
+    let worst = against_the_independent_path(&tail, &body, fish, lateral, [u0, root.v, root.omega1], &sim);
     println!("u: {:.1e}, v: {:.1e}, omega1: {:.1e}", worst[0], worst[1], worst[2]);
-    // the body does slip: u changes along the run by more than its start
-    let du = sim.samples.iter().fold(0.0f64, |a, s| a.max((s.u.unwrap() - u0).abs()));
-    assert!(du > 0.1 * u0.abs(), "u hardly moved ({du:.1e}): the check would not see the lateral equation");
     assert!(worst.iter().all(|&e| e <= 1e-8), "simulate with sideslip vs the independent path: {worst:?}");
+}
+
+/// The whole planar body (`--body planar`: the body's added masses, lift, Munk
+/// moment and a quadratic yaw damping) against the independent path, from a point
+/// off its steady turn: u, v and ω1 agree to 1e-8 relative to their largest values.
+#[test]
+fn the_planar_body_agrees_with_an_independent_time_domain_path() {
+    let g = gait::find("rigid").unwrap();
+    let model = fishturn::Model::planar(g);
+    let mut values = model.point("tan2010-sim", None).unwrap();
+    // a quadratic yaw damping too, so that every term of the body is exercised
+    model.set(&mut values, "C_M=2e-4").unwrap();
+    let n = g.parameters.len();
+    let b = model.body_of(&values).unwrap();
+    let (body, tail) = reference_rigid(g, &values[..n]);
+    let fish = Body { mass: b.mass, inertia: b.inertia };
+    let lateral = Lateral { area: b.s_lat, c_lat: b.c_lat, c_l: b.c_l, added: [b.m_x, b.m_z, b.j_a], c_m: b.c_m };
+    let y0 = [-0.006, 0.07, -0.15];
+    let beat = 1.0 / body.f;
+    let opts = Options {
+        body: fish,
+        initial: (y0[1], y0[2]),
+        duration: 3.0 * beat,
+        sample: beat / 4.0,
+        drag: Drag::Abs,
+        tolerance: 1e-12,
+        sideslip: Some(Sideslip::of(&b, y0[0])),
+    };
+    let sim = simulate::simulate(g, &values[..n], &opts).unwrap();
+    let worst = against_the_independent_path(&tail, &body, fish, lateral, y0, &sim);
+    println!("u: {:.1e}, v: {:.1e}, omega1: {:.1e}", worst[0], worst[1], worst[2]);
+    assert!(worst.iter().all(|&e| e <= 1e-8), "the planar body vs the independent path: {worst:?}");
 }
 
 /// What the no-sideslip assumption costs, and that it is the limit: as the lateral
@@ -677,4 +756,58 @@ fn the_added_mass_with_sideslip_is_a_gram_matrix_at_every_phase() {
             }
         }
     }
+}
+
+/// The whole planar body in the time domain (its added masses, lift and Munk
+/// moment as in `--body planar`) settles onto the planar balance's stable turn in
+/// the averaging limit: with every mass and inertia of the body scaled by k (which
+/// moves the steady turn too: the centripetal terms grow with the mass), the
+/// settled cycle means approach the root of the same body, the largest relative
+/// gap of (ω1, v, u) shrinking like 1/k at large k. At the preset's own light body
+/// (k = 1) the gap is large: averaging is poor there.
+#[test]
+fn the_planar_body_settles_onto_its_averaged_turn_as_the_body_grows() {
+    let g = gait::find("rigid").unwrap();
+    let model = fishturn::Model::planar(g);
+    let mut values = model.point("tan2010-sim", None).unwrap();
+    model.set(&mut values, "theta_b=20deg").unwrap();
+    let n = g.parameters.len();
+    let f = values[g.index("f").unwrap()];
+    let mut rows = Vec::new();
+    for k in [1.0f64, 10.0, 100.0] {
+        let mut v = values.clone();
+        for name in ["M", "J", "m_x", "m_z", "J_a"] {
+            v[model.index(name).unwrap()] *= k;
+        }
+        let b = model.body_of(&v).unwrap();
+        let report = model.turns(&v).unwrap();
+        let root = report.roots.iter().find(|t| t.physical && t.stability == Stability::Stable).unwrap();
+        let u = root.planar.unwrap().u;
+        let opts = Options {
+            body: Body { mass: b.mass, inertia: b.inertia },
+            initial: (root.v, root.omega1),
+            duration: 300.0 * k / f,
+            sample: 100.0 / f,
+            drag: Drag::Abs,
+            tolerance: simulate::DEFAULT_TOLERANCE,
+            sideslip: Some(Sideslip::of(&b, u)),
+        };
+        let s = simulate::simulate(g, &v[..n], &opts).unwrap().summary;
+        assert!(s.settled && !s.blew_up, "x{k}: not settled ({:e})", s.last_change);
+        let slip = s.sideslip.unwrap();
+        let gap = [(s.mean_omega1, root.omega1), (s.mean_v, root.v), (slip.mean_u, u)]
+            .iter()
+            .map(|(a, b)| ((a - b) / b).abs())
+            .fold(0.0f64, f64::max);
+        println!(
+            "x{k}: root (w1, v, u) = ({:.6}, {:.6}, {:.6}), time domain ({:.6}, {:.6}, {:.6}); largest relative gap {gap:.2e}",
+            root.omega1, root.v, u, s.mean_omega1, s.mean_v, slip.mean_u
+        );
+        rows.push((k, gap));
+    }
+    assert!(rows[0].1 > 0.1, "at the light preset body averaging should be visibly off: {rows:?}");
+    assert!(rows[0].1 > rows[1].1 && rows[1].1 > rows[2].1, "{rows:?}");
+    let slope = (rows[2].1 / rows[1].1).ln() / (rows[2].0 / rows[1].0).ln();
+    assert!((-1.2..=-0.7).contains(&slope), "x10 -> x100: slope {slope} ({rows:?})");
+    assert!(rows[2].1 < 2.5e-2, "{rows:?}");
 }
