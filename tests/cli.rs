@@ -86,6 +86,62 @@ fn solve_matches_roots_on_the_same_coefficients() {
 }
 
 #[test]
+fn solve_matches_roots_for_the_planar_body_and_refuses_mixed_flags() {
+    let point = ["--body", "planar", "--preset", "tan2010-exp", "--set", "theta_b=25deg", "--set", "C_lat=2"];
+    let c: serde_json::Value =
+        serde_json::from_str(&run_ok(&[&["coeffs", "--json"][..], &point[..]].concat())).unwrap();
+    let join = |k: &str| joined(&c[k]);
+    let (f, g, l, added) = (join("F"), join("G"), join("L"), join("added"));
+    let args = [
+        "solve",
+        "--body",
+        "planar",
+        "--preset",
+        "tan2010-exp",
+        "--set",
+        "C_lat=2",
+        "--F",
+        &f,
+        "--G",
+        &g,
+        "--L",
+        &l,
+        "--added",
+        &added,
+        "--f",
+        "2",
+        "--json",
+    ];
+    let solved: serde_json::Value = serde_json::from_str(&run_ok(&args)).unwrap();
+    let roots: serde_json::Value =
+        serde_json::from_str(&run_ok(&[&["roots", "--json"][..], &point[..]].concat())).unwrap();
+    let (s, r) = (solved["roots"].as_array().unwrap(), roots["roots"].as_array().unwrap());
+    assert!(!s.is_empty());
+    assert_eq!(s.len(), r.len());
+    for (x, y) in s.iter().zip(r) {
+        for key in ["omega1", "v", "u", "eigenvalues", "stability", "beat_ratio"] {
+            assert_eq!(x[key], y[key], "{key}");
+        }
+    }
+    for (args, words) in [
+        (vec!["solve", "--body", "planar", "--F", &f, "--G", &g], vec!["--L", "required"]),
+        (vec!["solve", "--body", "planar", "--F", "1,2", "--G", &g, "--L", &l], vec!["--F", "ten"]),
+        (
+            vec!["solve", "--body", "planar", "--F", &f, "--G", &g, "--L", &l, "--set", "theta_b=1"],
+            vec!["theta_b", "tail"],
+        ),
+        (vec!["solve", "--body", "planar", "--F", &f, "--G", &g, "--L", &l, "--set", "M=-2"], vec!["M", "range"]),
+        (vec!["solve", "--body", "planar", "--a", "1,2,3,4,5,6"], vec!["--a", "--F"]),
+        (vec!["solve", "--a", "1,0,-1,0,0,-1", "--A", "0,1,0,0,0,0", "--F", &f], vec!["--F", "planar"]),
+    ] {
+        let err = run_err(&args);
+        for w in words {
+            assert!(err.contains(w), "{args:?}: `{w}` not in: {err}");
+        }
+    }
+}
+
+#[test]
 fn tables_and_listings() {
     let t = run_ok(&["roots"]);
     assert!(t.contains("omega1 [rad/s]") && t.contains("stable"));

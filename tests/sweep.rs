@@ -163,7 +163,7 @@ fn bad_sweeps_exit_2_and_create_no_file() {
 fn paper_writes_every_promised_file_and_fig4_radius_decreases() {
     let d = tmpdir("paper");
     let summary = ok(&["paper", "--out", d.to_str().unwrap()]);
-    for f in ["fig4", "fig5", "fig8", "fig9", "comparison", "averaging"] {
+    for f in ["fig4", "fig5", "fig8", "fig9", "comparison", "averaging", "planar_fig4", "planar_fig8"] {
         let csv = std::fs::read_to_string(d.join(format!("{f}.csv"))).unwrap();
         assert!(csv.lines().count() > 10, "{f}.csv");
         let svg = std::fs::read_to_string(d.join(format!("{f}.svg"))).unwrap();
@@ -185,6 +185,34 @@ fn paper_writes_every_promised_file_and_fig4_radius_decreases() {
         n += 1;
     }
     assert_eq!(n, 20);
+    // the planar studies: the paper's columns equal the paper's own turns, and the
+    // planar body drifts outwards (β of the sign of ω1, here θb > 0 turns clockwise)
+    assert!(
+        summary.contains("Fig. 4 with the free planar body") && summary.contains("Fig. 8 with the free planar body")
+    );
+    let g = fishturn::gait::find("rigid").unwrap();
+    for (f, preset) in [("planar_fig4", "tan2010-sim"), ("planar_fig8", "tan2010-exp")] {
+        let csv = std::fs::read_to_string(d.join(format!("{f}.csv"))).unwrap();
+        assert_eq!(
+            csv.lines().next().unwrap(),
+            "theta_b,R_paper,T1_paper,R_planar,T1_planar,u_planar,beta_planar,v_planar"
+        );
+        let mut with_beta = 0;
+        for l in csv.lines().skip(1) {
+            let c: Vec<&str> = l.split(',').collect();
+            let theta: f64 = c[0].parse().unwrap();
+            let mut v = g.preset(preset).unwrap();
+            v[g.index("theta_b").unwrap()] = theta;
+            let root = fishturn::turns::gait_turns(g, &v).unwrap().roots.into_iter().find(|t| t.settles()).unwrap();
+            assert_eq!(c[1].parse::<f64>().unwrap(), root.radius.unwrap(), "{f}: {l}");
+            if !c[6].is_empty() {
+                let (beta, r): (f64, f64) = (c[6].parse().unwrap(), c[3].parse().unwrap());
+                assert!(beta * r > 0.0, "{f}: {l}");
+                with_beta += 1;
+            }
+        }
+        assert!(with_beta >= 70, "{f}: {with_beta}");
+    }
     // Fig. 4: the forward-swimming branch's |R| decreases with the bias
     let csv = std::fs::read_to_string(d.join("fig4.csv")).unwrap();
     let mut forward: Vec<(f64, f64)> = csv

@@ -4,7 +4,7 @@
 
 #[path = "support/random.rs"]
 mod random;
-use fishturn::track::{track, Loss, Options, Trajectory};
+use fishturn::track::{track, HeadingZero, Loss, Options, Trajectory};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use random::gauss;
@@ -86,7 +86,7 @@ fn a_robust_loss_resists_outliers() {
     }
     let plain = track(&traj, &Options::default()).unwrap();
     for loss in [Loss::Huber, Loss::Cauchy] {
-        let rep = track(&traj, &Options { skip: 0.0, loss }).unwrap();
+        let rep = track(&traj, &Options { skip: 0.0, loss, ..Options::default() }).unwrap();
         let err = (rep.radius.unwrap() - 0.5).abs();
         assert!(err < 4.0 * rep.se_radius.unwrap() && err < 0.01, "{loss:?}: R {:?} ± {:?}", rep.radius, rep.se_radius);
         assert!(err < (plain.radius.unwrap() - 0.5).abs() / 3.0, "{loss:?} no better than plain least squares");
@@ -132,8 +132,114 @@ fn skip_drops_the_transient_and_too_few_points_are_refused() {
         traj.x[i] += 0.3;
     }
     traj.heading = None;
-    let rep = track(&traj, &Options { skip: 6.1, loss: Loss::Linear }).unwrap();
+    let rep = track(&traj, &Options { skip: 6.1, ..Options::default() }).unwrap();
     assert_eq!(rep.points, 79);
     assert!((rep.radius.unwrap() - 0.5).abs() < 1e-9);
-    assert!(track(&traj, &Options { skip: 29.8, loss: Loss::Linear }).is_err());
+    assert!(track(&traj, &Options { skip: 29.8, ..Options::default() }).is_err());
+}
+
+/// A turn whose body axis is turned by `beta` from its velocity (towards x′:
+/// the heading is the velocity's direction plus beta), the heading measured from
+/// the x-axis with noise `sigma_h`, the positions with noise `sigma`.
+fn drifting(r: f64, beta: f64, sigma: f64, sigma_h: f64, rng: &mut ChaCha8Rng) -> Trajectory {
+    let mut traj = arc(r, [0.4, -0.2], 1.2 * std::f64::consts::TAU, 60.0, 240, sigma, rng);
+    let h = traj.heading.take().unwrap();
+    traj.heading = Some(h.iter().map(|a| a + beta + sigma_h * gauss(rng)).collect());
+    traj
+}
+
+#[test]
+fn the_drift_angle_is_recovered_with_its_sign_and_side() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for (r, beta) in [(0.5, 0.15), (0.5, -0.15), (-0.8, 0.1), (-0.8, -0.25)] {
+        let traj = drifting(r, beta, 0.0, 0.0, &mut rng);
+        let opts = Options { heading_zero: HeadingZero::X, ..Options::default() };
+        let d = track(&traj, &opts).unwrap().drift.expect("a heading gives the drift angle");
+        assert!((d.mean - beta).abs() < 1e-9, "R {r}, beta {beta}: {d:?}");
+        // into the turn when the heading is turned from the velocity towards the centre
+        assert_eq!(d.into_turn, Some(beta * r > 0.0), "R {r}, beta {beta}");
+        // the same heading with its zero along +y (simulate's convention)
+        let mut y = traj.clone();
+        y.heading = Some(traj.heading.as_ref().unwrap().iter().map(|h| h - std::f64::consts::FRAC_PI_2).collect());
+        let dy = track(&y, &Options::default()).unwrap().drift.unwrap();
+        assert!((dy.mean - beta).abs() < 1e-9, "{dy:?}");
+    }
+    // straight swimming: a drift angle, no side
+    let mut traj = Trajectory::default();
+    let mut h = Vec::new();
+    for i in 0..100 {
+        let t = i as f64 * 0.1;
+        traj.t.push(t);
+        traj.x.push(0.05 * t + 1e-4 * gauss(&mut rng));
+        traj.y.push(0.02 * t + 1e-4 * gauss(&mut rng));
+        h.push(0.02f64.atan2(0.05) + 0.05);
+    }
+    traj.heading = Some(h);
+    let rep = track(&traj, &Options { heading_zero: HeadingZero::X, ..Options::default() }).unwrap();
+    assert!(rep.straight);
+    let d = rep.drift.unwrap();
+    // the line's direction from noisy points: to its error, a few 1e-4 rad
+    assert!((d.mean - 0.05).abs() < 2e-3 && d.into_turn.is_none(), "{d:?}");
+    // without a heading, no drift angle
+    traj.heading = None;
+    assert!(track(&traj, &Options::default()).unwrap().drift.is_none());
+}
+
+/// The drift angle's standard error (batch means of 10 batches: Student's t with
+/// 9 degrees of freedom puts 65.7 % within one) covers the truth over 400 seeds
+/// of heading noise; bounds [0.58, 0.74] are 3.4 binomial spreads wide.
+#[test]
+fn the_standard_error_of_the_drift_angle_covers_the_truth() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let (mut inside, n) = (0, 400);
+    for _ in 0..n {
+        let traj = drifting(0.6, -0.12, 1e-3, 0.02, &mut rng);
+        let d = track(&traj, &Options { heading_zero: HeadingZero::X, ..Options::default() }).unwrap().drift.unwrap();
+        assert_eq!(d.batches, 10);
+        inside += usize::from((d.mean + 0.12).abs() <= d.se);
+    }
+    let cover = inside as f64 / n as f64;
+    assert!((0.58..=0.74).contains(&cover), "coverage {cover}");
+}
+
+/// The planar body's simulated trajectory (`simulate --body planar`): the drift
+/// angle from its positions and heading is the one of its mean velocities in the
+/// body frame, `atan2(mean u, mean v)`, and the body points into the turn.
+#[test]
+fn the_drift_angle_of_a_simulated_planar_body_matches_its_velocities() {
+    use fishturn::simulate::{self, Body, Drag, Sideslip};
+    let g = fishturn::gait::find("rigid").unwrap();
+    let model = fishturn::Model::planar(g);
+    let mut values = model.point("tan2010-sim", None).unwrap();
+    model.set(&mut values, "theta_b=20deg").unwrap();
+    let b = model.body_of(&values).unwrap();
+    let root = *model.turns(&values).unwrap().roots.iter().find(|t| t.physical).unwrap();
+    let opts = simulate::Options {
+        body: Body { mass: b.mass, inertia: b.inertia },
+        initial: (root.v, root.omega1),
+        duration: 600.0,
+        sample: 0.125,
+        drag: Drag::Abs,
+        tolerance: simulate::DEFAULT_TOLERANCE,
+        sideslip: Some(Sideslip::of(&b, root.planar.unwrap().u)),
+    };
+    let sim = simulate::simulate(g, model.gait_values(&values), &opts).unwrap();
+    let slip = sim.summary.sideslip.unwrap();
+    let keep: Vec<_> = sim.samples.iter().filter(|s| s.t >= 300.0).collect();
+    let traj = Trajectory {
+        t: keep.iter().map(|s| s.t).collect(),
+        x: keep.iter().map(|s| s.x).collect(),
+        y: keep.iter().map(|s| s.z).collect(),
+        heading: Some(keep.iter().map(|s| s.heading).collect()),
+    };
+    let d = track(&traj, &Options::default()).unwrap().drift.unwrap();
+    println!(
+        "track: {:.4}° ± {:.4}°, atan2(mean u, mean v) = {:.4}°",
+        d.mean.to_degrees(),
+        d.se.to_degrees(),
+        slip.drift_angle.to_degrees()
+    );
+    assert!(slip.drift_angle < -0.05, "the body drifts: {slip:?}");
+    assert!((d.mean - slip.drift_angle).abs() < 0.01 * slip.drift_angle.abs(), "{d:?} vs {slip:?}");
+    assert_eq!(d.into_turn, Some(true));
 }

@@ -267,16 +267,19 @@ def track(
     *,
     skip: float = 0.0,
     loss: str = "linear",
+    heading_zero: str = "y",
 ) -> Dict[str, Any]:
     """The steady turn of a measured trajectory (``fishturn track``): positions
     ``x``, ``y`` (m) at strictly increasing times ``t`` (s), optionally the heading
-    (rad, counter-clockwise positive); ``skip`` drops the first seconds, ``loss``
-    is ``"linear"``, ``"huber"`` or ``"cauchy"``. Returns the report of
+    (rad, counter-clockwise positive; zero along ``heading_zero``: ``"y"`` as
+    :func:`simulate` writes it, or ``"x"``); ``skip`` drops the first seconds,
+    ``loss`` is ``"linear"``, ``"huber"`` or ``"cauchy"``. Returns the report of
     ``track --json`` (centre, ``R`` and ``se_R``, ``omega1``, ``T1``, speed,
-    residual, ``straight``, ...)."""
+    residual, ``straight``, ..., and with a heading the ``drift`` angle: ``mean``,
+    ``se``, ``into_turn``)."""
     col = lambda a: np.asarray(a, dtype=np.float64).ravel().tolist()
     h = None if heading is None else col(heading)
-    return _fishturn.track(col(t), col(x), col(y), h, float(skip), loss)
+    return _fishturn.track(col(t), col(x), col(y), h, float(skip), loss, heading_zero)
 
 
 def design(

@@ -66,6 +66,7 @@ def track(
     heading: Optional[Sequence[float]],
     skip: float,
     loss: str,
+    heading_zero: str = "y",
 ) -> Dict[str, Any]: ...
 def design(
     gait: str,

@@ -473,7 +473,8 @@ fn fit_table_with(
 
 /// The steady turn of a measured trajectory: the CLI's `track`.
 #[pyfunction]
-#[pyo3(signature = (t, x, y, heading, skip, loss))]
+#[pyo3(signature = (t, x, y, heading, skip, loss, heading_zero="y"))]
+#[allow(clippy::too_many_arguments)]
 fn track(
     py: Python<'_>,
     t: Vec<f64>,
@@ -482,8 +483,9 @@ fn track(
     heading: Option<Vec<f64>>,
     skip: f64,
     loss: &str,
+    heading_zero: &str,
 ) -> PyResult<Py<PyAny>> {
-    use fishturn::track::{Loss, Options, Trajectory};
+    use fishturn::track::{HeadingZero, Loss, Options, Trajectory};
     let n = t.len();
     if x.len() != n || y.len() != n || heading.as_ref().is_some_and(|h| h.len() != n) {
         return Err(err("t, x, y (and heading) must have the same length"));
@@ -505,8 +507,13 @@ fn track(
         "cauchy" => Loss::Cauchy,
         other => return Err(err(format!("loss: expected \"linear\", \"huber\" or \"cauchy\", got {other:?}"))),
     };
+    let heading_zero = match heading_zero {
+        "y" => HeadingZero::Y,
+        "x" => HeadingZero::X,
+        other => return Err(err(format!("heading_zero: expected \"y\" or \"x\", got {other:?}"))),
+    };
     let traj = Trajectory { t, x, y, heading };
-    let rep = fishturn::track::track(&traj, &Options { skip, loss }).map_err(err)?;
+    let rep = fishturn::track::track(&traj, &Options { skip, loss, heading_zero }).map_err(err)?;
     serialise(py, &rep)
 }
 

@@ -340,3 +340,19 @@ def test_bad_planar_input_raises_value_error_naming_it(call, words):
         call()
     for w in words:
         assert w in str(e.value), (w, str(e.value))
+
+
+def test_track_reports_the_drift_angle_from_a_heading():
+    t = np.linspace(0.0, 60.0, 240)
+    a = 0.3 - 0.1 * t  # clockwise
+    x, y = 0.5 * np.cos(a), 0.5 * np.sin(a)
+    velocity = a - math.pi / 2
+    beta = -0.2  # heading turned clockwise from the velocity ... toward the centre of a clockwise turn
+    p = fishturn.track(t, x, y, heading=velocity + beta, heading_zero="x")
+    assert p["drift"]["mean"] == pytest.approx(beta, abs=1e-9)
+    assert p["drift"]["into_turn"] is True
+    q = fishturn.track(t, x, y, heading=velocity + beta - math.pi / 2)
+    assert q["drift"]["mean"] == pytest.approx(beta, abs=1e-9)
+    assert "drift" not in fishturn.track(t, x, y)
+    with pytest.raises(ValueError, match="heading_zero"):
+        fishturn.track(t, x, y, heading=velocity, heading_zero="z")

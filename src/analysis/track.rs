@@ -36,10 +36,11 @@ pub struct Trajectory {
 }
 
 /// The loss of the geometric fit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Loss {
     /// Plain least squares.
+    #[default]
     Linear,
     /// Huber's loss (quadratic within 1.345 robust standard deviations, linear beyond).
     Huber,
@@ -47,19 +48,47 @@ pub enum Loss {
     Cauchy,
 }
 
+/// Where a heading of zero points: the heading column's convention.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum HeadingZero {
+    /// Along +y, as `simulate` writes its heading ψ: the body's axis points along
+    /// `(−sin ψ, cos ψ)`.
+    #[default]
+    Y,
+    /// Along +x: the body's axis points along `(cos h, sin h)` (a tracker's angle
+    /// from the x-axis).
+    X,
+}
+
 /// Options of [`track`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Options {
     /// Drop the points with `t < t0 + skip` (the start-up transient), s.
     pub skip: f64,
     /// Loss of the geometric fit.
     pub loss: Loss,
+    /// The heading column's zero direction.
+    pub heading_zero: HeadingZero,
 }
 
-impl Default for Options {
-    fn default() -> Self {
-        Options { skip: 0.0, loss: Loss::Linear }
-    }
+/// The drift (sideslip) angle of a trajectory with a heading: the angle
+/// `β = atan2(u, v)` from the body's axis to the velocity of the tracked point,
+/// positive towards the body's x′ (clockwise from the heading, seen from +z as
+/// the (x, y) plane is drawn), as in the planar body's turns.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Drift {
+    /// Mean drift angle over the points used (rad).
+    pub mean: f64,
+    /// Its standard error (rad), by batch means: the points split into `batches`
+    /// contiguous batches whose means' spread gives it, which allows for the
+    /// correlation of neighbouring samples (a beat's oscillation).
+    pub se: f64,
+    /// Number of batches.
+    pub batches: usize,
+    /// Whether the body's axis points into the turn (towards the centre, its
+    /// velocity outwards: `β·ω1 > 0`); `None` when straight.
+    pub into_turn: Option<bool>,
 }
 
 /// Why a trajectory cannot be tracked.
@@ -117,6 +146,9 @@ pub struct TrackReport {
     pub rate_from: &'static str,
     /// Points the robust loss weighted below one half.
     pub outliers: usize,
+    /// The drift angle, when the trajectory has a heading.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drift: Option<Drift>,
 }
 
 /// Track the steady turn of `traj`. The caller has checked that the columns are
@@ -226,6 +258,10 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
             let period = std::f64::consts::TAU / w.abs();
             let speed = r * w.abs();
             let rel = ((se_r / r).powi(2) + (se_w / w).powi(2)).sqrt();
+            // the velocity is tangent to the circle, in the sense the points go round it
+            let sense = swept.0.signum();
+            let velocity: Vec<f64> = theta.iter().map(|a| a + sense * std::f64::consts::FRAC_PI_2).collect();
+            let drift = heading.as_ref().map(|h| drift(h, &velocity, opts.heading_zero, Some(w)));
             Ok(TrackReport {
                 points: n,
                 duration,
@@ -245,6 +281,7 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
                 arc: (theta[n - 1] - theta[0]).abs(),
                 rate_from: from,
                 outliers,
+                drift,
             })
         }
         None => {
@@ -253,6 +290,8 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
                 (0..n).map(|i| (x[i] - line.mean[0]) * line.dir[0] + (y[i] - line.mean[1]) * line.dir[1]).collect();
             let (v, se_v) = slope(&t, &s);
             let (w, se_w, from) = heading_rate.map_or((0.0, 0.0, "none"), |(w, se)| (w, se, "heading"));
+            let along = line.dir[1].atan2(line.dir[0]) + if v < 0.0 { std::f64::consts::PI } else { 0.0 };
+            let drift = heading.as_ref().map(|h| drift(h, &vec![along; n], opts.heading_zero, None));
             Ok(TrackReport {
                 points: n,
                 duration,
@@ -272,9 +311,40 @@ pub fn track(traj: &Trajectory, opts: &Options) -> Result<TrackReport, TrackErro
                 arc: 0.0,
                 rate_from: from,
                 outliers,
+                drift,
             })
         }
     }
+}
+
+/// The drift angle from the heading `h` and the velocity's direction `velocity`
+/// (angles from +x) at each point; `omega1` the turn rate when turning.
+fn drift(h: &[f64], velocity: &[f64], zero: HeadingZero, omega1: Option<f64>) -> Drift {
+    let offset = match zero {
+        HeadingZero::Y => std::f64::consts::FRAC_PI_2,
+        HeadingZero::X => 0.0,
+    };
+    let wrap = |a: f64| a - std::f64::consts::TAU * (a / std::f64::consts::TAU).round();
+    let beta: Vec<f64> = h.iter().zip(velocity).map(|(h, p)| wrap(h + offset - p)).collect();
+    // about the circular mean, so that angles near ±π do not average to 0
+    let (s, c) = beta.iter().fold((0.0, 0.0), |(s, c), b| (s + b.sin(), c + b.cos()));
+    let centre = s.atan2(c);
+    let beta: Vec<f64> = beta.iter().map(|b| centre + wrap(b - centre)).collect();
+    let n = beta.len();
+    let mean = beta.iter().sum::<f64>() / n as f64;
+    let batches = (n / 8).clamp(1, 10);
+    let se = if batches >= 2 {
+        let size = n / batches;
+        let means: Vec<f64> =
+            (0..batches).map(|k| beta[k * size..(k + 1) * size].iter().sum::<f64>() / size as f64).collect();
+        let m = means.iter().sum::<f64>() / batches as f64;
+        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (batches - 1) as f64;
+        (var / batches as f64).sqrt()
+    } else {
+        let var = beta.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64;
+        (var / n as f64).sqrt()
+    };
+    Drift { mean, se, batches, into_turn: omega1.map(|w| mean * w > 0.0) }
 }
 
 /// Distance of point `i` from the circle `c = (cx, cy, r)` (signed: outside > 0).

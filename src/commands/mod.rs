@@ -17,7 +17,7 @@ use std::io::Write;
 
 use anyhow::Context;
 use clap::Args;
-use fishturn::gait::{self, GaitSpec};
+use fishturn::gait;
 use fishturn::{BodyModel, Model};
 
 /// The gait point every command starts from: `--gait`, `--preset`, `--body`,
@@ -92,18 +92,6 @@ pub fn gait_point(args: &PointArgs) -> anyhow::Result<(Model, Vec<f64>)> {
         model.set(&mut values, s).map_err(|e| usage(format!("--set {s}: {e}")))?;
     }
     Ok((model, values))
-}
-
-/// The gait point of a command that works with the paper's body only.
-pub fn paper_point(args: &PointArgs, command: &str) -> anyhow::Result<(&'static GaitSpec, Vec<f64>)> {
-    if args.body != "paper" {
-        return Err(usage(format!(
-            "--body {}: `{command}` works with the paper's body only (its coefficients are the paper's twelve)",
-            args.body
-        )));
-    }
-    let (m, values) = gait_point(args)?;
-    Ok((m.gait, values))
 }
 
 pub fn print_turns(out: &mut impl Write, report: &fishturn::turns::Report, json: bool) -> anyhow::Result<()> {

@@ -292,6 +292,9 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
          turns with the smaller radius at {smaller_r} of {n} bias values and with the shorter period at {smaller_t} of {n}."
     );
     averaging_study(dir, &mut summary)?;
+    for (file, preset, fig) in [("planar_fig4", "tan2010-sim", "Fig. 4"), ("planar_fig8", "tan2010-exp", "Fig. 8")] {
+        planar_study(dir, file, preset, fig, &mut summary)?;
+    }
     summary.push_str(
         "\n## Where this differs from the paper\n\nThe paper reports (section III) that the turning period has a minimum at an \
          intermediate bias for both tails. The lines above say where the period computed from the derived coefficients is \
@@ -398,6 +401,118 @@ fn averaging_study(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
             format!("{unsettled} runs had not settled to 1e-6 per beat")
         }
     );
+    Ok(())
+}
+
+/// The turn a fish settles into (forward, stable, valid), if any.
+fn settling(report: &fishturn::turns::Report) -> Option<fishturn::turns::Turn> {
+    report.roots.iter().find(|t| t.settles()).copied()
+}
+
+/// The study of `fig` (rigid tail at `preset`, bias 0.5°–40°) with the free
+/// planar body of the preset's body beside the paper's: R, T1 and the drift
+/// angle β of the turn each settles into.
+fn planar_study(dir: &Path, file: &str, preset: &str, fig: &str, summary: &mut String) -> anyhow::Result<()> {
+    use fishturn::plot::{Curve, Panel, Panels};
+    use rayon::prelude::*;
+    let g = gait::find("rigid")?;
+    let (paper, planar) = (fishturn::Model::paper(g), fishturn::Model::planar(g));
+    let values = planar.point(preset, None)?;
+    let ib = g.index("theta_b").context("theta_b")?;
+    let thetas: Vec<f64> = (1..=80).map(|k| 0.5 * k as f64 * DEG).collect();
+    type Pair = (f64, Option<fishturn::turns::Turn>, Option<fishturn::turns::Turn>);
+    let results: Vec<anyhow::Result<Pair>> = thetas
+        .par_iter()
+        .map(|&theta| {
+            let mut v = values.clone();
+            v[ib] = theta;
+            let a = paper.turns(planar.gait_values(&v))?;
+            let b = planar.turns(&v)?;
+            anyhow::ensure!(a.certified && b.certified, "θb = {:.1}°: roots not certified", theta / DEG);
+            Ok((theta, settling(&a), settling(&b)))
+        })
+        .collect();
+    let pairs: Vec<Pair> = results.into_iter().collect::<anyhow::Result<_>>()?;
+    let num = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x:e}"));
+    let lines = pairs.iter().map(|(theta, a, b)| {
+        let p = b.and_then(|t| t.planar);
+        format!(
+            "{theta:e},{},{},{},{},{},{},{}",
+            num(a.and_then(|t| t.radius)),
+            num(a.and_then(|t| t.period)),
+            num(b.and_then(|t| t.radius)),
+            num(b.and_then(|t| t.period)),
+            num(p.map(|p| p.u)),
+            num(p.map(|p| p.beta)),
+            num(b.map(|t| t.v)),
+        )
+    });
+    write_csv(
+        &dir.join(format!("{file}.csv")),
+        "theta_b,R_paper,T1_paper,R_planar,T1_planar,u_planar,beta_planar,v_planar",
+        lines,
+    )?;
+    let body = planar.body_of(&values).context("a planar body")?;
+    let body_text = format!(
+        "body preset {preset}: M = {:.4} kg, m_x = {:.4} kg, m_z = {:.4} kg, S_lat = {:.2e} m², C_lat = {}, C_L = {:.3}",
+        body.mass, body.m_x, body.m_z, body.s_lat, body.c_lat, body.c_l
+    );
+    let curve = |label: &str, colour: usize, f: &dyn Fn(&Pair) -> Option<f64>| Curve {
+        label: label.into(),
+        colour,
+        points: pairs.iter().map(|p| (p.0 / DEG, f(p).unwrap_or(f64::NAN))).collect(),
+    };
+    let figure = Panels {
+        title: format!("{fig} with the free planar body: rigid tail, {preset}"),
+        x_label: "bias θb [deg]".into(),
+        panels: vec![
+            Panel {
+                y_label: "turning radius |R| [m]".into(),
+                log: true,
+                curves: vec![
+                    curve("paper's model (no sideslip)", 0, &|p| p.1.and_then(|t| t.radius).map(f64::abs)),
+                    curve("free planar body", 1, &|p| p.2.and_then(|t| t.radius).map(f64::abs)),
+                ],
+            },
+            Panel {
+                y_label: "turning period T1 [s]".into(),
+                log: true,
+                curves: vec![
+                    curve("paper's model (no sideslip)", 0, &|p| p.1.and_then(|t| t.period)),
+                    curve("free planar body", 1, &|p| p.2.and_then(|t| t.period)),
+                ],
+            },
+            Panel {
+                y_label: "drift angle β [deg]".into(),
+                log: false,
+                curves: vec![curve("free planar body", 1, &|p| p.2.and_then(|t| t.planar).map(|q| q.beta / DEG))],
+            },
+        ],
+    };
+    let svg = dir.join(format!("{file}.svg"));
+    output::write_atomically(&svg, |tmp| plot::draw_panels(&figure, tmp).map_err(|e| anyhow::anyhow!(e)))?;
+    let _ = writeln!(
+        summary,
+        "- {fig} with the free planar body ({body_text}; every body value an estimate, `fishturn presets`): the turn each \
+         settles into, paper's model vs planar body:"
+    );
+    for deg in [10.0, 20.0, 30.0, 40.0] {
+        let Some((_, a, b)) = pairs.iter().find(|p| (p.0 / DEG - deg).abs() < 1e-9) else { continue };
+        let show = |t: &Option<fishturn::turns::Turn>| {
+            t.and_then(|t| Some((t.radius?, t.period?)))
+                .map_or("no settling turn".to_string(), |(r, t1)| format!("R = {r:.3} m, T1 = {t1:.1} s"))
+        };
+        let beta = b.and_then(|t| t.planar).map_or(String::new(), |p| format!(", β = {:.1}°", p.beta / DEG));
+        let _ = writeln!(summary, "  θb = {deg:.0}°: paper {}; planar {}{beta}.", show(a), show(b));
+    }
+    let missing = pairs.iter().filter(|p| p.1.is_some() && p.2.is_none()).count();
+    if missing > 0 {
+        let _ = writeln!(
+            summary,
+            "  At {missing} of {} bias values the paper's model settles into a turn and the planar body into none.",
+            pairs.len()
+        );
+    }
     Ok(())
 }
 

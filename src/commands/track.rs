@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use fishturn::data::Table;
-use fishturn::track::{self, Loss, Trajectory};
+use fishturn::track::{self, HeadingZero, Loss, Trajectory};
 
 use super::usage;
 
@@ -19,6 +19,15 @@ pub enum LossArg {
     Huber,
     /// Cauchy's loss: robust to many outliers.
     Cauchy,
+}
+
+/// The zero of `--heading-zero`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HeadingZeroArg {
+    /// Heading 0 along +y (simulate's heading).
+    Y,
+    /// Heading 0 along +x.
+    X,
 }
 
 /// Arguments of `track`.
@@ -37,6 +46,11 @@ pub struct TrackArgs {
     /// Loss of the geometric circle fit.
     #[arg(long, value_enum, default_value = "linear")]
     pub loss: LossArg,
+    /// Where a heading of zero points: `y` (as `simulate` writes its heading ψ: the body's axis
+    /// along (−sin ψ, cos ψ)) or `x` (a tracker's angle from the x-axis). With a heading column
+    /// the drift angle β = atan2(u, v) is reported.
+    #[arg(long, value_enum, default_value = "y")]
+    pub heading_zero: HeadingZeroArg,
     /// Print one JSON object (`{"tracks": [...]}`) instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -68,6 +82,10 @@ pub fn run(args: &TrackArgs) -> anyhow::Result<()> {
             LossArg::Linear => Loss::Linear,
             LossArg::Huber => Loss::Huber,
             LossArg::Cauchy => Loss::Cauchy,
+        },
+        heading_zero: match args.heading_zero {
+            HeadingZeroArg::Y => HeadingZero::Y,
+            HeadingZeroArg::X => HeadingZero::X,
         },
     };
     let mut reports = Vec::new();
@@ -119,6 +137,21 @@ pub fn run(args: &TrackArgs) -> anyhow::Result<()> {
                 "  {}: straight swimming within the noise (curvature {:.1}σ, below 3σ)",
                 p.display(),
                 r.curvature_sigma
+            );
+        }
+        if let Some(d) = r.drift {
+            let side = match d.into_turn {
+                Some(true) => ": the body points into the turn (its velocity turned outwards from the heading)",
+                Some(false) => ": the body points out of the turn",
+                None => "",
+            };
+            let _ = writeln!(
+                t,
+                "  {}: drift angle beta = {:.3}° ± {:.3}° (from the heading; {} batches){side}",
+                p.display(),
+                d.mean.to_degrees(),
+                d.se.to_degrees(),
+                d.batches
             );
         }
         if r.outliers > 0 {

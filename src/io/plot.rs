@@ -439,3 +439,142 @@ where
     }
     Ok(())
 }
+
+/// One curve of a [`Panels`] figure.
+pub struct Curve {
+    /// Legend label.
+    pub label: String,
+    /// Colour index (0 blue, 1 orange, 2 green, 3 red, 4 purple, …).
+    pub colour: usize,
+    /// Points `(x, y)` in display units; a break in the curve where `y` is NaN.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One panel of a [`Panels`] figure: a y axis and its curves.
+pub struct Panel {
+    /// Label of the y axis, with unit.
+    pub y_label: String,
+    /// Logarithmic y axis (only positive values are drawn).
+    pub log: bool,
+    /// The curves.
+    pub curves: Vec<Curve>,
+}
+
+/// Panels stacked over one x axis, each with its curves and the legend in the
+/// first: for studies that compare models point by point.
+pub struct Panels {
+    /// Title.
+    pub title: String,
+    /// Label of the shared x axis, with unit.
+    pub x_label: String,
+    /// The panels, top to bottom.
+    pub panels: Vec<Panel>,
+}
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+/// Draw stacked panels to an `.svg` or `.png` file.
+pub fn draw_panels(fig: &Panels, path: &Path) -> Result<(), String> {
+    let height = 60 + 300 * fig.panels.len().max(1) as u32;
+    draw_to_file!(path, (900, height), render_panels, fig)
+}
+
+/// The contiguous runs of finite points of a curve.
+fn pieces(points: &[(f64, f64)], log: bool) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for &(x, y) in points {
+        if x.is_finite() && y.is_finite() && (!log || y > 0.0) {
+            out.last_mut().expect("one piece at least").push((x, y));
+        } else if !out.last().expect("one piece at least").is_empty() {
+            out.push(Vec::new());
+        }
+    }
+    out.retain(|p| !p.is_empty());
+    out
+}
+
+fn render_panels<DB: DrawingBackend>(fig: &Panels, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(&fig.title, ("sans-serif", 20)).map_err(err)?;
+    let areas = root.split_evenly((fig.panels.len().max(1), 1));
+    let all = || fig.panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.points.iter()));
+    let (x0, x1) = span(all().map(|p| p.0));
+    for (area, panel) in areas.iter().zip(&fig.panels) {
+        let ys = || panel.curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
+        let mut builder = ChartBuilder::on(area);
+        builder.margin(12).x_label_area_size(45).y_label_area_size(80);
+        let style = |c: usize| ShapeStyle::from(&PALETTE[c % PALETTE.len()]).stroke_width(2);
+        macro_rules! finish {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(fig.x_label.as_str())
+                    .y_desc(panel.y_label.as_str())
+                    .x_label_formatter(&|x| tick(*x))
+                    .y_label_formatter(&|y| tick(*y))
+                    .draw()
+                    .map_err(err)?;
+                for c in &panel.curves {
+                    let s = style(c.colour);
+                    for (k, piece) in pieces(&c.points, panel.log).into_iter().enumerate() {
+                        let drawn = chart.draw_series(LineSeries::new(piece, s)).map_err(err)?;
+                        if k == 0 {
+                            drawn
+                                .label(c.label.clone())
+                                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], s));
+                        }
+                    }
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(err)?;
+            }};
+        }
+        if panel.log {
+            let (lo, hi) = ys()
+                .filter(|y| *y > 0.0 && y.is_finite())
+                .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+            let (lo, hi) = if lo.is_finite() && hi > lo { (lo / 1.3, hi * 1.3) } else { (0.1, 10.0) };
+            finish!(builder.build_cartesian_2d(x0..x1, (lo..hi).log_scale()).map_err(err)?);
+        } else {
+            let (lo, hi) = span(ys());
+            finish!(builder.build_cartesian_2d(x0..x1, lo..hi).map_err(err)?);
+        }
+    }
+    Ok(())
+}
+
+/// A tick label: at most four significant digits, no trailing zeros.
+pub fn tick(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-3..5).contains(&e) {
+        let s = format!("{x:.2e}");
+        return s.replace(".00e", "e").replace("0e", "e");
+    }
+    let decimals = (3 - e).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
