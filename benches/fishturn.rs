@@ -1,6 +1,7 @@
 //! Criterion benchmarks (`cargo bench --bench fishturn`): generated coefficients
 //! per gait point for every built-in gait, one solve, one full gait point
-//! (coefficients + every root + classification), the baseline without code
+//! (coefficients + every root + classification), the same with the free planar
+//! body (its averages, every root, the certificate, the stability), the baseline without code
 //! generation on the same points, and a 10⁵-point sweep, serial and parallel
 //! (with the same points solved by a plain parallel map, for the scaling ceiling).
 
@@ -28,6 +29,20 @@ fn generated(c: &mut Criterion) {
                 let k = coefficients(g, black_box(&v));
                 steady_turns(&k, 1.0, None).unwrap()
             })
+        });
+    }
+    // the free planar body: 39 averages, every root of each orthant's three quadrics,
+    // the certificate and the 3 x 3 stability
+    for name in ["rigid", "curvature"] {
+        let g = gait::find(name).unwrap();
+        let model = fishturn::Model::planar(g);
+        let v = model.point("tan2010-sim", None).unwrap();
+        c.bench_function(&format!("gait_point_planar/{name}"), |b| b.iter(|| model.turns(black_box(&v)).unwrap()));
+        let (gv, body) = (model.gait_values(&v).to_vec(), model.body_of(&v).unwrap());
+        c.bench_function(&format!("planar_averages/{name}"), |b| b.iter(|| (g.planar)(black_box(&gv))));
+        let balance = fishturn::planar::Balance::new(g, &gv, body);
+        c.bench_function(&format!("planar_solve/{name}"), |b| {
+            b.iter(|| fishturn::planar::steady_turns(black_box(&balance), 1.0, None).unwrap())
         });
     }
     let g = gait::find("rigid").unwrap();

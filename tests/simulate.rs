@@ -811,3 +811,62 @@ fn the_planar_body_settles_onto_its_averaged_turn_as_the_body_grows() {
     assert!((-1.2..=-0.7).contains(&slope), "x10 -> x100: slope {slope} ({rows:?})");
     assert!(rows[2].1 < 2.5e-2, "{rows:?}");
 }
+
+/// The planar body's stability classes (its 3 × 3 linearisation, the tail's mean
+/// added mass included) in the time domain, in the averaging regime (every inertia
+/// of the tan2010-sim body ×100): a start 1 % off a stable root settles where a
+/// start on it does (within 1e-3), near the root (within the averaging's own error,
+/// < 6 % here); a start off a saddle or an unstable one leaves it.
+#[test]
+fn planar_starts_near_each_root_stay_or_leave_as_its_stability_says() {
+    let g = gait::find("rigid").unwrap();
+    let model = fishturn::Model::planar(g);
+    let n = g.parameters.len();
+    let mut seen = std::collections::BTreeSet::new();
+    for deg in [10.0, 20.0, 30.0] {
+        let mut values = model.point("tan2010-sim", None).unwrap();
+        model.set(&mut values, &format!("theta_b={deg}deg")).unwrap();
+        for name in ["M", "J", "m_x", "m_z", "J_a"] {
+            values[model.index(name).unwrap()] *= 100.0;
+        }
+        let b = model.body_of(&values).unwrap();
+        let f = values[g.index("f").unwrap()];
+        let report = model.turns(&values).unwrap();
+        for (i, root) in report.roots.iter().enumerate() {
+            let p = root.planar.unwrap();
+            let (lo, hi) = (p.eigenvalues[0][0], p.eigenvalues[2][0]);
+            let rate = if root.stability == Stability::Stable { hi.abs() } else { hi };
+            let run = |k: f64| {
+                let opts = Options {
+                    body: Body { mass: b.mass, inertia: b.inertia },
+                    initial: (root.v * (1.0 + k), root.omega1 * (1.0 - k)),
+                    duration: (8.0 / rate).max(20.0 / f),
+                    sample: 1e4,
+                    drag: Drag::Abs,
+                    tolerance: 1e-9,
+                    sideslip: Some(Sideslip::of(&b, p.u * (1.0 + k))),
+                };
+                let s = simulate::simulate(g, &values[..n], &opts).unwrap().summary;
+                (!s.blew_up).then(|| [s.mean_omega1, s.mean_v, s.sideslip.unwrap().mean_u])
+            };
+            let gap = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| ((a[k] - b[k]) / b[k]).abs()).fold(0.0f64, f64::max);
+            let off = run(0.01);
+            let d = off.map_or(f64::INFINITY, |x| gap(x, [root.omega1, root.v, p.u]));
+            println!("{deg}°: root {i} {:?} (real parts {lo:.2e} .. {hi:.2e}): ended {d:.2e} away", root.stability);
+            seen.insert(root.stability.as_str());
+            match root.stability {
+                Stability::Stable => {
+                    let on = run(0.0).expect("a start on a stable root stays bounded");
+                    let same = gap(off.expect("a start near a stable root stays bounded"), on);
+                    assert!(same < 1e-3, "{deg}° root {i}: stable, but the starts on and off it part by {same:e}");
+                    assert!(d < 6e-2, "{deg}° root {i}: stable, but ended {d:e} away");
+                }
+                Stability::Saddle | Stability::Unstable => {
+                    assert!(d > 0.1, "{deg}° root {i}: {:?}, but stayed within {d:e}", root.stability)
+                }
+                other => panic!("{deg}° root {i}: class {other:?}"),
+            }
+        }
+    }
+    assert!(seen.contains("stable") && seen.contains("saddle") && seen.contains("unstable"), "{seen:?}");
+}

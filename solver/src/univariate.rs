@@ -129,6 +129,7 @@ fn positive_root_in(c: &[f64], b: f64, f0: f64) -> f64 {
 /// (the rounding scale); `scale` is that scale's polynomial in `|u|` (for the
 /// derivatives). With `positive`, on the half-line `u ≥ 0` only (its first knot is
 /// 0, whose sign the caller has made sure is certain).
+#[inline]
 pub(crate) fn isolate<const N: usize>(
     c: &[f64],
     scale: &[f64],
@@ -288,14 +289,7 @@ pub(crate) fn root_bound(c: &[f64], crit: &[f64]) -> f64 {
             4 if n <= 4 => y.sqrt().sqrt(),
             // (the conics' resultants, degree ≤ 4, keep their exact roots above; for the
             // planar eliminants a power of two above y^(1/j): a bound need not be tight)
-            j => {
-                if y == 0.0 {
-                    0.0
-                } else {
-                    let e = (crate::scaling::approx_log2(y) + 0.1) / j as f64;
-                    2f64.powi(e.ceil().clamp(-1000.0, 1000.0) as i32)
-                }
-            }
+            j => pow2_above_root(y, j),
         };
         bound = bound.max(r);
     }
@@ -306,6 +300,24 @@ pub(crate) fn root_bound(c: &[f64], crit: &[f64]) -> f64 {
     // (only a polynomial whose lower coefficients vanish has a tiny bound: keep the
     // outer knots where its values are normal numbers)
     bound.max(1e-60)
+}
+
+/// A power of two at or above `y^(1/j)` (at most twice it), from the exponent
+/// bits alone: `y < 2^e` gives `y^(1/j) < 2^⌈e/j⌉`. `0` for `y = 0`.
+fn pow2_above_root(y: f64, j: usize) -> f64 {
+    if y == 0.0 {
+        return 0.0;
+    }
+    let field = ((y.to_bits() >> 52) & 0x7ff) as i32;
+    if field == 0 || field == 0x7ff {
+        // subnormal or not finite: rare, by logarithms
+        let e = (y.log2() + 0.1) / j as f64;
+        return 2f64.powi(e.ceil().clamp(-1000.0, 1000.0) as i32);
+    }
+    let e = field - 1022; // y < 2^e
+    let j = j as i32;
+    let k = (e.div_euclid(j) + i32::from(e.rem_euclid(j) != 0)).clamp(-1000, 1000);
+    f64::from_bits(((k + 1023) as u64) << 52)
 }
 
 /// `c(x)` in double-double by Horner's scheme, rounded (its sign is right).

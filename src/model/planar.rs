@@ -169,14 +169,10 @@ impl Balance {
         std::array::from_fn(|i| std::array::from_fn(|k| a[(i, k)]))
     }
 
-    /// The eigenvalues `(re, im)` of [`Balance::linearisation`], by real part.
+    /// The eigenvalues `(re, im)` of [`Balance::linearisation`], by real part
+    /// ([`crate::numerics::eigen3`]).
     pub fn eigenvalues(&self, x: [f64; 3]) -> [[f64; 2]; 3] {
-        let a = self.linearisation(x);
-        let m = nalgebra::Matrix3::from_fn(|i, k| a[i][k]);
-        let ev = m.complex_eigenvalues();
-        let mut out: [[f64; 2]; 3] = std::array::from_fn(|i| [ev[i].re, ev[i].im]);
-        out.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
-        out
+        crate::numerics::eigen3::eigenvalues(&self.linearisation(x))
     }
 }
 

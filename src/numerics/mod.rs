@@ -3,6 +3,7 @@
 //! special functions of the curvature tails, and forward-mode jets. Uses `std` and
 //! nalgebra only.
 
+pub mod eigen3;
 pub mod jet;
 pub mod quadrature;
 pub mod special;
