@@ -150,3 +150,40 @@ fn fits_that_cannot_be_made_are_refused() {
     };
     assert!(matches!(p.fit(), Err(FitError::NoEffect(name)) if name == "psi"), "{:?}", p.fit());
 }
+
+/// The planar body's parameters are free like any other: the cross-flow drag and
+/// the lift slope of the tan2010-exp body recovered from noiseless R and T1 of
+/// the planar turns made with C_lat = 3, C_L = 0.6 (started from the preset's 1.2
+/// and 1.15).
+#[test]
+fn the_planar_bodys_drag_and_lift_are_recovered_from_its_turns() {
+    let g = gait::find("rigid").unwrap();
+    let model: &'static fishturn::Model = Box::leak(Box::new(fishturn::Model::planar(g)));
+    let base = model.point("tan2010-exp", None).unwrap();
+    let mut truth = base.clone();
+    let (ic, il) = (model.index("C_lat").unwrap(), model.index("C_L").unwrap());
+    truth[ic] = 3.0;
+    truth[il] = 0.6;
+    let (ib, iff) = (g.index("theta_b").unwrap(), g.index("f").unwrap());
+    let mut rows = Vec::new();
+    for (k, deg) in [10.0, 20.0, 30.0f64].iter().enumerate() {
+        for f in [1.5, 2.0] {
+            let mut v = truth.clone();
+            v[ib] = deg.to_radians();
+            v[iff] = f;
+            let t = *model.turns(&v).unwrap().roots.iter().find(|t| t.settles()).unwrap();
+            rows.push(Experiment {
+                line: k + 2,
+                set: vec![(ib, v[ib]), (iff, f)],
+                radius: t.radius,
+                period: t.period,
+                sigma_radius: None,
+                sigma_period: None,
+            });
+        }
+    }
+    let p = Problem { gait: model, base, free: vec![ic, il], rows, starts: 8 };
+    let r = p.fit().unwrap();
+    let got: Vec<f64> = r.estimates.iter().map(|e| e.value).collect();
+    assert!((got[0] - 3.0).abs() < 1e-6 * 3.0 && (got[1] - 0.6).abs() < 1e-6 * 0.6, "{got:?}");
+}
