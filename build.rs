@@ -66,13 +66,14 @@ fn main() {
     let report = if stale.is_empty() {
         "symbolica not started: generated/ is up to date".to_string()
     } else {
-        format!("symbolica started: regenerated {}", stale.join(", "))
+        format!("symbolica started: {} stale, every gait regenerated", stale.join(", "))
     };
     println!("fishturn: {report}");
     println!("cargo:rustc-env=FISHTURN_CODEGEN_REPORT={report}");
 }
 
-/// Build and run `fishturn-codegen` for the stale gaits: `cargo run` of the
+/// Build and run `fishturn-codegen` because some gaits are stale (it regenerates
+/// every gait, in one canonical order: see its documentation): `cargo run` of the
 /// generator crate with the target directory `<target>/codegen` (this build's
 /// own target directory is locked while its build scripts run). The environment
 /// variable `FISHTURN_CODEGEN_TARGET_DIR` overrides that directory.
@@ -98,7 +99,6 @@ fn regenerate(root: &Path, stale: &[String], before: SystemTime) {
         .args(["--", "--root"])
         .arg(root)
         .args(["--mtime", &format!("{mtime:.3}")])
-        .args(stale)
         // this build's flags and profile are not the generator's
         .env_remove("CARGO_ENCODED_RUSTFLAGS")
         .env_remove("RUSTFLAGS")

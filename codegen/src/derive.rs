@@ -804,7 +804,7 @@ fn nested_tangent(
     kinematics.push(("\\varphi".into(), phi.clone()));
     for (src, g) in &with_g {
         kinematics
-            .push((format!("\\partial\\varphi/\\partial {}", crate::latex::symbol_latex(&src.name, &[])), g.clone()));
+            .push((format!("\\partial\\varphi/\\partial {}", crate::symbols::symbol_latex(&src.name, &[])), g.clone()));
     }
     let tail = NestedTail { phi: phi.clone(), phi_tip, phidot: phidot.expand(), sources: with_g, integrals };
     Ok((piece, tail, bandwidth))

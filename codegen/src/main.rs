@@ -1,4 +1,4 @@
-//! `fishturn-codegen`: regenerate `generated/` for the named gaits.
+//! `fishturn-codegen`: regenerate `generated/` from `gaits/`.
 //!
 //! fishturn's build script runs this binary (a separate `cargo run` with its own
 //! target directory) only when a gait file or the generator changed, so that a
@@ -7,11 +7,16 @@
 //! a licence key allows one symbolica thread per user at a time).
 //!
 //! ```text
-//! fishturn-codegen --root DIR [--mtime UNIX_SECONDS] GAIT...
+//! fishturn-codegen --root DIR [--mtime UNIX_SECONDS]
 //! ```
 //!
-//! Each gait `NAME` is read from `DIR/gaits/NAME.toml` (with `DIR/gaits/common.toml`)
-//! and written to `DIR/generated/NAME.rs` and `DIR/generated/NAME.md`, each through a
+//! **Every** gait `DIR/gaits/NAME.toml` (with `DIR/gaits/common.toml`) is generated,
+//! in the order of the file names, whichever one changed: symbolica orders the terms
+//! of an expression by when its symbols were first seen in the process, so one
+//! canonical order of generation makes each file the same whichever gait triggered
+//! the run (and the same as the regeneration test's, which generates them all in
+//! that order). Generating all seven built-in gaits takes about a second. Each is
+//! written to `DIR/generated/NAME.rs` and `DIR/generated/NAME.md`, each through a
 //! temporary file and a rename, only if its text changed; `--mtime` sets the
 //! written files' modification time (the build script passes a moment before it
 //! started, so that cargo does not see the files as newer than its own run).
@@ -25,13 +30,12 @@ use std::process::ExitCode;
 use std::time::{Duration, SystemTime};
 
 fn usage() -> String {
-    "usage: fishturn-codegen --root DIR [--mtime UNIX_SECONDS] GAIT...".to_string()
+    "usage: fishturn-codegen --root DIR [--mtime UNIX_SECONDS]".to_string()
 }
 
 fn run() -> Result<(), String> {
     let mut root: Option<PathBuf> = None;
     let mut mtime: Option<SystemTime> = None;
-    let mut gaits = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -40,11 +44,13 @@ fn run() -> Result<(), String> {
                 let s: f64 = args.next().ok_or_else(usage)?.parse().map_err(|_| usage())?;
                 mtime = Some(SystemTime::UNIX_EPOCH + Duration::from_secs_f64(s));
             }
-            _ if a.starts_with('-') => return Err(format!("unknown option `{a}`\n{}", usage())),
-            _ => gaits.push(a),
+            _ => return Err(format!("unexpected argument `{a}`\n{}", usage())),
         }
     }
     let root = root.ok_or_else(usage)?;
+    let files = build_support::gait_files(&root).map_err(|e| format!("{}: {e}", root.join("gaits").display()))?;
+    let gaits: Vec<String> =
+        files.iter().filter_map(|f| f.file_stem().and_then(|s| s.to_str()).map(str::to_string)).collect();
     // Keep symbolica's licence banner off stdout.
     std::env::set_var("SYMBOLICA_HIDE_BANNER", "1");
     for name in &gaits {

@@ -467,3 +467,61 @@ pub fn eval_f64(v: AtomView<'_>, env: &dyn Fn(&str) -> Option<f64>) -> Option<f6
         }
     })
 }
+
+/// LaTeX for a symbol name: Greek letters, subscripts after `_`, dots for rates,
+/// and the tail-node quantities of a nested tail (`X(a) = ∫_0^a sin φ`, ...).
+pub fn symbol_latex(name: &str, rates: &[String]) -> String {
+    if let Some(q) = rates.iter().find(|r| dot_name(r) == name) {
+        return format!("\\dot{{{}}}", symbol_latex(q, &[]));
+    }
+    if let Some(rest) = name.strip_prefix("tail_") {
+        let (what, at) = match rest.strip_suffix("_tip") {
+            Some(w) => (w, "(L)"),
+            None => (rest, ""),
+        };
+        let body = match what {
+            "ix" => "X".to_string(),
+            "iz" => "Z".to_string(),
+            "sin" => "\\sin\\varphi".to_string(),
+            "cos" => "\\cos\\varphi".to_string(),
+            w => match (w.strip_prefix("ux_"), w.strip_prefix("uz_")) {
+                (Some(r), _) => format!("U^{{({})}}_x", symbol_latex(r, &[])),
+                (_, Some(r)) => format!("U^{{({})}}_z", symbol_latex(r, &[])),
+                _ => format!("\\mathrm{{{w}}}"),
+            },
+        };
+        return format!("{{{body}{at}}}");
+    }
+    let greek = [
+        "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu",
+        "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega",
+    ];
+    match name {
+        "w1" => return "\\omega_1".to_string(),
+        "omega0" => return "\\omega_0".to_string(),
+        _ => {}
+    }
+    let (head, sub) = match name.split_once('_') {
+        Some((h, s)) => (h, Some(s)),
+        None => (name, None),
+    };
+    // trailing digits of the head become a subscript too: theta1_b -> \theta_{1,b}
+    let digits_at =
+        head.find(|c: char| c.is_ascii_digit()).filter(|&i| i > 0 && head[i..].chars().all(|c| c.is_ascii_digit()));
+    let (base, digits) = match digits_at {
+        Some(i) => (&head[..i], Some(&head[i..])),
+        None => (head, None),
+    };
+    let head_tex = match base {
+        "Cd" => "C_d".to_string(),
+        h if greek.contains(&h) => format!("\\{h}"),
+        h if h.len() > 1 => format!("\\mathrm{{{h}}}"),
+        h => h.to_string(),
+    };
+    let subscript: Vec<&str> = digits.into_iter().chain(sub).collect();
+    if subscript.is_empty() {
+        head_tex
+    } else {
+        format!("{head_tex}_{{{}}}", subscript.join(","))
+    }
+}

@@ -1,10 +1,14 @@
-//! Figures of sweeps (plotters): |R| and T1 against the swept parameter, one
-//! curve per branch, forward-swimming branches emphasised, folds marked.
+//! Figures (plotters): sweeps — |R| and T1 against the swept parameter, every
+//! branch in the legend with its class (forward thick, backward thin; stable solid,
+//! saddle dashed, unstable dotted; faster than the beat pale), folds marked, a
+//! branch cut where it passes through infinity —, trajectories, and stacked panels
+//! of model comparisons.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use crate::sweep::{Fold, Row};
@@ -77,10 +81,92 @@ pub struct Figure<'a> {
 
 /// Draw the figure to an `.svg` or `.png` file.
 pub fn draw(fig: &Figure<'_>, path: &Path) -> Result<(), String> {
-    draw_to_file!(path, (900, 700), render, fig)
+    draw_to_file!(path, (1000, 800), render, fig)
 }
 
-type Series = BTreeMap<usize, (bool, Vec<(f64, f64, f64)>)>;
+/// What a curve segment of a branch is: forward or not, its stability, valid
+/// (at most one turn per tail beat) or not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Class {
+    forward: bool,
+    stability: &'static str,
+    valid: bool,
+}
+
+impl Class {
+    fn of(r: &Row) -> Class {
+        Class { forward: r.turn.physical, stability: r.turn.stability.as_str(), valid: r.turn.valid != Some(false) }
+    }
+
+    fn describe(self) -> String {
+        let line = match self.stability {
+            "stable" => "solid",
+            "saddle" => "dashed",
+            _ => "dotted",
+        };
+        format!(
+            "{}, {}{} ({line})",
+            if self.forward { "forward" } else { "backward" },
+            self.stability.replace('_', " "),
+            if self.valid { "" } else { ", faster than the beat" }
+        )
+    }
+}
+
+/// A run of points `(x, |R|, T1)` of one branch in one class.
+struct Segment {
+    branch: usize,
+    class: Class,
+    points: Vec<(f64, f64, f64)>,
+}
+
+/// The segments of every branch: a new one where the class changes (sharing the
+/// point where it does, so the curve stays connected) and a cut where the branch
+/// passes through infinity (ω1 changes sign between two points both turning faster
+/// than the branch's median: T1 → 0 there, not a turn).
+fn segments(fig: &Figure<'_>) -> Vec<Segment> {
+    let mut by: BTreeMap<usize, Vec<&Row>> = BTreeMap::new();
+    for r in fig.rows {
+        by.entry(r.branch).or_default().push(r);
+    }
+    let mut out = Vec::new();
+    for (branch, mut rows) in by {
+        rows.sort_by(|a, b| a.x.total_cmp(&b.x));
+        let mut rates: Vec<f64> = rows.iter().map(|r| r.turn.omega1.abs()).filter(|w| w.is_finite()).collect();
+        rates.sort_by(f64::total_cmp);
+        let median = rates.get(rates.len() / 2).copied().unwrap_or(0.0);
+        let mut current: Option<Segment> = None;
+        let mut last: Option<&Row> = None;
+        for r in rows {
+            let point = match (r.turn.radius, r.turn.period) {
+                (Some(rad), Some(t1)) => Some((r.x * fig.x_scale, rad.abs(), t1)),
+                _ => None,
+            };
+            let through_infinity = last.is_some_and(|p| {
+                p.turn.omega1 * r.turn.omega1 < 0.0 && p.turn.omega1.abs() > median && r.turn.omega1.abs() > median
+            });
+            let class = Class::of(r);
+            match (point, current.as_mut()) {
+                (None, _) => {
+                    out.extend(current.take());
+                }
+                (Some(p), Some(seg)) if !through_infinity => {
+                    seg.points.push(p);
+                    if seg.class != class {
+                        let shared = vec![p];
+                        out.extend(current.replace(Segment { branch, class, points: shared }));
+                    }
+                }
+                (Some(p), _) => {
+                    out.extend(current.replace(Segment { branch, class, points: vec![p] }));
+                }
+            }
+            last = Some(r);
+        }
+        out.extend(current);
+    }
+    out
+}
 
 fn render<DB: DrawingBackend>(fig: &Figure<'_>, root: &DrawingArea<DB, Shift>) -> Result<(), String>
 where
@@ -88,16 +174,7 @@ where
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
-    // branch -> (physical?, [(x, |R|, T1)])
-    let mut series: Series = BTreeMap::new();
-    for r in fig.rows {
-        let e = series.entry(r.branch).or_insert((r.turn.physical, Vec::new()));
-        e.0 &= r.turn.physical;
-        if let (Some(rad), Some(t1)) = (r.turn.radius, r.turn.period) {
-            e.1.push((r.x * fig.x_scale, rad.abs(), t1));
-        }
-    }
-    let pts = || series.values().flat_map(|(_, v)| v.iter());
+    let segs = segments(fig);
     let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
     for r in fig.rows {
         x0 = x0.min(r.x * fig.x_scale);
@@ -107,65 +184,124 @@ where
         x0 -= 1.0;
         x1 += 1.0;
     }
-    let range = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
-        let (lo, hi) = pts()
-            .map(f)
-            .filter(|v| *v > 0.0 && v.is_finite())
-            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let positive = |v: &f64| *v > 0.0 && v.is_finite();
+    let range = |values: Vec<f64>| {
+        let (lo, hi) =
+            values.into_iter().filter(positive).fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
         if lo.is_finite() && hi > lo {
             (lo / 1.5, hi * 1.5)
+        } else if lo.is_finite() {
+            (lo / 10.0, lo * 10.0)
         } else {
             (0.1, 10.0)
         }
     };
-    let (r0, r1) = range(&|p| p.1);
-    let (t0, t1) = range(&|p| p.2);
-    let (top, bottom) = root.split_vertically(350);
+    let all = || segs.iter().flat_map(|s| s.points.iter().map(move |p| (s.class, *p)));
+    let (r0, r1) = range(all().map(|(_, p)| p.1).collect());
+    // the period's axis spans the valid turns (at most one turn per beat): a branch
+    // faster than that runs off its bottom instead of squashing the rest
+    let valid_t1: Vec<f64> = all().filter(|(c, _)| c.valid).map(|(_, p)| p.2).collect();
+    let (t0, t1) = range(if valid_t1.is_empty() { all().map(|(_, p)| p.2).collect() } else { valid_t1 });
+    // one colour per branch, in order of the branch ids
+    let mut colour: BTreeMap<usize, usize> = BTreeMap::new();
+    for s in &segs {
+        let n = colour.len();
+        colour.entry(s.branch).or_insert(n);
+    }
+    // the legend: every (branch, class) once, and the folds; in a strip below the panels
+    let mut entries: Vec<(String, ShapeStyle, &'static str)> = Vec::new();
+    let (w, h) = root.dim_in_pixel();
+    let rows_needed = segs.len().div_ceil(2) + 1;
+    let strip = (22 * rows_needed as u32 + 16).min(h / 3);
+    let (charts, legend_area) = root.split_vertically(h - strip);
+    let (top, bottom) = charts.split_vertically((h - strip) / 2);
     let panels =
         [(&top, "turning radius |R| [m]", (r0, r1), 1usize), (&bottom, "turning period T1 [s]", (t0, t1), 2usize)];
     for (area, ylabel, (lo, hi), col) in panels {
         let mut chart = ChartBuilder::on(area)
-            .caption(if col == 1 { fig.title.as_str() } else { "" }, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
+            .caption(if col == 1 { fig.title.as_str() } else { "" }, ("sans-serif", 22))
+            .margin(14)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
             .build_cartesian_2d(x0..x1, (lo..hi).log_scale())
             .map_err(err)?;
-        chart.configure_mesh().x_desc(fig.x_label.as_str()).y_desc(ylabel).draw().map_err(err)?;
-        for (id, (physical, pts)) in &series {
-            let style = if *physical {
-                ShapeStyle::from(&BLUE).stroke_width(3)
-            } else {
-                ShapeStyle::from(&RGBColor(160, 160, 160)).stroke_width(1)
-            };
-            let data: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, if col == 1 { p.1 } else { p.2 })).collect();
-            let s = chart.draw_series(LineSeries::new(data, style)).map_err(err)?;
-            if *physical {
-                s.label(fig.labels.get(id).cloned().unwrap_or_else(|| format!("branch {id} (forward)")))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        chart
+            .configure_mesh()
+            .x_desc(fig.x_label.as_str())
+            .y_desc(ylabel)
+            .axis_desc_style(("sans-serif", 17))
+            .label_style(("sans-serif", 14))
+            .x_label_formatter(&|x| tick(*x))
+            .y_label_formatter(&|y| tick(*y))
+            .draw()
+            .map_err(err)?;
+        for s in &segs {
+            let base = PALETTE[colour[&s.branch] % PALETTE.len()];
+            let pale = |c: u8| (f64::from(c) + 0.65 * (255.0 - f64::from(c))) as u8;
+            let shade = if s.class.valid { base } else { RGBColor(pale(base.0), pale(base.1), pale(base.2)) };
+            let style = ShapeStyle::from(&shade).stroke_width(if s.class.forward { 3 } else { 1 });
+            // points outside the axis break the curve (plotters would pin them to its edge)
+            let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+            for p in &s.points {
+                let y = if col == 1 { p.1 } else { p.2 };
+                if y >= lo && y <= hi {
+                    pieces.last_mut().expect("a piece").push((p.0, y));
+                } else if !pieces.last().expect("a piece").is_empty() {
+                    pieces.push(Vec::new());
+                }
             }
-        }
-        // folds: a red cross at the last point of a vanishing / first point of an appearing branch
-        for f in fig.folds {
-            if let Some((_, pts)) = series.get(&f.branch) {
-                let at = if f.kind == "appears" { pts.first() } else { pts.last() };
-                if let Some(p) = at {
-                    let yv = if col == 1 { p.1 } else { p.2 };
-                    chart
-                        .draw_series(std::iter::once(Cross::new((p.0, yv), 6, ShapeStyle::from(&RED).stroke_width(2))))
-                        .map_err(err)?;
+            for data in pieces.into_iter().filter(|d| !d.is_empty()) {
+                if s.class.stability == "stable" {
+                    chart.draw_series(LineSeries::new(data, style)).map_err(err)?;
+                } else {
+                    let (dash, gap) = if s.class.stability == "saddle" { (9, 5) } else { (2, 4) };
+                    chart.draw_series(DashedLineSeries::new(data, dash, gap, style)).map_err(err)?;
+                }
+            }
+            if col == 1 {
+                let label = match fig.labels.get(&s.branch) {
+                    Some(l) => l.clone(),
+                    None => format!("branch {}: {}", s.branch, s.class.describe()),
+                };
+                if !entries.iter().any(|e| e.0 == label) {
+                    entries.push((label, style, s.class.stability));
                 }
             }
         }
-        if col == 1 && series.values().any(|s| s.0) {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(err)?;
+        // folds: a red cross at the last point of a vanishing / first point of an appearing branch
+        let red = ShapeStyle::from(&RED).stroke_width(2);
+        let mut fold_labelled = false;
+        for f in fig.folds {
+            let branch: Vec<&Segment> = segs.iter().filter(|s| s.branch == f.branch).collect();
+            let at = if f.kind == "appears" {
+                branch.first().and_then(|s| s.points.first())
+            } else {
+                branch.last().and_then(|s| s.points.last())
+            };
+            if let Some(p) = at {
+                let yv = if col == 1 { p.1 } else { p.2 };
+                if yv >= lo && yv <= hi {
+                    chart.draw_series(std::iter::once(Cross::new((p.0, yv), 7, red))).map_err(err)?;
+                }
+                if col == 1 && !fold_labelled {
+                    fold_labelled = true;
+                    entries.push(("fold: a pair of roots appears or vanishes".into(), red, "fold"));
+                }
+            }
         }
+    }
+    // the legend strip: two columns of a line sample (its dash as drawn) and a label
+    let font = ("sans-serif", 14).into_font().color(&BLACK);
+    for (k, (label, style, kind)) in entries.iter().enumerate() {
+        let (cx, cy) = (if k % 2 == 0 { 20 } else { w as i32 / 2 + 10 }, 12 + 22 * (k / 2) as i32);
+        let sample: Vec<(i32, i32)> = vec![(cx, cy + 7), (cx + 34, cy + 7)];
+        match *kind {
+            "fold" => legend_area.draw(&Cross::new((cx + 17, cy + 7), 6, *style)).map_err(err)?,
+            "stable" => legend_area.draw(&PathElement::new(sample, *style)).map_err(err)?,
+            "saddle" => legend_area.draw(&DashedPathElement::new(sample, 9, 5, *style)).map_err(err)?,
+            _ => legend_area.draw(&DashedPathElement::new(sample, 2, 4, *style)).map_err(err)?,
+        }
+        legend_area.draw(&Text::new(label.clone(), (cx + 44, cy), font.clone())).map_err(err)?;
     }
     Ok(())
 }
