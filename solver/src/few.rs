@@ -4,6 +4,8 @@
 pub(crate) struct Few<T: Copy + Default, const N: usize> {
     pub(crate) items: [T; N],
     pub(crate) len: usize,
+    /// A [`Few::try_push`] found the list full and dropped its value.
+    pub(crate) lost: bool,
 }
 
 impl<T: Copy + Default, const N: usize> Default for Few<T, N> {
@@ -14,7 +16,7 @@ impl<T: Copy + Default, const N: usize> Default for Few<T, N> {
 
 impl<T: Copy + Default, const N: usize> Few<T, N> {
     pub(crate) fn new() -> Self {
-        Few { items: [T::default(); N], len: 0 }
+        Few { items: [T::default(); N], len: 0, lost: false }
     }
     pub(crate) fn from_slice(xs: &[T]) -> Self {
         let mut f = Self::new();
@@ -27,6 +29,18 @@ impl<T: Copy + Default, const N: usize> Few<T, N> {
         if self.len < N {
             self.items[self.len] = x;
             self.len += 1;
+        }
+    }
+    /// [`Few::push`] where the worst case exceeds `N` (the knots of a root
+    /// isolation, whose near-double critical points may multiply with each
+    /// derivative): a full list records the loss in `lost`, for the caller to
+    /// withdraw its certificate.
+    pub(crate) fn try_push(&mut self, x: T) {
+        if self.len < N {
+            self.items[self.len] = x;
+            self.len += 1;
+        } else {
+            self.lost = true;
         }
     }
     pub(crate) fn as_slice(&self) -> &[T] {

@@ -155,7 +155,7 @@ pub(crate) fn isolate<const N: usize>(
                 }
                 let ((f0, s0), (fb, sb)) = (eval(0.0), eval(b));
                 if f0.abs() > threshold * s0 && fb.abs() > threshold * sb && (f0 < 0.0) != (fb < 0.0) {
-                    iso.simple.push(Bracket { lo: 0.0, hi: b, u: positive_root_in(c, b, f0) });
+                    iso.simple.try_push(Bracket { lo: 0.0, hi: b, u: positive_root_in(c, b, f0) });
                     return iso;
                 }
             }
@@ -186,12 +186,12 @@ pub(crate) fn isolate<const N: usize>(
         b
     };
     let mut knots: Few<f64, N> = Few::new();
-    knots.push(if positive { 0.0 } else { outer(-1.0) });
+    knots.try_push(if positive { 0.0 } else { outer(-1.0) });
     crit.as_slice().iter().filter(|&&e| !positive || e > 0.0).for_each(|&e| {
-        knots.push(e);
-        iso.critical.push(e);
+        knots.try_push(e);
+        iso.critical.try_push(e);
     });
-    knots.push(outer(1.0));
+    knots.try_push(outer(1.0));
     let nk = knots.len;
     let k = &knots.items;
     let mut f = [0.0; N];
@@ -204,6 +204,10 @@ pub(crate) fn isolate<const N: usize>(
         near[i] = f[i].abs() <= NEAR_DOUBLE * s;
     }
     iso.unsure = !certain[0] || !certain[nk - 1];
+    // a list too short for the knots (near-double critical points multiply with each
+    // derivative of an eliminant that is rounding noise over a wide range) lost one:
+    // the monotone pieces are not known, and nothing is certain
+    iso.unsure |= crit.lost || knots.lost;
     let sign_change = |a: f64, b: f64| a != 0.0 && b != 0.0 && (a < 0.0) != (b < 0.0);
     let root_in = |w: usize| root_between(c, &d[..n], &k[..nk], w, (f[w - 1], f[w]), positive);
     let mut w = 1;
@@ -217,24 +221,25 @@ pub(crate) fn isolate<const N: usize>(
             }
             for i in start + 1..=end {
                 if sign_change(f[i - 1], f[i]) {
-                    iso.doubtful.push(root_in(i));
+                    iso.doubtful.try_push(root_in(i));
                 }
                 if i < end {
-                    iso.doubtful.push(k[i]);
+                    iso.doubtful.try_push(k[i]);
                 }
             }
-            iso.clusters.push(Cluster { lo: k[start], hi: k[end], odd: sign_change(f[start], f[end]) });
+            iso.clusters.try_push(Cluster { lo: k[start], hi: k[end], odd: sign_change(f[start], f[end]) });
             w = end + 1;
         } else {
             if sign_change(f[w - 1], f[w]) {
-                iso.simple.push(Bracket { lo: k[w - 1], hi: k[w], u: root_in(w) });
+                iso.simple.try_push(Bracket { lo: k[w - 1], hi: k[w], u: root_in(w) });
             }
             if w < nk - 1 && near[w] {
-                iso.doubtful.push(k[w]);
+                iso.doubtful.try_push(k[w]);
             }
             w += 1;
         }
     }
+    iso.unsure |= iso.simple.lost || iso.clusters.lost || iso.doubtful.lost || iso.critical.lost;
     iso
 }
 
@@ -378,9 +383,9 @@ pub(crate) fn real_roots<const N: usize>(c: &[f64], scale: &[f64], near_double: 
                 let b = root_bound(c, &[]);
                 let (f0, fb) = (horner(c, 0.0).0, horner(c, b).0);
                 if f0 == 0.0 {
-                    out.push(0.0);
+                    out.try_push(0.0);
                 } else if (f0 < 0.0) != (fb < 0.0) {
-                    out.push(positive_root_in(c, b, f0));
+                    out.try_push(positive_root_in(c, b, f0));
                 }
                 return out;
             }
@@ -392,14 +397,14 @@ pub(crate) fn real_roots<const N: usize>(c: &[f64], scale: &[f64], near_double: 
         1 => {
             let x = -c[0] / c[1];
             if keep(x) {
-                out.push(x);
+                out.try_push(x);
             }
             return out;
         }
         2 => {
             let mut r = quadratic_roots(c[2], c[1], c[0]);
             r.items[..r.len].sort_by(f64::total_cmp);
-            r.as_slice().iter().filter(|&&x| keep(x)).for_each(|&x| out.push(x));
+            r.as_slice().iter().filter(|&&x| keep(x)).for_each(|&x| out.try_push(x));
             if r.len == 0 {
                 // a vertex just above zero is a near-double root
                 let e = -c[1] / (2.0 * c[2]);
@@ -423,9 +428,11 @@ pub(crate) fn real_roots<const N: usize>(c: &[f64], scale: &[f64], near_double: 
     let crit: Few<f64, N> = real_roots(&d[..n], &ds[..n], near_double, positive);
     let bound = root_bound(c, crit.as_slice());
     let mut knots: Few<f64, N> = Few::new();
-    knots.push(if positive { 0.0 } else { -bound });
-    crit.as_slice().iter().filter(|&&e| !positive || e > 0.0).for_each(|&e| knots.push(e));
-    knots.push(bound);
+    knots.try_push(if positive { 0.0 } else { -bound });
+    crit.as_slice().iter().filter(|&&e| !positive || e > 0.0).for_each(|&e| knots.try_push(e));
+    knots.try_push(bound);
+    // (a lost critical point or knot is lost for the caller too)
+    out.lost = crit.lost || knots.lost;
     let (knots, nk) = (knots.as_slice(), knots.len);
     let mut f_lo = horner(c, knots[0]).0;
     for w in 1..nk {
@@ -434,20 +441,20 @@ pub(crate) fn real_roots<const N: usize>(c: &[f64], scale: &[f64], near_double: 
         if f_lo == 0.0 {
             // a zero at a critical point was taken below, when that knot was the upper end
             if w == 1 {
-                out.push(lo);
+                out.try_push(lo);
             }
         } else if f_hi != 0.0 && (f_lo < 0.0) != (f_hi < 0.0) {
-            out.push(root_between(c, &d[..n], knots, w, (f_lo, f_hi), positive));
+            out.try_push(root_between(c, &d[..n], knots, w, (f_lo, f_hi), positive));
         }
         if w < nk - 1 {
             // knots[w] is a critical point
             if f_hi == 0.0 {
-                out.push(hi);
+                out.try_push(hi);
             } else {
                 push_near_double(&mut out, c, scale, near_double, hi);
             }
         } else if f_hi == 0.0 {
-            out.push(hi);
+            out.try_push(hi);
         }
         f_lo = f_hi;
     }
@@ -464,7 +471,7 @@ pub(crate) fn push_near_double<const N: usize>(
     if near_double > 0.0 {
         let (f, s) = horner_with_scale(c, scale, e);
         if f.abs() <= near_double * s {
-            out.push(e);
+            out.try_push(e);
         }
     }
 }
@@ -570,4 +577,47 @@ pub(crate) fn quadratic_roots(a: f64, b: f64, c: f64) -> Few<f64, 2> {
         return Few::from_slice(&[0.0]);
     }
     Few::from_slice(&[qv / a, c / qv])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An eliminant met in the planar solver's tests (degree 8, roots out to ~40):
+    /// with a rounding scale far above its coefficients every critical point of every
+    /// derivative is a near-double one, and the knots outgrow a list (of 16 here; of
+    /// 32, the planar solver's, once the eliminant's own near-double clusters join
+    /// them). A lost knot must withdraw the certificate, not drop a monotone piece
+    /// silently (the outer knots are certain at this threshold: only the loss can).
+    #[test]
+    fn knots_lost_to_a_full_list_make_the_isolation_unsure() {
+        let c: [f64; 9] = [
+            -104.12622729606768,
+            1225.7778614163428,
+            -2197.97024031504,
+            -3960.0429835614036,
+            -1268.034458997069,
+            -111.79045489981527,
+            -4.268382997035162,
+            -0.07550506078360257,
+            -0.0005094264608488271,
+        ];
+        let mut lost_somewhere = false;
+        for inflate in [1.0, 1e3, 1e6, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15] {
+            let scale: Vec<f64> = c.iter().map(|x| x.abs() * inflate).collect();
+            let eval = |u: f64| horner_with_scale(&c, &scale, u);
+            let iso: Isolation<16> = isolate(&c, &scale, eval, 1e-25, false);
+            let lost = iso.simple.lost || iso.clusters.lost || iso.doubtful.lost || iso.critical.lost;
+            let crit: Few<f64, 16> = {
+                let d: Vec<f64> = (1..c.len()).map(|k| k as f64 * c[k]).collect();
+                let ds: Vec<f64> = (1..c.len()).map(|k| k as f64 * scale[k]).collect();
+                real_roots(&d, &ds, NEAR_DOUBLE, false)
+            };
+            lost_somewhere |= lost || crit.lost;
+            if lost || crit.lost {
+                assert!(iso.unsure, "inflate {inflate}: a list lost a value but the isolation is certain");
+            }
+        }
+        assert!(lost_somewhere, "no scale made the knots outgrow the list: the test checks nothing");
+    }
 }

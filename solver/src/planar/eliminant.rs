@@ -394,9 +394,11 @@ fn near_doubles<const N: usize>(
             iso.unsure = true;
             continue;
         }
-        iso.clusters.push(crate::univariate::Cluster { lo: tc - w, hi: tc + w, odd: false });
-        iso.doubtful.push(tc);
+        iso.clusters.try_push(crate::univariate::Cluster { lo: tc - w, hi: tc + w, odd: false });
+        iso.doubtful.try_push(tc);
     }
+    // (a cluster or abscissa lost to a full list: not certain)
+    iso.unsure |= iso.clusters.lost || iso.doubtful.lost;
 }
 
 /// The root structure of an eliminant that is the constant `e0` within rounding:
