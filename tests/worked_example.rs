@@ -36,6 +36,7 @@ fn run(bin: &Path, args: &[&str]) -> String {
 }
 
 #[test]
+#[ignore = "exhaustive tier (cargo test -- --include-ignored): a scratch build of the whole repository, ~3 min"]
 fn the_documented_example_gait_builds_and_is_usable_at_once() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let work = root.join("target/worked-example");
