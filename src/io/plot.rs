@@ -372,7 +372,16 @@ where
         .y_label_area_size(70)
         .build_cartesian_2d((xc - hx)..(xc + hx), (zc - hz)..(zc + hz))
         .map_err(err)?;
-    chart.configure_mesh().x_desc("x [m]").y_desc("z [m]").draw().map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("z [m]")
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&|x| tick(*x))
+        .y_label_formatter(&|y| tick(*y))
+        .draw()
+        .map_err(err)?;
     let blue = ShapeStyle::from(&BLUE).stroke_width(2);
     chart
         .draw_series(LineSeries::new(fig.samples.iter().map(|s| (s.x, s.z)), blue))
@@ -425,7 +434,16 @@ where
             .y_label_area_size(70)
             .build_cartesian_2d(0.0..t_end, lo..hi)
             .map_err(err)?;
-        chart.configure_mesh().x_desc("t [s]").y_desc(label).draw().map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("t [s]")
+            .y_desc(label)
+            .axis_desc_style(("sans-serif", 16))
+            .label_style(("sans-serif", 13))
+            .x_label_formatter(&|x| tick(*x))
+            .y_label_formatter(&|y| tick(*y))
+            .draw()
+            .map_err(err)?;
         if has_extra {
             let green = ShapeStyle::from(&RGBColor(40, 150, 60)).stroke_width(1);
             chart
@@ -532,7 +550,16 @@ where
             .y_label_area_size(80)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
-        chart.configure_mesh().x_desc(fig.x_label.as_str()).y_desc(label).draw().map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(fig.x_label.as_str())
+            .y_desc(label)
+            .axis_desc_style(("sans-serif", 16))
+            .label_style(("sans-serif", 13))
+            .x_label_formatter(&|x| tick(*x))
+            .y_label_formatter(&|y| tick(*y))
+            .draw()
+            .map_err(err)?;
         for (gi, g) in fig.groups.iter().enumerate() {
             let col = colours[gi % colours.len()];
             let band: Vec<(f64, f64)> = g
@@ -698,8 +725,12 @@ where
 
 /// A tick label: at most four significant digits, no trailing zeros.
 pub fn tick(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
+    if !x.is_finite() {
         return format!("{x}");
+    }
+    if x.abs() < 1e-12 {
+        // a tick at zero (rounding may have made it -1e-17)
+        return "0".to_string();
     }
     let e = x.abs().log10().floor() as i32;
     if !(-3..5).contains(&e) {

@@ -1,0 +1,10 @@
+#!/usr/bin/env sh
+# Regenerates every figure the README and docs/ show. tests/figures.rs runs each
+# `fishturn` command below into a scratch directory and checks that the committed
+# files are what it produces, byte for byte.
+set -eu
+cd "$(dirname "$0")/../.."
+fishturn() { cargo run --release --quiet -- "$@" > /dev/null; }
+fishturn paper --out docs/paper
+fishturn simulate --mass 0.3 --inertia 1e-3 --initial root=0 --duration 120 --plot docs/figures/simulate.svg
+fishturn sweep --preset tan2010-exp --vary theta_b=0deg:40deg:0.25deg --plot docs/figures/sweep-tan2010-exp.svg
