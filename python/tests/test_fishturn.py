@@ -356,3 +356,14 @@ def test_track_reports_the_drift_angle_from_a_heading():
     assert "drift" not in fishturn.track(t, x, y)
     with pytest.raises(ValueError, match="heading_zero"):
         fishturn.track(t, x, y, heading=velocity, heading_zero="z")
+
+
+def test_the_readme_python_example_prints_what_the_readme_shows(capsys):
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    m = re.search(r"```python\n(.*?)```\n\nprints[^\n]*\n\n```text\n(.*?)```", text, re.S)
+    assert m, "the README's Python example and its output block"
+    code, expected = m.group(1), m.group(2)
+    exec(compile(code, "README.md", "exec"), {})
+    assert capsys.readouterr().out == expected
