@@ -579,6 +579,44 @@ pub(crate) fn quadratic_roots(a: f64, b: f64, c: f64) -> Few<f64, 2> {
     Few::from_slice(&[qv / a, c / qv])
 }
 
+/// An upper bound on the number of roots, counted with multiplicity, of the
+/// polynomial `c` (ascending) in `[lo, hi]`, where `c`'s computed coefficients are
+/// within `tol · scale[j]` of the true ones: the smallest `k` for which the `k`-th
+/// derivative has a certain sign on the whole interval (Rolle: then `c` has at most
+/// `k` roots there), from the Taylor coefficients at the midpoint. `c.len() − 1` (the
+/// degree) when none is certain.
+///
+/// A cluster of the eliminant that holds one double solution is certified by it
+/// only if this bound is 2: two double solutions on one abscissa of the hidden
+/// unknown make a fourfold root, which a parity count would not see.
+pub(crate) fn max_roots_in(c: &[f64], scale: &[f64], lo: f64, hi: f64, tol: f64) -> usize {
+    let n = c.len() - 1;
+    let (m, h) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+    // Taylor coefficients at m (repeated synthetic division), of the value, of its
+    // error bound (the scale shifted to |m|) and of the shift's own rounding
+    let shift = |p: &[f64], at: f64| -> Vec<f64> {
+        let mut q = p.to_vec();
+        for k in 0..q.len() {
+            for j in (k..q.len() - 1).rev() {
+                q[j] += at * q[j + 1];
+            }
+        }
+        q
+    };
+    let t = shift(c, m);
+    let s: Vec<f64> = shift(&(0..=n).map(|j| scale.get(j).copied().unwrap_or(0.0)).collect::<Vec<_>>(), m.abs());
+    let a = shift(&c.iter().map(|x| x.abs()).collect::<Vec<_>>(), m.abs());
+    let err = |j: usize| tol * s[j] + 64.0 * f64::EPSILON * a[j];
+    let binom = |j: usize, k: usize| (0..k).fold(1.0, |b, i| b * (j - i) as f64 / (i + 1) as f64);
+    for k in 1..n {
+        let rest: f64 = (k + 1..=n).map(|j| binom(j, k) * (t[j].abs() + err(j)) * h.powi((j - k) as i32)).sum();
+        if t[k].abs() - err(k) > rest * (1.0 + 1e-12) {
+            return k;
+        }
+    }
+    n
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -619,5 +657,24 @@ mod tests {
             }
         }
         assert!(lost_somewhere, "no scale made the knots outgrow the list: the test checks nothing");
+    }
+
+    /// The bound on the roots in an interval: exact multiplicities where the data
+    /// are exact, the degree where nothing is certain.
+    #[test]
+    fn roots_in_an_interval_are_bounded_by_the_first_certain_derivative() {
+        // (t − 1)²(t − 3): a double root at 1, a simple one at 3
+        let c = [-3.0, 7.0, -5.0, 1.0];
+        let tiny = [1e-30; 4];
+        assert_eq!(max_roots_in(&c, &tiny, 1.0 - 1e-9, 1.0 + 1e-9, 1.0), 2);
+        assert_eq!(max_roots_in(&c, &tiny, 3.0 - 1e-9, 3.0 + 1e-9, 1.0), 1);
+        // (t − 1)⁴(t + 2) = t⁵ − 2t⁴ − 2t³ + 8t² − 7t + 2
+        let c = [2.0, -7.0, 8.0, -2.0, -2.0, 1.0];
+        let tiny = [1e-30; 6];
+        assert_eq!(max_roots_in(&c, &tiny, 1.0 - 1e-9, 1.0 + 1e-9, 1.0), 4);
+        // a wide interval holding both the fourfold root and −2: the degree
+        assert_eq!(max_roots_in(&c, &tiny, -3.0, 2.0, 1.0), 5);
+        // coefficients lost to rounding everywhere: nothing certain, the degree
+        assert_eq!(max_roots_in(&c, &[1e3; 6], 1.0 - 1e-9, 1.0 + 1e-9, 1.0), 5);
     }
 }

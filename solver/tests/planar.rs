@@ -181,3 +181,37 @@ fn constructed_roots_are_roots() {
         }
     }
 }
+
+/// A double-class case (seed 2808) whose eliminant is a near-even sextic: nalgebra's
+/// unlimited Schur iteration on its companion matrix ran for 16 s on it (one-off),
+/// and cases like it kept the exhaustive tier's double class going for more than
+/// 6 minutes (47 s with the iteration limited). Speed is not asserted here (no
+/// timed tests; the exhaustive tier's run time shows it): the case's answer must be
+/// exact where it is certified, and a watchdog keeps a solve that does not return
+/// from hanging the suite.
+#[test]
+fn a_companion_whose_qr_iteration_stalls_ends() {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let case = exact3::case(Class::Double, 2808);
+        let sol = solve3(&case.eqs).unwrap();
+        let _ = tx.send((sol.certified(), exact3::check(&case, &sol).is_ok()));
+    });
+    let (certified, exact) =
+        rx.recv_timeout(std::time::Duration::from_secs(60)).expect("the solve did not return within 60 s");
+    assert!(!certified || exact, "certified but not the case's roots");
+}
+
+/// Double-class cases that the exhaustive tier (2·10⁴ cases) found certified
+/// wrongly, by the double-double elimination: a double solution was found and
+/// verified, but its abscissa of the hidden unknown lay in no bracket and no
+/// cluster of the isolation (the double-double eliminant's double root judged of
+/// certain sign), and the point was dropped. A verified point outside every
+/// bracket and cluster now withdraws the certificate and is kept.
+#[test]
+fn a_verified_point_the_isolation_did_not_see_withdraws_the_certificate() {
+    for seed in [3870u64, 6584, 7388] {
+        let (wrong, _, _) = run(Class::Double, (1 << 32) + seed, 1);
+        assert!(wrong.is_empty(), "seed 2^32 + {seed}: {wrong:?}");
+    }
+}

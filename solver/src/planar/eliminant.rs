@@ -9,7 +9,7 @@ use twofloat::TwoFloat;
 use super::polish::{copy_of_double3, solve_3x3, tangency3, Found3, System};
 use super::{Quadric, Root3, Solution3, Verdict3};
 use crate::few::Few;
-use crate::univariate::{horner_extended, horner_with_scale, isolate, Isolation};
+use crate::univariate::{horner_extended, horner_with_scale, isolate, max_roots_in, Isolation};
 use crate::{solve, Certificate, Quadratic, Verdict};
 
 /// Capacity of the eliminant's root structure (degree ≤ 8; see [`Isolation`]).
@@ -635,7 +635,18 @@ impl Elimination {
                 0.0
             }
         });
-        let roots = companion.complex_eigenvalues();
+        // (nalgebra's `complex_eigenvalues` iterates until convergence, without a
+        // limit: the companion of a near-even sextic, roots in ± pairs, kept its
+        // shifted QR going for 16 s (`solver/tests/planar.rs`,
+        // `a_companion_whose_qr_iteration_stalls_ends`); a limit of 100 iterations
+        // per eigenvalue, and no starts — no Bézout certificate — when it is not met)
+        if companion.iter().any(|x| !x.is_finite()) {
+            return vec![];
+        }
+        let Some(schur) = nalgebra::linalg::Schur::try_new(companion, f64::EPSILON, 100 * d) else {
+            return vec![];
+        };
+        let roots = schur.complex_eigenvalues();
         let at = |p: &Poly<f64>, t: Complex<f64>| p.iter().rev().fold(Complex::from(0.0), |acc, &c| acc * t + c);
         let (a, b, c) = &self.nf;
         let mut out = Vec::with_capacity(d);
@@ -768,6 +779,7 @@ impl Elimination {
         let worst = |r: &Root3| r.residual[0].max(r.residual[1]).max(r.residual[2]);
         let mut simple = [NONE; CAP];
         let mut cluster_of = [NONE; 16];
+        let mut stray: Few<usize, 16> = Few::new();
         for (i, r) in points.iter().enumerate() {
             match self.region(r.point()) {
                 Region::Simple(b) => {
@@ -776,11 +788,25 @@ impl Elimination {
                     }
                 }
                 Region::Cluster(j) => cluster_of[i] = j,
+                // (on the half-line's other side the isolation says nothing)
+                Region::None if !self.frame.positive || self.frame.hidden(r.point()) >= 0.0 => stray.try_push(i),
                 Region::None => {}
             }
         }
         let mut certified = !iso.unsure && !found.overflow;
         let mut roots = Vec::with_capacity(8);
+        // a verified solution whose abscissa is on the isolated line, in no bracket
+        // and no cluster, is a root of the eliminant the isolation did not see (a double root of the
+        // double-double eliminant judged of certain sign, seen in the double class):
+        // the isolation is wrong there, so nothing is certain; the point is kept
+        if stray.len > 0 || stray.lost {
+            certified = false;
+            for &i in stray.as_slice() {
+                if !roots.iter().any(|s| super::polish::same3(s, &points[i])) {
+                    roots.push(points[i]);
+                }
+            }
+        }
         for (b, &i) in simple[..iso.simple.len].iter().enumerate() {
             match i {
                 NONE if outside.get(b).copied().unwrap_or(false) => {}
@@ -812,6 +838,15 @@ impl Elimination {
             let narrow = c.hi - c.lo <= NARROW * c.lo.abs().max(c.hi.abs()).max(1.0);
             if (count % 2 == 1) != c.odd || count == 0 || !narrow {
                 certified = false;
+            } else {
+                // and the points found must be as many as the eliminant's roots there
+                // can be: two double solutions on one abscissa (a fourfold root) have
+                // the parity of one (the double eliminant bounds it: its coefficients
+                // are within ROUNDING of the scale, whichever isolation was used)
+                let e = eliminant(&self.nf.0, &self.nf.1, &self.nf.2, |x, y| x - y);
+                if count < max_roots_in(&e[..=self.degree], &self.scale, c.lo, c.hi, ROUNDING) {
+                    certified = false;
+                }
             }
         }
         (roots, certified)
