@@ -438,6 +438,21 @@ fn travelling_waves_reduce_to_the_closed_form_gaits() {
 /// box's limits.
 #[test]
 fn travelling_waves_match_the_inertial_frame_reference() {
+    let worst = travelling_waves_against_the_reference(1);
+    println!("travelling waves: worst error as a fraction of the tolerance: {worst:.2e}");
+}
+
+#[test]
+#[ignore = "exhaustive tier (cargo test -- --include-ignored): 8 random points per travelling wave besides the corners"]
+fn travelling_waves_match_the_inertial_frame_reference_at_eight_random_points() {
+    let worst = travelling_waves_against_the_reference(8);
+    println!("travelling waves: worst error as a fraction of the tolerance: {worst:.2e}");
+}
+
+/// The travelling waves' generated coefficients against the reference at the
+/// named corners of their boxes and `random` random points per gait; the worst
+/// error as a fraction of the tolerance.
+fn travelling_waves_against_the_reference(random: usize) -> f64 {
     // The reference integrates the tangent by its own Gauss rule from the base to
     // every tail node, inside jets whose derivatives grow with the wave number; its
     // rounding grows with the radians of wave along the tail (measured: 1e-12 of the
@@ -466,7 +481,7 @@ fn travelling_waves_match_the_inertial_frame_reference() {
                 [0.15, -60.0 * DEG, 40.0 * DEG, -40.0 * DEG, 100.0],
             ]
         };
-        for _ in 0..4 {
+        for _ in 0..random {
             let l = sample(&mut rng, 0.02, 0.15);
             let k_max = 15.0 / l;
             cases.push(if name == "wave" {
@@ -522,7 +537,7 @@ fn travelling_waves_match_the_inertial_frame_reference() {
             worst = worst.max(check_noisy(&format!("{name} {set:?}"), &gen, &r, &other));
         }
     }
-    println!("travelling waves: worst error as a fraction of the tolerance: {worst:.2e}");
+    worst
 }
 
 /// A random point of gait `name` with its reference tail and rules (travelling

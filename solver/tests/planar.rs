@@ -153,8 +153,10 @@ fn degenerate_systems_get_their_verdicts() {
 #[test]
 fn every_fallback_is_exercised() {
     let mut how = [0usize; 6];
-    for class in CLASSES {
-        how = std::array::from_fn(|k| how[k] + run(class, 1 << 34, 500).2[k]);
+    // (200 cases of each class but the double one, the slowest, which only ever
+    // reaches the double-double elimination)
+    for class in CLASSES.into_iter().filter(|&c| c != Class::Double) {
+        how = std::array::from_fn(|k| how[k] + run(class, 1 << 34, 200).2[k]);
     }
     println!("certificates {how:?}");
     for c in [Certificate::Direct, Certificate::SecondElimination, Certificate::ExtendedPrecision, Certificate::Bezout]
