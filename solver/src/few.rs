@@ -26,10 +26,7 @@ impl<T: Copy + Default, const N: usize> Few<T, N> {
     pub(crate) fn push(&mut self, x: T) {
         // every use is sized for its worst case; a full list would drop a root
         debug_assert!(self.len < N, "Few<_, {N}> is full");
-        if self.len < N {
-            self.items[self.len] = x;
-            self.len += 1;
-        }
+        self.try_push(x);
     }
     /// [`Few::push`] where the worst case exceeds `N` (the knots of a root
     /// isolation, whose near-double critical points may multiply with each

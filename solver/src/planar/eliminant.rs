@@ -814,6 +814,10 @@ impl Elimination {
                 i => roots.push(Root3 { multiple: false, ..points[i] }),
             }
         }
+        // (the double eliminant, for the bound on each cluster's roots: computed once,
+        // and only when there is a cluster)
+        let e: Poly<f64> =
+            if iso.clusters.len > 0 { eliminant(&self.nf.0, &self.nf.1, &self.nf.2, |x, y| x - y) } else { [0.0; 9] };
         for (j, c) in iso.clusters.as_slice().iter().enumerate() {
             let first = roots.len();
             let refined = |r: &Root3| match (!r.multiple).then(|| tangency3(eqs, r)).flatten() {
@@ -843,7 +847,6 @@ impl Elimination {
                 // can be: two double solutions on one abscissa (a fourfold root) have
                 // the parity of one (the double eliminant bounds it: its coefficients
                 // are within ROUNDING of the scale, whichever isolation was used)
-                let e = eliminant(&self.nf.0, &self.nf.1, &self.nf.2, |x, y| x - y);
                 if count < max_roots_in(&e[..=self.degree], &self.scale, c.lo, c.hi, ROUNDING) {
                     certified = false;
                 }
