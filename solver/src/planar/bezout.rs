@@ -161,8 +161,9 @@ fn kantorovich(eqs: &System, x0: &[C; 3], lipschitz: f64) -> Option<(f64, f64)> 
 }
 
 /// Every real solution of the (balanced) system proved by `count` (eight)
-/// disjoint Kantorovich balls, started from `starts`; `None` if fewer are proved.
-pub(crate) fn certify(eqs: &System, starts: &[[C; 3]], count: usize) -> Option<Vec<[f64; 3]>> {
+/// disjoint Kantorovich balls, started from `starts`, with its ball's radius (max
+/// norm); `None` if fewer are proved.
+pub(crate) fn certify(eqs: &System, starts: &[[C; 3]], count: usize) -> Option<Vec<([f64; 3], f64)>> {
     // L: the largest row sum of |Hessian| over the equations (max norms)
     let lipschitz =
         eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max);
@@ -196,5 +197,6 @@ pub(crate) fn certify(eqs: &System, starts: &[[C; 3]], count: usize) -> Option<V
             }
         }
     }
-    (count > 0 && proved.len() >= count).then(|| proved.iter().filter(|p| p.2).map(|p| p.0.map(|v| v.re)).collect())
+    (count > 0 && proved.len() >= count)
+        .then(|| proved.iter().filter(|p| p.2).map(|p| (p.0.map(|v| v.re), p.1)).collect())
 }

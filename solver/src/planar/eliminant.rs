@@ -479,7 +479,13 @@ impl Elimination {
         let inflate = 1.0 + DELTA_WEIGHT * delta;
         let scale = eliminant(&a, &b, &cc, |x, y| x + y).map(|s| s * inflate);
         // a coefficient is zero when it is below the rounding noise of its computation
-        let Some(degree) = (0..=BEZOUT).rev().find(|&k| e[k].abs() > 1e-13 * scale[k]) else { return Ok(None) };
+        let Some(degree) = (0..=BEZOUT).rev().find(|&k| e[k].abs() > 1e-13 * scale[k]) else {
+            // every coefficient within the rounding of double arithmetic (a large
+            // cancellation, or a badly conditioned leading block): the elimination in
+            // double-double, if its coefficients stand out of its own rounding
+            let lost = Elimination { frame, sheared, nf, scale, degree: BEZOUT, iso: Isolation::default() };
+            return Ok(lost.extended(eqs));
+        };
         let r = &e[..=degree];
         if frame.positive {
             // Descartes on t ≥ 0: every coefficient of certain sign, all the same
@@ -880,6 +886,15 @@ fn axes(region: [i8; 3]) -> [usize; 3] {
     a
 }
 
+/// Whether every point of the ball of radius `r` (max norm) about `x` is on the same
+/// side of the region's boundary as [`in_region`] draws it (within its margin).
+fn decided_in_region(x: [f64; 3], r: f64, region: [i8; 3]) -> bool {
+    let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    // over the ball, the size varies by at most r, the margin by 1e-13 r
+    let slack = r + 1e-13 * (size + r);
+    (0..3).all(|k| region[k] == 0 || (x[k] * f64::from(region[k]) + 1e-13 * size).abs() > slack * 1.001)
+}
+
 /// Whether `x` is in the closed region (a coordinate of the wrong sign within
 /// `1e-13` of the point's size counts as on the boundary).
 pub(crate) fn in_region(x: [f64; 3], region: [i8; 3]) -> bool {
@@ -1015,15 +1030,22 @@ fn look_again(
     for e in others.iter().chain(extended.iter()) {
         starts.extend(e.complex_starts());
     }
+    // and every real point already verified: a companion's eigenvalues are only
+    // starts, and two of them may lead Newton to one solution while another is
+    // never reached (the proof is the same whatever the start)
+    starts.extend(found.points.as_slice().iter().map(|r| r.point().map(nalgebra::Complex::from)));
     // all eight: whether a solution is at infinity cannot be told from an eliminant
     // coefficient that is merely small against its (pessimistic) scale
     let count = BEZOUT;
     if let Some(real) = super::bezout::certify(eqs, &starts, count) {
         let mut proved = Found3::default();
-        for x in &real {
+        for (x, _) in &real {
             proved.polish(eqs, *x);
         }
-        if proved.points.len == real.len() {
+        // a ball that reaches across the region's boundary (as `in_region` draws it)
+        // holds a solution that may be inside or outside: not decided
+        let decided = real.iter().all(|&(x, r)| decided_in_region(x, r, region));
+        if proved.points.len == real.len() && decided {
             // (each proved simple: a regular Jacobian in its ball)
             let roots = proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect();
             return closed(roots, Verdict3::Isolated { at_infinity: BEZOUT - count }, Certificate::Bezout);
