@@ -259,6 +259,12 @@ pub enum Certificate {
     /// disjoint, and each real or not by the symmetry of a real system: the real
     /// ones are all the real solutions. Independent of the eliminant's rounding.
     Bezout,
+    /// (Three quadrics only.) The eliminant of a frame computed exactly in integer
+    /// arithmetic is squarefree, and as many real solutions are proved in disjoint
+    /// Newton–Kantorovich balls as it has real roots where they count (Sturm's
+    /// theorem): at most one solution lies over a simple root, so these are all.
+    /// Independent of rounding and of solutions at infinity.
+    ExactCount,
 }
 
 /// Roots and verdict.

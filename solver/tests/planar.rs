@@ -1,6 +1,6 @@
 //! The three-quadric solver on constructed systems whose real solutions are known
 //! exactly (`common::exact3`): every class as a run of seeded cases in the suite
-//! (2 000 each), and 10⁶ each in the exhaustive tier
+//! (1 000 each), and 10⁶ each in the exhaustive tier
 //! (`cargo test -p fishturn-solver --release --test planar -- --include-ignored`;
 //! `PLANAR_CASES` sets the count). Every case must be certified and exact; the
 //! certificates used are counted.
@@ -14,10 +14,10 @@ use fishturn_solver::Certificate;
 /// Runs `n` cases of `class` from seed `first`: the wrong answers (certified but
 /// not the case's roots), the uncertified cases, and how many cases each
 /// certificate certified (in the order of [`Certificate`]).
-fn run(class: Class, first: u64, n: u64) -> (Vec<(u64, String)>, usize, [usize; 6]) {
+fn run(class: Class, first: u64, n: u64) -> (Vec<(u64, String)>, usize, [usize; 7]) {
     let mut wrong = Vec::new();
     let mut uncertified = 0;
-    let mut how = [0; 6];
+    let mut how = [0; 7];
     for seed in first..first + n {
         let case = exact3::case(class, seed);
         let sol = solve3(&case.eqs).unwrap();
@@ -31,28 +31,35 @@ fn run(class: Class, first: u64, n: u64) -> (Vec<(u64, String)>, usize, [usize; 
     (wrong, uncertified, how)
 }
 
-/// The share of uncertified cases each class is held to (measured over 2 000
-/// seeds, with a margin): the eliminant's rounding scale is pessimistic on these
-/// strongly structured systems (exact dyadic data, whose cancellations are
-/// exact), and what the fallbacks cannot certify is reported so. A double root at
-/// every solution is a declared degenerate class (the Bézout certificate needs
-/// regular Jacobians, the clusters' parity a found double root).
+/// The share of uncertified cases each class is held to (measured over the
+/// quick tier's 1 000 seeds and the exhaustive tier's 2·10⁴, with a margin). What
+/// is left uncertified is a solution whose Newton–Kantorovich ball cannot be
+/// proved in double coordinates (clustered solutions) or an eliminant with a
+/// multiple root in every frame. A double root at every solution is a declared
+/// degenerate class (the Bézout and exact certificates need simple solutions, the
+/// clusters' parity a found double root).
 fn ceiling(class: Class) -> f64 {
     match class {
-        Class::General => 0.25,
-        Class::Shared => 0.10,
-        Class::Spread => 0.35,
-        Class::Coefficients => 0.25,
+        Class::General => 0.01,
+        Class::Shared => 0.01,
+        Class::Spread => 0.04,
+        Class::Coefficients => 0.01,
         Class::Double => 1.0,
-        Class::Mixed => 0.38,
-        Class::Mirror => 0.75,
+        Class::Mixed => 0.02,
+        Class::Mirror => 0.025,
     }
 }
 
 fn assert_class(class: Class, n: u64) {
+    let start = std::time::Instant::now();
     let (wrong, uncertified, how) = run(class, 1 << 32, n);
     let share = uncertified as f64 / n as f64;
-    println!("{}: {n} cases, certificates {how:?}, uncertified {:.1} %", class.name(), 100.0 * share);
+    println!(
+        "{}: {n} cases, certificates {how:?}, uncertified {:.1} % ({:.1} s)",
+        class.name(),
+        100.0 * share,
+        start.elapsed().as_secs_f64()
+    );
     assert!(
         wrong.is_empty(),
         "{}: {} of {n} certified wrongly, first: {:?}",
@@ -75,7 +82,7 @@ fn assert_class(class: Class, n: u64) {
 #[test]
 fn no_case_is_certified_wrongly_and_each_class_keeps_its_certification_rate() {
     for class in CLASSES {
-        assert_class(class, 2_000);
+        assert_class(class, 1_000);
     }
 }
 
@@ -152,7 +159,7 @@ fn degenerate_systems_get_their_verdicts() {
 /// Every certificate of the chain certifies some case here, so each is tested.
 #[test]
 fn every_fallback_is_exercised() {
-    let mut how = [0usize; 6];
+    let mut how = [0usize; 7];
     // (200 cases of each class but the double one, the slowest, which only ever
     // reaches the double-double elimination)
     for class in CLASSES.into_iter().filter(|&c| c != Class::Double) {

@@ -216,7 +216,8 @@ fn rank(c: Certificate) -> u8 {
         Certificate::SecondElimination => 2,
         Certificate::ExtendedPrecision => 3,
         Certificate::Bezout => 4,
-        Certificate::Uncertified => 5,
+        Certificate::ExactCount => 5,
+        Certificate::Uncertified => 6,
     }
 }
 

@@ -147,7 +147,8 @@ pub struct Report {
     /// every root listed is verified but one may be missing.
     pub certified: bool,
     /// How completeness was established: `direct`, `exhaustive`,
-    /// `second_elimination`, `extended_precision`, or `uncertified`.
+    /// `second_elimination`, `extended_precision`, `bezout` or `exact_count` (the
+    /// planar body's three quadrics), or `uncertified`.
     pub certificate: &'static str,
 }
 
@@ -160,6 +161,7 @@ pub fn certificate_name(c: Certificate) -> &'static str {
         Certificate::ExtendedPrecision => "extended_precision",
         Certificate::Uncertified => "uncertified",
         Certificate::Bezout => "bezout",
+        Certificate::ExactCount => "exact_count",
     }
 }
 

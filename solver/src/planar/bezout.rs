@@ -56,6 +56,44 @@ fn magnitude(e: &Quadric, x: &[C; 3]) -> f64 {
     e.magnitude(m)
 }
 
+/// The value at a real point in double-double arithmetic, rounded, with a bound
+/// on its error (the double-double evaluation's, `1e-29` of the terms — a few
+/// hundred times its unit roundoff —, and the final rounding).
+fn eval_precise(e: &Quadric, x: [f64; 3]) -> (f64, f64) {
+    use twofloat::TwoFloat;
+    let c = e.0.map(TwoFloat::from);
+    let [a, b, z] = x;
+    let v = c[0]
+        + (c[1] + c[2] * a + c[4] * b + c[7] * z) * a
+        + (c[3] + c[5] * b + c[8] * z) * b
+        + (c[6] + c[9] * z) * z;
+    let f = v.hi() + v.lo();
+    (f, 1e-29 * e.magnitude(x) + f64::EPSILON * f.abs())
+}
+
+/// Newton's method at a real point with residuals in double-double (iterative
+/// refinement): the solution to the precision of its coordinates, however
+/// ill-conditioned the Jacobian, where plain residuals stall at rounding noise.
+fn refine_real(eqs: &System, mut x: [f64; 3]) -> [f64; 3] {
+    let mut last = f64::INFINITY;
+    for _ in 0..8 {
+        let f = eqs.map(|e| eval_precise(&e, x).0);
+        let j = eqs.map(|e| e.grad(x));
+        let Some(d) = super::polish::solve_3x3(&j, f) else { break };
+        let step = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if !step.is_finite() || step >= last {
+            break;
+        }
+        x = std::array::from_fn(|k| x[k] - d[k]);
+        last = step;
+        let size = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if step <= f64::EPSILON * size {
+            break;
+        }
+    }
+    x
+}
+
 fn det3(m: &[[C; 3]; 3]) -> C {
     m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
@@ -109,8 +147,16 @@ fn newton(eqs: &System, mut x: [C; 3]) -> Option<[C; 3]> {
 /// `(r₀, r₁)` of existence and uniqueness, if it holds.
 fn kantorovich(eqs: &System, x0: &[C; 3], lipschitz: f64) -> Option<(f64, f64)> {
     const U: f64 = f64::EPSILON;
-    let f = [eval(&eqs[0], x0), eval(&eqs[1], x0), eval(&eqs[2], x0)];
-    let fm = [magnitude(&eqs[0], x0), magnitude(&eqs[1], x0), magnitude(&eqs[2], x0)];
+    // F(x₀) and a bound on its error: in double-double at a real point, else the
+    // rounding of the plain evaluation
+    let real = x0.iter().all(|v| v.im == 0.0);
+    let (f, ferr): ([C; 3], [f64; 3]) = if real {
+        let p = eqs.map(|e| eval_precise(&e, x0.map(|v| v.re)));
+        (p.map(|(v, _)| C::from(v)), p.map(|(_, err)| err))
+    } else {
+        let f = [eval(&eqs[0], x0), eval(&eqs[1], x0), eval(&eqs[2], x0)];
+        (f, std::array::from_fn(|k| 8.0 * U * magnitude(&eqs[k], x0)))
+    };
     let j = [grad(&eqs[0], x0), grad(&eqs[1], x0), grad(&eqs[2], x0)];
     let y = inverse(&j)?;
     // |J| entries' rounding scale: the gradient's terms
@@ -141,7 +187,7 @@ fn kantorovich(eqs: &System, x0: &[C; 3], lipschitz: f64) -> Option<(f64, f64)> 
         eps = eps.max(row_eps);
         ynorm = ynorm.max(row_y);
         let g: C = (0..3).map(|k| y[r][k] * f[k]).sum();
-        let gm: f64 = (0..3).map(|k| y[r][k].norm() * (f[k].norm() + 8.0 * U * fm[k])).sum();
+        let gm: f64 = (0..3).map(|k| y[r][k].norm() * (f[k].norm() + ferr[k])).sum();
         eta = eta.max(g.norm().max(gm) * (1.0 + 8.0 * U));
     }
     if eps.is_nan() || eps >= 0.5 {
@@ -160,43 +206,87 @@ fn kantorovich(eqs: &System, x0: &[C; 3], lipschitz: f64) -> Option<(f64, f64)> 
     Some(((1.0 - s) / k * (1.0 + 1e-12), (1.0 + s) / k * (1.0 - 1e-12)))
 }
 
-/// Every real solution of the (balanced) system proved by `count` (eight)
-/// disjoint Kantorovich balls, started from `starts`, with its ball's radius (max
-/// norm); `None` if fewer are proved.
-pub(crate) fn certify(eqs: &System, starts: &[[C; 3]], count: usize) -> Option<Vec<([f64; 3], f64)>> {
+/// A solution proved to exist, alone, in the ball of `radius` (max norm) about
+/// `centre`; `real` if the solution is real.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ball {
+    pub(crate) centre: [C; 3],
+    pub(crate) radius: f64,
+    /// No other solution within this radius.
+    pub(crate) unique: f64,
+    pub(crate) real: bool,
+}
+
+/// Every solution proved by Newton's method from `starts` and the Kantorovich
+/// theorem, in disjoint balls (a non-real one with its conjugate); `None` if two
+/// balls overlap about distinct points (not provably distinct).
+pub(crate) fn prove(eqs: &System, starts: &[[C; 3]]) -> Option<Vec<Ball>> {
     // L: the largest row sum of |Hessian| over the equations (max norms)
     let lipschitz =
         eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max);
-    let mut proved: Vec<([C; 3], f64, bool)> = Vec::new();
+    let mut proved: Vec<Ball> = Vec::new();
+    let dist = |a: &[C; 3], b: &[C; 3]| (0..3).map(|k| (a[k] - b[k]).norm()).fold(0.0f64, f64::max);
     for s in starts {
         let Some(x) = newton(eqs, *s) else { continue };
+        // well inside a solution's uniqueness ball already: that solution (skipping
+        // a start loses a proof at worst, never soundness)
+        if proved.iter().any(|b| dist(&b.centre, &x) < 0.25 * b.unique) {
+            continue;
+        }
         let size = x.iter().fold(0.0f64, |m, v| m.max(v.norm()));
         let imag = x.iter().fold(0.0f64, |m, v| m.max(v.im.abs()));
         // nearly real: prove it at the real point (then it is real)
-        let (centre, real) =
-            if imag <= 1e-8 * size.max(1e-300) { (x.map(|v| C::from(v.re)), true) } else { (x, false) };
-        let Some((r0, _r1)) = kantorovich(eqs, &centre, lipschitz) else { continue };
+        let (centre, real) = if imag <= 1e-8 * size.max(1e-300) {
+            (refine_real(eqs, x.map(|v| v.re)).map(C::from), true)
+        } else {
+            (x, false)
+        };
+        let Some((r0, r1)) = kantorovich(eqs, &centre, lipschitz) else { continue };
+        // any radius from r₀ to r₁ holds the one solution: at least a few units in the
+        // last place of the centre, so that two starts refined to neighbouring doubles
+        // of one solution give overlapping balls, not two disjoint ones
+        let r0 = r0.max((8.0 * f64::EPSILON * size).min(0.5 * r1));
         if !real && imag <= r0 {
             // a ball about a non-real point that reaches the real space: undecided
             continue;
         }
-        let dist = |a: &[C; 3], b: &[C; 3]| (0..3).map(|k| (a[k] - b[k]).norm()).fold(0.0f64, f64::max);
-        if proved.iter().any(|(c, r, _)| dist(c, &centre) <= r + r0) {
-            // the same solution again (or balls that overlap: not provably distinct)
-            if proved.iter().any(|(c, r, _)| dist(c, &centre) <= (r + r0) && dist(c, &centre) > 1e-9 * size) {
-                return None;
-            }
+        let ball = Ball { centre, radius: r0, unique: r1, real };
+        // the same solution: one ball inside the other's uniqueness ball
+        let same = |b: &Ball, c: &Ball| {
+            let d = dist(&b.centre, &c.centre) * (1.0 + 4.0 * f64::EPSILON);
+            d + c.radius <= b.unique || d + b.radius <= c.unique
+        };
+        let overlap = |b: &Ball, c: &Ball| dist(&b.centre, &c.centre) <= (b.radius + c.radius) * (1.0 + 4.0 * f64::EPSILON);
+        if proved.iter().any(|b| same(b, &ball)) {
             continue;
         }
-        proved.push((centre, r0, real));
+        if proved.iter().any(|b| overlap(b, &ball)) {
+            // balls that overlap, neither inside the other's uniqueness ball: not
+            // provably distinct
+            return None;
+        }
+        proved.push(ball);
         // and its conjugate, a solution of a real system
         if !real {
-            let conj = centre.map(|v| v.conj());
-            if !proved.iter().any(|(c, r, _)| dist(c, &conj) <= r + r0) {
-                proved.push((conj, r0, false));
+            let conj = Ball { centre: centre.map(|v| v.conj()), ..ball };
+            if !proved.iter().any(|b| same(b, &conj)) {
+                if proved.iter().any(|b| overlap(b, &conj)) {
+                    return None;
+                }
+                proved.push(conj);
             }
         }
     }
-    (count > 0 && proved.len() >= count)
-        .then(|| proved.iter().filter(|p| p.2).map(|p| (p.0.map(|v| v.re), p.1)).collect())
+    Some(proved)
+}
+
+/// The real balls' centres and radii.
+pub(crate) fn real(balls: &[Ball]) -> Vec<([f64; 3], f64)> {
+    balls.iter().filter(|b| b.real).map(|b| (b.centre.map(|v| v.re), b.radius)).collect()
+}
+
+/// Every real solution of the (balanced) system, when `count` (eight) solutions
+/// are proved in disjoint balls ([`prove`]); `None` if fewer are.
+pub(crate) fn certify(balls: &[Ball], count: usize) -> Option<Vec<([f64; 3], f64)>> {
+    (count > 0 && balls.len() >= count).then(|| real(balls))
 }

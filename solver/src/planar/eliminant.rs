@@ -30,23 +30,25 @@ const NARROW: f64 = 1e-6;
 const BEZOUT: usize = 8;
 
 /// The arithmetic of the eliminant: `f64`, its magnitudes, or double-double.
-trait Ring: Copy + Default + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {}
-impl<T: Copy + Default + Add<Output = T> + Sub<Output = T> + Mul<Output = T>> Ring for T {}
+/// (`Clone`, not `Copy`: the exact count ([`super::exact`]) runs the same eliminant
+/// on big integers; for the floating types a clone is a copy.)
+pub(super) trait Ring: Clone + Default + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {}
+impl<T: Clone + Default + Add<Output = T> + Sub<Output = T> + Mul<Output = T>> Ring for T {}
 
 /// A polynomial in `t` of degree ≤ 8, ascending coefficients.
-type Poly<T> = [T; 9];
+pub(super) type Poly<T> = [T; 9];
 
 fn padd<T: Ring>(a: &Poly<T>, b: &Poly<T>) -> Poly<T> {
-    std::array::from_fn(|k| a[k] + b[k])
+    std::array::from_fn(|k| a[k].clone() + b[k].clone())
 }
 
 /// The product of polynomials of degrees at most `da` and `db` (`da + db ≤ 8`).
 #[inline]
 fn pmul<T: Ring>(a: &Poly<T>, da: usize, b: &Poly<T>, db: usize) -> Poly<T> {
-    let mut out = [T::default(); 9];
+    let mut out: Poly<T> = std::array::from_fn(|_| T::default());
     for i in 0..=da {
         for j in 0..=db {
-            out[i + j] = out[i + j] + a[i] * b[j];
+            out[i + j] = out[i + j].clone() + a[i].clone() * b[j].clone();
         }
     }
     out
@@ -55,14 +57,14 @@ fn pmul<T: Ring>(a: &Poly<T>, da: usize, b: &Poly<T>, db: usize) -> Poly<T> {
 /// The eliminant `E(t)` of a normal form (module documentation of `planar`, step 4)
 /// with `A_j`, `B_j` of degree 1 and `C_j` of degree 2 in `t`; `minus` is the
 /// subtraction (addition on magnitudes gives the magnitude of every term).
-fn eliminant<T: Ring>(
+pub(super) fn eliminant<T: Ring>(
     a: &[Poly<T>; 3],
     b: &[Poly<T>; 3],
     c: &[Poly<T>; 3],
     minus: impl Fn(T, T) -> T + Copy,
 ) -> Poly<T> {
-    let sub = |x: &Poly<T>, y: &Poly<T>| -> Poly<T> { std::array::from_fn(|k| minus(x[k], y[k])) };
-    let neg = |x: &Poly<T>| -> Poly<T> { std::array::from_fn(|k| minus(T::default(), x[k])) };
+    let sub = |x: &Poly<T>, y: &Poly<T>| -> Poly<T> { std::array::from_fn(|k| minus(x[k].clone(), y[k].clone())) };
+    let neg = |x: &Poly<T>| -> Poly<T> { std::array::from_fn(|k| minus(T::default(), x[k].clone())) };
     // degrees: A, B 1; C 2; p1, q1, p2, q2 2; r1, r2 3; p3, q3 3; r3 4
     let m = |x: &Poly<T>, dx: usize, y: &Poly<T>, dy: usize| pmul(x, dx, y, dy);
     let [a1, a2, a3] = a;
@@ -436,7 +438,7 @@ type NormalForm<T> = ([Poly<T>; 3], [Poly<T>; 3], [Poly<T>; 3]);
 
 /// The normal form of `sheared` by `w` (`C⁻¹`), in the arithmetic of `T`; `lift`
 /// turns a coefficient into `T` (its magnitude for the scale).
-fn normal_form<T: Ring>(sheared: &System, w: &[[T; 3]; 3], lift: impl Fn(f64) -> T) -> NormalForm<T> {
+fn normal_form<T: Ring + Copy>(sheared: &System, w: &[[T; 3]; 3], lift: impl Fn(f64) -> T) -> NormalForm<T> {
     // monomials in (t, p, q): 1, t, t², p, tp, p², q, tq, pq, q²
     let part = |idx: &[usize]| -> [Poly<T>; 3] {
         std::array::from_fn(|j| {
@@ -692,6 +694,44 @@ impl Elimination {
             }
         }
         out
+    }
+
+    /// The exact certificate ([`super::exact`]) in this elimination's frame: every
+    /// proved real ball whose `t` lies where the frame counts (`t ≥ 0` in a region,
+    /// else anywhere), as many as the integer eliminant's real roots there, each
+    /// decided in or out of the region; the roots, polished, if so.
+    fn exact_count(&self, eqs: &System, real: &[([f64; 3], f64)], region: [i8; 3]) -> Option<Vec<Root3>> {
+        if self.frame.centre != [0.0; 3] {
+            return None;
+        }
+        // |Δt| ≤ (1 + |s₁| + |s₂|) r over a ball of radius r (max norm), and the
+        // rounding of t's own computation
+        let width = 1.0 + self.frame.s[0].abs() + self.frame.s[1].abs();
+        let mut counted = 0;
+        for &(x, r) in real {
+            let t = self.frame.hidden(x);
+            let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+            let reach = width * r * 1.001 + 4.0 * f64::EPSILON * width * size;
+            if !self.frame.positive || t > reach {
+                counted += 1;
+            } else if t >= -reach {
+                // a ball across t = 0: neither counted nor excluded
+                return None;
+            }
+            if !decided_in_region(x, r, region) {
+                return None;
+            }
+        }
+        let n = super::exact::real_solutions(eqs, &self.frame.matrix(), self.frame.positive)?;
+        if n != counted {
+            return None;
+        }
+        let mut proved = Found3::default();
+        for (x, _) in real {
+            proved.polish(eqs, *x);
+        }
+        (proved.points.len == real.len() && !proved.overflow)
+            .then(|| proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect())
     }
 
     /// The three linear forms `(p_k, q_k, r_k)` at `t` (module documentation, step 4).
@@ -1037,7 +1077,8 @@ fn look_again(
     // all eight: whether a solution is at infinity cannot be told from an eliminant
     // coefficient that is merely small against its (pessimistic) scale
     let count = BEZOUT;
-    if let Some(real) = super::bezout::certify(eqs, &starts, count) {
+    let balls = super::bezout::prove(eqs, &starts);
+    if let Some(real) = balls.as_deref().and_then(|b| super::bezout::certify(b, count)) {
         let mut proved = Found3::default();
         for (x, _) in &real {
             proved.polish(eqs, *x);
@@ -1049,6 +1090,16 @@ fn look_again(
             // (each proved simple: a regular Jacobian in its ball)
             let roots = proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect();
             return closed(roots, Verdict3::Isolated { at_infinity: BEZOUT - count }, Certificate::Bezout);
+        }
+    }
+    // the exact count: as many real solutions proved as the integer eliminant of a
+    // frame has real roots where they count (`super::exact`)
+    if let Some(balls) = &balls {
+        let real = super::bezout::real(balls);
+        for e in std::iter::once(first).chain(others.iter()) {
+            if let Some(roots) = e.exact_count(eqs, &real, region) {
+                return closed(roots, verdict, Certificate::ExactCount);
+            }
         }
     }
     // not certified: every root an elimination accepts

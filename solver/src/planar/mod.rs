@@ -75,6 +75,7 @@
 
 mod bezout;
 mod eliminant;
+mod exact;
 mod polish;
 
 use crate::scaling::{balance_n, pow2_near};

@@ -406,14 +406,22 @@ pub fn check(case: &Case, sol: &Solution3) -> Result<(), String> {
                 }
             })
             .collect();
-        match hits.as_slice() {
-            [i] => {
-                used[*i] = true;
-                if sol.roots[*i].multiple != double {
-                    return Err(format!("root {w:?}: multiple = {} (expected {double})", sol.roots[*i].multiple));
+        // two exact roots closer than the allowed error both claim the two found near
+        // them: each takes the nearest not yet taken (the count is checked by the
+        // extra-root test below)
+        let dist = |i: usize| {
+            let x = sol.roots[i].point();
+            (0..3).map(|k| (x[k] - w[k]).abs()).fold(0.0, f64::max)
+        };
+        let free = hits.iter().copied().filter(|&i| !used[i]).min_by(|&a, &b| dist(a).total_cmp(&dist(b)));
+        match (hits.as_slice(), free) {
+            (_, Some(i)) => {
+                used[i] = true;
+                if sol.roots[i].multiple != double {
+                    return Err(format!("root {w:?}: multiple = {} (expected {double})", sol.roots[i].multiple));
                 }
             }
-            [] => {
+            ([], _) => {
                 let near = sol.roots.iter().map(|s| s.point()).min_by(|a, b| {
                     let d = |x: &[f64; 3]| (0..3).map(|k| (x[k] - w[k]).abs()).fold(0.0, f64::max);
                     d(a).total_cmp(&d(b))
@@ -423,7 +431,7 @@ pub fn check(case: &Case, sol: &Solution3) -> Result<(), String> {
                     stable_error(case, w, 0.0)
                 ));
             }
-            _ => return Err(format!("{w:?} found {} times", hits.len())),
+            _ => return Err(format!("{w:?} found {} times, each taken by another root", hits.len())),
         }
     }
     if let Some(i) = used.iter().position(|u| !u) {
