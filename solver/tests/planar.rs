@@ -166,8 +166,13 @@ fn every_fallback_is_exercised() {
         how = std::array::from_fn(|k| how[k] + run(class, 1 << 34, 200).2[k]);
     }
     println!("certificates {how:?}");
-    for c in [Certificate::Direct, Certificate::SecondElimination, Certificate::ExtendedPrecision, Certificate::Bezout]
-    {
+    for c in [
+        Certificate::Direct,
+        Certificate::SecondElimination,
+        Certificate::ExtendedPrecision,
+        Certificate::Bezout,
+        Certificate::ExactCount,
+    ] {
         assert!(how[c as usize] > 0, "{c:?} never needed: {how:?}");
     }
 }

@@ -203,7 +203,10 @@ fn kantorovich(eqs: &System, x0: &[C; 3], lipschitz: f64) -> Option<(f64, f64)> 
     if k == 0.0 {
         return Some((eta, f64::INFINITY));
     }
-    Some(((1.0 - s) / k * (1.0 + 1e-12), (1.0 + s) / k * (1.0 - 1e-12)))
+    // r₀ = (1 − s)/K = 2η/(1 + s): the second form, since 1 − s cancels to zero in
+    // floating point for a small h (a ball of radius zero about a point that is
+    // not exactly a solution)
+    Some((2.0 * eta / (1.0 + s) * (1.0 + 1e-12), (1.0 + s) / k * (1.0 - 1e-12)))
 }
 
 /// A solution proved to exist, alone, in the ball of `radius` (max norm) about
@@ -289,4 +292,69 @@ pub(crate) fn real(balls: &[Ball]) -> Vec<([f64; 3], f64)> {
 /// are proved in disjoint balls ([`prove`]); `None` if fewer are.
 pub(crate) fn certify(balls: &[Ball], count: usize) -> Option<Vec<([f64; 3], f64)>> {
     (count > 0 && balls.len() >= count).then(|| real(balls))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `(x − a₁)(x − a₂)`, `(y − b₁)(y − b₂)`, `(z − c₁)(z − c₂)` mixed by an
+    /// integer matrix: eight real solutions, known exactly.
+    fn product() -> (System, Vec<[f64; 3]>) {
+        // zero coordinates: their neighbouring doubles are as close to zero as one likes
+        let (a, b, c) = ([0.0, -1.25], [1.5, 0.375], [0.0, 2.25]);
+        let f = [
+            Quadric([a[0] * a[1], -(a[0] + a[1]), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            Quadric([b[0] * b[1], 0.0, 0.0, -(b[0] + b[1]), 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
+            Quadric([c[0] * c[1], 0.0, 0.0, 0.0, 0.0, 0.0, -(c[0] + c[1]), 0.0, 0.0, 1.0]),
+        ];
+        let m = [[1.0, 2.0, -1.0], [3.0, -1.0, 2.0], [1.0, 1.0, 1.0]];
+        let eqs = m.map(|r| Quadric(std::array::from_fn(|k| r[0] * f[0].0[k] + r[1] * f[1].0[k] + r[2] * f[2].0[k])));
+        let roots = (0..8).map(|k| [a[k & 1], b[k >> 1 & 1], c[k >> 2 & 1]]).collect();
+        (eqs, roots)
+    }
+
+    /// The existence radius is never below the distance to the solution, however
+    /// close the centre (`1 − √(1 − 2h)` cancels to zero for a small `h`).
+    #[test]
+    fn the_existence_radius_reaches_the_solution() {
+        let (eqs, roots) = product();
+        let lipschitz =
+            eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max);
+        for r in &roots {
+            for (k, offset) in [1e-300, 1e-30, 1e-17, 1e-12].into_iter().enumerate() {
+                let mut x = *r;
+                x[k % 3] += offset;
+                let (r0, r1) = kantorovich(&eqs, &x.map(C::from), lipschitz).expect("provable");
+                let d = (0..3).map(|i| (x[i] - r[i]).abs()).fold(0.0, f64::max);
+                assert!(r0 >= d && r0 < r1, "{x:?}: r0 {r0:e}, distance {d:e}");
+            }
+        }
+    }
+
+    /// Many starts about each solution, zero coordinates perturbed by tiny amounts:
+    /// one ball per solution (refined centres land on distinct doubles near zero,
+    /// each with a ball of about its distance from zero, disjoint unless a ball is
+    /// at least the centre's precision; they must be recognised as one solution,
+    /// never counted twice).
+    #[test]
+    fn starts_about_one_solution_prove_it_once() {
+        let (eqs, roots) = product();
+        let mut starts = Vec::new();
+        for r in &roots {
+            for k in 0..40 {
+                let d = (k as f64 - 20.0) * 1e-13;
+                let tiny = (k as f64 - 20.0) * 1e-200;
+                starts.push([r[0] * (1.0 + d) + tiny, r[1] * (1.0 - d), r[2] * (1.0 + 0.5 * d) - tiny].map(C::from));
+            }
+        }
+        let balls = prove(&eqs, &starts).expect("no overlapping balls");
+        assert_eq!(balls.len(), 8, "{balls:?}");
+        for r in &roots {
+            let inside = balls.iter().filter(|b| (0..3).all(|k| (b.centre[k].re - r[k]).abs() <= b.radius)).count();
+            assert_eq!(inside, 1, "{r:?} in {inside} balls");
+        }
+        assert!(balls.iter().all(|b| b.real));
+        assert!(certify(&balls, 8).is_some());
+    }
 }

@@ -61,7 +61,12 @@
 //!    arithmetic ([`Certificate::ExtendedPrecision`]), and last a certificate
 //!    independent of the eliminant's rounding: all eight complex solutions, each
 //!    proved by Newton–Kantorovich in a ball of its own ([`Certificate::Bezout`]);
-//!    else [`Certificate::Uncertified`] with every root found.
+//!    then an exact count: a frame's eliminant in integer arithmetic, squarefree,
+//!    whose real roots where they count (Sturm's theorem) are as many as the real
+//!    solutions proved in disjoint balls ([`Certificate::ExactCount`]; it holds
+//!    whatever lies at infinity); else [`Certificate::Uncertified`] with every root
+//!    found. An eliminant whose every coefficient is within double rounding is
+//!    computed in double-double before the elimination is given up.
 //!
 //! **Degenerate cases.** Equations that are all proportional: a surface of
 //! solutions ([`Verdict3::Surface`]); two proportional: a curve ([`Verdict3::Curve`]).
