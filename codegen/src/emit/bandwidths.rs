@@ -11,6 +11,12 @@ use crate::symbols::ARC;
 
 use super::expr::*;
 
+/// Which nodes get a name: every needed non-trivial one (the function is small and
+/// runs once per call, so nothing is inlined for size).
+fn every_needed_node(dag: &Dag, needed: &[bool]) -> Vec<bool> {
+    dag.nodes.iter().zip(needed).map(|(n, &need)| need && !matches!(n, Node::Const(_) | Node::Input(_))).collect()
+}
+
 /// The `bandwidths` function of a tangent-angle tail. Affine tangents: the largest
 /// `|φ1·L|` and `|∂φ/∂s|` (base and tip) over the sample phases. Nested tails: over
 /// the sample phases and [`ARC_SAMPLES`] points of the tail, the largest `|∂φ/∂s|`
@@ -36,14 +42,7 @@ pub(super) fn emit_bandwidths(gait: &Gait, der: &Derivation, bw: &Bandwidth) -> 
             let roots =
                 [dag.add_atom(time_base.as_view()), dag.add_atom(time_tip.as_view()), dag.add_atom(arc.as_view())];
             let needed = reachable(&dag, &roots);
-            // every non-trivial node gets a name: the function is small and runs once per call
-            let bound: Vec<bool> = dag
-                .nodes
-                .iter()
-                .zip(&needed)
-                .map(|(n, &need)| need && !matches!(n, Node::Const(_) | Node::Input(_)))
-                .collect();
-            let em = Emitter { dag: &dag, bound };
+            let em = Emitter { dag: &dag, bound: every_needed_node(&dag, &needed) };
             let param_lets = em.lets(Scope::Params, &needed);
             let time_lets = em.lets(Scope::Time, &needed);
             let [rb, rt, ra] = roots.map(|r| em.bare(r));
@@ -77,13 +76,7 @@ pub(super) fn emit_bandwidths(gait: &Gait, der: &Derivation, bw: &Bandwidth) -> 
             let mut roots = vec![length, t, ar];
             roots.extend(src.iter().flat_map(|&(g, dg)| [g, dg]));
             let needed = reachable(&dag, &roots);
-            let bound: Vec<bool> = dag
-                .nodes
-                .iter()
-                .zip(&needed)
-                .map(|(n, &need)| need && !matches!(n, Node::Const(_) | Node::Input(_)))
-                .collect();
-            let em = Emitter { dag: &dag, bound };
+            let em = Emitter { dag: &dag, bound: every_needed_node(&dag, &needed) };
             let param_lets = em.lets(Scope::Params, &needed);
             let arc0_lets = em.lets(Scope::Arc0, &needed);
             let time_lets = em.lets(Scope::Time, &needed);
