@@ -11,9 +11,13 @@
 //! `η ≥ ‖Y F(x₀)‖/(1 − ε)`, `K ≥ ‖Y‖ L/(1 − ε)` where `L` bounds the constant second
 //! derivative of `F` (`‖F''(u, v)‖ ≤ L ‖u‖ ‖v‖`, max norms), `h = K η ≤ 1/2` gives a
 //! unique solution in the ball of radius `r₀ = (1 − √(1 − 2h))/K` about `x₀`, and none
-//! other within `r₁ = (1 + √(1 − 2h))/K`. Every norm is bounded with the rounding of
-//! its computation added (a few `ε` of the magnitudes, doubled). Balls whose
-//! centres are farther apart than the sum of their radii hold distinct solutions.
+//! other within `r₁ = (1 + √(1 − 2h))/K` (`r₀` computed as `2η/(1 + √(1 − 2h))`, which
+//! does not cancel). Every norm is bounded with the rounding of its computation
+//! added (a few `ε` of the magnitudes, doubled); at a real point `F(x₀)` is evaluated
+//! in double-double after Newton's refinement in the same arithmetic. Balls whose
+//! centres are farther apart than the sum of their radii hold distinct solutions; a
+//! ball inside another's uniqueness ball holds the same one; overlapping balls that
+//! are neither withdraw the proof.
 //! A ball about a real point holds its solution's conjugate too, so that solution
 //! is real; a ball farther from the real space than its radius holds a non-real one.
 //! Eight distinct solutions so proved are all of them (a zero-dimensional system has
@@ -63,10 +67,8 @@ fn eval_precise(e: &Quadric, x: [f64; 3]) -> (f64, f64) {
     use twofloat::TwoFloat;
     let c = e.0.map(TwoFloat::from);
     let [a, b, z] = x;
-    let v = c[0]
-        + (c[1] + c[2] * a + c[4] * b + c[7] * z) * a
-        + (c[3] + c[5] * b + c[8] * z) * b
-        + (c[6] + c[9] * z) * z;
+    let v =
+        c[0] + (c[1] + c[2] * a + c[4] * b + c[7] * z) * a + (c[3] + c[5] * b + c[8] * z) * b + (c[6] + c[9] * z) * z;
     let f = v.hi() + v.lo();
     (f, 1e-29 * e.magnitude(x) + f64::EPSILON * f.abs())
 }
@@ -75,8 +77,10 @@ fn eval_precise(e: &Quadric, x: [f64; 3]) -> (f64, f64) {
 /// refinement): the solution to the precision of its coordinates, however
 /// ill-conditioned the Jacobian, where plain residuals stall at rounding noise.
 fn refine_real(eqs: &System, mut x: [f64; 3]) -> [f64; 3] {
+    // (up to 64 steps: near a pair of close solutions Newton's method only halves
+    // the error until it is within the pair's separation)
     let mut last = f64::INFINITY;
-    for _ in 0..8 {
+    for _ in 0..64 {
         let f = eqs.map(|e| eval_precise(&e, x).0);
         let j = eqs.map(|e| e.grad(x));
         let Some(d) = super::polish::solve_3x3(&j, f) else { break };
@@ -187,8 +191,10 @@ fn kantorovich(eqs: &System, x0: &[C; 3], lipschitz: f64) -> Option<(f64, f64)> 
         eps = eps.max(row_eps);
         ynorm = ynorm.max(row_y);
         let g: C = (0..3).map(|k| y[r][k] * f[k]).sum();
-        let gm: f64 = (0..3).map(|k| y[r][k].norm() * (f[k].norm() + ferr[k])).sum();
-        eta = eta.max(g.norm().max(gm) * (1.0 + 8.0 * U));
+        // |Y F(x₀)| ≤ |fl(Y F)| + the product's rounding (a few ε of |Y||F|) + |Y| times
+        // F's own error (not |Y||F|: F is small along the directions Y magnifies)
+        let rounding: f64 = (0..3).map(|k| y[r][k].norm() * (8.0 * U * f[k].norm() + ferr[k])).sum();
+        eta = eta.max((g.norm() + rounding) * (1.0 + 8.0 * U));
     }
     if eps.is_nan() || eps >= 0.5 {
         return None;
@@ -259,7 +265,8 @@ pub(crate) fn prove(eqs: &System, starts: &[[C; 3]]) -> Option<Vec<Ball>> {
             let d = dist(&b.centre, &c.centre) * (1.0 + 4.0 * f64::EPSILON);
             d + c.radius <= b.unique || d + b.radius <= c.unique
         };
-        let overlap = |b: &Ball, c: &Ball| dist(&b.centre, &c.centre) <= (b.radius + c.radius) * (1.0 + 4.0 * f64::EPSILON);
+        let overlap =
+            |b: &Ball, c: &Ball| dist(&b.centre, &c.centre) <= (b.radius + c.radius) * (1.0 + 4.0 * f64::EPSILON);
         if proved.iter().any(|b| same(b, &ball)) {
             continue;
         }
@@ -330,6 +337,30 @@ mod tests {
                 assert!(r0 >= d && r0 < r1, "{x:?}: r0 {r0:e}, distance {d:e}");
             }
         }
+    }
+
+    /// A solution of a pair 2⁻⁴⁰ apart (a Jacobian conditioned about 10¹²) is proved
+    /// from a centre one unit in the last place off: the bound on the Newton step is
+    /// `|fl(Y F)|` plus rounding, not `|Y| |F|`, which is the condition number times
+    /// larger.
+    #[test]
+    fn a_solution_of_a_close_pair_is_proved() {
+        let e = 2f64.powi(-40);
+        let f = [
+            Quadric([0.75 * (0.75 + e), -(1.5 + e), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            Quadric([-0.5, 0.0, 0.0, -0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
+            Quadric([-2.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0]),
+        ];
+        let m = [[1.0, 2.0, -1.0], [3.0, -1.0, 2.0], [1.0, 1.0, 1.0]];
+        let eqs = m.map(|r| Quadric(std::array::from_fn(|k| r[0] * f[0].0[k] + r[1] * f[1].0[k] + r[2] * f[2].0[k])));
+        let lipschitz =
+            eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max);
+        let root = [0.75, 1.0, 2.0];
+        // (off along a well-conditioned direction: F(x₀) is then large in every
+        // equation, the mixing matrix spreading it, while Y F(x₀) is one unit)
+        let x = [0.75, f64::from_bits(1f64.to_bits() + 1), 2.0];
+        let (r0, r1) = kantorovich(&eqs, &x.map(C::from), lipschitz).expect("provable");
+        assert!(r0 >= (x[1] - root[1]).abs() && r1 < e, "r0 {r0:e}, r1 {r1:e}");
     }
 
     /// Many starts about each solution, zero coordinates perturbed by tiny amounts:

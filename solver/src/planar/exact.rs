@@ -102,7 +102,8 @@ fn integer_eliminant(eqs: &[Quadric; 3], t: &[[f64; 3]; 3]) -> Option<Vec<BigInt
             t4[r][k] = v as i64;
         }
     }
-    let s: Vec<[BigInt; 10]> = eqs.iter().map(|e| integer_quadric(e).map(|c| sheared(&c, &t4))).collect::<Option<_>>()?;
+    let s: Vec<[BigInt; 10]> =
+        eqs.iter().map(|e| integer_quadric(e).map(|c| sheared(&c, &t4))).collect::<Option<_>>()?;
     // the leading block: coefficients of p², pq, q²
     let c: [[&BigInt; 3]; 3] = std::array::from_fn(|i| [&s[i][5], &s[i][8], &s[i][9]]);
     let cof = |r: usize, k: usize| {
@@ -285,7 +286,8 @@ mod tests {
             Quadric([-3.0, 0.0, 0.0, -2.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
             Quadric([-2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.5, 0.0, 0.0, 1.0]),
         ];
-        let mix = |a: f64, b: f64, c: f64| Quadric(std::array::from_fn(|k| a * f[0].0[k] + b * f[1].0[k] + c * f[2].0[k]));
+        let mix =
+            |a: f64, b: f64, c: f64| Quadric(std::array::from_fn(|k| a * f[0].0[k] + b * f[1].0[k] + c * f[2].0[k]));
         let eqs = [mix(1.0, 2.0, -1.0), mix(0.5, -1.0, 3.0), mix(2.0, 1.0, 1.0)];
         let t = [[1.0, 0.5, 0.25], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         assert_eq!(real_solutions(&eqs, &t, false), Some(8));
