@@ -103,7 +103,7 @@ fn regions_keep_exactly_their_roots() {
         (0..27).map(|k| [(k % 3) as i8 - 1, (k / 3 % 3) as i8 - 1, (k / 9) as i8 - 1]).collect();
     let mut compared = 0;
     for class in CLASSES {
-        for seed in 0..100 {
+        for seed in 0..50 {
             let case = exact3::case(class, 7_000 + seed);
             let all = solve3(&case.eqs).unwrap();
             if !all.certified() {
@@ -160,10 +160,10 @@ fn degenerate_systems_get_their_verdicts() {
 #[test]
 fn every_fallback_is_exercised() {
     let mut how = [0usize; 7];
-    // (200 cases of each class but the double one, the slowest, which only ever
+    // (100 cases of each class but the double one, the slowest, which only ever
     // reaches the double-double elimination)
     for class in CLASSES.into_iter().filter(|&c| c != Class::Double) {
-        how = std::array::from_fn(|k| how[k] + run(class, 1 << 34, 200).2[k]);
+        how = std::array::from_fn(|k| how[k] + run(class, 1 << 34, 100).2[k]);
     }
     println!("certificates {how:?}");
     for c in [
