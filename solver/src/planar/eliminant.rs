@@ -431,6 +431,9 @@ struct Elimination {
     scale: Poly<f64>,
     degree: usize,
     iso: Isolation<CAP>,
+    /// The eliminant's coefficients (rounded from double-double in an extended
+    /// elimination): the Bézout certificate's starts.
+    coefficients: Poly<f64>,
 }
 
 /// A normal form's `A_j`, `B_j`, `C_j` as polynomials in `t`.
@@ -485,7 +488,8 @@ impl Elimination {
             // every coefficient within the rounding of double arithmetic (a large
             // cancellation, or a badly conditioned leading block): the elimination in
             // double-double, if its coefficients stand out of its own rounding
-            let lost = Elimination { frame, sheared, nf, scale, degree: BEZOUT, iso: Isolation::default() };
+            let lost =
+                Elimination { frame, sheared, nf, scale, degree: BEZOUT, iso: Isolation::default(), coefficients: e };
             return Ok(lost.extended(eqs));
         };
         let r = &e[..=degree];
@@ -512,7 +516,7 @@ impl Elimination {
             near_doubles(&mut iso, r, &scale, eval, ROUNDING);
             iso
         };
-        let elim = Elimination { frame, sheared, nf, scale, degree, iso };
+        let elim = Elimination { frame, sheared, nf, scale, degree, iso, coefficients: e };
         if degree < BEZOUT {
             // a coefficient lost to rounding is at infinity only if it vanishes in
             // double-double too (a structural zero); else it was a cancelled one, and the
@@ -621,16 +625,20 @@ impl Elimination {
             near_doubles(&mut iso, r, &self.scale, |u| (value(u), scale(u)), EXTENDED_ROUNDING);
             iso
         };
-        Some(Elimination { degree, iso, ..*self })
+        Some(Elimination { degree, iso, coefficients: rounded, ..*self })
     }
 
     /// Starting points for the Bézout certificate ([`super::bezout`]): the complex
     /// roots of the eliminant (its companion matrix's eigenvalues), each lifted by
     /// the kernel of the linear forms at that `t`.
     fn complex_starts(&self) -> Vec<[nalgebra::Complex<f64>; 3]> {
+        self.starts_from(&self.coefficients[..=self.degree])
+    }
+
+    /// [`Self::complex_starts`] from the eliminant `e` of this frame (ascending).
+    fn starts_from(&self, e: &[f64]) -> Vec<[nalgebra::Complex<f64>; 3]> {
         use nalgebra::Complex;
-        let e = eliminant(&self.nf.0, &self.nf.1, &self.nf.2, |x, y| x - y);
-        let d = self.degree;
+        let d = e.len() - 1;
         if d == 0 || e[d] == 0.0 {
             return vec![];
         }
@@ -1077,29 +1085,43 @@ fn look_again(
     // all eight: whether a solution is at infinity cannot be told from an eliminant
     // coefficient that is merely small against its (pessimistic) scale
     let count = BEZOUT;
-    let balls = super::bezout::prove(eqs, &starts);
-    if let Some(real) = balls.as_deref().and_then(|b| super::bezout::certify(b, count)) {
-        let mut proved = Found3::default();
-        for (x, _) in &real {
-            proved.polish(eqs, *x);
-        }
-        // a ball that reaches across the region's boundary (as `in_region` draws it)
-        // holds a solution that may be inside or outside: not decided
-        let decided = real.iter().all(|&(x, r)| decided_in_region(x, r, region));
-        if proved.points.len == real.len() && decided {
-            // (each proved simple: a regular Jacobian in its ball)
-            let roots = proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect();
-            return closed(roots, Verdict3::Isolated { at_infinity: BEZOUT - count }, Certificate::Bezout);
-        }
-    }
-    // the exact count: as many real solutions proved as the integer eliminant of a
-    // frame has real roots where they count (`super::exact`)
-    if let Some(balls) = &balls {
-        let real = super::bezout::real(balls);
-        for e in std::iter::once(first).chain(others.iter()) {
-            if let Some(roots) = e.exact_count(eqs, &real, region) {
-                return closed(roots, verdict, Certificate::ExactCount);
+    // the certificates of a set of proved balls: Bézout's count, then the exact one
+    let certified = |balls: &Option<Vec<super::bezout::Ball>>| -> Option<(Vec<Root3>, Verdict3, Certificate)> {
+        let balls = balls.as_deref()?;
+        if let Some(real) = super::bezout::certify(balls, count) {
+            let mut proved = Found3::default();
+            for (x, _) in &real {
+                proved.polish(eqs, *x);
             }
+            // a ball that reaches across the region's boundary (as `in_region` draws it)
+            // holds a solution that may be inside or outside: not decided
+            let decided = real.iter().all(|&(x, r)| decided_in_region(x, r, region));
+            if proved.points.len == real.len() && decided {
+                // (each proved simple: a regular Jacobian in its ball)
+                let roots = proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect();
+                return Some((roots, Verdict3::Isolated { at_infinity: BEZOUT - count }, Certificate::Bezout));
+            }
+        }
+        // the exact count: as many real solutions proved as the integer eliminant of
+        // a frame has real roots where they count (`super::exact`)
+        let real = super::bezout::real(balls);
+        let roots = std::iter::once(first).chain(others.iter()).find_map(|e| e.exact_count(eqs, &real, region))?;
+        Some((roots, verdict, Certificate::ExactCount))
+    };
+    let balls = super::bezout::prove(eqs, &starts);
+    if let Some((roots, verdict, certificate)) = certified(&balls) {
+        return closed(roots, verdict, certificate);
+    }
+    // starts from the exact eliminants, rounded (the floating ones' roots may be lost
+    // to rounding, and a solution without a start is never proved)
+    if balls.is_some() {
+        for e in std::iter::once(first).chain(others.iter()).filter(|e| e.frame.centre == [0.0; 3]) {
+            if let Some(c) = super::exact::rounded_eliminant(eqs, &e.frame.matrix()) {
+                starts.extend(e.starts_from(&c));
+            }
+        }
+        if let Some((roots, verdict, certificate)) = certified(&super::bezout::prove(eqs, &starts)) {
+            return closed(roots, verdict, certificate);
         }
     }
     // not certified: every root an elimination accepts

@@ -232,6 +232,17 @@ pub(crate) fn real_solutions(eqs: &[Quadric; 3], t: &[[f64; 3]; 3], positive: bo
     squarefree_real_roots(e, positive)
 }
 
+/// The exact eliminant of the frame `x = T (t, p, q)` rounded to doubles (scaled by a
+/// power of two into range): the Bézout certificate's starts where the floating
+/// eliminants' roots are lost to rounding.
+pub(crate) fn rounded_eliminant(eqs: &[Quadric; 3], t: &[[f64; 3]; 3]) -> Option<Vec<f64>> {
+    use num_traits::ToPrimitive;
+    let e = integer_eliminant(eqs, t)?;
+    let bits = e.iter().map(|c| c.bits()).max().unwrap_or(0);
+    let shift = bits.saturating_sub(900) as usize;
+    e.iter().map(|c| (c >> shift).to_f64()).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
