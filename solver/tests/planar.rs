@@ -33,9 +33,8 @@ fn run(class: Class, first: u64, n: u64) -> (Vec<(u64, String)>, usize, [usize; 
 
 /// The share of uncertified cases each class is held to (measured over the
 /// quick tier's 1 000 seeds and the exhaustive tier's 2·10⁴, with a margin). What
-/// is left uncertified is a solution whose Newton–Kantorovich ball cannot be
-/// proved in double coordinates (clustered solutions) or an eliminant with a
-/// multiple root in every frame. A double root at every solution is a declared
+/// is left uncertified is mostly a solution no start reaches (closely packed
+/// solutions), or an eliminant with a multiple root in every frame. A double root at every solution is a declared
 /// degenerate class (the Bézout and exact certificates need simple solutions, the
 /// clusters' parity a found double root).
 fn ceiling(class: Class) -> f64 {
