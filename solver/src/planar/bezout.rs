@@ -215,6 +215,12 @@ fn kantorovich(eqs: &System, x0: &[C; 3], lipschitz: f64) -> Option<(f64, f64)> 
     Some((2.0 * eta / (1.0 + s) * (1.0 + 1e-12), (1.0 + s) / k * (1.0 - 1e-12)))
 }
 
+/// `L`: the largest sum of `|Hessian|` entries over the equations, a bound on the
+/// constant second derivative (max norms).
+fn lipschitz(eqs: &System) -> f64 {
+    eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max)
+}
+
 /// A solution proved to exist, alone, in the ball of `radius` (max norm) about
 /// `centre`; `real` if the solution is real.
 #[derive(Debug, Clone, Copy)]
@@ -230,9 +236,7 @@ pub(crate) struct Ball {
 /// theorem, in disjoint balls (a non-real one with its conjugate); `None` if two
 /// balls overlap about distinct points (not provably distinct).
 pub(crate) fn prove(eqs: &System, starts: &[[C; 3]]) -> Option<Vec<Ball>> {
-    // L: the largest row sum of |Hessian| over the equations (max norms)
-    let lipschitz =
-        eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max);
+    let lipschitz = lipschitz(eqs);
     let mut proved: Vec<Ball> = Vec::new();
     let dist = |a: &[C; 3], b: &[C; 3]| (0..3).map(|k| (a[k] - b[k]).norm()).fold(0.0f64, f64::max);
     for s in starts {
@@ -326,8 +330,7 @@ mod tests {
     #[test]
     fn the_existence_radius_reaches_the_solution() {
         let (eqs, roots) = product();
-        let lipschitz =
-            eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max);
+        let lipschitz = lipschitz(&eqs);
         for r in &roots {
             for (k, offset) in [1e-300, 1e-30, 1e-17, 1e-12].into_iter().enumerate() {
                 let mut x = *r;
@@ -353,8 +356,7 @@ mod tests {
         ];
         let m = [[1.0, 2.0, -1.0], [3.0, -1.0, 2.0], [1.0, 1.0, 1.0]];
         let eqs = m.map(|r| Quadric(std::array::from_fn(|k| r[0] * f[0].0[k] + r[1] * f[1].0[k] + r[2] * f[2].0[k])));
-        let lipschitz =
-            eqs.iter().map(|e| e.hessian().iter().flatten().map(|h| h.abs()).sum::<f64>()).fold(0.0f64, f64::max);
+        let lipschitz = lipschitz(&eqs);
         let root = [0.75, 1.0, 2.0];
         // (off along a well-conditioned direction: F(x₀) is then large in every
         // equation, the mixing matrix spreading it, while Y F(x₀) is one unit)

@@ -708,10 +708,13 @@ impl Elimination {
     /// proved real ball whose `t` lies where the frame counts (`t ≥ 0` in a region,
     /// else anywhere), as many as the integer eliminant's real roots there, each
     /// decided in or out of the region; the roots, polished, if so.
-    fn exact_count(&self, eqs: &System, real: &[([f64; 3], f64)], region: [i8; 3]) -> Option<Vec<Root3>> {
-        if self.frame.centre != [0.0; 3] {
-            return None;
-        }
+    fn exact_count(
+        &self,
+        eqs: &System,
+        real: &[([f64; 3], f64)],
+        region: [i8; 3],
+        exact: &ExactCell,
+    ) -> Option<Vec<Root3>> {
         // |Δt| ≤ (1 + |s₁| + |s₂|) r over a ball of radius r (max norm), and the
         // rounding of t's own computation
         let width = 1.0 + self.frame.s[0].abs() + self.frame.s[1].abs();
@@ -730,16 +733,19 @@ impl Elimination {
                 return None;
             }
         }
-        let n = super::exact::real_solutions(eqs, &self.frame.matrix(), self.frame.positive)?;
-        if n != counted {
+        if self.exact(eqs, exact)?.real_roots? != counted {
             return None;
         }
-        let mut proved = Found3::default();
-        for (x, _) in real {
-            proved.polish(eqs, *x);
+        polished(eqs, real)
+    }
+
+    /// This frame's exact eliminant ([`super::exact`]), computed once into `cell`;
+    /// `None` about a centre (its frame is not dyadic).
+    fn exact<'a>(&self, eqs: &System, cell: &'a ExactCell) -> Option<&'a super::exact::Exact> {
+        if self.frame.centre != [0.0; 3] {
+            return None;
         }
-        (proved.points.len == real.len() && !proved.overflow)
-            .then(|| proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect())
+        cell.get_or_init(|| super::exact::exact(eqs, &self.frame.matrix(), self.frame.positive)).as_ref()
     }
 
     /// The three linear forms `(p_k, q_k, r_k)` at `t` (module documentation, step 4).
@@ -934,6 +940,20 @@ fn axes(region: [i8; 3]) -> [usize; 3] {
     a
 }
 
+/// A frame's exact eliminant, computed when first needed.
+type ExactCell = std::cell::OnceCell<Option<super::exact::Exact>>;
+
+/// The proved real solutions polished (each simple: a regular Jacobian in its
+/// ball), if every one stays distinct and is kept.
+fn polished(eqs: &System, real: &[([f64; 3], f64)]) -> Option<Vec<Root3>> {
+    let mut proved = Found3::default();
+    for (x, _) in real {
+        proved.polish(eqs, *x);
+    }
+    (proved.points.len == real.len() && !proved.overflow)
+        .then(|| proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect())
+}
+
 /// Whether every point of the ball of radius `r` (max norm) about `x` is on the same
 /// side of the region's boundary as [`in_region`] draws it (within its margin).
 fn decided_in_region(x: [f64; 3], r: f64, region: [i8; 3]) -> bool {
@@ -1085,27 +1105,25 @@ fn look_again(
     // all eight: whether a solution is at infinity cannot be told from an eliminant
     // coefficient that is merely small against its (pessimistic) scale
     let count = BEZOUT;
+    // the frames of the exact certificate, each eliminant computed once
+    let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter()).collect();
+    let exact: Vec<ExactCell> = frames.iter().map(|_| ExactCell::new()).collect();
     // the certificates of a set of proved balls: Bézout's count, then the exact one
     let certified = |balls: &Option<Vec<super::bezout::Ball>>| -> Option<(Vec<Root3>, Verdict3, Certificate)> {
         let balls = balls.as_deref()?;
         if let Some(real) = super::bezout::certify(balls, count) {
-            let mut proved = Found3::default();
-            for (x, _) in &real {
-                proved.polish(eqs, *x);
-            }
             // a ball that reaches across the region's boundary (as `in_region` draws it)
             // holds a solution that may be inside or outside: not decided
-            let decided = real.iter().all(|&(x, r)| decided_in_region(x, r, region));
-            if proved.points.len == real.len() && decided {
-                // (each proved simple: a regular Jacobian in its ball)
-                let roots = proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect();
-                return Some((roots, Verdict3::Isolated { at_infinity: BEZOUT - count }, Certificate::Bezout));
+            if real.iter().all(|&(x, r)| decided_in_region(x, r, region)) {
+                if let Some(roots) = polished(eqs, &real) {
+                    return Some((roots, Verdict3::Isolated { at_infinity: BEZOUT - count }, Certificate::Bezout));
+                }
             }
         }
         // the exact count: as many real solutions proved as the integer eliminant of
         // a frame has real roots where they count (`super::exact`)
         let real = super::bezout::real(balls);
-        let roots = std::iter::once(first).chain(others.iter()).find_map(|e| e.exact_count(eqs, &real, region))?;
+        let roots = frames.iter().zip(&exact).find_map(|(e, cell)| e.exact_count(eqs, &real, region, cell))?;
         Some((roots, verdict, Certificate::ExactCount))
     };
     let balls = super::bezout::prove(eqs, &starts);
@@ -1115,9 +1133,9 @@ fn look_again(
     // starts from the exact eliminants, rounded (the floating ones' roots may be lost
     // to rounding, and a solution without a start is never proved)
     if balls.is_some() {
-        for e in std::iter::once(first).chain(others.iter()).filter(|e| e.frame.centre == [0.0; 3]) {
-            if let Some(c) = super::exact::rounded_eliminant(eqs, &e.frame.matrix()) {
-                starts.extend(e.starts_from(&c));
+        for (e, cell) in frames.iter().zip(&exact) {
+            if let Some(x) = e.exact(eqs, cell) {
+                starts.extend(e.starts_from(&x.rounded));
             }
         }
         if let Some((roots, verdict, certificate)) = certified(&super::bezout::prove(eqs, &starts)) {

@@ -224,23 +224,26 @@ fn squarefree_real_roots(e: Vec<BigInt>, positive: bool) -> Option<usize> {
     Some(changes(from) - changes(At::PlusInfinity) + usize::from(at_zero))
 }
 
-/// The exact number of real solutions of `eqs` with `t = (T⁻¹x)₀ ≥ 0` (`positive`)
-/// or anywhere, in the frame `x = T (t, p, q)` (entries multiples of 1/4), when the
-/// frame's eliminant is squarefree (module documentation); `None` otherwise.
-pub(crate) fn real_solutions(eqs: &[Quadric; 3], t: &[[f64; 3]; 3], positive: bool) -> Option<usize> {
-    let e = integer_eliminant(eqs, t)?;
-    squarefree_real_roots(e, positive)
+/// A frame's eliminant, computed once in integer arithmetic: what the exact
+/// certificate and the extra Bézout starts use.
+pub(crate) struct Exact {
+    /// The number of distinct real roots where they count (`t ≥ 0` when
+    /// `positive`, else anywhere) if the eliminant is squarefree: then the number of
+    /// real solutions there is at most this (module documentation).
+    pub(crate) real_roots: Option<usize>,
+    /// The coefficients rounded to doubles (scaled by a power of two into range).
+    pub(crate) rounded: Vec<f64>,
 }
 
-/// The exact eliminant of the frame `x = T (t, p, q)` rounded to doubles (scaled by a
-/// power of two into range): the Bézout certificate's starts where the floating
-/// eliminants' roots are lost to rounding.
-pub(crate) fn rounded_eliminant(eqs: &[Quadric; 3], t: &[[f64; 3]; 3]) -> Option<Vec<f64>> {
+/// The exact eliminant of `eqs` in the frame `x = T (t, p, q)` (entries multiples
+/// of 1/4); `None` if there is none (a singular leading block, `E ≡ 0`).
+pub(crate) fn exact(eqs: &[Quadric; 3], t: &[[f64; 3]; 3], positive: bool) -> Option<Exact> {
     use num_traits::ToPrimitive;
     let e = integer_eliminant(eqs, t)?;
     let bits = e.iter().map(|c| c.bits()).max().unwrap_or(0);
     let shift = bits.saturating_sub(900) as usize;
-    e.iter().map(|c| (c >> shift).to_f64()).collect()
+    let rounded = e.iter().map(|c| (c >> shift).to_f64()).collect::<Option<_>>()?;
+    Some(Exact { real_roots: squarefree_real_roots(e, positive), rounded })
 }
 
 #[cfg(test)]
@@ -301,7 +304,7 @@ mod tests {
             |a: f64, b: f64, c: f64| Quadric(std::array::from_fn(|k| a * f[0].0[k] + b * f[1].0[k] + c * f[2].0[k]));
         let eqs = [mix(1.0, 2.0, -1.0), mix(0.5, -1.0, 3.0), mix(2.0, 1.0, 1.0)];
         let t = [[1.0, 0.5, 0.25], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        assert_eq!(real_solutions(&eqs, &t, false), Some(8));
+        assert_eq!(exact(&eqs, &t, false).and_then(|e| e.real_roots), Some(8));
         // t = x − y/2 − z/4 ≥ 0 at four of them: x ∈ {1, 2}, y ∈ {3, −1}, z ∈ {0.5, −4}
         let mut n = 0;
         for x in [1.0, 2.0] {
@@ -311,6 +314,6 @@ mod tests {
                 }
             }
         }
-        assert_eq!(real_solutions(&eqs, &t, true), Some(n));
+        assert_eq!(exact(&eqs, &t, true).and_then(|e| e.real_roots), Some(n));
     }
 }
