@@ -43,6 +43,10 @@ pub(crate) struct Isolation<const N: usize> {
     /// The outermost knots' signs are not certain (the resultant is rounding noise
     /// everywhere): nothing is certain.
     pub(crate) unsure: bool,
+    /// From [`isolate_by_descartes`]: the simple roots alone, proved; no clusters,
+    /// doubtful abscissae or critical points (a caller that needs them, the
+    /// exhaustive pass, isolates again by [`isolate`]).
+    pub(crate) by_descartes: bool,
 }
 
 impl<const N: usize> Default for Isolation<N> {
@@ -53,6 +57,7 @@ impl<const N: usize> Default for Isolation<N> {
             doubtful: Few::new(),
             critical: Few::new(),
             unsure: false,
+            by_descartes: false,
         }
     }
 }
@@ -241,6 +246,210 @@ pub(crate) fn isolate<const N: usize>(
     }
     iso.unsure |= iso.simple.lost || iso.clusters.lost || iso.doubtful.lost || iso.critical.lost;
     iso
+}
+
+/// Most intervals [`isolate_by_descartes`] examines before it leaves the
+/// isolation to [`isolate`].
+const DESCARTES_INTERVALS: usize = 48;
+/// Deepest bisection of [`isolate_by_descartes`] (its narrowest interval is
+/// `B·2^−DESCARTES_DEPTH`).
+const DESCARTES_DEPTH: u32 = 40;
+
+/// Most pieces waiting in [`isolate_by_descartes`]'s stack (it needs one more per
+/// level of bisection below the first; the first few levels suffice where it answers).
+const STACK: usize = 16;
+
+/// Degree of the polynomials [`isolate_by_descartes`] takes (the planar eliminants').
+const DD: usize = 8;
+
+/// `p(z + 1)` for `p(z)` (ascending coefficients), for a polynomial and its bound
+/// side by side (`[value, bound]` pairs): a Taylor shift by one.
+#[inline(always)]
+fn shift_by_one(p: &mut [[f64; 2]; DD + 1]) {
+    for k in 0..DD {
+        for j in (k..DD).rev() {
+            p[j][0] += p[j + 1][0];
+            p[j][1] += p[j + 1][1];
+        }
+    }
+}
+
+/// A polynomial on the dyadic interval `[a, a + h]` of [`isolate_by_descartes`]:
+/// `q(z) = c(a + h z)` side by side with the same transformation of the bound
+/// (`[value, bound]` pairs), and its depth.
+#[derive(Clone, Copy, Default)]
+struct Piece {
+    a: f64,
+    h: f64,
+    q: [[f64; 2]; DD + 1],
+    depth: u32,
+}
+
+/// Sign variations of the values of `[value, bound]` pairs, each sign proved
+/// against `(tol + 32 ε (levels + 2))·bound` (exact zeros of a zero bound are
+/// structural); `None` if a sign is not proved ([`isolate_by_descartes`]).
+#[inline(always)]
+fn proved_variations(v: &[[f64; 2]; DD + 1], tol: f64, levels: u32) -> Option<usize> {
+    let margin = (tol + 32.0 * f64::EPSILON * f64::from(levels + 2)) * (1.0 + 1e-12);
+    let mut proved = true;
+    let mut last = 0i32;
+    let mut changes = 0;
+    for &[x, s] in v {
+        proved &= (x == 0.0 && s == 0.0) || x.abs() > margin * s + 1e-300;
+        let sign = i32::from(x > 0.0) - i32::from(x < 0.0);
+        changes += usize::from(sign * last < 0);
+        if sign != 0 {
+            last = sign;
+        }
+    }
+    proved.then_some(changes)
+}
+
+/// The real roots of `c` (degree 8, ascending) on `t ≥ 0` by Descartes' rule of
+/// signs on intervals (bisection, as in the Vincent–Collins–Akritas method), each
+/// sign proved for every polynomial whose coefficients lie within `tol · scale[k]`
+/// of `c`'s, written to `iso` (which must be empty) — or `false`, and the caller
+/// isolates by [`isolate`].
+///
+/// On `[a, a + h]`, with `q(z) = c(a + h z)`, the polynomial
+/// `R(y) = (1 + y)⁸ q(1/(1 + y))` has as many positive roots as `c` has in
+/// `(a, a + h)` up to an even number, and exactly as many when its coefficients
+/// show 0 or 1 sign variations; its first coefficient is `c(a + h)`, its last
+/// `c(a)`. The halves are `q(z/2)` (exact: powers of two) and that shifted by one.
+/// Every coefficient met is a sum of `c`'s with non-negative weights (for `a ≥ 0`);
+/// the same operations on `max(scale, |c|)` bound both the coefficients'
+/// uncertainty (times `tol`) and the rounding of the shifts (`32 ε` a shift, one
+/// per level and one for the test, twice the standard bound). A sign is proved
+/// when the coefficient exceeds that bound (and an absolute `1e-300` for
+/// underflow); one that is not ends the attempt. The intervals are dyadic, `[0, B]`
+/// with `B` a power of two above the root bound, and `[B, ∞)` must show no
+/// variation (the Taylor coefficients at `B`; a bound four times larger is tried
+/// twice). An interval with one variation brackets a simple root (found by
+/// safeguarded Newton); with none, it is free of roots; with more, it is halved, at
+/// most [`DESCARTES_INTERVALS`] intervals and [`DESCARTES_DEPTH`] levels deep.
+///
+/// Where it answers, its answer is a proof for the true polynomial: no sign is
+/// uncertain and no root is left unbracketed, so there is no cluster and no
+/// near-double critical point to examine. It answers where the roots on the
+/// half-line are simple and not too close, at a fraction of the knots' cost.
+pub(crate) fn isolate_by_descartes<const N: usize>(
+    c: &[f64; DD + 1],
+    scale: &[f64; DD + 1],
+    tol: f64,
+    iso: &mut Isolation<N>,
+) -> bool {
+    if c[DD] == 0.0 {
+        return false;
+    }
+    // coefficients normalised by a power of two (signs and ratios unchanged), and
+    // their bound max(scale, |c|)
+    let top = (0..=DD).fold(0.0f64, |m, k| m.max(scale[k].max(c[k].abs())));
+    if !(top.is_finite() && top > 0.0) {
+        return false;
+    }
+    let norm = crate::scaling::pow2_near(top);
+    let cs: [[f64; 2]; DD + 1] = std::array::from_fn(|k| [c[k] / norm, scale[k].max(c[k].abs()) / norm]);
+    let variations = |v: &[[f64; 2]; DD + 1], levels: u32| proved_variations(v, tol, levels);
+    // (a quarter of twice Fujiwara's bound: the bound is loose, and each level of
+    // bisection it saves costs more than a tail that fails)
+    let bound = 0.25 * root_bound(c, &[]);
+    if !(bound.is_finite() && bound > 1e-30 && bound < 1e30) {
+        return false;
+    }
+    let mut b = f64::from_bits(bound.to_bits() & (0x7ff << 52));
+    if b < bound {
+        b *= 2.0;
+    }
+    // [B, ∞) free of roots: every Taylor coefficient at B of one proved sign
+    let mut tail_free = false;
+    for _ in 0..4 {
+        let mut v = cs;
+        for k in 0..DD {
+            for j in (k..DD).rev() {
+                v[j][0] += b * v[j + 1][0];
+                v[j][1] += b * v[j + 1][1];
+            }
+        }
+        if !(v.iter().flatten().all(|x| x.is_finite())) {
+            return false;
+        }
+        if variations(&v, 0) == Some(0) {
+            tail_free = true;
+            break;
+        }
+        b *= 4.0;
+    }
+    if !tail_free {
+        return false;
+    }
+    // q(z) = c(B z): powers of two, exact
+    let mut first = Piece { a: 0.0, h: b, q: cs, depth: 0 };
+    let mut bk = 1.0;
+    for k in 0..=DD {
+        first.q[k][0] *= bk;
+        first.q[k][1] *= bk;
+        bk *= b;
+    }
+    // a stack of pieces, the left one on top: the brackets come sorted
+    let mut stack: Few<Piece, STACK> = Few::new();
+    stack.push(first);
+    let mut examined = 0;
+    while stack.len > 0 {
+        stack.len -= 1;
+        let p = stack.items[stack.len];
+        examined += 1;
+        // (no piece overflows: the bound's pieces are at most 2⁸ times its values on
+        // [0, B], and B < 1e30 on coefficients normalised to 1)
+        if examined > DESCARTES_INTERVALS {
+            iso.simple = Few::new();
+            return false;
+        }
+        // R(y) = (1 + y)⁸ q(1/(1 + y)): reversed, shifted by one
+        let mut v = p.q;
+        v.reverse();
+        shift_by_one(&mut v);
+        let Some(changes) = variations(&v, p.depth) else {
+            iso.simple = Few::new();
+            return false;
+        };
+        match changes {
+            0 => {}
+            1 => {
+                // (one variation: the end values are proved, of opposite signs)
+                // (from the chord: q(0) = c(a), q(1) = c(a + h) = R(0))
+                let hi = p.a + p.h;
+                let (f_lo, f_hi) = (p.q[0][0], v[0][0]);
+                let start = p.a + p.h * (f_lo / (f_lo - f_hi));
+                let start = if start > p.a && start < hi { start } else { 0.5 * (p.a + hi) };
+                let u = bracketed_root(c, p.a, hi, f_lo, start);
+                iso.simple.try_push(Bracket { lo: p.a, hi, u });
+            }
+            _ => {
+                if p.depth >= DESCARTES_DEPTH || stack.len + 2 > STACK {
+                    iso.simple = Few::new();
+                    return false;
+                }
+                // the halves: q(z/2) and q((z + 1)/2)
+                let mut left = Piece { a: p.a, h: 0.5 * p.h, depth: p.depth + 1, ..p };
+                let mut half = 1.0;
+                for k in 0..=DD {
+                    left.q[k][0] *= half;
+                    left.q[k][1] *= half;
+                    half *= 0.5;
+                }
+                let mut right = Piece { a: p.a + left.h, ..left };
+                shift_by_one(&mut right.q);
+                stack.push(right);
+                stack.push(left);
+            }
+        }
+    }
+    if iso.simple.lost {
+        iso.simple = Few::new();
+        return false;
+    }
+    iso.by_descartes = true;
+    true
 }
 
 /// The root of `c` between the knots `knots[w − 1]` and `knots[w]`, where `c` is
@@ -676,5 +885,100 @@ mod tests {
         assert_eq!(max_roots_in(&c, &tiny, -3.0, 2.0, 1.0), 5);
         // coefficients lost to rounding everywhere: nothing certain, the degree
         assert_eq!(max_roots_in(&c, &[1e3; 6], 1.0 - 1e-9, 1.0 + 1e-9, 1.0), 5);
+    }
+
+    /// `Π (t − r)` for the real roots and `Π (t² − 2 Re z t + |z|²)` for the complex
+    /// pairs, with the magnitudes of every term (the rounding scale): the
+    /// coefficients are within `16 ε` of that scale of the exact product's, far
+    /// below the `1e-12` the tests allow, so the exact roots are the true ones.
+    fn product(real: &[f64], pairs: &[(f64, f64)]) -> ([f64; 9], [f64; 9]) {
+        let mut c = vec![1.0];
+        let mut s = vec![1.0];
+        let mut times = |f: &[f64]| {
+            let mut nc = vec![0.0; c.len() + f.len() - 1];
+            let mut ns = vec![0.0; c.len() + f.len() - 1];
+            for i in 0..c.len() {
+                for (j, &fj) in f.iter().enumerate() {
+                    nc[i + j] += c[i] * fj;
+                    ns[i + j] += s[i] * fj.abs();
+                }
+            }
+            c = nc;
+            s = ns;
+        };
+        for &r in real {
+            times(&[-r, 1.0]);
+        }
+        for &(re, im) in pairs {
+            times(&[re * re + im * im, -2.0 * re, 1.0]);
+        }
+        assert_eq!(c.len(), 9);
+        (std::array::from_fn(|k| c[k]), std::array::from_fn(|k| s[k]))
+    }
+
+    /// Where the Descartes isolation answers, its brackets are the positive roots,
+    /// one each, with the root found inside; on simple, separated roots it answers
+    /// (the seeds cover roots from 1e-3 to 1e3, of either sign, and complex pairs).
+    #[test]
+    fn the_descartes_isolation_brackets_exactly_the_positive_roots() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut answered, mut cases) = (0, 0);
+        for _ in 0..2_000 {
+            let pairs_n = (uniform() * 3.0) as usize;
+            let real_n = 8 - 2 * pairs_n;
+            // magnitudes over six decades, either sign, at least 1 % apart
+            let mut real: Vec<f64> = Vec::new();
+            while real.len() < real_n {
+                let r = 10f64.powf(uniform() * 6.0 - 3.0) * if uniform() < 0.5 { -1.0 } else { 1.0 };
+                if real.iter().all(|&x: &f64| (x - r).abs() > 0.01 * r.abs().max(x.abs())) {
+                    real.push(r);
+                }
+            }
+            let pairs: Vec<(f64, f64)> = (0..pairs_n).map(|_| (uniform() * 4.0 - 2.0, 0.1 + uniform() * 2.0)).collect();
+            let (c, scale) = product(&real, &pairs);
+            cases += 1;
+            let mut iso: Isolation<32> = Isolation::default();
+            if !isolate_by_descartes(&c, &scale, 1e-12, &mut iso) {
+                assert_eq!(iso.simple.len, 0, "a refusal left brackets behind");
+                continue;
+            }
+            answered += 1;
+            assert!(iso.by_descartes && !iso.unsure && iso.clusters.len == 0 && iso.doubtful.len == 0);
+            let mut positive: Vec<f64> = real.iter().copied().filter(|&r| r > 0.0).collect();
+            positive.sort_by(f64::total_cmp);
+            let brackets = iso.simple.as_slice();
+            assert_eq!(brackets.len(), positive.len(), "roots {real:?}: brackets {brackets:?}");
+            for (b, &r) in brackets.iter().zip(&positive) {
+                assert!(b.lo < r && r < b.hi, "root {r} not in its bracket {b:?}");
+                assert!((b.u - r).abs() <= 1e-8 * r, "root {r} found as {}", b.u);
+            }
+        }
+        assert!(answered * 10 >= cases * 9, "answered {answered} of {cases}: the fast path is not taken");
+    }
+
+    /// A double root, or a pair of complex roots within rounding of one, on the
+    /// half-line: no sign around it is provable, so the Descartes isolation leaves
+    /// the case to the knots; a close pair of simple roots is bracketed or left too.
+    #[test]
+    fn the_descartes_isolation_leaves_near_double_roots_to_the_knots() {
+        for (real, pairs) in [
+            (vec![1.0, 1.0, -2.0, 3.0, 0.5, -0.25], vec![(0.3, 1.0)]),
+            (vec![-1.0, 2.0, 3.0, 0.5, -0.25, 7.0], vec![(1.5, 1e-9)]),
+            (vec![0.125, 0.125, 0.125, 4.0, 5.0, 6.0, -1.0, -2.0], vec![]),
+        ] {
+            let (c, scale) = product(&real, &pairs);
+            let mut iso: Isolation<32> = Isolation::default();
+            assert!(!isolate_by_descartes(&c, &scale, 1e-12, &mut iso), "{real:?} {pairs:?}");
+        }
+        // two simple roots 1e-9 apart: either both bracketed or no answer
+        let (c, scale) = product(&[1.0, 1.0 + 1e-9, -2.0, 3.0, 0.5, -0.25, 9.0, 10.0], &[]);
+        let mut iso: Isolation<32> = Isolation::default();
+        if isolate_by_descartes(&c, &scale, 1e-12, &mut iso) {
+            assert_eq!(iso.simple.len, 6);
+        }
     }
 }

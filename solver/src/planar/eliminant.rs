@@ -9,7 +9,7 @@ use twofloat::TwoFloat;
 use super::polish::{copy_of_double3, solve_3x3, tangency3, Found3, System};
 use super::{Quadric, Root3, Solution3, Verdict3};
 use crate::few::Few;
-use crate::univariate::{horner_extended, horner_with_scale, isolate, max_roots_in, Isolation};
+use crate::univariate::{horner_extended, horner_with_scale, isolate, isolate_by_descartes, max_roots_in, Isolation};
 use crate::{solve, Certificate, Quadratic, Verdict};
 
 /// Capacity of the eliminant's root structure (degree ≤ 8; see [`Isolation`]).
@@ -239,12 +239,12 @@ fn translated_exactly(e: &Quadric, centre: [f64; 3]) -> Quadric {
     out
 }
 
-/// The coefficients of `p², pq, q²` of each equation in a frame.
-fn leading_block(eqs: &System, f: &Frame) -> [[f64; 3]; 3] {
-    eqs.map(|e| {
-        let q = f.substitute(&e, false).0;
-        [q[5], q[8], q[9]]
-    })
+/// The equations in a frame, and `C⁻¹` with its conditioning `|Δ|` (see
+/// [`inverse`]) for their coefficients of `p², pq, q²`; `None` if `C` is singular.
+fn sheared_with_inverse(eqs: &System, f: &Frame) -> Option<(System, [[f64; 3]; 3], f64)> {
+    let sheared = eqs.map(|e| f.substitute(&e, false));
+    let c: [[f64; 3]; 3] = std::array::from_fn(|i| [sheared[i].0[5], sheared[i].0[8], sheared[i].0[9]]);
+    inverse(&c).map(|(w, delta)| (sheared, w, delta))
 }
 
 /// `C⁻¹` and its conditioning `|Δ| = max|C⁻¹C − I|` (with the rounding of that
@@ -270,15 +270,20 @@ fn inverse(c: &[[f64; 3]; 3]) -> Option<([[f64; 3]; 3], f64)> {
     delta.is_finite().then_some((w, delta))
 }
 
+/// The equations in a frame and the inverse of their leading block.
+type Sheared = (System, [[f64; 3]; 3]);
+
 /// The frame of hidden unknown `axis` whose leading block is best conditioned, and
-/// that conditioning. In a region (`region[axis] ≠ 0`) the orientation and the
-/// shears' signs are the region's and only `t ≥ 0` matters; elsewhere any signs.
-fn frame(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> (Frame, f64) {
+/// that conditioning, with the equations in it and the leading block's inverse
+/// (`None`: no frame has a regular block). In a region (`region[axis] ≠ 0`) the
+/// orientation and the shears' signs are the region's and only `t ≥ 0` matters;
+/// elsewhere any signs.
+fn frame(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> (Frame, f64, Option<Sheared>) {
     let region = if centre == [0.0; 3] { region } else { [0; 3] };
     let positive = region[axis] != 0;
     let sign = if region[axis] < 0 { -1.0 } else { 1.0 };
     let [b, c] = others(axis);
-    let mut best = (Frame { axis, sign, s: [0.0; 2], positive, centre }, f64::INFINITY);
+    let mut best = (Frame { axis, sign, s: [0.0; 2], positive, centre }, f64::INFINITY, None);
     for (k, mag) in SHEARS.iter().enumerate() {
         let s = if positive {
             // −σ s_k x_k ≥ 0 in the region: s_k of the sign of −σ·sign(x_k), zero if x_k is free
@@ -288,9 +293,9 @@ fn frame(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> (Frame
             [FREE_SIGNS[k][0] * mag[0], FREE_SIGNS[k][1] * mag[1]]
         };
         let f = Frame { axis, sign, s, positive, centre };
-        if let Some((_, delta)) = inverse(&leading_block(eqs, &f)) {
+        if let Some((sheared, w, delta)) = sheared_with_inverse(eqs, &f) {
             if delta < best.1 {
-                best = (f, delta);
+                best = (f, delta, Some((sheared, w)));
             }
         }
         // well conditioned already: no need to look further
@@ -301,9 +306,9 @@ fn frame(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> (Frame
     if !best.1.is_finite() || best.1 > 1e-10 {
         // the unsheared frame, if it is better (a region keeps its half-line)
         let f = Frame { axis, sign, s: [0.0; 2], positive, centre };
-        if let Some((_, delta)) = inverse(&leading_block(eqs, &f)) {
+        if let Some((sheared, w, delta)) = sheared_with_inverse(eqs, &f) {
             if delta < best.1 {
-                best = (f, delta);
+                best = (f, delta, Some((sheared, w)));
             }
         }
     }
@@ -413,6 +418,19 @@ fn constant_isolation(e0: f64, scale: &Poly<f64>, threshold: f64) -> Isolation<C
     iso
 }
 
+/// The root structure of the double eliminant `r` (of degree ≥ 0) by the knots:
+/// [`isolate`], the sign out to [`FAR`] and the near-double critical points.
+fn double_isolation(r: &[f64], scale: &Poly<f64>, positive: bool) -> Isolation<CAP> {
+    if r.len() == 1 {
+        return constant_isolation(r[0], scale, ROUNDING);
+    }
+    let eval = |u: f64| horner_with_scale(r, scale, u);
+    let mut iso = isolate(r, scale, eval, ROUNDING, positive);
+    iso.unsure |= !far_certain(r, scale, ROUNDING, positive, |u| eval(u).0);
+    near_doubles(&mut iso, r, scale, eval, ROUNDING);
+    iso
+}
+
 /// Where an accepted point lies in the root structure of an elimination.
 enum Region {
     Simple(usize),
@@ -464,19 +482,39 @@ impl Elimination {
     /// certainly free of solutions (Descartes: the eliminant's coefficients on the
     /// half-line have one certain sign).
     fn new(eqs: &System, axis: usize, region: [i8; 3]) -> Result<Option<Elimination>, ()> {
-        Elimination::centred(eqs, axis, region, [0.0; 3])
+        Elimination::centred(eqs, axis, region, [0.0; 3], false)
     }
 
-    /// [`Elimination::new`] about `centre` (on the whole line unless it is the origin).
-    fn centred(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> Result<Option<Elimination>, ()> {
-        let (mut frame, delta) = frame(eqs, axis, region, centre);
-        if !delta.is_finite() {
-            return Ok(None);
-        }
-        let sheared = eqs.map(|e| frame.substitute(&e, false));
+    /// [`Elimination::new`], isolating by Descartes' rule where it can
+    /// ([`isolate_by_descartes`]; the fallbacks isolate again by the knots,
+    /// [`Elimination::with_knots`]).
+    fn first(eqs: &System, axis: usize, region: [i8; 3]) -> Result<Option<Elimination>, ()> {
+        Elimination::centred(eqs, axis, region, [0.0; 3], true)
+    }
+
+    /// The same elimination with the knots' isolation (critical points, clusters,
+    /// doubtful abscissae: what the exhaustive pass needs), if it was isolated by
+    /// Descartes' rule.
+    fn with_knots(&self) -> Elimination {
+        let iso = if !self.iso.by_descartes {
+            self.iso
+        } else {
+            double_isolation(&self.coefficients[..=self.degree], &self.scale, self.frame.positive)
+        };
+        Elimination { iso, ..*self }
+    }
+
+    /// [`Elimination::new`] about `centre` (on the whole line unless it is the origin);
+    /// with `quick`, by Descartes' rule where it answers.
+    fn centred(
+        eqs: &System,
+        axis: usize,
+        region: [i8; 3],
+        centre: [f64; 3],
+        quick: bool,
+    ) -> Result<Option<Elimination>, ()> {
+        let (mut frame, delta, Some((sheared, w))) = frame(eqs, axis, region, centre) else { return Ok(None) };
         let magnitude = eqs.map(|e| frame.substitute(&e, true));
-        let c: [[f64; 3]; 3] = std::array::from_fn(|i| [sheared[i].0[5], sheared[i].0[8], sheared[i].0[9]]);
-        let Some((w, _)) = inverse(&c) else { return Ok(None) };
         let nf = normal_form(&sheared, &w, |x| x);
         let wabs = w.map(|r| r.map(f64::abs));
         let (a, b, cc) = normal_form(&magnitude, &wabs, |x| x);
@@ -497,9 +535,14 @@ impl Elimination {
             // Descartes on t ≥ 0: every coefficient of certain sign, all the same
             let certain = |k: usize| e[k].abs() > ROUNDING * scale[k] || (e[k] == 0.0 && scale[k] == 0.0);
             // (every coefficient, the dropped ones too: a coefficient lost to rounding
-            // may have either sign)
-            let signs = (0..=BEZOUT).filter(|&k| e[k] != 0.0).map(|k| e[k] > 0.0);
-            if (0..=BEZOUT).all(certain) && e[0] != 0.0 && signs.clone().all(|p| p) | signs.clone().all(|p| !p) {
+            // may have either sign; a plain loop, this runs for every orthant)
+            let (mut all_certain, mut any_positive, mut any_negative) = (true, false, false);
+            for (k, &ek) in e.iter().enumerate() {
+                all_certain &= certain(k);
+                any_positive |= ek > 0.0;
+                any_negative |= ek < 0.0;
+            }
+            if all_certain && e[0] != 0.0 && !(any_positive && any_negative) {
                 return Err(());
             }
             // a root within rounding of t = 0: the whole line
@@ -507,16 +550,12 @@ impl Elimination {
                 frame.positive = false;
             }
         }
-        let iso = if degree == 0 {
-            constant_isolation(e[0], &scale, ROUNDING)
-        } else {
-            let eval = |u: f64| horner_with_scale(r, &scale, u);
-            let mut iso = isolate(r, &scale, eval, ROUNDING, frame.positive);
-            iso.unsure |= !far_certain(r, &scale, ROUNDING, frame.positive, |u| eval(u).0);
-            near_doubles(&mut iso, r, &scale, eval, ROUNDING);
-            iso
-        };
-        let elim = Elimination { frame, sheared, nf, scale, degree, iso, coefficients: e };
+        // on the half-line with every coefficient kept, Descartes' rule first (it
+        // proves simple, separated roots at a tenth of the knots' cost)
+        let mut elim = Elimination { frame, sheared, nf, scale, degree, iso: Isolation::default(), coefficients: e };
+        if !(quick && frame.positive && degree == BEZOUT && isolate_by_descartes(&e, &scale, ROUNDING, &mut elim.iso)) {
+            elim.iso = double_isolation(r, &scale, frame.positive);
+        }
         if degree < BEZOUT {
             // a coefficient lost to rounding is at infinity only if it vanishes in
             // double-double too (a structural zero); else it was a cancelled one, and the
@@ -1001,7 +1040,7 @@ fn solve_all(eqs: &System, region: [i8; 3], depth: u8) -> Solution3 {
         return sol;
     }
     let order = axes(region);
-    let first = match Elimination::new(eqs, order[0], region) {
+    let first = match Elimination::first(eqs, order[0], region) {
         Err(()) => return closed(vec![], Verdict3::Isolated { at_infinity: 0 }, Certificate::Direct),
         Ok(Some(e)) => e,
         // the eliminant lost to rounding (solutions far from the origin against their
@@ -1043,6 +1082,7 @@ fn look_again(
     order: [usize; 3],
     depth: u8,
 ) -> Solution3 {
+    let first = &first.with_knots();
     first.exhaust(|x| found.polish(eqs, x));
     let (roots, certified) = first.assemble(eqs, &found, &[]);
     if certified {
