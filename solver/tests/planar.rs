@@ -128,6 +128,78 @@ fn regions_keep_exactly_their_roots() {
     assert!(compared > 5_000, "only {compared} certified region answers compared");
 }
 
+/// The share of uncertified orthant solves each class is held to (measured on
+/// 200 seeds × 8 orthants, 2026-12-20, with a margin: none uncertified but in the
+/// `spread` class, 1.4 %, and the declared degenerate one). Before an orthant
+/// took the whole space's certified answer when its own failed, 1.2–1.7 % of the
+/// orthants were uncertified in the general classes and 70 % in the zero-bias
+/// structure, whose two straight-swimming solutions lie on the boundary of every
+/// orthant; every one of them had found its roots.
+fn orthant_ceiling(class: Class) -> f64 {
+    match class {
+        Class::Spread => 0.025,
+        Class::Double => 1.0,
+        _ => 0.005,
+    }
+}
+
+/// In each of the eight orthants (every unknown restricted: the first
+/// elimination's half-line, where the eliminant is isolated by Descartes' rule when
+/// it can be) a certified answer is exactly the constructed roots in it, the
+/// boundary included; and the orthants' answers are as often certified as
+/// [`orthant_ceiling`] allows. `n` seeds per class from `first`. (An orthant
+/// whose own certificate fails takes the whole space's: this checks both.)
+fn orthant_census(n: u64, first: u64) {
+    for class in CLASSES {
+        let start = std::time::Instant::now();
+        let (mut solved, mut uncertified) = (0usize, 0usize);
+        // (the declared degenerate class on a quarter of the seeds: every fallback
+        // runs in every orthant, and it certifies next to nothing)
+        let n = if class == Class::Double { n.div_ceil(4) } else { n };
+        for seed in first..first + n {
+            let case = exact3::case(class, seed);
+            for k in 0..8 {
+                let region = [1 - 2 * (k & 1) as i8, 1 - 2 * (k >> 1 & 1) as i8, 1 - 2 * (k >> 2 & 1) as i8];
+                let inside = |x: &[f64; 3]| (0..3).all(|j| x[j] * f64::from(region[j]) >= 0.0);
+                let here = exact3::Case {
+                    eqs: case.eqs,
+                    simple: case.simple.iter().filter(|x| inside(x)).copied().collect(),
+                    double: case.double.iter().filter(|x| inside(x)).copied().collect(),
+                };
+                let sol = solve3_in(&case.eqs, region).unwrap();
+                solved += 1;
+                if !sol.certified() {
+                    uncertified += 1;
+                    continue;
+                }
+                if let Err(e) = exact3::check(&here, &sol) {
+                    panic!("{} seed {seed} region {region:?}: {e} [{:?}]", class.name(), sol.certificate);
+                }
+            }
+        }
+        let share = uncertified as f64 / solved as f64;
+        println!(
+            "{}: {solved} orthant solves, uncertified {:.2} % ({:.1} s)",
+            class.name(),
+            100.0 * share,
+            start.elapsed().as_secs_f64()
+        );
+        assert!(share <= orthant_ceiling(class), "{}: {:.2} % of orthants uncertified", class.name(), 100.0 * share);
+    }
+}
+
+#[test]
+fn orthants_find_exactly_the_constructed_roots_in_them() {
+    orthant_census(200, 9_000);
+}
+
+#[test]
+#[ignore = "exhaustive tier: 2 000 cases per class in every orthant (PLANAR_REGION_CASES to change)"]
+fn orthants_on_many_cases() {
+    let n = std::env::var("PLANAR_REGION_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(2_000);
+    orthant_census(n, 1 << 33);
+}
+
 #[test]
 fn degenerate_systems_get_their_verdicts() {
     use fishturn_solver::planar::Verdict3;

@@ -1016,8 +1016,21 @@ fn in_region_within(x: [f64; 3], region: [i8; 3], margin: f64) -> bool {
 
 /// Solve the normalised, balanced system in `region` (signs of the unknowns, 0 for
 /// one that may have either): every root there.
+///
+/// A region whose own answer is not certified takes the whole space's, if that is:
+/// a complete list of every real solution, kept where it lies in the region, is
+/// complete for the region too. (In the constructed cases the region's
+/// certificates failed mostly where a solution lies on the region's boundary — a
+/// root of the eliminant at the end of its half-line — or where the region holds
+/// none, while the whole space certified.)
 pub(crate) fn solve_scaled(eqs: &System, region: [i8; 3]) -> Solution3 {
     let mut sol = solve_all(eqs, region, 0);
+    if !sol.certified() && region != [0; 3] {
+        let whole = solve_all(eqs, [0; 3], 0);
+        if whole.certified() {
+            sol = whole;
+        }
+    }
     sol.roots.retain(|r| in_region(r.point(), region));
     sol
 }
