@@ -129,8 +129,9 @@ fn regions_keep_exactly_their_roots() {
 }
 
 /// The share of uncertified orthant solves each class is held to (measured on
-/// 200 seeds × 8 orthants, 2026-12-20, with a margin: none uncertified but in the
-/// `spread` class, 1.4 %, and the declared degenerate one). Before an orthant
+/// 200 seeds × 8 orthants, 2026-12-20: none uncertified but in the `spread` class,
+/// 1.4 %, and the declared degenerate one; on the exhaustive tier's 2 000 seeds
+/// 0–0.14 %, `mixed` 0.46 %, `spread` 1.3 %; with a margin). Before an orthant
 /// took the whole space's certified answer when its own failed, 1.2–1.7 % of the
 /// orthants were uncertified in the general classes and 70 % in the zero-bias
 /// structure, whose two straight-swimming solutions lie on the boundary of every
@@ -138,6 +139,7 @@ fn regions_keep_exactly_their_roots() {
 fn orthant_ceiling(class: Class) -> f64 {
     match class {
         Class::Spread => 0.025,
+        Class::Mixed => 0.01,
         Class::Double => 1.0,
         _ => 0.005,
     }
