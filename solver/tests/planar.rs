@@ -130,7 +130,8 @@ fn regions_keep_exactly_their_roots() {
 
 /// The share of uncertified orthant solves each class is held to (measured on
 /// 200 seeds × 8 orthants, 2026-12-20: none uncertified but in the `spread` class,
-/// 1.4 %, and the declared degenerate one; on the exhaustive tier's 2 000 seeds
+/// 1.4 %, and the declared degenerate one (the quick tier runs the first 100 of
+/// them, to keep within its five minutes); on the exhaustive tier's 2 000 seeds
 /// 0–0.14 %, `mixed` 0.46 %, `spread` 1.3 %; with a margin). Before an orthant
 /// took the whole space's certified answer when its own failed, 1.2–1.7 % of the
 /// orthants were uncertified in the general classes and 70 % in the zero-bias
@@ -192,7 +193,7 @@ fn orthant_census(n: u64, first: u64) {
 
 #[test]
 fn orthants_find_exactly_the_constructed_roots_in_them() {
-    orthant_census(200, 9_000);
+    orthant_census(100, 9_000);
 }
 
 #[test]
