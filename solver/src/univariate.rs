@@ -324,7 +324,9 @@ fn proved_variations(v: &[[f64; 2]; DD + 1], tol: f64, levels: u32) -> Option<us
 /// underflow); one that is not ends the attempt. The intervals are dyadic, `[0, B]`
 /// with `B` a power of two above the root bound, and `[B, ∞)` must show no
 /// variation (the Taylor coefficients at `B`; a bound four times larger is tried
-/// twice). An interval with one variation brackets a simple root (found by
+/// up to three times). `B` must lie in `[1e-10, 1e10]` and every non-zero bound be
+/// at least `1e-100` of the largest, so that no product underflows (a bound
+/// computed as zero is then a structural zero). An interval with one variation brackets a simple root (found by
 /// safeguarded Newton); with none, it is free of roots; with more, it is halved, at
 /// most [`DESCARTES_INTERVALS`] intervals and [`DESCARTES_DEPTH`] levels deep.
 ///
@@ -349,11 +351,17 @@ pub(crate) fn isolate_by_descartes<const N: usize>(
     }
     let norm = crate::scaling::pow2_near(top);
     let cs: [[f64; 2]; DD + 1] = std::array::from_fn(|k| [c[k] / norm, scale[k].max(c[k].abs()) / norm]);
+    // no product may underflow to zero, or a bound computed as zero would not mean
+    // a structural zero: every non-zero bound at least 1e-100 (normalised), and
+    // B within [1e-10, 1e10] below, so that every term is above 1e-100·(1e-10·2⁻⁴⁰)⁸
+    if cs.iter().any(|&[_, s]| s != 0.0 && s < 1e-100) {
+        return false;
+    }
     let variations = |v: &[[f64; 2]; DD + 1], levels: u32| proved_variations(v, tol, levels);
     // (a quarter of twice Fujiwara's bound: the bound is loose, and each level of
     // bisection it saves costs more than a tail that fails)
     let bound = 0.25 * root_bound(c, &[]);
-    if !(bound.is_finite() && bound > 1e-30 && bound < 1e30) {
+    if !(bound.is_finite() && bound > 1e-10 && bound < 1e10) {
         return false;
     }
     let mut b = f64::from_bits(bound.to_bits() & (0x7ff << 52));
@@ -379,7 +387,7 @@ pub(crate) fn isolate_by_descartes<const N: usize>(
         }
         b *= 4.0;
     }
-    if !tail_free {
+    if !tail_free || b > 1e10 {
         return false;
     }
     // q(z) = c(B z): powers of two, exact
@@ -399,7 +407,7 @@ pub(crate) fn isolate_by_descartes<const N: usize>(
         let p = stack.items[stack.len];
         examined += 1;
         // (no piece overflows: the bound's pieces are at most 2⁸ times its values on
-        // [0, B], and B < 1e30 on coefficients normalised to 1)
+        // [0, B], and B ≤ 1e10 on coefficients normalised to 1)
         if examined > DESCARTES_INTERVALS {
             iso.simple = Few::new();
             return false;
@@ -974,6 +982,12 @@ mod tests {
             let mut iso: Isolation<32> = Isolation::default();
             assert!(!isolate_by_descartes(&c, &scale, 1e-12, &mut iso), "{real:?} {pairs:?}");
         }
+        // a coefficient whose terms could underflow in the transformations: declined
+        let (mut c, mut scale) = product(&[1.0, 2.0, 3.0, 4.0, -1.0, -2.0, -3.0, -4.0], &[]);
+        c[3] = 1e-120;
+        scale[3] = 1e-120;
+        let mut iso: Isolation<32> = Isolation::default();
+        assert!(!isolate_by_descartes(&c, &scale, 1e-12, &mut iso));
         // two simple roots 1e-9 apart: either both bracketed or no answer
         let (c, scale) = product(&[1.0, 1.0 + 1e-9, -2.0, 3.0, 0.5, -0.25, 9.0, 10.0], &[]);
         let mut iso: Isolation<32> = Isolation::default();
