@@ -357,7 +357,6 @@ pub(crate) fn isolate_by_descartes<const N: usize>(
     if cs.iter().any(|&[_, s]| s != 0.0 && s < 1e-100) {
         return false;
     }
-    let variations = |v: &[[f64; 2]; DD + 1], levels: u32| proved_variations(v, tol, levels);
     // (a quarter of twice Fujiwara's bound: the bound is loose, and each level of
     // bisection it saves costs more than a tail that fails)
     let bound = 0.25 * root_bound(c, &[]);
@@ -381,7 +380,7 @@ pub(crate) fn isolate_by_descartes<const N: usize>(
         if !(v.iter().flatten().all(|x| x.is_finite())) {
             return false;
         }
-        if variations(&v, 0) == Some(0) {
+        if proved_variations(&v, tol, 0) == Some(0) {
             tail_free = true;
             break;
         }
@@ -416,7 +415,7 @@ pub(crate) fn isolate_by_descartes<const N: usize>(
         let mut v = p.q;
         v.reverse();
         shift_by_one(&mut v);
-        let Some(changes) = variations(&v, p.depth) else {
+        let Some(changes) = proved_variations(&v, tol, p.depth) else {
             iso.simple = Few::new();
             return false;
         };

@@ -496,10 +496,10 @@ impl Elimination {
     /// doubtful abscissae: what the exhaustive pass needs), if it was isolated by
     /// Descartes' rule.
     fn with_knots(&self) -> Elimination {
-        let iso = if !self.iso.by_descartes {
-            self.iso
-        } else {
+        let iso = if self.iso.by_descartes {
             double_isolation(&self.coefficients[..=self.degree], &self.scale, self.frame.positive)
+        } else {
+            self.iso
         };
         Elimination { iso, ..*self }
     }

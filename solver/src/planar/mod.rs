@@ -148,12 +148,12 @@ impl Quadric {
     }
 
     pub(crate) fn is_zero(&self) -> bool {
-        self.0.iter().fold(true, |all, &c| all & (c == 0.0))
+        self.0.iter().all(|&c| c == 0.0)
     }
 
     /// Whether the quadric has a term in any unknown.
     pub(crate) fn is_constant(&self) -> bool {
-        self.0[1..].iter().fold(true, |all, &c| all & (c == 0.0))
+        self.0[1..].iter().all(|&c| c == 0.0)
     }
 
     /// Substitute `x = sx·X, y = sy·Y, z = sz·Z`.

@@ -28,8 +28,7 @@ pub(crate) fn solve_3x3(m: &[[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
         }
         *o = det3(&mj) / det;
     }
-    // (not `iter().all`: its closure stays out of line, and this runs nine times an elimination)
-    (out[0].is_finite() && out[1].is_finite() && out[2].is_finite()).then_some(out)
+    out.iter().all(|x| x.is_finite()).then_some(out)
 }
 
 fn relative_residuals(eqs: &System, x: [f64; 3]) -> [f64; 3] {
