@@ -8,27 +8,49 @@
 mod common;
 
 use common::exact3::{self, Class, CLASSES};
-use fishturn_solver::planar::{solve3, solve3_in, Quadric};
+use fishturn_solver::planar::{describe3, solve3, solve3_in, Quadric};
 use fishturn_solver::Certificate;
 
-/// Runs `n` cases of `class` from seed `first`: the wrong answers (certified but
-/// not the case's roots), the uncertified cases, and how many cases each
-/// certificate certified (in the order of [`Certificate`]).
-fn run(class: Class, first: u64, n: u64) -> (Vec<(u64, String)>, usize, [usize; 7]) {
-    let mut wrong = Vec::new();
-    let mut uncertified = 0;
-    let mut how = [0; 7];
+/// Conditioning (the determinant of the unit gradients, [`Root3::conditioning`])
+/// below which a solution is numerically singular: within a hundred roundings of a
+/// double solution, whose neighbourhood is within rounding of two solutions or
+/// none (the declared degenerate class's are exactly double).
+///
+/// [`Root3::conditioning`]: fishturn_solver::planar::Root3::conditioning
+const SINGULAR: f64 = 1e-14;
+
+/// Whether one of the case's exact solutions is numerically singular ([`SINGULAR`]).
+fn numerically_singular(case: &exact3::Case) -> bool {
+    case.simple.iter().chain(case.double.iter()).any(|w| describe3(&case.eqs, *w).conditioning < SINGULAR)
+}
+
+/// What a run of cases gave.
+struct Census {
+    /// Certified but not the case's roots: seed and what was wrong.
+    wrong: Vec<(u64, String)>,
+    /// Not certified.
+    uncertified: usize,
+    /// Not certified, with a numerically singular solution ([`SINGULAR`]).
+    singular: usize,
+    /// How many cases each certificate certified (in the order of [`Certificate`]).
+    how: [usize; 7],
+}
+
+/// Runs `n` cases of `class` from seed `first`.
+fn run(class: Class, first: u64, n: u64) -> Census {
+    let mut census = Census { wrong: Vec::new(), uncertified: 0, singular: 0, how: [0; 7] };
     for seed in first..first + n {
         let case = exact3::case(class, seed);
         let sol = solve3(&case.eqs).unwrap();
-        how[sol.certificate as usize] += 1;
+        census.how[sol.certificate as usize] += 1;
         if !sol.certified() {
-            uncertified += 1;
+            census.uncertified += 1;
+            census.singular += usize::from(numerically_singular(&case));
         } else if let Err(e) = exact3::check(&case, &sol) {
-            wrong.push((seed, format!("{e} [{:?}]", sol.certificate)));
+            census.wrong.push((seed, format!("{e} [{:?}]", sol.certificate)));
         }
     }
-    (wrong, uncertified, how)
+    census
 }
 
 /// The share of uncertified cases each class is held to (measured over the
@@ -51,10 +73,11 @@ fn ceiling(class: Class) -> f64 {
 
 fn assert_class(class: Class, n: u64) {
     let start = std::time::Instant::now();
-    let (wrong, uncertified, how) = run(class, 1 << 32, n);
-    let share = uncertified as f64 / n as f64;
+    let Census { wrong, uncertified, singular, how } = run(class, 1 << 32, n);
+    let share = (uncertified - singular) as f64 / n as f64;
     println!(
-        "{}: {n} cases, certificates {how:?}, uncertified {:.1} % ({:.1} s)",
+        "{}: {n} cases, certificates {how:?}, uncertified {uncertified} ({singular} numerically singular; \
+         the others {:.3} %) ({:.1} s)",
         class.name(),
         100.0 * share,
         start.elapsed().as_secs_f64()
@@ -68,7 +91,7 @@ fn assert_class(class: Class, n: u64) {
     );
     assert!(
         share <= ceiling(class),
-        "{}: {:.1} % uncertified (held to {:.0} %)",
+        "{}: {:.3} % uncertified without a numerically singular solution (held to {:.3} %)",
         class.name(),
         100.0 * share,
         100.0 * ceiling(class)
@@ -81,7 +104,9 @@ fn assert_class(class: Class, n: u64) {
 #[test]
 fn no_case_is_certified_wrongly_and_each_class_keeps_its_certification_rate() {
     for class in CLASSES {
-        assert_class(class, 1_000);
+        // (the declared degenerate class, the slowest — it goes through every
+        // fallback —, on a quarter; the exhaustive tier runs it in full)
+        assert_class(class, if class == Class::Double { 250 } else { 1_000 });
     }
 }
 
@@ -237,7 +262,7 @@ fn every_fallback_is_exercised() {
     // (100 cases of each class but the double one, the slowest, which only ever
     // reaches the double-double elimination)
     for class in CLASSES.into_iter().filter(|&c| c != Class::Double) {
-        how = std::array::from_fn(|k| how[k] + run(class, 1 << 34, 100).2[k]);
+        how = std::array::from_fn(|k| how[k] + run(class, 1 << 34, 100).how[k]);
     }
     println!("certificates {how:?}");
     for c in [
@@ -248,6 +273,32 @@ fn every_fallback_is_exercised() {
         Certificate::ExactCount,
     ] {
         assert!(how[c as usize] > 0, "{c:?} never needed: {how:?}");
+    }
+}
+
+/// Cases the certificate once missed, each for a reason of its own, now
+/// certified and exact: two solutions about 1e-7 apart (relative to their size)
+/// that Newton's method met as one nearly double point, proved apart from starts
+/// on both sides of it and polished each in its own ball (spread); mirror pairs that
+/// share the hidden coordinate in every elimination's frame, counted exactly in
+/// another shear (zero-bias structure); a first unknown without a regular frame,
+/// whose second elimination goes on to the Bézout and exact certificates (general).
+#[test]
+fn cases_once_uncertified_are_certified() {
+    for (class, seed) in [
+        (Class::Spread, 4_294_967_329),
+        (Class::Spread, 4_294_967_515),
+        (Class::Spread, 4_294_967_548),
+        (Class::Mirror, 4_294_967_847),
+        (Class::Mirror, 4_294_967_871),
+        (Class::General, 4_294_968_170),
+        (Class::General, 4_294_970_109),
+    ] {
+        let case = exact3::case(class, seed);
+        let sol = solve3(&case.eqs).unwrap();
+        if let Err(e) = exact3::check(&case, &sol) {
+            panic!("{} seed {seed}: {e}", class.name());
+        }
     }
 }
 
@@ -299,7 +350,7 @@ fn a_companion_whose_qr_iteration_stalls_ends() {
 #[test]
 fn a_verified_point_the_isolation_did_not_see_withdraws_the_certificate() {
     for seed in [3870u64, 6584, 7388] {
-        let (wrong, _, _) = run(Class::Double, (1 << 32) + seed, 1);
+        let wrong = run(Class::Double, (1 << 32) + seed, 1).wrong;
         assert!(wrong.is_empty(), "seed 2^32 + {seed}: {wrong:?}");
     }
 }

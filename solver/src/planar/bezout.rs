@@ -294,6 +294,54 @@ pub(crate) fn prove(eqs: &System, starts: &[[C; 3]]) -> Option<Vec<Ball>> {
     Some(proved)
 }
 
+/// Starts about a nearly singular real point `x`: a pair of close solutions meets
+/// Newton's method as one nearly double root (four, a cluster whose Jacobian has
+/// two small singular values), and a start at the middle reaches none of them.
+/// Along the Jacobian's near-null directions `n` the system is nearly a quadratic,
+/// from which Newton's method goes to the solution on the start's side whatever
+/// the step; so `x ± δ n` (and `x ± δ n₁ ± δ n₂` for two such directions) for a few
+/// `δ` relative to `x`'s size. Only starts: what they reach is proved like any
+/// other point.
+pub(crate) fn split_starts(eqs: &System, x: [f64; 3]) -> Vec<[C; 3]> {
+    let j = nalgebra::Matrix3::from_fn(|i, k| eqs[i].grad(x)[k]);
+    let svd = j.svd(false, true);
+    let Some(v_t) = svd.v_t else { return Vec::new() };
+    let sigma = svd.singular_values;
+    let largest = sigma.max();
+    if !(largest > 0.0 && largest.is_finite()) {
+        return Vec::new();
+    }
+    // the directions of the singular values below 1e-3 of the largest (at least the
+    // smallest one)
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&a, &b| sigma[a].total_cmp(&sigma[b]));
+    let dirs: Vec<[f64; 3]> = order
+        .iter()
+        .enumerate()
+        .filter(|&(i, &k)| i == 0 || (i == 1 && sigma[k] < 1e-3 * largest))
+        .map(|(_, &k)| [v_t[(k, 0)], v_t[(k, 1)], v_t[(k, 2)]])
+        .collect();
+    let mut steps: Vec<[f64; 3]> = Vec::new();
+    for sign in [1.0, -1.0] {
+        for d in &dirs {
+            steps.push(d.map(|c| sign * c));
+        }
+        if let [a, b] = dirs.as_slice() {
+            for other in [1.0, -1.0] {
+                steps.push(std::array::from_fn(|k| sign * a[k] + other * b[k]));
+            }
+        }
+    }
+    let size = x.iter().fold(f64::MIN_POSITIVE, |m, c| m.max(c.abs()));
+    let mut out = Vec::new();
+    for delta in [1e-8, 1e-5] {
+        for n in &steps {
+            out.push(std::array::from_fn(|k| C::from(x[k] + delta * size * n[k])));
+        }
+    }
+    out
+}
+
 /// The real balls' centres and radii.
 pub(crate) fn real(balls: &[Ball]) -> Vec<([f64; 3], f64)> {
     balls.iter().filter(|b| b.real).map(|b| (b.centre.map(|v| v.re), b.radius)).collect()
@@ -389,5 +437,29 @@ mod tests {
         }
         assert!(balls.iter().all(|b| b.real));
         assert!(certify(&balls, 8).is_some());
+    }
+
+    /// A pair 2⁻²⁴ apart (relative 6e-8): Newton's method from the pair's middle
+    /// reaches neither solution, the starts on both sides of it reach both, and each
+    /// is proved in a ball that does not hold the other.
+    #[test]
+    fn the_middle_of_a_close_pair_splits_into_both() {
+        let e = 2f64.powi(-24);
+        let f = [
+            Quadric([0.75 * (0.75 + e), -(1.5 + e), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            Quadric([-0.5, 0.0, 0.0, -0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
+            Quadric([-2.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0]),
+        ];
+        let m = [[1.0, 2.0, -1.0], [3.0, -1.0, 2.0], [1.0, 1.0, 1.0]];
+        let eqs = m.map(|r| Quadric(std::array::from_fn(|k| r[0] * f[0].0[k] + r[1] * f[1].0[k] + r[2] * f[2].0[k])));
+        let middle = [0.75 + 0.5 * e, 1.0, 2.0];
+        let pair = [[0.75, 1.0, 2.0], [0.75 + e, 1.0, 2.0]];
+        let from_middle = prove(&eqs, &[middle.map(C::from)]).expect("no overlap");
+        assert!(from_middle.is_empty(), "{from_middle:?}");
+        let balls = prove(&eqs, &split_starts(&eqs, middle)).expect("no overlap");
+        for r in pair {
+            let inside = balls.iter().filter(|b| (0..3).all(|k| (b.centre[k].re - r[k]).abs() <= b.radius)).count();
+            assert_eq!(inside, 1, "{r:?} in {inside} balls: {balls:?}");
+        }
     }
 }

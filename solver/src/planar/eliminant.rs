@@ -28,6 +28,9 @@ const DELTA_WEIGHT: f64 = 16.0 / (100.0 * f64::EPSILON);
 const NARROW: f64 = 1e-6;
 /// Bézout's number of three quadrics.
 const BEZOUT: usize = 8;
+/// Conditioning below which a found point may be a pair of close solutions met as
+/// one: the Bézout proof starts on both sides of it too.
+const SPLIT: f64 = 1e-6;
 
 /// The arithmetic of the eliminant: `f64`, its magnitudes, or double-double.
 /// (`Clone`, not `Copy`: the exact count ([`super::exact`]) runs the same eliminant
@@ -118,6 +121,24 @@ fn others(axis: usize) -> [usize; 2] {
 }
 
 impl Frame {
+    /// The frame of hidden unknown `axis` with the `k`-th of [`SHEARS`]: in a region
+    /// the orientation and the shears' signs are the region's (the type
+    /// documentation), elsewhere [`FREE_SIGNS`].
+    fn sheared(axis: usize, region: [i8; 3], k: usize, centre: [f64; 3]) -> Frame {
+        let positive = region[axis] != 0;
+        let sign = if region[axis] < 0 { -1.0 } else { 1.0 };
+        let [b, c] = others(axis);
+        let mag = SHEARS[k];
+        let s = if positive {
+            // −σ s_k x_k ≥ 0 in the region: s_k of the sign of −σ·sign(x_k), zero if x_k is free
+            let shear = |m: f64, r: i8| if r == 0 { 0.0 } else { -sign * f64::from(r) * m };
+            [shear(mag[0], region[b]), shear(mag[1], region[c])]
+        } else {
+            [FREE_SIGNS[k][0] * mag[0], FREE_SIGNS[k][1] * mag[1]]
+        };
+        Frame { axis, sign, s, positive, centre }
+    }
+
     fn others(&self) -> [usize; 2] {
         others(self.axis)
     }
@@ -147,6 +168,56 @@ impl Frame {
         x[b] += p;
         x[c] += q;
         x
+    }
+
+    /// The exact certificate ([`super::exact`]) in this frame: every proved real
+    /// ball whose `t` lies where the frame counts (`t ≥ 0` in a region, else
+    /// anywhere), as many as the integer eliminant's real roots there, each decided
+    /// in or out of the region; the roots, polished, and the exact eliminant's
+    /// degree (Bézout's number less the solutions at infinity), if so.
+    fn exact_count(
+        &self,
+        eqs: &System,
+        real: &[([f64; 3], f64)],
+        region: [i8; 3],
+        exact: &ExactCell,
+    ) -> Option<(Vec<Root3>, usize)> {
+        // |Δt| ≤ (1 + |s₁| + |s₂|) r over a ball of radius r (max norm), and the
+        // rounding of t's own computation
+        let width = 1.0 + self.s[0].abs() + self.s[1].abs();
+        let mut counted = 0;
+        for &(x, r) in real {
+            let t = self.hidden(x);
+            let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+            let reach = width * r * 1.001 + 4.0 * f64::EPSILON * width * size;
+            if !self.positive || t > reach {
+                counted += 1;
+            } else if t >= -reach {
+                // a ball across t = 0: neither counted nor excluded
+                return None;
+            }
+            if !decided_in_region(x, r, region) {
+                return None;
+            }
+        }
+        let exact = self.exact(eqs, exact)?;
+        if exact.real_roots? != counted {
+            return None;
+        }
+        Some((polished(eqs, real), exact.rounded.len() - 1))
+    }
+
+    /// This frame's exact eliminant ([`super::exact`]), computed once into `cell`;
+    /// `None` about a centre (its frame is not dyadic).
+    fn exact<'a>(&self, eqs: &System, cell: &'a ExactCell) -> Option<&'a super::exact::Exact> {
+        if self.centre != [0.0; 3] {
+            return None;
+        }
+        cell.get_or_init(|| super::exact::exact(eqs, &self.matrix(), self.positive)).as_ref()
+    }
+
+    fn same(&self, other: &Frame) -> bool {
+        self.axis == other.axis && self.sign == other.sign && self.s == other.s && self.centre == other.centre
     }
 
     /// A quadric in `(t, p, q)`: the frame's substitution, by the formulas of a shear
@@ -280,19 +351,10 @@ type Sheared = (System, [[f64; 3]; 3]);
 /// elsewhere any signs.
 fn frame(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> (Frame, f64, Option<Sheared>) {
     let region = if centre == [0.0; 3] { region } else { [0; 3] };
-    let positive = region[axis] != 0;
-    let sign = if region[axis] < 0 { -1.0 } else { 1.0 };
-    let [b, c] = others(axis);
+    let (positive, sign) = (region[axis] != 0, if region[axis] < 0 { -1.0 } else { 1.0 });
     let mut best = (Frame { axis, sign, s: [0.0; 2], positive, centre }, f64::INFINITY, None);
-    for (k, mag) in SHEARS.iter().enumerate() {
-        let s = if positive {
-            // −σ s_k x_k ≥ 0 in the region: s_k of the sign of −σ·sign(x_k), zero if x_k is free
-            let shear = |m: f64, r: i8| if r == 0 { 0.0 } else { -sign * f64::from(r) * m };
-            [shear(mag[0], region[b]), shear(mag[1], region[c])]
-        } else {
-            [FREE_SIGNS[k][0] * mag[0], FREE_SIGNS[k][1] * mag[1]]
-        };
-        let f = Frame { axis, sign, s, positive, centre };
+    for k in 0..SHEARS.len() {
+        let f = Frame::sheared(axis, region, k, centre);
         if let Some((sheared, w, delta)) = sheared_with_inverse(eqs, &f) {
             if delta < best.1 {
                 best = (f, delta, Some((sheared, w)));
@@ -506,6 +568,23 @@ impl Elimination {
 
     /// [`Elimination::new`] about `centre` (on the whole line unless it is the origin);
     /// with `quick`, by Descartes' rule where it answers.
+    /// The eliminant in the best-conditioned frame of `axis`, its roots not
+    /// isolated (`iso` empty, `degree` Bézout's): the start of [`Elimination::centred`],
+    /// and, where every coefficient is lost to rounding, still a source of starts
+    /// for the Bézout certificate (its companion's eigenvalues). `None` if no frame
+    /// has a regular leading block.
+    fn raw(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> Option<Elimination> {
+        let (frame, delta, Some((sheared, w))) = frame(eqs, axis, region, centre) else { return None };
+        let magnitude = eqs.map(|e| frame.substitute(&e, true));
+        let nf = normal_form(&sheared, &w, |x| x);
+        let wabs = w.map(|r| r.map(f64::abs));
+        let (a, b, cc) = normal_form(&magnitude, &wabs, |x| x);
+        let coefficients = eliminant(&nf.0, &nf.1, &nf.2, |x, y| x - y);
+        let inflate = 1.0 + DELTA_WEIGHT * delta;
+        let scale = eliminant(&a, &b, &cc, |x, y| x + y).map(|s| s * inflate);
+        Some(Elimination { frame, sheared, nf, scale, degree: BEZOUT, iso: Isolation::default(), coefficients })
+    }
+
     fn centred(
         eqs: &System,
         axis: usize,
@@ -513,14 +592,8 @@ impl Elimination {
         centre: [f64; 3],
         quick: bool,
     ) -> Result<Option<Elimination>, ()> {
-        let (mut frame, delta, Some((sheared, w))) = frame(eqs, axis, region, centre) else { return Ok(None) };
-        let magnitude = eqs.map(|e| frame.substitute(&e, true));
-        let nf = normal_form(&sheared, &w, |x| x);
-        let wabs = w.map(|r| r.map(f64::abs));
-        let (a, b, cc) = normal_form(&magnitude, &wabs, |x| x);
-        let e = eliminant(&nf.0, &nf.1, &nf.2, |x, y| x - y);
-        let inflate = 1.0 + DELTA_WEIGHT * delta;
-        let scale = eliminant(&a, &b, &cc, |x, y| x + y).map(|s| s * inflate);
+        let Some(raw) = Elimination::raw(eqs, axis, region, centre) else { return Ok(None) };
+        let Elimination { mut frame, sheared, nf, scale, coefficients: e, .. } = raw;
         // a coefficient is zero when it is below the rounding noise of its computation
         let Some(degree) = (0..=BEZOUT).rev().find(|&k| e[k].abs() > 1e-13 * scale[k]) else {
             // every coefficient within the rounding of double arithmetic (a large
@@ -743,50 +816,6 @@ impl Elimination {
         out
     }
 
-    /// The exact certificate ([`super::exact`]) in this elimination's frame: every
-    /// proved real ball whose `t` lies where the frame counts (`t ≥ 0` in a region,
-    /// else anywhere), as many as the integer eliminant's real roots there, each
-    /// decided in or out of the region; the roots, polished, if so.
-    fn exact_count(
-        &self,
-        eqs: &System,
-        real: &[([f64; 3], f64)],
-        region: [i8; 3],
-        exact: &ExactCell,
-    ) -> Option<Vec<Root3>> {
-        // |Δt| ≤ (1 + |s₁| + |s₂|) r over a ball of radius r (max norm), and the
-        // rounding of t's own computation
-        let width = 1.0 + self.frame.s[0].abs() + self.frame.s[1].abs();
-        let mut counted = 0;
-        for &(x, r) in real {
-            let t = self.frame.hidden(x);
-            let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-            let reach = width * r * 1.001 + 4.0 * f64::EPSILON * width * size;
-            if !self.frame.positive || t > reach {
-                counted += 1;
-            } else if t >= -reach {
-                // a ball across t = 0: neither counted nor excluded
-                return None;
-            }
-            if !decided_in_region(x, r, region) {
-                return None;
-            }
-        }
-        if self.exact(eqs, exact)?.real_roots? != counted {
-            return None;
-        }
-        polished(eqs, real)
-    }
-
-    /// This frame's exact eliminant ([`super::exact`]), computed once into `cell`;
-    /// `None` about a centre (its frame is not dyadic).
-    fn exact<'a>(&self, eqs: &System, cell: &'a ExactCell) -> Option<&'a super::exact::Exact> {
-        if self.frame.centre != [0.0; 3] {
-            return None;
-        }
-        cell.get_or_init(|| super::exact::exact(eqs, &self.frame.matrix(), self.frame.positive)).as_ref()
-    }
-
     /// The three linear forms `(p_k, q_k, r_k)` at `t` (module documentation, step 4).
     fn rows(&self, t: f64) -> [[f64; 3]; 3] {
         let at = |p: &Poly<f64>| horner_with_scale(p, &[0.0; 9], t).0;
@@ -982,15 +1011,10 @@ fn axes(region: [i8; 3]) -> [usize; 3] {
 /// A frame's exact eliminant, computed when first needed.
 type ExactCell = std::cell::OnceCell<Option<super::exact::Exact>>;
 
-/// The proved real solutions polished (each simple: a regular Jacobian in its
-/// ball), if every one stays distinct and is kept.
-fn polished(eqs: &System, real: &[([f64; 3], f64)]) -> Option<Vec<Root3>> {
-    let mut proved = Found3::default();
-    for (x, _) in real {
-        proved.polish(eqs, *x);
-    }
-    (proved.points.len == real.len() && !proved.overflow)
-        .then(|| proved.points.as_slice().iter().map(|r| Root3 { multiple: false, ..*r }).collect())
+/// The proved real solutions, each polished in its own ball (simple and distinct
+/// from the others by the proof: never merged, however close two are).
+fn polished(eqs: &System, real: &[([f64; 3], f64)]) -> Vec<Root3> {
+    real.iter().map(|&(x, r)| super::polish::polish_in_ball(eqs, x, r)).collect()
 }
 
 /// Whether every point of the ball of radius `r` (max norm) about `x` is on the same
@@ -1058,7 +1082,7 @@ fn solve_all(eqs: &System, region: [i8; 3], depth: u8) -> Solution3 {
         Ok(Some(e)) => e,
         // the eliminant lost to rounding (solutions far from the origin against their
         // spread), or no regular frame: about a centre near the solutions
-        Ok(None) => return second_only(eqs, region, order),
+        Ok(None) => return second_only(eqs, region, order, depth),
     };
     let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(first.degree) };
     let mut found = Found3::default();
@@ -1155,45 +1179,14 @@ fn look_again(
     // starts, and two of them may lead Newton to one solution while another is
     // never reached (the proof is the same whatever the start)
     starts.extend(found.points.as_slice().iter().map(|r| r.point().map(nalgebra::Complex::from)));
-    // all eight: whether a solution is at infinity cannot be told from an eliminant
-    // coefficient that is merely small against its (pessimistic) scale
-    let count = BEZOUT;
-    // the frames of the exact certificate, each eliminant computed once
-    let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter()).collect();
-    let exact: Vec<ExactCell> = frames.iter().map(|_| ExactCell::new()).collect();
-    // the certificates of a set of proved balls: Bézout's count, then the exact one
-    let certified = |balls: &Option<Vec<super::bezout::Ball>>| -> Option<(Vec<Root3>, Verdict3, Certificate)> {
-        let balls = balls.as_deref()?;
-        if let Some(real) = super::bezout::certify(balls, count) {
-            // a ball that reaches across the region's boundary (as `in_region` draws it)
-            // holds a solution that may be inside or outside: not decided
-            if real.iter().all(|&(x, r)| decided_in_region(x, r, region)) {
-                if let Some(roots) = polished(eqs, &real) {
-                    return Some((roots, Verdict3::Isolated { at_infinity: BEZOUT - count }, Certificate::Bezout));
-                }
-            }
-        }
-        // the exact count: as many real solutions proved as the integer eliminant of
-        // a frame has real roots where they count (`super::exact`)
-        let real = super::bezout::real(balls);
-        let roots = frames.iter().zip(&exact).find_map(|(e, cell)| e.exact_count(eqs, &real, region, cell))?;
-        Some((roots, verdict, Certificate::ExactCount))
-    };
-    let balls = super::bezout::prove(eqs, &starts);
-    if let Some((roots, verdict, certificate)) = certified(&balls) {
-        return closed(roots, verdict, certificate);
+    // and both sides of every nearly singular one: a pair of close solutions that
+    // Newton's method met as one point
+    for r in found.points.as_slice().iter().filter(|r| r.conditioning < SPLIT) {
+        starts.extend(super::bezout::split_starts(eqs, r.point()));
     }
-    // starts from the exact eliminants, rounded (the floating ones' roots may be lost
-    // to rounding, and a solution without a start is never proved)
-    if balls.is_some() {
-        for (e, cell) in frames.iter().zip(&exact) {
-            if let Some(x) = e.exact(eqs, cell) {
-                starts.extend(e.starts_from(&x.rounded));
-            }
-        }
-        if let Some((roots, verdict, certificate)) = certified(&super::bezout::prove(eqs, &starts)) {
-            return closed(roots, verdict, certificate);
-        }
+    let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter()).collect();
+    if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
+        return sol;
     }
     // not certified: every root an elimination accepts
     let mut roots: Vec<Root3> = Vec::new();
@@ -1205,6 +1198,77 @@ fn look_again(
         }
     }
     closed(roots, verdict, Certificate::Uncertified)
+}
+
+/// The certificates independent of the eliminant's rounding ([`Certificate::Bezout`],
+/// then [`Certificate::ExactCount`]) for every solution Newton's method reaches
+/// from `starts` and proves in a ball of its own; with more starts if not (both
+/// sides of every nearly singular solution proved, the exact eliminants' roots).
+/// `frames` are the eliminations whose exact eliminants count and give starts.
+fn proved_complete(
+    eqs: &System,
+    mut starts: Vec<[nalgebra::Complex<f64>; 3]>,
+    frames: &[&Elimination],
+    order: [usize; 3],
+    region: [i8; 3],
+) -> Option<Solution3> {
+    // all eight: whether a solution is at infinity cannot be told from an eliminant
+    // coefficient that is merely small against its (pessimistic) scale
+    let count = BEZOUT;
+    // the frames of the exact certificate, each eliminant computed once: the
+    // eliminations', then the two unequal shears of every hidden unknown (an
+    // eliminant with a multiple root does not count, and two solutions that share
+    // `t` in one frame — the zero-bias structure's mirror pairs where the shears are
+    // equal — need not in another)
+    let mut counting: Vec<Frame> = frames.iter().map(|e| e.frame).collect();
+    for axis in order {
+        for k in 0..2 {
+            let f = Frame::sheared(axis, region, k, [0.0; 3]);
+            if !counting.iter().any(|g| g.same(&f)) {
+                counting.push(f);
+            }
+        }
+    }
+    let exact: Vec<ExactCell> = counting.iter().map(|_| ExactCell::new()).collect();
+    // the certificates of a set of proved balls: Bézout's count, then the exact one
+    let certified = |balls: &Option<Vec<super::bezout::Ball>>| -> Option<Solution3> {
+        let balls = balls.as_deref()?;
+        if let Some(real) = super::bezout::certify(balls, count) {
+            // a ball that reaches across the region's boundary (as `in_region` draws it)
+            // holds a solution that may be inside or outside: not decided
+            if real.iter().all(|&(x, r)| decided_in_region(x, r, region)) {
+                let verdict = Verdict3::Isolated { at_infinity: BEZOUT - count };
+                return Some(closed(polished(eqs, &real), verdict, Certificate::Bezout));
+            }
+        }
+        // the exact count: as many real solutions proved as the integer eliminant of
+        // a frame has real roots where they count (`super::exact`)
+        let real = super::bezout::real(balls);
+        let (roots, degree) =
+            counting.iter().zip(&exact).find_map(|(f, cell)| f.exact_count(eqs, &real, region, cell))?;
+        let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(degree) };
+        Some(closed(roots, verdict, Certificate::ExactCount))
+    };
+    let balls = super::bezout::prove(eqs, &starts);
+    if let Some(sol) = certified(&balls) {
+        return Some(sol);
+    }
+    let balls = balls?;
+    // both sides of every nearly singular solution proved (one reached from a
+    // complex start whose close partner nothing reached), and starts from the exact
+    // eliminants, rounded (the floating ones' roots may be lost to rounding, and a
+    // solution without a start is never proved)
+    for (x, _) in super::bezout::real(&balls) {
+        if super::polish::describe3(eqs, x).conditioning < SPLIT {
+            starts.extend(super::bezout::split_starts(eqs, x));
+        }
+    }
+    for (e, cell) in frames.iter().zip(&exact) {
+        if let Some(x) = e.frame.exact(eqs, cell) {
+            starts.extend(e.starts_from(&x.rounded));
+        }
+    }
+    certified(&super::bezout::prove(eqs, &starts))
 }
 
 /// A centre near a solution: the best point of Newton's method from the origin
@@ -1277,9 +1341,10 @@ fn centroid(found: &Found3) -> Option<[f64; 3]> {
 }
 
 /// No first elimination (its eliminant vanishes identically, or no frame of the
-/// first unknown is regular): the other unknowns, else a common component.
+/// first unknown is regular): the other unknowns, with the fallbacks of
+/// [`look_again`] where the first of them does not certify; else a common component.
 #[cold]
-fn second_only(eqs: &System, region: [i8; 3], order: [usize; 3]) -> Solution3 {
+fn second_only(eqs: &System, region: [i8; 3], order: [usize; 3], depth: u8) -> Solution3 {
     for &axis in &order[1..] {
         match Elimination::new(eqs, axis, region) {
             Err(()) => return closed(vec![], Verdict3::Isolated { at_infinity: 0 }, Certificate::SecondElimination),
@@ -1288,11 +1353,26 @@ fn second_only(eqs: &System, region: [i8; 3], order: [usize; 3]) -> Solution3 {
                 e.exhaust(|x| found.polish(eqs, x));
                 let (roots, certified) = e.assemble(eqs, &found, &[]);
                 let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(e.degree) };
-                let certificate = if certified { Certificate::SecondElimination } else { Certificate::Uncertified };
-                return closed(roots, verdict, certificate);
+                if certified {
+                    return closed(roots, verdict, Certificate::SecondElimination);
+                }
+                // this unknown first, then the others in their order
+                let mut again = [axis; 3];
+                for (slot, a) in again[1..].iter_mut().zip(order.into_iter().filter(|&a| a != axis)) {
+                    *slot = a;
+                }
+                return look_again(eqs, &e, found, verdict, region, again, depth);
             }
             Ok(None) => {}
         }
+    }
+    // no elimination at all (every eliminant lost to rounding, in double-double
+    // too): their roots still place Bézout's starts, and the exact eliminants count
+    let lost: Vec<Elimination> = order.iter().filter_map(|&a| Elimination::raw(eqs, a, region, [0.0; 3])).collect();
+    let starts = lost.iter().flat_map(|e| e.complex_starts()).collect();
+    let frames: Vec<&Elimination> = lost.iter().collect();
+    if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
+        return sol;
     }
     closed(vec![], Verdict3::Curve, Certificate::Uncertified)
 }

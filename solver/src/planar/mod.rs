@@ -60,13 +60,17 @@
 //!    [`Certificate::SecondElimination`]), the first eliminant in double-double
 //!    arithmetic ([`Certificate::ExtendedPrecision`]), and last a certificate
 //!    independent of the eliminant's rounding: all eight complex solutions, each
-//!    proved by Newton–Kantorovich in a ball of its own ([`Certificate::Bezout`]);
+//!    proved by Newton–Kantorovich in a ball of its own ([`Certificate::Bezout`];
+//!    the starts are the eliminants' companion eigenvalues, every verified point,
+//!    and both sides of every nearly singular one, where a close pair of solutions
+//!    met Newton's method as one point; proved solutions are never merged);
 //!    then an exact count: a frame's eliminant in integer arithmetic, squarefree,
 //!    whose real roots where they count (Sturm's theorem) are as many as the real
 //!    solutions proved in disjoint balls ([`Certificate::ExactCount`]; it holds
 //!    whatever lies at infinity); else [`Certificate::Uncertified`] with every root
 //!    found. An eliminant whose every coefficient is within double rounding is
-//!    computed in double-double before the elimination is given up.
+//!    computed in double-double before the elimination is given up; where every
+//!    hidden unknown's is, the lost eliminants still give the Bézout starts.
 //!
 //! **Degenerate cases.** Equations that are all proportional: a surface of
 //! solutions ([`Verdict3::Surface`]); two proportional: a curve ([`Verdict3::Curve`]).

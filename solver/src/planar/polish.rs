@@ -185,6 +185,24 @@ pub(crate) fn tangency3(eqs: &System, r: &Root3) -> Option<Root3> {
     (t.residual.iter().all(|&r| r <= allowed) && d.abs() <= 1e-8 * sd && close).then_some(t)
 }
 
+/// The solution proved alone in the ball of radius `r` (max norm) about `x`,
+/// polished: Newton's method and zero snapping where they stay in the ball, else
+/// the centre. Never merged with another or refined to a double root (the proof
+/// says it is simple and distinct from every other proved one), so a pair of close
+/// solutions stays two.
+pub(crate) fn polish_in_ball(eqs: &System, x: [f64; 3], r: f64) -> Root3 {
+    let inside = |y: [f64; 3]| (0..3).all(|k| (y[k] - x[k]).abs() <= r);
+    let mut best = describe3(eqs, x);
+    if let Some((y, residual)) = newton3(eqs, x) {
+        if inside(y) && worst(&residual) <= worst(&best.residual) {
+            best = conditioning(eqs, y, residual);
+        }
+    }
+    let snapped = snap_zeros(eqs, best);
+    let root = if inside(snapped.point()) { snapped } else { best };
+    Root3 { multiple: false, ..root }
+}
+
 /// Whether two accepted points (balanced coordinates) are the same root: within
 /// `1e-7` of their size, or `1e-6` where one is a double root.
 pub(crate) fn same3(a: &Root3, b: &Root3) -> bool {
