@@ -53,21 +53,18 @@ fn run(class: Class, first: u64, n: u64) -> Census {
     census
 }
 
-/// The share of uncertified cases each class is held to (measured over the
-/// quick tier's 1 000 seeds and the exhaustive tier's 2·10⁴, with a margin). What
-/// is left uncertified is mostly a solution no start reaches (closely packed
-/// solutions), or an eliminant with a multiple root in every frame. A double root at every solution is a declared
-/// degenerate class (the Bézout and exact certificates need simple solutions, the
-/// clusters' parity a found double root).
+/// The share of uncertified cases without a numerically singular solution
+/// ([`SINGULAR`]) each class is held to: measured 0 – 0.04 % at 2·10⁴ cases per
+/// class and 0 – 0.003 % in the first classes at 10⁵ (docs/solver.md), with a margin
+/// of a case or two in the quick tier's 1 000. The declared degenerate class (a
+/// double root at every solution: the Bézout and exact certificates need simple
+/// solutions, the clusters' parity a found double root) is numerically singular
+/// throughout.
 fn ceiling(class: Class) -> f64 {
     match class {
-        Class::General => 0.01,
-        Class::Shared => 0.01,
-        Class::Spread => 0.04,
-        Class::Coefficients => 0.01,
+        Class::Spread => 0.003,
         Class::Double => 1.0,
-        Class::Mixed => 0.02,
-        Class::Mirror => 0.025,
+        _ => 0.002,
     }
 }
 
@@ -153,18 +150,17 @@ fn regions_keep_exactly_their_roots() {
     assert!(compared > 5_000, "only {compared} certified region answers compared");
 }
 
-/// The share of uncertified orthant solves each class is held to (measured on
-/// 200 seeds × 8 orthants, 2026-12-20: none uncertified but in the `spread` class,
-/// 1.4 %, and the declared degenerate one (the quick tier runs the first 100 of
-/// them, to keep within its five minutes); on the exhaustive tier's 2 000 seeds
-/// 0–0.14 %, `mixed` 0.46 %, `spread` 1.3 %; with a margin). Before an orthant
-/// took the whole space's certified answer when its own failed, 1.2–1.7 % of the
-/// orthants were uncertified in the general classes and 70 % in the zero-bias
-/// structure, whose two straight-swimming solutions lie on the boundary of every
-/// orthant; every one of them had found its roots.
+/// The share of uncertified orthant solves each class is held to (measured on the
+/// exhaustive tier's 2 000 seeds × 8 orthants, 2026-12-20, after the splitting of
+/// nearly singular points: none uncertified but in `mixed`, 0.25 %, whose
+/// uncertified cases have numerically singular solutions, and the declared
+/// degenerate class; with a margin). Before an orthant took the whole space's
+/// certified answer when its own failed, 1.2–1.7 % of the orthants were
+/// uncertified in the general classes and 70 % in the zero-bias structure, whose
+/// two straight-swimming solutions lie on the boundary of every orthant; every one
+/// of them had found its roots.
 fn orthant_ceiling(class: Class) -> f64 {
     match class {
-        Class::Spread => 0.025,
         Class::Mixed => 0.01,
         Class::Double => 1.0,
         _ => 0.005,

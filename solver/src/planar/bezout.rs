@@ -334,7 +334,7 @@ pub(crate) fn split_starts(eqs: &System, x: [f64; 3]) -> Vec<[C; 3]> {
     }
     let size = x.iter().fold(f64::MIN_POSITIVE, |m, c| m.max(c.abs()));
     let mut out = Vec::new();
-    for delta in [1e-8, 1e-5] {
+    for delta in [1e-8, 1e-5, 1e-3] {
         for n in &steps {
             out.push(std::array::from_fn(|k| C::from(x[k] + delta * size * n[k])));
         }
