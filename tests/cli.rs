@@ -670,3 +670,62 @@ fn the_planar_body_reports_the_sideslip_and_refuses_bad_bodies() {
         }
     }
 }
+
+/// A gait schedule from a file and from `--step`: the trajectory carries the
+/// scheduled parameter, changed at the beat boundaries the changes took effect at,
+/// and `--json` lists the stretches; bad schedules are refused naming the line,
+/// column or flag, exit 2, no output file.
+#[test]
+fn simulate_follows_a_gait_schedule_and_refuses_bad_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let sched = dir.path().join("s.csv");
+    std::fs::write(&sched, "t,theta_b\n0,10deg\n# a comment\n20,-10deg\n").unwrap();
+    let out = dir.path().join("t.csv");
+    let (s, o) = (sched.to_str().unwrap(), out.to_str().unwrap());
+    let body = ["simulate", "--mass", "0.3", "--inertia", "1e-3", "--duration", "40"];
+    let with = |extra: &[&str]| -> Vec<String> { body.iter().chain(extra).map(|s| s.to_string()).collect() };
+    let args = with(&["--schedule", s, "--step", "30.4:theta_b=5deg", "--out", o, "--json"]);
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let json: serde_json::Value = serde_json::from_str(&run_ok(&a)).unwrap();
+    let stretches = json["schedule"].as_array().unwrap();
+    let starts: Vec<f64> = stretches.iter().map(|x| x["start"].as_f64().unwrap()).collect();
+    // f = 1 Hz at the preset: the step asked at 30.4 s takes effect at 31 s
+    assert_eq!(starts, [0.0, 20.0, 31.0], "{json}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "t,x,z,heading,v,omega1,theta_b");
+    let deg = std::f64::consts::PI / 180.0;
+    for line in lines {
+        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let expected = if f[0] < 20.0 {
+            10.0 * deg
+        } else if f[0] < 31.0 {
+            -10.0 * deg
+        } else {
+            5.0 * deg
+        };
+        assert!((f[6] - expected).abs() < 1e-15, "t = {}: theta_b {} (expected {expected})", f[0], f[6]);
+    }
+    std::fs::remove_file(&out).unwrap();
+    for (file, flag, needles) in [
+        ("t,theta_b\n0,0.1\n5,0.2\n5,0.3\n", None, vec!["s.csv:4", "column 1 (t)", "does not come after"]),
+        ("t,thetab\n0,0.1\n", None, vec!["column 2 (thetab)", "not a parameter"]),
+        ("t,theta_b\n0,7\n", None, vec!["s.csv:2", "column 2 (theta_b)", "range"]),
+        ("t,theta_b\n-1,0.1\n", None, vec!["s.csv:2", "negative"]),
+        ("t,theta_b\n0,0.1\n", Some("4:theta_b=nan"), vec!["--step", "theta_b"]),
+        ("t,theta_b\n0,0.1\n", Some("0:theta_b=0.2"), vec!["--step", "already"]),
+    ] {
+        std::fs::write(&sched, file).unwrap();
+        let mut extra = vec!["--schedule", s, "--out", o];
+        if let Some(step) = flag {
+            extra.extend(["--step", step]);
+        }
+        let args = with(&extra);
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let e = run_err(&a);
+        for n in needles {
+            assert!(e.contains(n), "{file:?} {flag:?}: `{n}` not in {e}");
+        }
+        assert!(!out.exists(), "an output file was written by a refused run");
+    }
+}

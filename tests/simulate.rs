@@ -870,3 +870,116 @@ fn planar_starts_near_each_root_stay_or_leave_as_its_stability_says() {
     }
     assert!(seen.contains("stable") && seen.contains("saddle") && seen.contains("unstable"), "{seen:?}");
 }
+
+/// A gait schedule is the concatenation of constant-gait runs: a run whose bias
+/// steps twice (the second change asked for between two beat boundaries, taking
+/// effect at the next) equals, sample for sample, three separate `simulate` runs,
+/// each started from the state the one before ended in (its speed, turn rate and
+/// slip), its trajectory rotated by the heading reached and moved to the position
+/// reached — the frame invariance of the body's equations, not the schedule's
+/// code. With and without sideslip.
+#[test]
+fn a_scheduled_run_is_the_concatenation_of_constant_gait_runs() {
+    let g = gait::find("rigid").unwrap();
+    let v = g.preset("tan2010-sim").unwrap();
+    let (fi, bi) = (g.index("f").unwrap(), g.index("theta_b").unwrap());
+    let beat = 1.0 / v[fi];
+    let biases = [v[bi], -0.5 * v[bi], 1.5 * v[bi]];
+    // asked at 6 beats (on a boundary) and at 14.3 beats (takes effect at 15)
+    let changes = [
+        simulate::Change { t: 6.0 * beat, set: vec![(bi, biases[1])] },
+        simulate::Change { t: 14.3 * beat, set: vec![(bi, biases[2])] },
+    ];
+    let starts = [0.0, 6.0 * beat, 15.0 * beat];
+    for slip in [None, Some(Sideslip { area: 0.01, coefficient: 1.0, initial_u: 0.0, ..Default::default() })] {
+        let opts = Options {
+            body: Body { mass: 0.3, inertia: 1e-3 },
+            initial: (0.05, 0.0),
+            duration: 24.0 * beat,
+            sample: beat / 8.0,
+            drag: Drag::Abs,
+            tolerance: 1e-12,
+            sideslip: slip,
+        };
+        let segs = simulate::segments(g, &v, &changes, opts.duration).unwrap();
+        let starts_found: Vec<f64> = segs.iter().map(|s| s.start).collect();
+        assert_eq!(segs.len(), 3);
+        for (a, b) in starts_found.iter().zip(starts) {
+            assert!((a - b).abs() <= 1e-12 * b.max(1.0), "stretch starts {starts_found:?}, expected {starts:?}");
+        }
+        let scheduled = simulate::simulate_segments(g, &segs, &opts).unwrap();
+        // by hand: each stretch a run of its own from the state reached
+        let mut state: (f64, f64, f64, f64, f64, f64) = (0.0, 0.0, 0.0, opts.initial.0, opts.initial.1, 0.0);
+        let mut expected: Vec<simulate::Sample> = vec![scheduled.samples[0]];
+        for k in 0..3 {
+            let end = if k < 2 { starts[k + 1] } else { opts.duration };
+            let mut values = v.clone();
+            values[bi] = biases[k];
+            let (x0, z0, psi0, v0, w0, u0) = state;
+            let o = Options {
+                initial: (v0, w0),
+                duration: end - starts[k],
+                sideslip: slip.map(|s| Sideslip { initial_u: u0, ..s }),
+                ..opts
+            };
+            let run = simulate::simulate(g, &values, &o).unwrap();
+            let (c, s) = (psi0.cos(), psi0.sin());
+            let moved: Vec<simulate::Sample> = run
+                .samples
+                .iter()
+                .map(|p| simulate::Sample {
+                    t: starts[k] + p.t,
+                    x: x0 + p.x * c - p.z * s,
+                    z: z0 + p.x * s + p.z * c,
+                    heading: psi0 + p.heading,
+                    ..*p
+                })
+                .collect();
+            let last = *moved.last().unwrap();
+            state = (last.x, last.z, last.heading, last.v, last.omega1, last.u.unwrap_or(0.0));
+            expected.extend_from_slice(&moved[1..]);
+        }
+        assert_eq!(scheduled.samples.len(), expected.len());
+        let ell = v[g.index("c").unwrap()];
+        let mut worst = 0.0f64;
+        for (a, b) in scheduled.samples.iter().zip(&expected) {
+            assert!((a.t - b.t).abs() <= 1e-12 * b.t.max(1.0), "sample times {} and {}", a.t, b.t);
+            let pairs = [
+                (a.x, b.x, ell),
+                (a.z, b.z, ell),
+                (a.heading, b.heading, 1.0),
+                (a.v, b.v, ell * v[fi]),
+                (a.omega1, b.omega1, v[fi]),
+                (a.u.unwrap_or(0.0), b.u.unwrap_or(0.0), ell * v[fi]),
+            ];
+            for (p, q, scale) in pairs {
+                let d = (p - q).abs() / (q.abs() + scale);
+                worst = worst.max(d);
+                assert!(d <= 1e-9, "t = {}: {p} against {q} (slip {})", a.t, slip.is_some());
+            }
+        }
+        println!("sideslip {}: largest relative difference {worst:.2e}", slip.is_some());
+        // the bias the run ends with is the last stretch's
+        assert_eq!(scheduled.segments.last().unwrap().values[bi], biases[2]);
+    }
+}
+
+/// Bad schedules are refused before any work, naming the change.
+#[test]
+fn bad_schedules_are_refused() {
+    let g = gait::find("rigid").unwrap();
+    let v = g.preset("tan2010-sim").unwrap();
+    let bi = g.index("theta_b").unwrap();
+    let at = |t: f64, x: f64| simulate::Change { t, set: vec![(bi, x)] };
+    let e = simulate::segments(g, &v, &[at(2.0, 0.1), at(1.0, 0.1)], 10.0).unwrap_err();
+    assert!(matches!(e, simulate::ScheduleError::NotIncreasing(1, _, _)), "{e}");
+    let e = simulate::segments(g, &v, &[at(f64::NAN, 0.1)], 10.0).unwrap_err();
+    assert!(matches!(e, simulate::ScheduleError::BadTime(0, _)), "{e}");
+    let e = simulate::segments(g, &v, &[at(1.0, 100.0)], 10.0).unwrap_err();
+    assert!(matches!(e, simulate::ScheduleError::OutOfRange(0, _)), "{e}");
+    assert!(e.to_string().contains("theta_b"), "{e}");
+    // a change after the end has no effect; one at t = 0 sets the start
+    let segs = simulate::segments(g, &v, &[at(0.0, 0.2), at(50.0, 0.3)], 10.0).unwrap();
+    assert_eq!(segs.len(), 1);
+    assert_eq!(segs[0].values[bi], 0.2);
+}

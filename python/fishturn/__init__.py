@@ -143,6 +143,7 @@ def simulate(
     sideslip: Optional[Mapping[str, float]] = None,
     body: str = "paper",
     body_preset: Optional[str] = None,
+    schedule: Any = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """The time-domain model (``fishturn simulate``). ``body="planar"``: the free
@@ -155,10 +156,15 @@ def simulate(
     sampled every ``sample`` s (default 1/8 beat), drag ``"abs"`` (v·|v|) or
     ``"square"`` (v², the averaged model's). ``sideslip={"S_lat": m², "C_lat": ...}``
     lets the body slip sideways against the lateral drag ½·ρ·S_lat·C_lat·u·|u|
-    (``simulate --sideslip``).
+    (``simulate --sideslip``). ``schedule`` changes gait parameters during the run
+    (``simulate --schedule``): a CSV file's path, or columns — a dict of sequences or
+    a pandas DataFrame — ``t`` (s, increasing) and one per gait parameter, each row's
+    values held from its time on; a change takes effect at the next beat boundary.
 
     Returns ``t``, ``x``, ``z``, ``heading``, ``v``, ``omega1`` (with ``sideslip``
-    also ``u``; numpy arrays) and ``summary`` (a dict as ``simulate --json``'s)."""
+    also ``u``; with a schedule each scheduled parameter, as in effect at each
+    sample; numpy arrays), ``summary`` (a dict as ``simulate --json``'s) and, with a
+    schedule, ``segments`` (each stretch's ``start``, ``beats`` and ``values``)."""
     root: Optional[int] = None
     v0 = w0 = u0 = 0.0
     keys = {"v", "omega1", "u"} if sideslip is not None or body == "planar" else {"v", "omega1"}
@@ -185,9 +191,14 @@ def simulate(
             )
         lateral = (float(sideslip["S_lat"]), float(sideslip["C_lat"]))
     as_float = lambda x: None if x is None else float(x)
+    schedule_path = schedule_columns = None
+    if isinstance(schedule, (str, os.PathLike)):
+        schedule_path = os.fspath(schedule)
+    elif schedule is not None:
+        schedule_columns = _columns(schedule)
     return _fishturn.simulate(
         gait, preset, as_float(mass), as_float(inertia), v0, w0, u0, root, duration, sample, drag, tolerance, lateral,
-        body, body_preset, params,
+        body, body_preset, params, schedule_path, schedule_columns,
     )
 
 

@@ -38,6 +38,8 @@ def simulate(
     body: str,
     body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
+    schedule_path: Optional[str] = None,
+    schedule_columns: Optional[List[Tuple[str, List[str]]]] = None,
 ) -> Dict[str, Any]: ...
 def fit(
     gait: str,

@@ -308,7 +308,7 @@ fn sweep<'py>(
 
 /// The time-domain model: the trajectory's columns and the summary.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None))]
+#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, schedule_path=None, schedule_columns=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -328,6 +328,8 @@ fn simulate<'py>(
     body: &str,
     body_preset: Option<&str>,
     params: Option<&Bound<'py, PyDict>>,
+    schedule_path: Option<std::path::PathBuf>,
+    schedule_columns: Option<Vec<(String, Vec<String>)>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use fishturn::simulate::{Body, Drag, Options, Sideslip};
     let (model, all_values) = point(gait, preset, body, body_preset, params)?;
@@ -377,7 +379,18 @@ fn simulate<'py>(
         },
     };
     opts.check(f).map_err(err)?;
-    let sim = py.detach(|| fishturn::simulate::simulate(g, &values, &opts)).map_err(err)?;
+    // a gait schedule: a file, or the wrapper's columns of text fields (checked as the CLI checks a file)
+    let table = match (schedule_path, schedule_columns) {
+        (Some(p), _) => Some(fishturn::data::Table::read(&p).map_err(err)?),
+        (None, Some(c)) => Some(fishturn::data::Table::from_columns("schedule", c).map_err(err)?),
+        (None, None) => None,
+    };
+    let changes = match &table {
+        Some(t) => t.schedule(g).map_err(|e| err(format!("schedule: {e}")))?,
+        None => Vec::new(),
+    };
+    let segs = fishturn::simulate::segments(g, &values, &changes, opts.duration).map_err(err)?;
+    let sim = py.detach(|| fishturn::simulate::simulate_segments(g, &segs, &opts)).map_err(err)?;
     let d = PyDict::new(py);
     let col = |get: fn(&fishturn::simulate::Sample) -> f64| sim.samples.iter().map(get).collect::<Vec<f64>>();
     d.set_item("t", PyArray1::from_vec(py, col(|s| s.t)))?;
@@ -389,7 +402,14 @@ fn simulate<'py>(
     if sideslip.is_some() || planar.is_some() {
         d.set_item("u", PyArray1::from_vec(py, col(|s| s.u.unwrap_or(0.0))))?;
     }
+    for k in fishturn::simulate::scheduled_parameters(&changes) {
+        let column: Vec<f64> = sim.samples.iter().map(|s| sim.values_at(s.t)[k]).collect();
+        d.set_item(g.parameters[k].name, PyArray1::from_vec(py, column))?;
+    }
     d.set_item("summary", serialise(py, &sim.summary)?)?;
+    if !changes.is_empty() {
+        d.set_item("segments", serialise(py, &sim.segments)?)?;
+    }
     Ok(d)
 }
 

@@ -177,6 +177,28 @@ def test_simulate_with_sideslip_equals_the_cli():
     assert s["summary"]["sideslip"]["C_lat"] == 1.0
 
 
+def test_simulate_with_a_schedule_equals_the_cli(tmp_path):
+    path = tmp_path / "s.csv"
+    path.write_text("t,theta_b\n0,0.2\n12.5,-0.1\n")
+    columns = {"t": [0.0, 12.5], "theta_b": [0.2, -0.1]}
+    c = json.loads(
+        cli("simulate", "--mass", "0.3", "--inertia", "1e-3", "--duration", "30", "--schedule", str(path), "--json")
+    )
+    for schedule in (path, str(path), columns):
+        s = fishturn.simulate(mass=0.3, inertia=1e-3, duration=30.0, schedule=schedule)
+        assert s["summary"] == c["summary"]
+        # the change asked at 12.5 s takes effect at the 13th beat boundary (f = 1 Hz)
+        assert [seg["start"] for seg in s["segments"]] == [0.0, 13.0]
+        assert s["theta_b"].dtype == np.float64 and len(s["theta_b"]) == len(s["t"])
+        assert np.all(s["theta_b"][s["t"] < 13.0] == 0.2) and np.all(s["theta_b"][s["t"] >= 13.0] == -0.1)
+    with pytest.raises(ValueError) as e:
+        fishturn.simulate(mass=0.3, inertia=1e-3, duration=30.0, schedule={"t": [0.0, 5.0, 4.0], "theta_b": [0.1] * 3})
+    assert "does not come after" in str(e.value) and "column 1 (t)" in str(e.value)
+    with pytest.raises(ValueError) as e:
+        fishturn.simulate(mass=0.3, inertia=1e-3, duration=30.0, schedule={"t": [0.0], "thetab": [0.1]})
+    assert "thetab" in str(e.value) and "not a parameter" in str(e.value)
+
+
 def test_fit_equals_the_cli():
     data = ROOT / "docs" / "calibration" / "turns.csv"
     p = fishturn.fit(data, "Cd,gamma", "rigid", "tan2010-exp")

@@ -61,9 +61,73 @@ pub struct SimulateArgs {
     /// Draw the path with the averaged circle, and v(t), omega1(t), to FILE.svg or FILE.png.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Change gait parameters during the run: FILE.csv with a column `t` (s, increasing) and one
+    /// column per gait parameter (each row's values hold from its time on; an empty field keeps
+    /// the value). A change takes effect at the next beat boundary.
+    #[arg(long, value_name = "FILE.csv")]
+    pub schedule: Option<PathBuf>,
+    /// A change of gait parameters at time T seconds (repeatable; with --schedule, merged into its
+    /// rows): `T:KEY=VALUE[,KEY=VALUE...]`, for example `--step 20:theta_b=-10deg`. Takes effect at
+    /// the next beat boundary.
+    #[arg(long, value_name = "T:KEY=VALUE", allow_hyphen_values = true)]
+    pub step: Vec<String>,
     /// Print the summary as one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--step T:KEY=VALUE[,KEY=VALUE...]`: a change of gait parameters.
+fn parse_step(g: &fishturn::gait::GaitSpec, text: &str) -> anyhow::Result<simulate::Change> {
+    let bad = |why: String| usage(format!("--step {text}: {why}"));
+    let Some((t, rest)) = text.split_once(':') else {
+        return Err(bad("expected T:KEY=VALUE[,KEY=VALUE...] (T in seconds)".into()));
+    };
+    let t = fishturn::units::parse_value(t.trim()).map_err(|e| bad(format!("the time: {e}")))?;
+    if t < 0.0 {
+        return Err(bad(format!("the time {t} s is negative")));
+    }
+    let mut set: Vec<(usize, f64)> = Vec::new();
+    for part in rest.split(',') {
+        let Some((key, value)) = part.split_once('=') else {
+            return Err(bad(format!("expected KEY=VALUE, got `{part}`")));
+        };
+        let key = key.trim();
+        let Some(k) = g.index(key) else {
+            return Err(bad(format!(
+                "`{key}` is not a parameter of the {} gait (a step changes gait parameters: {})",
+                g.name,
+                g.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+            )));
+        };
+        let x = fishturn::units::parse_value(value.trim()).map_err(|e| bad(format!("`{key}`: {e}")))?;
+        g.check(k, x).map_err(|e| bad(e.to_string()))?;
+        if set.iter().any(|(j, _)| *j == k) {
+            return Err(bad(format!("`{key}` is given twice")));
+        }
+        set.push((k, x));
+    }
+    Ok(simulate::Change { t, set })
+}
+
+/// The changes of `--schedule` and `--step`, in time order (a time given twice is refused).
+fn changes(g: &fishturn::gait::GaitSpec, args: &SimulateArgs) -> anyhow::Result<Vec<simulate::Change>> {
+    let mut all = match &args.schedule {
+        Some(p) => {
+            output::check_path("--schedule", p, &["csv"])?;
+            let table = fishturn::data::Table::read(p).map_err(|e| usage(format!("--schedule: {e}")))?;
+            table.schedule(g).map_err(|e| usage(format!("--schedule: {e}")))?
+        }
+        None => Vec::new(),
+    };
+    for text in &args.step {
+        let c = parse_step(g, text)?;
+        if all.iter().any(|d| d.t == c.t) {
+            return Err(usage(format!("--step {text}: another change is already at {} s", c.t)));
+        }
+        all.push(c);
+    }
+    all.sort_by(|a, b| a.t.total_cmp(&b.t));
+    Ok(all)
 }
 
 /// Where the run starts.
@@ -208,15 +272,19 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         },
     };
     opts.check(f).map_err(|e| usage(e.to_string()))?;
+    let changes = changes(g, args)?;
+    let segs = simulate::segments(g, &values, &changes, duration).map_err(|e| usage(e.to_string()))?;
+    let scheduled = simulate::scheduled_parameters(&changes);
     // open the output before the work, so that an unwritable place fails first
     let mut sink = match &args.out {
         Some(p) => Some(output::Sink::open(Some(p)).map_err(|e| usage(format!("--out {}: {e:#}", p.display())))?),
         None => None,
     };
-    let sim = simulate::simulate(g, &values, &opts).map_err(|e| usage(e.to_string()))?;
+    let sim = simulate::simulate_segments(g, &segs, &opts).map_err(|e| usage(e.to_string()))?;
+    let columns: Vec<(&str, usize)> = scheduled.iter().map(|&k| (g.parameters[k].name, k)).collect();
     if let (Some(sink), Some(p)) = (sink.as_mut(), &args.out) {
         let jsonl = p.extension().and_then(|e| e.to_str()) == Some("jsonl");
-        write_trajectory(sink, &sim, jsonl).context("writing the trajectory")?;
+        write_trajectory(sink, &sim, &columns, jsonl).context("writing the trajectory")?;
     }
     if let Some(p) = &args.plot {
         let circle = sim.summary.nearest.and_then(|n| {
@@ -261,33 +329,99 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             },
             "tolerance": args.tolerance,
             "summary": sim.summary,
+            "schedule": schedule_json(&columns, &sim),
         });
         writeln!(out, "{v}")?;
     } else {
         write!(out, "{}", summary_table(g.name, args, opts.body, initial, &sim))?;
+        if !columns.is_empty() {
+            write!(out, "{}", schedule_table(&columns, &sim))?;
+        }
     }
     Ok(())
 }
 
-fn write_trajectory(sink: &mut output::Sink, sim: &Simulation, jsonl: bool) -> anyhow::Result<()> {
+/// The trajectory, with the scheduled gait parameters in effect at each sample
+/// as columns of their own.
+fn write_trajectory(
+    sink: &mut output::Sink,
+    sim: &Simulation,
+    columns: &[(&str, usize)],
+    jsonl: bool,
+) -> anyhow::Result<()> {
     let mut line = String::new();
     let slip = sim.summary.sideslip.is_some();
     if !jsonl {
-        writeln!(sink, "t,x,z,heading,v,omega1{}", if slip { ",u" } else { "" })?;
+        let mut header = format!("t,x,z,heading,v,omega1{}", if slip { ",u" } else { "" });
+        for (name, _) in columns {
+            let _ = write!(header, ",{name}");
+        }
+        writeln!(sink, "{header}")?;
     }
     for s in &sim.samples {
         line.clear();
-        if jsonl {
+        if jsonl && columns.is_empty() {
             line = serde_json::to_string(s)?;
+        } else if jsonl {
+            // the sample's fields and the scheduled parameters (in serde_json's key order)
+            let mut v = serde_json::to_value(s)?;
+            if let Some(obj) = v.as_object_mut() {
+                let values = sim.values_at(s.t);
+                for &(name, k) in columns {
+                    obj.insert(name.to_string(), serde_json::json!(values[k]));
+                }
+            }
+            line = v.to_string();
         } else {
             let _ = write!(line, "{:e},{:e},{:e},{:e},{:e},{:e}", s.t, s.x, s.z, s.heading, s.v, s.omega1);
             if let Some(u) = s.u {
                 let _ = write!(line, ",{u:e}");
             }
+            let values = sim.values_at(s.t);
+            for &(_, k) in columns {
+                let _ = write!(line, ",{:e}", values[k]);
+            }
         }
         writeln!(sink, "{line}")?;
     }
     Ok(())
+}
+
+/// `null` without a schedule, else each stretch's start, beats and scheduled values.
+fn schedule_json(columns: &[(&str, usize)], sim: &Simulation) -> serde_json::Value {
+    if columns.is_empty() {
+        return serde_json::Value::Null;
+    }
+    let stretches: Vec<serde_json::Value> = sim
+        .segments
+        .iter()
+        .map(|seg| {
+            let mut o = serde_json::Map::new();
+            o.insert("start".into(), serde_json::json!(seg.start));
+            o.insert("beats".into(), serde_json::json!(seg.beats));
+            for &(name, k) in columns {
+                o.insert(name.into(), serde_json::json!(seg.values[k]));
+            }
+            serde_json::Value::Object(o)
+        })
+        .collect();
+    serde_json::Value::Array(stretches)
+}
+
+/// The schedule as it took effect: each stretch's start and scheduled values.
+fn schedule_table(columns: &[(&str, usize)], sim: &Simulation) -> String {
+    let mut t = format!(
+        "schedule ({} stretch{}; a change takes effect at the next beat boundary; the means above are the last \
+         stretch's):\n",
+        sim.segments.len(),
+        if sim.segments.len() == 1 { "" } else { "es" }
+    );
+    for seg in &sim.segments {
+        let values: Vec<String> = columns.iter().map(|&(name, k)| format!("{name} = {}", seg.values[k])).collect();
+        let beats = seg.beats.map_or("to the end".to_string(), |b| format!("{b} beats"));
+        let _ = writeln!(t, "  from {:>10.4} s ({beats}): {}", seg.start, values.join(", "));
+    }
+    t
 }
 
 fn pct(x: f64) -> String {

@@ -187,6 +187,68 @@ impl Table {
     }
 }
 
+impl Table {
+    /// The gait schedule in the table: a column `t` (s; increasing, from 0) and
+    /// one column per gait parameter to change, each row the values from its time
+    /// on (an empty field leaves that parameter as it was). Every time and value is
+    /// checked here, naming the line and column.
+    pub fn schedule(&self, g: &crate::gait::GaitSpec) -> Result<Vec<crate::simulate::Change>, DataError> {
+        let t_col = self.column("t")?;
+        let mut params = Vec::new();
+        for (c, name) in self.header.iter().enumerate() {
+            if c == t_col {
+                continue;
+            }
+            let Some(k) = g.index(name) else {
+                return Err(DataError {
+                    path: self.path.clone(),
+                    line: None,
+                    column: Some(format!("{} ({name})", c + 1)),
+                    message: format!(
+                        "not a parameter of the {} gait (a schedule changes gait parameters: {})",
+                        g.name,
+                        g.parameters.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+                    ),
+                });
+            };
+            params.push((c, k));
+        }
+        if params.is_empty() {
+            return Err(DataError {
+                path: self.path.clone(),
+                line: None,
+                column: None,
+                message: "a schedule needs a column `t` and at least one gait parameter's column".into(),
+            });
+        }
+        let mut out: Vec<crate::simulate::Change> = Vec::with_capacity(self.rows.len());
+        for r in 0..self.rows.len() {
+            let t = self.number(r, t_col)?;
+            if t < 0.0 {
+                return Err(self.error_at(r, t_col, format!("the time {t} s is negative")));
+            }
+            if let Some(before) = out.last() {
+                if t <= before.t {
+                    return Err(self.error_at(
+                        r,
+                        t_col,
+                        format!("the time {t} s does not come after the row before's {} s", before.t),
+                    ));
+                }
+            }
+            let mut set = Vec::new();
+            for &(c, k) in &params {
+                if let Some(x) = self.optional_number(r, c)? {
+                    g.check(k, x).map_err(|e| self.error_at(r, c, e.to_string()))?;
+                    set.push((k, x));
+                }
+            }
+            out.push(crate::simulate::Change { t, set });
+        }
+        Ok(out)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -860,36 +860,187 @@ pub struct Simulation {
     pub beats: Vec<BeatMean>,
     /// Summary.
     pub summary: Summary,
+    /// The stretches of the run at one gait each (one without a schedule).
+    pub segments: Vec<Segment>,
 }
 
 /// How many whole beats the cycle means average over (the last ones, at most 10).
 pub const BEATS_AVERAGED: usize = 10;
 
+/// A change of gait parameters during a run: one row of a gait schedule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Change {
+    /// When it is asked for (s). It takes effect at the first beat boundary at or
+    /// after this time (a servo changes its stroke between strokes): the beat's
+    /// phase is continuous, the tail's forcing switches to the new gait's there.
+    pub t: f64,
+    /// What it sets: the index of a gait parameter ([`GaitSpec::index`]) and its value.
+    pub set: Vec<(usize, f64)>,
+}
+
+/// A stretch of a run at one gait, from a beat boundary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Segment {
+    /// Start (s): 0, or the beat boundary at which a change took effect.
+    pub start: f64,
+    /// Whole beats of the stretch (`None` for the last, which runs to the end).
+    pub beats: Option<usize>,
+    /// The gait's values over the stretch.
+    pub values: Vec<f64>,
+}
+
+/// A gait schedule that cannot be run, found before any work.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScheduleError {
+    /// A change's time is negative or not finite (its position in the schedule).
+    BadTime(usize, f64),
+    /// A change's time is not after the one before it.
+    NotIncreasing(usize, f64, f64),
+    /// A change names no parameter of the gait (its position, the index).
+    UnknownParameter(usize, usize),
+    /// A value outside its parameter's declared range (the gait's message).
+    OutOfRange(usize, String),
+}
+
+impl std::fmt::Display for ScheduleError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ScheduleError::BadTime(i, t) => write!(f, "change {i}: the time {t} is not a finite non-negative number"),
+            ScheduleError::NotIncreasing(i, t, before) => {
+                write!(f, "change {i}: the time {t} s does not come after the previous change's {before} s")
+            }
+            ScheduleError::UnknownParameter(i, k) => write!(f, "change {i}: no gait parameter has index {k}"),
+            ScheduleError::OutOfRange(i, why) => write!(f, "change {i}: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for ScheduleError {}
+
+/// The stretches of a run of `duration` seconds at `values` with `changes`: each
+/// change takes effect at the first beat boundary (of the gait then beating) at
+/// or after its time — within `1e-9` of a beat counts as on it —, later changes at
+/// the same boundary overriding earlier ones; changes that would take effect at or
+/// after the end of the run have none. Times must increase; values must be in
+/// their parameters' ranges.
+pub fn segments(
+    g: &GaitSpec,
+    values: &[f64],
+    changes: &[Change],
+    duration: f64,
+) -> Result<Vec<Segment>, ScheduleError> {
+    let fi = g.index("f").expect("a common parameter");
+    let mut out = vec![Segment { start: 0.0, beats: None, values: values.to_vec() }];
+    let mut before = f64::NEG_INFINITY;
+    for (i, c) in changes.iter().enumerate() {
+        if !(c.t.is_finite() && c.t >= 0.0) {
+            return Err(ScheduleError::BadTime(i, c.t));
+        }
+        if c.t <= before {
+            return Err(ScheduleError::NotIncreasing(i, c.t, before));
+        }
+        before = c.t;
+        for &(k, x) in &c.set {
+            if k >= g.parameters.len() {
+                return Err(ScheduleError::UnknownParameter(i, k));
+            }
+            g.check(k, x).map_err(|e| ScheduleError::OutOfRange(i, e.to_string()))?;
+        }
+    }
+    for c in changes {
+        let last = out.last_mut().expect("at least one stretch");
+        let f = last.values[fi];
+        // the first boundary at or after c.t, counted in whole beats of this stretch
+        let beat = 1.0 / f;
+        let beats = ((c.t - last.start) * f - 1e-9).ceil().max(0.0);
+        let at = last.start + beats * beat;
+        if at >= duration * (1.0 - 1e-12) {
+            break;
+        }
+        if beats == 0.0 {
+            for &(k, x) in &c.set {
+                last.values[k] = x;
+            }
+            continue;
+        }
+        last.beats = Some(beats as usize);
+        let mut next = last.values.clone();
+        for &(k, x) in &c.set {
+            next[k] = x;
+        }
+        out.push(Segment { start: at, beats: None, values: next });
+    }
+    Ok(out)
+}
+
+/// The gait parameters a schedule sets (indices, in order, each once).
+pub fn scheduled_parameters(changes: &[Change]) -> Vec<usize> {
+    let mut k: Vec<usize> = changes.iter().flat_map(|c| c.set.iter().map(|&(i, _)| i)).collect();
+    k.sort_unstable();
+    k.dedup();
+    k
+}
+
+impl Simulation {
+    /// The gait's values in effect at time `t` (a change is in effect from the
+    /// boundary where it takes effect on).
+    pub fn values_at(&self, t: f64) -> &[f64] {
+        let k = self.segments.iter().rposition(|s| s.start <= t * (1.0 + 1e-12)).unwrap_or(0);
+        &self.segments[k].values
+    }
+}
+
 /// Simulate gait `g` at `values`.
 pub fn simulate(g: &GaitSpec, values: &[f64], opts: &Options) -> Result<Simulation, OptionsError> {
-    let p = |k: &str| values[g.index(k).expect("a common parameter")];
-    let f = p("f");
-    opts.check(f)?;
-    let ell = p("c").max(1e-3);
+    let one = [Segment { start: 0.0, beats: None, values: values.to_vec() }];
+    simulate_segments(g, &one, opts)
+}
+
+/// Simulate gait `g` through the stretches of a schedule ([`segments`]): each
+/// from the state the one before it reached, its forcing tabulated for its own
+/// gait, its phase starting at its first beat boundary; the integrator restarts at
+/// every change. The summary is the last stretch's (its cycle means, its gait's
+/// nearest averaged root).
+pub fn simulate_segments(g: &GaitSpec, segs: &[Segment], opts: &Options) -> Result<Simulation, OptionsError> {
+    let fi = g.index("f").expect("a common parameter");
+    let ci = g.index("c").expect("a common parameter");
+    opts.check(segs[0].values[fi])?;
+    for s in &segs[1..] {
+        let f = s.values[fi];
+        if !(f.is_finite() && f > 0.0) {
+            return Err(OptionsError::NotPositive("the frequency f", f));
+        }
+    }
+    let last = segs.last().expect("at least one stretch");
     let (v0, w0) = opts.initial;
     match opts.sideslip {
         None => {
-            let model = Model::new(g, values, opts.body, opts.drag);
-            let run =
-                run(opts, f, |t, y| model.rate(t, y), [0.0, 0.0, 0.0, v0, w0, 0.0], [ell, ell, 1.0, ell * f, f, ell]);
-            Ok(finish(g, values, opts, &model, run))
+            let models: Vec<Model> = segs.iter().map(|s| Model::new(g, &s.values, opts.body, opts.drag)).collect();
+            let scales: Vec<State<6>> = segs
+                .iter()
+                .map(|s| {
+                    let (f, ell) = (s.values[fi], s.values[ci].max(1e-3));
+                    [ell, ell, 1.0, ell * f, f, ell]
+                })
+                .collect();
+            let y0 = [0.0, 0.0, 0.0, v0, w0, 0.0];
+            let run = run(opts, segs, fi, |k, t, y| models[k].rate(t, y), y0, &scales);
+            Ok(finish(g, &last.values, opts, models.last().expect("a model per stretch"), run, segs))
         }
         Some(slip) => {
-            let slipping = SlipModel::new(g, values, opts.body, opts.drag, slip);
-            let u0 = slip.initial_u;
-            let run = run(
-                opts,
-                f,
-                |t, y| slipping.rate(t, y),
-                [0.0, 0.0, 0.0, v0, w0, 0.0, u0, 0.0],
-                [ell, ell, 1.0, ell * f, f, ell, ell * f, ell],
-            );
-            Ok(finish(g, values, opts, &slipping.plain, run))
+            let models: Vec<SlipModel> =
+                segs.iter().map(|s| SlipModel::new(g, &s.values, opts.body, opts.drag, slip)).collect();
+            let scales: Vec<State<8>> = segs
+                .iter()
+                .map(|s| {
+                    let (f, ell) = (s.values[fi], s.values[ci].max(1e-3));
+                    [ell, ell, 1.0, ell * f, f, ell, ell * f, ell]
+                })
+                .collect();
+            let y0 = [0.0, 0.0, 0.0, v0, w0, 0.0, slip.initial_u, 0.0];
+            let run = run(opts, segs, fi, |k, t, y| models[k].rate(t, y), y0, &scales);
+            let model = &models.last().expect("a model per stretch").plain;
+            Ok(finish(g, &last.values, opts, model, run, segs))
         }
     }
 }
@@ -905,48 +1056,69 @@ struct Run<const N: usize> {
     blew_up: Option<f64>,
 }
 
+/// The integration through the stretches `segs`, stretch `k`'s right-hand side
+/// `rate(k, t, y)` at its own time `t` (zero at its start, a beat boundary) and its
+/// error scales `scales[k]`; samples, boundaries and steps in the run's time.
 fn run<const N: usize>(
     opts: &Options,
-    f: f64,
-    rate: impl Fn(f64, &State<N>) -> State<N>,
+    segs: &[Segment],
+    fi: usize,
+    rate: impl Fn(usize, f64, &State<N>) -> State<N>,
     y0: State<N>,
-    scale: State<N>,
+    scales: &[State<N>],
 ) -> Run<N> {
-    let beat = 1.0 / f;
     let n_samples = (opts.duration / opts.sample * (1.0 + 1e-12)).floor() as usize + 1;
     let mut samples = Vec::with_capacity(n_samples);
     // the steps of the beat in progress and of the last whole beat
     let (mut current, mut previous): (Vec<Step<N>>, Vec<Step<N>>) = (Vec::new(), Vec::new());
-    let mut next_boundary = 1usize;
     let mut boundaries: Vec<(f64, State<N>)> = vec![(0.0, y0)];
     let mut reached = (0.0, y0);
     samples.push((0.0, y0));
-    let (counts, blew_up) = integrate(
-        rate,
-        y0,
-        opts.duration,
-        beat,
-        (opts.tolerance, scale),
-        |st| {
-            let end = st.t + st.h;
-            while samples.len() < n_samples {
-                let ts = samples.len() as f64 * opts.sample;
-                if ts > end * (1.0 + 1e-14) {
-                    break;
+    let mut counts = Counts::default();
+    let mut blew_up = None;
+    let mut y = y0;
+    for (k, seg) in segs.iter().enumerate() {
+        let beat = 1.0 / seg.values[fi];
+        let start = seg.start;
+        // a stretch ends exactly on its last beat boundary (the next one's start)
+        let end_here = seg.beats.map_or(opts.duration - start, |m| m as f64 * beat);
+        let mut next_boundary = 1usize;
+        let (c, b) = integrate(
+            |t, y| rate(k, t, y),
+            y,
+            end_here,
+            beat,
+            (opts.tolerance, scales[k]),
+            |st| {
+                let end = start + (st.t + st.h);
+                while samples.len() < n_samples {
+                    let ts = samples.len() as f64 * opts.sample;
+                    if ts > end * (1.0 + 1e-14) {
+                        break;
+                    }
+                    samples.push((ts, st.at(ts - start)));
                 }
-                samples.push((ts, st.at(ts)));
-            }
-            current.push(*st);
-            reached = (end, st.at(end));
-            // (steps land exactly on the boundaries)
-            if end == next_boundary as f64 * beat {
-                std::mem::swap(&mut current, &mut previous);
-                current.clear();
-                next_boundary += 1;
-            }
-        },
-        |_, t, y| boundaries.push((t, *y)),
-    );
+                current.push(Step { t: start + st.t, ..*st });
+                reached = (end, st.at(st.t + st.h));
+                // (steps land exactly on the boundaries)
+                if st.t + st.h == next_boundary as f64 * beat {
+                    std::mem::swap(&mut current, &mut previous);
+                    current.clear();
+                    next_boundary += 1;
+                }
+            },
+            |_, t, y| boundaries.push((start + t, *y)),
+        );
+        counts.steps += c.steps;
+        counts.rejected += c.rejected;
+        counts.evaluations += c.evaluations;
+        if let Some(t) = b {
+            blew_up = Some(start + t);
+            break;
+        }
+        // the next stretch from the state at this one's last boundary
+        y = boundaries.last().map_or(reached.1, |b| b.1);
+    }
     // the last sample may fall a rounding step past the end
     if blew_up.is_none() {
         while samples.len() < n_samples {
@@ -960,7 +1132,14 @@ fn run<const N: usize>(
 }
 
 /// The summary of a run (`N = 6` without sideslip, `8` with it).
-fn finish<const N: usize>(g: &GaitSpec, values: &[f64], opts: &Options, model: &Model, run: Run<N>) -> Simulation {
+fn finish<const N: usize>(
+    g: &GaitSpec,
+    values: &[f64],
+    opts: &Options,
+    model: &Model,
+    run: Run<N>,
+    segs: &[Segment],
+) -> Simulation {
     let f = values[g.index("f").expect("a common parameter")];
     let ell = values[g.index("c").expect("a common parameter")].max(1e-3);
     let slip = opts.sideslip.is_some();
@@ -1072,7 +1251,7 @@ fn finish<const N: usize>(g: &GaitSpec, values: &[f64], opts: &Options, model: &
         .into_iter()
         .map(|(t, y)| Sample { t, x: y[0], z: y[1], heading: y[2], v: y[3], omega1: y[4], u: slip.then(|| y[6]) })
         .collect();
-    Simulation { samples, beats, summary }
+    Simulation { samples, beats, summary, segments: segs.to_vec() }
 }
 
 /// The steady turn of the averaged model nearest to `(ω1, v)` (each coordinate
