@@ -278,10 +278,18 @@ fn every_fallback_is_exercised() {
 /// on both sides of it and polished each in its own ball (spread); mirror pairs that
 /// share the hidden coordinate in every elimination's frame, counted exactly in
 /// another shear (zero-bias structure); a first unknown without a regular frame,
-/// whose second elimination goes on to the Bézout and exact certificates (general).
+/// whose second elimination goes on to the Bézout and exact certificates (general);
+/// a cluster of four whose one found point has conditioning 5e-5, split too since
+/// the threshold is 1e-3 (general); a normal form spoilt by its leading block, whose
+/// eliminant's real roots lift through the sheared conics instead (general); a
+/// double complex root of the exact eliminant, which no longer refuses its frame
+/// when the real roots are simple (four real, four complex).
 #[test]
 fn cases_once_uncertified_are_certified() {
     for (class, seed) in [
+        (Class::General, 4_294_995_052),
+        (Class::General, 4_295_019_881),
+        (Class::Mixed, 4_294_980_588),
         (Class::Spread, 4_294_967_329),
         (Class::Spread, 4_294_967_515),
         (Class::Spread, 4_294_967_548),

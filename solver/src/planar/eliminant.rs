@@ -30,7 +30,7 @@ const NARROW: f64 = 1e-6;
 const BEZOUT: usize = 8;
 /// Conditioning below which a found point may be a pair of close solutions met as
 /// one: the Bézout proof starts on both sides of it too.
-const SPLIT: f64 = 1e-6;
+const SPLIT: f64 = 1e-3;
 
 /// The arithmetic of the eliminant: `f64`, its magnitudes, or double-double.
 /// (`Clone`, not `Copy`: the exact count ([`super::exact`]) runs the same eliminant
@@ -566,8 +566,6 @@ impl Elimination {
         Elimination { iso, ..*self }
     }
 
-    /// [`Elimination::new`] about `centre` (on the whole line unless it is the origin);
-    /// with `quick`, by Descartes' rule where it answers.
     /// The eliminant in the best-conditioned frame of `axis`, its roots not
     /// isolated (`iso` empty, `degree` Bézout's): the start of [`Elimination::centred`],
     /// and, where every coefficient is lost to rounding, still a source of starts
@@ -585,6 +583,8 @@ impl Elimination {
         Some(Elimination { frame, sheared, nf, scale, degree: BEZOUT, iso: Isolation::default(), coefficients })
     }
 
+    /// [`Elimination::new`] about `centre` (on the whole line unless it is the origin);
+    /// with `quick`, by Descartes' rule where it answers.
     fn centred(
         eqs: &System,
         axis: usize,
@@ -811,6 +811,12 @@ impl Elimination {
             });
             if x.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
                 out.push(x);
+            }
+            // at a real root also every real intersection of two of the sheared
+            // conics there: the kernel lifts through the normal form, which a badly
+            // conditioned leading block spoils, the conics do not
+            if t.im.abs() <= 1e-8 * t.norm() && t.re.is_finite() {
+                self.every_candidate(t.re, |x| out.push(x.map(Complex::from)));
             }
         }
         out
@@ -1218,8 +1224,8 @@ fn proved_complete(
     // the frames of the exact certificate, each eliminant computed once: the
     // eliminations', then the two unequal shears of every hidden unknown (an
     // eliminant with a multiple root does not count, and two solutions that share
-    // `t` in one frame — the zero-bias structure's mirror pairs where the shears are
-    // equal — need not in another)
+    // `t` in one frame — the zero-bias structure's mirror pairs (x, y, z), (−x, y, −z)
+    // where s₁x + s₂z = 0 — need not in another)
     let mut counting: Vec<Frame> = frames.iter().map(|e| e.frame).collect();
     for axis in order {
         for k in 0..2 {

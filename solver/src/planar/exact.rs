@@ -16,9 +16,10 @@
 //! (were every 2 × 2 minor zero there, `E = det L` would vanish to second order,
 //! its derivative being a combination of them), so its kernel is a line and at most
 //! one solution lies over `t*`; that solution is real, since its conjugate lies over
-//! `t*` too. So when `E` is squarefree (Sturm's sequence ends in a constant), the
-//! real solutions with `t` in a set number at most the real roots of `E` there, which
-//! Sturm's theorem counts exactly. As many real solutions proved in disjoint balls
+//! `t*` too. Every real solution has a real `t`, a root of `E`. So when every real
+//! root of `E` in a set is simple (no real root of `gcd(E, E')` there: a multiple
+//! complex root does not matter), the real solutions with `t` in the set number at
+//! most the distinct real roots of `E` there, which Sturm's theorem counts exactly. As many real solutions proved in disjoint balls
 //! (Newton–Kantorovich, [`super::bezout`]) with `t` in the set are all of them.
 //! Unlike Bézout's count, this holds whatever lies at infinity (the zero-bias
 //! structure has two solutions there).
@@ -196,8 +197,12 @@ enum At {
 }
 
 /// The number of distinct real roots of `e` on `t ≥ 0` (`positive`) or on the whole
-/// line, if `e` is squarefree; `None` if it has a multiple root.
-fn squarefree_real_roots(e: Vec<BigInt>, positive: bool) -> Option<usize> {
+/// line, if every one of them is simple; `None` if a multiple root is real there.
+/// (Sturm's sequence ends in `gcd(e, e')`; its sign variations count the distinct
+/// real roots whatever the multiplicities, since dividing the sequence by the gcd
+/// leaves them unchanged where the gcd does not vanish. The gcd's roots are the
+/// multiple ones: a complex one does not matter.)
+fn simple_real_roots(e: Vec<BigInt>, positive: bool) -> Option<usize> {
     if e.len() == 1 {
         return Some(0);
     }
@@ -212,7 +217,10 @@ fn squarefree_real_roots(e: Vec<BigInt>, positive: bool) -> Option<usize> {
         // Sturm: the negated remainder
         seq.push(r.into_iter().map(|c| -c).collect());
     }
-    if seq.last().unwrap().len() > 1 {
+    // a multiple root where the roots count refuses; elsewhere (complex, or t < 0 on
+    // the half-line) it does not matter
+    let gcd = seq.last().unwrap();
+    if gcd.len() > 1 && simple_real_roots(gcd.clone(), positive)? > 0 {
         return None;
     }
     let changes = |at: At| {
@@ -228,8 +236,8 @@ fn squarefree_real_roots(e: Vec<BigInt>, positive: bool) -> Option<usize> {
 /// certificate and the extra Bézout starts use.
 pub(crate) struct Exact {
     /// The number of distinct real roots where they count (`t ≥ 0` when
-    /// `positive`, else anywhere) if the eliminant is squarefree: then the number of
-    /// real solutions there is at most this (module documentation).
+    /// `positive`, else anywhere) if each of them is simple: then the number of real
+    /// solutions there is at most this (module documentation).
     pub(crate) real_roots: Option<usize>,
     /// The coefficients rounded to doubles (scaled by a power of two into range).
     pub(crate) rounded: Vec<f64>,
@@ -243,7 +251,7 @@ pub(crate) fn exact(eqs: &[Quadric; 3], t: &[[f64; 3]; 3], positive: bool) -> Op
     let bits = e.iter().map(|c| c.bits()).max().unwrap_or(0);
     let shift = bits.saturating_sub(900) as usize;
     let rounded = e.iter().map(|c| (c >> shift).to_f64()).collect::<Option<_>>()?;
-    Some(Exact { real_roots: squarefree_real_roots(e, positive), rounded })
+    Some(Exact { real_roots: simple_real_roots(e, positive), rounded })
 }
 
 #[cfg(test)]
@@ -267,20 +275,34 @@ mod tests {
             out
         };
         let p = mul(&mul(&mul(&[-1, 1], &[-2, 1]), &[3, 1]), &[1, 0, 1]);
-        assert_eq!(squarefree_real_roots(ints(&p), false), Some(3));
-        assert_eq!(squarefree_real_roots(ints(&p), true), Some(2));
+        assert_eq!(simple_real_roots(ints(&p), false), Some(3));
+        assert_eq!(simple_real_roots(ints(&p), true), Some(2));
         // a root at zero counts on the half-line
         let z = mul(&p, &[0, 1]);
-        assert_eq!(squarefree_real_roots(ints(&z), true), Some(3));
-        assert_eq!(squarefree_real_roots(ints(&z), false), Some(4));
+        assert_eq!(simple_real_roots(ints(&z), true), Some(3));
+        assert_eq!(simple_real_roots(ints(&z), false), Some(4));
         // a negative leading coefficient
         let n: Vec<i64> = p.iter().map(|c| -c).collect();
-        assert_eq!(squarefree_real_roots(ints(&n), false), Some(3));
-        // a double root is refused
+        assert_eq!(simple_real_roots(ints(&n), false), Some(3));
+        // a double real root is refused
         let d = mul(&p, &[-1, 1]);
-        assert_eq!(squarefree_real_roots(ints(&d), false), None);
+        assert_eq!(simple_real_roots(ints(&d), false), None);
+        // a double root where the roots do not count is not (t = −3 on the half-line)
+        let h = mul(&p, &[3, 1]);
+        assert_eq!(simple_real_roots(ints(&h), false), None);
+        assert_eq!(simple_real_roots(ints(&h), true), Some(2));
+        // nor is a double complex pair: the real roots are still simple
+        let c = mul(&p, &[1, 0, 1]);
+        assert_eq!(simple_real_roots(ints(&c), false), Some(3));
+        assert_eq!(simple_real_roots(ints(&c), true), Some(2));
+        // a double root at zero counts on the half-line: refused
+        let zz = mul(&mul(&p, &[0, 1]), &[0, 1]);
+        assert_eq!(simple_real_roots(ints(&zz), true), None);
+        // a triple real root among a double complex pair
+        let t3 = mul(&mul(&mul(&c, &[-5, 1]), &[-5, 1]), &[-5, 1]);
+        assert_eq!(simple_real_roots(ints(&t3), false), None);
         // no real root
-        assert_eq!(squarefree_real_roots(ints(&[5, 0, 1]), false), Some(0));
+        assert_eq!(simple_real_roots(ints(&[5, 0, 1]), false), Some(0));
     }
 
     #[test]

@@ -64,8 +64,8 @@
 //!    the starts are the eliminants' companion eigenvalues, every verified point,
 //!    and both sides of every nearly singular one, where a close pair of solutions
 //!    met Newton's method as one point; proved solutions are never merged);
-//!    then an exact count: a frame's eliminant in integer arithmetic, squarefree,
-//!    whose real roots where they count (Sturm's theorem) are as many as the real
+//!    then an exact count: a frame's eliminant in integer arithmetic, whose real
+//!    roots where they count are simple and (Sturm's theorem) as many as the real
 //!    solutions proved in disjoint balls ([`Certificate::ExactCount`]; it holds
 //!    whatever lies at infinity); else [`Certificate::Uncertified`] with every root
 //!    found. An eliminant whose every coefficient is within double rounding is
