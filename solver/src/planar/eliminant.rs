@@ -744,11 +744,12 @@ impl Elimination {
     /// roots of the eliminant (its companion matrix's eigenvalues), each lifted by
     /// the kernel of the linear forms at that `t`.
     fn complex_starts(&self) -> Vec<[nalgebra::Complex<f64>; 3]> {
-        self.starts_from(&self.coefficients[..=self.degree])
+        self.starts_from(&self.coefficients[..=self.degree], false)
     }
 
-    /// [`Self::complex_starts`] from the eliminant `e` of this frame (ascending).
-    fn starts_from(&self, e: &[f64]) -> Vec<[nalgebra::Complex<f64>; 3]> {
+    /// [`Self::complex_starts`] from the eliminant `e` of this frame (ascending); with
+    /// `conics`, each real root also lifted through the sheared conics.
+    fn starts_from(&self, e: &[f64], conics: bool) -> Vec<[nalgebra::Complex<f64>; 3]> {
         use nalgebra::Complex;
         let d = e.len() - 1;
         if d == 0 || e[d] == 0.0 {
@@ -812,10 +813,11 @@ impl Elimination {
             if x.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
                 out.push(x);
             }
-            // at a real root also every real intersection of two of the sheared
-            // conics there: the kernel lifts through the normal form, which a badly
-            // conditioned leading block spoils, the conics do not
-            if t.im.abs() <= 1e-8 * t.norm() && t.re.is_finite() {
+            // with `conics`, at a real root also every real intersection of two of the
+            // sheared conics there: the kernel lifts through the normal form, which a
+            // badly conditioned leading block spoils, the conics do not (for the exact
+            // eliminants' roots, the last starts)
+            if conics && t.im.abs() <= 1e-8 * t.norm() && t.re.is_finite() {
                 self.every_candidate(t.re, |x| out.push(x.map(Complex::from)));
             }
         }
@@ -1271,7 +1273,7 @@ fn proved_complete(
     }
     for (e, cell) in frames.iter().zip(&exact) {
         if let Some(x) = e.frame.exact(eqs, cell) {
-            starts.extend(e.starts_from(&x.rounded));
+            starts.extend(e.starts_from(&x.rounded, true));
         }
     }
     certified(&super::bezout::prove(eqs, &starts))
