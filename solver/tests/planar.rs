@@ -54,9 +54,8 @@ fn run(class: Class, first: u64, n: u64) -> Census {
 }
 
 /// The share of uncertified cases without a numerically singular solution
-/// ([`SINGULAR`]) each class is held to: measured 0 – 0.04 % at 2·10⁴ cases per
-/// class and 0 – 0.003 % in the first classes at 10⁵ (docs/solver.md), with a margin
-/// of a case or two in the quick tier's 1 000. The declared degenerate class (a
+/// ([`SINGULAR`]) each class is held to: measured none at 10⁵ cases per class
+/// (docs/solver.md), with a margin of a case or two in the quick tier's 1 000. The declared degenerate class (a
 /// double root at every solution: the Bézout and exact certificates need simple
 /// solutions, the clusters' parity a found double root) is numerically singular
 /// throughout.
