@@ -390,6 +390,18 @@ mod tests {
         }
     }
 
+    /// `(x − 0.75)(x − 0.75 − e)`, `(y − 1)(y + 0.5)`, `(z − 2)(z + 1)` mixed by an
+    /// integer matrix: a pair of solutions `e` apart in `x` at `(y, z) = (1, 2)`.
+    fn close_pair(e: f64) -> System {
+        let f = [
+            Quadric([0.75 * (0.75 + e), -(1.5 + e), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            Quadric([-0.5, 0.0, 0.0, -0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
+            Quadric([-2.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0]),
+        ];
+        let m = [[1.0, 2.0, -1.0], [3.0, -1.0, 2.0], [1.0, 1.0, 1.0]];
+        m.map(|r| Quadric(std::array::from_fn(|k| r[0] * f[0].0[k] + r[1] * f[1].0[k] + r[2] * f[2].0[k])))
+    }
+
     /// A solution of a pair 2⁻⁴⁰ apart (a Jacobian conditioned about 10¹²) is proved
     /// from a centre one unit in the last place off: the bound on the Newton step is
     /// `|fl(Y F)|` plus rounding, not `|Y| |F|`, which is the condition number times
@@ -397,13 +409,7 @@ mod tests {
     #[test]
     fn a_solution_of_a_close_pair_is_proved() {
         let e = 2f64.powi(-40);
-        let f = [
-            Quadric([0.75 * (0.75 + e), -(1.5 + e), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-            Quadric([-0.5, 0.0, 0.0, -0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
-            Quadric([-2.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0]),
-        ];
-        let m = [[1.0, 2.0, -1.0], [3.0, -1.0, 2.0], [1.0, 1.0, 1.0]];
-        let eqs = m.map(|r| Quadric(std::array::from_fn(|k| r[0] * f[0].0[k] + r[1] * f[1].0[k] + r[2] * f[2].0[k])));
+        let eqs = close_pair(e);
         let lipschitz = lipschitz(&eqs);
         let root = [0.75, 1.0, 2.0];
         // (off along a well-conditioned direction: F(x₀) is then large in every
@@ -445,13 +451,7 @@ mod tests {
     #[test]
     fn the_middle_of_a_close_pair_splits_into_both() {
         let e = 2f64.powi(-24);
-        let f = [
-            Quadric([0.75 * (0.75 + e), -(1.5 + e), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-            Quadric([-0.5, 0.0, 0.0, -0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
-            Quadric([-2.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0]),
-        ];
-        let m = [[1.0, 2.0, -1.0], [3.0, -1.0, 2.0], [1.0, 1.0, 1.0]];
-        let eqs = m.map(|r| Quadric(std::array::from_fn(|k| r[0] * f[0].0[k] + r[1] * f[1].0[k] + r[2] * f[2].0[k])));
+        let eqs = close_pair(e);
         let middle = [0.75 + 0.5 * e, 1.0, 2.0];
         let pair = [[0.75, 1.0, 2.0], [0.75 + e, 1.0, 2.0]];
         let from_middle = prove(&eqs, &[middle.map(C::from)]).expect("no overlap");
