@@ -14,6 +14,8 @@
 //!   steady turns of the paper's model and of the planar body, the time-domain model;
 //! * [`analysis`] — what is built on the model: sweeps with branch tracking, circle
 //!   fits of tracked runs, calibration, design;
+//! * [`control`] — turning on command: the steady-turn map as feedforward, heading
+//!   and path controllers run in closed loop on the time-domain model;
 //! * [`io`] — data files, units, figures.
 //!
 //! The command line (`src/commands/`) and the Python package call these modules;
@@ -23,11 +25,13 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod control;
 pub mod io;
 pub mod model;
 pub mod numerics;
 
 pub use analysis::{design, fit, sweep, track};
+pub use control::{follow, map as turn_map};
 pub use io::{data, plot, units};
 pub use model::{baseline, body, coefficients, gait, planar, simulate, turns, BodyModel, Model};
 pub use numerics::{jet, quadrature, special};

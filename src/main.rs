@@ -6,8 +6,8 @@ mod commands;
 
 use clap::{Parser, Subcommand};
 use commands::{
-    design::DesignArgs, fit::FitArgs, paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs, sweep::SweepArgs,
-    track::TrackArgs, GaitArgs, UsageError,
+    design::DesignArgs, fit::FitArgs, follow::FollowArgs, paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs,
+    sweep::SweepArgs, track::TrackArgs, GaitArgs, UsageError,
 };
 
 /// Steady turning of tail-actuated robotic fish (Tan et al.'s model), with
@@ -49,6 +49,16 @@ enum Command {
         after_help = "Examples:\n  fishturn simulate --mass 0.3 --inertia 1e-3\n  fishturn simulate --mass 0.3 --inertia 1e-3 --initial root=0 --duration 60 --out run.csv --plot run.svg\n  fishturn simulate --gait curvature --mass 3 --inertia 1e-2 --drag square --json"
     )]
     Simulate(SimulateArgs),
+    /// Steer the simulated fish in closed loop: a controller sets one gait parameter once per beat to hold a heading or a turn rate, orbit a circle or follow waypoints.
+    ///
+    /// Feedforward from the averaged model's steady-turn map (the forward stable branch) plus
+    /// feedback on the heading error (PI with rate damping and anti-windup, gains placed on the
+    /// linearised yaw model); paths by integral line-of-sight guidance. The plant is `simulate`'s
+    /// time-domain model, with or without sideslip. Method and studies: docs/control.md.
+    #[command(
+        after_help = "Examples:\n  fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --heading 90\n  fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --circle 0.5 --sideslip S_lat=0.004,C_lat=1.2\n  fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --waypoints square.csv --plot square.svg --json"
+    )]
+    Follow(FollowArgs),
     /// Estimate the steady turn of measured trajectories (circle fit: centre, R with its standard error, omega1, T1, speed).
     ///
     /// Taubin's algebraic fit refined by geometric least squares (optionally robust); a path whose
@@ -115,6 +125,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Solve(args) => commands::roots::solve(&args),
         Command::Sweep(args) => commands::sweep::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Follow(args) => commands::follow::run(&args),
         Command::Track(args) => commands::track::run(&args),
         Command::Fit(args) => commands::fit::run(&args),
         Command::Design(args) => commands::design::run(&args),

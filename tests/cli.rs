@@ -729,3 +729,48 @@ fn simulate_follows_a_gait_schedule_and_refuses_bad_ones() {
         assert!(!out.exists(), "an output file was written by a refused run");
     }
 }
+
+#[test]
+fn follow_steers_to_a_heading_and_refuses_bad_input_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    let o = out.to_str().unwrap();
+    let body = ["follow", "--preset", "tan2010-exp", "--mass", "0.3", "--inertia", "1e-3"];
+    let with = |extra: &[&str]| -> Vec<String> { body.iter().chain(extra).map(|s| s.to_string()).collect() };
+    let args = with(&["--heading", "90", "--duration", "40", "--out", o, "--json"]);
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let json: serde_json::Value = serde_json::from_str(&run_ok(&a)).unwrap();
+    let s = &json["summary"];
+    assert!(s["settling_beats"].as_u64().unwrap() <= 20, "{json}");
+    assert!(s["overshoot"].as_f64().unwrap() < 0.1, "{json}");
+    assert_eq!(json["controller"]["designed"], true);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(text.lines().next().unwrap(), "t,x,z,heading,v,omega1,theta_b,reference");
+    // the last heading is the target's
+    let last: Vec<f64> = text.lines().last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert!((last[3] - std::f64::consts::FRAC_PI_2).abs() < 2f64.to_radians(), "{last:?}");
+    std::fs::remove_file(&out).unwrap();
+    let wp = dir.path().join("wp.csv");
+    std::fs::write(&wp, "x,z\n0,2\n0,2.1\n").unwrap();
+    let w = wp.to_str().unwrap();
+    for (extra, needles) in [
+        (vec!["--waypoints", w], vec!["--waypoints", "wp.csv:3", "column 1 (x)", "closer than the fish can turn"]),
+        (vec!["--heading", "inf"], vec!["--heading", "finite"]),
+        (vec!["--heading", "90", "--limits", "-2:1"], vec!["--limits", "range"]),
+        (vec!["--heading", "90", "--actuate", "theta_x"], vec!["--actuate", "theta_x", "theta_b"]),
+        (vec!["--circle", "0"], vec!["--circle", "non-zero"]),
+        (vec!["--heading", "90", "--gains", "kp=-1"], vec!["--gains", "non-negative"]),
+        (vec!["--heading", "90", "--map-set", "Cd=-1"], vec!["--map-set", "Cd"]),
+        (vec!["--heading", "90", "--turn-rate", "0.1"], vec!["--heading", "--turn-rate"]),
+    ] {
+        let mut e = extra.clone();
+        e.extend(["--out", o]);
+        let args = with(&e);
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let err = run_err(&a);
+        for n in needles {
+            assert!(err.contains(n), "{extra:?}: `{n}` not in {err}");
+        }
+        assert!(!out.exists(), "{extra:?} left {o}");
+    }
+}

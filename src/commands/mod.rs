@@ -5,6 +5,7 @@
 pub mod coeffs;
 pub mod design;
 pub mod fit;
+pub mod follow;
 pub mod listing;
 pub mod output;
 pub mod paper;

@@ -138,7 +138,7 @@ enum Initial {
 }
 
 /// `KEY=VALUE,...` pairs of finite numbers, each key one of `keys`.
-fn parse_pairs(flag: &str, text: &str, keys: &[&str]) -> anyhow::Result<Vec<(usize, f64)>> {
+pub(super) fn parse_pairs(flag: &str, text: &str, keys: &[&str]) -> anyhow::Result<Vec<(usize, f64)>> {
     let bad = |why: String| usage(format!("{flag} {text}: {why}"));
     let mut out = Vec::new();
     for part in text.split(',') {
@@ -160,7 +160,7 @@ fn parse_pairs(flag: &str, text: &str, keys: &[&str]) -> anyhow::Result<Vec<(usi
     Ok(out)
 }
 
-fn parse_sideslip(text: &str) -> anyhow::Result<(f64, f64)> {
+pub(super) fn parse_sideslip(text: &str) -> anyhow::Result<(f64, f64)> {
     let pairs = parse_pairs("--sideslip", text, &["S_lat", "C_lat"])?;
     let get = |k: usize, name: &str| {
         let x = pairs.iter().find(|(j, _)| *j == k).map(|(_, x)| *x);

@@ -745,3 +745,175 @@ pub fn tick(x: f64) -> String {
         s
     }
 }
+
+/// A closed-loop run to draw ([`crate::control::follow`]).
+pub struct FollowFigure<'a> {
+    /// Title.
+    pub title: String,
+    /// The trajectory.
+    pub samples: &'a [crate::control::follow::Sample],
+    /// The beats as the controller saw them.
+    pub beats: &'a [crate::control::follow::Beat],
+    /// The path asked for, `(x, z)` polyline (a circle as many points), if any.
+    pub reference_path: Vec<(f64, f64)>,
+    /// Label of the commanded parameter's axis, with unit.
+    pub command_label: String,
+    /// Display factor of the commanded parameter (180/π for an angle shown in degrees).
+    pub command_scale: f64,
+    /// The command's limits (display units).
+    pub limits: (f64, f64),
+}
+
+/// Draw a closed-loop run — the path with the path asked for, the heading with
+/// its reference, and the commanded parameter against time — to `.svg` or `.png`.
+pub fn draw_follow(fig: &FollowFigure<'_>, path: &Path) -> Result<(), String> {
+    draw_to_file!(path, (900, 1000), render_follow, fig)
+}
+
+fn render_follow<DB: DrawingBackend>(fig: &FollowFigure<'_>, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let (top, bottom) = root.split_vertically(560);
+    let (middle, lowest) = bottom.split_vertically(220);
+    let mut xs: Vec<f64> = fig.samples.iter().map(|s| s.x).collect();
+    let mut zs: Vec<f64> = fig.samples.iter().map(|s| s.z).collect();
+    xs.extend(fig.reference_path.iter().map(|p| p.0));
+    zs.extend(fig.reference_path.iter().map(|p| p.1));
+    let (x0, x1) = span(xs.into_iter());
+    let (z0, z1) = span(zs.into_iter());
+    let (xc, zc) = (0.5 * (x0 + x1), 0.5 * (z0 + z1));
+    let (w, h) = top.dim_in_pixel();
+    let (pw, ph) = ((w as f64 - 94.0).max(1.0), (h as f64 - 94.0).max(1.0));
+    let per_pixel = ((x1 - x0) / pw).max((z1 - z0) / ph);
+    let (hx, hz) = (0.5 * per_pixel * pw, 0.5 * per_pixel * ph);
+    let mut chart = ChartBuilder::on(&top)
+        .caption(fig.title.as_str(), ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d((xc - hx)..(xc + hx), (zc - hz)..(zc + hz))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("z [m]")
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&|x| tick(*x))
+        .y_label_formatter(&|y| tick(*y))
+        .draw()
+        .map_err(err)?;
+    let blue = ShapeStyle::from(&BLUE).stroke_width(2);
+    let red = ShapeStyle::from(&RED).stroke_width(1);
+    if !fig.reference_path.is_empty() {
+        chart
+            .draw_series(LineSeries::new(fig.reference_path.iter().copied(), red))
+            .map_err(err)?
+            .label("path asked for")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red));
+    }
+    chart
+        .draw_series(LineSeries::new(fig.samples.iter().map(|s| (s.x, s.z)), blue))
+        .map_err(err)?
+        .label("path of O′ in closed loop")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    let t_end = fig.samples.last().map_or(1.0, |s| s.t).max(1e-9);
+    let deg = 180.0 / std::f64::consts::PI;
+    // the heading and its reference
+    let (lo, hi) = span(fig.samples.iter().map(|s| s.heading * deg).chain(fig.beats.iter().map(|b| b.reference * deg)));
+    let mut chart = ChartBuilder::on(&middle)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..t_end, lo..hi)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc("heading ψ [deg]")
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&|x| tick(*x))
+        .y_label_formatter(&|y| tick(*y))
+        .draw()
+        .map_err(err)?;
+    chart
+        .draw_series(LineSeries::new(fig.beats.iter().map(|b| (b.t, b.reference * deg)), red))
+        .map_err(err)?
+        .label("reference (heading tasks) / line-of-sight heading (paths), at each beat")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red));
+    chart
+        .draw_series(LineSeries::new(fig.samples.iter().map(|s| (s.t, s.heading * deg)), blue))
+        .map_err(err)?
+        .label("heading")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(err)?;
+    // the command, a step per beat, with its limits and the feedforward
+    let k = fig.command_scale;
+    let (lo, hi) =
+        span(fig.beats.iter().flat_map(|b| [b.command * k, b.feedforward * k]).chain([fig.limits.0, fig.limits.1]));
+    let mut chart = ChartBuilder::on(&lowest)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..t_end, lo..hi)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(fig.command_label.as_str())
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&|x| tick(*x))
+        .y_label_formatter(&|y| tick(*y))
+        .draw()
+        .map_err(err)?;
+    let steps = |get: fn(&crate::control::follow::Beat) -> f64| {
+        let mut pts = Vec::with_capacity(2 * fig.beats.len());
+        for (i, b) in fig.beats.iter().enumerate() {
+            let end = fig.beats.get(i + 1).map_or(t_end, |n| n.t);
+            pts.push((b.t, get(b) * k));
+            pts.push((end, get(b) * k));
+        }
+        pts
+    };
+    let grey = ShapeStyle::from(&RGBColor(120, 120, 120)).stroke_width(1);
+    for y in [fig.limits.0, fig.limits.1] {
+        chart.draw_series(DashedLineSeries::new([(0.0, y), (t_end, y)], 6, 4, grey)).map_err(err)?;
+    }
+    let green = ShapeStyle::from(&RGBColor(40, 150, 60)).stroke_width(1);
+    chart
+        .draw_series(LineSeries::new(steps(|b| b.feedforward), green))
+        .map_err(err)?
+        .label("feedforward (the steady-turn map)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], green));
+    chart
+        .draw_series(LineSeries::new(steps(|b| b.command), blue))
+        .map_err(err)?
+        .label("commanded, held for a beat (dashed: limits)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}

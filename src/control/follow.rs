@@ -1,0 +1,948 @@
+//! Closed-loop runs: a task, the controller that changes one gait parameter at
+//! every beat boundary, and the time-domain model it steers.
+//!
+//! At each beat boundary `t_k` the controller reads the heading `ψ_k` (and the
+//! position), forms the beat-mean turn rate `ω̄ = (ψ_k − ψ_{k−1})/h` and, for a
+//! path, the course over the ground (the direction of the last beat's
+//! displacement, advanced by `ω̄ h/2`: with sideslip it is not the heading), and
+//! sets the parameter `p` for the next beat:
+//!
+//! `p = p_ff + (k_p e + k_i ∫e + k_d (ω̄_r − ω̄)) / K`, clamped to the map's range,
+//!
+//! with `e` the heading (or course) error, `ω̄_r` the reference's turn rate over
+//! the last beat, `K = dω1/dp` the map's slope at straight swimming and `p_ff`
+//! the feedforward: the parameter whose steady turn (the map) is the turn rate
+//! the reference asks for over the next beat, lag included. The integral is
+//! frozen while the command is held at a limit and the error pushes it further
+//! (anti-windup). The gains place the three poles of the linearised yaw loop
+//! `T s³ + (1 + k_d) s² + k_p s + k_i` at `−λ`, `T` the yaw time constant of the
+//! averaged model at straight swimming.
+
+use std::f64::consts::{PI, TAU};
+
+use serde::Serialize;
+
+use super::map::{MapError, TurnMap};
+use crate::gait::GaitSpec;
+use crate::simulate::{integrate, Counts, Model, Options, OptionsError, SlipModel, State};
+
+/// What the controller is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Task {
+    /// Turn to and hold a heading (rad; the turn goes the shorter way).
+    Heading(f64),
+    /// Hold a turn rate (rad/s).
+    TurnRate(f64),
+    /// Orbit at signed radius `radius` (m; the sign of the turn rate, as `R`)
+    /// about `centre` (default: the centre of the circle tangent to the start).
+    Circle {
+        /// Signed radius.
+        radius: f64,
+        /// Centre `(x, z)` (m).
+        centre: Option<(f64, f64)>,
+    },
+    /// Follow the polyline from the start through the waypoints `(x, z)` (m).
+    Waypoints(Vec<(f64, f64)>),
+}
+
+impl Task {
+    /// The task's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Task::Heading(_) => "heading",
+            Task::TurnRate(_) => "turn-rate",
+            Task::Circle { .. } => "circle",
+            Task::Waypoints(_) => "waypoints",
+        }
+    }
+}
+
+/// Feedback gains in turn-rate units: the correction `k_p e + k_i ∫e + k_d (ω̄_r − ω̄)`
+/// (rad/s) is divided by the map's slope `K` to become a change of the parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Gains {
+    /// Proportional gain on the heading error (1/s).
+    pub kp: f64,
+    /// Integral gain (1/s²).
+    pub ki: f64,
+    /// Gain on the turn-rate error (dimensionless).
+    pub kd: f64,
+}
+
+/// The gains that place the linearised yaw loop's three poles at `−λ`, and `λ`:
+/// `λ = ω0/20` (the command holds for a beat and the rate is a beat's mean, so
+/// the loop stays an order of magnitude below the beat), but at least `1/(3T)`,
+/// where rate damping is not needed (`k_d = 0`, a PI).
+pub fn design_gains(yaw_time_constant: f64, beat: f64) -> (Gains, f64) {
+    let t = yaw_time_constant;
+    let lambda = (TAU / beat / 20.0).max(1.0 / (3.0 * t));
+    (Gains { kp: 3.0 * lambda * lambda * t, ki: lambda.powi(3) * t, kd: 3.0 * lambda * t - 1.0 }, lambda)
+}
+
+/// How the controller is set up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FollowOptions {
+    /// The task.
+    pub task: Task,
+    /// Index of the gait parameter the controller sets.
+    pub actuate: usize,
+    /// The range it may set (within the parameter's declared range).
+    pub limits: (f64, f64),
+    /// Whether the map's feedforward is used (else the feedback alone, about
+    /// straight swimming).
+    pub feedforward: bool,
+    /// Gains (`None`: [`design_gains`]).
+    pub gains: Option<Gains>,
+    /// The gait values the controller's map and gains are built with (`None`:
+    /// the plant's; a different drag coefficient studies a wrong model).
+    pub map_values: Option<Vec<f64>>,
+    /// Look-ahead distance of the line-of-sight guidance (m; `None`: the default
+    /// of [`Design`]).
+    pub lookahead: Option<f64>,
+    /// Acceptance radius of a waypoint (m; `None`: half the look-ahead).
+    pub acceptance: Option<f64>,
+    /// Half-width of the band the heading must stay in to count as settled (rad).
+    pub band: f64,
+}
+
+/// Default settling band: 2°.
+pub const DEFAULT_BAND: f64 = 2.0 * PI / 180.0;
+
+/// The controller as designed for a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Design {
+    /// The steady-turn map.
+    pub map: TurnMap,
+    /// The parameter of straight swimming (the map's zero turn rate, else the
+    /// gait's own value).
+    pub neutral: f64,
+    /// The map's slope `K = dω1/dp` there (rad/s per unit of the parameter).
+    pub slope: f64,
+    /// The speed of straight swimming there (m/s).
+    pub speed: f64,
+    /// The yaw time constant `T` of the averaged model at straight swimming (s).
+    pub yaw_time_constant: f64,
+    /// The closed loop's pole `−λ` (1/s) the designed gains place.
+    pub lambda: f64,
+    /// The gains used.
+    pub gains: Gains,
+    /// Whether they are the designed ones.
+    pub designed: bool,
+    /// The reference's largest turn rate (rad/s): 80 % of the map's smaller
+    /// extreme rate.
+    pub rate_limit: f64,
+    /// The tightest steady radius of the map (m).
+    pub min_radius: f64,
+    /// Look-ahead of the line-of-sight guidance (m): `max(4 U/λ, 2 R_min)` by default.
+    pub lookahead: f64,
+    /// Acceptance radius of a waypoint (m).
+    pub acceptance: f64,
+    /// Gain `κ = U/4` of the guidance's integral (m/s): the linearised
+    /// cross-track dynamics `Δ² s² + U Δ s + U κ` are critically damped.
+    pub kappa: f64,
+    /// Whether the feedforward is used.
+    pub feedforward: bool,
+}
+
+/// A closed-loop run that cannot be made, found before any work.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FollowError {
+    /// The plant's options.
+    Options(OptionsError),
+    /// The map.
+    Map(MapError),
+    /// A quantity of the task that must be finite (and maybe positive) is not.
+    Task(String),
+    /// Waypoint `i` (0-based) is too close to the point before it.
+    TooClose {
+        /// Its index.
+        index: usize,
+        /// The distance to the point before (m).
+        distance: f64,
+        /// The least distance allowed (m).
+        least: f64,
+    },
+}
+
+impl std::fmt::Display for FollowError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FollowError::Options(e) => write!(f, "{e}"),
+            FollowError::Map(e) => write!(f, "{e}"),
+            FollowError::Task(why) => write!(f, "{why}"),
+            FollowError::TooClose { index, distance, least } => write!(
+                f,
+                "waypoint {index} is {distance:.4} m from the point before it: closer than the fish can turn and \
+                 acquire the leg (at least {least:.4} m: twice the larger of the tightest steady radius and the \
+                 acceptance radius)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for FollowError {}
+
+impl From<OptionsError> for FollowError {
+    fn from(e: OptionsError) -> Self {
+        FollowError::Options(e)
+    }
+}
+
+impl From<MapError> for FollowError {
+    fn from(e: MapError) -> Self {
+        FollowError::Map(e)
+    }
+}
+
+/// One beat of the closed loop, as the controller saw it at its start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Beat {
+    /// Start of the beat (s).
+    pub t: f64,
+    /// Heading `ψ` at the boundary (rad, unwrapped).
+    pub heading: f64,
+    /// The signal the controller closes on: the heading, or for a path the
+    /// course over the ground (rad).
+    pub measured: f64,
+    /// The reference heading or desired course (rad).
+    pub reference: f64,
+    /// Error `reference − measured` (rad).
+    pub error: f64,
+    /// The feedforward value of the parameter.
+    pub feedforward: f64,
+    /// The parameter commanded for this beat.
+    pub command: f64,
+    /// Whether the command was held at a limit.
+    pub saturated: bool,
+    /// The path leg being followed (waypoints: 0 from the start to the first).
+    pub leg: usize,
+}
+
+/// One sample of the closed-loop trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// Inertial x of O′ (m).
+    pub x: f64,
+    /// Inertial z of O′ (m).
+    pub z: f64,
+    /// Heading (rad).
+    pub heading: f64,
+    /// Speed along the heading (m/s).
+    pub v: f64,
+    /// Turn rate (rad/s).
+    pub omega1: f64,
+    /// Lateral velocity (m/s), with sideslip.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub u: Option<f64>,
+    /// The commanded parameter in effect.
+    pub command: f64,
+    /// The reference of the beat the sample is in (rad).
+    pub reference: f64,
+    /// Path tasks: signed cross-track error (m; circle: distance from the centre
+    /// minus the radius, waypoints: from the current leg).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_track: Option<f64>,
+}
+
+/// A waypoint's fate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Waypoint {
+    /// Position `(x, z)` (m).
+    pub at: (f64, f64),
+    /// When the fish came within the acceptance radius (s), if it did.
+    pub reached: Option<f64>,
+    /// Whether it was passed without being reached (the leg switched when the
+    /// fish went beyond it along the leg).
+    pub missed: bool,
+}
+
+/// What a closed-loop run achieved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FollowSummary {
+    /// The task's name.
+    pub task: &'static str,
+    /// Time simulated (s).
+    pub duration: f64,
+    /// Beats simulated.
+    pub beats: usize,
+    /// Whether the motion blew up.
+    pub blew_up: bool,
+    /// Beats whose command was held at a limit.
+    pub saturated_beats: usize,
+    /// The commanded parameter's least and largest value.
+    pub command_range: (f64, f64),
+    /// What the task asks for that the map cannot give at the limits (a turn
+    /// tighter than the gait can make), if anything.
+    pub infeasible: Option<String>,
+    /// Heading: the target (rad, unwrapped).
+    pub target: Option<f64>,
+    /// Heading: the time from which the heading stays within the band (s).
+    pub settling_time: Option<f64>,
+    /// Heading: the beats begun before it.
+    pub settling_beats: Option<usize>,
+    /// Heading: the largest excursion beyond the target, over the step (≥ 0).
+    pub overshoot: Option<f64>,
+    /// Heading: the final error (rad).
+    pub final_error: Option<f64>,
+    /// Heading and turn rate: the RMS of the error from the reference at the
+    /// beat boundaries (rad).
+    pub rms_error: Option<f64>,
+    /// Heading and turn rate: its largest absolute value (rad).
+    pub max_error: Option<f64>,
+    /// Turn rate: the time from which every beat's mean turn rate is within 2 %
+    /// of the command (s).
+    pub rate_settling_time: Option<f64>,
+    /// Turn rate: the mean over the last 10 beats (rad/s).
+    pub mean_rate: Option<f64>,
+    /// Turn rate: its error relative to the command.
+    pub rate_error: Option<f64>,
+    /// Circle: the radius of the circle fitted to the second half of the run (m).
+    pub measured_radius: Option<f64>,
+    /// Circle: its error relative to the commanded radius.
+    pub radius_error: Option<f64>,
+    /// Paths: RMS cross-track error (m; circle: over the second half, waypoints:
+    /// until the last waypoint).
+    pub rms_cross_track: Option<f64>,
+    /// Paths: largest absolute cross-track error over the same samples (m).
+    pub max_cross_track: Option<f64>,
+    /// Waypoints: each one's fate.
+    pub waypoints: Vec<Waypoint>,
+    /// Integration counts.
+    pub counts: Counts,
+}
+
+/// A closed-loop run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Follow {
+    /// The controller.
+    pub design: Design,
+    /// The beats.
+    pub beats: Vec<Beat>,
+    /// The trajectory.
+    pub samples: Vec<Sample>,
+    /// Summary.
+    pub summary: FollowSummary,
+}
+
+fn wrap(a: f64) -> f64 {
+    let r = (a + PI).rem_euclid(TAU) - PI;
+    if r == -PI {
+        PI
+    } else {
+        r
+    }
+}
+
+/// Design the controller for gait `g` at `values` driving the body of `plant`.
+pub fn design(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOptions) -> Result<Design, FollowError> {
+    let mv = opts.map_values.as_deref().unwrap_or(values);
+    let (lo, hi) = opts.limits;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(FollowError::Task(format!("the limits [{lo}, {hi}] are not an interval")));
+    }
+    let map = TurnMap::build(g, mv, opts.actuate, (lo, hi))?;
+    let neutral = map.neutral().unwrap_or(map.start);
+    let slope = map.slope_at(neutral);
+    if !(slope.is_finite() && slope != 0.0) {
+        return Err(FollowError::Map(MapError::Flat(map.name)));
+    }
+    let speed = map.speed_at(neutral);
+    let mut at = mv.to_vec();
+    at[opts.actuate] = neutral;
+    let model = Model::new(g, &at, plant.body, plant.drag);
+    let a = model.linearisation(speed, map.rate_at(neutral), true);
+    let yaw_time_constant = -1.0 / a[1][1];
+    if !(yaw_time_constant.is_finite() && yaw_time_constant > 0.0) {
+        return Err(FollowError::Task(format!(
+            "the averaged yaw motion at straight swimming is not damped (time constant {yaw_time_constant} s): \
+             no gains can be designed; give --gains"
+        )));
+    }
+    let f = at[g.index("f").expect("a common parameter")];
+    let (designed_gains, lambda) = design_gains(yaw_time_constant, 1.0 / f);
+    let gains = opts.gains.unwrap_or(designed_gains);
+    let (wl, wh) = map.rate_range();
+    let rate_limit = 0.8 * wl.abs().min(wh.abs()).max(0.0);
+    let (kl, kh) = map.curvature_range();
+    let min_radius = 1.0 / kl.abs().max(kh.abs());
+    let lookahead = opts.lookahead.unwrap_or((4.0 * speed.abs() / lambda).max(2.0 * min_radius));
+    let acceptance = opts.acceptance.unwrap_or(0.5 * lookahead);
+    Ok(Design {
+        map,
+        neutral,
+        slope,
+        speed,
+        yaw_time_constant,
+        lambda,
+        gains,
+        designed: opts.gains.is_none(),
+        rate_limit,
+        min_radius,
+        lookahead,
+        acceptance,
+        kappa: 0.25 * speed.abs(),
+        feedforward: opts.feedforward,
+    })
+}
+
+/// Check the task before any work.
+fn check_task(task: &Task, d: &Design) -> Result<(), FollowError> {
+    let finite = |what: &str, x: f64| {
+        if x.is_finite() {
+            Ok(())
+        } else {
+            Err(FollowError::Task(format!("{what} must be finite, got {x}")))
+        }
+    };
+    match task {
+        Task::Heading(h) => finite("the heading", *h)?,
+        Task::TurnRate(w) => finite("the turn rate", *w)?,
+        Task::Circle { radius, centre } => {
+            finite("the circle's radius", *radius)?;
+            if *radius == 0.0 {
+                return Err(FollowError::Task("the circle's radius must not be zero".into()));
+            }
+            if let Some((x, z)) = centre {
+                finite("the centre's x", *x)?;
+                finite("the centre's z", *z)?;
+            }
+        }
+        Task::Waypoints(points) => {
+            if points.is_empty() {
+                return Err(FollowError::Task("no waypoints".into()));
+            }
+            let least = 2.0 * d.min_radius.max(d.acceptance);
+            let mut before = (0.0, 0.0);
+            for (i, &(x, z)) in points.iter().enumerate() {
+                finite(&format!("waypoint {i}'s x"), x)?;
+                finite(&format!("waypoint {i}'s z"), z)?;
+                let distance = (x - before.0).hypot(z - before.1);
+                if distance < least {
+                    return Err(FollowError::TooClose { index: i, distance, least });
+                }
+                before = (x, z);
+            }
+        }
+    }
+    for (what, x) in [("the look-ahead", d.lookahead), ("the acceptance radius", d.acceptance)] {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(FollowError::Task(format!("{what} must be positive and finite, got {x}")));
+        }
+    }
+    for (what, x) in [("k_p", d.gains.kp), ("k_i", d.gains.ki), ("k_d", d.gains.kd)] {
+        if !(x.is_finite() && x >= 0.0) {
+            return Err(FollowError::Task(format!("the gain {what} must be non-negative and finite, got {x}")));
+        }
+    }
+    Ok(())
+}
+
+/// The reference heading of the heading and turn-rate tasks: a critically
+/// damped second-order model (natural frequency λ) with its rate limited, or a
+/// first-order approach of the rate to the commanded one.
+#[derive(Debug, Clone, Copy)]
+struct Reference {
+    psi: f64,
+    rate: f64,
+}
+
+impl Reference {
+    /// Advance by `h` seconds (64 semi-implicit Euler substeps).
+    fn advance(&mut self, task: &Task, target: f64, lambda: f64, limit: f64, h: f64) {
+        let n = 64;
+        let dt = h / n as f64;
+        for _ in 0..n {
+            let acc = match task {
+                Task::Heading(_) => lambda * lambda * (target - self.psi) - 2.0 * lambda * self.rate,
+                _ => lambda * (target - self.rate),
+            };
+            self.rate += dt * acc;
+            if matches!(task, Task::Heading(_)) {
+                self.rate = self.rate.clamp(-limit, limit);
+            }
+            self.psi += dt * self.rate;
+        }
+    }
+}
+
+/// Run gait `g` at `values` in closed loop: `plant` is the time-domain model
+/// (body, initial state, duration, sampling, drag law, tolerance, sideslip), the
+/// initial heading 0 at the origin.
+pub fn follow(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOptions) -> Result<Follow, FollowError> {
+    let fi = g.index("f").expect("a common parameter");
+    plant.check(values[fi])?;
+    g.check(opts.actuate, opts.limits.0).map_err(|e| FollowError::Task(format!("the lower limit: {e}")))?;
+    g.check(opts.actuate, opts.limits.1).map_err(|e| FollowError::Task(format!("the upper limit: {e}")))?;
+    if !(opts.band.is_finite() && opts.band > 0.0) {
+        return Err(FollowError::Task(format!("the settling band must be positive, got {}", opts.band)));
+    }
+    let d = design(g, values, plant, opts)?;
+    check_task(&opts.task, &d)?;
+    if opts.actuate == fi {
+        let (lo, hi) = d.map.range();
+        if lo <= 0.0 || !hi.is_finite() {
+            return Err(FollowError::Task("the frequency's limits must be positive".into()));
+        }
+    }
+    let ci = g.index("c").expect("a common parameter");
+    let (v0, w0) = plant.initial;
+    Ok(match plant.sideslip {
+        None => {
+            let y0 = [0.0, 0.0, 0.0, v0, w0, 0.0];
+            let scale = |vals: &[f64]| {
+                let (f, ell) = (vals[fi], vals[ci].max(1e-3));
+                [ell, ell, 1.0, ell * f, f, ell]
+            };
+            closed_loop(
+                g,
+                values,
+                plant,
+                opts,
+                d,
+                y0,
+                |vals| Model::new(g, vals, plant.body, plant.drag),
+                |m, t, y| m.rate(t, y),
+                scale,
+            )
+        }
+        Some(slip) => {
+            let y0 = [0.0, 0.0, 0.0, v0, w0, 0.0, slip.initial_u, 0.0];
+            let scale = |vals: &[f64]| {
+                let (f, ell) = (vals[fi], vals[ci].max(1e-3));
+                [ell, ell, 1.0, ell * f, f, ell, ell * f, ell]
+            };
+            closed_loop(
+                g,
+                values,
+                plant,
+                opts,
+                d,
+                y0,
+                |vals| SlipModel::new(g, vals, plant.body, plant.drag, slip),
+                |m, t, y| m.rate(t, y),
+                scale,
+            )
+        }
+    })
+}
+
+/// A path's geometry at the fish: the path's direction, the side the heading
+/// turns to close a positive cross-track error, the turn rate of the path at the
+/// fish's speed and the cross-track error.
+struct Guide {
+    path: f64,
+    sense: f64,
+    rate: f64,
+    cross_track: f64,
+}
+
+impl Guide {
+    /// The heading of integral line-of-sight guidance (Børhaug, Pavlov & Pettersen
+    /// 2008): `path + sense·atan((e + κ y)/Δ)`, `y` the guidance's integral state.
+    fn heading(&self, lookahead: f64, kappa: f64, y: f64) -> f64 {
+        self.path + self.sense * ((self.cross_track + kappa * y) / lookahead).atan()
+    }
+
+    /// The rate of the integral state: `Δ e / (Δ² + (e + κ y)²)`.
+    fn integral_rate(&self, lookahead: f64, kappa: f64, y: f64) -> f64 {
+        let e = self.cross_track;
+        lookahead * e / (lookahead * lookahead + (e + kappa * y).powi(2))
+    }
+}
+
+/// The orbit of signed radius `radius` about `centre`: on it the position is
+/// `centre + R (cos ψ, sin ψ)`; the cross-track error is positive outside.
+fn circle_guide(p: (f64, f64), centre: (f64, f64), radius: f64, speed: f64) -> Guide {
+    let (rx, rz) = (p.0 - centre.0, p.1 - centre.1);
+    let phi = rz.atan2(rx);
+    let path = if radius > 0.0 { phi } else { phi - PI };
+    Guide { path, sense: radius.signum(), rate: speed / radius, cross_track: rx.hypot(rz) - radius.abs() }
+}
+
+/// The leg from `from` to `to`: its guide, the distance along it and its length.
+fn leg_guide(from: (f64, f64), to: (f64, f64), p: (f64, f64)) -> (Guide, f64, f64) {
+    let (dx, dz) = (to.0 - from.0, to.1 - from.1);
+    let length = dx.hypot(dz);
+    // the heading ψ points along (−sin ψ, cos ψ); increasing ψ turns it away from
+    // n̂ = (cos α, sin α)
+    let alpha = (-dx).atan2(dz);
+    let (tx, tz) = (dx / length, dz / length);
+    let (nx, nz) = (alpha.cos(), alpha.sin());
+    let (px, pz) = (p.0 - from.0, p.1 - from.1);
+    let e = px * nx + pz * nz;
+    (Guide { path: alpha, sense: 1.0, rate: 0.0, cross_track: e }, px * tx + pz * tz, length)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn closed_loop<const N: usize, M>(
+    g: &GaitSpec,
+    values: &[f64],
+    plant: &Options,
+    opts: &FollowOptions,
+    d: Design,
+    y0: State<N>,
+    build: impl Fn(&[f64]) -> M,
+    rate: impl Fn(&M, f64, &State<N>) -> State<N>,
+    scale: impl Fn(&[f64]) -> State<N>,
+) -> Follow {
+    let fi = g.index("f").expect("a common parameter");
+    let slip = N == 8;
+    let (lo, hi) = d.map.range();
+    let task = &opts.task;
+    let target = match task {
+        Task::Heading(h) => wrap(h - 0.0),
+        Task::TurnRate(w) => *w,
+        _ => 0.0,
+    };
+    let centre = match task {
+        Task::Circle { radius, centre } => centre.unwrap_or((-radius, 0.0)),
+        _ => (0.0, 0.0),
+    };
+    let points: Vec<(f64, f64)> = match task {
+        Task::Waypoints(p) => std::iter::once((0.0, 0.0)).chain(p.iter().copied()).collect(),
+        _ => Vec::new(),
+    };
+    let mut waypoints: Vec<Waypoint> =
+        points.iter().skip(1).map(|&at| Waypoint { at, reached: None, missed: false }).collect();
+    let mut leg = 0usize;
+    let mut reference = Reference { psi: 0.0, rate: y0[4] };
+    let mut vals = values.to_vec();
+    let n_samples = (plant.duration / plant.sample * (1.0 + 1e-12)).floor() as usize + 1;
+    let mut samples: Vec<Sample> = Vec::with_capacity(n_samples.min(1 << 20));
+    let mut beats: Vec<Beat> = Vec::new();
+    let mut counts = Counts::default();
+    let (mut t, mut y) = (0.0f64, y0);
+    let mut before: Option<(f64, State<N>, f64)> = None; // the last boundary: t, state, reference ψ
+    let mut integral = 0.0;
+    // the integral state of the line-of-sight guidance
+    let mut guidance = 0.0;
+    let mut blew_up = false;
+    let mut infeasible: Option<String> = None;
+    let (w_lo, w_hi) = d.map.rate_range();
+    let (k_lo, k_hi) = d.map.curvature_range();
+    let push_sample = |samples: &mut Vec<Sample>, ts: f64, s: &State<N>, beat: &Beat, cross: Option<f64>| {
+        samples.push(Sample {
+            t: ts,
+            x: s[0],
+            z: s[1],
+            heading: s[2],
+            v: s[3],
+            omega1: s[4],
+            u: slip.then(|| s[6]),
+            command: beat.command,
+            reference: beat.reference,
+            cross_track: cross,
+        });
+    };
+    while t < plant.duration * (1.0 - 1e-12) {
+        let psi = y[2];
+        let pos = (y[0], y[1]);
+        let w_bar = match before {
+            Some((tb, yb, _)) => (psi - yb[2]) / (t - tb),
+            None => y[4],
+        };
+        let h = 1.0 / vals[fi];
+        // the reference now and over the next beat
+        let (measured, reference_now, w_ref, ff_rate, ff_curvature) = match task {
+            Task::Heading(_) | Task::TurnRate(_) => {
+                let now = reference;
+                let mut next = reference;
+                next.advance(task, target, d.lambda, d.rate_limit, h);
+                reference = next;
+                let w_ref = match before {
+                    Some((tb, _, psi_b)) => (now.psi - psi_b) / (t - tb),
+                    None => now.rate,
+                };
+                let ff = (next.psi - now.psi) / h + d.yaw_time_constant * (next.rate - now.rate) / h;
+                (psi, now.psi, w_ref, Some(ff), None)
+            }
+            Task::Circle { radius, .. } => {
+                let speed = if slip { y[3].hypot(y[6]) } else { y[3] };
+                let gd = circle_guide(pos, centre, *radius, speed.max(0.0));
+                let desired = psi + wrap(gd.heading(d.lookahead, d.kappa, guidance) - psi);
+                guidance += h * gd.integral_rate(d.lookahead, d.kappa, guidance);
+                (psi, desired, gd.rate, None, Some(1.0 / radius))
+            }
+            Task::Waypoints(_) => {
+                // switch legs: reached within the acceptance radius, or passed along the leg
+                while leg + 1 < points.len() {
+                    let to = points[leg + 1];
+                    let (_, s, length) = leg_guide(points[leg], to, pos);
+                    if (pos.0 - to.0).hypot(pos.1 - to.1) <= d.acceptance {
+                        waypoints[leg].reached = Some(t);
+                    } else if s > length {
+                        waypoints[leg].missed = true;
+                    } else {
+                        break;
+                    }
+                    leg += 1;
+                    guidance = 0.0;
+                }
+                if leg + 1 >= points.len() {
+                    // the last waypoint: the run ends here
+                    break;
+                }
+                let (gd, _, _) = leg_guide(points[leg], points[leg + 1], pos);
+                let desired = psi + wrap(gd.heading(d.lookahead, d.kappa, guidance) - psi);
+                guidance += h * gd.integral_rate(d.lookahead, d.kappa, guidance);
+                (psi, desired, 0.0, Some(0.0), None)
+            }
+        };
+        let error = reference_now - measured;
+        // the feedforward
+        let (p_ff, _) = match (opts.feedforward, ff_rate, ff_curvature) {
+            (false, _, _) => (d.neutral, false),
+            (true, Some(w), _) => d.map.param_for_rate(w),
+            (true, None, Some(k)) => d.map.param_for_curvature(k),
+            (true, None, None) => (d.neutral, false),
+        };
+        if infeasible.is_none() {
+            infeasible = match task {
+                Task::TurnRate(w) if *w < w_lo || *w > w_hi => Some(format!(
+                    "the turn rate {w} rad/s is beyond the steady turn rates the gait makes within the limits, \
+                     [{w_lo:.6}, {w_hi:.6}] rad/s"
+                )),
+                Task::Circle { radius, .. } if 1.0 / radius < k_lo || 1.0 / radius > k_hi => Some(format!(
+                    "the radius {radius} m is tighter than the gait can turn within the limits (steady radii from \
+                     {:.6} m)",
+                    d.min_radius
+                )),
+                _ => None,
+            };
+        }
+        let gn = d.gains;
+        let correction = gn.kp * error + gn.ki * integral + gn.kd * (w_ref - w_bar);
+        let unsat = p_ff + correction / d.slope;
+        let command = unsat.clamp(lo, hi);
+        let saturated = command != unsat;
+        // anti-windup: no integration that would push the command further into its limit
+        let push = gn.ki * error / d.slope;
+        if !((unsat > hi && push > 0.0) || (unsat < lo && push < 0.0)) {
+            integral += error * h;
+        }
+        let beat = Beat {
+            t,
+            heading: psi,
+            measured,
+            reference: reference_now,
+            error,
+            feedforward: p_ff,
+            command,
+            saturated,
+            leg,
+        };
+        beats.push(beat);
+        before = Some((t, y, reference_now));
+        vals[opts.actuate] = command;
+        let h = 1.0 / vals[fi];
+        let model = build(&vals);
+        let span = h.min(plant.duration - t);
+        let start = t;
+        let mut reached = y;
+        let cross_of = |s: &State<N>| -> Option<f64> {
+            match task {
+                Task::Circle { radius, .. } => Some((s[0] - centre.0).hypot(s[1] - centre.1) - radius.abs()),
+                Task::Waypoints(_) => Some(leg_guide(points[leg], points[leg + 1], (s[0], s[1])).0.cross_track),
+                _ => None,
+            }
+        };
+        // a sample on the boundary belongs to the beat that starts there
+        let beat_end = start + span;
+        let last_beat = beat_end >= plant.duration * (1.0 - 1e-12);
+        if samples.len() < n_samples {
+            let ts = samples.len() as f64 * plant.sample;
+            if ts <= t * (1.0 + 1e-14) {
+                push_sample(&mut samples, ts, &y, &beat, cross_of(&y));
+            }
+        }
+        let (c, b) = integrate(
+            |tt, yy| rate(&model, tt, yy),
+            y,
+            span,
+            h,
+            (plant.tolerance, scale(&vals)),
+            |st| {
+                let end = start + st.t + st.h;
+                while samples.len() < n_samples {
+                    let ts = samples.len() as f64 * plant.sample;
+                    if ts > end * (1.0 + 1e-14) || (!last_beat && ts >= beat_end * (1.0 - 1e-14)) {
+                        break;
+                    }
+                    let s = st.at(ts - start);
+                    let cross = cross_of(&s);
+                    push_sample(&mut samples, ts, &s, &beat, cross);
+                }
+                reached = st.at(st.t + st.h);
+            },
+            |_, _, _| {},
+        );
+        counts.steps += c.steps;
+        counts.rejected += c.rejected;
+        counts.evaluations += c.evaluations;
+        if b.is_some() {
+            blew_up = true;
+            t = start + b.unwrap_or(0.0);
+            break;
+        }
+        y = reached;
+        t = start + span;
+    }
+    let summary = summarise(task, target, &beats, &samples, &waypoints, t, blew_up, infeasible, counts, opts);
+    Follow { design: d, beats, samples, summary }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summarise(
+    task: &Task,
+    target: f64,
+    beats: &[Beat],
+    samples: &[Sample],
+    waypoints: &[Waypoint],
+    duration: f64,
+    blew_up: bool,
+    infeasible: Option<String>,
+    counts: Counts,
+    opts: &FollowOptions,
+) -> FollowSummary {
+    let command_range =
+        beats.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x.command), b.max(x.command)));
+    let mut s = FollowSummary {
+        task: task.name(),
+        duration,
+        beats: beats.len(),
+        blew_up,
+        saturated_beats: beats.iter().filter(|b| b.saturated).count(),
+        command_range,
+        infeasible,
+        target: None,
+        settling_time: None,
+        settling_beats: None,
+        overshoot: None,
+        final_error: None,
+        rms_error: None,
+        max_error: None,
+        rate_settling_time: None,
+        mean_rate: None,
+        rate_error: None,
+        measured_radius: None,
+        radius_error: None,
+        rms_cross_track: None,
+        max_cross_track: None,
+        waypoints: waypoints.to_vec(),
+        counts,
+    };
+    let rms_max = |xs: &[f64]| -> (Option<f64>, Option<f64>) {
+        if xs.is_empty() {
+            return (None, None);
+        }
+        let rms = (xs.iter().map(|x| x * x).sum::<f64>() / xs.len() as f64).sqrt();
+        (Some(rms), Some(xs.iter().fold(0.0f64, |m, x| m.max(x.abs()))))
+    };
+    if matches!(task, Task::Heading(_) | Task::TurnRate(_)) {
+        let errors: Vec<f64> = beats.iter().map(|b| b.error).collect();
+        (s.rms_error, s.max_error) = rms_max(&errors);
+    }
+    match task {
+        Task::Heading(_) => {
+            s.target = Some(target);
+            let last_out = samples.iter().rposition(|p| (p.heading - target).abs() > opts.band);
+            s.settling_time = match last_out {
+                None => Some(0.0),
+                Some(i) if i + 1 < samples.len() => Some(samples[i + 1].t),
+                _ => None,
+            };
+            s.settling_beats = s.settling_time.map(|t| beats.partition_point(|b| b.t < t * (1.0 - 1e-12)));
+            let sense = target.signum();
+            let beyond = samples.iter().map(|p| (p.heading - target) * sense).fold(0.0f64, f64::max);
+            s.overshoot = (target != 0.0).then(|| beyond / target.abs());
+            s.final_error = samples.last().map(|p| target - p.heading);
+        }
+        Task::TurnRate(w) => {
+            // beat means from the boundaries' headings
+            let means: Vec<(f64, f64)> =
+                beats.windows(2).map(|b| (b[1].t, (b[1].heading - b[0].heading) / (b[1].t - b[0].t))).collect();
+            let last_out = means.iter().rposition(|&(_, m)| (m - w).abs() > 0.02 * w.abs());
+            s.rate_settling_time = match last_out {
+                None => means.first().map(|m| m.0),
+                Some(i) if i + 1 < means.len() => Some(means[i].0),
+                _ => None,
+            };
+            let k = beats.len();
+            if k >= 11 {
+                let (a, b) = (&beats[k - 11], &beats[k - 1]);
+                let mean = (b.heading - a.heading) / (b.t - a.t);
+                s.mean_rate = Some(mean);
+                s.rate_error = (*w != 0.0).then(|| (mean - w) / w);
+            }
+        }
+        Task::Circle { radius, .. } => {
+            let half: Vec<&Sample> = samples.iter().filter(|p| p.t >= 0.5 * duration).collect();
+            let xs: Vec<f64> = half.iter().map(|p| p.x).collect();
+            let zs: Vec<f64> = half.iter().map(|p| p.z).collect();
+            if xs.len() >= 3 {
+                if let Some([_, _, r]) = crate::track::taubin(&xs, &zs) {
+                    s.measured_radius = Some(r);
+                    s.radius_error = Some((r - radius.abs()) / radius.abs());
+                }
+            }
+            let cross: Vec<f64> = half.iter().filter_map(|p| p.cross_track).collect();
+            (s.rms_cross_track, s.max_cross_track) = rms_max(&cross);
+        }
+        Task::Waypoints(_) => {
+            let cross: Vec<f64> = samples.iter().filter_map(|p| p.cross_track).collect();
+            (s.rms_cross_track, s.max_cross_track) = rms_max(&cross);
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_designed_gains_place_the_three_poles_at_minus_lambda() {
+        let (g, lambda) = design_gains(2.8, 0.5);
+        let t = 2.8;
+        // T s^3 + (1 + kd) s^2 + kp s + ki at s = -lambda and its first two derivatives vanish
+        let p = |s: f64| t * s.powi(3) + (1.0 + g.kd) * s * s + g.kp * s + g.ki;
+        let dp = |s: f64| 3.0 * t * s * s + 2.0 * (1.0 + g.kd) * s + g.kp;
+        let ddp = |s: f64| 6.0 * t * s + 2.0 * (1.0 + g.kd);
+        let s = -lambda;
+        assert!(p(s).abs() < 1e-12 && dp(s).abs() < 1e-12 && ddp(s).abs() < 1e-12);
+        assert!((lambda - TAU / 0.5 / 20.0).abs() < 1e-15);
+        // a fast yaw response needs no rate damping
+        let (g, lambda) = design_gains(0.01, 0.5);
+        assert_eq!(g.kd, 0.0);
+        assert!((lambda - 1.0 / 0.03).abs() < 1e-9);
+    }
+
+    #[test]
+    fn wrap_takes_angles_into_minus_pi_to_pi() {
+        for (a, w) in [(0.0, 0.0), (3.0 * PI / 2.0, -PI / 2.0), (-3.0 * PI / 2.0, PI / 2.0), (PI, PI), (-PI, PI)] {
+            assert!((wrap(a) - w).abs() < 1e-12, "{a}");
+        }
+    }
+
+    #[test]
+    fn line_of_sight_points_back_to_the_leg() {
+        // a leg along +z (heading 0); a fish to the right (+x) must turn to
+        // positive heading (towards -x)
+        let (gd, s, length) = leg_guide((0.0, 0.0), (0.0, 2.0), (0.1, 0.5));
+        assert!((gd.cross_track - 0.1).abs() < 1e-12 && (s - 0.5).abs() < 1e-12 && length == 2.0);
+        assert!((gd.heading(0.2, 0.0, 0.0) - (0.5f64).atan()).abs() < 1e-12);
+        // the integral state grows with the error and adds to it
+        assert!(gd.integral_rate(0.2, 0.01, 0.0) > 0.0 && gd.heading(0.2, 0.01, 1.0) > gd.heading(0.2, 0.0, 0.0));
+        // on an orbit of R > 0 about (-R, 0) from the origin heading 0, the path's direction is 0
+        let gd = circle_guide((0.0, 0.0), (-0.3, 0.0), 0.3, 0.06);
+        assert!(gd.heading(0.2, 0.0, 0.0).abs() < 1e-12 && gd.cross_track.abs() < 1e-12);
+        assert!((gd.rate - 0.2).abs() < 1e-12);
+        let gd = circle_guide((0.0, 0.0), (0.3, 0.0), -0.3, 0.06);
+        assert!(wrap(gd.heading(0.2, 0.0, 0.0)).abs() < 1e-12 && gd.cross_track.abs() < 1e-12);
+        // outside an R < 0 orbit: turn towards negative heading
+        let gd = circle_guide((-0.05, 0.0), (0.3, 0.0), -0.3, 0.06);
+        assert!(wrap(gd.heading(0.2, 0.0, 0.0)) < 0.0);
+    }
+}

@@ -1,0 +1,187 @@
+//! Closed-loop runs (`fishturn::follow`): the checks of docs/control.md, on the
+//! tan2010-exp rigid tail with M = 0.3 kg, J = 1e-3 kg·m².
+
+use std::f64::consts::FRAC_PI_2;
+
+use fishturn::follow::{follow, Follow, FollowOptions, Gains, Task, DEFAULT_BAND};
+use fishturn::gait::GaitSpec;
+use fishturn::simulate::{self, Body, Drag, Options, Segment, Sideslip, DEFAULT_TOLERANCE};
+
+fn setup() -> (&'static GaitSpec, Vec<f64>, usize) {
+    let g = fishturn::gait::find("rigid").unwrap();
+    let mut values = g.preset("tan2010-exp").unwrap();
+    let i = g.index("theta_b").unwrap();
+    values[i] = 0.0;
+    (g, values, i)
+}
+
+/// Straight swimming at the averaged model's speed, as `fishturn follow` starts by default.
+fn plant(duration: f64, sideslip: bool) -> Options {
+    let (g, values, _) = setup();
+    let r = fishturn::turns::gait_turns(g, &values).unwrap();
+    let v0 = r.roots.iter().find(|t| t.settles()).unwrap().v;
+    Options {
+        body: Body { mass: 0.3, inertia: 1e-3 },
+        initial: (v0, 0.0),
+        duration,
+        sample: 1.0 / 16.0,
+        drag: Drag::Abs,
+        tolerance: DEFAULT_TOLERANCE,
+        sideslip: sideslip.then(|| Sideslip { area: 0.004, coefficient: 1.2, ..Default::default() }),
+    }
+}
+
+fn options(task: Task, feedforward: bool) -> FollowOptions {
+    let (g, _, i) = setup();
+    let p = &g.parameters[i];
+    FollowOptions {
+        task,
+        actuate: i,
+        limits: (p.min, p.max),
+        feedforward,
+        gains: None,
+        map_values: None,
+        lookahead: None,
+        acceptance: None,
+        band: DEFAULT_BAND,
+    }
+}
+
+fn run(task: Task, feedforward: bool, duration: f64, sideslip: bool) -> Follow {
+    let (g, values, _) = setup();
+    follow(g, &values, &plant(duration, sideslip), &options(task, feedforward)).unwrap()
+}
+
+#[test]
+fn a_closed_loop_run_is_the_schedule_of_its_own_commands() {
+    // the commands the controller chose, replayed through `simulate`'s schedules
+    // (another code path: segments, re-tabulation, restarts), give the same trajectory
+    let (g, values, i) = setup();
+    for sideslip in [false, true] {
+        let p = plant(30.0, sideslip);
+        let r = follow(g, &values, &p, &options(Task::Heading(FRAC_PI_2), true)).unwrap();
+        let segs: Vec<Segment> = r
+            .beats
+            .iter()
+            .enumerate()
+            .map(|(k, b)| {
+                let mut v = values.clone();
+                v[i] = b.command;
+                Segment { start: b.t, beats: (k + 1 < r.beats.len()).then_some(1), values: v }
+            })
+            .collect();
+        let sim = simulate::simulate_segments(g, &segs, &p).unwrap();
+        assert_eq!(sim.samples.len(), r.samples.len());
+        let mut worst: f64 = 0.0;
+        for (a, b) in sim.samples.iter().zip(&r.samples) {
+            assert_eq!(a.t, b.t);
+            for (x, y, scale) in [(a.x, b.x, 1.0), (a.z, b.z, 1.0), (a.heading, b.heading, 1.0), (a.v, b.v, 0.1)] {
+                worst = worst.max((x - y).abs() / scale);
+            }
+            assert_eq!(b.command, sim.values_at(b.t)[i], "t = {}", b.t);
+        }
+        assert!(worst <= 1e-9, "sideslip {sideslip}: the replay differs by {worst:e}");
+    }
+}
+
+#[test]
+fn a_right_angle_heading_change_settles_within_2_degrees_and_the_map_earns_its_keep() {
+    let with = run(Task::Heading(FRAC_PI_2), true, 60.0, false);
+    let without = run(Task::Heading(FRAC_PI_2), false, 60.0, false);
+    let (s, n) = (&with.summary, &without.summary);
+    // measured: 18 beats (8.75 s), overshoot 0.37 %
+    assert!(s.settling_beats.unwrap() <= 20, "{s:?}");
+    assert!(s.overshoot.unwrap() < 0.10 && s.final_error.unwrap().abs() < 1e-6, "{s:?}");
+    // without the feedforward the same feedback follows the reference three times worse
+    // and overshoots four times more (settling: 16 beats, about as fast)
+    assert!(n.rms_error.unwrap() > 2.5 * s.rms_error.unwrap(), "{:?} vs {:?}", n.rms_error, s.rms_error);
+    assert!(n.overshoot.unwrap() > 3.0 * s.overshoot.unwrap(), "{n:?}");
+    // a held turn rate: the feedforward reaches it within 2 % in 6 s, the feedback alone in 9 s
+    let with = run(Task::TurnRate(-0.3), true, 60.0, false);
+    let without = run(Task::TurnRate(-0.3), false, 60.0, false);
+    let (a, b) = (with.summary.rate_settling_time.unwrap(), without.summary.rate_settling_time.unwrap());
+    assert!(b >= a + 2.0, "{a} s with the feedforward, {b} s without");
+    assert!(with.summary.rate_error.unwrap().abs() < 1e-6);
+}
+
+#[test]
+fn the_plant_with_sideslip_still_settles_on_the_heading() {
+    let r = run(Task::Heading(FRAC_PI_2), true, 60.0, true);
+    let s = &r.summary;
+    assert!(s.settling_beats.unwrap() <= 25 && s.overshoot.unwrap() < 0.10, "{s:?}");
+}
+
+#[test]
+fn an_orbit_keeps_its_radius_with_and_without_sideslip() {
+    for (radius, sideslip) in [(0.5, false), (0.5, true), (-1.0, false), (-1.0, true)] {
+        let r = run(Task::Circle { radius, centre: None }, true, 300.0, sideslip);
+        let s = &r.summary;
+        assert!(s.radius_error.unwrap().abs() < 0.05, "R = {radius}, sideslip {sideslip}: {s:?}");
+        assert!(!s.blew_up && s.infeasible.is_none());
+    }
+}
+
+#[test]
+fn a_square_of_two_metres_is_followed_without_missing_a_waypoint() {
+    let square = vec![(0.0, 2.0), (-2.0, 2.0), (-2.0, 0.0), (0.0, 0.0)];
+    let r = run(Task::Waypoints(square.clone()), true, 400.0, false);
+    let s = &r.summary;
+    assert!(s.waypoints.iter().all(|w| w.reached.is_some() && !w.missed), "{s:?}");
+    // measured: RMS 0.033 m, largest 0.195 m (the corners, cut at the acceptance radius)
+    assert!(s.rms_cross_track.unwrap() < 0.05 && s.max_cross_track.unwrap() < 0.25, "{s:?}");
+    // the run ends at the last waypoint
+    assert!(s.duration < 400.0);
+    let r = run(Task::Waypoints(square), true, 600.0, true);
+    assert!(r.summary.waypoints.iter().all(|w| w.reached.is_some()), "{:?}", r.summary);
+}
+
+#[test]
+fn a_map_built_with_the_wrong_drag_is_corrected_by_the_feedback() {
+    let (g, values, _) = setup();
+    let cd = g.index("Cd").unwrap();
+    for factor in [0.5, 1.5] {
+        let mut wrong = values.clone();
+        wrong[cd] *= factor;
+        let mut o = options(Task::Heading(FRAC_PI_2), true);
+        o.map_values = Some(wrong.clone());
+        let r = follow(g, &values, &plant(60.0, false), &o).unwrap();
+        let s = &r.summary;
+        assert!(s.settling_beats.unwrap() <= 30 && s.overshoot.unwrap() < 0.10, "Cd x {factor}: {s:?}");
+        let mut o = options(Task::Circle { radius: 0.5, centre: None }, true);
+        o.map_values = Some(wrong);
+        let r = follow(g, &values, &plant(300.0, false), &o).unwrap();
+        assert!(r.summary.radius_error.unwrap().abs() < 0.05, "Cd x {factor}: {:?}", r.summary);
+    }
+}
+
+#[test]
+fn a_turn_tighter_than_the_gait_can_make_is_reported() {
+    let r = run(Task::TurnRate(-0.8), true, 30.0, false);
+    let why = r.summary.infeasible.as_deref().unwrap();
+    assert!(why.contains("-0.8") && why.contains("beyond"), "{why}");
+    assert!(r.summary.saturated_beats > 50);
+    let r = run(Task::Circle { radius: 0.05, centre: None }, true, 30.0, false);
+    assert!(r.summary.infeasible.as_deref().unwrap().contains("tighter"));
+}
+
+#[test]
+fn bad_tasks_are_refused_before_any_work() {
+    let (g, values, _) = setup();
+    let p = plant(30.0, false);
+    for (task, needle) in [
+        (Task::Heading(f64::NAN), "heading"),
+        (Task::TurnRate(f64::INFINITY), "turn rate"),
+        (Task::Circle { radius: 0.0, centre: None }, "zero"),
+        (Task::Waypoints(vec![(0.0, 2.0), (0.0, 2.1)]), "waypoint 1"),
+        (Task::Waypoints(vec![]), "no waypoints"),
+    ] {
+        let e = follow(g, &values, &p, &options(task, true)).unwrap_err().to_string();
+        assert!(e.contains(needle), "{e}");
+    }
+    let mut o = options(Task::Heading(1.0), true);
+    o.limits = (-2.0, 0.5);
+    assert!(follow(g, &values, &p, &o).unwrap_err().to_string().contains("lower limit"));
+    let mut o = options(Task::Heading(1.0), true);
+    o.gains = Some(Gains { kp: -1.0, ki: 0.0, kd: 0.0 });
+    assert!(follow(g, &values, &p, &o).unwrap_err().to_string().contains("k_p"));
+}
