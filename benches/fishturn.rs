@@ -163,6 +163,49 @@ fn simulations(c: &mut Criterion) {
     group.finish();
 }
 
+/// 600 s of closed loop (`fishturn follow`) on the tan2010-exp rigid tail (2 Hz:
+/// 1200 beats, the forcing re-tabulated at every one), M = 0.3 kg, J = 1e-3
+/// kg·m², the trajectory sampled every 1/8 beat: a 90° heading change and the
+/// 2-m square of waypoints, repeated around (the target: 100 ms).
+fn closed_loop(c: &mut Criterion) {
+    use fishturn::follow::{follow, FollowOptions, Task, DEFAULT_BAND};
+    use fishturn::simulate::{Body, Drag, Options, DEFAULT_TOLERANCE};
+    let g = gait::find("rigid").unwrap();
+    let mut v = g.preset("tan2010-exp").unwrap();
+    let i = g.index("theta_b").unwrap();
+    v[i] = 0.0;
+    let p = &g.parameters[i];
+    let plant = Options {
+        body: Body { mass: 0.3, inertia: 1e-3 },
+        initial: (0.0644, 0.0),
+        duration: 600.0,
+        sample: 1.0 / 16.0,
+        drag: Drag::Abs,
+        tolerance: DEFAULT_TOLERANCE,
+        sideslip: None,
+    };
+    let mut group = c.benchmark_group("follow_600s");
+    group.sample_size(20);
+    let square: Vec<(f64, f64)> = (0..8).flat_map(|_| [(0.0, 2.0), (-2.0, 2.0), (-2.0, 0.0), (0.0, 0.0)]).collect();
+    for (label, task) in
+        [("rigid_heading", Task::Heading(std::f64::consts::FRAC_PI_2)), ("rigid_square", Task::Waypoints(square))]
+    {
+        let opts = FollowOptions {
+            task,
+            actuate: i,
+            limits: (p.min, p.max),
+            feedforward: true,
+            gains: None,
+            map_values: None,
+            lookahead: None,
+            acceptance: None,
+            band: DEFAULT_BAND,
+        };
+        group.bench_function(label, |b| b.iter(|| follow(g, black_box(&v), &plant, &opts).unwrap().summary.beats));
+    }
+    group.finish();
+}
+
 /// The end-to-end CSV sweep of 10^6 rigid points (the CLI's formatter, into an
 /// in-memory sink) against the same sweep without output, on 1 and 2 threads.
 fn sweep_output(c: &mut Criterion) {
@@ -178,5 +221,5 @@ fn sweep_output(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, generated, baselines, sweeps, simulations, sweep_output);
+criterion_group!(benches, generated, baselines, sweeps, simulations, closed_loop, sweep_output);
 criterion_main!(benches);

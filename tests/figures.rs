@@ -1,6 +1,6 @@
 //! The figures the README and docs/ show are what their commands produce: every
 //! `fishturn ...` line of `docs/figures/regenerate.sh` is run with its outputs
-//! (the arguments under `docs/`) moved to a scratch directory, and each file it
+//! (the arguments of `--out` and `--plot` under `docs/`) moved to a scratch directory, and each file it
 //! writes must equal the committed one byte for byte. A figure edited by hand, or
 //! a change of the program that changes a figure, fails here until the script is
 //! run again.
@@ -44,10 +44,14 @@ fn every_figure_is_what_its_command_produces() {
     let mut compared = 0;
     for args in cmds {
         let mut outputs = Vec::new();
+        // the outputs (the files after --out and --plot) go to the scratch directory;
+        // inputs under docs/ (a waypoint file) are read where they are
         let moved: Vec<String> = args
             .iter()
-            .map(|a| {
-                if a.starts_with("docs/") {
+            .enumerate()
+            .map(|(i, a)| {
+                let output = i > 0 && matches!(args[i - 1].as_str(), "--out" | "--plot");
+                if output && a.starts_with("docs/") {
                     let to = scratch.path().join(a);
                     std::fs::create_dir_all(to.parent().unwrap()).unwrap();
                     outputs.push((root().join(a), to.clone()));

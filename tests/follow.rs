@@ -89,11 +89,12 @@ fn a_right_angle_heading_change_settles_within_2_degrees_and_the_map_earns_its_k
     let with = run(Task::Heading(FRAC_PI_2), true, 60.0, false);
     let without = run(Task::Heading(FRAC_PI_2), false, 60.0, false);
     let (s, n) = (&with.summary, &without.summary);
-    // measured: 18 beats (8.75 s), overshoot 0.37 %
+    // measured: 18 beats (9.0 s), overshoot 0.01 % (of the beats' mean headings)
     assert!(s.settling_beats.unwrap() <= 20, "{s:?}");
     assert!(s.overshoot.unwrap() < 0.10 && s.final_error.unwrap().abs() < 1e-6, "{s:?}");
     // without the feedforward the same feedback follows the reference three times worse
-    // and overshoots four times more (settling: 16 beats, about as fast)
+    // (RMS 3.4° against 1.1°) and overshoots a hundred times more (0.99 %; settling: 16
+    // beats, about as fast)
     assert!(n.rms_error.unwrap() > 2.5 * s.rms_error.unwrap(), "{:?} vs {:?}", n.rms_error, s.rms_error);
     assert!(n.overshoot.unwrap() > 3.0 * s.overshoot.unwrap(), "{n:?}");
     // a held turn rate: the feedforward reaches it within 2 % in 6 s, the feedback alone in 9 s
@@ -105,10 +106,22 @@ fn a_right_angle_heading_change_settles_within_2_degrees_and_the_map_earns_its_k
 }
 
 #[test]
-fn the_plant_with_sideslip_still_settles_on_the_heading() {
+fn plants_that_slip_sideways_still_settle_on_the_heading() {
+    // the controller knows only the paper's model; measured: 19 beats with the lateral
+    // drag alone, 22 with the whole planar body (its own M, J and added masses)
     let r = run(Task::Heading(FRAC_PI_2), true, 60.0, true);
     let s = &r.summary;
     assert!(s.settling_beats.unwrap() <= 25 && s.overshoot.unwrap() < 0.10, "{s:?}");
+    let (g, values, _) = setup();
+    let b = fishturn::body::preset("tan2010-exp").unwrap().body;
+    let mut p = plant(60.0, false);
+    p.body = Body { mass: b.mass, inertia: b.inertia };
+    p.sideslip = Some(Sideslip::of(&b, 0.0));
+    let r = follow(g, &values, &p, &options(Task::Heading(FRAC_PI_2), true)).unwrap();
+    let s = &r.summary;
+    assert!(s.settling_beats.unwrap() <= 25 && s.overshoot.unwrap() < 0.10, "{s:?}");
+    // its head wobbles by more than the band: settling is judged on the beats' means
+    assert!(s.wobble.unwrap() > 1.0f64.to_radians(), "{s:?}");
 }
 
 #[test]

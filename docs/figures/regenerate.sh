@@ -8,3 +8,7 @@ fishturn() { cargo run --release --quiet -- "$@" > /dev/null; }
 fishturn paper --out docs/paper
 fishturn simulate --mass 0.3 --inertia 1e-3 --initial root=0 --duration 120 --plot docs/figures/simulate.svg
 fishturn sweep --preset tan2010-exp --vary theta_b=0deg:40deg:0.25deg --plot docs/figures/sweep-tan2010-exp.svg
+fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --heading 90 --duration 30 --plot docs/figures/follow-heading.svg
+fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --heading 90 --duration 30 --no-feedforward --plot docs/figures/follow-heading-feedback-only.svg
+fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --circle 0.5 --duration 300 --sideslip S_lat=0.004,C_lat=1.2 --plot docs/figures/follow-circle-sideslip.svg
+fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --waypoints docs/examples/square.csv --plot docs/figures/follow-square.svg

@@ -28,6 +28,7 @@ __all__ = [
     "steady_turns",
     "sweep",
     "simulate",
+    "follow",
     "fit",
     "track",
     "design",
@@ -202,6 +203,109 @@ def simulate(
     )
 
 
+def follow(
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    mass: Optional[float] = None,
+    inertia: Optional[float] = None,
+    heading: Optional[Number] = None,
+    turn_rate: Optional[float] = None,
+    circle: Optional[float] = None,
+    centre: Optional[Tuple[float, float]] = None,
+    waypoints: Any = None,
+    actuate: str = "theta_b",
+    limits: Optional[Tuple[Number, Number]] = None,
+    feedforward: bool = True,
+    gains: Optional[Mapping[str, float]] = None,
+    map_params: Optional[Mapping[str, Number]] = None,
+    lookahead: Optional[float] = None,
+    acceptance: Optional[float] = None,
+    band: float = 2.0,
+    initial: Optional[Mapping[str, float]] = None,
+    duration: Optional[float] = None,
+    sample: Optional[float] = None,
+    drag: str = "abs",
+    tolerance: Optional[float] = None,
+    sideslip: Optional[Mapping[str, float]] = None,
+    body: str = "paper",
+    body_preset: Optional[str] = None,
+    **params: Number,
+) -> Dict[str, Any]:
+    """A closed-loop run (``fishturn follow``): a controller sets the gait
+    parameter ``actuate`` once per beat so that the simulated fish does one task —
+    ``heading`` (degrees, or a string with a ``deg``/``rad`` suffix), ``turn_rate``
+    (rad/s), ``circle`` (signed radius in m, about ``centre`` = ``(x, z)``, default
+    the circle tangent to the start) or ``waypoints`` (an ``N × 2`` array of
+    ``(x, z)`` in m, or a CSV file with columns ``x``, ``z``).
+
+    The controller: feedforward from the averaged model's steady-turn map (off
+    with ``feedforward=False``) plus feedback on the heading error with gains
+    placed on the linearised yaw model (``gains={"kp":…, "ki":…, "kd":…}``
+    overrides any of them); ``map_params`` builds the map with other parameter
+    values (a wrong model, e.g. ``{"Cd": 0.065}``); ``limits`` bounds the command
+    (default: the parameter's range). The plant is :func:`simulate`'s model: the
+    same ``mass``, ``inertia``, ``sideslip``, ``body`` … ``initial`` =
+    ``{"v":…, "omega1":…, "u":…}`` (default: straight swimming at the map's speed).
+
+    Returns the trajectory (``t``, ``x``, ``z``, ``heading``, ``v``, ``omega1``,
+    ``u`` with sideslip, the actuated parameter, ``reference``, ``cross_track``
+    for paths; numpy arrays), ``beats`` (the controller's view of each beat:
+    arrays ``t``, ``heading``, ``reference``, ``error``, ``feedforward``,
+    ``command``, ``saturated``, ``leg``), ``summary`` and ``controller`` (dicts as
+    ``follow --json``'s)."""
+    given = [k for k, v in (("heading", heading), ("turn_rate", turn_rate), ("circle", circle), ("waypoints", waypoints)) if v is not None]
+    if len(given) != 1:
+        raise ValueError(f"follow: give exactly one task of heading, turn_rate, circle, waypoints (got {given or 'none'})")
+    if centre is not None and circle is None:
+        raise ValueError("centre: needs circle")
+    if heading is not None:
+        if isinstance(heading, str):
+            h = heading.strip()
+            h = h if h.endswith(("deg", "rad")) else h + "deg"
+            task = ("heading", [_angle(h)])
+        else:
+            task = ("heading", [math.radians(float(heading))])
+    elif turn_rate is not None:
+        task = ("turn_rate", [float(turn_rate)])
+    elif circle is not None:
+        task = ("circle", [float(circle)] + ([float(centre[0]), float(centre[1])] if centre is not None else []))
+    else:
+        if isinstance(waypoints, (str, os.PathLike)):
+            cols = _columns_of_file(os.fspath(waypoints))
+            xz = np.column_stack([cols["x"], cols["z"]])
+        else:
+            xz = np.asarray(waypoints, dtype=float)
+        if xz.ndim != 2 or xz.shape[1] != 2:
+            raise ValueError(f"waypoints: expected an N x 2 array of (x, z), got shape {xz.shape}")
+        task = ("waypoints", [float(v) for v in xz.reshape(-1)])
+    lim = None if limits is None else (_angle(limits[0]), _angle(limits[1]))
+    g = None
+    if gains is not None:
+        unknown = set(gains) - {"kp", "ki", "kd"}
+        if unknown:
+            raise ValueError(f"gains: unknown key(s) {sorted(unknown)} (expected kp, ki, kd)")
+        g = tuple(None if gains.get(k) is None else float(gains[k]) for k in ("kp", "ki", "kd"))
+    keys = {"v", "omega1", "u"} if sideslip is not None or body == "planar" else {"v", "omega1"}
+    init = (None, 0.0, 0.0)
+    if initial is not None:
+        unknown = set(initial) - keys
+        if unknown:
+            raise ValueError(f"initial: unknown key(s) {sorted(unknown)} (expected {', '.join(sorted(keys))})")
+        init = (None if "v" not in initial else float(initial["v"]), float(initial.get("omega1", 0.0)), float(initial.get("u", 0.0)))
+    lateral = None
+    if sideslip is not None:
+        if set(sideslip) != {"S_lat", "C_lat"}:
+            raise ValueError("sideslip: expected the keys S_lat and C_lat")
+        lateral = (float(sideslip["S_lat"]), float(sideslip["C_lat"]))
+    as_float = lambda x: None if x is None else float(x)
+    return _fishturn.follow(
+        gait, preset, as_float(mass), as_float(inertia), task, actuate, lim, bool(feedforward), g,
+        None if map_params is None else dict(map_params), as_float(lookahead), as_float(acceptance), float(band), init,
+        as_float(duration), as_float(sample), drag, as_float(tolerance), lateral, body, body_preset, params,
+    )
+
+
 def fit(
     data: Union[str, os.PathLike, Mapping[str, Sequence[Any]], Any],
     free: Union[str, Sequence[str]],
@@ -233,6 +337,45 @@ def fit(
     if isinstance(data, (str, os.PathLike)):
         return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), body, body_preset, params)
     return _fishturn.fit_columns(gait, preset, _columns(data), names, int(starts), body, body_preset, params)
+
+
+def _angle(x: Number) -> float:
+    """A number, or a string with a ``deg`` or ``rad`` suffix, in radians."""
+    if isinstance(x, str):
+        t = x.strip()
+        try:
+            if t.endswith("deg"):
+                return math.radians(float(t[:-3]))
+            if t.endswith("rad"):
+                return float(t[:-3])
+            return float(t)
+        except ValueError:
+            raise ValueError(f"`{x}` is not a number (an angle may carry a deg or rad suffix)") from None
+    return float(x)
+
+
+def _columns_of_file(path: str) -> Dict[str, List[float]]:
+    """The numeric columns of a CSV file (``#`` comments), errors naming the line."""
+    import csv
+
+    with open(path, newline="") as f:
+        rows = [(i + 1, r) for i, r in enumerate(csv.reader(f)) if r and not r[0].lstrip().startswith("#")]
+    if not rows:
+        raise ValueError(f"{path}: empty file (expected a header)")
+    header = [h.strip() for h in rows[0][1]]
+    out: Dict[str, List[float]] = {h: [] for h in header}
+    for line, r in rows[1:]:
+        if len(r) != len(header):
+            raise ValueError(f"{path}:{line}: {len(r)} fields, the header has {len(header)}")
+        for j, (h, v) in enumerate(zip(header, r)):
+            try:
+                out[h].append(float(v))
+            except ValueError:
+                raise ValueError(f"{path}:{line}, column {j + 1} ({h}): `{v}` is not a number") from None
+    for need in ("x", "z"):
+        if need not in out:
+            raise ValueError(f"{path}: no column `{need}` (the header has: {', '.join(header)})")
+    return out
 
 
 def _columns(data: Any) -> List[Tuple[str, List[str]]]:

@@ -413,6 +413,144 @@ fn simulate<'py>(
     Ok(d)
 }
 
+/// A closed-loop run (`fishturn follow`): trajectory columns, beats, summary, controller.
+#[pyfunction]
+#[pyo3(signature = (gait, preset, mass, inertia, task, actuate, limits, feedforward, gains, map_params, lookahead, acceptance, band, initial, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None))]
+#[allow(clippy::too_many_arguments)]
+fn follow<'py>(
+    py: Python<'py>,
+    gait: &str,
+    preset: &str,
+    mass: Option<f64>,
+    inertia: Option<f64>,
+    task: (String, Vec<f64>),
+    actuate: &str,
+    limits: Option<(f64, f64)>,
+    feedforward: bool,
+    gains: Option<(Option<f64>, Option<f64>, Option<f64>)>,
+    map_params: Option<&Bound<'py, PyDict>>,
+    lookahead: Option<f64>,
+    acceptance: Option<f64>,
+    band: f64,
+    initial: (Option<f64>, f64, f64),
+    duration: Option<f64>,
+    sample: Option<f64>,
+    drag: &str,
+    tolerance: Option<f64>,
+    sideslip: Option<(f64, f64)>,
+    body: &str,
+    body_preset: Option<&str>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use fishturn::follow::{self as fl, FollowOptions, Gains, Task};
+    use fishturn::simulate::{Body, Drag, Options, Sideslip};
+    let (model, all_values) = point(gait, preset, body, body_preset, params)?;
+    let g = model.gait;
+    let values = model.gait_values(&all_values).to_vec();
+    let planar = model.body_of(&all_values);
+    let (mass, inertia) = match (planar, mass, inertia) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+            return Err(err("mass/inertia: with body=\"planar\" the body's own M and J are used (params M, J)"))
+        }
+        (Some(b), None, None) => (b.mass, b.inertia),
+        (None, Some(m), Some(j)) => (m, j),
+        _ => return Err(err("mass and inertia are required with the paper's body (or body=\"planar\")")),
+    };
+    if planar.is_some() && sideslip.is_some() {
+        return Err(err("sideslip: with body=\"planar\" the body's own lateral drag, lift and added masses are used"));
+    }
+    let drag = match drag {
+        "abs" => Drag::Abs,
+        "square" => Drag::Square,
+        other => return Err(err(format!("drag: expected \"abs\" or \"square\", got {other:?}"))),
+    };
+    let index = g.require(actuate).map_err(|e| err(format!("actuate: {e}")))?;
+    let spec = &g.parameters[index];
+    let task = match (task.0.as_str(), task.1.as_slice()) {
+        ("heading", [h]) => Task::Heading(*h),
+        ("turn_rate", [w]) => Task::TurnRate(*w),
+        ("circle", [r]) => Task::Circle { radius: *r, centre: None },
+        ("circle", [r, x, z]) => Task::Circle { radius: *r, centre: Some((*x, *z)) },
+        ("waypoints", xz) if xz.len() % 2 == 0 => Task::Waypoints(xz.chunks(2).map(|c| (c[0], c[1])).collect()),
+        (name, _) => return Err(err(format!("task: unknown task {name:?}"))),
+    };
+    let map_values = match map_params {
+        None => None,
+        Some(d) => {
+            let mut mv = values.clone();
+            let m = Model::paper(g);
+            for (k, v) in d.iter() {
+                let key: String = k.extract()?;
+                set(&m, &mut mv, &key, &v).map_err(|e| err(format!("map_params: {e}")))?;
+            }
+            Some(mv)
+        }
+    };
+    let f = values[g.require("f").map_err(err)?];
+    let mut opts = FollowOptions {
+        task,
+        actuate: index,
+        limits: limits.unwrap_or((spec.min, spec.max)),
+        feedforward,
+        gains: None,
+        map_values,
+        lookahead,
+        acceptance,
+        band: band.to_radians(),
+    };
+    let mut plant = Options {
+        body: Body { mass, inertia },
+        initial: (0.0, 0.0),
+        duration: 200.0 / f,
+        sample: sample.unwrap_or(0.125 / f),
+        drag,
+        tolerance: tolerance.unwrap_or(fishturn::simulate::DEFAULT_TOLERANCE),
+        sideslip: None,
+    };
+    let d = fl::design(g, &values, &plant, &opts).map_err(err)?;
+    if let Some((kp, ki, kd)) = gains {
+        opts.gains = Some(Gains { kp: kp.unwrap_or(d.gains.kp), ki: ki.unwrap_or(d.gains.ki), kd: kd.unwrap_or(d.gains.kd) });
+    }
+    let (v0, w0, u0) = initial;
+    plant.initial = (v0.unwrap_or(d.speed), w0);
+    plant.sideslip = match planar {
+        Some(b) => Some(Sideslip::of(&b, u0)),
+        None => sideslip.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0, ..Default::default() }),
+    };
+    plant.duration = duration.unwrap_or_else(|| fl::default_duration(&opts.task, &d, 1.0 / f));
+    let run = py.detach(|| fl::follow(g, &values, &plant, &opts)).map_err(err)?;
+    let out = PyDict::new(py);
+    let col = |get: fn(&fl::Sample) -> f64| run.samples.iter().map(get).collect::<Vec<f64>>();
+    out.set_item("t", PyArray1::from_vec(py, col(|s| s.t)))?;
+    out.set_item("x", PyArray1::from_vec(py, col(|s| s.x)))?;
+    out.set_item("z", PyArray1::from_vec(py, col(|s| s.z)))?;
+    out.set_item("heading", PyArray1::from_vec(py, col(|s| s.heading)))?;
+    out.set_item("v", PyArray1::from_vec(py, col(|s| s.v)))?;
+    out.set_item("omega1", PyArray1::from_vec(py, col(|s| s.omega1)))?;
+    if plant.sideslip.is_some() {
+        out.set_item("u", PyArray1::from_vec(py, col(|s| s.u.unwrap_or(0.0))))?;
+    }
+    out.set_item(spec.name, PyArray1::from_vec(py, col(|s| s.command)))?;
+    out.set_item("reference", PyArray1::from_vec(py, col(|s| s.reference)))?;
+    if run.samples.first().is_some_and(|s| s.cross_track.is_some()) {
+        out.set_item("cross_track", PyArray1::from_vec(py, col(|s| s.cross_track.unwrap_or(f64::NAN))))?;
+    }
+    let beats = PyDict::new(py);
+    let bcol = |get: fn(&fl::Beat) -> f64| run.beats.iter().map(get).collect::<Vec<f64>>();
+    beats.set_item("t", PyArray1::from_vec(py, bcol(|b| b.t)))?;
+    beats.set_item("heading", PyArray1::from_vec(py, bcol(|b| b.heading)))?;
+    beats.set_item("reference", PyArray1::from_vec(py, bcol(|b| b.reference)))?;
+    beats.set_item("error", PyArray1::from_vec(py, bcol(|b| b.error)))?;
+    beats.set_item("feedforward", PyArray1::from_vec(py, bcol(|b| b.feedforward)))?;
+    beats.set_item("command", PyArray1::from_vec(py, bcol(|b| b.command)))?;
+    beats.set_item("saturated", PyArray1::from_vec(py, run.beats.iter().map(|b| b.saturated).collect::<Vec<bool>>()))?;
+    beats.set_item("leg", PyArray1::from_vec(py, run.beats.iter().map(|b| b.leg as i64).collect::<Vec<i64>>()))?;
+    out.set_item("beats", beats)?;
+    out.set_item("summary", serialise(py, &run.summary)?)?;
+    out.set_item("controller", serialise(py, &run.design)?)?;
+    Ok(out)
+}
+
 /// Calibration: the CLI's `fit` on a data file.
 #[pyfunction]
 #[pyo3(signature = (gait, preset, data, free, starts, body, body_preset, params=None))]
@@ -590,6 +728,7 @@ fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(steady_turns, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(follow, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(fit_columns, m)?)?;
     m.add_function(wrap_pyfunction!(track, m)?)?;

@@ -389,3 +389,36 @@ def test_the_readme_python_example_prints_what_the_readme_shows(capsys):
     code, expected = m.group(1), m.group(2)
     exec(compile(code, "README.md", "exec"), {})
     assert capsys.readouterr().out == expected
+
+
+def test_follow_matches_the_command_line_and_refuses_bad_input(tmp_path):
+    run = fishturn.follow("rigid", "tan2010-exp", mass=0.3, inertia=1e-3, heading=90, duration=40)
+    s = run["summary"]
+    assert s["settling_beats"] <= 20 and s["overshoot"] < 0.1
+    assert run["controller"]["designed"]
+    assert set(run) >= {"t", "x", "z", "heading", "theta_b", "reference", "beats", "summary"}
+    assert abs(run["heading"][-1] - np.pi / 2) < np.radians(2)
+    # the same run as the command line
+    out = json.loads(
+        cli("follow", "--preset", "tan2010-exp", "--mass", "0.3", "--inertia", "1e-3", "--heading", "90",
+            "--duration", "40", "--json")
+    )
+    assert out["summary"]["settling_time"] == s["settling_time"]
+    assert out["summary"]["overshoot"] == s["overshoot"]
+    # waypoints from an array and from a file give the same run
+    square = np.array([[0, 2], [-2, 2], [-2, 0], [0, 0]], dtype=float)
+    a = fishturn.follow("rigid", "tan2010-exp", mass=0.3, inertia=1e-3, waypoints=square)
+    f = tmp_path / "sq.csv"
+    f.write_text("x,z\n0,2\n-2,2\n-2,0\n0,0\n")
+    b = fishturn.follow("rigid", "tan2010-exp", mass=0.3, inertia=1e-3, waypoints=f)
+    assert np.array_equal(a["x"], b["x"]) and all(w["reached"] is not None for w in a["summary"]["waypoints"])
+    for kwargs, needle in [
+        ({"heading": float("nan")}, "heading"),
+        ({"heading": 90, "circle": 0.5}, "exactly one task"),
+        ({"waypoints": [[0, 2], [0, 2.1]]}, "waypoint 1"),
+        ({"heading": 90, "limits": ("-90deg", "10deg")}, "lower limit"),
+        ({"heading": 90, "gains": {"kq": 1}}, "kq"),
+        ({"heading": 90, "actuate": "theta_x"}, "theta_x"),
+    ]:
+        with pytest.raises(ValueError, match=needle):
+            fishturn.follow("rigid", "tan2010-exp", mass=0.3, inertia=1e-3, **kwargs)

@@ -325,20 +325,7 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
         None => lateral.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0, ..Default::default() }),
     };
     if args.duration.is_none() {
-        let speed = d.speed.abs().max(1e-6);
-        plant.duration = match &opts.task {
-            Task::Circle { radius, .. } => 5.0 * std::f64::consts::TAU * radius.abs() / speed,
-            Task::Waypoints(p) => {
-                let mut length = 0.0;
-                let mut at = (0.0, 0.0);
-                for &q in p {
-                    length += (q.0 - at.0).hypot(q.1 - at.1);
-                    at = q;
-                }
-                3.0 * length / speed + 200.0 * beat
-            }
-            _ => 200.0 * beat,
-        };
+        plant.duration = fl::default_duration(&opts.task, &d, beat);
     }
     let mut sink = match &args.out {
         Some(p) => Some(output::Sink::open(Some(p)).map_err(|e| usage(format!("--out {}: {e:#}", p.display())))?),
@@ -594,9 +581,11 @@ fn summary_table(
             };
             let _ = writeln!(
                 t,
-                "  overshoot {:.4} %, final error {:+.4e} deg; error from the reference: RMS {:.4} deg, largest {:.4} deg",
+                "  (on each beat's mean heading) overshoot {:.4} %, final error {:+.4e} deg; the head's wobble within \
+                 the last beat {:.4} deg peak-to-peak\n  error from the reference: RMS {:.4} deg, largest {:.4} deg",
                 100.0 * s.overshoot.unwrap_or(0.0),
                 deg(s.final_error.unwrap_or(0.0)),
+                deg(s.wobble.unwrap_or(0.0)),
                 deg(s.rms_error.unwrap_or(0.0)),
                 deg(s.max_error.unwrap_or(0.0))
             );

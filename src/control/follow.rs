@@ -201,8 +201,8 @@ pub struct Beat {
     pub t: f64,
     /// Heading `ψ` at the boundary (rad, unwrapped).
     pub heading: f64,
-    /// The signal the controller closes on: the heading, or for a path the
-    /// course over the ground (rad).
+    /// The heading the controller closes on: the last beat's mean heading advanced
+    /// by half a beat at its mean turn rate (at the first beat, `ψ`) (rad).
     pub measured: f64,
     /// The reference heading or desired course (rad).
     pub reference: f64,
@@ -216,6 +216,9 @@ pub struct Beat {
     pub saturated: bool,
     /// The path leg being followed (waypoints: 0 from the start to the first).
     pub leg: usize,
+    /// The heading averaged over the beat (rad; over the time reached if the run
+    /// ends within it).
+    pub mean_heading: f64,
 }
 
 /// One sample of the closed-loop trajectory.
@@ -278,14 +281,20 @@ pub struct FollowSummary {
     pub infeasible: Option<String>,
     /// Heading: the target (rad, unwrapped).
     pub target: Option<f64>,
-    /// Heading: the time from which the heading stays within the band (s).
+    /// Heading: the end of the first beat from which every beat's mean heading is
+    /// within the band (s).
     pub settling_time: Option<f64>,
-    /// Heading: the beats begun before it.
+    /// Heading: the beats up to then.
     pub settling_beats: Option<usize>,
-    /// Heading: the largest excursion beyond the target, over the step (≥ 0).
+    /// Heading: the largest excursion of a beat's mean heading beyond the target,
+    /// over the step (≥ 0).
     pub overshoot: Option<f64>,
-    /// Heading: the final error (rad).
+    /// Heading: the target minus the last beat's mean heading (rad).
     pub final_error: Option<f64>,
+    /// Heading: the heading's peak-to-peak within the last whole beat (rad): the
+    /// head's wobble, which the gait makes and no controller acting once per beat
+    /// removes.
+    pub wobble: Option<f64>,
     /// Heading and turn rate: the RMS of the error from the reference at the
     /// beat boundaries (rad).
     pub rms_error: Option<f64>,
@@ -385,6 +394,26 @@ pub fn design(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOption
         kappa: 0.25 * speed.abs(),
         feedforward: opts.feedforward,
     })
+}
+
+/// The default length of a run (s): heading and turn rate 200 beats, a circle
+/// five orbits at the straight speed, waypoints three times the path's length at
+/// it plus 200 beats (the run ends at the last waypoint).
+pub fn default_duration(task: &Task, d: &Design, beat: f64) -> f64 {
+    let speed = d.speed.abs().max(1e-6);
+    match task {
+        Task::Circle { radius, .. } => 5.0 * TAU * radius.abs() / speed,
+        Task::Waypoints(p) => {
+            let mut length = 0.0;
+            let mut at = (0.0, 0.0);
+            for &q in p {
+                length += (q.0 - at.0).hypot(q.1 - at.1);
+                at = q;
+            }
+            3.0 * length / speed + 200.0 * beat
+        }
+        _ => 200.0 * beat,
+    }
 }
 
 /// Check the task before any work.
@@ -637,11 +666,16 @@ fn closed_loop<const N: usize, M>(
         });
     };
     while t < plant.duration * (1.0 - 1e-12) {
-        let psi = y[2];
         let pos = (y[0], y[1]);
         let w_bar = match before {
-            Some((tb, yb, _)) => (psi - yb[2]) / (t - tb),
+            Some((tb, yb, _)) => (y[2] - yb[2]) / (t - tb),
             None => y[4],
+        };
+        // the heading the controller closes on: the last beat's mean, advanced by half
+        // a beat at its mean rate (the head's wobble within a beat is the gait's)
+        let psi = match (before, beats.last()) {
+            (Some((tb, _, _)), Some(b)) => b.mean_heading + w_bar * (t - tb) / 2.0,
+            _ => y[2],
         };
         let h = 1.0 / vals[fi];
         // the reference now and over the next beat
@@ -724,7 +758,8 @@ fn closed_loop<const N: usize, M>(
         }
         let beat = Beat {
             t,
-            heading: psi,
+            heading: y[2],
+            mean_heading: f64::NAN,
             measured,
             reference: reference_now,
             error,
@@ -757,6 +792,7 @@ fn closed_loop<const N: usize, M>(
                 push_sample(&mut samples, ts, &y, &beat, cross_of(&y));
             }
         }
+        let mut heading_integral = 0.0;
         let (c, b) = integrate(
             |tt, yy| rate(&model, tt, yy),
             y,
@@ -775,15 +811,22 @@ fn closed_loop<const N: usize, M>(
                     push_sample(&mut samples, ts, &s, &beat, cross);
                 }
                 reached = st.at(st.t + st.h);
+                // ∫ψ dt over the step by 3-point Gauss–Legendre on the continuous extension
+                let (c, r) = (st.t + 0.5 * st.h, 0.5 * st.h * (0.6f64).sqrt());
+                heading_integral += st.h / 18.0 * (5.0 * st.at(c - r)[2] + 8.0 * st.at(c)[2] + 5.0 * st.at(c + r)[2]);
             },
             |_, _, _| {},
         );
         counts.steps += c.steps;
         counts.rejected += c.rejected;
         counts.evaluations += c.evaluations;
+        let covered = b.unwrap_or(span);
+        if let Some(last) = beats.last_mut() {
+            last.mean_heading = if covered > 0.0 { heading_integral / covered } else { y[2] };
+        }
         if b.is_some() {
             blew_up = true;
-            t = start + b.unwrap_or(0.0);
+            t = start + covered;
             break;
         }
         y = reached;
@@ -821,6 +864,7 @@ fn summarise(
         settling_beats: None,
         overshoot: None,
         final_error: None,
+        wobble: None,
         rms_error: None,
         max_error: None,
         rate_settling_time: None,
@@ -846,18 +890,34 @@ fn summarise(
     }
     match task {
         Task::Heading(_) => {
+            // on the beats' mean headings: the head's wobble within a beat is the gait's
             s.target = Some(target);
-            let last_out = samples.iter().rposition(|p| (p.heading - target).abs() > opts.band);
-            s.settling_time = match last_out {
-                None => Some(0.0),
-                Some(i) if i + 1 < samples.len() => Some(samples[i + 1].t),
+            let means: Vec<(f64, f64)> = beats
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.mean_heading.is_finite())
+                .map(|(i, b)| (beats.get(i + 1).map_or(duration, |n| n.t), b.mean_heading))
+                .collect();
+            let last_out = means.iter().rposition(|&(_, m)| (m - target).abs() > opts.band);
+            let settled_from = match last_out {
+                None => Some(0),
+                Some(i) if i + 1 < means.len() => Some(i + 1),
                 _ => None,
             };
-            s.settling_beats = s.settling_time.map(|t| beats.partition_point(|b| b.t < t * (1.0 - 1e-12)));
+            // the time by which the first beat inside the band ends
+            s.settling_time = settled_from.map(|i| means[i].0);
+            s.settling_beats = settled_from.map(|i| i + 1);
             let sense = target.signum();
-            let beyond = samples.iter().map(|p| (p.heading - target) * sense).fold(0.0f64, f64::max);
+            let beyond = means.iter().map(|&(_, m)| (m - target) * sense).fold(0.0f64, f64::max);
             s.overshoot = (target != 0.0).then(|| beyond / target.abs());
-            s.final_error = samples.last().map(|p| target - p.heading);
+            s.final_error = means.last().map(|&(_, m)| target - m);
+            // the wobble: the heading's peak-to-peak within the last whole beat
+            if beats.len() >= 2 {
+                let (a, b) = (beats[beats.len() - 2].t, beats[beats.len() - 1].t);
+                let inside = samples.iter().filter(|p| p.t >= a && p.t <= b).map(|p| p.heading);
+                let (lo, hi) = inside.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x), h.max(x)));
+                s.wobble = (hi >= lo).then_some(hi - lo);
+            }
         }
         Task::TurnRate(w) => {
             // beat means from the boundaries' headings
