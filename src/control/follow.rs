@@ -69,14 +69,20 @@ pub struct Gains {
     pub kd: f64,
 }
 
-/// The gains that place the linearised yaw loop's three poles at `−λ`, and `λ`:
-/// `λ = ω0/20` (the command holds for a beat and the rate is a beat's mean, so
-/// the loop stays an order of magnitude below the beat), but at least `1/(3T)`,
-/// where rate damping is not needed (`k_d = 0`, a PI).
+/// The gains for the linearised yaw loop `T s³ + (1 + k_d) s² + k_p s + k_i`, and
+/// `λ = ω0/20` (the command holds for a beat and the heading is a beat's mean, so
+/// the loop stays an order of magnitude below the beat): its three poles at `−λ`
+/// where the yaw lags enough to need rate damping (`3λT ≥ 1`, `k_d ≥ 0`); else, a
+/// PI (`k_d = 0`) with two poles at `−λ` and the third at `−(1/T − 2λ)`, faster.
 pub fn design_gains(yaw_time_constant: f64, beat: f64) -> (Gains, f64) {
     let t = yaw_time_constant;
-    let lambda = (TAU / beat / 20.0).max(1.0 / (3.0 * t));
-    (Gains { kp: 3.0 * lambda * lambda * t, ki: lambda.powi(3) * t, kd: 3.0 * lambda * t - 1.0 }, lambda)
+    let lambda = TAU / beat / 20.0;
+    let gains = if 3.0 * lambda * t >= 1.0 {
+        Gains { kp: 3.0 * lambda * lambda * t, ki: lambda.powi(3) * t, kd: 3.0 * lambda * t - 1.0 }
+    } else {
+        Gains { kp: 2.0 * lambda - 3.0 * lambda * lambda * t, ki: lambda * lambda * (1.0 - 2.0 * lambda * t), kd: 0.0 }
+    };
+    (gains, lambda)
 }
 
 /// How the controller is set up.
@@ -122,7 +128,7 @@ pub struct Design {
     pub speed: f64,
     /// The yaw time constant `T` of the averaged model at straight swimming (s).
     pub yaw_time_constant: f64,
-    /// The closed loop's pole `−λ` (1/s) the designed gains place.
+    /// The closed loop's (double or triple) pole `−λ = −ω0/20` (1/s) the designed gains place.
     pub lambda: f64,
     /// The gains used.
     pub gains: Gains,
@@ -973,10 +979,15 @@ mod tests {
         let s = -lambda;
         assert!(p(s).abs() < 1e-12 && dp(s).abs() < 1e-12 && ddp(s).abs() < 1e-12);
         assert!((lambda - TAU / 0.5 / 20.0).abs() < 1e-15);
-        // a fast yaw response needs no rate damping
-        let (g, lambda) = design_gains(0.01, 0.5);
+        // a fast yaw response needs no rate damping: two poles at -lambda, the third faster
+        let t = 0.05;
+        let (g, lambda) = design_gains(t, 0.5);
         assert_eq!(g.kd, 0.0);
-        assert!((lambda - 1.0 / 0.03).abs() < 1e-9);
+        let p = |s: f64| t * s.powi(3) + s * s + g.kp * s + g.ki;
+        let dp = |s: f64| 3.0 * t * s * s + 2.0 * s + g.kp;
+        let third = -(1.0 / t - 2.0 * lambda);
+        assert!(p(-lambda).abs() < 1e-12 && dp(-lambda).abs() < 1e-12 && p(third).abs() < 1e-9);
+        assert!(third < -lambda);
     }
 
     #[test]
