@@ -503,7 +503,15 @@ fn summary_table(
     let d = &run.design;
     let s = &run.summary;
     let name = d.map.name;
-    let show = |x: f64| if angle { format!("{:.4} deg", x.to_degrees()) } else { format!("{x:.6}") };
+    // (a rounding-sized neutral prints as 0, not -0.0000)
+    let show = |x: f64| {
+        let x = if x.abs() < 1e-12 { 0.0 } else { x };
+        if angle {
+            format!("{:.4} deg", x.to_degrees())
+        } else {
+            format!("{x:.6}")
+        }
+    };
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -533,7 +541,7 @@ fn summary_table(
     let _ = writeln!(
         t,
         "controller: feedforward {}; gains kp = {:.6} 1/s, ki = {:.6} 1/s², kd = {:.6} ({}); yaw time constant T = \
-         {:.6} s, poles at -λ = {:.6} 1/s",
+         {:.6} s, λ = {:.6} 1/s",
         if d.feedforward { "from the map" } else { "off (--no-feedforward)" },
         d.gains.kp,
         d.gains.ki,
