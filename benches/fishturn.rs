@@ -200,6 +200,7 @@ fn closed_loop(c: &mut Criterion) {
             lookahead: None,
             acceptance: None,
             band: DEFAULT_BAND,
+            speed: None,
         };
         group.bench_function(label, |b| b.iter(|| follow(g, black_box(&v), &plant, &opts).unwrap().summary.beats));
     }

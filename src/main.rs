@@ -49,7 +49,7 @@ enum Command {
         after_help = "Examples:\n  fishturn simulate --mass 0.3 --inertia 1e-3\n  fishturn simulate --mass 0.3 --inertia 1e-3 --initial root=0 --duration 60 --out run.csv --plot run.svg\n  fishturn simulate --gait curvature --mass 3 --inertia 1e-2 --drag square --json"
     )]
     Simulate(SimulateArgs),
-    /// Steer the simulated fish in closed loop: a controller sets one gait parameter once per beat to hold a heading or a turn rate, orbit a circle or follow waypoints.
+    /// Steer the simulated fish in closed loop: a controller sets one gait parameter once per beat (and with --speed the frequency) to hold a heading or a turn rate, orbit a circle or follow waypoints.
     ///
     /// Feedforward from the averaged model's steady-turn map (the forward stable branch) plus
     /// feedback on the heading error (PI with rate damping and anti-windup, gains placed on the
@@ -58,7 +58,7 @@ enum Command {
     #[command(
         after_help = "Examples:\n  fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --heading 90\n  fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --circle 0.5 --sideslip S_lat=0.004,C_lat=1.2\n  fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --waypoints square.csv --plot square.svg --json"
     )]
-    Follow(FollowArgs),
+    Follow(Box<FollowArgs>),
     /// Estimate the steady turn of measured trajectories (circle fit: centre, R with its standard error, omega1, T1, speed).
     ///
     /// Taubin's algebraic fit refined by geometric least squares (optionally robust); a path whose

@@ -762,6 +762,9 @@ fn follow_steers_to_a_heading_and_refuses_bad_input_before_any_work() {
         (vec!["--heading", "90", "--gains", "kp=-1"], vec!["--gains", "non-negative"]),
         (vec!["--heading", "90", "--map-set", "Cd=-1"], vec!["--map-set", "Cd"]),
         (vec!["--heading", "90", "--turn-rate", "0.1"], vec!["--heading", "--turn-rate"]),
+        (vec!["--heading", "90", "--speed", "-0.1"], vec!["--speed", "positive"]),
+        (vec!["--heading", "90", "--speed", "0.1", "--frequency-limits", "0:3"], vec!["--frequency-limits", "range"]),
+        (vec!["--heading", "90", "--speed", "0.1", "--actuate", "f"], vec!["--speed", "both steer"]),
     ] {
         let mut e = extra.clone();
         e.extend(["--out", o]);

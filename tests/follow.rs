@@ -3,7 +3,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use fishturn::follow::{follow, Follow, FollowOptions, Gains, Task, DEFAULT_BAND};
+use fishturn::follow::{follow, Follow, FollowOptions, Gains, SpeedHold, Task, DEFAULT_BAND};
 use fishturn::gait::GaitSpec;
 use fishturn::simulate::{self, Body, Drag, Options, Segment, Sideslip, DEFAULT_TOLERANCE};
 
@@ -44,6 +44,7 @@ fn options(task: Task, feedforward: bool) -> FollowOptions {
         lookahead: None,
         acceptance: None,
         band: DEFAULT_BAND,
+        speed: None,
     }
 }
 
@@ -267,4 +268,52 @@ fn the_designed_gains_hold_once_per_beat() {
             );
         }
     }
+}
+
+#[test]
+fn the_frequency_holds_the_speed_while_the_bias_steers() {
+    let (g, values, i) = setup();
+    let fi = g.index("f").unwrap();
+    let hold = SpeedHold { target: 0.08, limits: (1.0, 4.0) };
+    for sideslip in [false, true] {
+        let mut o = options(Task::Heading(FRAC_PI_2), true);
+        o.speed = Some(hold);
+        let p = plant(60.0, sideslip);
+        let r = follow(g, &values, &p, &o).unwrap();
+        let s = &r.summary;
+        // measured without sideslip: the speed within 2 % from 3.8 s on, 0.006 % off at the
+        // end; the heading settles in 9.6 s (26 beats, at up to 4 Hz)
+        assert!(s.speed_error.unwrap().abs() < 0.005 && s.speed_settling_time.unwrap() < 15.0, "{s:?}");
+        assert!(s.settling_time.unwrap() < 15.0 && s.overshoot.unwrap() < 0.10, "{s:?}");
+        let (f_lo, f_hi) = s.frequency_range.unwrap();
+        assert!(f_lo >= 1.0 && f_hi <= 4.0 && f_hi > f_lo, "{s:?}");
+        // both commands replayed as a schedule give the same run
+        let segs: Vec<Segment> = r
+            .beats
+            .iter()
+            .enumerate()
+            .map(|(k, b)| {
+                let mut v = values.clone();
+                v[i] = b.command;
+                v[fi] = b.frequency;
+                Segment { start: b.t, beats: (k + 1 < r.beats.len()).then_some(1), values: v }
+            })
+            .collect();
+        let sim = simulate::simulate_segments(g, &segs, &p).unwrap();
+        for (a, b) in sim.samples.iter().zip(&r.samples) {
+            assert!((a.heading - b.heading).abs() <= 1e-9 && (a.x - b.x).abs() <= 1e-9, "t = {}", a.t);
+            assert_eq!(b.frequency, Some(sim.values_at(b.t)[fi]));
+        }
+    }
+    // a speed the gait cannot reach within the limits is reported
+    let mut o = options(Task::Heading(FRAC_PI_2), true);
+    o.speed = Some(SpeedHold { target: 0.5, limits: (1.0, 4.0) });
+    let r = follow(g, &values, &plant(20.0, false), &o).unwrap();
+    assert!(r.summary.infeasible.as_deref().unwrap().contains("0.5 m/s"), "{:?}", r.summary);
+    // the frequency cannot both steer and hold the speed
+    let mut o = options(Task::Heading(1.0), true);
+    o.actuate = fi;
+    o.limits = (1.0, 3.0);
+    o.speed = Some(hold);
+    assert!(follow(g, &values, &plant(20.0, false), &o).unwrap_err().to_string().contains("both steer"));
 }

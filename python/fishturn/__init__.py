@@ -222,6 +222,8 @@ def follow(
     lookahead: Optional[float] = None,
     acceptance: Optional[float] = None,
     band: float = 2.0,
+    speed: Optional[float] = None,
+    frequency_limits: Optional[Tuple[float, float]] = None,
     initial: Optional[Mapping[str, float]] = None,
     duration: Optional[float] = None,
     sample: Optional[float] = None,
@@ -244,15 +246,18 @@ def follow(
     placed on the linearised yaw model (``gains={"kp":…, "ki":…, "kd":…}``
     overrides any of them); ``map_params`` builds the map with other parameter
     values (a wrong model, e.g. ``{"Cd": 0.065}``); ``limits`` bounds the command
-    (default: the parameter's range). The plant is :func:`simulate`'s model: the
+    (default: the parameter's range). ``speed`` (m/s) also holds the forward speed
+    with the beat frequency, within ``frequency_limits`` (Hz; default half to
+    twice the gait's ``f``). The plant is :func:`simulate`'s model: the
     same ``mass``, ``inertia``, ``sideslip``, ``body`` … ``initial`` =
     ``{"v":…, "omega1":…, "u":…}`` (default: straight swimming at the map's speed).
 
     Returns the trajectory (``t``, ``x``, ``z``, ``heading``, ``v``, ``omega1``,
-    ``u`` with sideslip, the actuated parameter, ``reference``, ``cross_track``
-    for paths; numpy arrays), ``beats`` (the controller's view of each beat:
-    arrays ``t``, ``heading``, ``reference``, ``error``, ``feedforward``,
-    ``command``, ``saturated``, ``leg``), ``summary`` and ``controller`` (dicts as
+    ``u`` with sideslip, the actuated parameter, ``f`` with ``speed``,
+    ``reference``, ``cross_track`` for paths; numpy arrays), ``beats`` (the
+    controller's view of each beat: arrays ``t``, ``heading``, ``mean_heading``,
+    ``mean_speed``, ``reference``, ``error``, ``feedforward``, ``command``,
+    ``frequency``, ``saturated``, ``leg``), ``summary`` and ``controller`` (dicts as
     ``follow --json``'s)."""
     given = [k for k, v in (("heading", heading), ("turn_rate", turn_rate), ("circle", circle), ("waypoints", waypoints)) if v is not None]
     if len(given) != 1:
@@ -303,6 +308,7 @@ def follow(
         gait, preset, as_float(mass), as_float(inertia), task, actuate, lim, bool(feedforward), g,
         None if map_params is None else dict(map_params), as_float(lookahead), as_float(acceptance), float(band), init,
         as_float(duration), as_float(sample), drag, as_float(tolerance), lateral, body, body_preset, params,
+        as_float(speed), None if frequency_limits is None else (float(frequency_limits[0]), float(frequency_limits[1])),
     )
 
 

@@ -64,6 +64,8 @@ def follow(
     body: str,
     body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
+    speed: Optional[float] = None,
+    frequency_limits: Optional[Tuple[float, float]] = None,
 ) -> Dict[str, Any]: ...
 def fit(
     gait: str,

@@ -415,7 +415,7 @@ fn simulate<'py>(
 
 /// A closed-loop run (`fishturn follow`): trajectory columns, beats, summary, controller.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, mass, inertia, task, actuate, limits, feedforward, gains, map_params, lookahead, acceptance, band, initial, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None))]
+#[pyo3(signature = (gait, preset, mass, inertia, task, actuate, limits, feedforward, gains, map_params, lookahead, acceptance, band, initial, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, speed=None, frequency_limits=None))]
 #[allow(clippy::too_many_arguments)]
 fn follow<'py>(
     py: Python<'py>,
@@ -441,8 +441,10 @@ fn follow<'py>(
     body: &str,
     body_preset: Option<&str>,
     params: Option<&Bound<'py, PyDict>>,
+    speed: Option<f64>,
+    frequency_limits: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use fishturn::follow::{self as fl, FollowOptions, Gains, Task};
+    use fishturn::follow::{self as fl, FollowOptions, Gains, SpeedHold, Task};
     use fishturn::simulate::{Body, Drag, Options, Sideslip};
     let (model, all_values) = point(gait, preset, body, body_preset, params)?;
     let g = model.gait;
@@ -486,7 +488,13 @@ fn follow<'py>(
             Some(mv)
         }
     };
-    let f = values[g.require("f").map_err(err)?];
+    let fi = g.require("f").map_err(err)?;
+    let f = values[fi];
+    let fspec = &g.parameters[fi];
+    let speed = speed.map(|target| SpeedHold {
+        target,
+        limits: frequency_limits.unwrap_or(((0.5 * f).max(fspec.min), (2.0 * f).min(fspec.max))),
+    });
     let mut opts = FollowOptions {
         task,
         actuate: index,
@@ -497,6 +505,7 @@ fn follow<'py>(
         lookahead,
         acceptance,
         band: band.to_radians(),
+        speed,
     };
     let mut plant = Options {
         body: Body { mass, inertia },
@@ -531,6 +540,9 @@ fn follow<'py>(
         out.set_item("u", PyArray1::from_vec(py, col(|s| s.u.unwrap_or(0.0))))?;
     }
     out.set_item(spec.name, PyArray1::from_vec(py, col(|s| s.command)))?;
+    if opts.speed.is_some() {
+        out.set_item("f", PyArray1::from_vec(py, col(|s| s.frequency.unwrap_or(f64::NAN))))?;
+    }
     out.set_item("reference", PyArray1::from_vec(py, col(|s| s.reference)))?;
     if run.samples.first().is_some_and(|s| s.cross_track.is_some()) {
         out.set_item("cross_track", PyArray1::from_vec(py, col(|s| s.cross_track.unwrap_or(f64::NAN))))?;
@@ -543,6 +555,9 @@ fn follow<'py>(
     beats.set_item("error", PyArray1::from_vec(py, bcol(|b| b.error)))?;
     beats.set_item("feedforward", PyArray1::from_vec(py, bcol(|b| b.feedforward)))?;
     beats.set_item("command", PyArray1::from_vec(py, bcol(|b| b.command)))?;
+    beats.set_item("frequency", PyArray1::from_vec(py, bcol(|b| b.frequency)))?;
+    beats.set_item("mean_heading", PyArray1::from_vec(py, bcol(|b| b.mean_heading)))?;
+    beats.set_item("mean_speed", PyArray1::from_vec(py, bcol(|b| b.mean_speed)))?;
     beats.set_item("saturated", PyArray1::from_vec(py, run.beats.iter().map(|b| b.saturated).collect::<Vec<bool>>()))?;
     beats.set_item("leg", PyArray1::from_vec(py, run.beats.iter().map(|b| b.leg as i64).collect::<Vec<i64>>()))?;
     out.set_item("beats", beats)?;

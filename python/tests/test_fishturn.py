@@ -412,7 +412,16 @@ def test_follow_matches_the_command_line_and_refuses_bad_input(tmp_path):
     f.write_text("x,z\n0,2\n-2,2\n-2,0\n0,0\n")
     b = fishturn.follow("rigid", "tan2010-exp", mass=0.3, inertia=1e-3, waypoints=f)
     assert np.array_equal(a["x"], b["x"]) and all(w["reached"] is not None for w in a["summary"]["waypoints"])
+    # the speed held by the frequency: the same as the command line
+    held = fishturn.follow("rigid", "tan2010-exp", mass=0.3, inertia=1e-3, heading=90, duration=40, speed=0.08)
+    out = json.loads(
+        cli("follow", "--preset", "tan2010-exp", "--mass", "0.3", "--inertia", "1e-3", "--heading", "90",
+            "--duration", "40", "--speed", "0.08", "--json")
+    )
+    assert out["summary"]["mean_speed"] == held["summary"]["mean_speed"]
+    assert abs(held["summary"]["speed_error"]) < 0.01 and np.all(held["f"] <= 4.0)
     for kwargs, needle in [
+        ({"heading": 90, "speed": -1.0}, "speed"),
         ({"heading": float("nan")}, "heading"),
         ({"heading": 90, "circle": 0.5}, "exactly one task"),
         ({"waypoints": [[0, 2], [0, 2.1]]}, "waypoint 1"),

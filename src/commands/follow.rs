@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
-use fishturn::follow::{self as fl, FollowOptions, Gains, Task};
+use fishturn::follow::{self as fl, FollowOptions, Gains, SpeedHold, Task};
 use fishturn::simulate::{Body, Drag, Options, Sideslip, DEFAULT_TOLERANCE};
 
 use super::simulate::{parse_pairs, parse_sideslip, DragArg};
@@ -60,6 +60,14 @@ pub struct FollowArgs {
     /// Acceptance radius of a waypoint in metres [default: half the look-ahead].
     #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub acceptance: Option<f64>,
+    /// Also hold the forward speed V in m/s with the beat frequency (a second loop: feedforward
+    /// from the straight speed's map over f, PI from the linearised surge), while --actuate steers.
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub speed: Option<f64>,
+    /// The frequencies the speed loop may set: `LO:HI` in Hz [default: half to twice the gait's f,
+    /// within f's range].
+    #[arg(long, value_name = "LO:HI", allow_hyphen_values = true, requires = "speed")]
+    pub frequency_limits: Option<String>,
     /// Half-width of the settling band of the heading task, in degrees.
     #[arg(long, value_name = "DEG", default_value_t = 2.0, allow_hyphen_values = true)]
     pub band: f64,
@@ -257,6 +265,35 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
     if !(args.band.is_finite() && args.band > 0.0) {
         return Err(usage(format!("--band: expected a positive angle in degrees, got {}", args.band)));
     }
+    let speed = match args.speed {
+        None => None,
+        Some(v) => {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(usage(format!("--speed: expected a positive forward speed in m/s, got {v}")));
+            }
+            if actuate == fi {
+                return Err(usage("--speed: the frequency cannot both steer (--actuate f) and hold the speed"));
+            }
+            let fspec = &g.parameters[fi];
+            let limits = match &args.frequency_limits {
+                None => ((0.5 * values[fi]).max(fspec.min), (2.0 * values[fi]).min(fspec.max)),
+                Some(text) => {
+                    let bad = |why: String| usage(format!("--frequency-limits {text}: {why}"));
+                    let (a, b) = text.split_once(':').ok_or_else(|| bad("expected LO:HI in Hz".into()))?;
+                    let a: f64 = a.trim().parse().map_err(|_| bad(format!("`{a}` is not a number")))?;
+                    let b: f64 = b.trim().parse().map_err(|_| bad(format!("`{b}` is not a number")))?;
+                    for x in [a, b] {
+                        g.check(fi, x).map_err(|e| bad(e.to_string()))?;
+                    }
+                    if a >= b || a.is_nan() || b.is_nan() {
+                        return Err(bad(format!("LO ({a}) must be below HI ({b})")));
+                    }
+                    (a, b)
+                }
+            };
+            Some(SpeedHold { target: v, limits })
+        }
+    };
     let sample = args.sample.unwrap_or(beat / 8.0);
     if let Some(d) = args.duration {
         if !(d.is_finite() && d > 0.0) {
@@ -283,6 +320,7 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
         lookahead: args.lookahead,
         acceptance: args.acceptance,
         band: args.band.to_radians(),
+        speed,
     };
     let mut plant = Options {
         body: Body { mass, inertia },
@@ -399,6 +437,7 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
                 "map_range": [run.design.map.range().0, run.design.map.range().1],
                 "map_rates": [run.design.map.rate_range().0, run.design.map.rate_range().1],
                 "map_cut": run.design.map.cut,
+                "speed_hold": run.design.speed_hold,
             },
             "summary": run.summary,
         });
@@ -459,12 +498,14 @@ fn plant_text(args: &FollowArgs, plant: &Options) -> String {
 fn write_trajectory(sink: &mut output::Sink, run: &fl::Follow, name: &str, jsonl: bool) -> anyhow::Result<()> {
     let slip = run.samples.first().is_some_and(|s| s.u.is_some());
     let path = run.samples.first().is_some_and(|s| s.cross_track.is_some());
+    let holding = run.samples.first().is_some_and(|s| s.frequency.is_some());
     if !jsonl {
         writeln!(
             sink,
-            "t,x,z,heading,v,omega1{}{}",
+            "t,x,z,heading,v,omega1{}{}{}",
             if slip { ",u" } else { "" },
-            format_args!(",{name},reference{}", if path { ",cross_track" } else { "" })
+            format_args!(",{name}{}", if holding { ",f" } else { "" }),
+            format_args!(",reference{}", if path { ",cross_track" } else { "" })
         )?;
     }
     let mut line = String::new();
@@ -475,6 +516,9 @@ fn write_trajectory(sink: &mut output::Sink, run: &fl::Follow, name: &str, jsonl
             if let Some(obj) = v.as_object_mut() {
                 let c = obj.remove("command").unwrap_or_default();
                 obj.insert(name.to_string(), c);
+                if let Some(f) = obj.remove("frequency") {
+                    obj.insert("f".into(), f);
+                }
             }
             line = v.to_string();
         } else {
@@ -482,7 +526,11 @@ fn write_trajectory(sink: &mut output::Sink, run: &fl::Follow, name: &str, jsonl
             if let Some(u) = s.u {
                 let _ = write!(line, ",{u:e}");
             }
-            let _ = write!(line, ",{:e},{:e}", s.command, s.reference);
+            let _ = write!(line, ",{:e}", s.command);
+            if let Some(f) = s.frequency {
+                let _ = write!(line, ",{f:e}");
+            }
+            let _ = write!(line, ",{:e}", s.reference);
             if let Some(c) = s.cross_track {
                 let _ = write!(line, ",{c:e}");
             }
@@ -649,6 +697,29 @@ fn summary_table(
                 );
             }
         }
+    }
+    if let (Some(sd), Some(hold)) = (&d.speed_hold, opts.speed) {
+        let _ = writeln!(
+            t,
+            "speed held by f in [{}, {}] Hz: feedforward {:.6} Hz ({}), K_v = {:.6} m, T_v = {:.6} s, kp = {:.6}, ki = \
+             {:.6} 1/s; mean over the last 10 beats {} m/s ({} from {}), every beat within 2 % {}; f from {} to {} Hz, \
+             held at a limit in {} beat(s)",
+            hold.limits.0,
+            hold.limits.1,
+            sd.frequency,
+            if opts.feedforward { "used" } else { "not used" },
+            sd.slope,
+            sd.time_constant,
+            sd.kp,
+            sd.ki,
+            s.mean_speed.map_or("—".into(), |m| format!("{m:.6}")),
+            s.speed_error.map_or("—".into(), |e| format!("{:+.3e} %", 100.0 * e)),
+            hold.target,
+            s.speed_settling_time.map_or("NOT reached".into(), |ts| format!("from {ts:.4} s on")),
+            s.frequency_range.map_or("—".into(), |r| format!("{:.6}", r.0)),
+            s.frequency_range.map_or("—".into(), |r| format!("{:.6}", r.1)),
+            s.frequency_saturated_beats
+        );
     }
     let _ = writeln!(
         t,

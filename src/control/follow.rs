@@ -22,7 +22,7 @@ use std::f64::consts::{PI, TAU};
 
 use serde::Serialize;
 
-use super::map::{MapError, TurnMap};
+use super::map::{MapError, SpeedMap, TurnMap};
 use crate::gait::GaitSpec;
 use crate::simulate::{integrate, Counts, Model, Options, OptionsError, SlipModel, State};
 
@@ -109,6 +109,64 @@ pub struct FollowOptions {
     pub acceptance: Option<f64>,
     /// Half-width of the band the heading must stay in to count as settled (rad).
     pub band: f64,
+    /// Hold the forward speed with the beat frequency while the actuated
+    /// parameter steers (`None`: the frequency stays the gait's).
+    pub speed: Option<SpeedHold>,
+}
+
+/// A speed held by the beat frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedHold {
+    /// The speed (m/s, forward).
+    pub target: f64,
+    /// The frequencies it may set (Hz).
+    pub limits: (f64, f64),
+}
+
+/// Heading maps at this many frequencies over the speed loop's limits.
+pub const FREQUENCY_MAPS: usize = 9;
+
+/// The speed loop as designed: `f = f_ff + (k_p e_v + k_i ∫e_v)/K_v`, `e_v` the
+/// speed's error over the last beat, `K_v = dv/df`, the gains placing the two
+/// poles of the linearised surge loop `T_v s² + (1 + k_p) s + k_i` at `−λ_v`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedDesign {
+    /// The speed asked for (m/s).
+    pub target: f64,
+    /// The straight speed over the frequency at straight swimming's bias.
+    pub map: SpeedMap,
+    /// The feedforward frequency (Hz), and whether the target is beyond the map.
+    pub frequency: f64,
+    /// Whether the target speed is beyond the map at the limits.
+    pub saturated: bool,
+    /// `K_v = dv/df` there (m).
+    pub slope: f64,
+    /// The surge time constant `T_v` of the averaged model there (s).
+    pub time_constant: f64,
+    /// `λ_v = 2π f/20` at the feedforward frequency (1/s).
+    pub lambda: f64,
+    /// Proportional gain (dimensionless: m/s of correction per m/s of error).
+    pub kp: f64,
+    /// Integral gain (1/s).
+    pub ki: f64,
+    /// The frequencies of the heading maps, which the heading loop interpolates
+    /// between at each beat's frequency.
+    pub map_frequencies: Vec<f64>,
+    /// The frequency limits (Hz).
+    pub limits: (f64, f64),
+    #[serde(skip)]
+    maps: Vec<TurnMap>,
+}
+
+/// The gains of a first-order lag `T_v` closed by a PI at `−λ`: two poles at
+/// `−λ` where `2λT_v ≥ 1`, else `k_p = 0` and poles at `−λ`, `−(1/T_v − λ)`.
+pub fn design_speed_gains(time_constant: f64, lambda: f64) -> (f64, f64) {
+    let t = time_constant;
+    if 2.0 * lambda * t >= 1.0 {
+        (2.0 * lambda * t - 1.0, lambda * lambda * t)
+    } else {
+        (0.0, lambda * (1.0 - lambda * t))
+    }
 }
 
 /// Default settling band: 2°.
@@ -148,6 +206,8 @@ pub struct Design {
     pub kappa: f64,
     /// Whether the feedforward is used.
     pub feedforward: bool,
+    /// The speed loop, if the speed is held.
+    pub speed_hold: Option<SpeedDesign>,
 }
 
 /// A closed-loop run that cannot be made, found before any work.
@@ -225,6 +285,12 @@ pub struct Beat {
     /// The heading averaged over the beat (rad; over the time reached if the run
     /// ends within it).
     pub mean_heading: f64,
+    /// The beat's frequency (Hz): the gait's, or the speed loop's command.
+    pub frequency: f64,
+    /// Whether the speed loop's frequency was held at a limit.
+    pub frequency_saturated: bool,
+    /// The beat's mean speed along the heading (m/s).
+    pub mean_speed: f64,
 }
 
 /// One sample of the closed-loop trajectory.
@@ -249,6 +315,9 @@ pub struct Sample {
     pub command: f64,
     /// The reference of the beat the sample is in (rad).
     pub reference: f64,
+    /// The beat frequency in effect, when the speed loop sets it (Hz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequency: Option<f64>,
     /// Path tasks: signed cross-track error (m; circle: distance from the centre
     /// minus the radius, waypoints: from the current leg).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -324,6 +393,17 @@ pub struct FollowSummary {
     pub max_cross_track: Option<f64>,
     /// Waypoints: each one's fate.
     pub waypoints: Vec<Waypoint>,
+    /// Speed held: the mean speed over the last 10 beats (m/s).
+    pub mean_speed: Option<f64>,
+    /// Speed held: its error relative to the target.
+    pub speed_error: Option<f64>,
+    /// Speed held: the time from which every beat's mean speed is within 2 % of
+    /// the target (s).
+    pub speed_settling_time: Option<f64>,
+    /// Speed held: the commanded frequency's least and largest value (Hz).
+    pub frequency_range: Option<(f64, f64)>,
+    /// Speed held: beats whose frequency was held at a limit.
+    pub frequency_saturated_beats: usize,
     /// Integration counts.
     pub counts: Counts,
 }
@@ -384,6 +464,10 @@ pub fn design(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOption
     let min_radius = 1.0 / kl.abs().max(kh.abs());
     let lookahead = opts.lookahead.unwrap_or((4.0 * speed.abs() / lambda).max(2.0 * min_radius));
     let acceptance = opts.acceptance.unwrap_or(0.5 * lookahead);
+    let speed_hold = match opts.speed {
+        None => None,
+        Some(hold) => Some(design_speed(g, mv, plant, opts, hold, neutral)?),
+    };
     Ok(Design {
         map,
         neutral,
@@ -399,7 +483,90 @@ pub fn design(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOption
         acceptance,
         kappa: 0.25 * speed.abs(),
         feedforward: opts.feedforward,
+        speed_hold,
     })
+}
+
+/// The speed loop and the heading maps at [`FREQUENCY_MAPS`] frequencies.
+fn design_speed(
+    g: &GaitSpec,
+    mv: &[f64],
+    plant: &Options,
+    opts: &FollowOptions,
+    hold: SpeedHold,
+    neutral: f64,
+) -> Result<SpeedDesign, FollowError> {
+    let fi = g.index("f").expect("a common parameter");
+    if opts.actuate == fi {
+        return Err(FollowError::Task(
+            "the frequency cannot both steer and hold the speed: actuate another parameter".into(),
+        ));
+    }
+    let (lo, hi) = hold.limits;
+    if !(hold.target.is_finite() && hold.target > 0.0) {
+        return Err(FollowError::Task(format!("the speed must be positive and finite, got {}", hold.target)));
+    }
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(FollowError::Task(format!("the frequency limits [{lo}, {hi}] are not an interval")));
+    }
+    for x in [lo, hi] {
+        g.check(fi, x).map_err(|e| FollowError::Task(format!("the frequency limits: {e}")))?;
+    }
+    let mut at = mv.to_vec();
+    at[opts.actuate] = neutral;
+    let map = SpeedMap::build(g, &at, fi, (lo, hi))?;
+    let (frequency, saturated) = map.frequency_for(hold.target);
+    let slope = map.slope_at(frequency);
+    at[fi] = frequency;
+    let v = crate::control::map::interpolate(&map.frequency, &map.speed, frequency);
+    let a = Model::new(g, &at, plant.body, plant.drag).linearisation(v, 0.0, true);
+    let time_constant = -1.0 / a[0][0];
+    if !(time_constant.is_finite() && time_constant > 0.0 && slope > 0.0) {
+        return Err(FollowError::Task(format!(
+            "the averaged surge at {frequency} Hz is not damped (time constant {time_constant} s) or does not \
+             speed up with the frequency: no speed loop can be designed"
+        )));
+    }
+    let lambda = TAU * frequency / 20.0;
+    let (kp, ki) = design_speed_gains(time_constant, lambda);
+    let p = &g.parameters[opts.actuate];
+    let mut maps = Vec::with_capacity(FREQUENCY_MAPS);
+    let mut map_frequencies = Vec::with_capacity(FREQUENCY_MAPS);
+    for k in 0..FREQUENCY_MAPS {
+        let f = lo + (hi - lo) * k as f64 / (FREQUENCY_MAPS - 1) as f64;
+        let mut v = mv.to_vec();
+        v[fi] = f;
+        v[opts.actuate] = neutral;
+        let m = TurnMap::build(g, &v, opts.actuate, opts.limits)
+            .map_err(|e| FollowError::Task(format!("the heading map at f = {f} Hz ({} {}): {e}", p.name, neutral)))?;
+        maps.push(m);
+        map_frequencies.push(f);
+    }
+    Ok(SpeedDesign {
+        target: hold.target,
+        map,
+        frequency,
+        saturated,
+        slope,
+        time_constant,
+        lambda,
+        kp,
+        ki,
+        map_frequencies,
+        limits: hold.limits,
+        maps,
+    })
+}
+
+impl SpeedDesign {
+    /// The heading maps bracketing frequency `f` and the weight of the upper one.
+    fn bracket(&self, f: f64) -> (&TurnMap, &TurnMap, f64) {
+        let fs = &self.map_frequencies;
+        let n = fs.len();
+        let i = fs.partition_point(|&x| x < f).clamp(1, n - 1);
+        let w = ((f - fs[i - 1]) / (fs[i] - fs[i - 1])).clamp(0.0, 1.0);
+        (&self.maps[i - 1], &self.maps[i], w)
+    }
 }
 
 /// The default length of a run (s): heading and turn rate 200 beats, a circle
@@ -657,6 +824,8 @@ fn closed_loop<const N: usize, M>(
     let mut infeasible: Option<String> = None;
     let (w_lo, w_hi) = d.map.rate_range();
     let (k_lo, k_hi) = d.map.curvature_range();
+    let holding = d.speed_hold.is_some();
+    let mut speed_integral = 0.0;
     let push_sample = |samples: &mut Vec<Sample>, ts: f64, s: &State<N>, beat: &Beat, cross: Option<f64>| {
         samples.push(Sample {
             t: ts,
@@ -668,6 +837,7 @@ fn closed_loop<const N: usize, M>(
             u: slip.then(|| s[6]),
             command: beat.command,
             reference: beat.reference,
+            frequency: holding.then_some(beat.frequency),
             cross_track: cross,
         });
     };
@@ -683,7 +853,25 @@ fn closed_loop<const N: usize, M>(
             (Some((tb, _, _)), Some(b)) => b.mean_heading + w_bar * (t - tb) / 2.0,
             _ => y[2],
         };
-        let h = 1.0 / vals[fi];
+        // the speed loop first: it sets the next beat's length
+        let (f_cmd, f_saturated) = match &d.speed_hold {
+            None => (vals[fi], false),
+            Some(sd) => {
+                let v_bar = match before {
+                    Some((tb, yb, _)) => (y[5] - yb[5]) / (t - tb),
+                    None => y[3],
+                };
+                let e_v = sd.target - v_bar;
+                let f_ff = if opts.feedforward { sd.frequency } else { values[fi] };
+                let unsat = f_ff + (sd.kp * e_v + sd.ki * speed_integral) / sd.slope;
+                let f = unsat.clamp(sd.limits.0, sd.limits.1);
+                if !((unsat > sd.limits.1 && e_v > 0.0) || (unsat < sd.limits.0 && e_v < 0.0)) {
+                    speed_integral += e_v / f;
+                }
+                (f, f != unsat)
+            }
+        };
+        let h = 1.0 / f_cmd;
         // the reference now and over the next beat
         let (measured, reference_now, w_ref, ff_rate, ff_curvature) = match task {
             Task::Heading(_) | Task::TurnRate(_) => {
@@ -732,11 +920,20 @@ fn closed_loop<const N: usize, M>(
         };
         let error = reference_now - measured;
         // the feedforward
-        let (p_ff, _) = match (opts.feedforward, ff_rate, ff_curvature) {
-            (false, _, _) => (d.neutral, false),
-            (true, Some(w), _) => d.map.param_for_rate(w),
-            (true, None, Some(k)) => d.map.param_for_curvature(k),
-            (true, None, None) => (d.neutral, false),
+        let feedforward = |map: &TurnMap| match (opts.feedforward, ff_rate, ff_curvature) {
+            (true, Some(w), _) => map.param_for_rate(w).0,
+            (true, None, Some(k)) => map.param_for_curvature(k).0,
+            _ => d.neutral,
+        };
+        // with the speed held, the maps of the beat's frequency (interpolated between
+        // the two bracketing ones)
+        let (p_ff, slope) = match &d.speed_hold {
+            None => (feedforward(&d.map), d.slope),
+            Some(sd) => {
+                let (a, b, w) = sd.bracket(f_cmd);
+                let k = |m: &TurnMap| m.slope_at(m.neutral().unwrap_or(d.neutral));
+                ((1.0 - w) * feedforward(a) + w * feedforward(b), (1.0 - w) * k(a) + w * k(b))
+            }
         };
         if infeasible.is_none() {
             infeasible = match task {
@@ -752,13 +949,23 @@ fn closed_loop<const N: usize, M>(
                 _ => None,
             };
         }
+        if infeasible.is_none() {
+            if let Some(sd) = d.speed_hold.as_ref().filter(|sd| sd.saturated) {
+                let (a, b) = sd.map.range();
+                infeasible = Some(format!(
+                    "the speed {} m/s is beyond the straight speeds the gait makes within the frequency limits, \
+                     [{a:.6}, {b:.6}] m/s",
+                    sd.target
+                ));
+            }
+        }
         let gn = d.gains;
         let correction = gn.kp * error + gn.ki * integral + gn.kd * (w_ref - w_bar);
-        let unsat = p_ff + correction / d.slope;
+        let unsat = p_ff + correction / slope;
         let command = unsat.clamp(lo, hi);
         let saturated = command != unsat;
         // anti-windup: no integration that would push the command further into its limit
-        let push = gn.ki * error / d.slope;
+        let push = gn.ki * error / slope;
         if !((unsat > hi && push > 0.0) || (unsat < lo && push < 0.0)) {
             integral += error * h;
         }
@@ -766,6 +973,9 @@ fn closed_loop<const N: usize, M>(
             t,
             heading: y[2],
             mean_heading: f64::NAN,
+            frequency: f_cmd,
+            frequency_saturated: f_saturated,
+            mean_speed: f64::NAN,
             measured,
             reference: reference_now,
             error,
@@ -777,7 +987,7 @@ fn closed_loop<const N: usize, M>(
         beats.push(beat);
         before = Some((t, y, reference_now));
         vals[opts.actuate] = command;
-        let h = 1.0 / vals[fi];
+        vals[fi] = f_cmd;
         let model = build(&vals);
         let span = h.min(plant.duration - t);
         let start = t;
@@ -829,6 +1039,7 @@ fn closed_loop<const N: usize, M>(
         let covered = b.unwrap_or(span);
         if let Some(last) = beats.last_mut() {
             last.mean_heading = if covered > 0.0 { heading_integral / covered } else { y[2] };
+            last.mean_speed = if covered > 0.0 { (reached[5] - y[5]) / covered } else { y[3] };
         }
         if b.is_some() {
             blew_up = true;
@@ -881,8 +1092,36 @@ fn summarise(
         rms_cross_track: None,
         max_cross_track: None,
         waypoints: waypoints.to_vec(),
+        mean_speed: None,
+        speed_error: None,
+        speed_settling_time: None,
+        frequency_range: None,
+        frequency_saturated_beats: beats.iter().filter(|b| b.frequency_saturated).count(),
         counts,
     };
+    if let Some(target) = opts.speed.map(|h| h.target) {
+        let means: Vec<(f64, f64)> = beats
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.mean_speed.is_finite())
+            .map(|(i, b)| (beats.get(i + 1).map_or(duration, |n| n.t), b.mean_speed))
+            .collect();
+        let k = means.len();
+        if k >= 10 {
+            let mean = means[k - 10..].iter().map(|m| m.1).sum::<f64>() / 10.0;
+            s.mean_speed = Some(mean);
+            s.speed_error = Some((mean - target) / target);
+        }
+        let last_out = means.iter().rposition(|&(_, m)| (m - target).abs() > 0.02 * target);
+        s.speed_settling_time = match last_out {
+            None => Some(0.0),
+            Some(i) if i + 1 < k => Some(means[i].0),
+            _ => None,
+        };
+        s.frequency_range = Some(
+            beats.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x.frequency), b.max(x.frequency))),
+        );
+    }
     let rms_max = |xs: &[f64]| -> (Option<f64>, Option<f64>) {
         if xs.is_empty() {
             return (None, None);

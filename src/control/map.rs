@@ -222,9 +222,66 @@ impl TurnMap {
     }
 }
 
+/// The averaged model's straight swimming speed over the beat frequency, at a
+/// fixed bias: the feedforward of a speed held by the frequency.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedMap {
+    /// The frequencies (Hz), increasing.
+    pub frequency: Vec<f64>,
+    /// The forward speed of the settling turn at each (m/s), increasing.
+    pub speed: Vec<f64>,
+}
+
+impl SpeedMap {
+    /// Tabulate at [`MAP_POINTS`] frequencies over `[lo, hi]` (the settling root
+    /// of largest speed at each), kept where the speed increases from the lowest.
+    pub fn build(g: &GaitSpec, values: &[f64], fi: usize, (lo, hi): (f64, f64)) -> Result<SpeedMap, MapError> {
+        let n = MAP_POINTS;
+        let mut vals = values.to_vec();
+        let (mut frequency, mut speed) = (Vec::new(), Vec::new());
+        for k in 0..n {
+            let f = lo + (hi - lo) * k as f64 / (n - 1) as f64;
+            vals[fi] = f;
+            let v = crate::turns::gait_turns(g, &vals)
+                .ok()
+                .and_then(|r| settling(&r.roots, None, (1.0, 1.0)))
+                .map(|(_, v)| v);
+            match v {
+                Some(v) if speed.last().is_none_or(|&last| v > last) => {
+                    frequency.push(f);
+                    speed.push(v);
+                }
+                _ if speed.is_empty() => {}
+                _ => break,
+            }
+        }
+        if speed.len() < 2 {
+            return Err(MapError::NoBranch("f", lo));
+        }
+        Ok(SpeedMap { frequency, speed })
+    }
+
+    /// The frequency whose straight speed is `v`, and whether `v` is beyond the map.
+    pub fn frequency_for(&self, v: f64) -> (f64, bool) {
+        invert(&self.frequency, &self.speed, v)
+    }
+
+    /// `dv/df` at frequency `f`.
+    pub fn slope_at(&self, f: f64) -> f64 {
+        let n = self.frequency.len();
+        let i = self.frequency.partition_point(|&x| x < f).clamp(1, n - 1);
+        (self.speed[i] - self.speed[i - 1]) / (self.frequency[i] - self.frequency[i - 1])
+    }
+
+    /// The speeds at the map's ends.
+    pub fn range(&self) -> (f64, f64) {
+        (self.speed[0], *self.speed.last().expect("a non-empty map"))
+    }
+}
+
 /// `x` with `y(x) = target` on the monotone table `(xs, ys)`, and whether
 /// `target` is outside the table's values (then the nearer end).
-fn invert(xs: &[f64], ys: &[f64], target: f64) -> (f64, bool) {
+pub(crate) fn invert(xs: &[f64], ys: &[f64], target: f64) -> (f64, bool) {
     let n = xs.len();
     if n == 1 {
         return (xs[0], target != ys[0]);
@@ -246,7 +303,7 @@ fn invert(xs: &[f64], ys: &[f64], target: f64) -> (f64, bool) {
 }
 
 /// `y(x)` on the table `(xs, ys)`, `xs` increasing; held at the ends.
-fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+pub(crate) fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     let n = xs.len();
     if x <= xs[0] || n == 1 {
         return ys[0];
