@@ -201,6 +201,7 @@ fn closed_loop(c: &mut Criterion) {
             acceptance: None,
             band: DEFAULT_BAND,
             speed: None,
+            map_body: None,
         };
         group.bench_function(label, |b| b.iter(|| follow(g, black_box(&v), &plant, &opts).unwrap().summary.beats));
     }

@@ -765,6 +765,8 @@ fn follow_steers_to_a_heading_and_refuses_bad_input_before_any_work() {
         (vec!["--heading", "90", "--speed", "-0.1"], vec!["--speed", "positive"]),
         (vec!["--heading", "90", "--speed", "0.1", "--frequency-limits", "0:3"], vec!["--frequency-limits", "range"]),
         (vec!["--heading", "90", "--speed", "0.1", "--actuate", "f"], vec!["--speed", "both steer"]),
+        (vec!["--heading", "90", "--map", "planar"], vec!["--map planar", "--body planar"]),
+        (vec!["--heading", "90", "--map", "exact"], vec!["--map exact", "paper", "planar"]),
     ] {
         let mut e = extra.clone();
         e.extend(["--out", o]);

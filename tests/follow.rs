@@ -45,6 +45,7 @@ fn options(task: Task, feedforward: bool) -> FollowOptions {
         acceptance: None,
         band: DEFAULT_BAND,
         speed: None,
+        map_body: None,
     }
 }
 
@@ -316,4 +317,30 @@ fn the_frequency_holds_the_speed_while_the_bias_steers() {
     o.limits = (1.0, 3.0);
     o.speed = Some(hold);
     assert!(follow(g, &values, &plant(20.0, false), &o).unwrap_err().to_string().contains("both steer"));
+}
+
+#[test]
+fn a_map_of_the_planar_body_steers_the_planar_body() {
+    // the planar body's own steady turns as the map: its forward stable branch ends
+    // inside the bias's range (measured: at ±38.5°), and the heading settles (21 beats,
+    // against 28 with the paper's map; turning the other way it is slower: 71 against 28)
+    let (g, values, _) = setup();
+    let b = fishturn::body::preset("tan2010-exp").unwrap().body;
+    let mut p = plant(60.0, false);
+    p.body = Body { mass: b.mass, inertia: b.inertia };
+    p.sideslip = Some(Sideslip::of(&b, 0.0));
+    let mut o = options(Task::Heading(FRAC_PI_2), true);
+    o.map_body = Some(b);
+    let r = follow(g, &values, &p, &o).unwrap();
+    let (lo, hi) = r.design.map.range();
+    assert!(r.design.map.cut && hi < 40f64.to_radians() && lo > -40f64.to_radians(), "{:?}", r.design.map.range());
+    // every node is the planar body's settling root
+    let mut v = values.clone();
+    let i = g.index("theta_b").unwrap();
+    v[i] = r.design.map.param[100];
+    let roots = fishturn::planar::gait_turns(g, &v, &b).unwrap().roots;
+    let first = roots.iter().find(|t| t.settles()).unwrap();
+    assert_eq!(r.design.map.omega1[100], first.omega1);
+    let s = &r.summary;
+    assert!(s.settling_beats.unwrap() <= 30 && s.overshoot.unwrap() < 0.10, "{s:?}");
 }

@@ -224,6 +224,7 @@ def follow(
     band: float = 2.0,
     speed: Optional[float] = None,
     frequency_limits: Optional[Tuple[float, float]] = None,
+    map: Optional[str] = None,
     initial: Optional[Mapping[str, float]] = None,
     duration: Optional[float] = None,
     sample: Optional[float] = None,
@@ -245,7 +246,8 @@ def follow(
     with ``feedforward=False``) plus feedback on the heading error with gains
     placed on the linearised yaw model (``gains={"kp":…, "ki":…, "kd":…}``
     overrides any of them); ``map_params`` builds the map with other parameter
-    values (a wrong model, e.g. ``{"Cd": 0.065}``); ``limits`` bounds the command
+    values (a wrong model, e.g. ``{"Cd": 0.065}``); ``map`` is the model the maps
+    come from, ``"paper"`` (the default) or ``"planar"`` (with ``body="planar"``); ``limits`` bounds the command
     (default: the parameter's range). ``speed`` (m/s) also holds the forward speed
     with the beat frequency, within ``frequency_limits`` (Hz; default half to
     twice the gait's ``f``). The plant is :func:`simulate`'s model: the
@@ -309,6 +311,7 @@ def follow(
         None if map_params is None else dict(map_params), as_float(lookahead), as_float(acceptance), float(band), init,
         as_float(duration), as_float(sample), drag, as_float(tolerance), lateral, body, body_preset, params,
         as_float(speed), None if frequency_limits is None else (float(frequency_limits[0]), float(frequency_limits[1])),
+        map,
     )
 
 

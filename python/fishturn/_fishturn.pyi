@@ -66,6 +66,7 @@ def follow(
     params: Optional[Mapping[str, Any]] = None,
     speed: Optional[float] = None,
     frequency_limits: Optional[Tuple[float, float]] = None,
+    map_model: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def fit(
     gait: str,

@@ -415,7 +415,7 @@ fn simulate<'py>(
 
 /// A closed-loop run (`fishturn follow`): trajectory columns, beats, summary, controller.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, mass, inertia, task, actuate, limits, feedforward, gains, map_params, lookahead, acceptance, band, initial, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, speed=None, frequency_limits=None))]
+#[pyo3(signature = (gait, preset, mass, inertia, task, actuate, limits, feedforward, gains, map_params, lookahead, acceptance, band, initial, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, speed=None, frequency_limits=None, map_model=None))]
 #[allow(clippy::too_many_arguments)]
 fn follow<'py>(
     py: Python<'py>,
@@ -443,6 +443,7 @@ fn follow<'py>(
     params: Option<&Bound<'py, PyDict>>,
     speed: Option<f64>,
     frequency_limits: Option<(f64, f64)>,
+    map_model: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use fishturn::follow::{self as fl, FollowOptions, Gains, SpeedHold, Task};
     use fishturn::simulate::{Body, Drag, Options, Sideslip};
@@ -495,6 +496,11 @@ fn follow<'py>(
         target,
         limits: frequency_limits.unwrap_or(((0.5 * f).max(fspec.min), (2.0 * f).min(fspec.max))),
     });
+    let map_body = match map_model {
+        None | Some("paper") => None,
+        Some("planar") => Some(planar.ok_or_else(|| err("map=\"planar\": needs body=\"planar\""))?),
+        Some(other) => return Err(err(format!("map: expected \"paper\" or \"planar\", got {other:?}"))),
+    };
     let mut opts = FollowOptions {
         task,
         actuate: index,
@@ -506,6 +512,7 @@ fn follow<'py>(
         acceptance,
         band: band.to_radians(),
         speed,
+        map_body,
     };
     let mut plant = Options {
         body: Body { mass, inertia },

@@ -50,6 +50,11 @@ pub struct FollowArgs {
     /// 1; a key left out keeps its designed value).
     #[arg(long, value_name = "kp=..,ki=..,kd=..")]
     pub gains: Option<String>,
+    /// The model the controller's maps are built from: `paper` (the paper's balance) or `planar`
+    /// (the free planar body's steady turns, sideslip included; needs --body planar). The paper's is
+    /// the default: at the planar presets it is the better feedforward (docs/control.md).
+    #[arg(long, value_name = "paper|planar")]
+    pub map: Option<String>,
     /// Build the controller's map and gains with this parameter changed (repeatable): a wrong model
     /// of the fish, for example `--map-set Cd=0.065`.
     #[arg(long, value_name = "KEY=VALUE")]
@@ -294,6 +299,14 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
             Some(SpeedHold { target: v, limits })
         }
     };
+    let map_body =
+        match args.map.as_deref() {
+            None | Some("paper") => None,
+            Some("planar") => Some(planar.ok_or_else(|| {
+                usage("--map planar: the planar map needs the planar body's values: add --body planar")
+            })?),
+            Some(other) => return Err(usage(format!("--map {other}: expected `paper` or `planar`"))),
+        };
     let sample = args.sample.unwrap_or(beat / 8.0);
     if let Some(d) = args.duration {
         if !(d.is_finite() && d > 0.0) {
@@ -321,6 +334,7 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
         acceptance: args.acceptance,
         band: args.band.to_radians(),
         speed,
+        map_body,
     };
     let mut plant = Options {
         body: Body { mass, inertia },
@@ -575,9 +589,10 @@ fn summary_table(
     let (wl, wh) = d.map.rate_range();
     let _ = writeln!(
         t,
-        "steady-turn map ({}): {name} from {} to {}{}, turn rates {wl:+.6} to {wh:+.6} rad/s; straight at {name} = {}, \
-         speed {:.6} m/s, slope K = {:+.6} rad/s per {}",
-        if opts.map_values.is_some() { "built with --map-set" } else { "the averaged model of the plant's gait" },
+        "steady-turn map ({}{}): {name} from {} to {}{}, turn rates {wl:+.6} to {wh:+.6} rad/s; straight at {name} = \
+         {}, speed {:.6} m/s, slope K = {:+.6} rad/s per {}",
+        if opts.map_body.is_some() { "the planar body's steady turns" } else { "the paper's model" },
+        if opts.map_values.is_some() { ", built with --map-set" } else { "" },
         show(lo),
         show(hi),
         if d.map.cut { " (the forward stable branch ends inside the limits)" } else { "" },

@@ -1,22 +1,24 @@
 //! Closed-loop runs: a task, the controller that changes one gait parameter at
-//! every beat boundary, and the time-domain model it steers.
+//! every beat boundary (and, holding a speed, the frequency), and the
+//! time-domain model it steers. Derivation and studies in `docs/control.md`.
 //!
-//! At each beat boundary `t_k` the controller reads the heading `ψ_k` (and the
-//! position), forms the beat-mean turn rate `ω̄ = (ψ_k − ψ_{k−1})/h` and, for a
-//! path, the course over the ground (the direction of the last beat's
-//! displacement, advanced by `ω̄ h/2`: with sideslip it is not the heading), and
-//! sets the parameter `p` for the next beat:
+//! At each beat boundary `t_k` the controller forms the beat-mean turn rate
+//! `ω̄ = (ψ_k − ψ_{k−1})/h` and the heading `ψ̂`: the last beat's mean heading
+//! advanced by `ω̄ h/2` (the head's wobble within a beat is the gait's). It sets
+//! the parameter `p` for the next beat:
 //!
 //! `p = p_ff + (k_p e + k_i ∫e + k_d (ω̄_r − ω̄)) / K`, clamped to the map's range,
 //!
-//! with `e` the heading (or course) error, `ω̄_r` the reference's turn rate over
+//! with `e = ψ_r − ψ̂` the heading error, `ω̄_r` the reference's turn rate over
 //! the last beat, `K = dω1/dp` the map's slope at straight swimming and `p_ff`
 //! the feedforward: the parameter whose steady turn (the map) is the turn rate
-//! the reference asks for over the next beat, lag included. The integral is
-//! frozen while the command is held at a limit and the error pushes it further
-//! (anti-windup). The gains place the three poles of the linearised yaw loop
-//! `T s³ + (1 + k_d) s² + k_p s + k_i` at `−λ`, `T` the yaw time constant of the
-//! averaged model at straight swimming.
+//! the reference asks for over the next beat, lag included. For a path the
+//! reference is the heading of integral line-of-sight guidance, which absorbs a
+//! sideslip's drift. The integral is frozen while the command is held at a limit
+//! and the error pushes it further (anti-windup). The gains place the poles of the
+//! linearised yaw loop `T s³ + (1 + k_d) s² + k_p s + k_i` at `−λ = −ω0/20`
+//! ([`design_gains`]), `T` the yaw time constant of the averaged model at
+//! straight swimming.
 
 use std::f64::consts::{PI, TAU};
 
@@ -112,6 +114,10 @@ pub struct FollowOptions {
     /// Hold the forward speed with the beat frequency while the actuated
     /// parameter steers (`None`: the frequency stays the gait's).
     pub speed: Option<SpeedHold>,
+    /// Build the maps from the steady turns of this free planar body (`None`:
+    /// the paper's model); the gains then use its mass and inertia with its
+    /// added mass `m_z` and added inertia `J_a`.
+    pub map_body: Option<crate::body::Body>,
 }
 
 /// A speed held by the beat frequency.
@@ -270,7 +276,7 @@ pub struct Beat {
     /// The heading the controller closes on: the last beat's mean heading advanced
     /// by half a beat at its mean turn rate (at the first beat, `ψ`) (rad).
     pub measured: f64,
-    /// The reference heading or desired course (rad).
+    /// The reference heading, or for a path the guidance's heading (rad).
     pub reference: f64,
     /// Error `reference − measured` (rad).
     pub error: f64,
@@ -430,6 +436,16 @@ fn wrap(a: f64) -> f64 {
     }
 }
 
+/// The body the gains are designed for: the plant's mass and inertia, with a
+/// planar map's added mass along the heading and added inertia (its surge and
+/// yaw at straight swimming, where sway does not couple in).
+fn design_body(plant: &Options, opts: &FollowOptions) -> crate::simulate::Body {
+    match &opts.map_body {
+        None => plant.body,
+        Some(b) => crate::simulate::Body { mass: plant.body.mass + b.m_z, inertia: plant.body.inertia + b.j_a },
+    }
+}
+
 /// Design the controller for gait `g` at `values` driving the body of `plant`.
 pub fn design(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOptions) -> Result<Design, FollowError> {
     let mv = opts.map_values.as_deref().unwrap_or(values);
@@ -437,7 +453,7 @@ pub fn design(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOption
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(FollowError::Task(format!("the limits [{lo}, {hi}] are not an interval")));
     }
-    let map = TurnMap::build(g, mv, opts.actuate, (lo, hi))?;
+    let map = TurnMap::build_for(g, mv, opts.actuate, (lo, hi), opts.map_body.as_ref())?;
     let neutral = map.neutral().unwrap_or(map.start);
     let slope = map.slope_at(neutral);
     if !(slope.is_finite() && slope != 0.0) {
@@ -446,7 +462,7 @@ pub fn design(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOption
     let speed = map.speed_at(neutral);
     let mut at = mv.to_vec();
     at[opts.actuate] = neutral;
-    let model = Model::new(g, &at, plant.body, plant.drag);
+    let model = Model::new(g, &at, design_body(plant, opts), plant.drag);
     let a = model.linearisation(speed, map.rate_at(neutral), true);
     let yaw_time_constant = -1.0 / a[1][1];
     if !(yaw_time_constant.is_finite() && yaw_time_constant > 0.0) {
@@ -514,12 +530,12 @@ fn design_speed(
     }
     let mut at = mv.to_vec();
     at[opts.actuate] = neutral;
-    let map = SpeedMap::build(g, &at, fi, (lo, hi))?;
+    let map = SpeedMap::build(g, &at, fi, (lo, hi), opts.map_body.as_ref())?;
     let (frequency, saturated) = map.frequency_for(hold.target);
     let slope = map.slope_at(frequency);
     at[fi] = frequency;
     let v = crate::control::map::interpolate(&map.frequency, &map.speed, frequency);
-    let a = Model::new(g, &at, plant.body, plant.drag).linearisation(v, 0.0, true);
+    let a = Model::new(g, &at, design_body(plant, opts), plant.drag).linearisation(v, 0.0, true);
     let time_constant = -1.0 / a[0][0];
     if !(time_constant.is_finite() && time_constant > 0.0 && slope > 0.0) {
         return Err(FollowError::Task(format!(
@@ -794,7 +810,8 @@ fn closed_loop<const N: usize, M>(
     let (lo, hi) = d.map.range();
     let task = &opts.task;
     let target = match task {
-        Task::Heading(h) => wrap(h - 0.0),
+        // the start heads at 0: the target the shorter way round from there
+        Task::Heading(h) => wrap(*h),
         Task::TurnRate(w) => *w,
         _ => 0.0,
     };

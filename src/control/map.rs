@@ -72,12 +72,32 @@ fn settling(roots: &[Turn], near: Option<(f64, f64)>, scale: (f64, f64)) -> Opti
     }
 }
 
+/// The steady turns of the paper's model, or of the planar body `body`.
+fn turns_of(g: &GaitSpec, values: &[f64], body: Option<&crate::body::Body>) -> Option<crate::turns::Report> {
+    match body {
+        None => crate::turns::gait_turns(g, values).ok(),
+        Some(b) => crate::planar::gait_turns(g, values, b).ok(),
+    }
+}
+
 impl TurnMap {
     /// Tabulate the forward stable branch of gait `g` at `values` over parameter
     /// `index` in `[lo, hi]` at [`MAP_POINTS`] equispaced values: from the node
     /// nearest the gait's own value, followed both ways by continuity (the
     /// settling root nearest the last one) until it ends or stops being monotone.
-    pub fn build(g: &GaitSpec, values: &[f64], index: usize, (lo, hi): (f64, f64)) -> Result<TurnMap, MapError> {
+    pub fn build(g: &GaitSpec, values: &[f64], index: usize, range: (f64, f64)) -> Result<TurnMap, MapError> {
+        TurnMap::build_for(g, values, index, range, None)
+    }
+
+    /// [`TurnMap::build`] from the steady turns of the free planar body `body`
+    /// (`None`: the paper's model).
+    pub fn build_for(
+        g: &GaitSpec,
+        values: &[f64],
+        index: usize,
+        (lo, hi): (f64, f64),
+        body: Option<&crate::body::Body>,
+    ) -> Result<TurnMap, MapError> {
         let name = g.parameters[index].name;
         let start = values[index].clamp(lo, hi);
         let n = MAP_POINTS;
@@ -86,7 +106,7 @@ impl TurnMap {
         let mut vals = values.to_vec();
         let mut at = |x: f64, near: Option<(f64, f64)>, scale: (f64, f64)| {
             vals[index] = x;
-            let report = crate::turns::gait_turns(g, &vals).ok()?;
+            let report = turns_of(g, &vals, body)?;
             settling(&report.roots, near, scale)
         };
         let first = at(grid[k0], None, (1.0, 1.0)).ok_or(MapError::NoBranch(name, grid[k0]))?;
@@ -235,17 +255,20 @@ pub struct SpeedMap {
 impl SpeedMap {
     /// Tabulate at [`MAP_POINTS`] frequencies over `[lo, hi]` (the settling root
     /// of largest speed at each), kept where the speed increases from the lowest.
-    pub fn build(g: &GaitSpec, values: &[f64], fi: usize, (lo, hi): (f64, f64)) -> Result<SpeedMap, MapError> {
+    pub fn build(
+        g: &GaitSpec,
+        values: &[f64],
+        fi: usize,
+        (lo, hi): (f64, f64),
+        body: Option<&crate::body::Body>,
+    ) -> Result<SpeedMap, MapError> {
         let n = MAP_POINTS;
         let mut vals = values.to_vec();
         let (mut frequency, mut speed) = (Vec::new(), Vec::new());
         for k in 0..n {
             let f = lo + (hi - lo) * k as f64 / (n - 1) as f64;
             vals[fi] = f;
-            let v = crate::turns::gait_turns(g, &vals)
-                .ok()
-                .and_then(|r| settling(&r.roots, None, (1.0, 1.0)))
-                .map(|(_, v)| v);
+            let v = turns_of(g, &vals, body).and_then(|r| settling(&r.roots, None, (1.0, 1.0))).map(|(_, v)| v);
             match v {
                 Some(v) if speed.last().is_none_or(|&last| v > last) => {
                     frequency.push(f);
