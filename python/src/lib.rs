@@ -525,7 +525,8 @@ fn follow<'py>(
     };
     let d = fl::design(g, &values, &plant, &opts).map_err(err)?;
     if let Some((kp, ki, kd)) = gains {
-        opts.gains = Some(Gains { kp: kp.unwrap_or(d.gains.kp), ki: ki.unwrap_or(d.gains.ki), kd: kd.unwrap_or(d.gains.kd) });
+        opts.gains =
+            Some(Gains { kp: kp.unwrap_or(d.gains.kp), ki: ki.unwrap_or(d.gains.ki), kd: kd.unwrap_or(d.gains.kd) });
     }
     let (v0, w0, u0) = initial;
     plant.initial = (v0.unwrap_or(d.speed), w0);
@@ -565,7 +566,8 @@ fn follow<'py>(
     beats.set_item("frequency", PyArray1::from_vec(py, bcol(|b| b.frequency)))?;
     beats.set_item("mean_heading", PyArray1::from_vec(py, bcol(|b| b.mean_heading)))?;
     beats.set_item("mean_speed", PyArray1::from_vec(py, bcol(|b| b.mean_speed)))?;
-    beats.set_item("saturated", PyArray1::from_vec(py, run.beats.iter().map(|b| b.saturated).collect::<Vec<bool>>()))?;
+    beats
+        .set_item("saturated", PyArray1::from_vec(py, run.beats.iter().map(|b| b.saturated).collect::<Vec<bool>>()))?;
     beats.set_item("leg", PyArray1::from_vec(py, run.beats.iter().map(|b| b.leg as i64).collect::<Vec<i64>>()))?;
     out.set_item("beats", beats)?;
     out.set_item("summary", serialise(py, &run.summary)?)?;
