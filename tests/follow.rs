@@ -54,6 +54,22 @@ fn run(task: Task, feedforward: bool, duration: f64, sideslip: bool) -> Follow {
     follow(g, &values, &plant(duration, sideslip), &options(task, feedforward)).unwrap()
 }
 
+/// A closed-loop run's commands as a gait schedule: one stretch per beat at the
+/// parameter `i` and the frequency the controller chose for it.
+fn replay(r: &Follow, values: &[f64], i: usize) -> Vec<Segment> {
+    let fi = fishturn::gait::find("rigid").unwrap().index("f").unwrap();
+    r.beats
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            let mut v = values.to_vec();
+            v[i] = b.command;
+            v[fi] = b.frequency;
+            Segment { start: b.t, beats: (k + 1 < r.beats.len()).then_some(1), values: v }
+        })
+        .collect()
+}
+
 #[test]
 fn a_closed_loop_run_is_the_schedule_of_its_own_commands() {
     // the commands the controller chose, replayed through `simulate`'s schedules
@@ -62,16 +78,7 @@ fn a_closed_loop_run_is_the_schedule_of_its_own_commands() {
     for sideslip in [false, true] {
         let p = plant(30.0, sideslip);
         let r = follow(g, &values, &p, &options(Task::Heading(FRAC_PI_2), true)).unwrap();
-        let segs: Vec<Segment> = r
-            .beats
-            .iter()
-            .enumerate()
-            .map(|(k, b)| {
-                let mut v = values.clone();
-                v[i] = b.command;
-                Segment { start: b.t, beats: (k + 1 < r.beats.len()).then_some(1), values: v }
-            })
-            .collect();
+        let segs = replay(&r, &values, i);
         let sim = simulate::simulate_segments(g, &segs, &p).unwrap();
         assert_eq!(sim.samples.len(), r.samples.len());
         let mut worst: f64 = 0.0;
@@ -289,17 +296,7 @@ fn the_frequency_holds_the_speed_while_the_bias_steers() {
         let (f_lo, f_hi) = s.frequency_range.unwrap();
         assert!(f_lo >= 1.0 && f_hi <= 4.0 && f_hi > f_lo, "{s:?}");
         // both commands replayed as a schedule give the same run
-        let segs: Vec<Segment> = r
-            .beats
-            .iter()
-            .enumerate()
-            .map(|(k, b)| {
-                let mut v = values.clone();
-                v[i] = b.command;
-                v[fi] = b.frequency;
-                Segment { start: b.t, beats: (k + 1 < r.beats.len()).then_some(1), values: v }
-            })
-            .collect();
+        let segs = replay(&r, &values, i);
         let sim = simulate::simulate_segments(g, &segs, &p).unwrap();
         for (a, b) in sim.samples.iter().zip(&r.samples) {
             assert!((a.heading - b.heading).abs() <= 1e-9 && (a.x - b.x).abs() <= 1e-9, "t = {}", a.t);

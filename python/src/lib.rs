@@ -306,6 +306,38 @@ fn sweep<'py>(
     Ok(d)
 }
 
+/// The body's mass and inertia: `mass`, `inertia`, or the planar body's own
+/// (`simulate` and `follow`).
+fn plant_body(
+    planar: Option<fishturn::body::Body>,
+    mass: Option<f64>,
+    inertia: Option<f64>,
+    sideslip: bool,
+) -> PyResult<(f64, f64)> {
+    let (mass, inertia) = match (planar, mass, inertia) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+            return Err(err("mass/inertia: with body=\"planar\" the body's own M and J are used (params M, J)"))
+        }
+        (Some(b), None, None) => (b.mass, b.inertia),
+        (None, Some(m), Some(j)) => (m, j),
+        _ => return Err(err("mass and inertia are required with the paper's body (or body=\"planar\")")),
+    };
+    if planar.is_some() && sideslip {
+        return Err(err("sideslip: with body=\"planar\" the body's own lateral drag, lift and added masses are used"));
+    }
+    Ok((mass, inertia))
+}
+
+/// `drag="abs"` or `"square"`.
+fn parse_drag(drag: &str) -> PyResult<fishturn::simulate::Drag> {
+    use fishturn::simulate::Drag;
+    match drag {
+        "abs" => Ok(Drag::Abs),
+        "square" => Ok(Drag::Square),
+        other => Err(err(format!("drag: expected \"abs\" or \"square\", got {other:?}"))),
+    }
+}
+
 /// The time-domain model: the trajectory's columns and the summary.
 #[pyfunction]
 #[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, schedule_path=None, schedule_columns=None))]
@@ -331,28 +363,14 @@ fn simulate<'py>(
     schedule_path: Option<std::path::PathBuf>,
     schedule_columns: Option<Vec<(String, Vec<String>)>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use fishturn::simulate::{Body, Drag, Options, Sideslip};
+    use fishturn::simulate::{Body, Options, Sideslip};
     let (model, all_values) = point(gait, preset, body, body_preset, params)?;
     let g = model.gait;
     let values = model.gait_values(&all_values).to_vec();
     let planar = model.body_of(&all_values);
-    let (mass, inertia) = match (planar, mass, inertia) {
-        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-            return Err(err("mass/inertia: with body=\"planar\" the body's own M and J are used (params M, J)"))
-        }
-        (Some(b), None, None) => (b.mass, b.inertia),
-        (None, Some(m), Some(j)) => (m, j),
-        _ => return Err(err("mass and inertia are required with the paper's body (or body=\"planar\")")),
-    };
-    if planar.is_some() && sideslip.is_some() {
-        return Err(err("sideslip: with body=\"planar\" the body's own lateral drag, lift and added masses are used"));
-    }
+    let (mass, inertia) = plant_body(planar, mass, inertia, sideslip.is_some())?;
     let f = values[g.require("f").map_err(err)?];
-    let drag = match drag {
-        "abs" => Drag::Abs,
-        "square" => Drag::Square,
-        other => return Err(err(format!("drag: expected \"abs\" or \"square\", got {other:?}"))),
-    };
+    let drag = parse_drag(drag)?;
     let initial = match root {
         Some(n) => {
             let report = model.turns(&all_values).map_err(err)?;
@@ -446,27 +464,13 @@ fn follow<'py>(
     map_model: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use fishturn::follow::{self as fl, FollowOptions, Gains, SpeedHold, Task};
-    use fishturn::simulate::{Body, Drag, Options, Sideslip};
+    use fishturn::simulate::{Body, Options, Sideslip};
     let (model, all_values) = point(gait, preset, body, body_preset, params)?;
     let g = model.gait;
     let values = model.gait_values(&all_values).to_vec();
     let planar = model.body_of(&all_values);
-    let (mass, inertia) = match (planar, mass, inertia) {
-        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-            return Err(err("mass/inertia: with body=\"planar\" the body's own M and J are used (params M, J)"))
-        }
-        (Some(b), None, None) => (b.mass, b.inertia),
-        (None, Some(m), Some(j)) => (m, j),
-        _ => return Err(err("mass and inertia are required with the paper's body (or body=\"planar\")")),
-    };
-    if planar.is_some() && sideslip.is_some() {
-        return Err(err("sideslip: with body=\"planar\" the body's own lateral drag, lift and added masses are used"));
-    }
-    let drag = match drag {
-        "abs" => Drag::Abs,
-        "square" => Drag::Square,
-        other => return Err(err(format!("drag: expected \"abs\" or \"square\", got {other:?}"))),
-    };
+    let (mass, inertia) = plant_body(planar, mass, inertia, sideslip.is_some())?;
+    let drag = parse_drag(drag)?;
     let index = g.require(actuate).map_err(|e| err(format!("actuate: {e}")))?;
     let spec = &g.parameters[index];
     let task = match (task.0.as_str(), task.1.as_slice()) {

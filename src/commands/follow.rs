@@ -10,7 +10,7 @@ use clap::Args;
 use fishturn::follow::{self as fl, FollowOptions, Gains, SpeedHold, Task};
 use fishturn::simulate::{Body, Drag, Options, Sideslip, DEFAULT_TOLERANCE};
 
-use super::simulate::{parse_pairs, parse_sideslip, DragArg};
+use super::simulate::{body_of_flags, parse_pairs, parse_sideslip, DragArg};
 use super::{gait_point, output, usage, PointArgs};
 
 /// Arguments of `follow`.
@@ -146,27 +146,7 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
     let fi = g.index("f").expect("a common parameter");
     let beat = 1.0 / values[fi];
     // everything that can be checked is checked before any work
-    let (mass, inertia) = match (planar, args.mass, args.inertia) {
-        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-            return Err(usage("--mass/--inertia: with --body planar the body's own M and J are used (--set M=..,J=..)"))
-        }
-        (Some(b), None, None) => (b.mass, b.inertia),
-        (None, Some(m), Some(j)) => (m, j),
-        (None, None, _) => return Err(usage("--mass: the body's mass in kg is required (or --body planar)")),
-        (None, _, None) => {
-            return Err(usage("--inertia: the body's yaw inertia in kg*m^2 is required (or --body planar)"))
-        }
-    };
-    if planar.is_some() && args.sideslip.is_some() {
-        return Err(usage(
-            "--sideslip: with --body planar the body's own lateral drag, lift and added masses are used",
-        ));
-    }
-    for (flag, x) in [("--mass", mass), ("--inertia", inertia), ("--tolerance", args.tolerance)] {
-        if !(x.is_finite() && x > 0.0) {
-            return Err(usage(format!("{flag}: expected a positive finite number, got {x}")));
-        }
-    }
+    let (mass, inertia) = body_of_flags(planar, args.mass, args.inertia, args.sideslip.is_some(), args.tolerance)?;
     let actuate = g.index(&args.actuate).ok_or_else(|| {
         usage(format!(
             "--actuate {}: not a parameter of the {} gait (one of {})",
@@ -239,7 +219,6 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
         waypoint_rows = Some((table, cx));
         Task::Waypoints(points)
     };
-    let designed_gains = |kp, ki, kd| Gains { kp, ki, kd };
     let gains_pairs = args.gains.as_deref().map(|t| parse_pairs("--gains", t, &["kp", "ki", "kd"])).transpose()?;
     if let Some(pairs) = &gains_pairs {
         for &(_, x) in pairs {
@@ -355,7 +334,7 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
         for (k, x) in pairs {
             gn[k] = x;
         }
-        opts.gains = Some(designed_gains(gn[0], gn[1], gn[2]));
+        opts.gains = Some(Gains { kp: gn[0], ki: gn[1], kd: gn[2] });
     }
     let slip = lateral.is_some() || planar.is_some();
     let (v0, w0, u0) = match &args.initial {

@@ -192,16 +192,16 @@ fn parse_initial(text: &str, sideslip: bool) -> anyhow::Result<Initial> {
     Ok(Initial::State(state[0], state[1], state[2]))
 }
 
-/// Run `simulate`.
-pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let (model, all_values) = gait_point(&args.point)?;
-    let g = model.gait;
-    let values = model.gait_values(&all_values).to_vec();
-    let planar = model.body_of(&all_values);
-    let f = values[g.index("f").expect("a common parameter")];
-    let beat = 1.0 / f;
-    // everything that can be checked is checked before any work
-    let (mass, inertia) = match (planar, args.mass, args.inertia) {
+/// The body's mass and inertia from `--mass`, `--inertia` or the planar body's own
+/// (`simulate` and `follow`), checked with `--sideslip` and `--tolerance`.
+pub(super) fn body_of_flags(
+    planar: Option<fishturn::body::Body>,
+    mass: Option<f64>,
+    inertia: Option<f64>,
+    sideslip: bool,
+    tolerance: f64,
+) -> anyhow::Result<(f64, f64)> {
+    let (mass, inertia) = match (planar, mass, inertia) {
         (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
             return Err(usage("--mass/--inertia: with --body planar the body's own M and J are used (--set M=..,J=..)"))
         }
@@ -212,16 +212,29 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             return Err(usage("--inertia: the body's yaw inertia in kg*m^2 is required (or --body planar)"))
         }
     };
-    if planar.is_some() && args.sideslip.is_some() {
+    if planar.is_some() && sideslip {
         return Err(usage(
             "--sideslip: with --body planar the body's own lateral drag, lift and added masses are used",
         ));
     }
-    for (flag, x) in [("--mass", mass), ("--inertia", inertia), ("--tolerance", args.tolerance)] {
+    for (flag, x) in [("--mass", mass), ("--inertia", inertia), ("--tolerance", tolerance)] {
         if !(x.is_finite() && x > 0.0) {
             return Err(usage(format!("{flag}: expected a positive finite number, got {x}")));
         }
     }
+    Ok((mass, inertia))
+}
+
+/// Run `simulate`.
+pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    let (model, all_values) = gait_point(&args.point)?;
+    let g = model.gait;
+    let values = model.gait_values(&all_values).to_vec();
+    let planar = model.body_of(&all_values);
+    let f = values[g.index("f").expect("a common parameter")];
+    let beat = 1.0 / f;
+    // everything that can be checked is checked before any work
+    let (mass, inertia) = body_of_flags(planar, args.mass, args.inertia, args.sideslip.is_some(), args.tolerance)?;
     let duration = args.duration.unwrap_or(400.0 * beat);
     let sample = args.sample.unwrap_or(beat / 8.0);
     for (flag, x) in [("--duration", duration), ("--sample", sample)] {

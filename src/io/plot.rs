@@ -339,6 +339,17 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     }
 }
 
+/// The centres and half-widths of x and z ranges around `xs`, `zs` with equal
+/// scales on both axes: the ranges in the proportion of a plotting area of
+/// `(w, h)` pixels (its axes' labels take 94 of each).
+fn equal_scales(xs: Vec<f64>, zs: Vec<f64>, (w, h): (u32, u32)) -> ((f64, f64), (f64, f64)) {
+    let (x0, x1) = span(xs.into_iter());
+    let (z0, z1) = span(zs.into_iter());
+    let (pw, ph) = ((w as f64 - 94.0).max(1.0), (h as f64 - 94.0).max(1.0));
+    let per_pixel = ((x1 - x0) / pw).max((z1 - z0) / ph);
+    ((0.5 * (x0 + x1), 0.5 * per_pixel * pw), (0.5 * (z0 + z1), 0.5 * per_pixel * ph))
+}
+
 fn render_trajectory<DB: DrawingBackend>(
     fig: &TrajectoryFigure<'_>,
     root: &DrawingArea<DB, Shift>,
@@ -357,14 +368,7 @@ where
         xs.extend([cx - r, cx + r]);
         zs.extend([cz - r, cz + r]);
     }
-    let (x0, x1) = span(xs.into_iter());
-    let (z0, z1) = span(zs.into_iter());
-    let (xc, zc) = (0.5 * (x0 + x1), 0.5 * (z0 + z1));
-    // equal scales on both axes: the ranges in the proportion of the plotting area
-    let (w, h) = top.dim_in_pixel();
-    let (pw, ph) = ((w as f64 - 94.0).max(1.0), (h as f64 - 94.0).max(1.0));
-    let per_pixel = ((x1 - x0) / pw).max((z1 - z0) / ph);
-    let (hx, hz) = (0.5 * per_pixel * pw, 0.5 * per_pixel * ph);
+    let ((xc, hx), (zc, hz)) = equal_scales(xs, zs, top.dim_in_pixel());
     let mut chart = ChartBuilder::on(&top)
         .caption(fig.title.as_str(), ("sans-serif", 20))
         .margin(12)
@@ -782,13 +786,7 @@ where
     let mut zs: Vec<f64> = fig.samples.iter().map(|s| s.z).collect();
     xs.extend(fig.reference_path.iter().map(|p| p.0));
     zs.extend(fig.reference_path.iter().map(|p| p.1));
-    let (x0, x1) = span(xs.into_iter());
-    let (z0, z1) = span(zs.into_iter());
-    let (xc, zc) = (0.5 * (x0 + x1), 0.5 * (z0 + z1));
-    let (w, h) = top.dim_in_pixel();
-    let (pw, ph) = ((w as f64 - 94.0).max(1.0), (h as f64 - 94.0).max(1.0));
-    let per_pixel = ((x1 - x0) / pw).max((z1 - z0) / ph);
-    let (hx, hz) = (0.5 * per_pixel * pw, 0.5 * per_pixel * ph);
+    let ((xc, hx), (zc, hz)) = equal_scales(xs, zs, top.dim_in_pixel());
     let mut chart = ChartBuilder::on(&top)
         .caption(fig.title.as_str(), ("sans-serif", 18))
         .margin(12)
