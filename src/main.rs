@@ -7,7 +7,7 @@ mod commands;
 use clap::{Parser, Subcommand};
 use commands::{
     design::DesignArgs, fit::FitArgs, follow::FollowArgs, paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs,
-    sweep::SweepArgs, track::TrackArgs, GaitArgs, UsageError,
+    sweep::SweepArgs, track::TrackArgs, GaitArgs, RootsArgs, UsageError,
 };
 
 /// Steady turning of tail-actuated robotic fish (Tan et al.'s model), with
@@ -31,9 +31,9 @@ enum Command {
     /// The turns a fish can settle into (forward, stable, at most one turn per tail beat:
     /// `valid`) come first, then the others, each group from the fastest forward speed down.
     #[command(
-        after_help = "Examples:\n  fishturn roots\n  fishturn roots --gait curvature --json\n  fishturn roots --set theta_b=40deg --set f=2"
+        after_help = "Examples:\n  fishturn roots\n  fishturn roots --gait curvature --json\n  fishturn roots --set theta_b=40deg --set f=2\n  fishturn fit --preset tan2010-exp --data runs.csv --free Cd --json > fit.json\n  fishturn roots --preset tan2010-exp --uncertainty fit.json"
     )]
-    Roots(GaitArgs),
+    Roots(RootsArgs),
     /// Sweep one or two parameters, enumerating every steady turn at each point and tracking branches.
     #[command(
         after_help = "Examples:\n  fishturn sweep --vary theta_b=0deg:40deg:1deg\n  fishturn sweep --gait curvature --vary kappa_b=0:17.5:0.25 --out fig5.csv --plot fig5.svg\n  fishturn sweep --preset tan2010-exp --vary f=0.5:3:0.1 --format jsonl\n  fishturn sweep --vary theta_b=0deg:40deg:2deg --vary f=0.5:3:0.5 --out grid.csv"

@@ -779,3 +779,126 @@ fn follow_steers_to_a_heading_and_refuses_bad_input_before_any_work() {
         assert!(!out.exists(), "{extra:?} left {o}");
     }
 }
+
+/// `fit --json` → `roots|sweep|design --uncertainty`: the fit's estimates are used,
+/// each turn carries its bands, and a calibration for another model, or a
+/// parameter both fitted and set, swept or designed, is refused before any work.
+#[test]
+fn uncertainty_from_a_fit_reaches_roots_sweep_and_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let fit = dir.path().join("fit.json");
+    let text = run_ok(&[
+        "fit",
+        "--preset",
+        "tan2010-exp",
+        "--data",
+        "docs/calibration/turns.csv",
+        "--free",
+        "Cd,gamma",
+        "--json",
+    ]);
+    std::fs::write(&fit, &text).unwrap();
+    let f = fit.to_str().unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(
+        (v["gait"].as_str(), v["preset"].as_str(), v["body"].as_str()),
+        (Some("rigid"), Some("tan2010-exp"), Some("paper"))
+    );
+    let cd = v["fit"]["estimates"][0]["value"].as_f64().unwrap();
+
+    let r: serde_json::Value =
+        serde_json::from_str(&run_ok(&["roots", "--preset", "tan2010-exp", "--uncertainty", f, "--json"])).unwrap();
+    assert_eq!(r["calibration"]["parameters"], serde_json::json!(["Cd", "gamma"]));
+    assert_eq!(r["calibration"]["estimates"][0].as_f64(), Some(cd));
+    // the turns are those at the estimates
+    let at = run_ok(&[
+        "roots",
+        "--preset",
+        "tan2010-exp",
+        "--set",
+        &format!("Cd={cd:e}"),
+        "--set",
+        &format!("gamma={:e}", v["fit"]["estimates"][1]["value"].as_f64().unwrap()),
+        "--json",
+    ]);
+    let at: serde_json::Value = serde_json::from_str(&at).unwrap();
+    let (t, t0) = (&r["roots"][0], &at["roots"][0]);
+    assert_eq!(t["R"], t0["R"]);
+    let band = &t["uncertainty"]["R"];
+    let (se, lo, hi) = (band["se"].as_f64().unwrap(), band["lo"].as_f64().unwrap(), band["hi"].as_f64().unwrap());
+    let radius = t["R"].as_f64().unwrap();
+    assert!(se > 0.0 && se < 0.05 * radius.abs() && lo < radius && radius < hi, "{band}");
+    assert!((hi - lo - 2.0 * 1.959963984540054 * se).abs() < 1e-12);
+    let table = run_ok(&["roots", "--preset", "tan2010-exp", "--uncertainty", f]);
+    assert!(table.contains("uncertainty from") && table.contains("95 % bands"), "{table}");
+
+    let csv = run_ok(&["sweep", "--preset", "tan2010-exp", "--uncertainty", f, "--vary", "theta_b=10deg:30deg:10deg"]);
+    let header = csv.lines().next().unwrap();
+    assert!(header.ends_with(",se_R,R_lo,R_hi,se_T1,T1_lo,T1_hi"), "{header}");
+    let cols: Vec<&str> = header.split(',').collect();
+    let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let se_r: f64 = first[cols.iter().position(|c| *c == "se_R").unwrap()].parse().unwrap();
+    assert!(se_r > 0.0);
+    let svg = dir.path().join("band.svg");
+    run_ok(&[
+        "sweep",
+        "--preset",
+        "tan2010-exp",
+        "--uncertainty",
+        f,
+        "--vary",
+        "theta_b=10deg:30deg:1deg",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("95 % band"));
+
+    let d = run_ok(&[
+        "design",
+        "--preset",
+        "tan2010-exp",
+        "--uncertainty",
+        f,
+        "--target",
+        "R=-0.3",
+        "--free",
+        "theta_b",
+        "--tolerance",
+        "1%",
+    ]);
+    assert!(d.contains("P(R within ±3.000e-3) = "), "{d}");
+
+    // refusals, exit 2, each naming what is wrong
+    let e = run_err(&["roots", "--preset", "tan2010-sim", "--uncertainty", f]);
+    assert!(e.contains("--uncertainty") && e.contains("preset `tan2010-exp`"), "{e}");
+    let e = run_err(&["roots", "--gait", "curvature", "--preset", "tan2010-exp", "--uncertainty", f]);
+    assert!(e.contains("gait `rigid`"), "{e}");
+    let e = run_err(&["roots", "--preset", "tan2010-exp", "--uncertainty", f, "--set", "Cd=0.3"]);
+    assert!(e.contains("--set Cd=0.3") && e.contains("estimated in"), "{e}");
+    let e = run_err(&["sweep", "--preset", "tan2010-exp", "--uncertainty", f, "--vary", "gamma=1e-4:2e-4:1e-4"]);
+    assert!(e.contains("--vary") && e.contains("`gamma`"), "{e}");
+    let e = run_err(&["design", "--preset", "tan2010-exp", "--uncertainty", f, "--target", "R=-0.3", "--free", "Cd"]);
+    assert!(e.contains("--free") && e.contains("`Cd`"), "{e}");
+    let e = run_err(&[
+        "design",
+        "--preset",
+        "tan2010-exp",
+        "--uncertainty",
+        f,
+        "--target",
+        "R=-0.3",
+        "--free",
+        "theta_b",
+        "--tolerance",
+        "-1",
+    ]);
+    assert!(e.contains("--tolerance"), "{e}");
+    let e = run_err(&["roots", "--uncertainty", dir.path().join("none.json").to_str().unwrap()]);
+    assert!(e.contains("--uncertainty") && e.contains("none.json"), "{e}");
+    // a fit without a covariance (as many values as free parameters, no sigmas)
+    let mut no_cov = v.clone();
+    no_cov["fit"]["covariance"] = serde_json::json!([[null, null], [null, null]]);
+    std::fs::write(&fit, no_cov.to_string()).unwrap();
+    let e = run_err(&["roots", "--preset", "tan2010-exp", "--uncertainty", f]);
+    assert!(e.contains("`Cd` has no covariance entry"), "{e}");
+}

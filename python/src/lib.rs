@@ -596,7 +596,8 @@ fn fit(
 ) -> PyResult<Py<PyAny>> {
     let (model, base, idx) = fit_problem(gait, preset, &free, starts, body, body_preset, params)?;
     let table = fishturn::data::Table::read(&data).map_err(err)?;
-    fit_table_with(py, fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts }, &table)
+    let problem = fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts };
+    fit_table_with(py, problem, &table, preset, body_preset)
 }
 
 /// Calibration on named columns of text fields (the wrapper's dict or
@@ -617,7 +618,8 @@ fn fit_columns(
 ) -> PyResult<Py<PyAny>> {
     let (model, base, idx) = fit_problem(gait, preset, &free, starts, body, body_preset, params)?;
     let table = fishturn::data::Table::from_columns("data", columns).map_err(err)?;
-    fit_table_with(py, fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts }, &table)
+    let problem = fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts };
+    fit_table_with(py, problem, &table, preset, body_preset)
 }
 
 /// The fit's model, gait point and free parameters, checked before any data is read.
@@ -646,15 +648,28 @@ fn fit_problem(
     Ok((model, base, idx))
 }
 
-/// Run the fit of `problem` on the experiments of `table` (GIL released).
+/// Run the fit of `problem` on the experiments of `table` (GIL released): the
+/// report, with the model and preset it was fitted on (as `fit --json` records
+/// them, for `uncertainty=`).
 fn fit_table_with(
     py: Python<'_>,
     mut problem: fishturn::fit::Problem<'_>,
     table: &fishturn::data::Table,
+    preset: &str,
+    body_preset: Option<&str>,
 ) -> PyResult<Py<PyAny>> {
     problem.rows = fishturn::fit::experiments_from_table(problem.gait, table).map_err(err)?;
     let report = py.detach(|| problem.fit()).map_err(err)?;
-    serialise(py, &report)
+    let mut v = serde_json::to_value(&report).map_err(err)?;
+    let g = problem.gait;
+    if let Some(obj) = v.as_object_mut() {
+        obj.insert("gait".into(), g.gait.name.into());
+        obj.insert("body".into(), g.body.as_str().into());
+        obj.insert("preset".into(), preset.into());
+        let bp = g.is_planar().then(|| body_preset.unwrap_or(preset).to_string());
+        obj.insert("body_preset".into(), bp.into());
+    }
+    to_py(py, &v)
 }
 
 /// The steady turn of a measured trajectory: the CLI's `track`.

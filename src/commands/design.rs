@@ -25,9 +25,46 @@ pub struct DesignArgs {
     /// Scan points along each free parameter (the second one gets a quarter as many lines).
     #[arg(long, value_name = "N", default_value_t = 801)]
     pub points: usize,
+    /// A calibration (`fit --json` output): its estimates replace the fitted parameters' values,
+    /// and each design gets the probability that its true turn meets the target within
+    /// --tolerance, from the calibration's covariance (docs/campaigns.md).
+    #[arg(long, value_name = "FIT.json")]
+    pub uncertainty: Option<std::path::PathBuf>,
+    /// With --uncertainty: how close to the target counts as meeting it, `5%` (of the target) or
+    /// an absolute value in the target's unit (m, s); one, or one per target comma-separated.
+    #[arg(long, value_name = "TOL[,TOL]", default_value = "5%", allow_hyphen_values = true)]
+    pub tolerance: String,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The absolute tolerance of each target from `--tolerance`.
+fn parse_tolerance(text: &str, targets: &[Target]) -> anyhow::Result<Vec<f64>> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 1 && parts.len() != targets.len() {
+        return Err(usage(format!(
+            "--tolerance {text}: expected one tolerance or one per target ({} targets)",
+            targets.len()
+        )));
+    }
+    targets
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let p = parts[k.min(parts.len() - 1)];
+            let bad =
+                || usage(format!("--tolerance {text}: `{p}` is not a positive number or percentage (e.g. 5% or 0.02)"));
+            let x = match p.strip_suffix('%') {
+                Some(pc) => pc.trim().parse::<f64>().map_err(|_| bad())? / 100.0 * t.value().abs(),
+                None => p.parse::<f64>().map_err(|_| bad())?,
+            };
+            if !(x.is_finite() && x > 0.0) {
+                return Err(bad());
+            }
+            Ok(x)
+        })
+        .collect()
 }
 
 fn parse_targets(args: &[String]) -> anyhow::Result<Vec<Target>> {
@@ -82,23 +119,57 @@ fn parse_free(g: &Model, text: &str) -> anyhow::Result<Vec<Free>> {
 
 /// Run `design`.
 pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
-    let (model, base) = gait_point(&args.point)?;
+    let (model, mut base) = gait_point(&args.point)?;
     let g = &model;
     let targets = parse_targets(&args.target)?;
     let free = parse_free(g, &args.free)?;
     if args.points < 16 || args.points > 1_000_000 {
         return Err(usage(format!("--points {}: expected 16 to 1000000", args.points)));
     }
+    let tolerance = parse_tolerance(&args.tolerance, &targets)?;
+    let bound = match &args.uncertainty {
+        Some(path) => {
+            let designed = free.iter().map(|f| f.index).collect();
+            Some(super::calibration(path, &args.point, g, &mut base, &[("--free", designed)])?)
+        }
+        None => None,
+    };
     let rep = design::design(g, &base, &free, &targets, args.points).map_err(|e| usage(e.to_string()))?;
+    // each design's probability of meeting the targets within the tolerance
+    let chances: Vec<Option<(f64, fishturn::uncertainty::TurnUncertainty)>> = match &bound {
+        Some(b) => rep
+            .designs
+            .iter()
+            .map(|d| fishturn::uncertainty::design_probability(g, &base, &free, d, &targets, &tolerance, b))
+            .collect(),
+        None => Vec::new(),
+    };
     let names: Vec<&str> = free.iter().map(|f| g.parameters[f.index].name).collect();
     let mut out = std::io::stdout().lock();
     if args.json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "gait": g.gait.name,
             "free": names,
             "targets": targets,
             "report": rep,
         });
+        if let (Some(b), Some(path), Some(obj)) = (&bound, &args.uncertainty, v.as_object_mut()) {
+            let designs: Vec<serde_json::Value> = chances
+                .iter()
+                .map(|c| match c {
+                    Some((p, u)) => serde_json::json!({ "probability": p, "turn": u }),
+                    None => serde_json::Value::Null,
+                })
+                .collect();
+            obj.insert(
+                "uncertainty".into(),
+                serde_json::json!({
+                    "calibration": fishturn::uncertainty::calibration_json(b, &path.display().to_string()),
+                    "tolerance": tolerance,
+                    "designs": designs,
+                }),
+            );
+        }
         writeln!(out, "{v}")?;
         return Ok(());
     }
@@ -148,8 +219,16 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         rep.scanned
     );
     if !rep.designs.is_empty() {
-        for d in &rep.designs {
+        for (k, d) in rep.designs.iter().enumerate() {
             line(&mut t, d);
+            if bound.is_some() {
+                let within: Vec<String> =
+                    targets.iter().zip(&tolerance).map(|(q, e)| format!("{} within ±{e:.3e}", q.name())).collect();
+                let _ = match chances.get(k).and_then(Option::as_ref) {
+                    Some((p, _)) => writeln!(t, "      P({}) = {p:.4}", within.join(" and ")),
+                    None => writeln!(t, "      P({}): no band at a fold", within.join(" and ")),
+                };
+            }
         }
     } else if !rep.curves.is_empty() && targets.len() == 1 {
         for (i, c) in rep.curves.iter().enumerate() {
@@ -163,6 +242,15 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             format!("the forward-swimming turns there have {} from {a:.6e} to {b:.6e}", targets[0].name())
         });
         let _ = writeln!(t, "  no forward-swimming turn in the range gives {}: {reach}", want.join(" and "));
+    }
+    if let (Some(b), Some(path)) = (&bound, &args.uncertainty) {
+        let fitted: Vec<String> = b.names.iter().map(|n| n.to_string()).collect();
+        let _ = writeln!(
+            t,
+            "probabilities from the covariance of {} ({}) by the delta method (normal approximation)",
+            path.display(),
+            fitted.join(", ")
+        );
     }
     write!(out, "{t}")?;
     Ok(())

@@ -64,8 +64,13 @@ pub fn run(args: &FitArgs) -> anyhow::Result<()> {
     }
     let mut out = std::io::stdout().lock();
     if args.json {
+        // the model and point it was fitted on: `--uncertainty` checks them
         let v = serde_json::json!({
             "gait": g.gait.name,
+            "body": g.body.as_str(),
+            "preset": args.point.preset,
+            "body_preset": g.is_planar().then(|| args.point.body_preset.clone().unwrap_or(args.point.preset.clone())),
+            "set": args.point.set,
             "data": args.data.display().to_string(),
             "fit": report,
         });

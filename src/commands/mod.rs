@@ -55,6 +55,18 @@ pub struct GaitArgs {
     pub json: bool,
 }
 
+/// Arguments of `roots`.
+#[derive(Args, Debug)]
+pub struct RootsArgs {
+    #[command(flatten)]
+    pub gait: GaitArgs,
+    /// A calibration (`fit --json` output): its estimates replace the fitted parameters' values,
+    /// and each turn gets standard errors and 95 % bands for ω1, v, R, T1 (u, β with the planar
+    /// body) from its covariance, by the delta method (docs/campaigns.md).
+    #[arg(long, value_name = "FIT.json")]
+    pub uncertainty: Option<std::path::PathBuf>,
+}
+
 /// An error in what the user asked for: exit code 2.
 #[derive(Debug)]
 pub struct UsageError(String);
@@ -93,6 +105,46 @@ pub fn gait_point(args: &PointArgs) -> anyhow::Result<(Model, Vec<f64>)> {
         model.set(&mut values, s).map_err(|e| usage(format!("--set {s}: {e}")))?;
     }
     Ok((model, values))
+}
+
+/// `--uncertainty FIT.json`: the calibration of `fit --json`, checked against the
+/// command's model and preset and bound to it, its estimates put into `values`.
+/// A fitted parameter may not also be set (`--set`) or varied (`others`: the
+/// flag and the parameter indices it varies or frees).
+pub fn calibration(
+    path: &std::path::Path,
+    point: &PointArgs,
+    model: &Model,
+    values: &mut [f64],
+    others: &[(&str, Vec<usize>)],
+) -> anyhow::Result<fishturn::uncertainty::Bound> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| usage(format!("--uncertainty {}: cannot read it: {e}", path.display())))?;
+    let source = path.display().to_string();
+    let cal = fishturn::uncertainty::Calibration::from_json(&text, &source)
+        .map_err(|e| usage(format!("--uncertainty {e}")))?;
+    let bound = cal
+        .bind(model, &point.preset, point.body_preset.as_deref())
+        .map_err(|e| usage(format!("--uncertainty {e}")))?;
+    for s in &point.set {
+        let key = s.split_once('=').map_or(s.as_str(), |(k, _)| k.trim());
+        if model.index(key).is_some_and(|i| bound.fits(i)) {
+            return Err(usage(format!(
+                "--set {s}: `{key}` is estimated in {source}; its value and uncertainty come from the fit"
+            )));
+        }
+    }
+    for (flag, indices) in others {
+        if let Some(&i) = indices.iter().find(|&&i| bound.fits(i)) {
+            return Err(usage(format!(
+                "{flag}: `{}` is estimated in {source}; a fitted parameter cannot also be {}",
+                model.parameters[i].name,
+                if flag.starts_with("--vary") { "swept" } else { "designed" }
+            )));
+        }
+    }
+    bound.apply(values);
+    Ok(bound)
 }
 
 pub fn print_turns(out: &mut impl Write, report: &fishturn::turns::Report, json: bool) -> anyhow::Result<()> {

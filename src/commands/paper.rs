@@ -212,6 +212,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             rows: &rows,
             folds: &folds,
             labels: BTreeMap::new(),
+            bands: &[],
         };
         let svg = dir.join(format!("{}.svg", s.file));
         output::write_atomically(&svg, |tmp| plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;
@@ -284,6 +285,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
         rows: &rows,
         folds: &[],
         labels,
+        bands: &[],
     };
     output::write_atomically(&dir.join("comparison.svg"), |tmp| plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;
     let _ = writeln!(
@@ -381,6 +383,7 @@ fn averaging_study(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
         rows: &rows,
         folds: &[],
         labels,
+        bands: &[],
     };
     output::write_atomically(&dir.join("averaging.svg"), |tmp| plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;
     let _ = writeln!(

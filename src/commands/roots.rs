@@ -7,14 +7,28 @@ use fishturn::gait::{self, PLANAR_TERMS};
 use fishturn::planar::{self, Balance, Common, TailAverages};
 use fishturn::{BodyModel, Model};
 
-use super::{gait_point, print_turns, usage, GaitArgs};
+use super::{calibration, gait_point, print_turns, usage, RootsArgs};
 
 /// Run `roots`.
-pub fn run(args: &GaitArgs) -> anyhow::Result<()> {
+pub fn run(args: &RootsArgs) -> anyhow::Result<()> {
+    use std::io::Write;
     let mut out = std::io::stdout().lock();
-    let (model, values) = gait_point(&args.point)?;
+    let (model, mut values) = gait_point(&args.gait.point)?;
+    let Some(path) = &args.uncertainty else {
+        let report = model.turns(&values).map_err(|e| usage(e.to_string()))?;
+        return print_turns(&mut out, &report, args.gait.json);
+    };
+    let bound = calibration(path, &args.gait.point, &model, &mut values, &[])?;
     let report = model.turns(&values).map_err(|e| usage(e.to_string()))?;
-    print_turns(&mut out, &report, args.json)
+    let bands = fishturn::uncertainty::report_uncertainty(&model, &values, &bound, &report);
+    let source = path.display().to_string();
+    if args.gait.json {
+        writeln!(out, "{}", fishturn::uncertainty::annotate(&report, &bands, &bound, &source))?;
+    } else {
+        write!(out, "{}", report.table())?;
+        write!(out, "{}", fishturn::uncertainty::table(&report, &bands, &bound, &source))?;
+    }
+    Ok(())
 }
 
 #[derive(Args, Debug)]

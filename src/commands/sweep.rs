@@ -35,12 +35,17 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores); the output is the same for any number.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// A calibration (`fit --json` output): its estimates replace the fitted parameters' values,
+    /// and every row gets standard errors and 95 % bands of R and T1 (β with the planar body)
+    /// from its covariance (columns se_R, R_lo, R_hi, se_T1, T1_lo, T1_hi; drawn in --plot).
+    #[arg(long, value_name = "FIT.json")]
+    pub uncertainty: Option<std::path::PathBuf>,
 }
 
 /// Run `sweep`.
 pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     use fishturn::sweep;
-    let (model, values) = gait_point(&args.point)?;
+    let (model, mut values) = gait_point(&args.point)?;
     let g = &model;
     if args.vary.len() > 2 {
         return Err(usage("--vary: at most two parameters can be swept (a 2-D grid)"));
@@ -61,6 +66,13 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     if args.threads == Some(0) {
         return Err(usage("--threads: expected at least 1"));
     }
+    let bound = match &args.uncertainty {
+        Some(path) => {
+            let swept = varies.iter().map(|v| v.index).collect();
+            Some(super::calibration(path, &args.point, g, &mut values, &[("--vary", swept)])?)
+        }
+        None => None,
+    };
     let format = args.format.unwrap_or(match args.out.as_ref().and_then(|p| p.extension()).and_then(|e| e.to_str()) {
         Some("jsonl") | Some("json") => Format::Jsonl,
         _ => Format::Csv,
@@ -68,7 +80,8 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let total = varies.iter().map(|v| v.count as u64).product::<u64>();
     let mut sink = output::Sink::open(args.out.as_deref())?;
     if format == Format::Csv {
-        writeln!(sink, "{}", sweep::csv_header(&varies, g.is_planar()))?;
+        let extra = if bound.is_some() { fishturn::uncertainty::csv_header(g.is_planar()) } else { "" };
+        writeln!(sink, "{}{extra}", sweep::csv_header(&varies, g.is_planar()))?;
     }
     /// Writes rows as they come, keeps them for the figure, and collects folds
     /// and uncertified points for stderr.
@@ -78,12 +91,41 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         varies: &'a [sweep::Vary],
         pending: sweep::CsvRows,
         kept: Option<Vec<sweep::Row>>,
+        /// With `--uncertainty`: each row's band, and the kept rows' bands for the figure.
+        bands: Option<fishturn::uncertainty::RowBands<'a>>,
+        kept_bands: Vec<Option<[f64; 4]>>,
+        planar: bool,
         folds: Vec<sweep::Fold>,
         uncertified: Vec<(f64, Option<f64>)>,
         bar: Option<indicatif::ProgressBar>,
     }
     impl sweep::Observer for Writer<'_> {
         fn row(&mut self, r: &sweep::Row) -> std::io::Result<()> {
+            if let Some(bands) = &mut self.bands {
+                let u = bands.of(r);
+                match self.format {
+                    Format::Csv => writeln!(
+                        self.sink,
+                        "{}{}",
+                        sweep::csv_line(r),
+                        fishturn::uncertainty::csv_fields(u.as_ref(), self.planar)
+                    )?,
+                    Format::Jsonl => {
+                        let mut v: serde_json::Value =
+                            serde_json::from_str(&sweep::json_line(r, self.varies)).map_err(std::io::Error::other)?;
+                        if let Some(obj) = v.as_object_mut() {
+                            obj.insert("uncertainty".into(), serde_json::to_value(&u).map_err(std::io::Error::other)?);
+                        }
+                        writeln!(self.sink, "{v}")?;
+                    }
+                }
+                if let Some(kept) = &mut self.kept {
+                    kept.push(r.clone());
+                    let band = u.and_then(|u| u.radius.zip(u.period)).map(|(a, b)| [a.lo, a.hi, b.lo, b.hi]);
+                    self.kept_bands.push(band);
+                }
+                return Ok(());
+            }
             match self.format {
                 // formatted in parallel when the chunk is done (`progress`)
                 Format::Csv => self.pending.push(r),
@@ -119,6 +161,9 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         varies: &varies,
         pending: sweep::CsvRows::default(),
         kept: args.plot.is_some().then(Vec::new),
+        bands: bound.as_ref().map(|b| fishturn::uncertainty::RowBands::new(g, &values, &varies, b)),
+        kept_bands: Vec::new(),
+        planar: g.is_planar(),
         folds: Vec::new(),
         uncertified: Vec::new(),
         bar: output::progress(total),
@@ -129,7 +174,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         .context("starting worker threads")?;
     pool.install(|| sweep::run(g, &values, &varies, &mut writer).and_then(|()| writer.flush_pending()))
         .context("writing the sweep")?;
-    let Writer { kept, folds, uncertified, bar, .. } = writer;
+    let Writer { kept, kept_bands, folds, uncertified, bar, .. } = writer;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -152,12 +197,21 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         let spec = &g.parameters[varies[0].index];
         let (scale, unit) = if spec.unit == "rad" { (180.0 / std::f64::consts::PI, "deg") } else { (1.0, spec.unit) };
         let fig = fishturn::plot::Figure {
-            title: format!("{} gait: steady turns against {}", g.gait.name, spec.name),
+            title: match &args.uncertainty {
+                Some(p) => format!(
+                    "{} gait: steady turns against {}, 95 % bands from {}",
+                    g.gait.name,
+                    spec.name,
+                    p.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned())
+                ),
+                None => format!("{} gait: steady turns against {}", g.gait.name, spec.name),
+            },
             x_label: format!("{} [{unit}]", spec.name),
             x_scale: scale,
             rows: &kept,
             folds: &folds,
             labels: Default::default(),
+            bands: &kept_bands,
         };
         output::write_atomically(p, |tmp| fishturn::plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;
     }

@@ -77,6 +77,9 @@ pub struct Figure<'a> {
     pub folds: &'a [Fold],
     /// Legend labels of branches (default: "branch N (forward)").
     pub labels: BTreeMap<usize, String>,
+    /// 95 % bands of the rows' R and T1, `[R_lo, R_hi, T1_lo, T1_hi]`, one per row
+    /// (empty: no bands), drawn shaded along each forward branch.
+    pub bands: &'a [Option<[f64; 4]>],
 }
 
 /// Draw the figure to an `.svg` or `.png` file.
@@ -113,11 +116,13 @@ impl Class {
     }
 }
 
-/// A run of points `(x, |R|, T1)` of one branch in one class.
+/// A run of points `(x, |R|, T1)` of one branch in one class, with each point's
+/// band `[|R| lo, |R| hi, T1 lo, T1 hi]` where the figure has bands.
 struct Segment {
     branch: usize,
     class: Class,
     points: Vec<(f64, f64, f64)>,
+    bands: Vec<Option<[f64; 4]>>,
 }
 
 /// The segments of every branch: a new one where the class changes (sharing the
@@ -125,19 +130,28 @@ struct Segment {
 /// passes through infinity (ω1 changes sign between two points both turning faster
 /// than the branch's median: T1 → 0 there, not a turn).
 fn segments(fig: &Figure<'_>) -> Vec<Segment> {
-    let mut by: BTreeMap<usize, Vec<&Row>> = BTreeMap::new();
-    for r in fig.rows {
-        by.entry(r.branch).or_default().push(r);
+    type Banded<'r> = (&'r Row, Option<[f64; 4]>);
+    let mut by: BTreeMap<usize, Vec<Banded>> = BTreeMap::new();
+    for (k, r) in fig.rows.iter().enumerate() {
+        // |R|'s band: R's, reflected where R < 0
+        let band = fig.bands.get(k).copied().flatten().map(|[lo, hi, t0, t1]| {
+            if r.turn.radius.is_some_and(|x| x < 0.0) {
+                [-hi, -lo, t0, t1]
+            } else {
+                [lo, hi, t0, t1]
+            }
+        });
+        by.entry(r.branch).or_default().push((r, band));
     }
     let mut out = Vec::new();
     for (branch, mut rows) in by {
-        rows.sort_by(|a, b| a.x.total_cmp(&b.x));
-        let mut rates: Vec<f64> = rows.iter().map(|r| r.turn.omega1.abs()).filter(|w| w.is_finite()).collect();
+        rows.sort_by(|a, b| a.0.x.total_cmp(&b.0.x));
+        let mut rates: Vec<f64> = rows.iter().map(|r| r.0.turn.omega1.abs()).filter(|w| w.is_finite()).collect();
         rates.sort_by(f64::total_cmp);
         let median = rates.get(rates.len() / 2).copied().unwrap_or(0.0);
         let mut current: Option<Segment> = None;
         let mut last: Option<&Row> = None;
-        for r in rows {
+        for (r, band) in rows {
             let point = match (r.turn.radius, r.turn.period) {
                 (Some(rad), Some(t1)) => Some((r.x * fig.x_scale, rad.abs(), t1)),
                 _ => None,
@@ -152,13 +166,14 @@ fn segments(fig: &Figure<'_>) -> Vec<Segment> {
                 }
                 (Some(p), Some(seg)) if !through_infinity => {
                     seg.points.push(p);
+                    seg.bands.push(band);
                     if seg.class != class {
-                        let shared = vec![p];
-                        out.extend(current.replace(Segment { branch, class, points: shared }));
+                        let (points, bands) = (vec![p], vec![band]);
+                        out.extend(current.replace(Segment { branch, class, points, bands }));
                     }
                 }
                 (Some(p), _) => {
-                    out.extend(current.replace(Segment { branch, class, points: vec![p] }));
+                    out.extend(current.replace(Segment { branch, class, points: vec![p], bands: vec![band] }));
                 }
             }
             last = Some(r);
@@ -211,12 +226,13 @@ where
     // the legend: every (branch, class) once, and the folds; in a strip below the panels
     let mut entries: Vec<(String, ShapeStyle, &'static str)> = Vec::new();
     let (w, h) = root.dim_in_pixel();
-    let rows_needed = segs.len().div_ceil(2) + 1;
+    let rows_needed = (segs.len() + usize::from(fig.bands.iter().any(Option::is_some))).div_ceil(2) + 1;
     let strip = (22 * rows_needed as u32 + 16).min(h / 3);
     let (charts, legend_area) = root.split_vertically(h - strip);
     let (top, bottom) = charts.split_vertically((h - strip) / 2);
     let panels =
         [(&top, "turning radius |R| [m]", (r0, r1), 1usize), (&bottom, "turning period T1 [s]", (t0, t1), 2usize)];
+    let mut band_labelled = false;
     for (area, ylabel, (lo, hi), col) in panels {
         let mut chart = ChartBuilder::on(area)
             .caption(if col == 1 { fig.title.as_str() } else { "" }, ("sans-serif", 22))
@@ -235,6 +251,32 @@ where
             .y_label_formatter(&|y| tick(*y))
             .draw()
             .map_err(err)?;
+        // the 95 % bands, shaded under the curves: forward branches only
+        for s in segs.iter().filter(|s| s.class.forward) {
+            let base = PALETTE[colour[&s.branch] % PALETTE.len()];
+            let (a, b) = if col == 1 { (0, 1) } else { (2, 3) };
+            let clamp = |y: f64| y.clamp(lo, hi);
+            // runs of points that have a band
+            let mut run: Vec<(f64, f64, f64)> = Vec::new();
+            let mut runs = Vec::new();
+            for (p, band) in s.points.iter().zip(&s.bands) {
+                match band {
+                    Some(bd) if bd[a].is_finite() && bd[b].is_finite() => {
+                        run.push((p.0, clamp(bd[a].max(lo)), clamp(bd[b])))
+                    }
+                    _ => runs.push(std::mem::take(&mut run)),
+                }
+            }
+            runs.push(run);
+            for run in runs.into_iter().filter(|r| r.len() >= 2) {
+                let mut poly: Vec<(f64, f64)> = run.iter().map(|p| (p.0, p.2)).collect();
+                poly.extend(run.iter().rev().map(|p| (p.0, p.1)));
+                chart.draw_series(std::iter::once(Polygon::new(poly, base.mix(0.22).filled()))).map_err(err)?;
+                if col == 1 && !band_labelled {
+                    band_labelled = true;
+                }
+            }
+        }
         for s in &segs {
             let base = PALETTE[colour[&s.branch] % PALETTE.len()];
             let pale = |c: u8| (f64::from(c) + 0.65 * (255.0 - f64::from(c))) as u8;
@@ -290,6 +332,10 @@ where
             }
         }
     }
+    if band_labelled {
+        let grey = ShapeStyle::from(&RGBColor(120, 120, 120).mix(0.35)).filled();
+        entries.push(("95 % band from the calibration's covariance (delta method)".into(), grey, "band"));
+    }
     // the legend strip: two columns of a line sample (its dash as drawn) and a label
     let font = ("sans-serif", 14).into_font().color(&BLACK);
     for (k, (label, style, kind)) in entries.iter().enumerate() {
@@ -297,6 +343,7 @@ where
         let sample: Vec<(i32, i32)> = vec![(cx, cy + 7), (cx + 34, cy + 7)];
         match *kind {
             "fold" => legend_area.draw(&Cross::new((cx + 17, cy + 7), 6, *style)).map_err(err)?,
+            "band" => legend_area.draw(&Rectangle::new([(cx, cy + 1), (cx + 34, cy + 13)], *style)).map_err(err)?,
             "stable" => legend_area.draw(&PathElement::new(sample, *style)).map_err(err)?,
             "saddle" => legend_area.draw(&DashedPathElement::new(sample, 9, 5, *style)).map_err(err)?,
             _ => legend_area.draw(&DashedPathElement::new(sample, 2, 4, *style)).map_err(err)?,
