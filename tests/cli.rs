@@ -902,3 +902,21 @@ fn uncertainty_from_a_fit_reaches_roots_sweep_and_design() {
     let e = run_err(&["roots", "--preset", "tan2010-exp", "--uncertainty", f]);
     assert!(e.contains("`Cd` has no covariance entry"), "{e}");
 }
+
+/// The calibration the band figure uses (docs/figures/regenerate.sh) is what `fit --json`
+/// writes today, byte for byte.
+#[test]
+fn the_documented_calibration_is_current() {
+    let now = run_ok(&[
+        "fit",
+        "--preset",
+        "tan2010-exp",
+        "--data",
+        "docs/calibration/few-turns.csv",
+        "--free",
+        "Cd,gamma",
+        "--json",
+    ]);
+    let committed = std::fs::read_to_string("docs/calibration/few-turns-fit.json").unwrap();
+    assert_eq!(now, committed, "run docs/figures/regenerate.sh");
+}

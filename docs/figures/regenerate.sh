@@ -12,3 +12,6 @@ fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --heading 90 --du
 fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --heading 90 --duration 30 --no-feedforward --plot docs/figures/follow-heading-feedback-only.svg
 fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --circle 0.5 --duration 300 --sideslip S_lat=0.004,C_lat=1.2 --plot docs/figures/follow-circle-sideslip.svg
 fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --waypoints docs/examples/square.csv --plot docs/figures/follow-square.svg
+# the calibration the band figure uses: fit --json of four turns (tests/cli.rs checks it is current)
+cargo run --release --quiet -- fit --preset tan2010-exp --data docs/calibration/few-turns.csv --free Cd,gamma --json > docs/calibration/few-turns-fit.json
+fishturn sweep --preset tan2010-exp --uncertainty docs/calibration/few-turns-fit.json --vary theta_b=5deg:40deg:0.25deg --plot docs/figures/sweep-bands.svg

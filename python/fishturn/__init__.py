@@ -10,6 +10,11 @@ The same Rust library as the ``fishturn`` command line, with numpy arrays:
 Parameters are keywords in SI units (see :func:`gaits`); angles may also be
 strings with a ``deg`` or ``rad`` suffix (``theta_b="20deg"``). Bad input raises
 ``ValueError`` with the command line's message.
+
+Campaigns — many gait points or runs: :func:`evaluate` and :func:`simulate_many`
+(vectorised in Rust), :func:`sensitivity` (Sobol indices with SALib) and the
+:mod:`fishturn.campaign` module (the same on a Dask cluster, to Parquet); the
+last two need the extras: ``pip install 'fishturn[campaign]'``.
 """
 
 from __future__ import annotations
@@ -33,6 +38,10 @@ __all__ = [
     "track",
     "design",
     "bodies",
+    "evaluate",
+    "simulate_many",
+    "sensitivity",
+    "sobol",
     "DEFAULT_TOLERANCE",
     "MAX_BEAT_RATIO",
 ]
@@ -68,12 +77,40 @@ def coefficients(gait: str = "rigid", preset: str = "tan2010-sim", **params: Num
     return _fishturn.coefficients(gait, preset, params)
 
 
+Calibration = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+def _calibration(uncertainty: Optional[Calibration]) -> Optional[Tuple[str, str]]:
+    """``uncertainty=``: a fit's JSON file (``fishturn fit --json``) or the dict
+    :func:`fit` returns, as (JSON text, where it came from)."""
+    import json
+
+    if uncertainty is None:
+        return None
+    if isinstance(uncertainty, (str, os.PathLike)):
+        path = os.fspath(uncertainty)
+        try:
+            with open(path) as f:
+                return f.read(), path
+        except OSError as e:
+            raise ValueError(f"uncertainty: cannot read {path}: {e}") from None
+    if isinstance(uncertainty, Mapping):
+        try:
+            return json.dumps(uncertainty, allow_nan=True), "uncertainty"
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"uncertainty: not a fit's result ({e})") from None
+    raise ValueError(
+        f"uncertainty: expected the path of `fit --json` output or the dict fishturn.fit returns, not {type(uncertainty).__name__}"
+    )
+
+
 def steady_turns(
     gait: str = "rigid",
     preset: str = "tan2010-sim",
     *,
     body: str = "paper",
     body_preset: Optional[str] = None,
+    uncertainty: Optional[Calibration] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """Every steady turn, as ``fishturn roots --json``: a dict with ``roots`` (a
@@ -87,8 +124,16 @@ def steady_turns(
     ``eigenvalues`` of the body's linearisation; its parameters (``M``, ``J``,
     ``m_x``, ``m_z``, ``J_a``, ``S_lat``, ``C_lat``, ``C_L``, ``C_M``, or
     ``spheroid="0.16x0.05"``) go in ``params``, their defaults from ``body_preset``
-    (default: the one named as ``preset``)."""
-    return _fishturn.steady_turns(gait, preset, body, body_preset, params)
+    (default: the one named as ``preset``).
+
+    ``uncertainty`` is a calibration — the dict :func:`fit` returns, or the path of
+    ``fishturn fit --json`` output — for the same gait, body and preset: its
+    estimates replace the fitted parameters' values, and each turn gets an
+    ``uncertainty`` dict (``omega1``, ``v``, ``R``, ``T1``, with the planar body ``u``,
+    ``beta``, ``speed``: each ``{"se", "lo", "hi"}``, the 95 % band; and their
+    ``derivatives`` with respect to the fitted parameters) from the fit's covariance
+    by the delta method (``roots --uncertainty``)."""
+    return _fishturn.steady_turns(gait, preset, body, body_preset, params, _calibration(uncertainty))
 
 
 def sweep(
@@ -98,6 +143,7 @@ def sweep(
     vary: Mapping[str, Sequence[float]],
     body: str = "paper",
     body_preset: Optional[str] = None,
+    uncertainty: Optional[Calibration] = None,
     **params: Number,
 ) -> Dict[str, np.ndarray]:
     """Every steady turn at every point of a sweep, tracked into branches.
@@ -110,7 +156,10 @@ def sweep(
     ``physical``, ``direction``, ``stability``, ``residual``, ``certified``,
     ``beat_ratio``, ``valid``, ``event`` (``"appears"``, ``"vanishes"`` or ``""``);
     with ``body="planar"`` also ``u``, ``beta``, ``speed`` (its parameters may be
-    varied too). ``pandas.DataFrame(result)`` takes it as is.
+    varied too). ``pandas.DataFrame(result)`` takes it as is. With
+    ``uncertainty`` (a calibration, as for :func:`steady_turns`) also ``se_R``,
+    ``R_lo``, ``R_hi``, ``se_T1``, ``T1_lo``, ``T1_hi`` (the planar body: ``se_u``,
+    ``se_beta``, ``beta_lo``, ``beta_hi``), NaN at a fold.
 
     Runs in parallel (rayon, as the CLI) with the GIL released; Ctrl-C raises
     ``KeyboardInterrupt`` between chunks.
@@ -124,7 +173,7 @@ def sweep(
         if a.ndim != 1:
             raise ValueError(f"vary[{k!r}]: expected a one-dimensional array, got shape {a.shape}")
         arrays[k] = a
-    out = _fishturn.sweep(gait, preset, arrays, body, body_preset, params)
+    out = _fishturn.sweep(gait, preset, arrays, body, body_preset, params, _calibration(uncertainty))
     for k in ("direction", "stability", "event"):
         out[k] = np.asarray(out[k], dtype=str)
     return out
@@ -454,6 +503,8 @@ def design(
     points: int = 801,
     body: str = "paper",
     body_preset: Optional[str] = None,
+    uncertainty: Optional[Calibration] = None,
+    tolerance: Union[str, float, Sequence[float]] = "5%",
     **params: Number,
 ) -> Dict[str, Any]:
     """Every gait that gives a wanted turn (``fishturn design``): ``target`` maps
@@ -461,7 +512,13 @@ def design(
     ``free`` names one or two parameters (their declared ranges) or maps them to
     ``(lo, hi)`` in SI units. Returns the report of ``design --json``:
     ``designs`` (values, turn, branch, error), ``curves`` (two free, one target),
-    ``reachable`` and ``scanned``."""
+    ``reachable`` and ``scanned``.
+
+    With ``uncertainty`` (a calibration, as for :func:`steady_turns`) the report
+    also has ``uncertainty``: for each design the ``probability`` that its true
+    turn meets every target within ``tolerance`` (``"5%"`` of the target, or
+    absolute values in the targets' units, one or one per target) and the turn's
+    bands."""
     if isinstance(free, str):
         spec = [(s.strip(), None, None) for s in free.split(",")]
     elif isinstance(free, Mapping):
@@ -469,4 +526,103 @@ def design(
     else:
         spec = [(s, None, None) for s in free]
     targets = [(k, float(v)) for k, v in target.items()]
-    return _fishturn.design(gait, preset, targets, spec, int(points), body, body_preset, params)
+    if isinstance(tolerance, str):
+        tol = tolerance
+    elif isinstance(tolerance, (int, float)):
+        tol = repr(float(tolerance))
+    else:
+        tol = ",".join(repr(float(t)) for t in tolerance)
+    return _fishturn.design(
+        gait, preset, targets, spec, int(points), body, body_preset, params, _calibration(uncertainty), tol
+    )
+
+
+def _sample_matrix(samples: Any) -> Tuple[List[str], np.ndarray]:
+    """Parameter names and a C-contiguous ``rows × names`` float64 matrix from a
+    dict of equal-length sequences or a DataFrame."""
+    if hasattr(samples, "columns") and not isinstance(samples, Mapping):
+        names = [str(c) for c in samples.columns]
+        cols = [np.asarray(samples[c], dtype=np.float64) for c in samples.columns]
+    elif isinstance(samples, Mapping):
+        names = [str(k) for k in samples]
+        cols = [np.asarray(v, dtype=np.float64) for v in samples.values()]
+    else:
+        raise ValueError(f"samples: expected a dict of columns or a DataFrame, not {type(samples).__name__}")
+    if not names:
+        raise ValueError("samples: no parameter columns")
+    for name, c in zip(names, cols):
+        if c.ndim != 1:
+            raise ValueError(f"samples[{name!r}]: expected a one-dimensional array, got shape {c.shape}")
+        if len(c) != len(cols[0]):
+            raise ValueError(f"samples[{name!r}]: {len(c)} values, {names[0]!r} has {len(cols[0])}")
+    return names, np.ascontiguousarray(np.column_stack(cols))
+
+
+def evaluate(
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    samples: Any,
+    body: str = "paper",
+    body_preset: Optional[str] = None,
+    threads: Optional[int] = None,
+    **params: Number,
+) -> Dict[str, np.ndarray]:
+    """The steady turn a fish settles into at many gait points at once.
+
+    ``samples`` maps parameter names to equal-length arrays (SI units; a dict or a
+    DataFrame): row ``i`` is the gait point with those values, the others from
+    ``preset`` and ``params``. Each row's turn is the first of its roots that is
+    forward, stable and valid (the fastest). Returns arrays ``found`` (bool: the row
+    has such a turn), ``settling`` (how many it has), ``certified``, ``omega1``,
+    ``v``, ``R``, ``T1``, ``u``, ``beta``, ``speed`` (NaN where none). Every value is
+    checked against its range first (``ValueError`` naming the row and parameter);
+    rows run in parallel (``threads``, default all cores) with the GIL released.
+    """
+    names, m = _sample_matrix(samples)
+    return _fishturn.evaluate(gait, preset, body, body_preset, names, m, params, threads)
+
+
+def simulate_many(
+    gait: str = "rigid",
+    preset: str = "tan2010-sim",
+    *,
+    samples: Any,
+    duration: float,
+    mass: Optional[float] = None,
+    inertia: Optional[float] = None,
+    initial: Optional[Mapping[str, float]] = None,
+    drag: str = "abs",
+    tolerance: Optional[float] = None,
+    sideslip: Optional[Mapping[str, float]] = None,
+    body: str = "paper",
+    body_preset: Optional[str] = None,
+    threads: Optional[int] = None,
+    **params: Number,
+) -> Dict[str, np.ndarray]:
+    """A time-domain run (:func:`simulate`) from every row of ``samples`` (as for
+    :func:`evaluate`), each for ``duration`` s from ``initial`` = ``{"v", "omega1"}``
+    (default at rest). Returns arrays ``blew_up``, ``settled``, ``mean_omega1``,
+    ``mean_v`` (the cycle means over the last beats), ``R``, ``T1``, ``beta`` (the
+    mean drift angle with sideslip) and ``settling_time`` (s: the end of the first
+    beat from which every beat's mean turn rate stays within 2 % of the cycle
+    mean; NaN if it never does)."""
+    names, m = _sample_matrix(samples)
+    init = initial or {}
+    unknown = set(init) - {"v", "omega1"}
+    if unknown:
+        raise ValueError(f"initial: unknown key(s) {sorted(unknown)} (expected v, omega1)")
+    lateral = None
+    if sideslip is not None:
+        if set(sideslip) != {"S_lat", "C_lat"}:
+            raise ValueError("sideslip: expected the keys S_lat and C_lat")
+        lateral = (float(sideslip["S_lat"]), float(sideslip["C_lat"]))
+    as_float = lambda x: None if x is None else float(x)
+    return _fishturn.simulate_many(
+        gait, preset, body, body_preset, names, m, as_float(mass), as_float(inertia),
+        (float(init.get("v", 0.0)), float(init.get("omega1", 0.0))), float(duration), drag, as_float(tolerance),
+        lateral, params, threads,
+    )
+
+
+from ._sensitivity import sensitivity, sobol  # noqa: E402

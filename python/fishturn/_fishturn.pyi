@@ -9,9 +9,15 @@ MAX_BEAT_RATIO: float
 
 def gaits() -> List[Dict[str, Any]]: ...
 def bodies() -> List[Dict[str, Any]]: ...
+def body_parameters() -> List[Dict[str, Any]]: ...
 def coefficients(gait: str, preset: str, params: Optional[Mapping[str, Any]] = None) -> Tuple[np.ndarray, np.ndarray]: ...
 def steady_turns(
-    gait: str, preset: str, body: str, body_preset: Optional[str], params: Optional[Mapping[str, Any]] = None
+    gait: str,
+    preset: str,
+    body: str,
+    body_preset: Optional[str],
+    params: Optional[Mapping[str, Any]] = None,
+    uncertainty: Optional[Tuple[str, str]] = None,
 ) -> Dict[str, Any]: ...
 def sweep(
     gait: str,
@@ -20,6 +26,7 @@ def sweep(
     body: str,
     body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
+    uncertainty: Optional[Tuple[str, str]] = None,
 ) -> Dict[str, Any]: ...
 def simulate(
     gait: str,
@@ -106,4 +113,36 @@ def design(
     body: str,
     body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
+    uncertainty: Optional[Tuple[str, str]] = None,
+    tolerance: str = "5%",
+) -> Dict[str, Any]: ...
+def evaluate(
+    gait: str,
+    preset: str,
+    body: str,
+    body_preset: Optional[str],
+    columns: Sequence[str],
+    values: np.ndarray,
+    params: Optional[Mapping[str, Any]] = None,
+    threads: Optional[int] = None,
+) -> Dict[str, np.ndarray]: ...
+def simulate_many(
+    gait: str,
+    preset: str,
+    body: str,
+    body_preset: Optional[str],
+    columns: Sequence[str],
+    values: np.ndarray,
+    mass: Optional[float],
+    inertia: Optional[float],
+    initial: Tuple[float, float],
+    duration: float,
+    drag: str,
+    tolerance: Optional[float],
+    sideslip: Optional[Tuple[float, float]],
+    params: Optional[Mapping[str, Any]] = None,
+    threads: Optional[int] = None,
+) -> Dict[str, np.ndarray]: ...
+def bind_calibration(
+    gait: str, preset: str, body: str, body_preset: Optional[str], text: str, source: str
 ) -> Dict[str, Any]: ...

@@ -87,6 +87,45 @@ fn set(g: &Model, values: &mut [f64], key: &str, v: &Bound<'_, PyAny>) -> PyResu
     Ok(())
 }
 
+/// `uncertainty=`: a calibration's JSON text and where it came from, bound to the
+/// model and preset, its estimates put into `values`. A fitted parameter may not
+/// also be given in `params` nor varied or designed (`others`).
+fn calibration(
+    model: &Model,
+    values: &mut [f64],
+    preset: &str,
+    body_preset: Option<&str>,
+    params: Option<&Bound<'_, PyDict>>,
+    uncertainty: Option<(String, String)>,
+    others: &[(&str, Vec<usize>)],
+) -> PyResult<Option<fishturn::uncertainty::Bound>> {
+    let Some((text, source)) = uncertainty else { return Ok(None) };
+    let cal =
+        fishturn::uncertainty::Calibration::from_json(&text, &source).map_err(|e| err(format!("uncertainty: {e}")))?;
+    let bound = cal.bind(model, preset, body_preset).map_err(|e| err(format!("uncertainty: {e}")))?;
+    if let Some(p) = params {
+        for (k, _) in p.iter() {
+            let key: String = k.extract()?;
+            if model.index(&key).is_some_and(|i| bound.fits(i)) {
+                return Err(err(format!(
+                    "{key}: `{key}` is estimated in {source}; its value and uncertainty come from the fit"
+                )));
+            }
+        }
+    }
+    for (what, indices) in others {
+        if let Some(&i) = indices.iter().find(|&&i| bound.fits(i)) {
+            return Err(err(format!(
+                "{what}: `{}` is estimated in {source}; a fitted parameter cannot also be {what}",
+                model.parameters[i].name,
+                what = if *what == "vary" { "varied" } else { "designed" }
+            )));
+        }
+    }
+    bound.apply(values);
+    Ok(Some(bound))
+}
+
 /// Gaits with parameters, units, defaults, ranges and presets.
 #[pyfunction]
 fn gaits(py: Python<'_>) -> PyResult<Py<PyAny>> {
@@ -120,6 +159,23 @@ fn gaits(py: Python<'_>) -> PyResult<Py<PyAny>> {
         }
         d.set_item("presets", presets)?;
         out.append(d)?;
+    }
+    Ok(out.into_any().unbind())
+}
+
+/// The planar body's parameters: names, units, defaults, ranges.
+#[pyfunction]
+fn body_parameters(py: Python<'_>) -> PyResult<Py<PyAny>> {
+    let out = PyList::empty(py);
+    for p in fishturn::body::PARAMETERS.iter() {
+        let pd = PyDict::new(py);
+        pd.set_item("name", p.name)?;
+        pd.set_item("unit", p.unit)?;
+        pd.set_item("default", p.default)?;
+        pd.set_item("min", p.min)?;
+        pd.set_item("max", p.max)?;
+        pd.set_item("description", p.description)?;
+        out.append(pd)?;
     }
     Ok(out.into_any().unbind())
 }
@@ -163,9 +219,10 @@ fn coefficients<'py>(
     Ok((PyArray1::from_slice(py, &c.a), PyArray1::from_slice(py, &c.big_a)))
 }
 
-/// Every steady turn: the report of `roots --json`.
+/// Every steady turn: the report of `roots --json` (with `uncertainty`, that of
+/// `roots --uncertainty --json`).
 #[pyfunction]
-#[pyo3(signature = (gait, preset, body, body_preset, params=None))]
+#[pyo3(signature = (gait, preset, body, body_preset, params=None, uncertainty=None))]
 fn steady_turns(
     py: Python<'_>,
     gait: &str,
@@ -173,15 +230,28 @@ fn steady_turns(
     body: &str,
     body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
+    uncertainty: Option<(String, String)>,
 ) -> PyResult<Py<PyAny>> {
-    let (m, values) = point(gait, preset, body, body_preset, params)?;
+    let (m, mut values) = point(gait, preset, body, body_preset, params)?;
+    let source = uncertainty.as_ref().map(|u| u.1.clone()).unwrap_or_default();
+    let bound = calibration(&m, &mut values, preset, body_preset, params, uncertainty, &[])?;
     let report = m.turns(&values).map_err(err)?;
-    serialise(py, &report)
+    match bound {
+        None => serialise(py, &report),
+        Some(b) => {
+            let bands = fishturn::uncertainty::report_uncertainty(&m, &values, &b, &report);
+            to_py(py, &fishturn::uncertainty::annotate(&report, &bands, &b, &source))
+        }
+    }
 }
 
 /// The sweep's rows as columns.
 #[derive(Default)]
-struct Columns {
+struct Columns<'a> {
+    /// With `uncertainty`: each row's band.
+    bands: Option<fishturn::uncertainty::RowBands<'a>>,
+    /// `se_R, R_lo, R_hi, se_T1, T1_lo, T1_hi, se_u, se_beta, beta_lo, beta_hi`.
+    band_columns: [Vec<f64>; 10],
     x: Vec<f64>,
     y: Vec<f64>,
     branch: Vec<i64>,
@@ -203,8 +273,19 @@ struct Columns {
     interrupted: Option<PyErr>,
 }
 
-impl Observer for Columns {
+impl Observer for Columns<'_> {
     fn row(&mut self, r: &Row) -> std::io::Result<()> {
+        if let Some(b) = &mut self.bands {
+            let u = b.of(r);
+            let band = |x: Option<fishturn::uncertainty::Band>| x.map_or([f64::NAN; 3], |b| [b.se, b.lo, b.hi]);
+            let [r0, r1, r2] = band(u.as_ref().and_then(|u| u.radius));
+            let [t0, t1, t2] = band(u.as_ref().and_then(|u| u.period));
+            let se_u = u.as_ref().and_then(|u| u.u).map_or(f64::NAN, |b| b.se);
+            let [b0, b1, b2] = band(u.as_ref().and_then(|u| u.beta));
+            for (col, x) in self.band_columns.iter_mut().zip([r0, r1, r2, t0, t1, t2, se_u, b0, b1, b2]) {
+                col.push(x);
+            }
+        }
         let t = &r.turn;
         self.x.push(r.x);
         self.y.push(r.y.unwrap_or(f64::NAN));
@@ -241,7 +322,8 @@ impl Observer for Columns {
 
 /// A sweep over one or two parameters' values (any arrays): the CSV's columns.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, vary, body, body_preset, params=None))]
+#[pyo3(signature = (gait, preset, vary, body, body_preset, params=None, uncertainty=None))]
+#[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
     gait: &str,
@@ -250,8 +332,9 @@ fn sweep<'py>(
     body: &str,
     body_preset: Option<&str>,
     params: Option<&Bound<'py, PyDict>>,
+    uncertainty: Option<(String, String)>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (model, base) = point(gait, preset, body, body_preset, params)?;
+    let (model, mut base) = point(gait, preset, body, body_preset, params)?;
     let g = &model;
     if vary.is_empty() || vary.len() > 2 {
         return Err(err(format!("vary: expected one or two parameters, got {}", vary.len())));
@@ -274,7 +357,12 @@ fn sweep<'py>(
         }
         varies.push(Vary::list(&key, i, values));
     }
-    let mut cols = Columns::default();
+    let swept = varies.iter().map(|v| v.index).collect();
+    let bound = calibration(g, &mut base, preset, body_preset, params, uncertainty, &[("vary", swept)])?;
+    let mut cols = Columns {
+        bands: bound.as_ref().map(|b| fishturn::uncertainty::RowBands::new(g, &base, &varies, b)),
+        ..Columns::default()
+    };
     let result = py.detach(|| fishturn::sweep::run(g, &base, &varies, &mut cols));
     if let Some(e) = cols.interrupted.take() {
         return Err(e);
@@ -302,6 +390,13 @@ fn sweep<'py>(
         d.set_item("u", PyArray1::from_vec(py, cols.u))?;
         d.set_item("beta", PyArray1::from_vec(py, cols.beta))?;
         d.set_item("speed", PyArray1::from_vec(py, cols.speed))?;
+    }
+    if cols.bands.is_some() {
+        let names = ["se_R", "R_lo", "R_hi", "se_T1", "T1_lo", "T1_hi", "se_u", "se_beta", "beta_lo", "beta_hi"];
+        let n = if model.is_planar() { 10 } else { 6 };
+        for (name, col) in names.iter().zip(cols.band_columns).take(n) {
+            d.set_item(name, PyArray1::from_vec(py, col))?;
+        }
     }
     Ok(d)
 }
@@ -720,7 +815,7 @@ fn track(
 
 /// Inverse design: the CLI's `design`.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, targets, free, points, body, body_preset, params=None))]
+#[pyo3(signature = (gait, preset, targets, free, points, body, body_preset, params=None, uncertainty=None, tolerance="5%"))]
 #[allow(clippy::too_many_arguments)]
 fn design(
     py: Python<'_>,
@@ -732,9 +827,11 @@ fn design(
     body: &str,
     body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
+    uncertainty: Option<(String, String)>,
+    tolerance: &str,
 ) -> PyResult<Py<PyAny>> {
     use fishturn::design::{Free, Target};
-    let (model, base) = point(gait, preset, body, body_preset, params)?;
+    let (model, mut base) = point(gait, preset, body, body_preset, params)?;
     let g = &model;
     let targets = targets
         .into_iter()
@@ -758,8 +855,177 @@ fn design(
     if !(16..=1_000_000).contains(&points) {
         return Err(err(format!("points: expected 16 to 1000000, got {points}")));
     }
+    let tol = fishturn::uncertainty::tolerances(tolerance, &targets).map_err(|e| err(format!("tolerance: {e}")))?;
+    let source = uncertainty.as_ref().map(|u| u.1.clone()).unwrap_or_default();
+    let designed = fr.iter().map(|f| f.index).collect();
+    let bound = calibration(g, &mut base, preset, body_preset, params, uncertainty, &[("free", designed)])?;
     let rep = py.detach(|| fishturn::design::design(g, &base, &fr, &targets, points)).map_err(err)?;
-    serialise(py, &rep)
+    let mut v = serde_json::to_value(&rep).map_err(err)?;
+    if let (Some(b), Some(obj)) = (&bound, v.as_object_mut()) {
+        let designs: Vec<serde_json::Value> = rep
+            .designs
+            .iter()
+            .map(|d| match fishturn::uncertainty::design_probability(g, &base, &fr, d, &targets, &tol, b) {
+                Some((p, u)) => serde_json::json!({ "probability": p, "turn": u }),
+                None => serde_json::Value::Null,
+            })
+            .collect();
+        obj.insert(
+            "uncertainty".into(),
+            serde_json::json!({
+                "calibration": fishturn::uncertainty::calibration_json(b, &source),
+                "tolerance": tol,
+                "designs": designs,
+            }),
+        );
+    }
+    to_py(py, &v)
+}
+
+/// A calibration checked and bound to a model (as `--uncertainty` binds it): the
+/// fitted parameters' names, estimates and covariance.
+#[pyfunction]
+#[pyo3(signature = (gait, preset, body, body_preset, text, source))]
+fn bind_calibration(
+    py: Python<'_>,
+    gait: &str,
+    preset: &str,
+    body: &str,
+    body_preset: Option<&str>,
+    text: &str,
+    source: &str,
+) -> PyResult<Py<PyAny>> {
+    let (model, _) = point(gait, preset, body, body_preset, None)?;
+    let cal = fishturn::uncertainty::Calibration::from_json(text, source).map_err(err)?;
+    let b = cal.bind(&model, preset, body_preset).map_err(err)?;
+    let n = b.names.len();
+    let cov: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| b.covariance[(i, j)]).collect()).collect();
+    let v = serde_json::json!({ "names": b.names, "estimates": b.estimates, "covariance": cov });
+    to_py(py, &v)
+}
+
+/// Run `f` in a rayon pool of `threads` threads (`None`: the global pool, all cores).
+fn in_pool<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    match threads {
+        None => Ok(f()),
+        Some(0) => Err(err("threads: expected at least 1")),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(err)?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+/// The sample matrix's columns (parameter names) and row-major values, checked.
+fn samples_of(
+    model: &Model,
+    columns: &[String],
+    values: &numpy::PyReadonlyArray2<'_, f64>,
+) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let shape = values.as_array().dim();
+    if shape.1 != columns.len() {
+        return Err(err(format!("samples: {} columns of values for {} parameter names", shape.1, columns.len())));
+    }
+    let mut idx = Vec::new();
+    for c in columns {
+        let i = model.require(c).map_err(err)?;
+        if idx.contains(&i) {
+            return Err(err(format!("samples: `{c}` is given twice")));
+        }
+        idx.push(i);
+    }
+    let flat: Vec<f64> = values.as_array().iter().copied().collect();
+    Ok((idx, flat))
+}
+
+/// The turn a fish settles into at every row of a sample matrix (`batch::steady`).
+#[pyfunction]
+#[pyo3(signature = (gait, preset, body, body_preset, columns, values, params=None, threads=None))]
+#[allow(clippy::too_many_arguments)]
+fn evaluate<'py>(
+    py: Python<'py>,
+    gait: &str,
+    preset: &str,
+    body: &str,
+    body_preset: Option<&str>,
+    columns: Vec<String>,
+    values: numpy::PyReadonlyArray2<'py, f64>,
+    params: Option<&Bound<'py, PyDict>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use fishturn::batch::{steady, Samples};
+    let (model, base) = point(gait, preset, body, body_preset, params)?;
+    let (idx, flat) = samples_of(&model, &columns, &values)?;
+    let samples = Samples { columns: &idx, values: &flat };
+    samples.check(&model).map_err(|e| err(format!("samples: {e}")))?;
+    let out = py.detach(|| in_pool(threads, || steady(&model, &base, &samples)))?.map_err(err)?;
+    let d = PyDict::new(py);
+    let col = |f: fn(&fishturn::batch::Steady) -> f64| out.iter().map(f).collect::<Vec<f64>>();
+    d.set_item("found", PyArray1::from_vec(py, out.iter().map(|s| s.found).collect()))?;
+    d.set_item("settling", PyArray1::from_vec(py, out.iter().map(|s| s.settling as i64).collect()))?;
+    d.set_item("certified", PyArray1::from_vec(py, out.iter().map(|s| s.certified).collect()))?;
+    d.set_item("omega1", PyArray1::from_vec(py, col(|s| s.omega1)))?;
+    d.set_item("v", PyArray1::from_vec(py, col(|s| s.v)))?;
+    d.set_item("R", PyArray1::from_vec(py, col(|s| s.radius)))?;
+    d.set_item("T1", PyArray1::from_vec(py, col(|s| s.period)))?;
+    d.set_item("u", PyArray1::from_vec(py, col(|s| s.u)))?;
+    d.set_item("beta", PyArray1::from_vec(py, col(|s| s.beta)))?;
+    d.set_item("speed", PyArray1::from_vec(py, col(|s| s.speed)))?;
+    Ok(d)
+}
+
+/// A time-domain run from every row of a sample matrix (`batch::runs`).
+#[pyfunction]
+#[pyo3(signature = (gait, preset, body, body_preset, columns, values, mass, inertia, initial, duration, drag, tolerance, sideslip, params=None, threads=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_many<'py>(
+    py: Python<'py>,
+    gait: &str,
+    preset: &str,
+    body: &str,
+    body_preset: Option<&str>,
+    columns: Vec<String>,
+    values: numpy::PyReadonlyArray2<'py, f64>,
+    mass: Option<f64>,
+    inertia: Option<f64>,
+    initial: (f64, f64),
+    duration: f64,
+    drag: &str,
+    tolerance: Option<f64>,
+    sideslip: Option<(f64, f64)>,
+    params: Option<&Bound<'py, PyDict>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use fishturn::batch::{runs, RunOptions, Samples};
+    let (model, base) = point(gait, preset, body, body_preset, params)?;
+    let (mass, inertia) = plant_body(model.body_of(&base), mass, inertia, sideslip.is_some())?;
+    let (idx, flat) = samples_of(&model, &columns, &values)?;
+    let samples = Samples { columns: &idx, values: &flat };
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(err(format!("duration: expected a positive number of seconds, got {duration}")));
+    }
+    let opts = RunOptions {
+        body: fishturn::simulate::Body { mass, inertia },
+        initial,
+        duration,
+        drag: parse_drag(drag)?,
+        tolerance: tolerance.unwrap_or(fishturn::simulate::DEFAULT_TOLERANCE),
+        sideslip,
+    };
+    let out = py
+        .detach(|| in_pool(threads, || runs(&model, &base, &samples, &opts)))?
+        .map_err(|e| err(format!("samples: {e}")))?;
+    let d = PyDict::new(py);
+    let col = |f: fn(&fishturn::batch::Run) -> f64| out.iter().map(f).collect::<Vec<f64>>();
+    d.set_item("blew_up", PyArray1::from_vec(py, out.iter().map(|s| s.blew_up).collect()))?;
+    d.set_item("settled", PyArray1::from_vec(py, out.iter().map(|s| s.settled).collect()))?;
+    d.set_item("mean_omega1", PyArray1::from_vec(py, col(|s| s.mean_omega1)))?;
+    d.set_item("mean_v", PyArray1::from_vec(py, col(|s| s.mean_v)))?;
+    d.set_item("R", PyArray1::from_vec(py, col(|s| s.radius)))?;
+    d.set_item("T1", PyArray1::from_vec(py, col(|s| s.period)))?;
+    d.set_item("beta", PyArray1::from_vec(py, col(|s| s.beta)))?;
+    d.set_item("settling_time", PyArray1::from_vec(py, col(|s| s.settling_time)))?;
+    Ok(d)
 }
 
 /// The compiled part of the `fishturn` package.
@@ -767,6 +1033,7 @@ fn design(
 fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gaits, m)?)?;
     m.add_function(wrap_pyfunction!(bodies, m)?)?;
+    m.add_function(wrap_pyfunction!(body_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(coefficients, m)?)?;
     m.add_function(wrap_pyfunction!(steady_turns, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
@@ -776,6 +1043,9 @@ fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_columns, m)?)?;
     m.add_function(wrap_pyfunction!(track, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(bind_calibration, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add("DEFAULT_TOLERANCE", fishturn::simulate::DEFAULT_TOLERANCE)?;
     m.add("MAX_BEAT_RATIO", fishturn::turns::MAX_BEAT_RATIO)?;
     Ok(())

@@ -203,7 +203,10 @@ def test_fit_equals_the_cli():
     data = ROOT / "docs" / "calibration" / "turns.csv"
     p = fishturn.fit(data, "Cd,gamma", "rigid", "tan2010-exp")
     c = json.loads(cli("fit", "--preset", "tan2010-exp", "--data", str(data), "--free", "Cd,gamma", "--json"))
-    assert p == c["fit"]
+    provenance = ("gait", "body", "preset", "body_preset")
+    assert {k: v for k, v in p.items() if k not in provenance} == c["fit"]
+    # the model and preset it was fitted on, recorded as the CLI records them (for uncertainty=)
+    assert {k: p[k] for k in provenance} == {k: c[k] for k in provenance}
 
 
 def _turns_columns():
@@ -431,3 +434,24 @@ def test_follow_matches_the_command_line_and_refuses_bad_input(tmp_path):
     ]:
         with pytest.raises(ValueError, match=needle):
             fishturn.follow("rigid", "tan2010-exp", mass=0.3, inertia=1e-3, **kwargs)
+
+
+def test_the_core_package_needs_numpy_only():
+    """Without the campaign extras (dask, pandas, SALib, pyarrow) everything but
+    fishturn.sensitivity and fishturn.campaign works."""
+    import sys
+
+    code = (
+        "import sys\n"
+        "for m in ('dask', 'distributed', 'pandas', 'SALib', 'pyarrow'): sys.modules[m] = None\n"
+        "import fishturn\n"
+        "assert fishturn.steady_turns('rigid', 'tan2010-exp')['roots']\n"
+        "assert fishturn.evaluate('rigid', 'tan2010-exp', samples={'f': [1.0, 2.0]})['found'].all()\n"
+        "try:\n"
+        "    fishturn.sobol(lambda x: x[:, 0], {'a': (0, 1)}, n=8)\n"
+        "except ImportError as e:\n"
+        "    assert 'fishturn[campaign]' in str(e)\n"
+        "else:\n"
+        "    raise AssertionError('sobol ran without SALib')\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -673,3 +673,29 @@ pub fn design_probability(
     let g: Vec<&[f64]> = grads.iter().map(Vec::as_slice).collect();
     Some((probability_within(bound, &mean, &g, &lo, &hi), u))
 }
+
+/// The absolute tolerance of each target from a text: `5%` (of the target's
+/// value) or an absolute value in the target's unit; one for every target, or one
+/// per target comma-separated.
+pub fn tolerances(text: &str, targets: &[crate::design::Target]) -> Result<Vec<f64>, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 1 && parts.len() != targets.len() {
+        return Err(format!("expected one tolerance or one per target ({} targets)", targets.len()));
+    }
+    targets
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let p = parts[k.min(parts.len() - 1)];
+            let bad = || format!("`{p}` is not a positive number or percentage (e.g. 5% or 0.02)");
+            let x = match p.strip_suffix('%') {
+                Some(pc) => pc.trim().parse::<f64>().map_err(|_| bad())? / 100.0 * t.value().abs(),
+                None => p.parse::<f64>().map_err(|_| bad())?,
+            };
+            if !(x.is_finite() && x > 0.0) {
+                return Err(bad());
+            }
+            Ok(x)
+        })
+        .collect()
+}

@@ -39,34 +39,6 @@ pub struct DesignArgs {
     pub json: bool,
 }
 
-/// The absolute tolerance of each target from `--tolerance`.
-fn parse_tolerance(text: &str, targets: &[Target]) -> anyhow::Result<Vec<f64>> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != 1 && parts.len() != targets.len() {
-        return Err(usage(format!(
-            "--tolerance {text}: expected one tolerance or one per target ({} targets)",
-            targets.len()
-        )));
-    }
-    targets
-        .iter()
-        .enumerate()
-        .map(|(k, t)| {
-            let p = parts[k.min(parts.len() - 1)];
-            let bad =
-                || usage(format!("--tolerance {text}: `{p}` is not a positive number or percentage (e.g. 5% or 0.02)"));
-            let x = match p.strip_suffix('%') {
-                Some(pc) => pc.trim().parse::<f64>().map_err(|_| bad())? / 100.0 * t.value().abs(),
-                None => p.parse::<f64>().map_err(|_| bad())?,
-            };
-            if !(x.is_finite() && x > 0.0) {
-                return Err(bad());
-            }
-            Ok(x)
-        })
-        .collect()
-}
-
 fn parse_targets(args: &[String]) -> anyhow::Result<Vec<Target>> {
     let mut out = Vec::new();
     for text in args.iter().flat_map(|a| a.split(',')) {
@@ -126,7 +98,8 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     if args.points < 16 || args.points > 1_000_000 {
         return Err(usage(format!("--points {}: expected 16 to 1000000", args.points)));
     }
-    let tolerance = parse_tolerance(&args.tolerance, &targets)?;
+    let tolerance = fishturn::uncertainty::tolerances(&args.tolerance, &targets)
+        .map_err(|e| usage(format!("--tolerance {}: {e}", args.tolerance)))?;
     let bound = match &args.uncertainty {
         Some(path) => {
             let designed = free.iter().map(|f| f.index).collect();

@@ -260,8 +260,9 @@ where
             let mut run: Vec<(f64, f64, f64)> = Vec::new();
             let mut runs = Vec::new();
             for (p, band) in s.points.iter().zip(&s.bands) {
+                let centre = if col == 1 { p.1 } else { p.2 };
                 match band {
-                    Some(bd) if bd[a].is_finite() && bd[b].is_finite() => {
+                    Some(bd) if bd[a].is_finite() && bd[b].is_finite() && centre >= lo && centre <= hi => {
                         run.push((p.0, clamp(bd[a].max(lo)), clamp(bd[b])))
                     }
                     _ => runs.push(std::mem::take(&mut run)),
@@ -271,7 +272,13 @@ where
             for run in runs.into_iter().filter(|r| r.len() >= 2) {
                 let mut poly: Vec<(f64, f64)> = run.iter().map(|p| (p.0, p.2)).collect();
                 poly.extend(run.iter().rev().map(|p| (p.0, p.1)));
-                chart.draw_series(std::iter::once(Polygon::new(poly, base.mix(0.22).filled()))).map_err(err)?;
+                chart.draw_series(std::iter::once(Polygon::new(poly, base.mix(0.3).filled()))).map_err(err)?;
+                // the band's edges, thin, so that a narrow band still shows
+                let edge = ShapeStyle::from(&base.mix(0.7)).stroke_width(1);
+                for k in [1, 2] {
+                    let line: Vec<(f64, f64)> = run.iter().map(|p| (p.0, if k == 1 { p.1 } else { p.2 })).collect();
+                    chart.draw_series(LineSeries::new(line, edge)).map_err(err)?;
+                }
                 if col == 1 && !band_labelled {
                     band_labelled = true;
                 }
