@@ -223,5 +223,45 @@ fn sweep_output(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, generated, baselines, sweeps, simulations, closed_loop, sweep_output);
+/// Uncertainty and campaigns: a gait point's roots with their delta-method bands
+/// (two fitted parameters; the paper's body and the planar one), and 10^4 rows of a
+/// sample matrix through `batch::steady` on one thread (the campaign partition's work).
+fn campaigns(c: &mut Criterion) {
+    use fishturn::uncertainty::{report_uncertainty, Bound};
+    let g = gait::find("rigid").unwrap();
+    let mut group = c.benchmark_group("uncertainty");
+    for model in [fishturn::Model::paper(g), fishturn::Model::planar(g)] {
+        let v = model.point("tan2010-exp", None).unwrap();
+        let indices = vec![model.index("Cd").unwrap(), model.index("gamma").unwrap()];
+        let bound = Bound {
+            names: vec!["Cd".into(), "gamma".into()],
+            estimates: indices.iter().map(|&i| v[i]).collect(),
+            indices,
+            covariance: nalgebra::DMatrix::from_row_slice(2, 2, &[1e-5, 3e-9, 3e-9, 5e-12]),
+        };
+        group.bench_function(format!("roots_with_bands/{}", model.body.as_str()), |b| {
+            b.iter(|| {
+                let rep = model.turns(black_box(&v)).unwrap();
+                report_uncertainty(&model, &v, &bound, &rep).len()
+            })
+        });
+    }
+    group.finish();
+    let model = fishturn::Model::paper(g);
+    let base = model.point("tan2010-exp", None).unwrap();
+    let columns = [model.index("theta_b").unwrap(), model.index("f").unwrap()];
+    let values: Vec<f64> = (0..10_000)
+        .flat_map(|k| [(5.0 + 35.0 * k as f64 / 9999.0).to_radians(), 1.0 + 2.0 * k as f64 / 9999.0])
+        .collect();
+    let samples = fishturn::batch::Samples { columns: &columns, values: &values };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let mut group = c.benchmark_group("batch");
+    group.sample_size(10);
+    group.bench_function("steady_1e4_rigid_1_thread", |b| {
+        b.iter(|| pool.install(|| fishturn::batch::steady(&model, &base, black_box(&samples)).unwrap().len()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, generated, baselines, sweeps, simulations, closed_loop, sweep_output, campaigns);
 criterion_main!(benches);

@@ -123,6 +123,7 @@ fn derivatives_agree_with_differences_of_resolved_roots_for_every_parameter() {
     values[model.index("theta_b").unwrap()] = 20f64.to_radians();
     let names: Vec<&str> = model.parameters.iter().map(|p| p.name).collect();
     checked += check_against_resolved(&model, &values, &names);
+    eprintln!("{checked} (root, parameter) pairs checked");
     assert!(checked >= 40, "only {checked} derivatives checked");
 }
 

@@ -144,7 +144,6 @@ def test_sensitivity_of_the_period_is_sensible_and_reports_missing_turns():
     assert r["S1"].sum() <= 1 + r["S1_conf"].sum()
     # the bias and the beat decide the period; the drag hardly does
     assert r["ST"][0] > 0.2 and r["ST"][1] > 0.2 and r["ST"][2] < 0.05
-    # a Dask cluster gives the same indices
     # the planar body has no forward stable turn at large biases: counted, not dropped silently
     p = fishturn.sensitivity("rigid", "tan2010-exp", body="planar", bounds={"theta_b": ("20deg", "60deg"), "f": (1, 3)}, output="T1", n=256)
     assert p["missing"] > 0 and p["dropped"] > 0 and p["used"] + p["dropped"] == 256
@@ -265,3 +264,15 @@ def test_the_documented_sensitivity_study_is_current():
     for key in ("S1", "S1_conf", "ST", "ST_conf"):
         assert r[key].tolist() == record[key], key
     assert r["missing"] == record["missing"] == 0
+
+
+def test_sensitivity_on_a_cluster_equals_one_process(client):
+    bounds = {"theta_b": ("5deg", "40deg"), "f": (1.0, 3.0)}
+    a = fishturn.sensitivity("rigid", "tan2010-exp", bounds=bounds, output="R", n=256)
+    b = fishturn.sensitivity("rigid", "tan2010-exp", bounds=bounds, output="R", n=256, client=client, chunk=300)
+    for key in ("S1", "S1_conf", "ST", "ST_conf"):
+        assert a[key].tobytes() == b[key].tobytes(), key
+    s = dict(duration=40.0, mass=0.3, inertia=1e-3)
+    c = fishturn.sensitivity("rigid", "tan2010-exp", bounds=bounds, output="settling_time", n=16, **s)
+    d = fishturn.sensitivity("rigid", "tan2010-exp", bounds=bounds, output="settling_time", n=16, client=client, chunk=20, **s)
+    assert c["ST"].tobytes() == d["ST"].tobytes() and c["missing"] == d["missing"]

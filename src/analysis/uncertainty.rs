@@ -538,30 +538,39 @@ pub fn table(report: &crate::turns::Report, bands: &[Option<TurnUncertainty>], b
         .collect();
     let _ =
         writeln!(s, "uncertainty from {source} ({}): standard errors and 95 % bands (delta method)", fitted.join(", "));
-    let band = |name: &str, value: Option<f64>, b: Option<&Band>, scale: f64| match (value, b) {
-        (Some(x), Some(b)) => {
-            format!("{name} = {:+.6e} ± {:.2e} [{:+.6e}, {:+.6e}]", x * scale, b.se * scale, b.lo * scale, b.hi * scale)
-        }
+    let band = |name: &str, value: Option<f64>, b: Option<&Band>, scale: f64, unit: &str| match (value, b) {
+        (Some(x), Some(b)) if name == "R" => format!(
+            "{name} = {:+.6e} ± {:.2e} {unit} [{:+.6e}, {:+.6e}]",
+            x * scale,
+            b.se * scale,
+            b.lo * scale,
+            b.hi * scale
+        ),
+        (Some(x), Some(b)) => format!(
+            "{name} = {:.6e} ± {:.2e} {unit} [{:.6e}, {:.6e}]",
+            x * scale,
+            b.se * scale,
+            b.lo * scale,
+            b.hi * scale
+        ),
         _ => format!("{name} = -"),
     };
     for (k, (t, b)) in report.roots.iter().zip(bands).enumerate() {
+        let what = format!("{}, {}", if t.physical { "forward" } else { "backward" }, t.stability.as_str());
         match b {
             None => {
-                let _ = writeln!(s, "  root {k}: no band (the balances' Jacobian is singular there: a fold)");
+                let _ = writeln!(s, "  root {k} ({what}): no band (the balances' Jacobian is singular there: a fold)");
             }
             Some(b) => {
                 let _ = write!(
                     s,
-                    "  root {k}: {}  {}",
-                    band("R", t.radius, b.radius.as_ref(), 1.0),
-                    band("T1", t.period, b.period.as_ref(), 1.0)
+                    "  root {k} ({what}): {}  {}",
+                    band("R", t.radius, b.radius.as_ref(), 1.0, "m"),
+                    band("T1", t.period, b.period.as_ref(), 1.0, "s")
                 );
                 if let Some(p) = t.planar {
-                    let _ = write!(
-                        s,
-                        "  {}",
-                        band("beta [deg]", Some(p.beta), b.beta.as_ref(), 180.0 / std::f64::consts::PI)
-                    );
+                    let deg = 180.0 / std::f64::consts::PI;
+                    let _ = write!(s, "  {}", band("beta", Some(p.beta), b.beta.as_ref(), deg, "deg"));
                 }
                 s.push('\n');
             }
