@@ -855,6 +855,7 @@ fn design(
     if !(16..=1_000_000).contains(&points) {
         return Err(err(format!("points: expected 16 to 1000000, got {points}")));
     }
+    fishturn::design::check_targets(&targets).map_err(|e| err(format!("target: {e}")))?;
     let tol = fishturn::uncertainty::tolerances(tolerance, &targets).map_err(|e| err(format!("tolerance: {e}")))?;
     let source = uncertainty.as_ref().map(|u| u.1.clone()).unwrap_or_default();
     let designed = fr.iter().map(|f| f.index).collect();

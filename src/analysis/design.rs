@@ -105,16 +105,8 @@ pub enum DesignError {
     BadTarget(String),
 }
 
-/// Search the design of `gait` (other parameters at `base`) for `targets`,
-/// varying `free` over their ranges with `points` scan points per parameter
-/// (at least 16).
-pub fn design(
-    gait: &Model,
-    base: &[f64],
-    free: &[Free],
-    targets: &[Target],
-    points: usize,
-) -> Result<DesignReport, DesignError> {
+/// Check the targets' values: finite, a radius non-zero, |R| and a period positive.
+pub fn check_targets(targets: &[Target]) -> Result<(), DesignError> {
     for t in targets {
         let v = t.value();
         if !v.is_finite() || v == 0.0 || (matches!(t, Target::T1(_) | Target::AbsR(_)) && v < 0.0) {
@@ -125,6 +117,20 @@ pub fn design(
             )));
         }
     }
+    Ok(())
+}
+
+/// Search the design of `gait` (other parameters at `base`) for `targets`,
+/// varying `free` over their ranges with `points` scan points per parameter
+/// (at least 16).
+pub fn design(
+    gait: &Model,
+    base: &[f64],
+    free: &[Free],
+    targets: &[Target],
+    points: usize,
+) -> Result<DesignReport, DesignError> {
+    check_targets(targets)?;
     match (free.len(), targets.len()) {
         (1, 1) | (2, 1) | (2, 2) => {}
         (f, t) => {

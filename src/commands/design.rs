@@ -31,9 +31,10 @@ pub struct DesignArgs {
     #[arg(long, value_name = "FIT.json")]
     pub uncertainty: Option<std::path::PathBuf>,
     /// With --uncertainty: how close to the target counts as meeting it, `5%` (of the target) or
-    /// an absolute value in the target's unit (m, s); one, or one per target comma-separated.
-    #[arg(long, value_name = "TOL[,TOL]", default_value = "5%", allow_hyphen_values = true)]
-    pub tolerance: String,
+    /// an absolute value in the target's unit (m, s); one, or one per target comma-separated
+    /// [default: 5%].
+    #[arg(long, value_name = "TOL[,TOL]", allow_hyphen_values = true, requires = "uncertainty")]
+    pub tolerance: Option<String>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -98,8 +99,10 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     if args.points < 16 || args.points > 1_000_000 {
         return Err(usage(format!("--points {}: expected 16 to 1000000", args.points)));
     }
-    let tolerance = fishturn::uncertainty::tolerances(&args.tolerance, &targets)
-        .map_err(|e| usage(format!("--tolerance {}: {e}", args.tolerance)))?;
+    design::check_targets(&targets).map_err(|e| usage(format!("--target: {e}")))?;
+    let text = args.tolerance.as_deref().unwrap_or("5%");
+    let tolerance =
+        fishturn::uncertainty::tolerances(text, &targets).map_err(|e| usage(format!("--tolerance {text}: {e}")))?;
     let bound = match &args.uncertainty {
         Some(path) => {
             let designed = free.iter().map(|f| f.index).collect();
