@@ -867,6 +867,28 @@ fn uncertainty_from_a_fit_reaches_roots_sweep_and_design() {
         "1%",
     ]);
     assert!(d.contains("P(R within ±3.000e-3) = "), "{d}");
+    // two free parameters, one target: every point of every curve gets its probability
+    let j = run_ok(&[
+        "design",
+        "--preset",
+        "tan2010-exp",
+        "--uncertainty",
+        f,
+        "--target",
+        "T1=30",
+        "--free",
+        "theta_b,f",
+        "--points",
+        "32",
+        "--json",
+    ]);
+    let j: serde_json::Value = serde_json::from_str(&j).unwrap();
+    let (curves, chances) = (j["report"]["curves"].as_array().unwrap(), j["uncertainty"]["curves"].as_array().unwrap());
+    assert!(!curves.is_empty() && curves.len() == chances.len());
+    for (c, p) in curves.iter().zip(chances) {
+        assert_eq!(c.as_array().unwrap().len(), p.as_array().unwrap().len());
+        assert!(p.as_array().unwrap().iter().all(|x| x.as_f64().is_some_and(|x| (0.0..=1.0).contains(&x))));
+    }
 
     // refusals, exit 2, each naming what is wrong
     let e = run_err(&["roots", "--preset", "tan2010-sim", "--uncertainty", f]);

@@ -518,7 +518,7 @@ def design(
     also has ``uncertainty``: for each design the ``probability`` that its true
     turn meets every target within ``tolerance`` (``"5%"`` of the target, or
     absolute values in the targets' units, one or one per target) and the turn's
-    bands."""
+    bands; ``curves``: the probability at every point of every curve."""
     if isinstance(free, str):
         spec = [(s.strip(), None, None) for s in free.split(",")]
     elif isinstance(free, Mapping):

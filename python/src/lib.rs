@@ -871,12 +871,24 @@ fn design(
                 None => serde_json::Value::Null,
             })
             .collect();
+        let curves: Vec<Vec<Option<f64>>> = rep
+            .curves
+            .iter()
+            .map(|c| {
+                c.iter()
+                    .map(|d| {
+                        fishturn::uncertainty::design_probability(g, &base, &fr, d, &targets, &tol, b).map(|(p, _)| p)
+                    })
+                    .collect()
+            })
+            .collect();
         obj.insert(
             "uncertainty".into(),
             serde_json::json!({
                 "calibration": fishturn::uncertainty::calibration_json(b, &source),
                 "tolerance": tol,
                 "designs": designs,
+                "curves": curves,
             }),
         );
     }

@@ -120,6 +120,22 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             .collect(),
         None => Vec::new(),
     };
+    // and every point of a curve's (two free parameters, one target)
+    let curve_chances: Vec<Vec<Option<f64>>> = match &bound {
+        Some(b) => rep
+            .curves
+            .iter()
+            .map(|c| {
+                c.iter()
+                    .map(|d| {
+                        fishturn::uncertainty::design_probability(g, &base, &free, d, &targets, &tolerance, b)
+                            .map(|(p, _)| p)
+                    })
+                    .collect()
+            })
+            .collect(),
+        None => Vec::new(),
+    };
     let names: Vec<&str> = free.iter().map(|f| g.parameters[f.index].name).collect();
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -143,6 +159,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
                     "calibration": fishturn::uncertainty::calibration_json(b, &path.display().to_string()),
                     "tolerance": tolerance,
                     "designs": designs,
+                    "curves": curve_chances,
                 }),
             );
         }
@@ -209,8 +226,11 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     } else if !rep.curves.is_empty() && targets.len() == 1 {
         for (i, c) in rep.curves.iter().enumerate() {
             let _ = writeln!(t, "curve {} ({} points, branch {}):", i + 1, c.len(), c[0].branch);
-            for d in c {
+            for (k, d) in c.iter().enumerate() {
                 line(&mut t, d);
+                if let Some(p) = curve_chances.get(i).and_then(|c| c.get(k)).copied().flatten() {
+                    let _ = writeln!(t, "      P({} within ±{:.3e}) = {p:.4}", targets[0].name(), tolerance[0]);
+                }
             }
         }
     } else {
