@@ -95,8 +95,10 @@ def _calibration(uncertainty: Optional[Calibration]) -> Optional[Tuple[str, str]
         except OSError as e:
             raise ValueError(f"uncertainty: cannot read {path}: {e}") from None
     if isinstance(uncertainty, Mapping):
+        # numpy arrays and scalars (a covariance edited with numpy) as plain lists and floats
+        plain = lambda o: o.tolist() if hasattr(o, "tolist") else str(o)
         try:
-            return json.dumps(uncertainty, allow_nan=True), "uncertainty"
+            return json.dumps(uncertainty, allow_nan=True, default=plain), "uncertainty"
         except (TypeError, ValueError) as e:
             raise ValueError(f"uncertainty: not a fit's result ({e})") from None
     raise ValueError(

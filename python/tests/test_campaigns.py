@@ -68,6 +68,9 @@ def test_uncertainty_equals_the_cli_and_carries_the_fit(fit, tmp_path):
     # the file works as well as the dict
     again = fishturn.steady_turns("rigid", "tan2010-exp", uncertainty=path, theta_b="25deg")
     assert again["roots"][0]["uncertainty"] == theirs["roots"][0]["uncertainty"]
+    # a covariance as a numpy array is taken as its values
+    edited = dict(fit, covariance=np.asarray(fit["covariance"]))
+    assert fishturn.steady_turns("rigid", "tan2010-exp", uncertainty=edited, theta_b="25deg")["roots"][0]["uncertainty"] == mine["roots"][0]["uncertainty"]
     band = mine["roots"][0]["uncertainty"]["T1"]
     assert band["lo"] < mine["roots"][0]["T1"] < band["hi"] and band["se"] > 0
 
