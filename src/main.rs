@@ -31,12 +31,12 @@ enum Command {
     /// The turns a fish can settle into (forward, stable, at most one turn per tail beat:
     /// `valid`) come first, then the others, each group from the fastest forward speed down.
     #[command(
-        after_help = "Examples:\n  fishturn roots\n  fishturn roots --gait curvature --json\n  fishturn roots --set theta_b=40deg --set f=2\n  fishturn fit --preset tan2010-exp --data runs.csv --free Cd --json > fit.json\n  fishturn roots --preset tan2010-exp --uncertainty fit.json"
+        after_help = "Examples:\n  fishturn roots\n  fishturn roots --gait curvature --json\n  fishturn roots --set theta_b=40deg --set f=2\n  fishturn fit --preset tan2010-exp --data runs.csv --free Cd --json > fit.json\n  fishturn roots --preset tan2010-exp --uncertainty fit.json --probability '|R|<0.3'"
     )]
     Roots(RootsArgs),
     /// Sweep one or two parameters, enumerating every steady turn at each point and tracking branches.
     #[command(
-        after_help = "Examples:\n  fishturn sweep --vary theta_b=0deg:40deg:1deg\n  fishturn sweep --gait curvature --vary kappa_b=0:17.5:0.25 --out fig5.csv --plot fig5.svg\n  fishturn sweep --preset tan2010-exp --vary f=0.5:3:0.1 --format jsonl\n  fishturn sweep --vary theta_b=0deg:40deg:2deg --vary f=0.5:3:0.5 --out grid.csv"
+        after_help = "Examples:\n  fishturn sweep --vary theta_b=0deg:40deg:1deg\n  fishturn sweep --gait curvature --vary kappa_b=0:17.5:0.25 --out fig5.csv --plot fig5.svg\n  fishturn sweep --preset tan2010-exp --vary f=0.5:3:0.1 --format jsonl\n  fishturn sweep --vary theta_b=0deg:40deg:2deg --vary f=0.5:3:0.5 --out grid.csv\n  fishturn sweep --preset tan2010-exp --uncertainty fit.json --vary theta_b=5deg:40deg:0.25deg --plot bands.svg"
     )]
     Sweep(SweepArgs),
     /// Simulate the fish in time (the instantaneous Lighthill model behind the averages) and compare its cycle means with the averaged steady turn.
@@ -84,7 +84,7 @@ enum Command {
     /// Scans the free parameters' ranges with branch tracking, brackets every crossing of the target
     /// along each forward branch and refines it by bisection on that branch.
     #[command(
-        after_help = "Examples:\n  fishturn design --preset tan2010-exp --target R=-0.3 --free theta_b\n  fishturn design --preset tan2010-exp --target '|R|=0.3' --free theta_b=5deg:40deg,f=0.5:3\n  fishturn design --preset tan2010-exp --target R=-0.3,T1=30 --free theta_b,f --json"
+        after_help = "Examples:\n  fishturn design --preset tan2010-exp --target R=-0.3 --free theta_b\n  fishturn design --preset tan2010-exp --target '|R|=0.3' --free theta_b=5deg:40deg,f=0.5:3\n  fishturn design --preset tan2010-exp --target R=-0.3,T1=30 --free theta_b,f --json\n  fishturn design --preset tan2010-exp --target R=-0.3 --free theta_b --uncertainty fit.json --tolerance 2%"
     )]
     Design(DesignArgs),
     /// Reproduce the paper's studies (Figs. 4, 5, 8, 9, the rigid-vs-curvature comparison and the averaging study) into a directory.

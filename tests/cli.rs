@@ -831,6 +831,14 @@ fn uncertainty_from_a_fit_reaches_roots_sweep_and_design() {
     assert!((hi - lo - 2.0 * 1.959963984540054 * se).abs() < 1e-12);
     let table = run_ok(&["roots", "--preset", "tan2010-exp", "--uncertainty", f]);
     assert!(table.contains("uncertainty from") && table.contains("95 % bands"), "{table}");
+    let p = run_ok(&["roots", "--preset", "tan2010-exp", "--uncertainty", f, "--probability", "|R|<0.3", "--json"]);
+    let p: serde_json::Value = serde_json::from_str(&p).unwrap();
+    let chance = p["roots"][0]["uncertainty"]["probability"]["|R|<0.3"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&chance));
+    let e = run_err(&["roots", "--preset", "tan2010-exp", "--uncertainty", f, "--probability", "|R|<abc"]);
+    assert!(e.contains("--probability") && e.contains("not a number"), "{e}");
+    let e = run_err(&["roots", "--preset", "tan2010-exp", "--probability", "|R|<0.3"]);
+    assert!(e.contains("--uncertainty"), "{e}");
 
     let csv = run_ok(&["sweep", "--preset", "tan2010-exp", "--uncertainty", f, "--vary", "theta_b=10deg:30deg:10deg"]);
     let header = csv.lines().next().unwrap();

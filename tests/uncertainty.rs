@@ -247,6 +247,55 @@ fn design_probability_agrees_with_the_fraction_of_samples_within_the_tolerance()
 }
 
 #[test]
+fn event_probabilities_agree_with_the_fraction_of_samples() {
+    const N: usize = 10_000;
+    let g = gait::find("rigid").unwrap();
+    let model = Model::paper(g);
+    let mut v = model.point("tan2010-exp", None).unwrap();
+    v[model.index("theta_b").unwrap()] = 30f64.to_radians();
+    let b = calibration(&v, &model);
+    let t = model.turns(&v).unwrap().roots[0];
+    let u = PointDerivatives::new(&model, &v, &b).uncertainty(&t).unwrap();
+    // events near the turn's own values: probabilities away from 0 and 1
+    let (r, t1) = (t.radius.unwrap(), t.period.unwrap());
+    let events: Vec<uncertainty::Event> =
+        [format!("|R|<{}", r.abs() * 1.003), format!("T1>{}", t1 * 0.995), format!("R={}:{}", r * 1.004, r * 0.999)]
+            .iter()
+            .map(|e| uncertainty::Event::parse(e).unwrap())
+            .collect();
+    let p: Vec<f64> = events.iter().map(|e| e.probability(&t, &u, &b).unwrap()).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let chol = b.covariance.clone().cholesky().unwrap().l();
+    let mut hits = [0usize; 3];
+    for _ in 0..N {
+        let dx = &chol * nalgebra::DVector::from_vec(normals(&mut rng, 2));
+        let mut w = v.clone();
+        for (k, &i) in b.indices.iter().enumerate() {
+            w[i] += dx[k];
+        }
+        let s = nearest(&model, &w, &t);
+        let (sr, st) = (s.radius.unwrap(), s.period.unwrap());
+        for (k, e) in events.iter().enumerate() {
+            let q = match e.quantity.as_str() {
+                "R" => sr,
+                "|R|" => sr.abs(),
+                _ => st,
+            };
+            hits[k] += usize::from(q >= e.lo && q <= e.hi);
+        }
+    }
+    for k in 0..3 {
+        let frac = hits[k] as f64 / N as f64;
+        let err = (p[k] * (1.0 - p[k]) / N as f64).sqrt();
+        assert!(p[k] > 0.05 && p[k] < 0.95, "{}: {}", events[k].text, p[k]);
+        assert!((frac - p[k]).abs() < 4.0 * err + 2e-3, "{}: P = {:.4} vs {frac:.4}", events[k].text, p[k]);
+    }
+    for bad in ["R<", "X<1", "T1=3:2", "R", "|R|=1"] {
+        assert!(uncertainty::Event::parse(bad).is_err(), "{bad}");
+    }
+}
+
+#[test]
 fn bad_calibrations_are_refused_naming_the_parameter_or_the_mismatch() {
     let g = gait::find("rigid").unwrap();
     let model = Model::paper(g);

@@ -113,6 +113,7 @@ def steady_turns(
     body: str = "paper",
     body_preset: Optional[str] = None,
     uncertainty: Optional[Calibration] = None,
+    probability: Union[None, str, Sequence[str]] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """Every steady turn, as ``fishturn roots --json``: a dict with ``roots`` (a
@@ -134,8 +135,11 @@ def steady_turns(
     ``uncertainty`` dict (``omega1``, ``v``, ``R``, ``T1``, with the planar body ``u``,
     ``beta``, ``speed``: each ``{"se", "lo", "hi"}``, the 95 % band; and their
     ``derivatives`` with respect to the fitted parameters) from the fit's covariance
-    by the delta method (``roots --uncertainty``)."""
-    return _fishturn.steady_turns(gait, preset, body, body_preset, params, _calibration(uncertainty))
+    by the delta method (``roots --uncertainty``). ``probability`` adds, for
+    each event (``"|R|<0.3"``, ``"T1>20"``, ``"R=-0.35:-0.25"``; SI units), its
+    probability under that covariance: ``uncertainty["probability"][event]``."""
+    events = [] if probability is None else [probability] if isinstance(probability, str) else list(probability)
+    return _fishturn.steady_turns(gait, preset, body, body_preset, params, _calibration(uncertainty), events)
 
 
 def sweep(

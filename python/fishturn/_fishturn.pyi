@@ -18,6 +18,7 @@ def steady_turns(
     body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
     uncertainty: Optional[Tuple[str, str]] = None,
+    probability: Sequence[str] = ...,
 ) -> Dict[str, Any]: ...
 def sweep(
     gait: str,

@@ -222,7 +222,8 @@ fn coefficients<'py>(
 /// Every steady turn: the report of `roots --json` (with `uncertainty`, that of
 /// `roots --uncertainty --json`).
 #[pyfunction]
-#[pyo3(signature = (gait, preset, body, body_preset, params=None, uncertainty=None))]
+#[pyo3(signature = (gait, preset, body, body_preset, params=None, uncertainty=None, probability=Vec::new()))]
+#[allow(clippy::too_many_arguments)]
 fn steady_turns(
     py: Python<'_>,
     gait: &str,
@@ -231,7 +232,15 @@ fn steady_turns(
     body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
     uncertainty: Option<(String, String)>,
+    probability: Vec<String>,
 ) -> PyResult<Py<PyAny>> {
+    if !probability.is_empty() && uncertainty.is_none() {
+        return Err(err("probability: needs uncertainty= (a calibration)"));
+    }
+    let events = probability
+        .iter()
+        .map(|e| fishturn::uncertainty::Event::parse(e).map_err(|m| err(format!("probability: {m}"))))
+        .collect::<PyResult<Vec<_>>>()?;
     let (m, mut values) = point(gait, preset, body, body_preset, params)?;
     let source = uncertainty.as_ref().map(|u| u.1.clone()).unwrap_or_default();
     let bound = calibration(&m, &mut values, preset, body_preset, params, uncertainty, &[])?;
@@ -240,7 +249,7 @@ fn steady_turns(
         None => serialise(py, &report),
         Some(b) => {
             let bands = fishturn::uncertainty::report_uncertainty(&m, &values, &b, &report);
-            to_py(py, &fishturn::uncertainty::annotate(&report, &bands, &b, &source))
+            to_py(py, &fishturn::uncertainty::annotate(&report, &bands, &b, &source, &events))
         }
     }
 }

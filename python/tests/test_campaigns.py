@@ -71,6 +71,13 @@ def test_uncertainty_equals_the_cli_and_carries_the_fit(fit, tmp_path):
     # a covariance as a numpy array is taken as its values
     edited = dict(fit, covariance=np.asarray(fit["covariance"]))
     assert fishturn.steady_turns("rigid", "tan2010-exp", uncertainty=edited, theta_b="25deg")["roots"][0]["uncertainty"] == mine["roots"][0]["uncertainty"]
+    # "with what probability does this bias give |R| < 0.3 m?", as the CLI answers it
+    ev = fishturn.steady_turns("rigid", "tan2010-exp", uncertainty=fit, theta_b="25deg", probability=["|R|<0.3", "T1>30"])
+    cli_ev = json.loads(cli("roots", "--preset", "tan2010-exp", "--set", "theta_b=25deg", "--uncertainty", str(path),
+                            "--probability", "|R|<0.3", "--probability", "T1>30", "--json"))
+    assert ev["roots"][0]["uncertainty"]["probability"] == cli_ev["roots"][0]["uncertainty"]["probability"]
+    with pytest.raises(ValueError, match="probability"):
+        fishturn.steady_turns("rigid", "tan2010-exp", probability="|R|<0.3")
     band = mine["roots"][0]["uncertainty"]["T1"]
     assert band["lo"] < mine["roots"][0]["T1"] < band["hi"] and band["se"] > 0
 

@@ -502,12 +502,23 @@ pub fn annotate(
     bands: &[Option<TurnUncertainty>],
     bound: &Bound,
     source: &str,
+    events: &[Event],
 ) -> serde_json::Value {
     let mut v = serde_json::to_value(report).unwrap_or(serde_json::Value::Null);
     if let Some(roots) = v.get_mut("roots").and_then(|r| r.as_array_mut()) {
-        for (r, b) in roots.iter_mut().zip(bands) {
+        for ((r, b), t) in roots.iter_mut().zip(bands).zip(&report.roots) {
             if let Some(obj) = r.as_object_mut() {
-                obj.insert("uncertainty".into(), serde_json::to_value(b).unwrap_or(serde_json::Value::Null));
+                let mut u = serde_json::to_value(b).unwrap_or(serde_json::Value::Null);
+                if let (Some(b), Some(uo)) = (b, u.as_object_mut()) {
+                    if !events.is_empty() {
+                        let p: serde_json::Map<String, serde_json::Value> = events
+                            .iter()
+                            .map(|e| (e.text.clone(), serde_json::json!(e.probability(t, b, bound))))
+                            .collect();
+                        uo.insert("probability".into(), p.into());
+                    }
+                }
+                obj.insert("uncertainty".into(), u);
             }
         }
     }
@@ -530,7 +541,13 @@ pub fn calibration_json(bound: &Bound, source: &str) -> serde_json::Value {
 }
 
 /// The uncertainty of a report's roots as lines below its table.
-pub fn table(report: &crate::turns::Report, bands: &[Option<TurnUncertainty>], bound: &Bound, source: &str) -> String {
+pub fn table(
+    report: &crate::turns::Report,
+    bands: &[Option<TurnUncertainty>],
+    bound: &Bound,
+    source: &str,
+    events: &[Event],
+) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let fitted: Vec<String> = (0..bound.names.len())
@@ -573,6 +590,11 @@ pub fn table(report: &crate::turns::Report, bands: &[Option<TurnUncertainty>], b
                     let _ = write!(s, "  {}", band("beta", Some(p.beta), b.beta.as_ref(), deg, "deg"));
                 }
                 s.push('\n');
+                for e in events {
+                    if let Some(p) = e.probability(t, b, bound) {
+                        let _ = writeln!(s, "      P({}) = {p:.4}", e.text);
+                    }
+                }
             }
         }
     }
@@ -707,4 +729,62 @@ pub fn tolerances(text: &str, targets: &[crate::design::Target]) -> Result<Vec<f
             Ok(x)
         })
         .collect()
+}
+
+/// An event about a steady turn whose probability is asked for: a quantity
+/// (`R`, `|R|`, `T1`) within `[lo, hi]` (either end may be infinite), written
+/// `|R|<0.3`, `T1>20`, `R=-0.35:-0.25`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Event {
+    /// The event as written.
+    pub text: String,
+    /// The quantity.
+    pub quantity: String,
+    /// Lower end (SI; −∞ for none).
+    pub lo: f64,
+    /// Upper end (SI; +∞ for none).
+    pub hi: f64,
+}
+
+impl Event {
+    /// Parse `QTY<X`, `QTY>X` or `QTY=LO:HI` with QTY one of `R`, `|R|`, `T1`.
+    pub fn parse(text: &str) -> Result<Event, String> {
+        let t = text.trim();
+        let bad = |why: &str| format!("`{t}`: {why} (expected e.g. |R|<0.3, T1>20 or R=-0.35:-0.25)");
+        let (q, lo, hi) = if let Some((q, x)) = t.split_once('<') {
+            (q, f64::NEG_INFINITY, x.trim().parse::<f64>().map_err(|_| bad("not a number after <"))?)
+        } else if let Some((q, x)) = t.split_once('>') {
+            (q, x.trim().parse::<f64>().map_err(|_| bad("not a number after >"))?, f64::INFINITY)
+        } else if let Some((q, r)) = t.split_once('=') {
+            let (a, b) = r.split_once(':').ok_or_else(|| bad("a range is LO:HI"))?;
+            let a = a.trim().parse::<f64>().map_err(|_| bad("LO is not a number"))?;
+            let b = b.trim().parse::<f64>().map_err(|_| bad("HI is not a number"))?;
+            (q, a, b)
+        } else {
+            return Err(bad("no <, > or ="));
+        };
+        let q = q.trim();
+        if !["R", "|R|", "T1"].contains(&q) {
+            return Err(bad(&format!("unknown quantity `{q}` (R, |R| or T1)")));
+        }
+        if lo.is_nan() || hi.is_nan() || lo >= hi {
+            return Err(bad("an empty range"));
+        }
+        Ok(Event { text: t.to_string(), quantity: q.to_string(), lo, hi })
+    }
+
+    /// The probability of the event for `turn`, under `bound`'s covariance
+    /// (`None`: the turn has no such quantity, straight, or no derivatives).
+    pub fn probability(&self, turn: &Turn, u: &TurnUncertainty, bound: &Bound) -> Option<f64> {
+        let d = &u.derivatives;
+        let (q, g): (f64, Vec<f64>) = match self.quantity.as_str() {
+            "R" => (turn.radius?, d.radius.clone()?),
+            "|R|" => {
+                let r = turn.radius?;
+                (r.abs(), d.radius.as_ref()?.iter().map(|x| x * r.signum()).collect())
+            }
+            _ => (turn.period?, d.period.clone()?),
+        };
+        Some(probability_within(bound, &[q], &[&g], &[self.lo], &[self.hi]))
+    }
 }

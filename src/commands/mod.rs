@@ -65,6 +65,10 @@ pub struct RootsArgs {
     /// body) from its covariance, by the delta method (docs/campaigns.md).
     #[arg(long, value_name = "FIT.json")]
     pub uncertainty: Option<std::path::PathBuf>,
+    /// With --uncertainty: the probability of an event for each turn, `|R|<0.3`, `T1>20` or
+    /// `R=-0.35:-0.25` (SI units; repeat for several).
+    #[arg(long, value_name = "EVENT", requires = "uncertainty", allow_hyphen_values = true)]
+    pub probability: Vec<String>,
 }
 
 /// An error in what the user asked for: exit code 2.

@@ -18,15 +18,20 @@ pub fn run(args: &RootsArgs) -> anyhow::Result<()> {
         let report = model.turns(&values).map_err(|e| usage(e.to_string()))?;
         return print_turns(&mut out, &report, args.gait.json);
     };
+    let events = args
+        .probability
+        .iter()
+        .map(|e| fishturn::uncertainty::Event::parse(e).map_err(|m| usage(format!("--probability {m}"))))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let bound = calibration(path, &args.gait.point, &model, &mut values, &[])?;
     let report = model.turns(&values).map_err(|e| usage(e.to_string()))?;
     let bands = fishturn::uncertainty::report_uncertainty(&model, &values, &bound, &report);
     let source = path.display().to_string();
     if args.gait.json {
-        writeln!(out, "{}", fishturn::uncertainty::annotate(&report, &bands, &bound, &source))?;
+        writeln!(out, "{}", fishturn::uncertainty::annotate(&report, &bands, &bound, &source, &events))?;
     } else {
         write!(out, "{}", report.table())?;
-        write!(out, "{}", fishturn::uncertainty::table(&report, &bands, &bound, &source))?;
+        write!(out, "{}", fishturn::uncertainty::table(&report, &bands, &bound, &source, &events))?;
     }
     Ok(())
 }
