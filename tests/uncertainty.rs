@@ -132,6 +132,23 @@ fn normals(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
     (0..n).map(|_| random::gauss(rng)).collect()
 }
 
+/// Monte Carlo: `n` parameter vectors drawn from `b`'s covariance about `values`
+/// (the fitted parameters only), each solved again; the root nearest to `t` of each.
+fn draws(model: &Model, values: &[f64], b: &Bound, t: &Turn, n: usize, seed: u64) -> Vec<Turn> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let chol = b.covariance.clone().cholesky().unwrap().l();
+    (0..n)
+        .map(|_| {
+            let dx = &chol * nalgebra::DVector::from_vec(normals(&mut rng, b.indices.len()));
+            let mut w = values.to_vec();
+            for (k, &i) in b.indices.iter().enumerate() {
+                w[i] += dx[k];
+            }
+            nearest(model, &w, t)
+        })
+        .collect()
+}
+
 /// A covariance in the shape a fit of Cd and γ on noisy turns gives (2 % and
 /// 1.5 % relative standard errors, correlation 0.45).
 fn calibration(values: &[f64], model: &Model) -> Bound {
@@ -151,7 +168,6 @@ fn calibration(values: &[f64], model: &Model) -> Bound {
 #[test]
 fn delta_method_standard_errors_agree_with_monte_carlo_at_three_gait_points() {
     const N: usize = 10_000;
-    let mut rng = ChaCha8Rng::seed_from_u64(23);
     let g = gait::find("rigid").unwrap();
     for (body, deg) in [("paper", 10.0f64), ("paper", 30.0), ("planar", 20.0)] {
         let model = Model::new(g, fishturn::BodyModel::parse(body).unwrap());
@@ -162,18 +178,10 @@ fn delta_method_standard_errors_agree_with_monte_carlo_at_three_gait_points() {
         let t = rep.roots[0];
         assert!(t.settles());
         let u = PointDerivatives::new(&model, &values, &b).uncertainty(&t).unwrap();
-        let chol = b.covariance.clone().cholesky().unwrap().l();
-        let mut samples: Vec<[f64; 3]> = Vec::with_capacity(N);
-        for _ in 0..N {
-            let z = nalgebra::DVector::from_vec(normals(&mut rng, 2));
-            let dx = &chol * z;
-            let mut v = values.clone();
-            for (k, &i) in b.indices.iter().enumerate() {
-                v[i] += dx[k];
-            }
-            let s = nearest(&model, &v, &t);
-            samples.push([s.radius.unwrap(), s.period.unwrap(), s.planar.map_or(0.0, |p| p.beta)]);
-        }
+        let samples: Vec<[f64; 3]> = draws(&model, &values, &b, &t, N, 23 + deg as u64)
+            .iter()
+            .map(|s| [s.radius.unwrap(), s.period.unwrap(), s.planar.map_or(0.0, |p| p.beta)])
+            .collect();
         let mut quantities = vec![("R", 0, u.radius.unwrap().se), ("T1", 1, u.period.unwrap().se)];
         if let Some(beta) = u.beta {
             quantities.push(("beta", 2, beta.se));
@@ -211,8 +219,6 @@ fn design_probability_agrees_with_the_fraction_of_samples_within_the_tolerance()
     let base = model.point("tan2010-exp", None).unwrap();
     let b = calibration(&base, &model);
     let (ib, iff) = (model.index("theta_b").unwrap(), model.index("f").unwrap());
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let chol = b.covariance.clone().cholesky().unwrap().l();
     for (targets, tol) in
         [(vec![Target::R(-0.3)], vec![0.002]), (vec![Target::AbsR(0.3), Target::T1(38.0)], vec![0.002, 0.2])]
     {
@@ -228,17 +234,10 @@ fn design_probability_agrees_with_the_fraction_of_samples_within_the_tolerance()
         }
         let t = d.turn;
         let (p, _) = uncertainty::design_probability(&model, &base, &free, d, &targets, &tol, &b).unwrap();
-        let mut hits = 0;
-        for _ in 0..N {
-            let dx = &chol * nalgebra::DVector::from_vec(normals(&mut rng, 2));
-            let mut w = v.clone();
-            for (k, &i) in b.indices.iter().enumerate() {
-                w[i] += dx[k];
-            }
-            let s = nearest(&model, &w, &t);
-            let ok = targets.iter().zip(&tol).all(|(q, e)| (q.of(&s).unwrap() - q.value()).abs() <= *e);
-            hits += usize::from(ok);
-        }
+        let hits = draws(&model, &v, &b, &t, N, 7 + targets.len() as u64)
+            .iter()
+            .filter(|s| targets.iter().zip(&tol).all(|(q, e)| (q.of(s).unwrap() - q.value()).abs() <= *e))
+            .count();
         let frac = hits as f64 / N as f64;
         let err = (p * (1.0 - p) / N as f64).sqrt();
         assert!(p > 0.05 && p < 0.95, "a probability away from 0 and 1 tests something: {p}");
@@ -264,16 +263,8 @@ fn event_probabilities_agree_with_the_fraction_of_samples() {
             .map(|e| uncertainty::Event::parse(e).unwrap())
             .collect();
     let p: Vec<f64> = events.iter().map(|e| e.probability(&t, &u, &b).unwrap()).collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let chol = b.covariance.clone().cholesky().unwrap().l();
     let mut hits = [0usize; 3];
-    for _ in 0..N {
-        let dx = &chol * nalgebra::DVector::from_vec(normals(&mut rng, 2));
-        let mut w = v.clone();
-        for (k, &i) in b.indices.iter().enumerate() {
-            w[i] += dx[k];
-        }
-        let s = nearest(&model, &w, &t);
+    for s in draws(&model, &v, &b, &t, N, 11) {
         let (sr, st) = (s.radius.unwrap(), s.period.unwrap());
         for (k, e) in events.iter().enumerate() {
             let q = match e.quantity.as_str() {

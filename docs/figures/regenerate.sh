@@ -15,3 +15,6 @@ fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --waypoints docs/
 # the calibration the band figure uses: fit --json of four turns (tests/cli.rs checks it is current)
 cargo run --release --quiet -- fit --preset tan2010-exp --data docs/calibration/few-turns.csv --free Cd,gamma --json > docs/calibration/few-turns-fit.json
 fishturn sweep --preset tan2010-exp --uncertainty docs/calibration/few-turns-fit.json --vary theta_b=5deg:40deg:0.25deg --plot docs/figures/sweep-bands.svg
+# docs/figures/sensitivity-T1.svg and docs/campaigns/sensitivity-T1.json come from the Python
+# package (fishturn[campaign] and matplotlib installed): python3 docs/figures/sensitivity.py
+# (python/tests checks the JSON's indices are current; the SVG's bytes depend on matplotlib)

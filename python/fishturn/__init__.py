@@ -614,7 +614,16 @@ def simulate_many(
     beat from which every beat's mean turn rate stays within 2 % of the cycle
     mean; NaN if it never does)."""
     names, m = _sample_matrix(samples)
-    init = initial or {}
+    options = _run_options(duration, mass, inertia, initial, drag, tolerance, sideslip)
+    return _simulate_many(gait, preset, body, body_preset, names, m, options, params, threads)
+
+
+def _run_options(duration, mass, inertia, initial, drag, tolerance, sideslip) -> Dict[str, Any]:
+    """The options of :func:`simulate_many`, checked, as plain JSON-able values
+    (a campaign's manifest records them)."""
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration: expected a positive number of seconds, got {duration!r}")
+    init = dict(initial or {})
     unknown = set(init) - {"v", "omega1"}
     if unknown:
         raise ValueError(f"initial: unknown key(s) {sorted(unknown)} (expected v, omega1)")
@@ -622,12 +631,18 @@ def simulate_many(
     if sideslip is not None:
         if set(sideslip) != {"S_lat", "C_lat"}:
             raise ValueError("sideslip: expected the keys S_lat and C_lat")
-        lateral = (float(sideslip["S_lat"]), float(sideslip["C_lat"]))
-    as_float = lambda x: None if x is None else float(x)
+        lateral = [float(sideslip["S_lat"]), float(sideslip["C_lat"])]
+    f = lambda x: None if x is None else float(x)
+    return {"duration": float(duration), "mass": f(mass), "inertia": f(inertia),
+            "initial": [float(init.get("v", 0.0)), float(init.get("omega1", 0.0))], "drag": drag,
+            "tolerance": f(tolerance), "sideslip": lateral}
+
+
+def _simulate_many(gait, preset, body, body_preset, names, rows, o: Mapping[str, Any], params, threads):
+    """:func:`simulate_many` on a checked matrix with :func:`_run_options`' options."""
     return _fishturn.simulate_many(
-        gait, preset, body, body_preset, names, m, as_float(mass), as_float(inertia),
-        (float(init.get("v", 0.0)), float(init.get("omega1", 0.0))), float(duration), drag, as_float(tolerance),
-        lateral, params, threads,
+        gait, preset, body, body_preset, names, rows, o["mass"], o["inertia"], tuple(o["initial"]), o["duration"],
+        o["drag"], o["tolerance"], None if o["sideslip"] is None else tuple(o["sideslip"]), params, threads,
     )
 
 

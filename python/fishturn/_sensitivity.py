@@ -240,7 +240,6 @@ def _output(cols: Mapping[str, np.ndarray], output: str) -> np.ndarray:
         y = np.asarray(cols[key], dtype=np.float64).copy()
         y[np.asarray(cols["blew_up"], dtype=bool)] = np.nan
         return y
-    y = np.abs(cols["R"]) if output == "|R|" else np.asarray(cols[output], dtype=np.float64).copy()
-    y = np.asarray(y, dtype=np.float64).copy()
+    y = np.array(np.abs(cols["R"]) if output == "|R|" else cols[output], dtype=np.float64)
     y[~np.asarray(cols["found"], dtype=bool)] = np.nan
     return y

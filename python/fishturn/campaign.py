@@ -36,13 +36,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _calibration, _fishturn, _sample_matrix
+from . import _calibration, _fishturn, _run_options, _sample_matrix, _simulate_many
 
 __all__ = ["evaluate", "simulate", "sweep", "monte_carlo"]
 
@@ -72,6 +71,14 @@ def _ranges(gait: str, body: str) -> Dict[str, Tuple[float, float]]:
     return r
 
 
+def _inside(task: Dict[str, Any], rows: np.ndarray) -> np.ndarray:
+    """Whether each value of ``rows`` (``rows × names``) is within its parameter's declared range."""
+    ranges = _ranges(task["gait"], task["body"])
+    lo = np.array([ranges[n][0] for n in task["names"]])
+    hi = np.array([ranges[n][1] for n in task["names"]])
+    return (rows >= lo) & (rows <= hi)
+
+
 def _normal_rows(names: Sequence[str], mean: np.ndarray, factor: np.ndarray, seed: int, start: int, stop: int) -> np.ndarray:
     """The parameter rows of Monte Carlo runs ``start..stop``: run ``i`` draws its
     standard normals from its own generator, seeded by ``(seed, i)``."""
@@ -95,18 +102,11 @@ def _partition(task: Dict[str, Any], start: int, stop: int, rows: Optional[np.nd
     # kept, flagged and not evaluated
     inside = np.ones(stop - start, dtype=bool)
     if task["flag_range"]:
-        ranges = _ranges(task["gait"], task["body"])
-        for k, name in enumerate(names):
-            lo, hi = ranges[name]
-            inside &= (rows[:, k] >= lo) & (rows[:, k] <= hi)
+        inside = _inside(task, rows).all(axis=1)
     good = np.ascontiguousarray(rows[inside])
     args = (task["gait"], task["preset"], task["body"], task["body_preset"], names, good)
     if task["kind"] == "simulate":
-        o = task["options"]
-        cols = _fishturn.simulate_many(
-            *args, o["mass"], o["inertia"], tuple(o["initial"]), o["duration"], o["drag"], o["tolerance"],
-            None if o["sideslip"] is None else tuple(o["sideslip"]), task["params"], task["threads"],
-        )
+        cols = _simulate_many(*args, task["options"], task["params"], task["threads"])
     else:
         cols = _fishturn.evaluate(*args, task["params"], task["threads"])
     frame: Dict[str, Any] = {"run": np.arange(start, stop, dtype=np.int64)}
@@ -274,15 +274,15 @@ def _task(kind: str, gait: str, preset: str, body: str, body_preset: Optional[st
 def _check_first(task: Dict[str, Any], rows: np.ndarray) -> None:
     """Every row checked against the parameters' ranges before any work, in this
     process (a ``ValueError`` naming the row and the parameter)."""
-    names = task["names"]
     ranges = _ranges(task["gait"], task["body"])
-    for k, name in enumerate(names):
+    for name in task["names"]:
         if name not in ranges:
             raise ValueError(f"samples: unknown parameter `{name}` for gait `{task['gait']}` ({', '.join(ranges)})")
-        lo, hi = ranges[name]
-        bad = np.flatnonzero(~((rows[:, k] >= lo) & (rows[:, k] <= hi)))
-        if bad.size:
-            raise ValueError(f"samples: row {bad[0]}: `{name}` = {rows[bad[0], k]} is outside its range [{lo}, {hi}]")
+    bad = np.argwhere(~_inside(task, rows))
+    if bad.size:
+        r, k = bad[0]
+        lo, hi = ranges[task["names"][k]]
+        raise ValueError(f"samples: row {r}: `{task['names'][k]}` = {rows[r, k]} is outside its range [{lo}, {hi}]")
     if task["kind"] == "steady":
         # the fixed parameters, on the first row
         _partition(dict(task, threads=1), 0, 1, rows[:1])
@@ -363,30 +363,12 @@ def simulate(
     ``R``, ``T1``, ``beta``, ``settling_time``."""
     names, rows = _sample_matrix(samples)
     task = _task("simulate", gait, preset, body, body_preset, names, params, threads,
-                 options=_sim_options(duration, mass, inertia, initial, drag, tolerance, sideslip))
+                 options=_run_options(duration, mass, inertia, initial, drag, tolerance, sideslip))
     _check_first(task, rows)
     # the options and fixed parameters, checked on one short run before any work
     short = dict(task, threads=1, options=dict(task["options"], duration=min(float(duration), 1.0)))
     _partition(short, 0, 1, rows[:1])
     return _run(task, rows.shape[0], rows, client=client, chunk=chunk, path=path, progress=progress)
-
-
-def _sim_options(duration, mass, inertia, initial, drag, tolerance, sideslip) -> Dict[str, Any]:
-    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration: expected a positive number of seconds, got {duration!r}")
-    init = dict(initial or {})
-    unknown = set(init) - {"v", "omega1"}
-    if unknown:
-        raise ValueError(f"initial: unknown key(s) {sorted(unknown)} (expected v, omega1)")
-    lateral = None
-    if sideslip is not None:
-        if set(sideslip) != {"S_lat", "C_lat"}:
-            raise ValueError("sideslip: expected the keys S_lat and C_lat")
-        lateral = [float(sideslip["S_lat"]), float(sideslip["C_lat"])]
-    f = lambda x: None if x is None else float(x)
-    return {"duration": float(duration), "mass": f(mass), "inertia": f(inertia),
-            "initial": [float(init.get("v", 0.0)), float(init.get("omega1", 0.0))], "drag": drag,
-            "tolerance": f(tolerance), "sideslip": lateral}
 
 
 def monte_carlo(
@@ -432,7 +414,7 @@ def monte_carlo(
     factor = v * np.sqrt(np.clip(w, 0.0, None))  # factor @ factor.T == cov (positive semi-definite)
     extra: Dict[str, Any] = {"mean": list(map(float, c["estimates"])), "factor": factor.tolist(), "seed": int(seed)}
     if duration is not None:
-        extra["options"] = _sim_options(duration, mass, inertia, initial, drag, tolerance, sideslip)
+        extra["options"] = _run_options(duration, mass, inertia, initial, drag, tolerance, sideslip)
     task = _task("simulate" if duration is not None else "steady", gait, preset, body, body_preset, names, params, threads, **extra)
     task["flag_range"] = True
     # the fixed parameters and options, checked on the estimates before any work

@@ -872,34 +872,8 @@ fn design(
     let rep = py.detach(|| fishturn::design::design(g, &base, &fr, &targets, points)).map_err(err)?;
     let mut v = serde_json::to_value(&rep).map_err(err)?;
     if let (Some(b), Some(obj)) = (&bound, v.as_object_mut()) {
-        let designs: Vec<serde_json::Value> = rep
-            .designs
-            .iter()
-            .map(|d| match fishturn::uncertainty::design_probability(g, &base, &fr, d, &targets, &tol, b) {
-                Some((p, u)) => serde_json::json!({ "probability": p, "turn": u }),
-                None => serde_json::Value::Null,
-            })
-            .collect();
-        let curves: Vec<Vec<Option<f64>>> = rep
-            .curves
-            .iter()
-            .map(|c| {
-                c.iter()
-                    .map(|d| {
-                        fishturn::uncertainty::design_probability(g, &base, &fr, d, &targets, &tol, b).map(|(p, _)| p)
-                    })
-                    .collect()
-            })
-            .collect();
-        obj.insert(
-            "uncertainty".into(),
-            serde_json::json!({
-                "calibration": fishturn::uncertainty::calibration_json(b, &source),
-                "tolerance": tol,
-                "designs": designs,
-                "curves": curves,
-            }),
-        );
+        let chances = fishturn::uncertainty::DesignChances::of(g, &base, &fr, &rep, &targets, &tol, b);
+        obj.insert("uncertainty".into(), chances.json(b, &source, &tol));
     }
     to_py(py, &v)
 }
@@ -960,6 +934,17 @@ fn samples_of(
     Ok((idx, flat))
 }
 
+/// A named column of a batch's rows: its name and how to read it from a row.
+type Column<T, X> = (&'static str, fn(&T) -> X);
+
+/// Columns of a batch's rows, as numpy arrays in `d`.
+fn put_columns<T, X: numpy::Element>(d: &Bound<'_, PyDict>, rows: &[T], cols: &[Column<T, X>]) -> PyResult<()> {
+    for (name, get) in cols {
+        d.set_item(*name, PyArray1::from_vec(d.py(), rows.iter().map(get).collect()))?;
+    }
+    Ok(())
+}
+
 /// The turn a fish settles into at every row of a sample matrix (`batch::steady`).
 #[pyfunction]
 #[pyo3(signature = (gait, preset, body, body_preset, columns, values, params=None, threads=None))]
@@ -982,17 +967,22 @@ fn evaluate<'py>(
     samples.check(&model).map_err(|e| err(format!("samples: {e}")))?;
     let out = py.detach(|| in_pool(threads, || steady(&model, &base, &samples)))?.map_err(err)?;
     let d = PyDict::new(py);
-    let col = |f: fn(&fishturn::batch::Steady) -> f64| out.iter().map(f).collect::<Vec<f64>>();
-    d.set_item("found", PyArray1::from_vec(py, out.iter().map(|s| s.found).collect()))?;
-    d.set_item("settling", PyArray1::from_vec(py, out.iter().map(|s| s.settling as i64).collect()))?;
-    d.set_item("certified", PyArray1::from_vec(py, out.iter().map(|s| s.certified).collect()))?;
-    d.set_item("omega1", PyArray1::from_vec(py, col(|s| s.omega1)))?;
-    d.set_item("v", PyArray1::from_vec(py, col(|s| s.v)))?;
-    d.set_item("R", PyArray1::from_vec(py, col(|s| s.radius)))?;
-    d.set_item("T1", PyArray1::from_vec(py, col(|s| s.period)))?;
-    d.set_item("u", PyArray1::from_vec(py, col(|s| s.u)))?;
-    d.set_item("beta", PyArray1::from_vec(py, col(|s| s.beta)))?;
-    d.set_item("speed", PyArray1::from_vec(py, col(|s| s.speed)))?;
+    put_columns(&d, &out, &[("found", |s| s.found)])?;
+    put_columns(&d, &out, &[("settling", |s| s.settling as i64)])?;
+    put_columns(&d, &out, &[("certified", |s| s.certified)])?;
+    put_columns(
+        &d,
+        &out,
+        &[
+            ("omega1", |s| s.omega1),
+            ("v", |s| s.v),
+            ("R", |s| s.radius),
+            ("T1", |s| s.period),
+            ("u", |s| s.u),
+            ("beta", |s| s.beta),
+            ("speed", |s| s.speed),
+        ],
+    )?;
     Ok(d)
 }
 
@@ -1038,15 +1028,19 @@ fn simulate_many<'py>(
         .detach(|| in_pool(threads, || runs(&model, &base, &samples, &opts)))?
         .map_err(|e| err(format!("samples: {e}")))?;
     let d = PyDict::new(py);
-    let col = |f: fn(&fishturn::batch::Run) -> f64| out.iter().map(f).collect::<Vec<f64>>();
-    d.set_item("blew_up", PyArray1::from_vec(py, out.iter().map(|s| s.blew_up).collect()))?;
-    d.set_item("settled", PyArray1::from_vec(py, out.iter().map(|s| s.settled).collect()))?;
-    d.set_item("mean_omega1", PyArray1::from_vec(py, col(|s| s.mean_omega1)))?;
-    d.set_item("mean_v", PyArray1::from_vec(py, col(|s| s.mean_v)))?;
-    d.set_item("R", PyArray1::from_vec(py, col(|s| s.radius)))?;
-    d.set_item("T1", PyArray1::from_vec(py, col(|s| s.period)))?;
-    d.set_item("beta", PyArray1::from_vec(py, col(|s| s.beta)))?;
-    d.set_item("settling_time", PyArray1::from_vec(py, col(|s| s.settling_time)))?;
+    put_columns(&d, &out, &[("blew_up", |s| s.blew_up), ("settled", |s| s.settled)])?;
+    put_columns(
+        &d,
+        &out,
+        &[
+            ("mean_omega1", |s| s.mean_omega1),
+            ("mean_v", |s| s.mean_v),
+            ("R", |s| s.radius),
+            ("T1", |s| s.period),
+            ("beta", |s| s.beta),
+            ("settling_time", |s| s.settling_time),
+        ],
+    )?;
     Ok(d)
 }
 

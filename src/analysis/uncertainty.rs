@@ -678,24 +678,15 @@ pub fn design_probability(
     tolerance: &[f64],
     bound: &Bound,
 ) -> Option<(f64, TurnUncertainty)> {
-    use crate::design::Target;
     let mut v = base.to_vec();
     for (f, &x) in free.iter().zip(&design.values) {
         v[f.index] = x;
     }
     let u = PointDerivatives::new(model, &v, bound).uncertainty(&design.turn)?;
-    let d = &u.derivatives;
     let mut mean = Vec::new();
     let mut grads: Vec<Vec<f64>> = Vec::new();
     for t in targets {
-        let (q, g) = match t {
-            Target::R(_) => (design.turn.radius?, d.radius.clone()?),
-            Target::AbsR(_) => {
-                let r = design.turn.radius?;
-                (r.abs(), d.radius.as_ref()?.iter().map(|x| x * r.signum()).collect())
-            }
-            Target::T1(_) => (design.turn.period?, d.period.clone()?),
-        };
+        let (q, g) = quantity(&design.turn, &u.derivatives, t.name())?;
         mean.push(q);
         grads.push(g);
     }
@@ -776,15 +767,68 @@ impl Event {
     /// The probability of the event for `turn`, under `bound`'s covariance
     /// (`None`: the turn has no such quantity, straight, or no derivatives).
     pub fn probability(&self, turn: &Turn, u: &TurnUncertainty, bound: &Bound) -> Option<f64> {
-        let d = &u.derivatives;
-        let (q, g): (f64, Vec<f64>) = match self.quantity.as_str() {
-            "R" => (turn.radius?, d.radius.clone()?),
-            "|R|" => {
-                let r = turn.radius?;
-                (r.abs(), d.radius.as_ref()?.iter().map(|x| x * r.signum()).collect())
-            }
-            _ => (turn.period?, d.period.clone()?),
-        };
+        let (q, g) = quantity(turn, &u.derivatives, &self.quantity)?;
         Some(probability_within(bound, &[q], &[&g], &[self.lo], &[self.hi]))
+    }
+}
+
+/// A turn's `R`, `|R|` or `T1` (by name, as a target or event writes it) with
+/// its gradient with respect to the fitted parameters.
+fn quantity(turn: &Turn, d: &Derivatives, name: &str) -> Option<(f64, Vec<f64>)> {
+    match name {
+        "R" => Some((turn.radius?, d.radius.clone()?)),
+        "|R|" => {
+            let r = turn.radius?;
+            Some((r.abs(), d.radius.as_ref()?.iter().map(|x| x * r.signum()).collect()))
+        }
+        "T1" => Some((turn.period?, d.period.clone()?)),
+        _ => None,
+    }
+}
+
+/// What `design --uncertainty` adds to a design report: each design's
+/// probability of meeting the targets (with its turn's bands), and the
+/// probability at every point of every curve.
+pub struct DesignChances {
+    /// Per design (`None`: no derivatives there, a fold).
+    pub designs: Vec<Option<(f64, TurnUncertainty)>>,
+    /// Per curve, per point.
+    pub curves: Vec<Vec<Option<f64>>>,
+}
+
+impl DesignChances {
+    /// For every design and curve point of `report`.
+    pub fn of(
+        model: &Model,
+        base: &[f64],
+        free: &[crate::design::Free],
+        report: &crate::design::DesignReport,
+        targets: &[crate::design::Target],
+        tolerance: &[f64],
+        bound: &Bound,
+    ) -> DesignChances {
+        let one = |d| design_probability(model, base, free, d, targets, tolerance, bound);
+        DesignChances {
+            designs: report.designs.iter().map(one).collect(),
+            curves: report.curves.iter().map(|c| c.iter().map(|d| one(d).map(|(p, _)| p)).collect()).collect(),
+        }
+    }
+
+    /// The JSON the outputs carry under `uncertainty`.
+    pub fn json(&self, bound: &Bound, source: &str, tolerance: &[f64]) -> serde_json::Value {
+        let designs: Vec<serde_json::Value> = self
+            .designs
+            .iter()
+            .map(|c| match c {
+                Some((p, u)) => serde_json::json!({ "probability": p, "turn": u }),
+                None => serde_json::Value::Null,
+            })
+            .collect();
+        serde_json::json!({
+            "calibration": calibration_json(bound, source),
+            "tolerance": tolerance,
+            "designs": designs,
+            "curves": self.curves,
+        })
     }
 }

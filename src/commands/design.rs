@@ -111,31 +111,10 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         None => None,
     };
     let rep = design::design(g, &base, &free, &targets, args.points).map_err(|e| usage(e.to_string()))?;
-    // each design's probability of meeting the targets within the tolerance
-    let chances: Vec<Option<(f64, fishturn::uncertainty::TurnUncertainty)>> = match &bound {
-        Some(b) => rep
-            .designs
-            .iter()
-            .map(|d| fishturn::uncertainty::design_probability(g, &base, &free, d, &targets, &tolerance, b))
-            .collect(),
-        None => Vec::new(),
-    };
-    // and every point of a curve's (two free parameters, one target)
-    let curve_chances: Vec<Vec<Option<f64>>> = match &bound {
-        Some(b) => rep
-            .curves
-            .iter()
-            .map(|c| {
-                c.iter()
-                    .map(|d| {
-                        fishturn::uncertainty::design_probability(g, &base, &free, d, &targets, &tolerance, b)
-                            .map(|(p, _)| p)
-                    })
-                    .collect()
-            })
-            .collect(),
-        None => Vec::new(),
-    };
+    // each design's (and curve point's) probability of meeting the targets within the tolerance
+    let chances = bound
+        .as_ref()
+        .map(|b| fishturn::uncertainty::DesignChances::of(g, &base, &free, &rep, &targets, &tolerance, b));
     let names: Vec<&str> = free.iter().map(|f| g.parameters[f.index].name).collect();
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -145,23 +124,8 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             "targets": targets,
             "report": rep,
         });
-        if let (Some(b), Some(path), Some(obj)) = (&bound, &args.uncertainty, v.as_object_mut()) {
-            let designs: Vec<serde_json::Value> = chances
-                .iter()
-                .map(|c| match c {
-                    Some((p, u)) => serde_json::json!({ "probability": p, "turn": u }),
-                    None => serde_json::Value::Null,
-                })
-                .collect();
-            obj.insert(
-                "uncertainty".into(),
-                serde_json::json!({
-                    "calibration": fishturn::uncertainty::calibration_json(b, &path.display().to_string()),
-                    "tolerance": tolerance,
-                    "designs": designs,
-                    "curves": curve_chances,
-                }),
-            );
+        if let (Some(b), Some(c), Some(path), Some(obj)) = (&bound, &chances, &args.uncertainty, v.as_object_mut()) {
+            obj.insert("uncertainty".into(), c.json(b, &path.display().to_string(), &tolerance));
         }
         writeln!(out, "{v}")?;
         return Ok(());
@@ -217,7 +181,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             if bound.is_some() {
                 let within: Vec<String> =
                     targets.iter().zip(&tolerance).map(|(q, e)| format!("{} within ±{e:.3e}", q.name())).collect();
-                let _ = match chances.get(k).and_then(Option::as_ref) {
+                let _ = match chances.as_ref().and_then(|c| c.designs.get(k)).and_then(Option::as_ref) {
                     Some((p, _)) => writeln!(t, "      P({}) = {p:.4}", within.join(" and ")),
                     None => writeln!(t, "      P({}): no band at a fold", within.join(" and ")),
                 };
@@ -228,7 +192,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             let _ = writeln!(t, "curve {} ({} points, branch {}):", i + 1, c.len(), c[0].branch);
             for (k, d) in c.iter().enumerate() {
                 line(&mut t, d);
-                if let Some(p) = curve_chances.get(i).and_then(|c| c.get(k)).copied().flatten() {
+                if let Some(p) = chances.as_ref().and_then(|c| c.curves.get(i)?.get(k).copied().flatten()) {
                     let _ = writeln!(t, "      P({} within ±{:.3e}) = {p:.4}", targets[0].name(), tolerance[0]);
                 }
             }
