@@ -2,7 +2,8 @@
 //! exactly (`common::exact3`): every class as a run of seeded cases in the suite
 //! (1 000 each), and 10⁶ each in the exhaustive tier
 //! (`cargo test -p fishturn-solver --release --test planar -- --include-ignored`;
-//! `PLANAR_CASES` sets the count). Every case must be certified and exact; the
+//! `PLANAR_CASES` sets the count, `PLANAR_FIRST` the first seed after 2³², `PLANAR_CLASS`
+//! one class). Every case must be certified and exact; the
 //! certificates used are counted.
 
 mod common;
@@ -32,20 +33,28 @@ struct Census {
     uncertified: usize,
     /// Not certified, with a numerically singular solution ([`SINGULAR`]).
     singular: usize,
+    /// The seeds of the others: not certified, without a numerically singular solution.
+    lost: Vec<u64>,
     /// How many cases each certificate certified (in the order of [`Certificate`]).
     how: [usize; 7],
 }
 
 /// Runs `n` cases of `class` from seed `first`.
 fn run(class: Class, first: u64, n: u64) -> Census {
-    let mut census = Census { wrong: Vec::new(), uncertified: 0, singular: 0, how: [0; 7] };
+    let mut census = Census { wrong: Vec::new(), uncertified: 0, singular: 0, lost: Vec::new(), how: [0; 7] };
     for seed in first..first + n {
         let case = exact3::case(class, seed);
         let sol = solve3(&case.eqs).unwrap();
         census.how[sol.certificate as usize] += 1;
         if !sol.certified() {
             census.uncertified += 1;
-            census.singular += usize::from(numerically_singular(&case));
+            if numerically_singular(&case) {
+                census.singular += 1;
+            } else {
+                // at once, for a long run to be looked into while it goes on
+                eprintln!("{}: seed {seed} uncertified, not numerically singular", class.name());
+                census.lost.push(seed);
+            }
         } else if let Err(e) = exact3::check(&case, &sol) {
             census.wrong.push((seed, format!("{e} [{:?}]", sol.certificate)));
         }
@@ -67,13 +76,14 @@ fn ceiling(class: Class) -> f64 {
     }
 }
 
-fn assert_class(class: Class, n: u64) {
+/// Runs `n` cases of `class` from seed 2³² + `first` and holds them to the rules.
+fn assert_class(class: Class, first: u64, n: u64) {
     let start = std::time::Instant::now();
-    let Census { wrong, uncertified, singular, how } = run(class, 1 << 32, n);
-    let share = (uncertified - singular) as f64 / n as f64;
+    let Census { wrong, uncertified, singular, lost, how } = run(class, (1 << 32) + first, n);
+    let share = lost.len() as f64 / n as f64;
     println!(
-        "{}: {n} cases, certificates {how:?}, uncertified {uncertified} ({singular} numerically singular; \
-         the others {:.3} %) ({:.1} s)",
+        "{}: {n} cases from 2^32 + {first}, certificates {how:?}, uncertified {uncertified} ({singular} numerically \
+         singular; the others {:.4} %, seeds {lost:?}) ({:.1} s)",
         class.name(),
         100.0 * share,
         start.elapsed().as_secs_f64()
@@ -102,16 +112,24 @@ fn no_case_is_certified_wrongly_and_each_class_keeps_its_certification_rate() {
     for class in CLASSES {
         // (the declared degenerate class, the slowest — it goes through every
         // fallback —, on a quarter; the exhaustive tier runs it in full)
-        assert_class(class, if class == Class::Double { 250 } else { 1_000 });
+        assert_class(class, 0, if class == Class::Double { 250 } else { 1_000 });
     }
 }
 
 #[test]
-#[ignore = "exhaustive tier: 10^6 cases per class (PLANAR_CASES to change)"]
+#[ignore = "exhaustive tier: 10^6 cases per class (PLANAR_CASES, PLANAR_FIRST, PLANAR_CLASS to change)"]
 fn a_million_cases_per_class() {
-    let n = std::env::var("PLANAR_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
-    for class in CLASSES {
-        assert_class(class, n);
+    let var = |name: &str| std::env::var(name).ok();
+    let n = var("PLANAR_CASES").and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    // a slice of the census (for two cores, or to find a case again): the seeds from
+    // 2³² + PLANAR_FIRST, of the class PLANAR_CLASS only
+    let first = var("PLANAR_FIRST").and_then(|s| s.parse().ok()).unwrap_or(0);
+    let only = var("PLANAR_CLASS");
+    if let Some(name) = &only {
+        assert!(CLASSES.iter().any(|c| c.name() == name), "PLANAR_CLASS={name}: not a class");
+    }
+    for class in CLASSES.into_iter().filter(|c| only.as_ref().is_none_or(|name| c.name() == name)) {
+        assert_class(class, first, n);
     }
 }
 
