@@ -1151,11 +1151,16 @@ fn look_again(
             return closed(roots, verdict, Certificate::SecondElimination);
         }
     }
+    // a centred solve (below) gives candidates only: the original's own fallbacks
+    // follow it
+    if depth > 0 {
+        return uncertified(eqs, std::iter::once(first).chain(others.iter()), &found, verdict);
+    }
     // the system moved to the centre of the points found (or near a solution) and
     // scaled to their spread: candidates, where solutions lie far from the origin
     // against their spread (its certificate is not the original's: the move rounds,
     // and a double root of the original need not survive that rounding as a real one)
-    if depth == 0 {
+    {
         let centre = centroid(&found).unwrap_or_else(|| newton_centre(eqs));
         if let Some(sol) = solve_centred(eqs, centre, spread(&found)) {
             for r in &sol.roots {
@@ -1196,10 +1201,19 @@ fn look_again(
     if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
         return sol;
     }
-    // not certified: every root an elimination accepts
+    uncertified(eqs, std::iter::once(first).chain(others.iter()).chain(extended.iter()), &found, verdict)
+}
+
+/// Not certified: every root an elimination accepts.
+fn uncertified<'a>(
+    eqs: &System,
+    eliminations: impl Iterator<Item = &'a Elimination>,
+    found: &Found3,
+    verdict: Verdict3,
+) -> Solution3 {
     let mut roots: Vec<Root3> = Vec::new();
-    for e in std::iter::once(first).chain(others.iter()).chain(extended.iter()) {
-        for r in e.assemble(eqs, &found, &[]).0 {
+    for e in eliminations {
+        for r in e.assemble(eqs, found, &[]).0 {
             if !roots.iter().any(|s| super::polish::same3(s, &r)) {
                 roots.push(r);
             }

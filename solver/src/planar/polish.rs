@@ -226,6 +226,10 @@ pub(crate) struct Found3 {
     pub(crate) points: Few<Root3, 16>,
     /// A distinct point did not fit: the set is not known complete.
     pub(crate) overflow: bool,
+    /// Nearly singular points at which no double root was found ([`tangency3`]):
+    /// the refinement is not tried again from within rounding of them (a cluster's
+    /// candidates meet one point hundreds of times; a full list only forgets).
+    simple: Few<[f64; 3], 8>,
 }
 
 impl Found3 {
@@ -238,10 +242,26 @@ impl Found3 {
         if worst(&r.residual) > ACCEPT {
             return;
         }
-        r = match r.multiple.then(|| tangency3(eqs, &r)).flatten() {
-            Some(t) => Root3 { multiple: true, ..t },
-            None => Root3 { multiple: false, ..r },
-        };
+        if r.multiple {
+            // a copy of a double root already found is dropped below whatever its
+            // refinement gives (the refined point is within 1e-4 of this one)
+            if self.points.as_slice().iter().any(|s| s.multiple && copy_of_double3(s, &r)) {
+                return;
+            }
+            let x = r.point();
+            let size = 1.0 + x.iter().map(|v| v.abs()).sum::<f64>();
+            let near = |y: &[f64; 3]| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-9 * size);
+            let tried = self.simple.as_slice().iter().any(near);
+            r = match (!tried).then(|| tangency3(eqs, &r)).flatten() {
+                Some(t) => Root3 { multiple: true, ..t },
+                None => {
+                    if !tried {
+                        self.simple.try_push(x);
+                    }
+                    Root3 { multiple: false, ..r }
+                }
+            };
+        }
         let r = snap_zeros(eqs, r);
         let n = self.points.len;
         let points = &mut self.points.items[..n];
