@@ -1133,6 +1133,9 @@ fn look_again(
     if certified {
         return closed(roots, verdict, Certificate::Exhaustive);
     }
+    if depth > 0 {
+        return uncertified(eqs, std::iter::once(first), &found, verdict);
+    }
     let mut others: Vec<Elimination> = Vec::new();
     for &axis in &order[1..] {
         match Elimination::new(eqs, axis, region) {
