@@ -314,6 +314,13 @@ fn cases_once_uncertified_are_certified() {
         (Class::Mirror, 4_294_967_871),
         (Class::General, 4_294_968_170),
         (Class::General, 4_294_970_109),
+        // the 10⁶ census of 2026-12-21: Bézout's solutions not all reached (every
+        // eliminant lost to rounding, or the partner of a close pair), found by deflation
+        (Class::Spread, 4_295_153_266),
+        (Class::Spread, 4_295_191_425),
+        (Class::Spread, 4_295_251_646),
+        (Class::Spread, 4_295_270_540),
+        (Class::Spread, 4_295_286_334),
     ] {
         let case = exact3::case(class, seed);
         let sol = solve3(&case.eqs).unwrap();

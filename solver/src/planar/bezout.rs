@@ -4,7 +4,9 @@
 //! Starts: the complex roots of the eliminant (the eigenvalues of its companion
 //! matrix; an eliminant whose signs are lost to rounding still places its roots well
 //! enough to start from), each lifted to `(p, q)` by the kernel of the linear forms,
-//! then Newton's method in complex arithmetic on the balanced system.
+//! then Newton's method in complex arithmetic on the balanced system. Where those
+//! reach fewer than eight, Newton's method on the system deflated of the solutions
+//! proved so far ([`deflation_starts`]) looks for the rest.
 //!
 //! Proof at a point `x₀` (Newton–Kantorovich, the affine-invariant form for the
 //! preconditioned map `G = Y F` with `Y ≈ J(x₀)⁻¹`): with `ε ≥ ‖I − Y J(x₀)‖ < 1`,
@@ -340,6 +342,112 @@ pub(crate) fn split_starts(eqs: &System, x: [f64; 3]) -> Vec<[C; 3]> {
         }
     }
     out
+}
+
+/// Starts for the solutions no other start reached: Newton's method on the
+/// deflated system ([`deflated_newton`]: the known solutions removed) from points
+/// about each known real solution along its Jacobian's near-null directions (the
+/// partner of a close pair, as [`split_starts`]), then about each known solution and
+/// the origin in fixed complex directions at a few distances relative to its size;
+/// each new point joins the deflation. Only starts: what they reach is proved like
+/// any other point. `known` are the proved balls; at most `bezout` solutions are
+/// sought.
+pub(crate) fn deflation_starts(eqs: &System, known: &[Ball], bezout: usize) -> Vec<[C; 3]> {
+    const DIRECTIONS: [[C; 3]; 4] = [
+        [C::new(0.6, 0.3), C::new(-0.2, 0.7), C::new(0.5, -0.4)],
+        [C::new(-0.8, 0.1), C::new(0.4, -0.3), C::new(0.1, 0.9)],
+        [C::new(0.2, -0.9), C::new(-0.7, -0.2), C::new(-0.3, 0.4)],
+        [C::new(0.9, 0.5), C::new(0.6, 0.6), C::new(-0.8, -0.1)],
+    ];
+    let norm = |x: &[C; 3]| x.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+    let mut roots: Vec<[C; 3]> = known.iter().map(|b| b.centre).collect();
+    let scale = roots.iter().map(norm).fold(1.0f64, f64::max);
+    let mut starts: Vec<[C; 3]> = Vec::new();
+    for b in known.iter().filter(|b| b.real) {
+        starts.extend(split_starts(eqs, b.centre.map(|v| v.re)));
+    }
+    let origin = [C::from(0.0); 3];
+    for centre in roots.iter().copied().chain(std::iter::once(origin)) {
+        let size = if centre == origin { scale } else { norm(&centre) };
+        for delta in [1e-3, 3e-2, 1.0] {
+            for dir in &DIRECTIONS {
+                starts.push(std::array::from_fn(|k| centre[k] + dir[k] * (delta * size)));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for start in starts {
+        if roots.len() >= bezout {
+            break;
+        }
+        let Some(x) = deflated_newton(eqs, start, &roots, scale, 1e3 * scale).and_then(|x| newton(eqs, x)) else {
+            continue;
+        };
+        let size = norm(&x).max(f64::MIN_POSITIVE);
+        if roots.iter().any(|r| (0..3).all(|k| (r[k] - x[k]).norm() <= 1e-8 * size)) {
+            continue;
+        }
+        let residual = (0..3)
+            .map(|i| eval(&eqs[i], &x).norm() / magnitude(&eqs[i], &x).max(f64::MIN_POSITIVE))
+            .fold(0.0f64, f64::max);
+        if residual > 1e-10 {
+            continue;
+        }
+        // a solution of a real system comes with its conjugate
+        let conj = x.map(|v| v.conj());
+        out.push(x);
+        roots.push(x);
+        if (0..3).any(|k| (conj[k] - x[k]).norm() > 1e-8 * size) {
+            out.push(conj);
+            roots.push(conj);
+        }
+    }
+    out
+}
+
+/// Newton's method on the deflated system `m(x) F(x)`, `m = ∏ᵢ (ρ²/‖x − rᵢ‖² + 1)`
+/// (Farrell, Birkisson and Funke's shifted deflation, 2015: `m` grows without bound
+/// at each known solution `rᵢ` and tends to 1 far from them, so the zeros are those of
+/// `F` less the known ones, and none appears at infinity). Its Newton step is
+/// Newton's step `δ = −J⁻¹F` times `1/(1 − Dm[δ]/m)` (Sherman–Morrison; `Dm` the
+/// real derivative, `‖·‖` Euclidean on ℂ³). `None` where it leaves the ball of
+/// radius `far` or does not settle.
+fn deflated_newton(eqs: &System, mut x: [C; 3], roots: &[[C; 3]], rho: f64, far: f64) -> Option<[C; 3]> {
+    for _ in 0..100 {
+        let f = [eval(&eqs[0], &x), eval(&eqs[1], &x), eval(&eqs[2], &x)];
+        let j = [grad(&eqs[0], &x), grad(&eqs[1], &x), grad(&eqs[2], &x)];
+        let y = inverse(&j)?;
+        let delta: [C; 3] = std::array::from_fn(|r| -(y[r][0] * f[0] + y[r][1] * f[1] + y[r][2] * f[2]));
+        // Dm[δ]/m = Σᵢ D(log mᵢ)[δ], log mᵢ = log(ρ²/s + 1), s = ‖x − rᵢ‖²
+        let mut dlog = 0.0;
+        for r in roots {
+            let a: [C; 3] = std::array::from_fn(|k| x[k] - r[k]);
+            let s2: f64 = a.iter().map(|v| v.norm_sqr()).sum();
+            if s2 == 0.0 {
+                return None;
+            }
+            let ds: f64 = 2.0 * (0..3).map(|k| (a[k].conj() * delta[k]).re).sum::<f64>();
+            let q = rho * rho / s2;
+            dlog += -q / s2 * ds / (q + 1.0);
+        }
+        let tau = 1.0 / (1.0 - dlog);
+        if !tau.is_finite() {
+            return None;
+        }
+        let mut step = 0.0f64;
+        for k in 0..3 {
+            x[k] += delta[k] * tau;
+            step = step.max((delta[k] * tau).norm());
+        }
+        let size = x.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        if size.is_nan() || size > far {
+            return None;
+        }
+        if step <= 1e-10 * size.max(f64::MIN_POSITIVE) {
+            return Some(x);
+        }
+    }
+    None
 }
 
 /// The real balls' centres and radii.

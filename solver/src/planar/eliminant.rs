@@ -1293,6 +1293,17 @@ fn proved_complete(
             starts.extend(e.starts_from(&x.rounded, true));
         }
     }
+    let balls = super::bezout::prove(eqs, &starts);
+    if let Some(sol) = certified(&balls) {
+        return Some(sol);
+    }
+    // the solutions no start reached: starts by deflation of the ones proved
+    let balls = balls?;
+    let more = super::bezout::deflation_starts(eqs, &balls, count);
+    if more.is_empty() {
+        return None;
+    }
+    starts.extend(more);
     certified(&super::bezout::prove(eqs, &starts))
 }
 

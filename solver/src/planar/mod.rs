@@ -63,7 +63,9 @@
 //!    proved by Newton–Kantorovich in a ball of its own ([`Certificate::Bezout`];
 //!    the starts are the eliminants' companion eigenvalues, every verified point,
 //!    and both sides of every nearly singular one, where a close pair of solutions
-//!    met Newton's method as one point; proved solutions are never merged);
+//!    met Newton's method as one point; where some are still unreached, Newton's
+//!    method on the system deflated of the proved ones; proved solutions are never
+//!    merged);
 //!    then an exact count: a frame's eliminant in integer arithmetic, whose real
 //!    roots where they count are simple and (Sturm's theorem) as many as the real
 //!    solutions proved in disjoint balls ([`Certificate::ExactCount`]; it holds
