@@ -321,6 +321,7 @@ fn cases_once_uncertified_are_certified() {
         (Class::Spread, 4_295_251_646),
         (Class::Spread, 4_295_270_540),
         (Class::Spread, 4_295_286_334),
+        (Class::Mixed, 4_295_444_322),
     ] {
         let case = exact3::case(class, seed);
         let sol = solve3(&case.eqs).unwrap();
