@@ -322,6 +322,8 @@ fn cases_once_uncertified_are_certified() {
         (Class::Spread, 4_295_270_540),
         (Class::Spread, 4_295_286_334),
         (Class::Mixed, 4_295_444_322),
+        // two solutions sharing `t` in each of the exact count's first six frames
+        (Class::Mirror, 4_295_814_293),
     ] {
         let case = exact3::case(class, seed);
         let sol = solve3(&case.eqs).unwrap();

@@ -1240,17 +1240,21 @@ fn proved_complete(
     // all eight: whether a solution is at infinity cannot be told from an eliminant
     // coefficient that is merely small against its (pessimistic) scale
     let count = BEZOUT;
-    // the frames of the exact certificate, each eliminant computed once: the
-    // eliminations', then the two unequal shears of every hidden unknown (an
-    // eliminant with a multiple root does not count, and two solutions that share
-    // `t` in one frame — the zero-bias structure's mirror pairs (x, y, z), (−x, y, −z)
-    // where s₁x + s₂z = 0 — need not in another)
+    // the frames of the exact certificate, each eliminant computed once (and only
+    // when the frames before it do not count): the eliminations', then the two
+    // unequal shears of every hidden unknown, then its other shears (an eliminant
+    // with a multiple root does not count, and two solutions that share `t` in one
+    // frame — the zero-bias structure's mirror pairs (x, y, z), (−x, y, −z) where
+    // s₁x + s₂z = 0, or two solutions of short dyadic coordinates — need not in
+    // another; one case in 10⁶ shared a `t` in each of the first six)
     let mut counting: Vec<Frame> = frames.iter().map(|e| e.frame).collect();
-    for axis in order {
-        for k in 0..2 {
-            let f = Frame::sheared(axis, region, k, [0.0; 3]);
-            if !counting.iter().any(|g| g.same(&f)) {
-                counting.push(f);
+    for ks in [0..2, 2..SHEARS.len()] {
+        for axis in order {
+            for k in ks.clone() {
+                let f = Frame::sheared(axis, region, k, [0.0; 3]);
+                if !counting.iter().any(|g| g.same(&f)) {
+                    counting.push(f);
+                }
             }
         }
     }
