@@ -324,6 +324,9 @@ fn cases_once_uncertified_are_certified() {
         (Class::Mixed, 4_295_444_322),
         // two solutions sharing `t` in each of the exact count's first six frames
         (Class::Mirror, 4_295_814_293),
+        // close pairs far from the origin: proved only by a centred solve's own Bézout
+        (Class::Spread, 4_295_266_887),
+        (Class::Spread, 4_295_940_937),
     ] {
         let case = exact3::case(class, seed);
         let sol = solve3(&case.eqs).unwrap();

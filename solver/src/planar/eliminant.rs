@@ -1067,7 +1067,9 @@ pub(crate) fn solve_scaled(eqs: &System, region: [i8; 3]) -> Solution3 {
     sol
 }
 
-/// `depth` 1 inside a centred solve ([`solve_centred`]), which does not centre again.
+/// `depth` 0 for the system itself; inside a centred solve ([`solve_centred`]),
+/// which does not centre again, 1 for its first elimination's candidates only and
+/// [`FULL`] for every fallback of its own.
 fn solve_all(eqs: &System, region: [i8; 3], depth: u8) -> Solution3 {
     // degenerate structure first
     let zero = eqs.iter().filter(|e| e.is_zero()).count();
@@ -1133,7 +1135,7 @@ fn look_again(
     if certified {
         return closed(roots, verdict, Certificate::Exhaustive);
     }
-    if depth > 0 {
+    if depth == 1 {
         return uncertified(eqs, std::iter::once(first), &found, verdict);
     }
     let mut others: Vec<Elimination> = Vec::new();
@@ -1156,16 +1158,16 @@ fn look_again(
     }
     // a centred solve (below) gives candidates only: the original's own fallbacks
     // follow it
-    if depth > 0 {
+    if depth == 1 {
         return uncertified(eqs, std::iter::once(first).chain(others.iter()), &found, verdict);
     }
     // the system moved to the centre of the points found (or near a solution) and
     // scaled to their spread: candidates, where solutions lie far from the origin
     // against their spread (its certificate is not the original's: the move rounds,
     // and a double root of the original need not survive that rounding as a real one)
-    {
+    if depth == 0 {
         let centre = centroid(&found).unwrap_or_else(|| newton_centre(eqs));
-        if let Some(sol) = solve_centred(eqs, centre, spread(&found)) {
+        if let Some(sol) = solve_centred(eqs, centre, spread(&found), 1) {
             for r in &sol.roots {
                 found.polish(eqs, r.point());
             }
@@ -1187,8 +1189,48 @@ fn look_again(
         }
     }
     // Bézout: the eight complex solutions, each proved in a ball of its own
-    let mut starts = first.complex_starts();
-    for e in others.iter().chain(extended.iter()) {
+    let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter()).collect();
+    if let Some(sol) = proved_complete(eqs, bezout_starts(eqs, &frames, &extended, &found), &frames, order, region) {
+        return sol;
+    }
+    // the last resort: the centred solve with every fallback of its own (its Bézout
+    // proves close pairs of solutions far from the origin, well apart about their
+    // centre, whose points the starts then hold)
+    if depth == 0 {
+        let centre = centroid(&found).unwrap_or_else(|| newton_centre(eqs));
+        if let Some(sol) = solve_centred(eqs, centre, spread(&found), FULL) {
+            for r in &sol.roots {
+                found.polish(eqs, r.point());
+            }
+            for e in others.iter().chain(std::iter::once(first)) {
+                let (roots, certified) = e.assemble(eqs, &found, &[]);
+                if certified {
+                    return closed(roots, verdict, Certificate::SecondElimination);
+                }
+            }
+            let starts = bezout_starts(eqs, &frames, &extended, &found);
+            if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
+                return sol;
+            }
+        }
+    }
+    uncertified(eqs, std::iter::once(first).chain(others.iter()).chain(extended.iter()), &found, verdict)
+}
+
+/// A centred solve with every fallback of its own ([`solve_all`]'s `depth`).
+const FULL: u8 = 2;
+
+/// The Bézout certificate's starts: the eliminants' complex roots (`frames`' and
+/// the extended one's), every verified point and both sides of every nearly
+/// singular one.
+fn bezout_starts(
+    eqs: &System,
+    frames: &[&Elimination],
+    extended: &Option<Elimination>,
+    found: &Found3,
+) -> Vec<[nalgebra::Complex<f64>; 3]> {
+    let mut starts: Vec<[nalgebra::Complex<f64>; 3]> = Vec::new();
+    for e in frames.iter().copied().chain(extended.iter()) {
         starts.extend(e.complex_starts());
     }
     // and every real point already verified: a companion's eigenvalues are only
@@ -1200,11 +1242,7 @@ fn look_again(
     for r in found.points.as_slice().iter().filter(|r| r.conditioning < SPLIT) {
         starts.extend(super::bezout::split_starts(eqs, r.point()));
     }
-    let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter()).collect();
-    if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
-        return sol;
-    }
-    uncertified(eqs, std::iter::once(first).chain(others.iter()).chain(extended.iter()), &found, verdict)
+    starts
 }
 
 /// Not certified: every root an elimination accepts.
@@ -1335,7 +1373,7 @@ fn newton_centre(eqs: &System) -> [f64; 3] {
 /// The system moved to `centre` (`x = centre + y`), normalised and scaled again
 /// (to `spread`, else balanced), solved on the whole line, its roots polished on the
 /// original system: candidates for the original's eliminations.
-fn solve_centred(eqs: &System, centre: [f64; 3], spread: Option<[f64; 3]>) -> Option<Solution3> {
+fn solve_centred(eqs: &System, centre: [f64; 3], spread: Option<[f64; 3]>, depth: u8) -> Option<Solution3> {
     if centre == [0.0; 3] || !centre.iter().all(|c| c.is_finite()) {
         return None;
     }
@@ -1345,7 +1383,7 @@ fn solve_centred(eqs: &System, centre: [f64; 3], spread: Option<[f64; 3]>) -> Op
     // the unknowns scaled to the points' spread where there are points, else balanced
     let s = spread.map_or_else(|| super::balance3(&moved), |d| d.map(crate::scaling::pow2_near));
     let scaled = moved.map(|e| e.scaled(s));
-    let sol = solve_all(&scaled, [0; 3], 1);
+    let sol = solve_all(&scaled, [0; 3], depth);
     // a degenerate verdict of the moved system (its balance may hide small terms)
     // says nothing of the original's
     if !matches!(sol.verdict, Verdict3::Isolated { .. }) {
