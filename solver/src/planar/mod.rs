@@ -56,9 +56,10 @@
 //!    critical point ([`Certificate::Exhaustive`]), another hidden unknown
 //!    ([`Certificate::SecondElimination`]), the system moved to the centre of the
 //!    points found and scaled to their spread (solutions far from the origin
-//!    against their spread make the eliminant's coefficients cancel; also
-//!    [`Certificate::SecondElimination`]), the first eliminant in double-double
-//!    arithmetic ([`Certificate::ExtendedPrecision`]), and last a certificate
+//!    against their spread make the eliminant's coefficients cancel; its first
+//!    elimination's candidates; also [`Certificate::SecondElimination`]), the
+//!    first eliminant in double-double arithmetic
+//!    ([`Certificate::ExtendedPrecision`]), and last a certificate
 //!    independent of the eliminant's rounding: all eight complex solutions, each
 //!    proved by Newton–Kantorovich in a ball of its own ([`Certificate::Bezout`];
 //!    the starts are the eliminants' companion eigenvalues, every verified point,
@@ -69,9 +70,12 @@
 //!    then an exact count: a frame's eliminant in integer arithmetic, whose real
 //!    roots where they count are simple and (Sturm's theorem) as many as the real
 //!    solutions proved in disjoint balls ([`Certificate::ExactCount`]; it holds
-//!    whatever lies at infinity); else [`Certificate::Uncertified`] with every root
-//!    found. An eliminant whose every coefficient is within double rounding is
-//!    computed in double-double before the elimination is given up; where every
+//!    whatever lies at infinity); then the centred system once more, with every
+//!    fallback of its own (close pairs far from the origin are well apart about
+//!    their centre, where its Bézout proves them), and both certificates again;
+//!    else [`Certificate::Uncertified`] with every root found. An eliminant
+//!    whose every coefficient is within double rounding is computed in
+//!    double-double before the elimination is given up; where every
 //!    hidden unknown's is, the lost eliminants still give the Bézout starts.
 //!
 //! **Degenerate cases.** Equations that are all proportional: a surface of
