@@ -1068,8 +1068,7 @@ pub(crate) fn solve_scaled(eqs: &System, region: [i8; 3]) -> Solution3 {
 }
 
 /// `depth` 0 for the system itself; inside a centred solve ([`solve_centred`]),
-/// which does not centre again, 1 for its first elimination's candidates only and
-/// [`FULL`] for every fallback of its own.
+/// which does not centre again, [`CANDIDATES`] or [`FULL`].
 fn solve_all(eqs: &System, region: [i8; 3], depth: u8) -> Solution3 {
     // degenerate structure first
     let zero = eqs.iter().filter(|e| e.is_zero()).count();
@@ -1135,7 +1134,7 @@ fn look_again(
     if certified {
         return closed(roots, verdict, Certificate::Exhaustive);
     }
-    if depth == 1 {
+    if depth == CANDIDATES {
         return uncertified(eqs, std::iter::once(first), &found, verdict);
     }
     let mut others: Vec<Elimination> = Vec::new();
@@ -1150,33 +1149,23 @@ fn look_again(
     for e in &others {
         e.exhaust(|x| found.polish(eqs, x));
     }
-    for e in others.iter().chain(std::iter::once(first)) {
-        let (roots, certified) = e.assemble(eqs, &found, &[]);
-        if certified {
-            return closed(roots, verdict, Certificate::SecondElimination);
-        }
-    }
-    // a centred solve (below) gives candidates only: the original's own fallbacks
-    // follow it
-    if depth == 1 {
-        return uncertified(eqs, std::iter::once(first).chain(others.iter()), &found, verdict);
+    // every elimination's assembly of the points found, the first certified
+    let second = |found: &Found3| {
+        others.iter().chain(std::iter::once(first)).find_map(|e| {
+            let (roots, certified) = e.assemble(eqs, found, &[]);
+            certified.then(|| closed(roots, verdict, Certificate::SecondElimination))
+        })
+    };
+    if let Some(sol) = second(&found) {
+        return sol;
     }
     // the system moved to the centre of the points found (or near a solution) and
     // scaled to their spread: candidates, where solutions lie far from the origin
     // against their spread (its certificate is not the original's: the move rounds,
     // and a double root of the original need not survive that rounding as a real one)
-    if depth == 0 {
-        let centre = centroid(&found).unwrap_or_else(|| newton_centre(eqs));
-        if let Some(sol) = solve_centred(eqs, centre, spread(&found), 1) {
-            for r in &sol.roots {
-                found.polish(eqs, r.point());
-            }
-            for e in others.iter().chain(std::iter::once(first)) {
-                let (roots, certified) = e.assemble(eqs, &found, &[]);
-                if certified {
-                    return closed(roots, verdict, Certificate::SecondElimination);
-                }
-            }
+    if depth == 0 && add_centred(eqs, &mut found, CANDIDATES) {
+        if let Some(sol) = second(&found) {
+            return sol;
         }
     }
     let extended = first.extended(eqs);
@@ -1196,29 +1185,34 @@ fn look_again(
     // the last resort: the centred solve with every fallback of its own (its Bézout
     // proves close pairs of solutions far from the origin, well apart about their
     // centre, whose points the starts then hold)
-    if depth == 0 {
-        let centre = centroid(&found).unwrap_or_else(|| newton_centre(eqs));
-        if let Some(sol) = solve_centred(eqs, centre, spread(&found), FULL) {
-            for r in &sol.roots {
-                found.polish(eqs, r.point());
-            }
-            for e in others.iter().chain(std::iter::once(first)) {
-                let (roots, certified) = e.assemble(eqs, &found, &[]);
-                if certified {
-                    return closed(roots, verdict, Certificate::SecondElimination);
-                }
-            }
-            let starts = bezout_starts(eqs, &frames, &extended, &found);
-            if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
-                return sol;
-            }
+    if depth == 0 && add_centred(eqs, &mut found, FULL) {
+        if let Some(sol) = second(&found) {
+            return sol;
+        }
+        let starts = bezout_starts(eqs, &frames, &extended, &found);
+        if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
+            return sol;
         }
     }
     uncertified(eqs, std::iter::once(first).chain(others.iter()).chain(extended.iter()), &found, verdict)
 }
 
-/// A centred solve with every fallback of its own ([`solve_all`]'s `depth`).
+/// [`solve_all`]'s `depth` in a centred solve: its first elimination's candidates only.
+const CANDIDATES: u8 = 1;
+/// [`solve_all`]'s `depth` in a centred solve: every fallback of its own.
 const FULL: u8 = 2;
+
+/// The roots of the system moved to the centre of the points found (or near a
+/// solution, [`newton_centre`]) and scaled to their spread, solved at `depth`,
+/// polished into `found`; whether the centred solve gave an answer.
+fn add_centred(eqs: &System, found: &mut Found3, depth: u8) -> bool {
+    let centre = centroid(found).unwrap_or_else(|| newton_centre(eqs));
+    let Some(sol) = solve_centred(eqs, centre, spread(found), depth) else { return false };
+    for r in &sol.roots {
+        found.polish(eqs, r.point());
+    }
+    true
+}
 
 /// The Bézout certificate's starts: the eliminants' complex roots (`frames`' and
 /// the extended one's), every verified point and both sides of every nearly

@@ -251,15 +251,18 @@ impl Found3 {
             let x = r.point();
             let size = 1.0 + x.iter().map(|v| v.abs()).sum::<f64>();
             let near = |y: &[f64; 3]| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-9 * size);
-            let tried = self.simple.as_slice().iter().any(near);
-            r = match (!tried).then(|| tangency3(eqs, &r)).flatten() {
-                Some(t) => Root3 { multiple: true, ..t },
-                None => {
-                    if !tried {
-                        self.simple.try_push(x);
-                    }
-                    Root3 { multiple: false, ..r }
+            let refined = if self.simple.as_slice().iter().any(near) {
+                None
+            } else {
+                let t = tangency3(eqs, &r);
+                if t.is_none() {
+                    self.simple.try_push(x);
                 }
+                t
+            };
+            r = match refined {
+                Some(t) => Root3 { multiple: true, ..t },
+                None => Root3 { multiple: false, ..r },
             };
         }
         let r = snap_zeros(eqs, r);
