@@ -327,6 +327,9 @@ fn cases_once_uncertified_are_certified() {
         // close pairs far from the origin: proved only by a centred solve's own Bézout
         (Class::Spread, 4_295_266_887),
         (Class::Spread, 4_295_940_937),
+        // four close pairs, two equations' sum and difference free of one unknown:
+        // every start from the conic pair they form (`planar::block`)
+        (Class::Spread, 4_295_347_649),
     ] {
         let case = exact3::case(class, seed);
         let sol = solve3(&case.eqs).unwrap();

@@ -1182,6 +1182,15 @@ fn look_again(
     if let Some(sol) = proved_complete(eqs, bezout_starts(eqs, &frames, &extended, &found), &frames, order, region) {
         return sol;
     }
+    // the solutions of a block structure the mix of the equations hides (`super::block`)
+    let block = if depth == 0 { super::block::starts(eqs) } else { Vec::new() };
+    if !block.is_empty() {
+        let mut starts = bezout_starts(eqs, &frames, &extended, &found);
+        starts.extend(block);
+        if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
+            return sol;
+        }
+    }
     // the last resort: the centred solve with every fallback of its own (its Bézout
     // proves close pairs of solutions far from the origin, well apart about their
     // centre, whose points the starts then hold)

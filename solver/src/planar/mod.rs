@@ -89,6 +89,7 @@
 //! Every loop is bounded; finite input never panics; NaN or infinite input is an error.
 
 mod bezout;
+mod block;
 mod eliminant;
 mod exact;
 mod polish;
