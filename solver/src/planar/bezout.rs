@@ -237,63 +237,96 @@ pub(crate) struct Ball {
 /// Every solution proved by Newton's method from `starts` and the Kantorovich
 /// theorem, in disjoint balls (a non-real one with its conjugate); `None` if two
 /// balls overlap about distinct points (not provably distinct).
+#[cfg(test)]
 pub(crate) fn prove(eqs: &System, starts: &[[C; 3]]) -> Option<Vec<Ball>> {
-    let lipschitz = lipschitz(eqs);
-    let mut proved: Vec<Ball> = Vec::new();
-    let dist = |a: &[C; 3], b: &[C; 3]| (0..3).map(|k| (a[k] - b[k]).norm()).fold(0.0f64, f64::max);
-    for s in starts {
-        let Some(x) = newton(eqs, *s) else { continue };
-        // well inside a solution's uniqueness ball already: that solution (skipping
-        // a start loses a proof at worst, never soundness)
-        if proved.iter().any(|b| dist(&b.centre, &x) < 0.25 * b.unique) {
-            continue;
+    let mut prover = Prover::new(eqs);
+    prover.add(eqs, starts);
+    prover.balls().map(<[Ball]>::to_vec)
+}
+
+/// [`prove`] start by start, so that a list of starts can grow: the balls of a
+/// list and then more starts are those of the longer list, each start's Newton
+/// run and proof done once.
+pub(crate) struct Prover {
+    lipschitz: f64,
+    proved: Vec<Ball>,
+    /// Two balls overlapped about distinct points: nothing is proved, whatever follows.
+    failed: bool,
+}
+
+impl Prover {
+    pub(crate) fn new(eqs: &System) -> Prover {
+        Prover { lipschitz: lipschitz(eqs), proved: Vec::new(), failed: false }
+    }
+
+    /// The balls so far; `None` after an overlap.
+    pub(crate) fn balls(&self) -> Option<&[Ball]> {
+        (!self.failed).then_some(&self.proved[..])
+    }
+
+    /// Newton's method and the proof from each of `starts`, in order.
+    pub(crate) fn add(&mut self, eqs: &System, starts: &[[C; 3]]) {
+        if self.failed {
+            return;
         }
-        let size = x.iter().fold(0.0f64, |m, v| m.max(v.norm()));
-        let imag = x.iter().fold(0.0f64, |m, v| m.max(v.im.abs()));
-        // nearly real: prove it at the real point (then it is real)
-        let (centre, real) = if imag <= 1e-8 * size.max(1e-300) {
-            (refine_real(eqs, x.map(|v| v.re)).map(C::from), true)
-        } else {
-            (x, false)
-        };
-        let Some((r0, r1)) = kantorovich(eqs, &centre, lipschitz) else { continue };
-        // any radius from r₀ to r₁ holds the one solution: at least a few units in the
-        // last place of the centre, so that two starts refined to neighbouring doubles
-        // of one solution give overlapping balls, not two disjoint ones
-        let r0 = r0.max((8.0 * f64::EPSILON * size).min(0.5 * r1));
-        if !real && imag <= r0 {
-            // a ball about a non-real point that reaches the real space: undecided
-            continue;
-        }
-        let ball = Ball { centre, radius: r0, unique: r1, real };
-        // the same solution: one ball inside the other's uniqueness ball
-        let same = |b: &Ball, c: &Ball| {
-            let d = dist(&b.centre, &c.centre) * (1.0 + 4.0 * f64::EPSILON);
-            d + c.radius <= b.unique || d + b.radius <= c.unique
-        };
-        let overlap =
-            |b: &Ball, c: &Ball| dist(&b.centre, &c.centre) <= (b.radius + c.radius) * (1.0 + 4.0 * f64::EPSILON);
-        if proved.iter().any(|b| same(b, &ball)) {
-            continue;
-        }
-        if proved.iter().any(|b| overlap(b, &ball)) {
-            // balls that overlap, neither inside the other's uniqueness ball: not
-            // provably distinct
-            return None;
-        }
-        proved.push(ball);
-        // and its conjugate, a solution of a real system
-        if !real {
-            let conj = Ball { centre: centre.map(|v| v.conj()), ..ball };
-            if !proved.iter().any(|b| same(b, &conj)) {
-                if proved.iter().any(|b| overlap(b, &conj)) {
-                    return None;
+        let lipschitz = self.lipschitz;
+        let proved = &mut self.proved;
+        let dist = |a: &[C; 3], b: &[C; 3]| (0..3).map(|k| (a[k] - b[k]).norm()).fold(0.0f64, f64::max);
+        for s in starts {
+            let Some(x) = newton(eqs, *s) else { continue };
+            // well inside a solution's uniqueness ball already: that solution (skipping
+            // a start loses a proof at worst, never soundness)
+            if proved.iter().any(|b| dist(&b.centre, &x) < 0.25 * b.unique) {
+                continue;
+            }
+            let size = x.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+            let imag = x.iter().fold(0.0f64, |m, v| m.max(v.im.abs()));
+            // nearly real: prove it at the real point (then it is real)
+            let (centre, real) = if imag <= 1e-8 * size.max(1e-300) {
+                (refine_real(eqs, x.map(|v| v.re)).map(C::from), true)
+            } else {
+                (x, false)
+            };
+            let Some((r0, r1)) = kantorovich(eqs, &centre, lipschitz) else { continue };
+            // any radius from r₀ to r₁ holds the one solution: at least a few units in the
+            // last place of the centre, so that two starts refined to neighbouring doubles
+            // of one solution give overlapping balls, not two disjoint ones
+            let r0 = r0.max((8.0 * f64::EPSILON * size).min(0.5 * r1));
+            if !real && imag <= r0 {
+                // a ball about a non-real point that reaches the real space: undecided
+                continue;
+            }
+            let ball = Ball { centre, radius: r0, unique: r1, real };
+            // the same solution: one ball inside the other's uniqueness ball
+            let same = |b: &Ball, c: &Ball| {
+                let d = dist(&b.centre, &c.centre) * (1.0 + 4.0 * f64::EPSILON);
+                d + c.radius <= b.unique || d + b.radius <= c.unique
+            };
+            let overlap =
+                |b: &Ball, c: &Ball| dist(&b.centre, &c.centre) <= (b.radius + c.radius) * (1.0 + 4.0 * f64::EPSILON);
+            if proved.iter().any(|b| same(b, &ball)) {
+                continue;
+            }
+            if proved.iter().any(|b| overlap(b, &ball)) {
+                // balls that overlap, neither inside the other's uniqueness ball: not
+                // provably distinct
+                self.failed = true;
+                return;
+            }
+            proved.push(ball);
+            // and its conjugate, a solution of a real system
+            if !real {
+                let conj = Ball { centre: centre.map(|v| v.conj()), ..ball };
+                if !proved.iter().any(|b| same(b, &conj)) {
+                    if proved.iter().any(|b| overlap(b, &conj)) {
+                        self.failed = true;
+                        return;
+                    }
+                    proved.push(conj);
                 }
-                proved.push(conj);
             }
         }
     }
-    Some(proved)
 }
 
 /// Starts about a nearly singular real point `x`: a pair of close solutions meets

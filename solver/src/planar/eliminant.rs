@@ -1179,7 +1179,9 @@ fn look_again(
     }
     // Bézout: the eight complex solutions, each proved in a ball of its own
     let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter()).collect();
-    if let Some(sol) = proved_complete(eqs, bezout_starts(eqs, &frames, &extended, &found), &frames, order, region) {
+    let counting = Counting::new(&frames, order, region);
+    if let Some(sol) = proved_complete(eqs, bezout_starts(eqs, &frames, &extended, &found), &frames, &counting, region)
+    {
         return sol;
     }
     // the solutions of a block structure the mix of the equations hides (`super::block`)
@@ -1187,7 +1189,7 @@ fn look_again(
     if !block.is_empty() {
         let mut starts = bezout_starts(eqs, &frames, &extended, &found);
         starts.extend(block);
-        if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
+        if let Some(sol) = proved_complete(eqs, starts, &frames, &counting, region) {
             return sol;
         }
     }
@@ -1199,7 +1201,7 @@ fn look_again(
             return sol;
         }
         let starts = bezout_starts(eqs, &frames, &extended, &found);
-        if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
+        if let Some(sol) = proved_complete(eqs, starts, &frames, &counting, region) {
             return sol;
         }
     }
@@ -1266,43 +1268,58 @@ fn uncertified<'a>(
     closed(roots, verdict, Certificate::Uncertified)
 }
 
+/// The frames of the exact certificate, each with its exact eliminant computed at
+/// most once for every Bézout round of a case (and only when the frames before it
+/// do not count): the eliminations', then the two unequal shears of every hidden
+/// unknown, then its other shears (an eliminant with a multiple root does not
+/// count, and two solutions that share `t` in one frame — the zero-bias
+/// structure's mirror pairs (x, y, z), (−x, y, −z) where s₁x + s₂z = 0, or two
+/// solutions of short dyadic coordinates — need not in another; one case in 10⁶
+/// shared a `t` in each of the first six).
+struct Counting {
+    frames: Vec<Frame>,
+    exact: Vec<ExactCell>,
+}
+
+impl Counting {
+    /// The frames of `eliminations` (first, in their order), then the shears.
+    fn new(eliminations: &[&Elimination], order: [usize; 3], region: [i8; 3]) -> Counting {
+        let mut frames: Vec<Frame> = eliminations.iter().map(|e| e.frame).collect();
+        for ks in [0..2, 2..SHEARS.len()] {
+            for axis in order {
+                for k in ks.clone() {
+                    let f = Frame::sheared(axis, region, k, [0.0; 3]);
+                    if !frames.iter().any(|g| g.same(&f)) {
+                        frames.push(f);
+                    }
+                }
+            }
+        }
+        let exact = frames.iter().map(|_| ExactCell::new()).collect();
+        Counting { frames, exact }
+    }
+}
+
 /// The certificates independent of the eliminant's rounding ([`Certificate::Bezout`],
 /// then [`Certificate::ExactCount`]) for every solution Newton's method reaches
 /// from `starts` and proves in a ball of its own; with more starts if not (both
 /// sides of every nearly singular solution proved, the exact eliminants' roots).
-/// `frames` are the eliminations whose exact eliminants count and give starts.
+/// `frames` are the eliminations whose exact eliminants give starts, the first of
+/// `counting`'s frames.
 fn proved_complete(
     eqs: &System,
     mut starts: Vec<[nalgebra::Complex<f64>; 3]>,
     frames: &[&Elimination],
-    order: [usize; 3],
+    counting: &Counting,
     region: [i8; 3],
 ) -> Option<Solution3> {
     // all eight: whether a solution is at infinity cannot be told from an eliminant
     // coefficient that is merely small against its (pessimistic) scale
     let count = BEZOUT;
-    // the frames of the exact certificate, each eliminant computed once (and only
-    // when the frames before it do not count): the eliminations', then the two
-    // unequal shears of every hidden unknown, then its other shears (an eliminant
-    // with a multiple root does not count, and two solutions that share `t` in one
-    // frame — the zero-bias structure's mirror pairs (x, y, z), (−x, y, −z) where
-    // s₁x + s₂z = 0, or two solutions of short dyadic coordinates — need not in
-    // another; one case in 10⁶ shared a `t` in each of the first six)
-    let mut counting: Vec<Frame> = frames.iter().map(|e| e.frame).collect();
-    for ks in [0..2, 2..SHEARS.len()] {
-        for axis in order {
-            for k in ks.clone() {
-                let f = Frame::sheared(axis, region, k, [0.0; 3]);
-                if !counting.iter().any(|g| g.same(&f)) {
-                    counting.push(f);
-                }
-            }
-        }
-    }
-    let exact: Vec<ExactCell> = counting.iter().map(|_| ExactCell::new()).collect();
+    let Counting { frames: counting, exact } = counting;
     // the certificates of a set of proved balls: Bézout's count, then the exact one
-    let certified = |balls: &Option<Vec<super::bezout::Ball>>| -> Option<Solution3> {
-        let balls = balls.as_deref()?;
+    let certified = |balls: Option<&[super::bezout::Ball]>| -> Option<Solution3> {
+        let balls = balls?;
         if let Some(real) = super::bezout::certify(balls, count) {
             // a ball that reaches across the region's boundary (as `in_region` draws it)
             // holds a solution that may be inside or outside: not decided
@@ -1315,41 +1332,43 @@ fn proved_complete(
         // a frame has real roots where they count (`super::exact`)
         let real = super::bezout::real(balls);
         let (roots, degree) =
-            counting.iter().zip(&exact).find_map(|(f, cell)| f.exact_count(eqs, &real, region, cell))?;
+            counting.iter().zip(exact).find_map(|(f, cell)| f.exact_count(eqs, &real, region, cell))?;
         let verdict = Verdict3::Isolated { at_infinity: BEZOUT.saturating_sub(degree) };
         Some(closed(roots, verdict, Certificate::ExactCount))
     };
-    let balls = super::bezout::prove(eqs, &starts);
-    if let Some(sol) = certified(&balls) {
+    // each round's starts are the last round's and more: the prover goes on from
+    // where it was (the balls are those of the whole list)
+    let mut prover = super::bezout::Prover::new(eqs);
+    prover.add(eqs, &starts);
+    if let Some(sol) = certified(prover.balls()) {
         return Some(sol);
     }
-    let balls = balls?;
     // both sides of every nearly singular solution proved (one reached from a
     // complex start whose close partner nothing reached), and starts from the exact
     // eliminants, rounded (the floating ones' roots may be lost to rounding, and a
     // solution without a start is never proved)
-    for (x, _) in super::bezout::real(&balls) {
+    starts.clear();
+    for (x, _) in super::bezout::real(prover.balls()?) {
         if super::polish::describe3(eqs, x).conditioning < SPLIT {
             starts.extend(super::bezout::split_starts(eqs, x));
         }
     }
-    for (e, cell) in frames.iter().zip(&exact) {
+    for (e, cell) in frames.iter().zip(exact) {
         if let Some(x) = e.frame.exact(eqs, cell) {
             starts.extend(e.starts_from(&x.rounded, true));
         }
     }
-    let balls = super::bezout::prove(eqs, &starts);
-    if let Some(sol) = certified(&balls) {
+    prover.add(eqs, &starts);
+    if let Some(sol) = certified(prover.balls()) {
         return Some(sol);
     }
     // the solutions no start reached: starts by deflation of the ones proved
-    let balls = balls?;
-    let more = super::bezout::deflation_starts(eqs, &balls, count);
+    let more = super::bezout::deflation_starts(eqs, prover.balls()?, count);
     if more.is_empty() {
         return None;
     }
-    starts.extend(more);
-    certified(&super::bezout::prove(eqs, &starts))
+    prover.add(eqs, &more);
+    certified(prover.balls())
 }
 
 /// A centre near a solution: the best point of Newton's method from the origin
@@ -1452,7 +1471,7 @@ fn second_only(eqs: &System, region: [i8; 3], order: [usize; 3], depth: u8) -> S
     let lost: Vec<Elimination> = order.iter().filter_map(|&a| Elimination::raw(eqs, a, region, [0.0; 3])).collect();
     let starts = lost.iter().flat_map(|e| e.complex_starts()).collect();
     let frames: Vec<&Elimination> = lost.iter().collect();
-    if let Some(sol) = proved_complete(eqs, starts, &frames, order, region) {
+    if let Some(sol) = proved_complete(eqs, starts, &frames, &Counting::new(&frames, order, region), region) {
         return sol;
     }
     closed(vec![], Verdict3::Curve, Certificate::Uncertified)
