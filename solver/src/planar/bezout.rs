@@ -247,6 +247,7 @@ pub(crate) fn prove(eqs: &System, starts: &[[C; 3]]) -> Option<Vec<Ball>> {
 /// [`prove`] start by start, so that a list of starts can grow: the balls of a
 /// list and then more starts are those of the longer list, each start's Newton
 /// run and proof done once.
+#[derive(Clone)]
 pub(crate) struct Prover {
     lipschitz: f64,
     proved: Vec<Ball>,

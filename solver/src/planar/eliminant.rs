@@ -1180,16 +1180,16 @@ fn look_again(
     // Bézout: the eight complex solutions, each proved in a ball of its own
     let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter()).collect();
     let counting = Counting::new(&frames, order, region);
-    if let Some(sol) = proved_complete(eqs, bezout_starts(eqs, &frames, &extended, &found), &frames, &counting, region)
-    {
+    let prover = eliminant_prover(eqs, &frames, &extended);
+    if let Some(sol) = proved_complete(eqs, prover.clone(), found_starts(eqs, &found), &frames, &counting, region) {
         return sol;
     }
     // the solutions of a block structure the mix of the equations hides (`super::block`)
     let block = if depth == 0 { super::block::starts(eqs) } else { Vec::new() };
     if !block.is_empty() {
-        let mut starts = bezout_starts(eqs, &frames, &extended, &found);
+        let mut starts = found_starts(eqs, &found);
         starts.extend(block);
-        if let Some(sol) = proved_complete(eqs, starts, &frames, &counting, region) {
+        if let Some(sol) = proved_complete(eqs, prover.clone(), starts, &frames, &counting, region) {
             return sol;
         }
     }
@@ -1200,8 +1200,8 @@ fn look_again(
         if let Some(sol) = second(&found) {
             return sol;
         }
-        let starts = bezout_starts(eqs, &frames, &extended, &found);
-        if let Some(sol) = proved_complete(eqs, starts, &frames, &counting, region) {
+        let starts = found_starts(eqs, &found);
+        if let Some(sol) = proved_complete(eqs, prover, starts, &frames, &counting, region) {
             return sol;
         }
     }
@@ -1225,23 +1225,24 @@ fn add_centred(eqs: &System, found: &mut Found3, depth: u8) -> bool {
     true
 }
 
-/// The Bézout certificate's starts: the eliminants' complex roots (`frames`' and
-/// the extended one's), every verified point and both sides of every nearly
-/// singular one.
-fn bezout_starts(
-    eqs: &System,
-    frames: &[&Elimination],
-    extended: &Option<Elimination>,
-    found: &Found3,
-) -> Vec<[nalgebra::Complex<f64>; 3]> {
-    let mut starts: Vec<[nalgebra::Complex<f64>; 3]> = Vec::new();
+/// The Bézout prover fed the first of its starts: the eliminants' complex roots
+/// (`frames`' and the extended one's); every round of a case goes on from it.
+fn eliminant_prover(eqs: &System, frames: &[&Elimination], extended: &Option<Elimination>) -> super::bezout::Prover {
+    let mut prover = super::bezout::Prover::new(eqs);
     for e in frames.iter().copied().chain(extended.iter()) {
-        starts.extend(e.complex_starts());
+        prover.add(eqs, &e.complex_starts());
     }
-    // and every real point already verified: a companion's eigenvalues are only
+    prover
+}
+
+/// The Bézout certificate's starts after the eliminants' ([`eliminant_prover`]):
+/// every verified point and both sides of every nearly singular one.
+fn found_starts(eqs: &System, found: &Found3) -> Vec<[nalgebra::Complex<f64>; 3]> {
+    // every real point already verified: a companion's eigenvalues are only
     // starts, and two of them may lead Newton to one solution while another is
     // never reached (the proof is the same whatever the start)
-    starts.extend(found.points.as_slice().iter().map(|r| r.point().map(nalgebra::Complex::from)));
+    let mut starts: Vec<[nalgebra::Complex<f64>; 3]> =
+        found.points.as_slice().iter().map(|r| r.point().map(nalgebra::Complex::from)).collect();
     // and both sides of every nearly singular one: a pair of close solutions that
     // Newton's method met as one point
     for r in found.points.as_slice().iter().filter(|r| r.conditioning < SPLIT) {
@@ -1302,12 +1303,13 @@ impl Counting {
 
 /// The certificates independent of the eliminant's rounding ([`Certificate::Bezout`],
 /// then [`Certificate::ExactCount`]) for every solution Newton's method reaches
-/// from `starts` and proves in a ball of its own; with more starts if not (both
+/// from `prover`'s starts and then `starts` and proves in a ball of its own; with more starts if not (both
 /// sides of every nearly singular solution proved, the exact eliminants' roots).
 /// `frames` are the eliminations whose exact eliminants give starts, the first of
 /// `counting`'s frames.
 fn proved_complete(
     eqs: &System,
+    mut prover: super::bezout::Prover,
     mut starts: Vec<[nalgebra::Complex<f64>; 3]>,
     frames: &[&Elimination],
     counting: &Counting,
@@ -1338,7 +1340,6 @@ fn proved_complete(
     };
     // each round's starts are the last round's and more: the prover goes on from
     // where it was (the balls are those of the whole list)
-    let mut prover = super::bezout::Prover::new(eqs);
     prover.add(eqs, &starts);
     if let Some(sol) = certified(prover.balls()) {
         return Some(sol);
@@ -1471,7 +1472,8 @@ fn second_only(eqs: &System, region: [i8; 3], order: [usize; 3], depth: u8) -> S
     let lost: Vec<Elimination> = order.iter().filter_map(|&a| Elimination::raw(eqs, a, region, [0.0; 3])).collect();
     let starts = lost.iter().flat_map(|e| e.complex_starts()).collect();
     let frames: Vec<&Elimination> = lost.iter().collect();
-    if let Some(sol) = proved_complete(eqs, starts, &frames, &Counting::new(&frames, order, region), region) {
+    let (prover, counting) = (super::bezout::Prover::new(eqs), Counting::new(&frames, order, region));
+    if let Some(sol) = proved_complete(eqs, prover, starts, &frames, &counting, region) {
         return sol;
     }
     closed(vec![], Verdict3::Curve, Certificate::Uncertified)
