@@ -139,7 +139,17 @@ fn integer_eliminant(eqs: &[Quadric; 3], t: &[[f64; 3]; 3]) -> Option<Vec<BigInt
 
 /// `p` divided by the gcd of its coefficients (a positive factor).
 fn primitive(mut p: Vec<BigInt>) -> Vec<BigInt> {
-    let g = p.iter().fold(BigInt::zero(), |g, c| g.gcd(c));
+    // the smallest coefficients first, and no further once the gcd is 1 (the usual
+    // end, and the gcd's cost is in the long coefficients)
+    let mut order: Vec<usize> = (0..p.len()).filter(|&k| !p[k].is_zero()).collect();
+    order.sort_by_key(|&k| p[k].bits());
+    let mut g = BigInt::zero();
+    for k in order {
+        g = g.gcd(&p[k]);
+        if g.is_one() {
+            return p;
+        }
+    }
     if !g.is_zero() && !g.is_one() {
         for c in &mut p {
             *c /= &g;
