@@ -18,12 +18,8 @@
 use nalgebra::{Complex, Matrix3x4};
 
 use super::polish::System;
+use super::{others, LIN, QUAD};
 use crate::{solve, Quadratic};
-
-/// Index of the coefficient of `x_r x_s` in a [`super::Quadric`].
-const QUAD: [[usize; 3]; 3] = [[2, 4, 7], [4, 5, 8], [7, 8, 9]];
-/// Index of the coefficient of `x_r`.
-const LIN: [usize; 3] = [1, 3, 6];
 /// Second singular value of the unknown's columns (rows at unit size) below which
 /// they have rank one: the rounding of a combination, not a structure of the data.
 const RANK_ONE: f64 = 1e-12;
@@ -48,7 +44,9 @@ fn block(eqs: &System, v: usize, out: &mut Vec<[Complex<f64>; 3]>) {
     let m = Matrix3x4::from_fn(|i, k| rows[i][columns[k]]);
     let svd = m.svd(true, false);
     let Some(u) = svd.u else { return };
-    // singular values in descending order, with their left vectors
+    // singular values in descending order, with their left vectors (sorted here:
+    // nalgebra documents `svd` as sorted, but its issue #1215 reports a 3 × 3 case
+    // that was not)
     let mut order = [0usize, 1, 2];
     order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
     let s = svd.singular_values;
@@ -93,17 +91,10 @@ fn block(eqs: &System, v: usize, out: &mut Vec<[Complex<f64>; 3]>) {
     }
 }
 
-/// The two unknowns other than `v`, in order.
-fn others(v: usize) -> [usize; 2] {
-    match v {
-        0 => [1, 2],
-        1 => [0, 2],
-        _ => [0, 1],
-    }
-}
-
 /// The roots of `a x² + b x + c` (one where `a` is zero, none where all are),
-/// complex where the discriminant is negative; without cancellation.
+/// complex where the discriminant is negative (the starts of complex solutions;
+/// `crate::univariate::quadratic_roots` gives the real ones only); without
+/// cancellation.
 fn quadratic_roots(a: f64, b: f64, c: f64) -> Vec<Complex<f64>> {
     if a == 0.0 {
         return if b == 0.0 { vec![] } else { vec![Complex::from(-c / b)] };

@@ -7,7 +7,7 @@ use std::ops::{Add, Mul, Sub};
 use twofloat::TwoFloat;
 
 use super::polish::{copy_of_double3, solve_3x3, tangency3, Found3, System};
-use super::{Quadric, Root3, Solution3, Verdict3};
+use super::{others, Quadric, Root3, Solution3, Verdict3};
 use crate::few::Few;
 use crate::univariate::{horner_extended, horner_with_scale, isolate, isolate_by_descartes, max_roots_in, Isolation};
 use crate::{solve, Certificate, Quadratic, Verdict};
@@ -111,14 +111,6 @@ struct Frame {
 const SHEARS: [[f64; 2]; 6] = [[0.5, 0.25], [0.25, 0.5], [0.5, 0.5], [1.0, 0.5], [0.5, 1.0], [0.25, 0.25]];
 /// Signs of the shears where no region fixes them.
 const FREE_SIGNS: [[f64; 2]; 6] = [[1.0, 1.0], [-1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0]];
-
-fn others(axis: usize) -> [usize; 2] {
-    match axis {
-        0 => [1, 2],
-        1 => [0, 2],
-        _ => [0, 1],
-    }
-}
 
 impl Frame {
     /// The frame of hidden unknown `axis` with the `k`-th of [`SHEARS`]: in a region
@@ -1270,7 +1262,7 @@ fn uncertified<'a>(
 }
 
 /// The frames of the exact certificate, each with its exact eliminant computed at
-/// most once for every Bézout round of a case (and only when the frames before it
+/// most once in a case, whatever the Bézout calls and rounds (and only when the frames before it
 /// do not count): the eliminations', then the two unequal shears of every hidden
 /// unknown, then its other shears (an eliminant with a multiple root does not
 /// count, and two solutions that share `t` in one frame — the zero-bias
@@ -1303,8 +1295,9 @@ impl Counting {
 
 /// The certificates independent of the eliminant's rounding ([`Certificate::Bezout`],
 /// then [`Certificate::ExactCount`]) for every solution Newton's method reaches
-/// from `prover`'s starts and then `starts` and proves in a ball of its own; with more starts if not (both
-/// sides of every nearly singular solution proved, the exact eliminants' roots).
+/// from `prover`'s starts and then `starts` and proves in a ball of its own; with
+/// more starts if not (both sides of every nearly singular solution proved, the
+/// exact eliminants' roots).
 /// `frames` are the eliminations whose exact eliminants give starts, the first of
 /// `counting`'s frames.
 fn proved_complete(

@@ -29,7 +29,7 @@ use num_integer::Integer;
 use num_traits::{One, Signed, Zero};
 
 use super::eliminant::{eliminant, Poly};
-use super::Quadric;
+use super::{Quadric, LIN, QUAD};
 
 /// `x = m · 2^e` exactly (`x` finite).
 fn dyadic(x: f64) -> (i64, i32) {
@@ -53,11 +53,6 @@ fn integer_quadric(q: &Quadric) -> Option<[BigInt; 10]> {
     let lowest = parts.iter().filter(|(m, _)| *m != 0).map(|&(_, e)| e).min().unwrap_or(0);
     Some(parts.map(|(m, e)| BigInt::from(m) << ((e - lowest) as usize)))
 }
-
-/// Index of the coefficient of `x_r x_s` in a [`Quadric`].
-const QUAD: [[usize; 3]; 3] = [[2, 4, 7], [4, 5, 8], [7, 8, 9]];
-/// Index of the coefficient of `x_r`.
-const LIN: [usize; 3] = [1, 3, 6];
 
 /// `16 P(T y)` for the integer quadric `P` and a frame `T` whose entries are
 /// multiples of 1/4: an integer quadric in `y = (t, p, q)`.

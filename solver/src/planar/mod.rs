@@ -99,6 +99,20 @@ use crate::{Certificate, SolveError};
 
 pub use polish::describe3;
 
+/// Index of the coefficient of `x_r x_s` in a [`Quadric`].
+const QUAD: [[usize; 3]; 3] = [[2, 4, 7], [4, 5, 8], [7, 8, 9]];
+/// Index of the coefficient of `x_r`.
+const LIN: [usize; 3] = [1, 3, 6];
+
+/// The two unknowns other than `axis`, in order.
+fn others(axis: usize) -> [usize; 2] {
+    match axis {
+        0 => [1, 2],
+        1 => [0, 2],
+        _ => [0, 1],
+    }
+}
+
 /// A trivariate quadratic `c0 + c1 x + c2 x² + c3 y + c4 x y + c5 y² + c6 z + c7 x z + c8 y z + c9 z²`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Quadric(pub [f64; 10]);
