@@ -20,7 +20,14 @@ pub(crate) fn pow2_near(x: f64) -> f64 {
         return 1.0;
     }
     let e = approx_log2(x).round().clamp(-1000.0, 1000.0);
-    2f64.powi(e as i32)
+    pow2(e as i32)
+}
+
+/// `2^e` for `|e| ≤ 1022`, from the exponent bits (`powi` is a loop of products).
+#[inline]
+pub(crate) fn pow2(e: i32) -> f64 {
+    debug_assert!(e.abs() <= 1022);
+    f64::from_bits(((e + 1023) as u64) << 52)
 }
 
 pub(crate) fn normalise(p: &Quadratic) -> Quadratic {
@@ -81,7 +88,7 @@ pub(crate) fn balance_n<const U: usize>(eqs: &[&[f64]], deg: &[[f64; U]]) -> [f6
     }
     match a.try_inverse().map(|inv| inv * rhs) {
         Some(l) if l.iter().all(|x| x.is_finite()) => {
-            std::array::from_fn(|u| 2f64.powi(l[u].round().clamp(-300.0, 300.0) as i32))
+            std::array::from_fn(|u| pow2(l[u].round().clamp(-300.0, 300.0) as i32))
         }
         _ => [1.0; U],
     }

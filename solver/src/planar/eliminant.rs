@@ -42,7 +42,39 @@ impl<T: Clone + Default + Add<Output = T> + Sub<Output = T> + Mul<Output = T>> R
 pub(super) type Poly<T> = [T; 9];
 
 fn padd<T: Ring>(a: &Poly<T>, b: &Poly<T>) -> Poly<T> {
-    std::array::from_fn(|k| a[k].clone() + b[k].clone())
+    // (plain loops, not `array::from_fn`: this runs on every orthant of the fish)
+    let mut out = a.clone();
+    for (o, y) in out.iter_mut().zip(b) {
+        *o = o.clone() + y.clone();
+    }
+    out
+}
+
+/// A coefficient with the magnitude of its terms: `(x, m)`. Sums and products act
+/// on both, and a difference adds the magnitudes — the same operations, in the same
+/// order, as the eliminant on values and on magnitudes apart, in one pass.
+#[derive(Debug, Clone, Copy, Default)]
+struct WithMagnitude(f64, f64);
+
+impl Add for WithMagnitude {
+    type Output = WithMagnitude;
+    fn add(self, o: WithMagnitude) -> WithMagnitude {
+        WithMagnitude(self.0 + o.0, self.1 + o.1)
+    }
+}
+
+impl Sub for WithMagnitude {
+    type Output = WithMagnitude;
+    fn sub(self, o: WithMagnitude) -> WithMagnitude {
+        WithMagnitude(self.0 - o.0, self.1 + o.1)
+    }
+}
+
+impl Mul for WithMagnitude {
+    type Output = WithMagnitude;
+    fn mul(self, o: WithMagnitude) -> WithMagnitude {
+        WithMagnitude(self.0 * o.0, self.1 * o.1)
+    }
 }
 
 /// The product of polynomials of degrees at most `da` and `db` (`da + db ≤ 8`).
@@ -66,8 +98,20 @@ pub(super) fn eliminant<T: Ring>(
     c: &[Poly<T>; 3],
     minus: impl Fn(T, T) -> T + Copy,
 ) -> Poly<T> {
-    let sub = |x: &Poly<T>, y: &Poly<T>| -> Poly<T> { std::array::from_fn(|k| minus(x[k].clone(), y[k].clone())) };
-    let neg = |x: &Poly<T>| -> Poly<T> { std::array::from_fn(|k| minus(T::default(), x[k].clone())) };
+    let sub = |x: &Poly<T>, y: &Poly<T>| -> Poly<T> {
+        let mut out = x.clone();
+        for (o, y) in out.iter_mut().zip(y) {
+            *o = minus(o.clone(), y.clone());
+        }
+        out
+    };
+    let neg = |x: &Poly<T>| -> Poly<T> {
+        let mut out = x.clone();
+        for o in out.iter_mut() {
+            *o = minus(T::default(), o.clone());
+        }
+        out
+    };
     // degrees: A, B 1; C 2; p1, q1, p2, q2 2; r1, r2 3; p3, q3 3; r3 4
     let m = |x: &Poly<T>, dx: usize, y: &Poly<T>, dy: usize| pmul(x, dx, y, dy);
     let [a1, a2, a3] = a;
@@ -515,16 +559,18 @@ type NormalForm<T> = ([Poly<T>; 3], [Poly<T>; 3], [Poly<T>; 3]);
 /// turns a coefficient into `T` (its magnitude for the scale).
 fn normal_form<T: Ring + Copy>(sheared: &System, w: &[[T; 3]; 3], lift: impl Fn(f64) -> T) -> NormalForm<T> {
     // monomials in (t, p, q): 1, t, t², p, tp, p², q, tq, pq, q²
+    // (plain loops: `array::from_fn`'s closures are not always inlined, and this runs
+    // on every orthant of the fish)
     let part = |idx: &[usize]| -> [Poly<T>; 3] {
-        std::array::from_fn(|j| {
-            let mut out = [T::default(); 9];
+        let mut out = [[T::default(); 9]; 3];
+        for (j, o) in out.iter_mut().enumerate() {
             for i in 0..3 {
                 for (k, &m) in idx.iter().enumerate() {
-                    out[k] = out[k] + w[j][i] * lift(sheared[i].0[m]);
+                    o[k] = o[k] + w[j][i] * lift(sheared[i].0[m]);
                 }
             }
-            out
-        })
+        }
+        out
     };
     (part(&[3, 4]), part(&[6, 7]), part(&[0, 1, 2]))
 }
@@ -535,14 +581,14 @@ impl Elimination {
     /// has a regular leading block. `Err(())` if, in a region, the region is
     /// certainly free of solutions (Descartes: the eliminant's coefficients on the
     /// half-line have one certain sign).
-    fn new(eqs: &System, axis: usize, region: [i8; 3]) -> Result<Option<Elimination>, ()> {
+    fn new(eqs: &System, axis: usize, region: [i8; 3]) -> Result<Option<Box<Elimination>>, ()> {
         Elimination::centred(eqs, axis, region, [0.0; 3], false)
     }
 
     /// [`Elimination::new`], isolating by Descartes' rule where it can
     /// ([`isolate_by_descartes`]; the fallbacks isolate again by the knots,
     /// [`Elimination::with_knots`]).
-    fn first(eqs: &System, axis: usize, region: [i8; 3]) -> Result<Option<Elimination>, ()> {
+    fn first(eqs: &System, axis: usize, region: [i8; 3]) -> Result<Option<Box<Elimination>>, ()> {
         Elimination::centred(eqs, axis, region, [0.0; 3], true)
     }
 
@@ -563,16 +609,38 @@ impl Elimination {
     /// and, where every coefficient is lost to rounding, still a source of starts
     /// for the Bézout certificate (its companion's eigenvalues). `None` if no frame
     /// has a regular leading block.
-    fn raw(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> Option<Elimination> {
+    fn raw(eqs: &System, axis: usize, region: [i8; 3], centre: [f64; 3]) -> Option<Box<Elimination>> {
         let (frame, delta, Some((sheared, w))) = frame(eqs, axis, region, centre) else { return None };
         let magnitude = eqs.map(|e| frame.substitute(&e, true));
         let nf = normal_form(&sheared, &w, |x| x);
         let wabs = w.map(|r| r.map(f64::abs));
-        let (a, b, cc) = normal_form(&magnitude, &wabs, |x| x);
-        let coefficients = eliminant(&nf.0, &nf.1, &nf.2, |x, y| x - y);
+        let mag = normal_form(&magnitude, &wabs, |x| x);
+        // the eliminant and the magnitudes of its terms in one pass
+        let pair = |v: &[Poly<f64>; 3], m: &[Poly<f64>; 3]| -> [Poly<WithMagnitude>; 3] {
+            let mut out = [[WithMagnitude::default(); 9]; 3];
+            for j in 0..3 {
+                for k in 0..9 {
+                    out[j][k] = WithMagnitude(v[j][k], m[j][k]);
+                }
+            }
+            out
+        };
+        let both = eliminant(&pair(&nf.0, &mag.0), &pair(&nf.1, &mag.1), &pair(&nf.2, &mag.2), |x, y| x - y);
         let inflate = 1.0 + DELTA_WEIGHT * delta;
-        let scale = eliminant(&a, &b, &cc, |x, y| x + y).map(|s| s * inflate);
-        Some(Elimination { frame, sheared, nf, scale, degree: BEZOUT, iso: Isolation::default(), coefficients })
+        let (mut coefficients, mut scale) = ([0.0; 9], [0.0; 9]);
+        for k in 0..9 {
+            coefficients[k] = both[k].0;
+            scale[k] = both[k].1 * inflate;
+        }
+        Some(Box::new(Elimination {
+            frame,
+            sheared,
+            nf,
+            scale,
+            degree: BEZOUT,
+            iso: Isolation::default(),
+            coefficients,
+        }))
     }
 
     /// [`Elimination::new`] about `centre` (on the whole line unless it is the origin);
@@ -583,20 +651,19 @@ impl Elimination {
         region: [i8; 3],
         centre: [f64; 3],
         quick: bool,
-    ) -> Result<Option<Elimination>, ()> {
-        let Some(raw) = Elimination::raw(eqs, axis, region, centre) else { return Ok(None) };
-        let Elimination { mut frame, sheared, nf, scale, coefficients: e, .. } = raw;
+    ) -> Result<Option<Box<Elimination>>, ()> {
+        // (the elimination is large, some 4 kB: it is boxed and changed in place, not moved)
+        let Some(mut elim) = Elimination::raw(eqs, axis, region, centre) else { return Ok(None) };
+        let (e, scale) = (elim.coefficients, elim.scale);
         // a coefficient is zero when it is below the rounding noise of its computation
         let Some(degree) = (0..=BEZOUT).rev().find(|&k| e[k].abs() > 1e-13 * scale[k]) else {
             // every coefficient within the rounding of double arithmetic (a large
             // cancellation, or a badly conditioned leading block): the elimination in
             // double-double, if its coefficients stand out of its own rounding
-            let lost =
-                Elimination { frame, sheared, nf, scale, degree: BEZOUT, iso: Isolation::default(), coefficients: e };
-            return Ok(lost.extended(eqs));
+            return Ok(elim.extended(eqs).map(Box::new));
         };
         let r = &e[..=degree];
-        if frame.positive {
+        if elim.frame.positive {
             // Descartes on t ≥ 0: every coefficient of certain sign, all the same
             let certain = |k: usize| e[k].abs() > ROUNDING * scale[k] || (e[k] == 0.0 && scale[k] == 0.0);
             // (every coefficient, the dropped ones too: a coefficient lost to rounding
@@ -612,20 +679,21 @@ impl Elimination {
             }
             // a root within rounding of t = 0: the whole line
             if !certain(0) || e[0] == 0.0 {
-                frame.positive = false;
+                elim.frame.positive = false;
             }
         }
         // on the half-line with every coefficient kept, Descartes' rule first (it
         // proves simple, separated roots at a tenth of the knots' cost)
-        let mut elim = Elimination { frame, sheared, nf, scale, degree, iso: Isolation::default(), coefficients: e };
-        if !(quick && frame.positive && degree == BEZOUT && isolate_by_descartes(&e, &scale, ROUNDING, &mut elim.iso)) {
-            elim.iso = double_isolation(r, &scale, frame.positive);
+        elim.degree = degree;
+        let positive = elim.frame.positive;
+        if !(quick && positive && degree == BEZOUT && isolate_by_descartes(&e, &scale, ROUNDING, &mut elim.iso)) {
+            elim.iso = double_isolation(r, &scale, positive);
         }
         if degree < BEZOUT {
             // a coefficient lost to rounding is at infinity only if it vanishes in
             // double-double too (a structural zero); else it was a cancelled one, and the
             // double-double eliminant is the one to use
-            return Ok(Some(elim.extended(eqs).unwrap_or(elim)));
+            return Ok(Some(elim.extended(eqs).map(Box::new).unwrap_or(elim)));
         }
         Ok(Some(elim))
     }
@@ -1129,7 +1197,7 @@ fn look_again(
     if depth == CANDIDATES {
         return uncertified(eqs, std::iter::once(first), &found, verdict);
     }
-    let mut others: Vec<Elimination> = Vec::new();
+    let mut others: Vec<Box<Elimination>> = Vec::new();
     for &axis in &order[1..] {
         match Elimination::new(eqs, axis, region) {
             // another hidden unknown finds the region empty
@@ -1143,7 +1211,7 @@ fn look_again(
     }
     // every elimination's assembly of the points found, the first certified
     let second = |found: &Found3| {
-        others.iter().chain(std::iter::once(first)).find_map(|e| {
+        others.iter().map(|e| &**e).chain(std::iter::once(first)).find_map(|e| {
             let (roots, certified) = e.assemble(eqs, found, &[]);
             certified.then(|| closed(roots, verdict, Certificate::SecondElimination))
         })
@@ -1170,7 +1238,7 @@ fn look_again(
         }
     }
     // Bézout: the eight complex solutions, each proved in a ball of its own
-    let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter()).collect();
+    let frames: Vec<&Elimination> = std::iter::once(first).chain(others.iter().map(|e| &**e)).collect();
     let counting = Counting::new(&frames, order, region);
     let prover = eliminant_prover(eqs, &frames, &extended);
     if let Some(sol) = proved_complete(eqs, prover.clone(), found_starts(eqs, &found), &frames, &counting, region) {
@@ -1197,7 +1265,7 @@ fn look_again(
             return sol;
         }
     }
-    uncertified(eqs, std::iter::once(first).chain(others.iter()).chain(extended.iter()), &found, verdict)
+    uncertified(eqs, std::iter::once(first).chain(others.iter().map(|e| &**e)).chain(extended.iter()), &found, verdict)
 }
 
 /// [`solve_all`]'s `depth` in a centred solve: its first elimination's candidates only.
@@ -1462,9 +1530,10 @@ fn second_only(eqs: &System, region: [i8; 3], order: [usize; 3], depth: u8) -> S
     }
     // no elimination at all (every eliminant lost to rounding, in double-double
     // too): their roots still place Bézout's starts, and the exact eliminants count
-    let lost: Vec<Elimination> = order.iter().filter_map(|&a| Elimination::raw(eqs, a, region, [0.0; 3])).collect();
+    let lost: Vec<Box<Elimination>> =
+        order.iter().filter_map(|&a| Elimination::raw(eqs, a, region, [0.0; 3])).collect();
     let starts = lost.iter().flat_map(|e| e.complex_starts()).collect();
-    let frames: Vec<&Elimination> = lost.iter().collect();
+    let frames: Vec<&Elimination> = lost.iter().map(|e| &**e).collect();
     let (prover, counting) = (super::bezout::Prover::new(eqs), Counting::new(&frames, order, region));
     if let Some(sol) = proved_complete(eqs, prover, starts, &frames, &counting, region) {
         return sol;

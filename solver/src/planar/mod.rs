@@ -309,8 +309,13 @@ pub(crate) fn normalise3(p: &Quadric) -> Quadric {
     if m == 0.0 {
         return *p;
     }
-    let s = pow2_near(m);
-    Quadric(p.0.map(|c| c / s))
+    // (a product by the inverse power of two: exact, as the quotient is, and cheaper)
+    let inv = 1.0 / pow2_near(m);
+    let mut out = *p;
+    for c in &mut out.0 {
+        *c *= inv;
+    }
+    out
 }
 
 /// Solve `P₁ = P₂ = P₃ = 0` for every isolated real solution.
@@ -333,7 +338,7 @@ pub fn solve3_in(eqs: &[Quadric; 3], region: [i8; 3]) -> Result<Solution3, Solve
 /// balanced ones make the certificate's work easiest).
 pub fn solve3_scaled_in(eqs: &[Quadric; 3], region: [i8; 3], s: [f64; 3]) -> Result<Solution3, SolveError> {
     check_finite(eqs)?;
-    let scaled = eqs.map(|e| normalise3(&e).scaled(s));
+    let scaled = [0, 1, 2].map(|i| normalise3(&eqs[i]).scaled(s));
     let mut sol = eliminant::solve_scaled(&scaled, region);
     for r in &mut sol.roots {
         r.x *= s[0];
