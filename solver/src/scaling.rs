@@ -19,8 +19,23 @@ pub(crate) fn pow2_near(x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return 1.0;
     }
-    let e = approx_log2(x).round().clamp(-1000.0, 1000.0);
+    let e = round(approx_log2(x)).clamp(-1000.0, 1000.0);
     pow2(e as i32)
+}
+
+/// `x.round()` (half away from zero) for `|x| < 2⁶²` without the library call that
+/// `f64::round` is on x86-64 without SSE4.1: `x − trunc(x)` is exact.
+#[inline]
+fn round(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    let d = x - t;
+    if d >= 0.5 {
+        t + 1.0
+    } else if d <= -0.5 {
+        t - 1.0
+    } else {
+        t
+    }
 }
 
 /// `2^e` for `|e| ≤ 1022`, from the exponent bits (`powi` is a loop of products).
@@ -88,8 +103,36 @@ pub(crate) fn balance_n<const U: usize>(eqs: &[&[f64]], deg: &[[f64; U]]) -> [f6
     }
     match a.try_inverse().map(|inv| inv * rhs) {
         Some(l) if l.iter().all(|x| x.is_finite()) => {
-            std::array::from_fn(|u| pow2(l[u].round().clamp(-300.0, 300.0) as i32))
+            std::array::from_fn(|u| pow2(round(l[u].clamp(-300.0, 300.0)) as i32))
         }
         _ => [1.0; U],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_is_f64_round() {
+        let mut xs = vec![0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994, -0.49999999999999994];
+        xs.extend([999.5, -999.5, 1e15 + 0.5, -(1e15 + 0.5), 4503599627370495.5, 4503599627370497.0]);
+        // and a spread of values with every kind of fraction
+        let mut x = 0.123_456_789f64;
+        for _ in 0..10_000 {
+            x = (x * 1.618_033_988_749_895 + 0.271_828) % 2048.0;
+            xs.extend([x - 1024.0, (x - 1024.0) / 7.0]);
+        }
+        for x in xs {
+            assert_eq!(round(x).to_bits() & !(1 << 63), x.round().to_bits() & !(1 << 63), "{x}");
+            assert_eq!(round(x), x.round(), "{x}");
+        }
+    }
+
+    #[test]
+    fn pow2_is_powi() {
+        for e in -1022..=1022 {
+            assert_eq!(pow2(e), 2f64.powi(e), "{e}");
+        }
     }
 }

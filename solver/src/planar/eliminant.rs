@@ -7,7 +7,7 @@ use std::ops::{Add, Mul, Sub};
 use twofloat::TwoFloat;
 
 use super::polish::{copy_of_double3, solve_3x3, tangency3, Found3, System};
-use super::{others, Quadric, Root3, Solution3, Verdict3};
+use super::{others, Quadric, Root3, Solution3, Verdict3, LIN, QUAD};
 use crate::few::Few;
 use crate::univariate::{horner_extended, horner_with_scale, isolate, isolate_by_descartes, max_roots_in, Isolation};
 use crate::{solve, Certificate, Quadratic, Verdict};
@@ -264,19 +264,9 @@ impl Frame {
         let a = self.axis;
         let f = |v: f64| if abs { v.abs() } else { v };
         let e = &translated(e, self.centre, abs);
-        // coefficient of x_i x_j (i ≤ j), of x_i, in the quadric's order
-        let lin = |i: usize| f(e.0[[1, 3, 6][i]]);
-        let quad = |i: usize, j: usize| {
-            let (i, j) = (i.min(j), i.max(j));
-            f(e.0[match (i, j) {
-                (0, 0) => 2,
-                (0, 1) => 4,
-                (1, 1) => 5,
-                (0, 2) => 7,
-                (1, 2) => 8,
-                _ => 9,
-            }])
-        };
+        // coefficient of x_i x_j, of x_i, in the quadric's order
+        let lin = |i: usize| f(e.0[LIN[i]]);
+        let quad = |i: usize, j: usize| f(e.0[QUAD[i][j]]);
         let (sg, s1, s2) = (f(self.sign), f(self.s[0]), f(self.s[1]));
         let (la, lb, lc) = (lin(a), lin(b), lin(c));
         let (aa, ab, ac, bb, bc, cc) = (quad(a, a), quad(a, b), quad(a, c), quad(b, b), quad(b, c), quad(c, c));

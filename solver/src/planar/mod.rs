@@ -169,7 +169,9 @@ impl Quadric {
     }
 
     pub(crate) fn max_abs(&self) -> f64 {
-        self.0.iter().fold(0.0f64, |m, c| m.max(c.abs()))
+        // (a comparison, not `f64::max`, whose NaN rule costs a few instructions more;
+        // the coefficients are finite)
+        self.0.iter().fold(0.0f64, |m, c| if c.abs() > m { c.abs() } else { m })
     }
 
     pub(crate) fn is_zero(&self) -> bool {
