@@ -533,12 +533,12 @@ fn pow2_above_root(y: f64, j: usize) -> f64 {
     if field == 0 || field == 0x7ff {
         // subnormal or not finite: rare, by logarithms
         let e = (y.log2() + 0.1) / j as f64;
-        return 2f64.powi(e.ceil().clamp(-1000.0, 1000.0) as i32);
+        return crate::scaling::pow2(e.ceil().clamp(-1000.0, 1000.0) as i32);
     }
     let e = field - 1022; // y < 2^e
     let j = j as i32;
     let k = (e.div_euclid(j) + i32::from(e.rem_euclid(j) != 0)).clamp(-1000, 1000);
-    f64::from_bits(((k + 1023) as u64) << 52)
+    crate::scaling::pow2(k)
 }
 
 /// `c(x)` in double-double by Horner's scheme, rounded (its sign is right).

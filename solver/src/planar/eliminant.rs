@@ -51,8 +51,8 @@ fn padd<T: Ring>(a: &Poly<T>, b: &Poly<T>) -> Poly<T> {
 }
 
 /// A coefficient with the magnitude of its terms: `(x, m)`. Sums and products act
-/// on both, and a difference adds the magnitudes — the same operations, in the same
-/// order, as the eliminant on values and on magnitudes apart, in one pass.
+/// on both, and a difference adds the magnitudes, so that one pass of
+/// [`eliminant`] gives its coefficients and their rounding scale.
 #[derive(Debug, Clone, Copy, Default)]
 struct WithMagnitude(f64, f64);
 
@@ -90,25 +90,20 @@ fn pmul<T: Ring>(a: &Poly<T>, da: usize, b: &Poly<T>, db: usize) -> Poly<T> {
 }
 
 /// The eliminant `E(t)` of a normal form (module documentation of `planar`, step 4)
-/// with `A_j`, `B_j` of degree 1 and `C_j` of degree 2 in `t`; `minus` is the
-/// subtraction (addition on magnitudes gives the magnitude of every term).
-pub(super) fn eliminant<T: Ring>(
-    a: &[Poly<T>; 3],
-    b: &[Poly<T>; 3],
-    c: &[Poly<T>; 3],
-    minus: impl Fn(T, T) -> T + Copy,
-) -> Poly<T> {
+/// with `A_j`, `B_j` of degree 1 and `C_j` of degree 2 in `t` (on
+/// [`WithMagnitude`], the magnitudes of its terms alongside).
+pub(super) fn eliminant<T: Ring>(a: &[Poly<T>; 3], b: &[Poly<T>; 3], c: &[Poly<T>; 3]) -> Poly<T> {
     let sub = |x: &Poly<T>, y: &Poly<T>| -> Poly<T> {
         let mut out = x.clone();
         for (o, y) in out.iter_mut().zip(y) {
-            *o = minus(o.clone(), y.clone());
+            *o = o.clone() - y.clone();
         }
         out
     };
     let neg = |x: &Poly<T>| -> Poly<T> {
         let mut out = x.clone();
         for o in out.iter_mut() {
-            *o = minus(T::default(), o.clone());
+            *o = T::default() - o.clone();
         }
         out
     };
@@ -615,7 +610,7 @@ impl Elimination {
             }
             out
         };
-        let both = eliminant(&pair(&nf.0, &mag.0), &pair(&nf.1, &mag.1), &pair(&nf.2, &mag.2), |x, y| x - y);
+        let both = eliminant(&pair(&nf.0, &mag.0), &pair(&nf.1, &mag.1), &pair(&nf.2, &mag.2));
         let inflate = 1.0 + DELTA_WEIGHT * delta;
         let (mut coefficients, mut scale) = ([0.0; 9], [0.0; 9]);
         for k in 0..9 {
@@ -769,7 +764,7 @@ impl Elimination {
             })
         };
         let (a, b, cc) = (part(&[3, 4]), part(&[6, 7]), part(&[0, 1, 2]));
-        Some(eliminant(&a, &b, &cc, |x, y| x - y))
+        Some(eliminant(&a, &b, &cc))
     }
 
     /// [`Elimination::extended`]'s part before the isolation.
@@ -1002,8 +997,7 @@ impl Elimination {
         }
         // (the double eliminant, for the bound on each cluster's roots: computed once,
         // and only when there is a cluster)
-        let e: Poly<f64> =
-            if iso.clusters.len > 0 { eliminant(&self.nf.0, &self.nf.1, &self.nf.2, |x, y| x - y) } else { [0.0; 9] };
+        let e: Poly<f64> = if iso.clusters.len > 0 { eliminant(&self.nf.0, &self.nf.1, &self.nf.2) } else { [0.0; 9] };
         for (j, c) in iso.clusters.as_slice().iter().enumerate() {
             let first = roots.len();
             let refined = |r: &Root3| match (!r.multiple).then(|| tangency3(eqs, r)).flatten() {
@@ -1638,7 +1632,7 @@ mod tests {
             std::array::from_fn(|i| Quadric(std::array::from_fn(|c| (0..3).map(|j| mix[i][j] * base[j][c]).sum())));
         let e = Elimination::new(&eqs, 0, [0; 3]).unwrap().expect("an elimination");
         assert_eq!(e.degree, 8);
-        let full = eliminant(&e.nf.0, &e.nf.1, &e.nf.2, |x, y| x - y);
+        let full = eliminant(&e.nf.0, &e.nf.1, &e.nf.2);
         let ep = &full[..];
         for x in [1.0, -2.0] {
             for y in [0.5, 3.0] {

@@ -124,7 +124,7 @@ fn integer_eliminant(eqs: &[Quadric; 3], t: &[[f64; 3]; 3]) -> Option<Vec<BigInt
     };
     let one = BigInt::one();
     let (a, b, cc) = (part(&[3, 4], &one), part(&[6, 7], &one), part(&[0, 1, 2], &d));
-    let e = eliminant(&a, &b, &cc, |x, y| x - y);
+    let e = eliminant(&a, &b, &cc);
     let mut e: Vec<BigInt> = e.into_iter().collect();
     while e.last().is_some_and(|x| x.is_zero()) {
         e.pop();

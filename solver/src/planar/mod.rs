@@ -340,7 +340,7 @@ pub fn solve3_in(eqs: &[Quadric; 3], region: [i8; 3]) -> Result<Solution3, Solve
 /// balanced ones make the certificate's work easiest).
 pub fn solve3_scaled_in(eqs: &[Quadric; 3], region: [i8; 3], s: [f64; 3]) -> Result<Solution3, SolveError> {
     check_finite(eqs)?;
-    let scaled = [0, 1, 2].map(|i| normalise3(&eqs[i]).scaled(s));
+    let scaled = eqs.map(|e| normalise3(&e).scaled(s));
     let mut sol = eliminant::solve_scaled(&scaled, region);
     for r in &mut sol.roots {
         r.x *= s[0];
