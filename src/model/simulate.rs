@@ -393,10 +393,24 @@ impl Model {
         }
     }
 
-    /// `(v̇, ω̇1)` at time `t` in state `(v, ω1)`, and the tail's force and moment.
+    /// `(v̇, ω̇1)` at time `t` in state `(v, ω1)`.
     #[inline]
     pub fn accelerations(&self, t: f64, v: f64, w1: f64) -> (f64, f64) {
         let c = self.forcing.at(self.omega0 * t);
+        let ([r1, r2], mt) = self.forces(&c, v, w1);
+        // (M − (m/2) c6) v̇ − (m/2) c7 ω̇1 = r1;  −(m/2) C6 v̇ + (J − (m/2) C7) ω̇1 = r2
+        let (a11, a12) = (self.body.mass - mt[0][0], -mt[0][1]);
+        let (a21, a22) = (-mt[1][0], self.body.inertia - mt[1][1]);
+        let det = a11 * a22 - a12 * a21;
+        ((r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det)
+    }
+
+    /// The equations of motion at the tail's coefficients `c` (at some phase) and
+    /// state `(v, ω1)`, split as `diag(M, J)·(v̇, ω̇1) = r + M_t·(v̇, ω̇1)`: the
+    /// right-hand side `r` (tail force and moment at zero acceleration, drag,
+    /// damping) and the tail's added mass `M_t`, rows surge and yaw.
+    #[inline]
+    pub(crate) fn forces(&self, c: &[f64; 16], v: f64, w1: f64) -> ([f64; 2], [[f64; 2]; 2]) {
         let mono = [1.0, w1, w1 * w1, v, w1 * v, v * v];
         let (mut f0, mut t0) = (0.0, 0.0);
         for k in 0..6 {
@@ -408,13 +422,36 @@ impl Model {
             Drag::Abs => self.half_drag * v * v.abs(),
             Drag::Square => self.half_drag * v * v,
         };
-        let r1 = hm * f0 - drag;
-        let r2 = hm * t0 - self.gamma * w1;
-        // (M − (m/2) c6) v̇ − (m/2) c7 ω̇1 = r1;  −(m/2) C6 v̇ + (J − (m/2) C7) ω̇1 = r2
-        let (a11, a12) = (self.body.mass - hm * c[6], -hm * c[7]);
-        let (a21, a22) = (-hm * c[14], self.body.inertia - hm * c[15]);
-        let det = a11 * a22 - a12 * a21;
-        ((r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det)
+        ([hm * f0 - drag, hm * t0 - self.gamma * w1], [[hm * c[6], hm * c[7]], [hm * c[14], hm * c[15]]])
+    }
+
+    /// `∂r/∂(v, ω1)` of [`Model::forces`] (rows surge, yaw).
+    #[inline]
+    pub(crate) fn force_gradient(&self, c: &[f64; 16], v: f64, w1: f64) -> [[f64; 2]; 2] {
+        let hm = self.half_m;
+        let d_drag = match self.drag {
+            Drag::Abs => 2.0 * self.half_drag * v.abs(),
+            Drag::Square => 2.0 * self.half_drag * v,
+        };
+        [
+            [hm * (c[3] + c[4] * w1 + 2.0 * c[5] * v) - d_drag, hm * (c[1] + 2.0 * c[2] * w1 + c[4] * v)],
+            [hm * (c[11] + c[12] * w1 + 2.0 * c[13] * v), hm * (c[9] + 2.0 * c[10] * w1 + c[12] * v) - self.gamma],
+        ]
+    }
+
+    /// The body's mass `M` and inertia `J` (without the tail's added mass).
+    pub fn body(&self) -> Body {
+        self.body
+    }
+
+    /// The drag law.
+    pub fn drag(&self) -> Drag {
+        self.drag
+    }
+
+    /// The tail's angular beat frequency `ω0 = 2πf` (rad/s).
+    pub fn omega0(&self) -> f64 {
+        self.omega0
     }
 
     /// The linearisation `A` of the beat-averaged dynamics of this body about the
@@ -424,15 +461,8 @@ impl Model {
     pub fn linearisation(&self, v: f64, w1: f64, added_mass: bool) -> [[f64; 2]; 2] {
         let c = &self.forcing.mean;
         let hm = self.half_m;
-        let d_drag = match self.drag {
-            Drag::Abs => 2.0 * self.half_drag * v.abs(),
-            Drag::Square => 2.0 * self.half_drag * v,
-        };
         // Jacobian of the averaged right-hand side with respect to (v, ω1)
-        let j11 = hm * (c[3] + c[4] * w1 + 2.0 * c[5] * v) - d_drag;
-        let j12 = hm * (c[1] + 2.0 * c[2] * w1 + c[4] * v);
-        let j21 = hm * (c[11] + c[12] * w1 + 2.0 * c[13] * v);
-        let j22 = hm * (c[9] + 2.0 * c[10] * w1 + c[12] * v) - self.gamma;
+        let [[j11, j12], [j21, j22]] = self.force_gradient(c, v, w1);
         let k = if added_mass { hm } else { 0.0 };
         let (m11, m12) = (self.body.mass - k * c[6], -k * c[7]);
         let (m21, m22) = (-k * c[14], self.body.inertia - k * c[15]);
@@ -501,37 +531,14 @@ impl SlipModel {
     #[inline]
     pub fn accelerations(&self, t: f64, u: f64, v: f64, w1: f64) -> [f64; 3] {
         let c = self.forcing.at(self.plain.omega0 * t);
-        let n = INSTANT_TERMS;
-        // the monomials without the accelerations (slots 6, 7, 12)
-        let mono = [1.0, w1, w1 * w1, v, w1 * v, v * v, 0.0, 0.0, u, w1 * u, v * u, u * u, 0.0];
-        let (mut f0, mut t0, mut x0) = (0.0, 0.0, 0.0);
-        for k in 0..n {
-            f0 += c[k] * mono[k];
-            t0 += c[n + k] * mono[k];
-            x0 += c[2 * n + k] * mono[k];
+        let (r, mt) = self.forces(&c, [u, v, w1]);
+        let mb = self.body_mass();
+        let mut a = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                a[i][j] = if i == j { mb[i] - mt[i][j] } else { -mt[i][j] };
+            }
         }
-        let pm = &self.plain;
-        let hm = pm.half_m;
-        let (mass, inertia) = (pm.body.mass, pm.body.inertia);
-        let drag = match pm.drag {
-            Drag::Abs => pm.half_drag * v * v.abs(),
-            Drag::Square => pm.half_drag * v * v,
-        };
-        let sl = &self.slip;
-        let lateral = self.half_rho_lateral * (sl.coefficient * u.abs() + sl.lift * v.abs()) * u;
-        let [mx, mz, ja] = sl.added;
-        // unknowns (u̇, v̇, ω̇1); coefficient slots 12, 6, 7
-        let (x, f, m) = (&c[2 * n..], &c[..n], &c[n..2 * n]);
-        let a = [
-            [mass + mx - hm * x[12], -hm * x[6], -hm * x[7]],
-            [-hm * f[12], mass + mz - hm * f[6], -hm * f[7]],
-            [-hm * m[12], -hm * m[6], inertia + ja - hm * m[7]],
-        ];
-        let r = [
-            hm * x0 - lateral + (mass + mz) * w1 * v,
-            hm * f0 - drag - (mass + mx) * w1 * u,
-            hm * t0 - pm.gamma * w1 - sl.yaw_damping * w1 * w1.abs() - (mz - mx) * u * v,
-        ];
         let det3 = |m: &[[f64; 3]; 3]| {
             m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
                 + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
@@ -546,6 +553,102 @@ impl SlipModel {
             *o = det3(&aj) / det;
         }
         out
+    }
+
+    /// The body's mass matrix in `(u̇, v̇, ω̇1)`, without the tail's added mass:
+    /// `diag(M + m_x, M + m_z, J + J_a)`.
+    #[inline]
+    pub(crate) fn body_mass(&self) -> [f64; 3] {
+        let (mass, inertia) = (self.plain.body.mass, self.plain.body.inertia);
+        let [mx, mz, ja] = self.slip.added;
+        [mass + mx, mass + mz, inertia + ja]
+    }
+
+    /// The equations of motion at the tail's coefficients `c` (at some phase) and
+    /// state `x = (u, v, ω1)`, split as `diag(body_mass)·ẋ = r + M_t·ẋ`: the
+    /// right-hand side `r` (the tail's forces at zero acceleration, the body's
+    /// drag, lift and damping, the centripetal and Munk terms) and the tail's added
+    /// mass `M_t`, rows sway, surge, yaw.
+    #[inline]
+    pub(crate) fn forces(&self, c: &[f64; INSTANT_LEN], x: [f64; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
+        let [u, v, w1] = x;
+        let n = INSTANT_TERMS;
+        // the monomials without the accelerations (slots 6, 7, 12)
+        let mono = [1.0, w1, w1 * w1, v, w1 * v, v * v, 0.0, 0.0, u, w1 * u, v * u, u * u, 0.0];
+        let (mut f0, mut t0, mut x0) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            f0 += c[k] * mono[k];
+            t0 += c[n + k] * mono[k];
+            x0 += c[2 * n + k] * mono[k];
+        }
+        let pm = &self.plain;
+        let hm = pm.half_m;
+        let mass = pm.body.mass;
+        let drag = match pm.drag {
+            Drag::Abs => pm.half_drag * v * v.abs(),
+            Drag::Square => pm.half_drag * v * v,
+        };
+        let sl = &self.slip;
+        let lateral = self.half_rho_lateral * (sl.coefficient * u.abs() + sl.lift * v.abs()) * u;
+        let [mx, mz, _] = sl.added;
+        // unknowns (u̇, v̇, ω̇1); coefficient slots 12, 6, 7
+        let (x, f, m) = (&c[2 * n..], &c[..n], &c[n..2 * n]);
+        let mt = [
+            [hm * x[12], hm * x[6], hm * x[7]],
+            [hm * f[12], hm * f[6], hm * f[7]],
+            [hm * m[12], hm * m[6], hm * m[7]],
+        ];
+        let r = [
+            hm * x0 - lateral + (mass + mz) * w1 * v,
+            hm * f0 - drag - (mass + mx) * w1 * u,
+            hm * t0 - pm.gamma * w1 - sl.yaw_damping * w1 * w1.abs() - (mz - mx) * u * v,
+        ];
+        (r, mt)
+    }
+
+    /// `∂r/∂(u, v, ω1)` of [`SlipModel::forces`] (rows sway, surge, yaw).
+    #[inline]
+    pub(crate) fn force_gradient(&self, c: &[f64; INSTANT_LEN], x: [f64; 3]) -> [[f64; 3]; 3] {
+        let [u, v, w1] = x;
+        let n = INSTANT_TERMS;
+        // ∂/∂(u, v, ω1) of the monomials 1, ω1, ω1², v, ω1v, v², –, –, u, ω1u, vu, u², –
+        let grad = |q: &[f64]| {
+            [
+                q[8] + q[9] * w1 + q[10] * v + 2.0 * q[11] * u,
+                q[3] + q[4] * w1 + 2.0 * q[5] * v + q[10] * u,
+                q[1] + 2.0 * q[2] * w1 + q[4] * v + q[9] * u,
+            ]
+        };
+        // rows: sway (slots 2n..), surge (0..), yaw (n..)
+        let mut g = [grad(&c[2 * n..3 * n]), grad(&c[..n]), grad(&c[n..2 * n])];
+        let pm = &self.plain;
+        let hm = pm.half_m;
+        for row in g.iter_mut() {
+            for e in row.iter_mut() {
+                *e *= hm;
+            }
+        }
+        let mass = pm.body.mass;
+        let sl = &self.slip;
+        let [mx, mz, _] = sl.added;
+        let hl = self.half_rho_lateral;
+        let sign_v = if v < 0.0 { -1.0 } else { 1.0 };
+        // sway: − ½ρS_lat(C_lat|u| + C_L|v|)u + (M + m_z) ω1 v
+        g[0][0] -= hl * (2.0 * sl.coefficient * u.abs() + sl.lift * v.abs());
+        g[0][1] += -hl * sl.lift * sign_v * u + (mass + mz) * w1;
+        g[0][2] += (mass + mz) * v;
+        // surge: − D(v) − (M + m_x) ω1 u
+        g[1][0] -= (mass + mx) * w1;
+        g[1][1] -= match pm.drag {
+            Drag::Abs => 2.0 * pm.half_drag * v.abs(),
+            Drag::Square => 2.0 * pm.half_drag * v,
+        };
+        g[1][2] -= (mass + mx) * u;
+        // yaw: − γ ω1 − C_M ω1|ω1| − (m_z − m_x) u v
+        g[2][0] -= (mz - mx) * v;
+        g[2][1] -= (mz - mx) * u;
+        g[2][2] -= pm.gamma + 2.0 * sl.yaw_damping * w1.abs();
+        g
     }
 
     /// The state's rate: `y = (x, z, ψ, v, ω1, ∫v, u, ∫u)`.
@@ -610,6 +713,32 @@ fn axpy<const N: usize>(y: &State<N>, terms: &[(f64, &State<N>)]) -> State<N> {
     out
 }
 
+/// The stages of one Dormand–Prince 5(4) step of length `h` from `y` with
+/// `k1 = y′` there: `rate(i, y)` is the right-hand side at the step's `i`-th later
+/// node (0–3 the nodes `c2..c5`, 4 the end for `k6`, 5 the end for `k7`). Returns
+/// the fifth-order solution at the end and `[k1, …, k7]` (`k2` unused by the
+/// solution and the error estimate, but kept for the numbering).
+#[inline]
+pub(crate) fn dp_stages<const N: usize>(
+    mut rate: impl FnMut(usize, &State<N>) -> State<N>,
+    hh: f64,
+    y: &State<N>,
+    k1: &State<N>,
+) -> (State<N>, [State<N>; 7]) {
+    let k1 = *k1;
+    let k2 = rate(0, &axpy(y, &[(hh * A21, &k1)]));
+    let k3 = rate(1, &axpy(y, &[(hh * A31, &k1), (hh * A32, &k2)]));
+    let k4 = rate(2, &axpy(y, &[(hh * A41, &k1), (hh * A42, &k2), (hh * A43, &k3)]));
+    let k5 = rate(3, &axpy(y, &[(hh * A51, &k1), (hh * A52, &k2), (hh * A53, &k3), (hh * A54, &k4)]));
+    let k6 = rate(4, &axpy(y, &[(hh * A61, &k1), (hh * A62, &k2), (hh * A63, &k3), (hh * A64, &k4), (hh * A65, &k5)]));
+    let y1 = axpy(y, &[(hh * A71, &k1), (hh * A73, &k3), (hh * A74, &k4), (hh * A75, &k5), (hh * A76, &k6)]);
+    let k7 = rate(5, &y1);
+    (y1, [k1, k2, k3, k4, k5, k6, k7])
+}
+
+/// The nodes `c2..c5` of the Dormand–Prince pair (fractions of a step).
+pub(crate) const DP_NODES: [f64; 4] = [C2, C3, C4, C5];
+
 /// One accepted step with its continuous extension.
 #[derive(Debug, Clone, Copy)]
 pub struct Step<const N: usize = 6> {
@@ -621,6 +750,25 @@ pub struct Step<const N: usize = 6> {
 }
 
 impl<const N: usize> Step<N> {
+    /// The step from `t` of length `h` (its stages computed with length `hh`, the
+    /// same up to a step landing on a boundary) from `y` to `y1` with the stages `k`
+    /// of [`dp_stages`]: the continuous extension of order 4 (Shampine 1986).
+    #[inline]
+    pub(crate) fn dense(t: f64, h: f64, hh: f64, y: &State<N>, y1: &State<N>, k: &[State<N>; 7]) -> Step<N> {
+        let [k1, _, k3, k4, k5, k6, k7] = k;
+        let mut r = [[0.0; N]; 5];
+        for i in 0..N {
+            let dy = y1[i] - y[i];
+            let bspl = hh * k1[i] - dy;
+            r[0][i] = y[i];
+            r[1][i] = dy;
+            r[2][i] = bspl;
+            r[3][i] = dy - hh * k7[i] - bspl;
+            r[4][i] = hh * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        }
+        Step { t, h, r }
+    }
+
     /// The state at `t` in `[self.t, self.t + self.h]`.
     pub fn at(&self, t: f64) -> State<N> {
         let th = ((t - self.t) / self.h).clamp(0.0, 1.0);
@@ -679,21 +827,14 @@ pub fn integrate<const N: usize>(
         let next_boundary = (beat_index as f64 * beat).min(t_end);
         let (h_try, lands) = if t + h >= next_boundary - 1e-12 * beat { (next_boundary - t, true) } else { (h, false) };
         let hh = h_try;
-        let k2 = rate(t + C2 * hh, &axpy(&y, &[(hh * A21, &k1)]));
-        let k3 = rate(t + C3 * hh, &axpy(&y, &[(hh * A31, &k1), (hh * A32, &k2)]));
-        let k4 = rate(t + C4 * hh, &axpy(&y, &[(hh * A41, &k1), (hh * A42, &k2), (hh * A43, &k3)]));
-        let k5 = rate(t + C5 * hh, &axpy(&y, &[(hh * A51, &k1), (hh * A52, &k2), (hh * A53, &k3), (hh * A54, &k4)]));
-        let k6 = rate(
-            t + hh,
-            &axpy(&y, &[(hh * A61, &k1), (hh * A62, &k2), (hh * A63, &k3), (hh * A64, &k4), (hh * A65, &k5)]),
-        );
-        let y1 = axpy(&y, &[(hh * A71, &k1), (hh * A73, &k3), (hh * A74, &k4), (hh * A75, &k5), (hh * A76, &k6)]);
         let t1 = if lands { next_boundary } else { t + hh };
-        let k7 = rate(t1, &y1);
+        let [stage_t2, stage_t3, stage_t4, stage_t5] = [C2, C3, C4, C5].map(|c| t + c * hh);
+        let (y1, k) = dp_stages(|i, y| rate([stage_t2, stage_t3, stage_t4, stage_t5, t + hh, t1][i], y), hh, &y, &k1);
         counts.evaluations += 6;
         let mut err = 0.0;
         for i in 0..N {
-            let e = hh * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let [s1, _, s3, s4, s5, s6, s7] = &k;
+            let e = hh * (E1 * s1[i] + E3 * s3[i] + E4 * s4[i] + E5 * s5[i] + E6 * s6[i] + E7 * s7[i]);
             let sc = tol * (scale[i] + y[i].abs().max(y1[i].abs()));
             err += (e / sc) * (e / sc);
         }
@@ -702,21 +843,11 @@ pub fn integrate<const N: usize>(
         let fac11 = err.powf(0.2 - 0.04 * 0.75);
         let fac = (fac11 / facold.powf(0.04) / 0.9).clamp(0.1, 5.0);
         if err <= 1.0 {
-            let mut r = [[0.0; N]; 5];
-            for i in 0..N {
-                let dy = y1[i] - y[i];
-                let bspl = hh * k1[i] - dy;
-                r[0][i] = y[i];
-                r[1][i] = dy;
-                r[2][i] = bspl;
-                r[3][i] = dy - hh * k7[i] - bspl;
-                r[4][i] = hh * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-            }
-            step(&Step { t, h: t1 - t, r });
+            step(&Step::dense(t, t1 - t, hh, &y, &y1, &k));
             counts.steps += 1;
             t = t1;
             y = y1;
-            k1 = k7;
+            k1 = k[6];
             if lands && next_boundary == beat_index as f64 * beat {
                 boundary(beat_index, t, &y);
                 beat_index += 1;

@@ -2,3 +2,4 @@
 pub mod homotopy;
 pub mod random;
 pub mod reference;
+pub mod timedomain;
