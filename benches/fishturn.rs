@@ -163,6 +163,67 @@ fn simulations(c: &mut Criterion) {
     group.finish();
 }
 
+/// The exact steady turns (docs/periodic.md): one periodic turn from its averaged
+/// root, the continuation in the body's inertia included, at the default accuracy
+/// (1e-10 on the beat map), one thread — the forward stable turn of the paper's
+/// body (0.3 kg, tan2010-sim and tan2010-exp) and of the planar body (its presets):
+/// the target is 2 ms; and a 100-point `sweep --periodic` of the bias
+/// (each point continued from its neighbour), target 0.3 s.
+fn periodic(c: &mut Criterion) {
+    use fishturn::periodic::{Exact, Options, Setup};
+    use fishturn::periodic_sweep::{self, PeriodicObserver};
+    use fishturn::simulate::Body;
+    let g = gait::find("rigid").unwrap();
+    let mut group = c.benchmark_group("periodic_turn");
+    let opts = Options::default();
+    for (label, body, preset) in [
+        ("paper/tan2010-sim", Some(Body { mass: 0.3, inertia: 1e-3 }), "tan2010-sim"),
+        ("paper/tan2010-exp", Some(Body { mass: 0.3, inertia: 1e-3 }), "tan2010-exp"),
+        ("planar/tan2010-sim", None, "tan2010-sim"),
+        ("planar/tan2010-exp", None, "tan2010-exp"),
+    ] {
+        let model = if body.is_some() { fishturn::Model::paper(g) } else { fishturn::Model::planar(g) };
+        let v = model.point(preset, None).unwrap();
+        let root = model.turns(&v).unwrap().roots[0];
+        let exact = Exact::new(&model, &v, &Setup::new(body)).unwrap();
+        group.bench_function(label, |b| b.iter(|| exact.turn(black_box(&root), 0, &opts).unwrap().omega1));
+    }
+    group.finish();
+    struct Count(usize);
+    impl PeriodicObserver for Count {
+        fn row(&mut self, _r: &sweep::Row, o: &fishturn::periodic::Outcome) -> std::io::Result<()> {
+            self.0 += usize::from(o.is_ok());
+            Ok(())
+        }
+    }
+    let mut group = c.benchmark_group("sweep_periodic_100");
+    group.sample_size(10);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    for (label, planar) in [("paper_1_thread", false), ("planar_1_thread", true)] {
+        let model = if planar { fishturn::Model::planar(g) } else { fishturn::Model::paper(g) };
+        let base = model.point("tan2010-sim", None).unwrap();
+        let setup = Setup::new((!planar).then_some(Body { mass: 0.3, inertia: 1e-3 }));
+        let i = g.index("theta_b").unwrap();
+        // θb from 10° to 40° in 100 points: the forward stable branch and the others
+        let vary = vec![sweep::Vary {
+            key: "theta_b".into(),
+            index: i,
+            start: 10f64.to_radians(),
+            step: (30.0 / 99.0f64).to_radians(),
+            count: 100,
+            values: None,
+        }];
+        group.bench_function(label, |b| {
+            b.iter(|| {
+                let mut n = Count(0);
+                one.install(|| periodic_sweep::run(&model, black_box(&base), &vary, &setup, &mut n)).unwrap();
+                n.0
+            })
+        });
+    }
+    group.finish();
+}
+
 /// 600 s of closed loop (`fishturn follow`) on the tan2010-exp rigid tail (2 Hz:
 /// 1200 beats, the forcing re-tabulated at every one), M = 0.3 kg, J = 1e-3
 /// kg·m², the trajectory sampled every 1/8 beat: a 90° heading change and the
@@ -263,5 +324,5 @@ fn campaigns(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, generated, baselines, sweeps, simulations, closed_loop, sweep_output, campaigns);
+criterion_group!(benches, generated, baselines, sweeps, simulations, periodic, closed_loop, sweep_output, campaigns);
 criterion_main!(benches);

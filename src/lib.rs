@@ -30,7 +30,7 @@ pub mod io;
 pub mod model;
 pub mod numerics;
 
-pub use analysis::{batch, design, fit, sweep, track, uncertainty};
+pub use analysis::{batch, design, fit, periodic_sweep, sweep, track, uncertainty};
 pub use control::{follow, map as turn_map};
 pub use io::{data, plot, units};
 pub use model::{baseline, body, coefficients, gait, periodic, planar, simulate, turns, BodyModel, Model};

@@ -50,6 +50,7 @@ fn problem(g: &'static GaitSpec, rows: Vec<Experiment>, starts: usize) -> Proble
         free: vec![g.index("Cd").unwrap(), g.index("gamma").unwrap()],
         rows,
         starts,
+        periodic: None,
     }
 }
 
@@ -147,6 +148,7 @@ fn fits_that_cannot_be_made_are_refused() {
             sigma_period: None,
         }],
         starts: 1,
+        periodic: None,
     };
     assert!(matches!(p.fit(), Err(FitError::NoEffect(name)) if name == "psi"), "{:?}", p.fit());
 }
@@ -182,7 +184,7 @@ fn the_planar_bodys_drag_and_lift_are_recovered_from_its_turns() {
             });
         }
     }
-    let p = Problem { gait: model, base, free: vec![ic, il], rows, starts: 8 };
+    let p = Problem { gait: model, base, free: vec![ic, il], rows, starts: 8, periodic: None };
     let r = p.fit().unwrap();
     let got: Vec<f64> = r.estimates.iter().map(|e| e.value).collect();
     assert!((got[0] - 3.0).abs() < 1e-6 * 3.0 && (got[1] - 0.6).abs() < 1e-6 * 0.6, "{got:?}");

@@ -44,12 +44,32 @@ __all__ = [
     "sobol",
     "DEFAULT_TOLERANCE",
     "MAX_BEAT_RATIO",
+    "PERIODIC_ACCURACY",
 ]
 
 #: Default relative tolerance of :func:`simulate` (cycle means reproducible to ~5e-9).
 DEFAULT_TOLERANCE: float = _fishturn.DEFAULT_TOLERANCE
 #: Largest |ω1|/ω0 of a turn flagged ``valid`` (at most one turn per tail beat).
 MAX_BEAT_RATIO: float = _fishturn.MAX_BEAT_RATIO
+#: Default accuracy of the beat map of the periodic turns (``periodic=True``).
+PERIODIC_ACCURACY: float = _fishturn.PERIODIC_ACCURACY
+
+
+def _periodic(
+    periodic: bool, mass: Optional[float], inertia: Optional[float], drag: Optional[str], accuracy: Optional[float]
+) -> Optional[Tuple[Optional[float], Optional[float], Optional[str], float]]:
+    """The compiled module's ``periodic`` argument: ``None`` unless ``periodic``."""
+    if not periodic:
+        given = [n for n, x in (("mass", mass), ("inertia", inertia), ("drag", drag), ("periodic_accuracy", accuracy)) if x is not None]
+        if given:
+            raise ValueError(f"{', '.join(given)}: only with periodic=True (the exact steady turns)")
+        return None
+    return (
+        None if mass is None else float(mass),
+        None if inertia is None else float(inertia),
+        drag,
+        PERIODIC_ACCURACY if accuracy is None else float(accuracy),
+    )
 
 Number = Union[float, int, str]
 
@@ -114,6 +134,11 @@ def steady_turns(
     body_preset: Optional[str] = None,
     uncertainty: Optional[Calibration] = None,
     probability: Union[None, str, Sequence[str]] = None,
+    periodic: bool = False,
+    mass: Optional[float] = None,
+    inertia: Optional[float] = None,
+    drag: Optional[str] = None,
+    periodic_accuracy: Optional[float] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """Every steady turn, as ``fishturn roots --json``: a dict with ``roots`` (a
@@ -137,9 +162,23 @@ def steady_turns(
     ``derivatives`` with respect to the fitted parameters) from the fit's covariance
     by the delta method (``roots --uncertainty``). ``probability`` adds, for
     each event (``"|R|<0.3"``, ``"T1>20"``, ``"R=-0.35:-0.25"``; SI units), its
-    probability under that covariance: ``uncertainty["probability"][event]``."""
+    probability under that covariance: ``uncertainty["probability"][event]``.
+
+    ``periodic=True`` (``roots --periodic``) adds to every root its exact steady
+    turn: ``periodic``, the periodic orbit of the time-domain model the root
+    becomes at the body's own inertia (continued from the heavy-body limit), a
+    dict with the cycle means ``omega1``, ``v`` (``u``, ``beta`` for the planar
+    body), ``R`` (the circle through the beat-start positions), ``T1``, the
+    within-beat ``pp_omega1``, ``pp_v``, the Floquet ``multipliers`` (``[re, im]``
+    pairs), ``stability``, ``averaged_stability``, ``start`` (the state at beat
+    phase 0), ``residual``, ``map_error``; or ``None`` beside ``periodic_reason``
+    (``"fold at lambda = 0.4351"``, ...) and ``periodic_lambda``. The paper's body
+    needs ``mass`` (kg) and ``inertia`` (kg·m²); ``drag`` is ``"square"`` (v², the
+    averaged model's, the default) or ``"abs"``; ``periodic_accuracy`` the beat
+    map's (default :data:`PERIODIC_ACCURACY`). See ``docs/periodic.md``."""
     events = [] if probability is None else [probability] if isinstance(probability, str) else list(probability)
-    return _fishturn.steady_turns(gait, preset, body, body_preset, params, _calibration(uncertainty), events)
+    spec = _periodic(periodic, mass, inertia, drag, periodic_accuracy)
+    return _fishturn.steady_turns(gait, preset, body, body_preset, params, _calibration(uncertainty), events, spec)
 
 
 def sweep(
@@ -150,6 +189,11 @@ def sweep(
     body: str = "paper",
     body_preset: Optional[str] = None,
     uncertainty: Optional[Calibration] = None,
+    periodic: bool = False,
+    mass: Optional[float] = None,
+    inertia: Optional[float] = None,
+    drag: Optional[str] = None,
+    periodic_accuracy: Optional[float] = None,
     **params: Number,
 ) -> Dict[str, np.ndarray]:
     """Every steady turn at every point of a sweep, tracked into branches.
@@ -167,6 +211,14 @@ def sweep(
     ``R_lo``, ``R_hi``, ``se_T1``, ``T1_lo``, ``T1_hi`` (the planar body: ``se_u``,
     ``se_beta``, ``beta_lo``, ``beta_hi``), NaN at a fold.
 
+    ``periodic=True`` (``sweep --periodic``; ``mass``, ``inertia``, ``drag``,
+    ``periodic_accuracy`` as for :func:`steady_turns`) adds every row's periodic
+    turn, continued along the swept parameter from the same branch's at the point
+    before: ``periodic_omega1``, ``periodic_v``, ``periodic_R``, ``periodic_T1``,
+    ``periodic_multiplier`` (the largest modulus), ``periodic_pp_omega1`` (the
+    planar body: ``periodic_u``, ``periodic_beta``), NaN where there is none,
+    ``periodic_stability`` and ``periodic_reason`` (``""`` where there is one).
+
     Runs in parallel (rayon, as the CLI) with the GIL released; Ctrl-C raises
     ``KeyboardInterrupt`` between chunks.
 
@@ -179,9 +231,11 @@ def sweep(
         if a.ndim != 1:
             raise ValueError(f"vary[{k!r}]: expected a one-dimensional array, got shape {a.shape}")
         arrays[k] = a
-    out = _fishturn.sweep(gait, preset, arrays, body, body_preset, params, _calibration(uncertainty))
-    for k in ("direction", "stability", "event"):
-        out[k] = np.asarray(out[k], dtype=str)
+    spec = _periodic(periodic, mass, inertia, drag, periodic_accuracy)
+    out = _fishturn.sweep(gait, preset, arrays, body, body_preset, params, _calibration(uncertainty), spec)
+    for k in ("direction", "stability", "event", "periodic_stability", "periodic_reason"):
+        if k in out:
+            out[k] = np.asarray(out[k], dtype=str)
     return out
 
 
@@ -379,6 +433,11 @@ def fit(
     starts: int = 8,
     body: str = "paper",
     body_preset: Optional[str] = None,
+    periodic: bool = False,
+    mass: Optional[float] = None,
+    inertia: Optional[float] = None,
+    drag: Optional[str] = None,
+    periodic_accuracy: Optional[float] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """Calibrate ``free`` parameters on measured turns (``fishturn fit``): returns
@@ -393,14 +452,19 @@ def fit(
     ``sigma_R``, ``sigma_T1``; ``None`` or NaN leaves an optional field empty.
     Errors name the row (counted from 1) and the column: ``data:3, column 2 (f): …``.
     With ``body="planar"`` the body's parameters may be free too (``C_lat``, ``C_L``, …).
+    ``periodic=True`` (``fit --periodic``; ``mass``, ``inertia``, ``drag``,
+    ``periodic_accuracy`` as for :func:`steady_turns`) calibrates on the periodic
+    turns of the time-domain model: the prediction is the periodic turn nearest to
+    each measurement, each row's ``periodic`` in the report.
 
     >>> fishturn.fit({"theta_b": ["10deg", "20deg", "30deg"], "R": [-0.82, -0.41, -0.29]},
     ...              "Cd", "rigid", "tan2010-exp")                       # doctest: +SKIP
     """
     names = [s.strip() for s in free.split(",")] if isinstance(free, str) else list(free)
+    spec = _periodic(periodic, mass, inertia, drag, periodic_accuracy)
     if isinstance(data, (str, os.PathLike)):
-        return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), body, body_preset, params)
-    return _fishturn.fit_columns(gait, preset, _columns(data), names, int(starts), body, body_preset, params)
+        return _fishturn.fit(gait, preset, os.fspath(data), names, int(starts), body, body_preset, params, spec)
+    return _fishturn.fit_columns(gait, preset, _columns(data), names, int(starts), body, body_preset, params, spec)
 
 
 def _angle(x: Number) -> float:
@@ -511,6 +575,11 @@ def design(
     body_preset: Optional[str] = None,
     uncertainty: Optional[Calibration] = None,
     tolerance: Union[str, float, Sequence[float]] = "5%",
+    periodic: bool = False,
+    mass: Optional[float] = None,
+    inertia: Optional[float] = None,
+    drag: Optional[str] = None,
+    periodic_accuracy: Optional[float] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """Every gait that gives a wanted turn (``fishturn design``): ``target`` maps
@@ -524,7 +593,12 @@ def design(
     also has ``uncertainty``: for each design the ``probability`` that its true
     turn meets every target within ``tolerance`` (``"5%"`` of the target, or
     absolute values in the targets' units, one or one per target) and the turn's
-    bands; ``curves``: the probability at every point of every curve."""
+    bands; ``curves``: the probability at every point of every curve.
+
+    ``periodic=True`` (``design --periodic``; ``mass``, ``inertia``, ``drag``,
+    ``periodic_accuracy`` as for :func:`steady_turns`) designs on the periodic
+    turns of the time-domain model: each design's ``turn`` is then the periodic
+    turn's cycle means, with ``periodic`` and the ``averaged`` root beside it."""
     if isinstance(free, str):
         spec = [(s.strip(), None, None) for s in free.split(",")]
     elif isinstance(free, Mapping):
@@ -538,8 +612,9 @@ def design(
         tol = repr(float(tolerance))
     else:
         tol = ",".join(repr(float(t)) for t in tolerance)
+    per = _periodic(periodic, mass, inertia, drag, periodic_accuracy)
     return _fishturn.design(
-        gait, preset, targets, spec, int(points), body, body_preset, params, _calibration(uncertainty), tol
+        gait, preset, targets, spec, int(points), body, body_preset, params, _calibration(uncertainty), tol, per
     )
 
 

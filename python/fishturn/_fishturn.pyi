@@ -6,6 +6,10 @@ import numpy as np
 
 DEFAULT_TOLERANCE: float
 MAX_BEAT_RATIO: float
+PERIODIC_ACCURACY: float
+
+# (mass, inertia, drag, accuracy) of the periodic turns
+_Periodic = Tuple[Optional[float], Optional[float], Optional[str], float]
 
 def gaits() -> List[Dict[str, Any]]: ...
 def bodies() -> List[Dict[str, Any]]: ...
@@ -19,6 +23,7 @@ def steady_turns(
     params: Optional[Mapping[str, Any]] = None,
     uncertainty: Optional[Tuple[str, str]] = None,
     probability: Sequence[str] = ...,
+    periodic: Optional[_Periodic] = None,
 ) -> Dict[str, Any]: ...
 def sweep(
     gait: str,
@@ -28,6 +33,7 @@ def sweep(
     body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
     uncertainty: Optional[Tuple[str, str]] = None,
+    periodic: Optional[_Periodic] = None,
 ) -> Dict[str, Any]: ...
 def simulate(
     gait: str,
@@ -85,6 +91,7 @@ def fit(
     body: str,
     body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
+    periodic: Optional[_Periodic] = None,
 ) -> Dict[str, Any]: ...
 def fit_columns(
     gait: str,
@@ -95,6 +102,7 @@ def fit_columns(
     body: str,
     body_preset: Optional[str],
     params: Optional[Mapping[str, Any]] = None,
+    periodic: Optional[_Periodic] = None,
 ) -> Dict[str, Any]: ...
 def track(
     t: Sequence[float],
@@ -116,6 +124,7 @@ def design(
     params: Optional[Mapping[str, Any]] = None,
     uncertainty: Optional[Tuple[str, str]] = None,
     tolerance: str = "5%",
+    periodic: Optional[_Periodic] = None,
 ) -> Dict[str, Any]: ...
 def evaluate(
     gait: str,

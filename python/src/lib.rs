@@ -222,7 +222,7 @@ fn coefficients<'py>(
 /// Every steady turn: the report of `roots --json` (with `uncertainty`, that of
 /// `roots --uncertainty --json`).
 #[pyfunction]
-#[pyo3(signature = (gait, preset, body, body_preset, params=None, uncertainty=None, probability=Vec::new()))]
+#[pyo3(signature = (gait, preset, body, body_preset, params=None, uncertainty=None, probability=Vec::new(), periodic=None))]
 #[allow(clippy::too_many_arguments)]
 fn steady_turns(
     py: Python<'_>,
@@ -233,7 +233,11 @@ fn steady_turns(
     params: Option<&Bound<'_, PyDict>>,
     uncertainty: Option<(String, String)>,
     probability: Vec<String>,
+    periodic: Option<PeriodicSpec>,
 ) -> PyResult<Py<PyAny>> {
+    if periodic.is_some() && uncertainty.is_some() {
+        return Err(err("periodic=True: not with uncertainty= (the delta method's bands are the averaged roots')"));
+    }
     if !probability.is_empty() && uncertainty.is_none() {
         return Err(err("probability: needs uncertainty= (a calibration)"));
     }
@@ -243,8 +247,18 @@ fn steady_turns(
         .collect::<PyResult<Vec<_>>>()?;
     let (m, mut values) = point(gait, preset, body, body_preset, params)?;
     let source = uncertainty.as_ref().map(|u| u.1.clone()).unwrap_or_default();
+    let setup = periodic_setup(&m, &values, periodic)?;
     let bound = calibration(&m, &mut values, preset, body_preset, params, uncertainty, &[])?;
     let report = m.turns(&values).map_err(err)?;
+    if let Some(setup) = setup {
+        let exact = fishturn::periodic::Exact::new(&m, &values, &setup).map_err(err)?;
+        let outcomes = py.detach(|| exact.turns(&report, &setup.options));
+        let body = m.body_of(&values).map(|b| fishturn::simulate::Body { mass: b.mass, inertia: b.inertia });
+        return to_py(
+            py,
+            &fishturn::periodic::annotate(&report, &outcomes, fishturn::periodic::setup_json(&setup, body)),
+        );
+    }
     match bound {
         None => serialise(py, &report),
         Some(b) => {
@@ -279,7 +293,50 @@ struct Columns<'a> {
     u: Vec<f64>,
     beta: Vec<f64>,
     speed: Vec<f64>,
+    /// With `periodic`: `periodic_omega1, _v, _R, _T1, _multiplier, _pp_omega1, _u, _beta`.
+    periodic: [Vec<f64>; 8],
+    periodic_stability: Vec<&'static str>,
+    periodic_reason: Vec<String>,
     interrupted: Option<PyErr>,
+}
+
+impl fishturn::periodic_sweep::PeriodicObserver for Columns<'_> {
+    fn row(&mut self, r: &Row, o: &fishturn::periodic::Outcome) -> std::io::Result<()> {
+        Observer::row(self, r)?;
+        let nan = f64::NAN;
+        match o {
+            Ok(p) => {
+                let mu = p.multipliers.first().map_or(nan, |m| m[0].hypot(m[1]));
+                let xs = [
+                    p.omega1,
+                    p.v,
+                    p.radius.unwrap_or(nan),
+                    p.period.unwrap_or(nan),
+                    mu,
+                    p.pp_omega1,
+                    p.u.unwrap_or(nan),
+                    p.beta.unwrap_or(nan),
+                ];
+                for (c, x) in self.periodic.iter_mut().zip(xs) {
+                    c.push(x);
+                }
+                self.periodic_stability.push(p.stability.as_str());
+                self.periodic_reason.push(String::new());
+            }
+            Err(f) => {
+                for c in self.periodic.iter_mut() {
+                    c.push(nan);
+                }
+                self.periodic_stability.push("");
+                self.periodic_reason.push(f.to_string());
+            }
+        }
+        Ok(())
+    }
+
+    fn progress(&mut self, done: u64) -> std::io::Result<()> {
+        Observer::progress(self, done)
+    }
 }
 
 impl Observer for Columns<'_> {
@@ -331,7 +388,7 @@ impl Observer for Columns<'_> {
 
 /// A sweep over one or two parameters' values (any arrays): the CSV's columns.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, vary, body, body_preset, params=None, uncertainty=None))]
+#[pyo3(signature = (gait, preset, vary, body, body_preset, params=None, uncertainty=None, periodic=None))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
@@ -342,7 +399,11 @@ fn sweep<'py>(
     body_preset: Option<&str>,
     params: Option<&Bound<'py, PyDict>>,
     uncertainty: Option<(String, String)>,
+    periodic: Option<PeriodicSpec>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if periodic.is_some() && uncertainty.is_some() {
+        return Err(err("periodic=True: not with uncertainty= (the delta method's bands are the averaged roots')"));
+    }
     let (model, mut base) = point(gait, preset, body, body_preset, params)?;
     let g = &model;
     if vary.is_empty() || vary.len() > 2 {
@@ -367,12 +428,16 @@ fn sweep<'py>(
         varies.push(Vary::list(&key, i, values));
     }
     let swept = varies.iter().map(|v| v.index).collect();
+    let setup = periodic_setup(g, &base, periodic)?;
     let bound = calibration(g, &mut base, preset, body_preset, params, uncertainty, &[("vary", swept)])?;
     let mut cols = Columns {
         bands: bound.as_ref().map(|b| fishturn::uncertainty::RowBands::new(g, &base, &varies, b)),
         ..Columns::default()
     };
-    let result = py.detach(|| fishturn::sweep::run(g, &base, &varies, &mut cols));
+    let result = py.detach(|| match &setup {
+        Some(s) => fishturn::periodic_sweep::run(g, &base, &varies, s, &mut cols),
+        None => fishturn::sweep::run(g, &base, &varies, &mut cols),
+    });
     if let Some(e) = cols.interrupted.take() {
         return Err(e);
     }
@@ -399,6 +464,24 @@ fn sweep<'py>(
         d.set_item("u", PyArray1::from_vec(py, cols.u))?;
         d.set_item("beta", PyArray1::from_vec(py, cols.beta))?;
         d.set_item("speed", PyArray1::from_vec(py, cols.speed))?;
+    }
+    if setup.is_some() {
+        let names = [
+            "periodic_omega1",
+            "periodic_v",
+            "periodic_R",
+            "periodic_T1",
+            "periodic_multiplier",
+            "periodic_pp_omega1",
+            "periodic_u",
+            "periodic_beta",
+        ];
+        let n = if model.is_planar() { 8 } else { 6 };
+        for (name, col) in names.iter().zip(std::mem::take(&mut cols.periodic)).take(n) {
+            d.set_item(name, PyArray1::from_vec(py, col))?;
+        }
+        d.set_item("periodic_stability", std::mem::take(&mut cols.periodic_stability))?;
+        d.set_item("periodic_reason", std::mem::take(&mut cols.periodic_reason))?;
     }
     if cols.bands.is_some() {
         let names = ["se_R", "R_lo", "R_hi", "se_T1", "T1_lo", "T1_hi", "se_u", "se_beta", "beta_lo", "beta_hi"];
@@ -440,6 +523,39 @@ fn parse_drag(drag: &str) -> PyResult<fishturn::simulate::Drag> {
         "square" => Ok(Drag::Square),
         other => Err(err(format!("drag: expected \"abs\" or \"square\", got {other:?}"))),
     }
+}
+
+/// `periodic=(mass, inertia, drag, accuracy)` of the wrapper: the setup of the
+/// periodic turns (the paper's body needs its mass and inertia, the planar body
+/// has its own), checked as the CLI checks `--periodic`.
+type PeriodicSpec = (Option<f64>, Option<f64>, Option<String>, f64);
+
+fn periodic_setup(
+    model: &Model,
+    values: &[f64],
+    spec: Option<PeriodicSpec>,
+) -> PyResult<Option<fishturn::periodic::Setup>> {
+    let Some((mass, inertia, drag, accuracy)) = spec else { return Ok(None) };
+    let body = match (model.is_planar(), mass, inertia) {
+        (true, None, None) => None,
+        (true, _, _) => {
+            return Err(err("mass/inertia: with body=\"planar\" the body's own M and J are used (params M, J)"))
+        }
+        (false, Some(mass), Some(inertia)) => Some(fishturn::simulate::Body { mass, inertia }),
+        (false, _, _) => {
+            return Err(err("periodic=True: the paper's body needs its mass= and inertia= (or body=\"planar\")"))
+        }
+    };
+    let mut setup = fishturn::periodic::Setup::new(body);
+    if let Some(d) = drag {
+        if model.is_planar() {
+            return Err(err("drag: the planar body's drag is v|v|, as in its averages"));
+        }
+        setup.drag = parse_drag(&d)?;
+    }
+    setup.options.accuracy = accuracy;
+    fishturn::periodic::Exact::new(model, values, &setup).map_err(|e| err(format!("periodic: {e}")))?;
+    Ok(Some(setup))
 }
 
 /// The time-domain model: the trajectory's columns and the summary.
@@ -528,7 +644,20 @@ fn simulate<'py>(
         let column: Vec<f64> = sim.samples.iter().map(|s| sim.values_at(s.t)[k]).collect();
         d.set_item(g.parameters[k].name, PyArray1::from_vec(py, column))?;
     }
-    d.set_item("summary", serialise(py, &sim.summary)?)?;
+    // the periodic turn of the nearest averaged root, as `simulate --json`'s summary has it
+    let last = &segs.last().expect("at least one stretch").values;
+    let periodic = py.detach(|| fishturn::periodic::of_simulation(g, last, &opts, &sim.summary));
+    let mut summary = serde_json::to_value(&sim.summary).map_err(err)?;
+    if let Some(obj) = summary.as_object_mut() {
+        match &periodic {
+            Some(o) => fishturn::periodic::insert(obj, o),
+            None => {
+                obj.insert("periodic".into(), serde_json::Value::Null);
+                obj.insert("periodic_reason".into(), "no averaged root".into());
+            }
+        }
+    }
+    d.set_item("summary", to_py(py, &summary)?)?;
     if !changes.is_empty() {
         d.set_item("segments", serialise(py, &sim.segments)?)?;
     }
@@ -685,7 +814,7 @@ fn follow<'py>(
 
 /// Calibration: the CLI's `fit` on a data file.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, data, free, starts, body, body_preset, params=None))]
+#[pyo3(signature = (gait, preset, data, free, starts, body, body_preset, params=None, periodic=None))]
 #[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,
@@ -697,17 +826,19 @@ fn fit(
     body: &str,
     body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
+    periodic: Option<PeriodicSpec>,
 ) -> PyResult<Py<PyAny>> {
     let (model, base, idx) = fit_problem(gait, preset, &free, starts, body, body_preset, params)?;
+    let periodic = periodic_setup(&model, &base, periodic)?;
     let table = fishturn::data::Table::read(&data).map_err(err)?;
-    let problem = fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts };
+    let problem = fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts, periodic };
     fit_table_with(py, problem, &table, preset, body_preset)
 }
 
 /// Calibration on named columns of text fields (the wrapper's dict or
 /// DataFrame, each value as the CLI would read it from a file).
 #[pyfunction]
-#[pyo3(signature = (gait, preset, columns, free, starts, body, body_preset, params=None))]
+#[pyo3(signature = (gait, preset, columns, free, starts, body, body_preset, params=None, periodic=None))]
 #[allow(clippy::too_many_arguments)]
 fn fit_columns(
     py: Python<'_>,
@@ -719,10 +850,12 @@ fn fit_columns(
     body: &str,
     body_preset: Option<&str>,
     params: Option<&Bound<'_, PyDict>>,
+    periodic: Option<PeriodicSpec>,
 ) -> PyResult<Py<PyAny>> {
     let (model, base, idx) = fit_problem(gait, preset, &free, starts, body, body_preset, params)?;
+    let periodic = periodic_setup(&model, &base, periodic)?;
     let table = fishturn::data::Table::from_columns("data", columns).map_err(err)?;
-    let problem = fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts };
+    let problem = fishturn::fit::Problem { gait: &model, base, free: idx, rows: Vec::new(), starts, periodic };
     fit_table_with(py, problem, &table, preset, body_preset)
 }
 
@@ -772,6 +905,10 @@ fn fit_table_with(
         obj.insert("preset".into(), preset.into());
         let bp = g.is_planar().then(|| body_preset.unwrap_or(preset).to_string());
         obj.insert("body_preset".into(), bp.into());
+        if let Some(s) = &problem.periodic {
+            let body = g.body_of(&problem.base).map(|b| fishturn::simulate::Body { mass: b.mass, inertia: b.inertia });
+            obj.insert("periodic_setup".into(), fishturn::periodic::setup_json(s, body));
+        }
     }
     to_py(py, &v)
 }
@@ -824,7 +961,7 @@ fn track(
 
 /// Inverse design: the CLI's `design`.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, targets, free, points, body, body_preset, params=None, uncertainty=None, tolerance="5%"))]
+#[pyo3(signature = (gait, preset, targets, free, points, body, body_preset, params=None, uncertainty=None, tolerance="5%", periodic=None))]
 #[allow(clippy::too_many_arguments)]
 fn design(
     py: Python<'_>,
@@ -838,7 +975,13 @@ fn design(
     params: Option<&Bound<'_, PyDict>>,
     uncertainty: Option<(String, String)>,
     tolerance: &str,
+    periodic: Option<PeriodicSpec>,
 ) -> PyResult<Py<PyAny>> {
+    if periodic.is_some() && uncertainty.is_some() {
+        return Err(err(
+            "periodic=True: not with uncertainty= (the delta method's probabilities are the averaged roots')",
+        ));
+    }
     use fishturn::design::{Free, Target};
     let (model, mut base) = point(gait, preset, body, body_preset, params)?;
     let g = &model;
@@ -868,8 +1011,10 @@ fn design(
     let tol = fishturn::uncertainty::tolerances(tolerance, &targets).map_err(|e| err(format!("tolerance: {e}")))?;
     let source = uncertainty.as_ref().map(|u| u.1.clone()).unwrap_or_default();
     let designed = fr.iter().map(|f| f.index).collect();
+    let setup = periodic_setup(g, &base, periodic)?;
     let bound = calibration(g, &mut base, preset, body_preset, params, uncertainty, &[("free", designed)])?;
-    let rep = py.detach(|| fishturn::design::design(g, &base, &fr, &targets, points)).map_err(err)?;
+    let rep =
+        py.detach(|| fishturn::design::design_with(g, &base, &fr, &targets, points, setup.as_ref())).map_err(err)?;
     let mut v = serde_json::to_value(&rep).map_err(err)?;
     if let (Some(b), Some(obj)) = (&bound, v.as_object_mut()) {
         let chances = fishturn::uncertainty::DesignChances::of(g, &base, &fr, &rep, &targets, &tol, b);
@@ -1064,5 +1209,6 @@ fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add("DEFAULT_TOLERANCE", fishturn::simulate::DEFAULT_TOLERANCE)?;
     m.add("MAX_BEAT_RATIO", fishturn::turns::MAX_BEAT_RATIO)?;
+    m.add("PERIODIC_ACCURACY", fishturn::periodic::DEFAULT_ACCURACY)?;
     Ok(())
 }

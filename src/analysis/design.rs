@@ -10,6 +10,7 @@
 use serde::Serialize;
 
 use crate::model::Model;
+use crate::periodic::{Exact, PeriodicTurn, Setup};
 use crate::sweep::{self, Row, Vary};
 use crate::turns::Turn;
 
@@ -71,12 +72,82 @@ pub struct Free {
 pub struct Design {
     /// Values of the free parameters (SI), in the order given.
     pub values: Vec<f64>,
-    /// The steady turn there.
+    /// The steady turn there: the averaged root, or (designing on the periodic
+    /// turns) the periodic turn's cycle means and Floquet stability.
     pub turn: Turn,
     /// Branch id of the scan (the same id is the same branch).
     pub branch: usize,
     /// Largest relative difference of the turn from the targets.
     pub error: f64,
+    /// Designing on the periodic turns: the periodic turn.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<PeriodicTurn>,
+    /// Designing on the periodic turns: the averaged root it continues.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub averaged: Option<Turn>,
+}
+
+/// A turn as a design judges it: the averaged root (which the branch is followed
+/// by) and, on the periodic turns, its periodic turn.
+#[derive(Debug, Clone)]
+struct Judged {
+    /// The turn the targets are met by (the periodic turn's, when there is one).
+    turn: Turn,
+    /// The averaged root.
+    root: Turn,
+    periodic: Option<PeriodicTurn>,
+}
+
+impl Judged {
+    fn design(self, values: Vec<f64>, branch: usize, error: f64) -> Design {
+        let averaged = self.periodic.is_some().then_some(self.root);
+        Design { values, turn: self.turn, branch, error, periodic: self.periodic, averaged }
+    }
+}
+
+/// Where the designs are judged: the model, the other parameters, the free ones,
+/// and the periodic turns' setup when the targets are for them.
+struct Judge<'a> {
+    gait: &'a Model,
+    base: &'a [f64],
+    free: &'a [Free],
+    periodic: Option<&'a Setup>,
+}
+
+impl Judge<'_> {
+    /// The parameter vector at the free values `values`.
+    fn at_values(&self, values: &[f64]) -> Vec<f64> {
+        let mut v = self.base.to_vec();
+        for (f, x) in self.free.iter().zip(values) {
+            v[f.index] = *x;
+        }
+        v
+    }
+
+    /// The root at the free values nearest (relatively) to the averaged state
+    /// `(ω1, v)` — a forward one for the averaged model — and, on the periodic
+    /// turns, its periodic turn continued from `from` (the same branch nearby).
+    fn at(&self, values: &[f64], state: (f64, f64), from: Option<&PeriodicTurn>) -> Option<Judged> {
+        let v = self.at_values(values);
+        let rep = self.gait.turns(&v).ok()?;
+        let d = |t: &Turn| {
+            ((t.omega1 - state.0) / state.0.abs().max(1e-12)).powi(2)
+                + ((t.v - state.1) / state.1.abs().max(1e-12)).powi(2)
+        };
+        let forward_only = self.periodic.is_none();
+        let (index, root) = rep
+            .roots
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.physical || !forward_only)
+            .min_by(|a, b| d(a.1).total_cmp(&d(b.1)))?;
+        let Some(setup) = self.periodic else {
+            return Some(Judged { turn: *root, root: *root, periodic: None });
+        };
+        let exact = Exact::new(self.gait, &v, setup).ok()?;
+        let p = exact.follow(root, index, from, sweep::CONTINUATION_GUARD, &setup.options).ok()?;
+        Some(Judged { turn: p.as_turn(root), root: *root, periodic: Some(p) })
+    }
 }
 
 /// What a design search found.
@@ -130,6 +201,22 @@ pub fn design(
     targets: &[Target],
     points: usize,
 ) -> Result<DesignReport, DesignError> {
+    design_with(gait, base, free, targets, points, None)
+}
+
+/// [`design`] on the periodic turns of the time-domain model with `periodic`'s
+/// body (when given): the scan's branches are the periodic turns along the
+/// averaged branches ([`crate::periodic_sweep`]), the targets are met by the
+/// periodic turns' cycle means, and the refinement follows each periodic turn
+/// from its bracket.
+pub fn design_with(
+    gait: &Model,
+    base: &[f64],
+    free: &[Free],
+    targets: &[Target],
+    points: usize,
+    periodic: Option<&Setup>,
+) -> Result<DesignReport, DesignError> {
     check_targets(targets)?;
     match (free.len(), targets.len()) {
         (1, 1) | (2, 1) | (2, 2) => {}
@@ -174,23 +261,23 @@ pub fn design(
     if free.len() == 2 {
         varies.push(vary(&free[1], lines));
     }
-    let mut scan = sweep::Collected::default();
-    // (the collecting observer cannot fail)
-    let _ = sweep::run(gait, base, &varies, &mut scan);
+    let judge = Judge { gait, base, free, periodic };
+    let scan = scan(&judge, &varies);
     let target = targets[0];
     let mut reachable: Option<(f64, f64)> = None;
-    for r in scan.rows.iter().filter(|r| r.turn.physical) {
+    for r in scan.iter().filter(|r| r.turn.physical) {
         if let Some(q) = target.of(&r.turn) {
             reachable = Some(reachable.map_or((q, q), |(a, b)| (a.min(q), b.max(q))));
         }
     }
     // rows per scan line (y) and branch, in x order
-    let mut by_line: std::collections::BTreeMap<u64, std::collections::BTreeMap<usize, Vec<&Row>>> = Default::default();
-    for r in &scan.rows {
+    type Lines<'r> = std::collections::BTreeMap<u64, std::collections::BTreeMap<usize, Vec<&'r Scanned>>>;
+    let mut by_line: Lines = Default::default();
+    for r in &scan {
         by_line.entry(r.y.unwrap_or(0.0).to_bits()).or_default().entry(r.branch).or_default().push(r);
     }
     let mut per_line: Vec<(Option<f64>, Vec<Design>)> = Vec::new();
-    let mut lines_sorted: Vec<(f64, &std::collections::BTreeMap<usize, Vec<&Row>>)> =
+    let mut lines_sorted: Vec<(f64, &std::collections::BTreeMap<usize, Vec<&Scanned>>)> =
         by_line.iter().map(|(k, v)| (f64::from_bits(*k), v)).collect();
     lines_sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (y, branches) in lines_sorted {
@@ -199,27 +286,28 @@ pub fn design(
         for (&branch, rows) in branches {
             for w in rows.windows(2) {
                 let (a, b) = (w[0], w[1]);
-                if !(a.turn.physical && b.turn.physical) {
+                // neighbours on the scan (a periodic branch may have gaps)
+                if !(a.turn.physical && b.turn.physical) || b.k != a.k + 1 {
                     continue;
                 }
                 let (Some(ga), Some(gb)) = (target.residual(&a.turn), target.residual(&b.turn)) else { continue };
                 if ga == 0.0 {
-                    found.push(Design { values: point(a.x, y), turn: a.turn, branch, error: 0.0 });
+                    found.push(a.judged().design(point(a.x, y), branch, 0.0));
                     continue;
                 }
                 if ga.signum() == gb.signum() {
                     continue;
                 }
-                if let Some((x, t)) = bisect(gait, base, free, y, a, b, target) {
-                    if let Some(err) = target.residual(&t).map(f64::abs).filter(|e| *e <= 1e-9) {
-                        found.push(Design { values: point(x, y), turn: t, branch, error: err });
+                if let Some((x, t)) = bisect(&judge, y, a, b, target) {
+                    if let Some(err) = target.residual(&t.turn).map(f64::abs).filter(|e| *e <= 1e-9) {
+                        found.push(t.design(point(x, y), branch, err));
                     }
                 }
             }
             // the last point of the branch on the target
             if let Some(last) = rows.last() {
                 if last.turn.physical && target.residual(&last.turn) == Some(0.0) {
-                    found.push(Design { values: point(last.x, y), turn: last.turn, branch, error: 0.0 });
+                    found.push(last.judged().design(point(last.x, y), branch, 0.0));
                 }
             }
         }
@@ -267,11 +355,9 @@ pub fn design(
             }
             let s = ga / (ga - gb);
             let guess: Vec<f64> = (0..2).map(|k| w[0].values[k] + s * (w[1].values[k] - w[0].values[k])).collect();
-            let state = (
-                w[0].turn.omega1 + s * (w[1].turn.omega1 - w[0].turn.omega1),
-                w[0].turn.v + s * (w[1].turn.v - w[0].turn.v),
-            );
-            if let Some(d) = newton2(gait, base, free, targets, guess, state, w[0].branch) {
+            let (r0, r1) = (w[0].averaged.unwrap_or(w[0].turn), w[1].averaged.unwrap_or(w[1].turn));
+            let state = (r0.omega1 + s * (r1.omega1 - r0.omega1), r0.v + s * (r1.v - r0.v));
+            if let Some(d) = newton2(&judge, targets, guess, state, w[0].periodic.clone(), w[0].branch) {
                 if !designs.iter().any(|e: &Design| {
                     e.values.iter().zip(&d.values).all(|(a, b)| (a - b).abs() <= 1e-9 * (1.0 + b.abs()))
                 }) {
@@ -289,43 +375,80 @@ fn point(x: f64, y: Option<f64>) -> Vec<f64> {
     v
 }
 
-/// The forward root at the free values nearest (relatively) to the state `(ω1, v)`.
-fn nearest_at(gait: &Model, base: &[f64], free: &[Free], values: &[f64], state: (f64, f64)) -> Option<Turn> {
-    let mut v = base.to_vec();
-    for (f, x) in free.iter().zip(values) {
-        v[f.index] = *x;
+/// A row of the design's scan: the judged turn, the averaged root and (on the
+/// periodic turns) the periodic turn, with its point's index along the line.
+struct Scanned {
+    x: f64,
+    y: Option<f64>,
+    k: usize,
+    branch: usize,
+    turn: Turn,
+    root: Turn,
+    periodic: Option<PeriodicTurn>,
+}
+
+impl Scanned {
+    fn judged(&self) -> Judged {
+        Judged { turn: self.turn, root: self.root, periodic: self.periodic.clone() }
     }
-    let rep = gait.turns(&v).ok()?;
-    let d = |t: &Turn| {
-        ((t.omega1 - state.0) / state.0.abs().max(1e-12)).powi(2) + ((t.v - state.1) / state.1.abs().max(1e-12)).powi(2)
+}
+
+/// The scan of `varies`: every averaged branch, or the periodic turns along them
+/// (rows without a periodic turn left out).
+fn scan(judge: &Judge<'_>, varies: &[Vary]) -> Vec<Scanned> {
+    let row = |r: &Row, turn: Turn, periodic: Option<PeriodicTurn>| Scanned {
+        x: r.x,
+        y: r.y,
+        // (the design's scans are equispaced)
+        k: ((r.x - varies[0].start) / varies[0].step).round() as usize,
+        branch: r.branch,
+        turn,
+        root: r.turn,
+        periodic,
     };
-    rep.roots.iter().filter(|t| t.physical).min_by(|a, b| d(a).total_cmp(&d(b))).copied()
+    match judge.periodic {
+        None => {
+            let mut c = sweep::Collected::default();
+            // (the collecting observer cannot fail)
+            let _ = sweep::run(judge.gait, judge.base, varies, &mut c);
+            c.rows.iter().map(|r| row(r, r.turn, None)).collect()
+        }
+        Some(setup) => {
+            #[derive(Default)]
+            struct Keep(Vec<(Row, PeriodicTurn)>);
+            impl crate::periodic_sweep::PeriodicObserver for Keep {
+                fn row(&mut self, r: &Row, o: &crate::periodic::Outcome) -> std::io::Result<()> {
+                    if let Ok(p) = o {
+                        self.0.push((r.clone(), p.clone()));
+                    }
+                    Ok(())
+                }
+            }
+            let mut keep = Keep::default();
+            let _ = crate::periodic_sweep::run(judge.gait, judge.base, varies, setup, &mut keep);
+            keep.0.into_iter().map(|(r, p)| row(&r, p.as_turn(&r.turn), Some(p))).collect()
+        }
+    }
 }
 
 /// Bisection on the branch between scan rows `a` and `b` (target residual of
-/// opposite signs), following the branch by the nearest root to the
-/// interpolated state.
-fn bisect(
-    gait: &Model,
-    base: &[f64],
-    free: &[Free],
-    y: Option<f64>,
-    a: &Row,
-    b: &Row,
-    target: Target,
-) -> Option<(f64, Turn)> {
+/// opposite signs), following the branch by the nearest averaged root to the
+/// interpolated state (and its periodic turn from the nearer bracket's).
+fn bisect(judge: &Judge<'_>, y: Option<f64>, a: &Scanned, b: &Scanned, target: Target) -> Option<(f64, Judged)> {
     let (mut lo, mut hi) = (a.x, b.x);
-    let (mut tlo, mut thi) = (a.turn, b.turn);
-    let mut glo = target.residual(&tlo)?;
+    let (mut tlo, mut thi) = (a.judged(), b.judged());
+    let mut glo = target.residual(&tlo.turn)?;
+    let free = judge.free;
     for _ in 0..200 {
         let mid = (0.5 * (lo + hi)).clamp(free[0].lo, free[0].hi);
         if mid <= lo.min(hi) || mid >= lo.max(hi) {
             break;
         }
         let s = (mid - lo) / (hi - lo);
-        let state = (tlo.omega1 + s * (thi.omega1 - tlo.omega1), tlo.v + s * (thi.v - tlo.v));
-        let t = nearest_at(gait, base, free, &point(mid, y), state)?;
-        let g = target.residual(&t)?;
+        let state =
+            (tlo.root.omega1 + s * (thi.root.omega1 - tlo.root.omega1), tlo.root.v + s * (thi.root.v - tlo.root.v));
+        let t = judge.at(&point(mid, y), state, tlo.periodic.as_ref())?;
+        let g = target.residual(&t.turn)?;
         if g == 0.0 {
             return Some((mid, t));
         }
@@ -339,39 +462,43 @@ fn bisect(
         }
     }
     // the end nearer the target
-    let (gl, gh) = (target.residual(&tlo)?.abs(), target.residual(&thi)?.abs());
+    let (gl, gh) = (target.residual(&tlo.turn)?.abs(), target.residual(&thi.turn)?.abs());
     Some(if gl <= gh { (lo, tlo) } else { (hi, thi) })
 }
 
 /// Newton's method on both targets in both free parameters (central
-/// differences), following the branch from `state`.
+/// differences), following the branch from the averaged state `state` (and the
+/// periodic turn from `from`).
 fn newton2(
-    gait: &Model,
-    base: &[f64],
-    free: &[Free],
+    judge: &Judge<'_>,
     targets: &[Target],
     mut x: Vec<f64>,
     mut state: (f64, f64),
+    mut from: Option<PeriodicTurn>,
     branch: usize,
 ) -> Option<Design> {
+    let free = judge.free;
     let res = |t: &Turn| -> Option<[f64; 2]> { Some([targets[0].residual(t)?, targets[1].residual(t)?]) };
     for _ in 0..50 {
-        let t = nearest_at(gait, base, free, &x, state)?;
-        let r = res(&t)?;
+        let t = judge.at(&x, state, from.as_ref())?;
+        let r = res(&t.turn)?;
         let err = r[0].abs().max(r[1].abs());
-        if err <= 1e-12 {
-            return Some(Design { values: x, turn: t, branch, error: err });
+        // (the periodic turns' cycle means carry the beat map's accuracy)
+        let tol = if judge.periodic.is_some() { 1e-9 } else { 1e-12 };
+        if err <= tol {
+            return Some(t.design(x, branch, err));
         }
-        state = (t.omega1, t.v);
+        state = (t.root.omega1, t.root.v);
+        from = t.periodic.clone();
         let mut j = [[0.0; 2]; 2];
         for k in 0..2 {
-            let h = 1e-7 * (free[k].hi - free[k].lo);
+            let h = if judge.periodic.is_some() { 1e-5 } else { 1e-7 } * (free[k].hi - free[k].lo);
             let mut xp = x.clone();
             xp[k] += h;
             let mut xm = x.clone();
             xm[k] -= h;
             let (rp, rm) =
-                (res(&nearest_at(gait, base, free, &xp, state)?)?, res(&nearest_at(gait, base, free, &xm, state)?)?);
+                (res(&judge.at(&xp, state, from.as_ref())?.turn)?, res(&judge.at(&xm, state, from.as_ref())?.turn)?);
             for i in 0..2 {
                 j[i][k] = (rp[i] - rm[i]) / (2.0 * h);
             }
@@ -385,8 +512,8 @@ fn newton2(
             x[k] = (x[k] - dx[k]).clamp(free[k].lo, free[k].hi);
         }
     }
-    let t = nearest_at(gait, base, free, &x, state)?;
-    let r = res(&t)?;
+    let t = judge.at(&x, state, from.as_ref())?;
+    let r = res(&t.turn)?;
     let err = r[0].abs().max(r[1].abs());
-    (err <= 1e-9).then_some(Design { values: x, turn: t, branch, error: err })
+    (err <= 1e-9).then(|| t.design(x, branch, err))
 }

@@ -49,6 +49,10 @@ pub struct Problem<'a> {
     /// Number of starts (the base values first, then a Halton sequence over the
     /// declared ranges, log-spaced where a range spans decades).
     pub starts: usize,
+    /// Fit on the periodic turns of the time-domain model with this setup's body
+    /// instead of the averaged roots: the prediction is then the periodic turn
+    /// nearest to the measurement among those of the forward-swimming roots.
+    pub periodic: Option<crate::periodic::Setup>,
 }
 
 /// Why a fit is refused or failed.
@@ -106,8 +110,12 @@ pub struct RowFit {
     /// Measured and fitted T1, and the normalised residual.
     #[serde(rename = "T1")]
     pub period: Option<[f64; 3]>,
-    /// The fitted turn.
+    /// The fitted turn (fitting on the periodic turns: the periodic turn's cycle
+    /// means and Floquet stability).
     pub turn: Option<Turn>,
+    /// Fitting on the periodic turns: the periodic turn.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<crate::periodic::PeriodicTurn>,
 }
 
 /// What a fit found.
@@ -167,9 +175,16 @@ impl Problem<'_> {
     }
 
     /// The model's forward-swimming turn nearest to experiment `row`'s
-    /// measurement at free values `p` (`None`: none there).
+    /// measurement at free values `p` (`None`: none there); fitting on the
+    /// periodic turns, the periodic turn as a [`Turn`].
     pub fn predict(&self, p: &[f64], row: &Experiment) -> Option<Turn> {
-        let report = self.gait.turns(&self.values(p, row)).ok()?;
+        self.predict_with(p, row).map(|(t, _)| t)
+    }
+
+    /// [`Problem::predict`], with the periodic turn itself when fitting on them.
+    pub fn predict_with(&self, p: &[f64], row: &Experiment) -> Option<(Turn, Option<crate::periodic::PeriodicTurn>)> {
+        let values = self.values(p, row);
+        let report = self.gait.turns(&values).ok()?;
         let dist = |t: &Turn| {
             let mut d = 0.0;
             if let (Some(m), Some(r)) = (row.radius, t.radius) {
@@ -180,12 +195,27 @@ impl Problem<'_> {
             }
             d
         };
+        let Some(setup) = &self.periodic else {
+            return report
+                .roots
+                .iter()
+                .filter(|t| t.physical && t.radius.is_some())
+                .min_by(|a, b| dist(a).total_cmp(&dist(b)))
+                .map(|t| (*t, None));
+        };
+        // the periodic turns of the forward roots
+        let exact = crate::periodic::Exact::new(self.gait, &values, setup).ok()?;
         report
             .roots
             .iter()
-            .filter(|t| t.physical && t.radius.is_some())
-            .min_by(|a, b| dist(a).total_cmp(&dist(b)))
-            .copied()
+            .enumerate()
+            .filter(|(_, t)| t.physical)
+            .filter_map(|(i, t)| {
+                let pt = exact.turn(t, i, &setup.options).ok()?;
+                let as_turn = pt.as_turn(t);
+                (as_turn.physical && as_turn.radius.is_some()).then_some((as_turn, Some(pt)))
+            })
+            .min_by(|a, b| dist(&a.0).total_cmp(&dist(&b.0)))
     }
 
     /// The normalised residuals at `p`; `None` if infeasible.
@@ -195,8 +225,15 @@ impl Problem<'_> {
         }
         let given = self.sigmas_given();
         let mut out = Vec::with_capacity(self.data_count());
-        for row in &self.rows {
-            let t = self.predict(p, row)?;
+        // the periodic turns cost milliseconds each: the experiments in parallel
+        let predicted: Vec<Option<Turn>> = if self.periodic.is_some() {
+            use rayon::prelude::*;
+            self.rows.par_iter().map(|row| self.predict(p, row)).collect()
+        } else {
+            self.rows.iter().map(|row| self.predict(p, row)).collect()
+        };
+        for (row, t) in self.rows.iter().zip(predicted) {
+            let t = t?;
             if let Some(m) = row.radius {
                 let s = if given { row.sigma_radius.unwrap_or(1.0) } else { m.abs() };
                 out.push((t.radius? - m) / s);
@@ -402,13 +439,15 @@ impl Problem<'_> {
             .rows
             .iter()
             .map(|row| {
-                let t = self.predict(&best, row);
+                let (t, periodic) = self.predict_with(&best, row).unzip();
+                let periodic = periodic.flatten();
                 let norm = |m: f64, f: f64, s: Option<f64>| (f - m) / if given { s.unwrap_or(1.0) } else { m.abs() };
                 RowFit {
                     line: row.line,
                     radius: row.radius.zip(t.and_then(|t| t.radius)).map(|(m, f)| [m, f, norm(m, f, row.sigma_radius)]),
                     period: row.period.zip(t.and_then(|t| t.period)).map(|(m, f)| [m, f, norm(m, f, row.sigma_period)]),
                     turn: t,
+                    periodic,
                 }
             })
             .collect();

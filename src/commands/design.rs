@@ -35,6 +35,8 @@ pub struct DesignArgs {
     /// [default: 5%].
     #[arg(long, value_name = "TOL[,TOL]", allow_hyphen_values = true, requires = "uncertainty")]
     pub tolerance: Option<String>,
+    #[command(flatten)]
+    pub periodic: super::PeriodicArgs,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -103,6 +105,13 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let text = args.tolerance.as_deref().unwrap_or("5%");
     let tolerance =
         fishturn::uncertainty::tolerances(text, &targets).map_err(|e| usage(format!("--tolerance {text}: {e}")))?;
+    let p = &args.periodic;
+    if p.periodic && args.uncertainty.is_some() {
+        return Err(usage(
+            "--periodic: not with --uncertainty (the delta method's probabilities are the averaged roots')",
+        ));
+    }
+    let setup = super::periodic_only(p, g, &base, "designing on the exact steady turns")?;
     let bound = match &args.uncertainty {
         Some(path) => {
             let designed = free.iter().map(|f| f.index).collect();
@@ -110,7 +119,8 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let rep = design::design(g, &base, &free, &targets, args.points).map_err(|e| usage(e.to_string()))?;
+    let rep = design::design_with(g, &base, &free, &targets, args.points, setup.as_ref())
+        .map_err(|e| usage(e.to_string()))?;
     // each design's (and curve point's) probability of meeting the targets within the tolerance
     let chances = bound
         .as_ref()
@@ -124,6 +134,10 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             "targets": targets,
             "report": rep,
         });
+        if let (Some(s), Some(obj)) = (&setup, v.as_object_mut()) {
+            let body = super::roots::planar_body(g, &base);
+            obj.insert("periodic_setup".into(), fishturn::periodic::setup_json(s, body));
+        }
         if let (Some(b), Some(c), Some(path), Some(obj)) = (&bound, &chances, &args.uncertainty, v.as_object_mut()) {
             obj.insert("uncertainty".into(), c.json(b, &path.display().to_string(), &tolerance));
         }
@@ -169,11 +183,15 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "design {} for {} over {} ({} gait points scanned):",
+        "design {} for {} over {} ({} gait points scanned){}:",
         g.gait.name,
         want.join(", "),
         ranges.join(", "),
-        rep.scanned
+        rep.scanned,
+        setup.as_ref().map_or(String::new(), |s| format!(
+            ", on the periodic turns of the time-domain model ({})",
+            fishturn::periodic::body_line(s, super::roots::planar_body(g, &base))
+        ))
     );
     if !rep.designs.is_empty() {
         for (k, d) in rep.designs.iter().enumerate() {

@@ -31,6 +31,8 @@ pub struct FitArgs {
     /// Draw measured and fitted R and T1 against the varied data column to FILE.svg or FILE.png.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub periodic: super::PeriodicArgs,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -54,9 +56,10 @@ pub fn run(args: &FitArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.plot {
         output::check_figure_path("--plot", p)?;
     }
+    let setup = super::periodic_only(&args.periodic, g, &base, "calibrating on the exact steady turns")?;
     let table = Table::read(&args.data).map_err(|e| usage(e.to_string()))?;
     let rows = experiments_from_table(g, &table).map_err(|e| usage(e.to_string()))?;
-    let problem = Problem { gait: g, base, free, rows, starts: args.starts };
+    let problem = Problem { gait: g, base, free, rows, starts: args.starts, periodic: setup };
     let report = problem.fit().map_err(|e| usage(format!("{}: {e}", args.data.display())))?;
     if let Some(p) = &args.plot {
         let fig = figure(g, &problem, &report, &args.data);
@@ -65,7 +68,7 @@ pub fn run(args: &FitArgs) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     if args.json {
         // the model and point it was fitted on: `--uncertainty` checks them
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "gait": g.gait.name,
             "body": g.body.as_str(),
             "preset": args.point.preset,
@@ -74,6 +77,10 @@ pub fn run(args: &FitArgs) -> anyhow::Result<()> {
             "data": args.data.display().to_string(),
             "fit": report,
         });
+        if let (Some(s), Some(obj)) = (&problem.periodic, v.as_object_mut()) {
+            let body = super::roots::planar_body(g, &problem.base);
+            obj.insert("periodic_setup".into(), fishturn::periodic::setup_json(s, body));
+        }
         writeln!(out, "{v}")?;
     } else {
         write!(out, "{}", table_text(g, &problem, &report, &args.data))?;
@@ -97,6 +104,13 @@ fn table_text(g: &Model, problem: &Problem, rep: &FitReport, path: &std::path::P
             "relative residuals (no sigmas stated: the noise is estimated from the scatter)"
         }
     );
+    if let Some(s) = &problem.periodic {
+        let _ = writeln!(
+            t,
+            "  the model: the periodic turns of the time-domain model ({}), nearest to each measurement",
+            fishturn::periodic::body_line(s, super::roots::planar_body(g, &problem.base))
+        );
+    }
     let _ = writeln!(t, "  {:<10} {:>16} {:>12} {:>10}", "parameter", "estimate", "std. error", "unit");
     for (e, &i) in rep.estimates.iter().zip(&problem.free) {
         let _ = writeln!(

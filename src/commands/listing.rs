@@ -45,22 +45,16 @@ pub fn presets() -> anyhow::Result<()> {
         writeln!(out, "{:<10} {:<12} {}", "body", p.name, p.description)?;
         writeln!(out, "{:<23} {}", "", p.shape)?;
         for ((q, v), source) in body::PARAMETERS.iter().zip(p.body.values()).zip(&p.sources) {
-            writeln!(out, "{:<23} {:<5} = {:<11} {:<7} {}", "", q.name, significant(v, 5), q.unit, source)?;
+            writeln!(
+                out,
+                "{:<23} {:<5} = {:<11} {:<7} {}",
+                "",
+                q.name,
+                fishturn::turns::significant(v, 5),
+                q.unit,
+                source
+            )?;
         }
     }
     Ok(())
-}
-
-/// `x` to `digits` significant digits, positional where that stays short.
-fn significant(x: f64, digits: usize) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let exponent = x.abs().log10().floor() as i32;
-    if (-3..5).contains(&exponent) {
-        let decimals = (digits as i32 - 1 - exponent).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.prec$e}", prec = digits - 1)
-    }
 }

@@ -55,11 +55,109 @@ pub struct GaitArgs {
     pub json: bool,
 }
 
+/// The exact steady turns (`--periodic`) and the body they need: `roots`,
+/// `sweep`, `design`, `fit`.
+#[derive(Args, Debug, Default)]
+pub struct PeriodicArgs {
+    /// Also the exact steady turn of every root: the periodic orbit of the time-domain model
+    /// (`simulate`'s) that the averaged root becomes at the body's own inertia, continued from the
+    /// heavy-body limit, with its Floquet multipliers (docs/periodic.md). Needs the body's mass.
+    #[arg(long)]
+    pub periodic: bool,
+    /// The paper's body's mass M in kg (positive): for --periodic, and, without it, for the note
+    /// under the table when the body's own turn differs. The planar body has its own (--set M=..).
+    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
+    pub mass: Option<f64>,
+    /// The paper's body's yaw moment of inertia J about O' in kg·m² (positive); with --mass.
+    #[arg(long, value_name = "KGM2", allow_hyphen_values = true)]
+    pub inertia: Option<f64>,
+    /// With --periodic: the paper's body's drag law in the time domain. `square` (½·Cd·ρ·S·v², the
+    /// averaged model's, so that every root is the heavy-body limit of its orbit) or `abs` (v|v|:
+    /// the same for forward turns; a backward root is then no limit and gets no periodic turn).
+    #[arg(long, value_enum, value_name = "square|abs")]
+    pub drag: Option<simulate::DragArg>,
+    /// With --periodic: the accuracy of the beat map at each periodic turn (relative to the state's
+    /// scale; its error is checked by integrating once more at a tenth of the tolerance).
+    #[arg(long = "periodic-accuracy", value_name = "ACC", allow_hyphen_values = true)]
+    pub accuracy: Option<f64>,
+}
+
+/// What `--mass`, `--inertia`, `--drag`, `--periodic-accuracy` ask for, checked
+/// against the model: `None` when the body's mass is unknown (the paper's body
+/// without `--mass`), else the setup of its periodic turns.
+pub fn periodic_setup(
+    args: &PeriodicArgs,
+    model: &Model,
+    values: &[f64],
+) -> anyhow::Result<Option<fishturn::periodic::Setup>> {
+    use fishturn::periodic::{Exact, Setup};
+    if !args.periodic {
+        for (flag, given) in [("--drag", args.drag.is_some()), ("--periodic-accuracy", args.accuracy.is_some())] {
+            if given {
+                return Err(usage(format!("{flag}: only with --periodic (the exact steady turns)")));
+            }
+        }
+    }
+    let body = match (model.is_planar(), args.mass, args.inertia) {
+        (true, None, None) => None,
+        (true, _, _) => {
+            return Err(usage("--mass/--inertia: with --body planar the body's own M and J are used (--set M=..,J=..)"))
+        }
+        (false, Some(mass), Some(inertia)) => {
+            for (flag, x) in [("--mass", mass), ("--inertia", inertia)] {
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(usage(format!("{flag}: expected a positive finite number, got {x}")));
+                }
+            }
+            Some(fishturn::simulate::Body { mass, inertia })
+        }
+        (false, Some(_), None) => return Err(usage("--inertia: the body's yaw inertia in kg*m^2 goes with --mass")),
+        (false, None, Some(_)) => return Err(usage("--mass: the body's mass in kg goes with --inertia")),
+        (false, None, None) if args.periodic => return Err(usage(
+            "--periodic: the paper's body needs its mass and inertia (--mass KG --inertia KGM2), or use --body planar",
+        )),
+        (false, None, None) => return Ok(None),
+    };
+    let mut setup = Setup::new(body);
+    if let Some(d) = args.drag {
+        if model.is_planar() {
+            return Err(usage("--drag: the planar body's drag is v|v|, as in its averages"));
+        }
+        setup.drag = d.into();
+    }
+    if let Some(a) = args.accuracy {
+        setup.options.accuracy = a;
+    }
+    Exact::new(model, values, &setup).map_err(|e| {
+        let flag = if args.accuracy.is_some() { "--periodic-accuracy" } else { "--periodic" };
+        usage(format!("{flag}: {e}"))
+    })?;
+    Ok(Some(setup))
+}
+
+/// [`periodic_setup`] for the commands that use the body only with
+/// `--periodic` (`sweep`, `design`, `fit`): `None` without it, where `--mass` and
+/// `--inertia` are refused; `what` says what `--periodic` does there.
+pub fn periodic_only(
+    args: &PeriodicArgs,
+    model: &Model,
+    values: &[f64],
+    what: &str,
+) -> anyhow::Result<Option<fishturn::periodic::Setup>> {
+    if !args.periodic && (args.mass.is_some() || args.inertia.is_some()) {
+        return Err(usage(format!("--mass/--inertia: only with --periodic ({what})")));
+    }
+    let setup = periodic_setup(args, model, values)?;
+    Ok(if args.periodic { setup } else { None })
+}
+
 /// Arguments of `roots`.
 #[derive(Args, Debug)]
 pub struct RootsArgs {
     #[command(flatten)]
     pub gait: GaitArgs,
+    #[command(flatten)]
+    pub periodic: PeriodicArgs,
     /// A calibration (`fit --json` output): its estimates replace the fitted parameters' values,
     /// and each turn gets standard errors and 95 % bands for ω1, v, R, T1 (u, β with the planar
     /// body) from its covariance, by the delta method (docs/campaigns.md).

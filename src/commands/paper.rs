@@ -294,6 +294,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
          turns with the smaller radius at {smaller_r} of {n} bias values and with the shorter period at {smaller_t} of {n}."
     );
     averaging_study(dir, &mut summary)?;
+    periodic_study(dir, &mut summary)?;
     for (file, preset, fig) in [("planar_fig4", "tan2010-sim", "Fig. 4"), ("planar_fig8", "tan2010-exp", "Fig. 8")] {
         planar_study(dir, file, preset, fig, &mut summary)?;
     }
@@ -407,6 +408,220 @@ fn averaging_study(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Mass ratios of the periodic study: the body's surge mass over the tail's
+/// virtual mass `m·L`, from 0.5 to 1000, logarithmically (33 per 10³: ten a decade).
+fn mass_ratios() -> Vec<f64> {
+    (0..=33).map(|k| 0.5 * 2000f64.powf(k as f64 / 33.0)).collect()
+}
+
+/// Beat frequencies of the periodic study (Hz).
+const STUDY_FREQUENCIES: [f64; 6] = [0.5, 1.0, 1.5, 2.0, 3.0, 4.0];
+
+/// Where the paper's model holds: the averaging error of the forward stable turn —
+/// the periodic turn of the time-domain model against the averaged root — over the
+/// body's mass ratio to the tail's virtual mass and the beat frequency, for the
+/// paper's body and the free planar body of the tan2010-exp robot. The body's mass
+/// matrix is scaled as a whole (the continuation's λ): J/M is the reference body's.
+fn periodic_study(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
+    use fishturn::periodic::{Exact, Options, Setup};
+    use fishturn::plot::{Curve, Panel, Panels};
+    use rayon::prelude::*;
+    let g = gait::find("rigid")?;
+    let preset = "tan2010-exp";
+    let planar = fishturn::Model::planar(g);
+    let planar_values = planar.point(preset, None)?;
+    let n = g.parameters.len();
+    let spheroid = planar.body_of(&planar_values).context("a planar body")?;
+    let p = |k: &str| planar_values[g.index(k).expect("a parameter")];
+    let tail_mass = std::f64::consts::PI * p("rho") * p("b") * p("b") / 4.0 * p("L");
+    // (body, its reference surge mass, the reference setup)
+    struct Case {
+        name: &'static str,
+        model: fishturn::Model,
+        values: Vec<f64>,
+        setup: Setup,
+        reference: f64,
+        markers: Vec<(f64, String)>,
+    }
+    let paper_body = STUDY_BODY;
+    let cases = [
+        Case {
+            name: "paper",
+            model: fishturn::Model::paper(g),
+            values: planar_values[..n].to_vec(),
+            setup: Setup::new(Some(paper_body)),
+            reference: paper_body.mass,
+            markers: vec![
+                (paper_body.mass / tail_mass, format!("paper body {} kg", paper_body.mass)),
+                (spheroid.mass / tail_mass, format!("paper body {:.3} kg (the spheroid's)", spheroid.mass)),
+            ],
+        },
+        Case {
+            name: "planar",
+            model: planar,
+            values: planar_values.clone(),
+            setup: Setup::new(None),
+            reference: spheroid.mass + spheroid.m_z,
+            markers: vec![((spheroid.mass + spheroid.m_z) / tail_mass, "planar body preset".into())],
+        },
+    ];
+    let ratios = mass_ratios();
+    let fi = g.index("f").context("f")?;
+    /// (mass ratio, λ, f, the periodic turn's (ω1, T1, stability), why none)
+    type Point = (f64, f64, f64, Option<(f64, f64, &'static str)>, Option<String>);
+    /// (case, f, the averaged root, the points along its branch)
+    type Line = (usize, f64, fishturn::turns::Turn, Vec<Point>);
+    let jobs: Vec<(usize, f64)> = (0..cases.len()).flat_map(|c| STUDY_FREQUENCIES.map(|f| (c, f))).collect();
+    let results: Vec<anyhow::Result<Line>> = jobs
+        .par_iter()
+        .map(|&(c, f)| {
+            let case = &cases[c];
+            let mut v = case.values.clone();
+            v[fi] = f;
+            let report = case.model.turns(&v)?;
+            let root = *report.roots.first().filter(|r| r.settles()).context("no stable forward turn")?;
+            let exact = Exact::new(&case.model, &v, &case.setup)?;
+            // λ = reference mass ratio / mass ratio, increasing: the lightest body last
+            let reference = case.reference / tail_mass;
+            let lambdas: Vec<f64> = ratios.iter().rev().map(|mu| reference / mu).collect();
+            let (turns, failure) = exact.along(&root, 0, &lambdas, &Options::default());
+            let points = lambdas
+                .iter()
+                .enumerate()
+                .map(|(k, &l)| {
+                    let mu = reference / l;
+                    let got = turns.get(k).map(|t| (t.omega1, t.period.unwrap_or(f64::NAN), t.stability.as_str()));
+                    let reason = if got.is_none() { failure.map(|e| e.to_string()) } else { None };
+                    (mu, l, f, got, reason)
+                })
+                .collect();
+            Ok((c, f, root, points))
+        })
+        .collect();
+    let mut lines = Vec::new();
+    let mut curves: Vec<[Vec<(f64, f64)>; 2]> = vec![Default::default(); cases.len() * STUDY_FREQUENCIES.len()];
+    // per body: the largest mass ratio at which some frequency's error exceeds 1 %
+    // (or has no periodic turn), and the branches that end before the lightest body
+    let mut above: Vec<f64> = vec![0.0; cases.len()];
+    let mut ends: Vec<Vec<String>> = vec![Vec::new(); cases.len()];
+    // per body, at the preset's own frequency: (mass ratio, Δω1, ΔT1) along the branch
+    let f_preset = planar_values[fi];
+    let mut at_preset: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); cases.len()];
+    for r in results {
+        let (c, f, root, points) = r?;
+        let k = c * STUDY_FREQUENCIES.len() + STUDY_FREQUENCIES.iter().position(|x| *x == f).unwrap_or(0);
+        let t_avg = root.period.unwrap_or(f64::NAN);
+        for (mu, l, _, got, reason) in &points {
+            let (dw, dt) =
+                got.map_or((f64::NAN, f64::NAN), |(w, t, _)| ((w - root.omega1) / root.omega1, (t - t_avg) / t_avg));
+            let num = |x: f64| if x.is_finite() { format!("{x:e}") } else { String::new() };
+            lines.push(format!(
+                "{},{f:e},{mu:e},{l:e},{:e},{:e},{},{},{},{},{},{}",
+                cases[c].name,
+                root.omega1,
+                t_avg,
+                num(got.map_or(f64::NAN, |g| g.0)),
+                num(got.map_or(f64::NAN, |g| g.1)),
+                num(dw),
+                num(dt),
+                got.map_or("", |g| g.2),
+                reason.clone().unwrap_or_default(),
+            ));
+            curves[k][0].push((*mu, 100.0 * dw.abs()));
+            curves[k][1].push((*mu, 100.0 * dt.abs()));
+            if !(dt.abs() <= 0.01 && dw.abs() <= 0.01) {
+                above[c] = above[c].max(*mu);
+            }
+            if f == f_preset {
+                at_preset[c].push((*mu, dw, dt));
+            }
+        }
+        if let Some((mu, _, _, _, Some(why))) = points.iter().find(|p| p.3.is_none()) {
+            ends[c].push(format!("at {f} Hz below a mass ratio of {mu:.2} ({why})"));
+        }
+    }
+    // the error at a marked body, interpolated in log mass ratio along the preset frequency's branch
+    let at = |c: usize, mu: f64| -> Option<(f64, f64)> {
+        let pts = &at_preset[c];
+        let w = pts.windows(2).find(|w| (w[0].0 - mu) * (w[1].0 - mu) <= 0.0)?;
+        let s = (mu.ln() - w[0].0.ln()) / (w[1].0.ln() - w[0].0.ln());
+        Some((w[0].1 + s * (w[1].1 - w[0].1), w[0].2 + s * (w[1].2 - w[0].2)))
+    };
+    let pct = |x: f64| format!("{:+.1} %", 100.0 * x);
+    let marked = |c: usize| -> String {
+        cases[c]
+            .markers
+            .iter()
+            .filter_map(|(mu, name)| {
+                at(c, *mu).map(|(dw, dt)| format!("{name} (mass ratio {mu:.1}): ω1 {}, T1 {}", pct(dw), pct(dt)))
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    write_csv(
+        &dir.join("periodic.csv"),
+        "body,f,mass_ratio,lambda,omega1_averaged,T1_averaged,omega1_periodic,T1_periodic,rel_omega1,rel_T1,stability,reason",
+        lines.into_iter(),
+    )?;
+    let mut panels = Vec::new();
+    for (c, case) in cases.iter().enumerate() {
+        for (q, name) in [(1usize, "T1"), (0, "ω1")] {
+            let curves = STUDY_FREQUENCIES
+                .iter()
+                .enumerate()
+                .map(|(i, f)| {
+                    let mut pts = curves[c * STUDY_FREQUENCIES.len() + i][q].clone();
+                    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    Curve { label: format!("{f} Hz"), colour: i, points: pts }
+                })
+                .collect();
+            panels.push(Panel { y_label: format!("{} body: |Δ{name}| [%]", case.name), log: true, curves });
+        }
+    }
+    let markers: Vec<(f64, String)> = cases.iter().flat_map(|c| c.markers.clone()).collect();
+    let fig = Panels {
+        title: format!(
+            "Where the averages hold: periodic vs averaged forward turn, rigid tail ({preset}), against the body's mass"
+        ),
+        x_label: "mass ratio: body surge mass / tail's virtual mass m·L".into(),
+        x_log: true,
+        markers,
+        panels,
+    };
+    output::write_atomically(&dir.join("periodic.svg"), |tmp| {
+        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
+    })?;
+    let _ = writeln!(
+        summary,
+        "- Where the averages hold (rigid tail, {preset}; the forward stable turn's periodic turn against its averaged \
+         root, `roots --periodic`; mass ratio = the body's surge mass over the tail's virtual mass m·L = {:.4} kg, the \
+         body's mass matrix scaled as a whole; `periodic.csv`, `periodic.svg`, docs/periodic.md). The error falls like \
+         1/mass ratio. The paper's body (J/M = {:.2e} m²): within 1 % in ω1 and T1 at every frequency from 0.5 to 4 Hz \
+         above a mass ratio of {:.0}; at {f_preset} Hz: {}. The planar body (its preset's J/M and added masses): within 1 % \
+         above {:.0}; at {f_preset} Hz: {}.{}",
+        tail_mass,
+        paper_body.inertia / paper_body.mass,
+        above[0],
+        marked(0),
+        above[1],
+        marked(1),
+        if ends.iter().all(Vec::is_empty) {
+            String::new()
+        } else {
+            format!(
+                " Branches that end before the lightest body: {}.",
+                ends.iter()
+                    .zip(&cases)
+                    .filter(|(e, _)| !e.is_empty())
+                    .map(|(e, c)| format!("{} body {}", c.name, e.join(", ")))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )
+        }
+    );
+    Ok(())
+}
+
 /// The turn a fish settles into (forward, stable, valid), if any.
 fn settling(report: &fishturn::turns::Report) -> Option<fishturn::turns::Turn> {
     report.roots.iter().find(|t| t.settles()).copied()
@@ -468,6 +683,8 @@ fn planar_study(dir: &Path, file: &str, preset: &str, fig: &str, summary: &mut S
     let figure = Panels {
         title: format!("{fig} with the free planar body: rigid tail, {preset}"),
         x_label: "bias θb [deg]".into(),
+        x_log: false,
+        markers: Vec::new(),
         panels: vec![
             Panel {
                 y_label: "turning radius |R| [m]".into(),

@@ -7,16 +7,40 @@ use fishturn::gait::{self, PLANAR_TERMS};
 use fishturn::planar::{self, Balance, Common, TailAverages};
 use fishturn::{BodyModel, Model};
 
-use super::{calibration, gait_point, print_turns, usage, RootsArgs};
+use fishturn::periodic::{self, Exact};
+
+use super::{calibration, gait_point, periodic_setup, print_turns, usage, RootsArgs};
 
 /// Run `roots`.
 pub fn run(args: &RootsArgs) -> anyhow::Result<()> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
     let (model, mut values) = gait_point(&args.gait.point)?;
+    if args.periodic.periodic && args.uncertainty.is_some() {
+        return Err(usage(
+            "--periodic: not with --uncertainty (the delta method's bands are the averaged roots'); run them apart",
+        ));
+    }
+    let setup = periodic_setup(&args.periodic, &model, &values)?;
     let Some(path) = &args.uncertainty else {
         let report = model.turns(&values).map_err(|e| usage(e.to_string()))?;
-        return print_turns(&mut out, &report, args.gait.json);
+        if let (true, Some(setup)) = (args.periodic.periodic, &setup) {
+            let exact = Exact::new(&model, &values, setup).map_err(|e| usage(format!("--periodic: {e}")))?;
+            let outcomes = exact.turns(&report, &setup.options);
+            let body = planar_body(&model, &values);
+            if args.gait.json {
+                writeln!(out, "{}", periodic::annotate(&report, &outcomes, periodic::setup_json(setup, body)))?;
+            } else {
+                write!(out, "{}", report.table())?;
+                write!(out, "{}", periodic::table(&report, &outcomes, &periodic::body_line(setup, body)))?;
+            }
+            return Ok(());
+        }
+        print_turns(&mut out, &report, args.gait.json)?;
+        if !args.gait.json {
+            write!(out, "{}", note(&model, &values, setup.as_ref(), &report))?;
+        }
+        return Ok(());
     };
     let events = args
         .probability
@@ -31,9 +55,37 @@ pub fn run(args: &RootsArgs) -> anyhow::Result<()> {
         writeln!(out, "{}", fishturn::uncertainty::annotate(&report, &bands, &bound, &source, &events))?;
     } else {
         write!(out, "{}", report.table())?;
+        write!(out, "{}", note(&model, &values, setup.as_ref(), &report))?;
         write!(out, "{}", fishturn::uncertainty::table(&report, &bands, &bound, &source, &events))?;
     }
     Ok(())
+}
+
+/// The planar body's own mass and inertia (`None` for the paper's body).
+pub fn planar_body(model: &Model, values: &[f64]) -> Option<fishturn::simulate::Body> {
+    model.body_of(values).map(|b| fishturn::simulate::Body { mass: b.mass, inertia: b.inertia })
+}
+
+/// The note under a table of averaged roots when the body's mass is known: the
+/// periodic turns of the roots a fish settles into, where they differ by more than
+/// 1 % (empty otherwise).
+fn note(model: &Model, values: &[f64], setup: Option<&periodic::Setup>, report: &fishturn::turns::Report) -> String {
+    let setup: periodic::Setup = match setup {
+        Some(s) => *s,
+        None if model.is_planar() => periodic::Setup::new(None),
+        None => return String::new(),
+    };
+    let setup = &setup;
+    let Ok(exact) = Exact::new(model, values, setup) else { return String::new() };
+    let outcomes: Vec<(usize, periodic::Outcome)> = report
+        .roots
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| t.settles())
+        .map(|(i, t)| (i, exact.turn(t, i, &setup.options)))
+        .collect();
+    periodic::settling_note(report, &outcomes, &periodic::body_line(setup, planar_body(model, values)))
+        .unwrap_or_default()
 }
 
 #[derive(Args, Debug)]

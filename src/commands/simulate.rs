@@ -20,6 +20,15 @@ pub enum DragArg {
     Square,
 }
 
+impl From<DragArg> for Drag {
+    fn from(d: DragArg) -> Drag {
+        match d {
+            DragArg::Abs => Drag::Abs,
+            DragArg::Square => Drag::Square,
+        }
+    }
+}
+
 /// Arguments of `simulate`.
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
@@ -294,6 +303,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         None => None,
     };
     let sim = simulate::simulate_segments(g, &segs, &opts).map_err(|e| usage(e.to_string()))?;
+    // the periodic turn of the nearest averaged root, with this body and drag
+    let last_values = &segs.last().expect("at least one stretch").values;
+    let periodic = fishturn::periodic::of_simulation(g, last_values, &opts, &sim.summary);
     let columns: Vec<(&str, usize)> = scheduled.iter().map(|&k| (g.parameters[k].name, k)).collect();
     if let (Some(sink), Some(p)) = (sink.as_mut(), &args.out) {
         let jsonl = p.extension().and_then(|e| e.to_str()) == Some("jsonl");
@@ -331,7 +343,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     }
     let mut out = std::io::stdout().lock();
     if args.json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "gait": g.name,
             "mass": args.mass,
             "inertia": args.inertia,
@@ -344,9 +356,18 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             "summary": sim.summary,
             "schedule": schedule_json(&columns, &sim),
         });
+        if let Some(obj) = v.get_mut("summary").and_then(|s| s.as_object_mut()) {
+            match &periodic {
+                Some(o) => fishturn::periodic::insert(obj, o),
+                None => {
+                    obj.insert("periodic".into(), serde_json::Value::Null);
+                    obj.insert("periodic_reason".into(), serde_json::json!("no averaged root"));
+                }
+            }
+        }
         writeln!(out, "{v}")?;
     } else {
-        write!(out, "{}", summary_table(g.name, args, opts.body, initial, &sim))?;
+        write!(out, "{}", summary_table(g.name, args, opts.body, initial, &sim, periodic.as_ref()))?;
         if !columns.is_empty() {
             write!(out, "{}", schedule_table(&columns, &sim))?;
         }
@@ -441,7 +462,14 @@ fn pct(x: f64) -> String {
     format!("{:+.3} %", 100.0 * x)
 }
 
-fn summary_table(gait: &str, args: &SimulateArgs, body: Body, initial: (f64, f64), sim: &Simulation) -> String {
+fn summary_table(
+    gait: &str,
+    args: &SimulateArgs,
+    body: Body,
+    initial: (f64, f64),
+    sim: &Simulation,
+    periodic: Option<&fishturn::periodic::Outcome>,
+) -> String {
     let s = &sim.summary;
     let mut t = String::new();
     let _ = writeln!(
@@ -472,22 +500,30 @@ fn summary_table(gait: &str, args: &SimulateArgs, body: Body, initial: (f64, f64
     let near = s.nearest;
     let root_label =
         near.map_or("averaged model: no steady turn".to_string(), |n| format!("averaged root #{}", n.index));
-    let _ = writeln!(t, "  {:<10} {:>16}   {:>16}   difference", "", "simulated", root_label);
-    let row = |t: &mut String, name: &str, unit: &str, sim: Option<f64>, root: Option<f64>, rel: Option<f64>| {
+    let exact = periodic.and_then(|o| o.as_ref().ok());
+    let _ = writeln!(
+        t,
+        "  {:<10} {:>16}   {:>16}   {:>10}   {:>16}   difference",
+        "",
+        "simulated",
+        root_label,
+        "difference",
+        if exact.is_some() { "periodic turn" } else { "" }
+    );
+    let row = |t: &mut String, name: &str, unit: &str, sim: Option<f64>, root: Option<f64>, exact: Option<f64>| {
         let f = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:+.6e}"));
-        let _ = writeln!(
-            t,
-            "  {:<10} {:>16}   {:>16}   {}  [{unit}]",
-            name,
-            f(sim),
-            f(root),
-            rel.map_or(String::new(), pct)
-        );
+        let rel = |a: Option<f64>, b: Option<f64>| a.zip(b).map_or(String::new(), |(a, b)| pct((a - b) / b));
+        let periodic = match exact {
+            Some(_) => format!("   {:>16}   {:>10}", f(exact), rel(sim, exact)),
+            None => String::new(),
+        };
+        let _ =
+            writeln!(t, "  {:<10} {:>16}   {:>16}   {:>10}{periodic}  [{unit}]", name, f(sim), f(root), rel(sim, root));
     };
-    row(&mut t, "omega1", "rad/s", Some(s.mean_omega1), near.map(|n| n.root.omega1), near.map(|n| n.rel_omega1));
-    row(&mut t, "v", "m/s", Some(s.mean_v), near.map(|n| n.root.v), near.map(|n| n.rel_v));
-    row(&mut t, "R", "m", s.radius, near.and_then(|n| n.root.radius), near.and_then(|n| n.rel_radius));
-    row(&mut t, "T1", "s", s.period, near.and_then(|n| n.root.period), near.and_then(|n| n.rel_period));
+    row(&mut t, "omega1", "rad/s", Some(s.mean_omega1), near.map(|n| n.root.omega1), exact.map(|p| p.omega1));
+    row(&mut t, "v", "m/s", Some(s.mean_v), near.map(|n| n.root.v), exact.map(|p| p.v));
+    row(&mut t, "R", "m", s.radius, near.and_then(|n| n.root.radius), exact.and_then(|p| p.radius));
+    row(&mut t, "T1", "s", s.period, near.and_then(|n| n.root.period), exact.and_then(|p| p.period));
     let _ = writeln!(
         t,
         "within the last beat{}: omega1 peak-to-peak {:.4e} rad/s, v peak-to-peak {:.4e} m/s",
@@ -496,13 +532,16 @@ fn summary_table(gait: &str, args: &SimulateArgs, body: Body, initial: (f64, f64
         s.pp_v
     );
     if let Some(slip) = &s.sideslip {
+        let root_u = near.and_then(|n| n.root.planar).map(|p| p.u);
         let _ = writeln!(
             t,
-            "sideslip (S_lat = {} m², C_lat = {}): mean u {:+.6e} m/s, peak-to-peak {:.4e} m/s, drift angle {:+.4} deg \
-             (R from the path's speed; the averaged model has no sideslip)",
+            "sideslip (S_lat = {} m², C_lat = {}): mean u {:+.6e} m/s{}{}, peak-to-peak {:.4e} m/s, drift angle {:+.4} \
+             deg (R: the path's speed over the turn rate)",
             slip.area,
             slip.coefficient,
             slip.mean_u,
+            root_u.map_or(String::new(), |u| format!(" (averaged root {u:+.6e})")),
+            exact.and_then(|p| p.u).map_or(String::new(), |u| format!(" (periodic turn {u:+.6e})")),
             slip.pp_u,
             slip.drift_angle.to_degrees()
         );
@@ -515,6 +554,22 @@ fn summary_table(gait: &str, args: &SimulateArgs, body: Body, initial: (f64, f64
             b.as_str(),
             n.root.stability.as_str()
         );
+    }
+    match periodic {
+        Some(Ok(p)) => {
+            let mu = p.multipliers.first().map_or(f64::NAN, |m| m[0].hypot(m[1]));
+            let _ = writeln!(
+                t,
+                "periodic turn of root #{} (the time-domain model's steady turn, docs/periodic.md): {}, largest \
+                 Floquet multiplier {mu:.6}; R there is the circle through the beat-start positions",
+                p.root,
+                p.stability.as_str()
+            );
+        }
+        Some(Err(f)) => {
+            let _ = writeln!(t, "periodic turn of the nearest root: none ({f})");
+        }
+        None => {}
     }
     if s.blew_up {
         let _ = writeln!(

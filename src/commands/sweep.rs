@@ -6,7 +6,32 @@ use std::io::Write;
 use anyhow::Context;
 use clap::Args;
 
+use fishturn::periodic_sweep;
+
 use super::{gait_point, output, usage, PointArgs};
+
+/// Where the figure numbers the periodic turns' branches (branch `k`'s periodic
+/// turns are branch `PERIODIC_BRANCH + k`).
+const PERIODIC_BRANCH: usize = 1_000_000;
+
+/// A periodic turn as a row of the figure: its cycle means in place of the root.
+fn periodic_row(r: &fishturn::sweep::Row, p: &fishturn::periodic::PeriodicTurn) -> fishturn::sweep::Row {
+    fishturn::sweep::Row { branch: PERIODIC_BRANCH + r.branch, turn: p.as_turn(&r.turn), ..r.clone() }
+}
+
+/// `--periodic` and its body, checked: not with `--uncertainty`, the body's mass
+/// only with it.
+fn periodic_setup(
+    args: &SweepArgs,
+    model: &fishturn::Model,
+    values: &[f64],
+) -> anyhow::Result<Option<fishturn::periodic::Setup>> {
+    let p = &args.periodic;
+    if p.periodic && args.uncertainty.is_some() {
+        return Err(usage("--periodic: not with --uncertainty (the delta method's bands are the averaged roots')"));
+    }
+    super::periodic_only(p, model, values, "the exact steady turns along the branches")
+}
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
 pub enum Format {
@@ -40,6 +65,8 @@ pub struct SweepArgs {
     /// from its covariance (columns se_R, R_lo, R_hi, se_T1, T1_lo, T1_hi; drawn in --plot).
     #[arg(long, value_name = "FIT.json")]
     pub uncertainty: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub periodic: super::PeriodicArgs,
 }
 
 /// Run `sweep`.
@@ -66,6 +93,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     if args.threads == Some(0) {
         return Err(usage("--threads: expected at least 1"));
     }
+    let setup = periodic_setup(args, g, &values)?;
     let bound = match &args.uncertainty {
         Some(path) => {
             let swept = varies.iter().map(|v| v.index).collect();
@@ -80,7 +108,13 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let total = varies.iter().map(|v| v.count as u64).product::<u64>();
     let mut sink = output::Sink::open(args.out.as_deref())?;
     if format == Format::Csv {
-        let extra = if bound.is_some() { fishturn::uncertainty::csv_header(g.is_planar()) } else { "" };
+        let extra = if bound.is_some() {
+            fishturn::uncertainty::csv_header(g.is_planar())
+        } else if setup.is_some() {
+            periodic_sweep::csv_header(g.is_planar())
+        } else {
+            ""
+        };
         writeln!(sink, "{}{extra}", sweep::csv_header(&varies, g.is_planar()))?;
     }
     /// Writes rows as they come, keeps them for the figure, and collects folds
@@ -94,6 +128,8 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         /// With `--uncertainty`: each row's band, and the kept rows' bands for the figure.
         bands: Option<fishturn::uncertainty::RowBands<'a>>,
         kept_bands: Vec<Option<[f64; 4]>>,
+        /// With `--periodic`: each kept row's periodic turn as a row of its own branch.
+        kept_periodic: Vec<Option<sweep::Row>>,
         planar: bool,
         folds: Vec<sweep::Fold>,
         uncertified: Vec<(f64, Option<f64>)>,
@@ -155,6 +191,40 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
             self.pending.flush(self.sink)
         }
     }
+    impl periodic_sweep::PeriodicObserver for Writer<'_> {
+        fn row(&mut self, r: &sweep::Row, o: &fishturn::periodic::Outcome) -> std::io::Result<()> {
+            match self.format {
+                Format::Csv => {
+                    writeln!(self.sink, "{}{}", sweep::csv_line(r), periodic_sweep::csv_fields(o, self.planar))?
+                }
+                Format::Jsonl => {
+                    let mut v: serde_json::Value =
+                        serde_json::from_str(&sweep::json_line(r, self.varies)).map_err(std::io::Error::other)?;
+                    if let Some(obj) = v.as_object_mut() {
+                        fishturn::periodic::insert(obj, o);
+                    }
+                    writeln!(self.sink, "{v}")?;
+                }
+            }
+            if let Some(kept) = &mut self.kept {
+                kept.push(r.clone());
+                self.kept_periodic.push(o.as_ref().ok().map(|p| periodic_row(r, p)));
+            }
+            Ok(())
+        }
+        fn fold(&mut self, f: &sweep::Fold) {
+            self.folds.push(f.clone());
+        }
+        fn uncertified(&mut self, x: f64, y: Option<f64>) {
+            self.uncertified.push((x, y));
+        }
+        fn progress(&mut self, done: u64) -> std::io::Result<()> {
+            if let Some(b) = &self.bar {
+                b.set_position(done);
+            }
+            Ok(())
+        }
+    }
     let mut writer = Writer {
         sink: &mut sink,
         format,
@@ -163,6 +233,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         kept: args.plot.is_some().then(Vec::new),
         bands: bound.as_ref().map(|b| fishturn::uncertainty::RowBands::new(g, &values, &varies, b)),
         kept_bands: Vec::new(),
+        kept_periodic: Vec::new(),
         planar: g.is_planar(),
         folds: Vec::new(),
         uncertified: Vec::new(),
@@ -172,9 +243,12 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("starting worker threads")?;
-    pool.install(|| sweep::run(g, &values, &varies, &mut writer).and_then(|()| writer.flush_pending()))
-        .context("writing the sweep")?;
-    let Writer { kept, kept_bands, folds, uncertified, bar, .. } = writer;
+    pool.install(|| match &setup {
+        Some(setup) => periodic_sweep::run(g, &values, &varies, setup, &mut writer),
+        None => sweep::run(g, &values, &varies, &mut writer).and_then(|()| writer.flush_pending()),
+    })
+    .context("writing the sweep")?;
+    let Writer { mut kept, mut kept_bands, kept_periodic, folds, uncertified, bar, .. } = writer;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -192,6 +266,15 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
             uncertified.len()
         );
     }
+    // the periodic turns drawn as branches of their own, after the averaged ones
+    let mut labels = std::collections::BTreeMap::new();
+    if let Some(kept) = &mut kept {
+        for r in kept_periodic.into_iter().flatten() {
+            labels.insert(r.branch, format!("branch {} periodic (time domain)", r.branch - PERIODIC_BRANCH));
+            kept.push(r);
+            kept_bands.push(None);
+        }
+    }
     let kept = kept.unwrap_or_default();
     if let Some(p) = &args.plot {
         let spec = &g.parameters[varies[0].index];
@@ -204,13 +287,16 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
                     spec.name,
                     p.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned())
                 ),
+                None if setup.is_some() => {
+                    format!("{} gait: steady turns against {}, averaged and periodic", g.gait.name, spec.name)
+                }
                 None => format!("{} gait: steady turns against {}", g.gait.name, spec.name),
             },
             x_label: format!("{} [{unit}]", spec.name),
             x_scale: scale,
             rows: &kept,
             folds: &folds,
-            labels: Default::default(),
+            labels,
             bands: &kept_bands,
         };
         output::write_atomically(p, |tmp| fishturn::plot::draw(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?;

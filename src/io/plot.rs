@@ -688,6 +688,10 @@ pub struct Panels {
     pub title: String,
     /// Label of the shared x axis, with unit.
     pub x_label: String,
+    /// Logarithmic x axis (only positive values are drawn).
+    pub x_log: bool,
+    /// Vertical dashed lines across every panel at `x`, each with its label.
+    pub markers: Vec<(f64, String)>,
     /// The panels, top to bottom.
     pub panels: Vec<Panel>,
 }
@@ -730,12 +734,35 @@ where
     let root = root.titled(&fig.title, ("sans-serif", 20)).map_err(err)?;
     let areas = root.split_evenly((fig.panels.len().max(1), 1));
     let all = || fig.panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.points.iter()));
-    let (x0, x1) = span(all().map(|p| p.0));
+    let xs = || all().map(|p| p.0).chain(fig.markers.iter().map(|m| m.0));
+    let (x0, x1) = if fig.x_log {
+        let (lo, hi) =
+            xs().filter(|x| *x > 0.0 && x.is_finite()).fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        if lo.is_finite() && hi > lo {
+            (lo / 1.1, hi * 1.1)
+        } else {
+            (0.1, 10.0)
+        }
+    } else {
+        span(xs())
+    };
     for (area, panel) in areas.iter().zip(&fig.panels) {
         let ys = || panel.curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
         let mut builder = ChartBuilder::on(area);
         builder.margin(12).x_label_area_size(45).y_label_area_size(80);
         let style = |c: usize| ShapeStyle::from(&PALETTE[c % PALETTE.len()]).stroke_width(2);
+        let (y0, y1) = if panel.log {
+            let (lo, hi) = ys()
+                .filter(|y| *y > 0.0 && y.is_finite())
+                .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+            if lo.is_finite() && hi > lo {
+                (lo / 1.3, hi * 1.3)
+            } else {
+                (0.1, 10.0)
+            }
+        } else {
+            span(ys())
+        };
         macro_rules! finish {
             ($chart:expr) => {{
                 let mut chart = $chart;
@@ -749,7 +776,9 @@ where
                     .map_err(err)?;
                 for c in &panel.curves {
                     let s = style(c.colour);
-                    for (k, piece) in pieces(&c.points, panel.log).into_iter().enumerate() {
+                    let keep = |p: &(f64, f64)| !fig.x_log || p.0 > 0.0;
+                    let points: Vec<(f64, f64)> = c.points.iter().copied().filter(keep).collect();
+                    for (k, piece) in pieces(&points, panel.log).into_iter().enumerate() {
                         let drawn = chart.draw_series(LineSeries::new(piece, s)).map_err(err)?;
                         if k == 0 {
                             drawn
@@ -757,6 +786,24 @@ where
                                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], s));
                         }
                     }
+                }
+                for (x, label) in &fig.markers {
+                    let grey = ShapeStyle::from(&RGBColor(90, 90, 90)).stroke_width(1);
+                    let (lo, hi) = (y0, y1);
+                    let dashes: Vec<Vec<(f64, f64)>> = (0..24)
+                        .filter(|k| k % 2 == 0)
+                        .map(|k| {
+                            let at = |u: f64| if panel.log { lo * (hi / lo).powf(u) } else { lo + (hi - lo) * u };
+                            vec![(*x, at(k as f64 / 24.0)), (*x, at((k + 1) as f64 / 24.0))]
+                        })
+                        .collect();
+                    for d in dashes {
+                        chart.draw_series(LineSeries::new(d, grey)).map_err(err)?;
+                    }
+                    let top = if panel.log { lo * (hi / lo).powf(0.93) } else { lo + 0.93 * (hi - lo) };
+                    chart
+                        .draw_series(std::iter::once(Text::new(label.clone(), (*x, top), ("sans-serif", 13))))
+                        .map_err(err)?;
                 }
                 chart
                     .configure_series_labels()
@@ -767,15 +814,13 @@ where
                     .map_err(err)?;
             }};
         }
-        if panel.log {
-            let (lo, hi) = ys()
-                .filter(|y| *y > 0.0 && y.is_finite())
-                .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
-            let (lo, hi) = if lo.is_finite() && hi > lo { (lo / 1.3, hi * 1.3) } else { (0.1, 10.0) };
-            finish!(builder.build_cartesian_2d(x0..x1, (lo..hi).log_scale()).map_err(err)?);
-        } else {
-            let (lo, hi) = span(ys());
-            finish!(builder.build_cartesian_2d(x0..x1, lo..hi).map_err(err)?);
+        match (fig.x_log, panel.log) {
+            (false, false) => finish!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?),
+            (false, true) => finish!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(err)?),
+            (true, false) => finish!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(err)?),
+            (true, true) => {
+                finish!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()).map_err(err)?)
+            }
         }
     }
     Ok(())

@@ -306,6 +306,22 @@ impl std::fmt::Display for OptionsError {
 impl std::error::Error for OptionsError {}
 
 impl Options {
+    /// The planar body of a run with sideslip (its mass and inertia, added masses,
+    /// lateral drag, lift and yaw damping); `None` without sideslip.
+    pub fn planar_body(&self) -> Option<crate::body::Body> {
+        self.sideslip.map(|s| crate::body::Body {
+            mass: self.body.mass,
+            inertia: self.body.inertia,
+            m_x: s.added[0],
+            m_z: s.added[1],
+            j_a: s.added[2],
+            s_lat: s.area,
+            c_lat: s.coefficient,
+            c_l: s.lift,
+            c_m: s.yaw_damping,
+        })
+    }
+
     /// Check the options for a gait beating at `f` Hz.
     pub fn check(&self, f: f64) -> Result<(), OptionsError> {
         for (what, x) in [
@@ -553,6 +569,13 @@ impl SlipModel {
             *o = det3(&aj) / det;
         }
         out
+    }
+
+    /// Which `|·|` terms the body's forces have: the cross-flow drag's `|u|`, the
+    /// lift's `|v|`, the quadratic yaw damping's `|ω1|` (with a non-zero coefficient).
+    pub(crate) fn sign_terms(&self) -> (bool, bool, bool) {
+        let sl = &self.slip;
+        (sl.coefficient * sl.area > 0.0, sl.lift * sl.area > 0.0, sl.yaw_damping > 0.0)
     }
 
     /// The body's mass matrix in `(u̇, v̇, ω̇1)`, without the tail's added mass:
@@ -1321,17 +1344,7 @@ fn finish<const N: usize>(
     let turning = mean_omega1 != 0.0 && (path_speed / mean_omega1).abs() <= crate::turns::STRAIGHT_RADIUS;
     let radius = turning.then(|| path_speed / mean_omega1);
     // the averaged model of the same body: the planar body's steady turns with sideslip
-    let planar_body = opts.sideslip.map(|s| crate::body::Body {
-        mass: opts.body.mass,
-        inertia: opts.body.inertia,
-        m_x: s.added[0],
-        m_z: s.added[1],
-        j_a: s.added[2],
-        s_lat: s.area,
-        c_lat: s.coefficient,
-        c_l: s.lift,
-        c_m: s.yaw_damping,
-    });
+    let planar_body = opts.planar_body();
     let nearest = nearest_root(g, values, mean_omega1, mean_v, planar_body.as_ref()).map(|mut n| {
         if slip {
             n.rel_radius = n.root.radius.zip(radius).map(|(r, s)| (s - r) / r);

@@ -33,6 +33,8 @@
 //! The monodromy matrix of the beat map at `λ` is `Φ = I + λ·∂G/∂y0`; its
 //! eigenvalues are the Floquet multipliers.
 
+mod report;
+
 use std::f64::consts::TAU;
 
 use serde::Serialize;
@@ -40,6 +42,8 @@ use serde::Serialize;
 use crate::gait::INSTANT_LEN;
 use crate::simulate::{dp_stages, integrate, Drag, Model as PaperModel, SlipModel, State, Step, DP_NODES};
 use crate::turns::{Stability, Turn, MAX_BEAT_RATIO, STRAIGHT_RADIUS};
+
+pub use report::{annotate, body_line, insert, settling_note, setup_json, table, Outcome};
 
 /// Default accuracy of the beat map: its error, estimated by integrating it again
 /// at a tolerance a hundred times tighter, relative to the state's scale.
@@ -74,6 +78,13 @@ pub trait Plant<const N: usize>: Sync {
     /// orbits (not with `v|v|` drag on the paper's body when `v < 0`).
     fn is_limit(&self, _y: &[f64; N]) -> bool {
         true
+    }
+    /// The state components whose sign enters the right-hand side through `|·|`
+    /// (the drags `v|v|`, `u|u|`, `ω1|ω1|`, the lift's `|v|`): where one changes sign
+    /// within a beat the right-hand side is not smooth, and the grids put a step
+    /// boundary there.
+    fn kinks(&self) -> Vec<usize> {
+        Vec::new()
     }
 }
 
@@ -152,6 +163,13 @@ impl Plant<2> for PaperPlant {
     fn is_limit(&self, y: &[f64; 2]) -> bool {
         !(self.model.drag() == Drag::Abs && y[0] < 0.0)
     }
+    fn kinks(&self) -> Vec<usize> {
+        if self.model.drag() == Drag::Abs {
+            vec![0]
+        } else {
+            Vec::new()
+        }
+    }
 }
 
 /// The free planar body: state `(u, v, ω1)`.
@@ -164,11 +182,17 @@ pub struct PlanarPlant {
 }
 
 impl PlanarPlant {
-    /// The planar body `body` driven by gait `g` at `values` (its drag `v|v|`).
+    /// The planar body `body` driven by gait `g` at `values` (its drag `v|v|`, as
+    /// in its averages).
     pub fn new(g: &crate::gait::GaitSpec, values: &[f64], body: &crate::body::Body) -> PlanarPlant {
+        PlanarPlant::with_drag(g, values, body, Drag::Abs)
+    }
+
+    /// [`PlanarPlant::new`] with the surge drag law `drag`.
+    pub fn with_drag(g: &crate::gait::GaitSpec, values: &[f64], body: &crate::body::Body, drag: Drag) -> PlanarPlant {
         let sim_body = crate::simulate::Body { mass: body.mass, inertia: body.inertia };
         let slip = crate::simulate::Sideslip::of(body, 0.0);
-        let model = SlipModel::new(g, values, sim_body, Drag::Abs, slip);
+        let model = SlipModel::new(g, values, sim_body, drag, slip);
         let (f, ell) = common_scales(g, values);
         PlanarPlant { model, beat: 1.0 / f, scales: [ell * f, ell * f, f] }
     }
@@ -197,6 +221,25 @@ impl Plant<3> for PlanarPlant {
     }
     fn scales(&self) -> [f64; 3] {
         self.scales
+    }
+    fn is_limit(&self, y: &[f64; 3]) -> bool {
+        // the planar averages are v|v|: a backward root is no limit of v² drag
+        !(self.model.plain.drag() == Drag::Square && y[1] < 0.0)
+    }
+    fn kinks(&self) -> Vec<usize> {
+        let m = &self.model;
+        let (lateral, lift, yaw) = m.sign_terms();
+        let mut k = Vec::new();
+        if lateral {
+            k.push(0);
+        }
+        if lift || m.plain.drag() == Drag::Abs {
+            k.push(1);
+        }
+        if yaw {
+            k.push(2);
+        }
+        k
     }
 }
 
@@ -301,6 +344,33 @@ impl<C: Copy> Grid<C> {
         Grid { steps, nodes, end: p.coeffs(p.beat()) }
     }
 
+    /// The grid with a step boundary at every time of `cuts` (sorted) that falls
+    /// inside a step: the cut steps' pieces tabulated anew, the others kept.
+    fn split<const N: usize, P: Plant<N, Coeffs = C>>(&self, p: &P, cuts: &[f64]) -> (Grid<C>, usize) {
+        let mut steps = Vec::with_capacity(self.steps.len() + cuts.len());
+        let mut nodes = Vec::with_capacity(self.steps.len() + cuts.len());
+        let mut tabulated = 0;
+        for (k, &(t, h)) in self.steps.iter().enumerate() {
+            let inside: Vec<f64> = cuts.iter().copied().filter(|&c| c > t + 1e-9 * h && c < t + h - 1e-9 * h).collect();
+            if inside.is_empty() {
+                steps.push((t, h));
+                nodes.push(self.nodes[k]);
+                continue;
+            }
+            let mut a = t;
+            for b in inside.into_iter().chain(std::iter::once(t + h)) {
+                let piece = (a, b - a);
+                let [n1, n2, n3, n4] = DP_NODES.map(|cn| p.coeffs(piece.0 + cn * piece.1));
+                let n0 = if a == t { self.nodes[k][0] } else { p.coeffs(a) };
+                nodes.push([n0, n1, n2, n3, n4]);
+                tabulated += 5;
+                steps.push(piece);
+                a = b;
+            }
+        }
+        (Grid { steps, nodes, end: self.end }, tabulated)
+    }
+
     /// Integrate `y′ = rate(c, y)` over the grid from `y0`; `step` sees each step
     /// with its continuous extension. `None` if the state became non-finite.
     fn run<const A: usize>(
@@ -324,6 +394,48 @@ impl<C: Copy> Grid<C> {
         }
         Some(y)
     }
+}
+
+/// Where the components `kinks` of the state `y0 + λ·w(t)` change sign over the
+/// steps' continuous extensions (`w` the first `N` components): each sign change
+/// of one of a step's four quarters, located by bisection; sorted.
+fn crossings<const N: usize, const A: usize>(
+    steps: &[Step<A>],
+    y0: &[f64; N],
+    lambda: f64,
+    kinks: &[usize],
+) -> Vec<f64> {
+    let mut out = Vec::new();
+    for st in steps {
+        for &i in kinks {
+            let f = |t: f64| y0[i] + lambda * st.at(t)[i];
+            for q in 0..4 {
+                let (mut a, mut b) = (st.t + st.h * q as f64 / 4.0, st.t + st.h * (q + 1) as f64 / 4.0);
+                let (mut fa, fb) = (f(a), f(b));
+                if fa == 0.0 || fa.signum() == fb.signum() {
+                    continue;
+                }
+                for _ in 0..60 {
+                    let m = 0.5 * (a + b);
+                    let fm = f(m);
+                    if fm == 0.0 {
+                        a = m;
+                        b = m;
+                        break;
+                    }
+                    if fm.signum() == fa.signum() {
+                        a = m;
+                        fa = fm;
+                    } else {
+                        b = m;
+                    }
+                }
+                out.push(0.5 * (a + b));
+            }
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out
 }
 
 /// The scaled equations with their variational equations at `(y0, λ)`: `A = N +
@@ -520,7 +632,7 @@ const DIVERGED: f64 = 1e3;
 
 /// The integration tolerance that gives the beat map `accuracy` (measured, docs/periodic.md).
 fn tolerance_for(accuracy: f64) -> f64 {
-    0.3 * accuracy
+    0.5 * accuracy
 }
 
 /// The continuation's workspace on one branch.
@@ -553,6 +665,22 @@ impl<'a, const N: usize, const A: usize, P: Plant<N>> Branch<'a, N, A, P> {
         let (p, mb) = (self.p, &self.mb);
         let z = grid.run(|c, z| augmented::<N, A, P>(p, mb, y0, lambda, c, z), [0.0; A], |_| {})?;
         Some(unpack(&z))
+    }
+
+    /// Where the kinks of the right-hand side fall along the orbit from `y0` on `grid`.
+    fn kinks_on(&self, grid: &Grid<P::Coeffs>, y0: &[f64; N], lambda: f64, kinks: &[usize]) -> Option<Vec<f64>> {
+        let (p, mb) = (self.p, &self.mb);
+        let rate = |c: &P::Coeffs, z: &State<N>| {
+            let mut y = *y0;
+            for i in 0..N {
+                y[i] += lambda * z[i];
+            }
+            let parts = p.eval(c, &y, false);
+            Lu::new(scaled_mass(mb, &parts.mt, lambda)).map_or([f64::NAN; N], |lu| lu.solve(parts.r))
+        };
+        let mut steps: Vec<Step<N>> = Vec::with_capacity(grid.steps.len());
+        grid.run(rate, [0.0; N], |st| steps.push(*st))?;
+        Some(crossings(&steps, y0, lambda, kinks))
     }
 
     /// The beat map by the adaptive integrator at `tol`, with the grid it took (the
@@ -750,17 +878,42 @@ impl<'a, const N: usize, const A: usize, P: Plant<N>> Branch<'a, N, A, P> {
     /// error from a tenth of its tolerance (and a tighter grid while it exceeds
     /// `accuracy`).
     fn converge(&mut self, x: [f64; N], lambda: f64, accuracy: f64, steps: usize) -> Option<Orbit<N, P::Coeffs>> {
+        let kinks = self.p.kinks();
         let mut tol = tolerance_for(accuracy);
+        let mut x = x;
         for _ in 0..3 {
-            let (m0, grid) = self.adaptive(&self.unscale(&x), lambda, tol)?;
-            let c = self.correct(&grid, x, lambda, None, 1e-13, 10, 0.0, Some(m0));
-            let c = c?;
+            let (m0, mut grid) = self.adaptive(&self.unscale(&x), lambda, tol)?;
+            let mut first = Some(m0);
+            let mut cuts: Vec<f64> = Vec::new();
+            let mut c;
+            // Newton's method on the grid, a step boundary at every kink of the orbit
+            // (found again on the converged orbit until the kinks stay put)
+            let mut rounds = 0;
+            loop {
+                c = self.correct(&grid, x, lambda, None, 1e-13, 10, 0.0, first.take())?;
+                x = c.x;
+                if kinks.is_empty() {
+                    break;
+                }
+                let here = self.kinks_on(&grid, &self.unscale(&x), lambda, &kinks)?;
+                let beat = self.p.beat();
+                let settled =
+                    here.len() == cuts.len() && here.iter().zip(&cuts).all(|(a, b)| (a - b).abs() <= 1e-12 * beat);
+                if settled || rounds == 4 {
+                    break;
+                }
+                rounds += 1;
+                let (split, tabulated) = grid.split(self.p, &here);
+                self.evaluations += tabulated as u64;
+                grid = split;
+                cuts = here;
+            }
             let y = self.unscale(&c.x);
             // the last iterate's map: its residual bounds the converged point's (whose
             // correction was below 1e-13), its Jacobian is the monodromy's to that
             let m = c.map;
             let residual = (0..N).map(|i| lambda * m.g[i].abs() / self.s[i]).fold(0.0, f64::max);
-            let fine = self.fine_map(&y, lambda, 0.1 * tol)?;
+            let fine = self.fine_map(&y, lambda, 0.3 * tol, &cuts)?;
             let map_error = (0..N).map(|i| lambda * fine[i].abs() / self.s[i]).fold(0.0, f64::max);
             if map_error <= accuracy || tol <= 1e-15 {
                 return Some(Orbit {
@@ -779,23 +932,40 @@ impl<'a, const N: usize, const A: usize, P: Plant<N>> Branch<'a, N, A, P> {
         None
     }
 
-    /// `G(y0, λ)` alone by the adaptive integrator at `tol` (the map's error check).
-    fn fine_map(&mut self, y0: &[f64; N], lambda: f64, tol: f64) -> Option<[f64; N]> {
+    /// `G(y0, λ)` alone at `tol` (the map's error check): by the adaptive
+    /// integrator, or, with kinks at `cuts`, on its steps cut there.
+    fn fine_map(&mut self, y0: &[f64; N], lambda: f64, tol: f64, cuts: &[f64]) -> Option<[f64; N]> {
         let (p, mb) = (self.p, &self.mb);
-        let rate = |t: f64, z: &State<N>| {
+        let accel = |c: &P::Coeffs, z: &State<N>| {
             let mut y = *y0;
             for i in 0..N {
                 y[i] += lambda * z[i];
             }
-            let parts = p.eval(&p.coeffs(t), &y, false);
+            let parts = p.eval(c, &y, false);
             Lu::new(scaled_mass(mb, &parts.mt, lambda)).map_or([f64::NAN; N], |lu| lu.solve(parts.r))
         };
+        let rate = |t: f64, z: &State<N>| accel(&p.coeffs(t), z);
         let beat = p.beat();
         let mut end = None;
-        let (counts, blew) = integrate(rate, [0.0; N], beat, beat, (tol, self.s), |_| {}, |_, _, z| end = Some(*z));
+        let mut steps: Vec<(f64, f64)> = Vec::new();
+        let (counts, blew) = integrate(
+            rate,
+            [0.0; N],
+            beat,
+            beat,
+            (tol, self.s),
+            |st| steps.push((st.t, st.h)),
+            |_, _, z| end = Some(*z),
+        );
         self.evaluations += counts.evaluations;
         if blew.is_some() {
             return None;
+        }
+        if !cuts.is_empty() {
+            let grid = Grid::tabulate(p, steps);
+            let (grid, _) = grid.split(p, cuts);
+            self.evaluations += 6 * grid.steps.len() as u64;
+            end = grid.run(accel, [0.0; N], |_| {});
         }
         end.filter(|z: &[f64; N]| z.iter().all(|x| x.is_finite()))
     }
@@ -1323,4 +1493,78 @@ impl Exact {
             Exact::Planar(p) => go::<3, 15, _>(p.as_ref(), turn, index, lambdas, opts),
         }
     }
+}
+
+impl Exact {
+    /// The periodic turn of the averaged root `turn` (number `index` of its list)
+    /// on the branch that `from` — the periodic turn of the same averaged branch at
+    /// a neighbouring gait point — is on: continued from it by Newton's method, or,
+    /// when there is no `from`, when Newton's method fails, when the orbit moved by
+    /// more than `guard` relative to its size or when the number of multipliers
+    /// outside the unit circle changed (a bifurcation between the two points, where
+    /// the neighbour's branch may not be this root's), continued in λ from the root.
+    pub fn follow(
+        &self,
+        turn: &Turn,
+        index: usize,
+        from: Option<&PeriodicTurn>,
+        guard: f64,
+        opts: &Options,
+    ) -> Result<PeriodicTurn, Failure> {
+        let outside = |p: &PeriodicTurn| p.multipliers.iter().filter(|m| m[0].hypot(m[1]) > 1.0).count();
+        if let Some(prev) = from {
+            if let Some(p) = self.continued(prev, turn, index, opts) {
+                let moved = |a: f64, b: f64| (a - b).abs() / (a.abs() + b.abs() + 1e-300);
+                let near = moved(p.omega1, prev.omega1) <= guard && moved(p.v, prev.v) <= guard;
+                if near && outside(&p) == outside(prev) {
+                    return Ok(p);
+                }
+            }
+        }
+        self.turn(turn, index, opts)
+    }
+}
+
+impl PeriodicTurn {
+    /// The periodic turn as a [`Turn`] (for the branch tracking, designs and
+    /// figures that work on turns): its cycle means, radius, period and Floquet
+    /// stability in place of the averaged root `root`'s, the rest kept.
+    pub fn as_turn(&self, root: &Turn) -> Turn {
+        Turn {
+            omega1: self.omega1,
+            v: self.v,
+            radius: self.radius,
+            period: self.period,
+            physical: self.physical,
+            stability: self.stability,
+            beat_ratio: Some(self.beat_ratio),
+            valid: Some(self.valid),
+            planar: root.planar.map(|p| crate::planar::PlanarTurn {
+                u: self.u.unwrap_or(p.u),
+                beta: self.beta.unwrap_or(p.beta),
+                speed: self.v.hypot(self.u.unwrap_or(0.0)),
+                ..p
+            }),
+            ..*root
+        }
+    }
+}
+
+/// The periodic turn of the averaged root a simulation's cycle means are nearest
+/// to (`summary.nearest`), with the simulation's body and drag law — what the
+/// simulation should settle into if it settles there. `values` are the gait's
+/// (the last stretch's, with a schedule); `None` without a nearest root.
+pub fn of_simulation(
+    g: &'static crate::gait::GaitSpec,
+    values: &[f64],
+    opts: &crate::simulate::Options,
+    summary: &crate::simulate::Summary,
+) -> Option<Outcome> {
+    let nearest = summary.nearest.as_ref()?;
+    let options = Options::default();
+    let exact = match opts.planar_body() {
+        None => Exact::Paper(Box::new(PaperPlant::new(g, values, opts.body, opts.drag))),
+        Some(body) => Exact::Planar(Box::new(PlanarPlant::with_drag(g, values, &body, opts.drag))),
+    };
+    Some(exact.turn(&nearest.root, nearest.index, &options))
 }
