@@ -455,3 +455,64 @@ def test_the_core_package_needs_numpy_only():
         "    raise AssertionError('sobol ran without SALib')\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_periodic_turns_equal_the_cli():
+    c = json.loads(cli("roots", "--periodic", "--mass", "0.3", "--inertia", "1e-3", "--json"))
+    p = fishturn.steady_turns("rigid", "tan2010-sim", periodic=True, mass=0.3, inertia=1e-3)
+    assert p == c
+    first = p["roots"][0]["periodic"]
+    assert first["stability"] == "stable" and len(first["multipliers"]) == 2
+    # the time-domain turn of a 0.3 kg robot is ~9 % slower than the averaged one
+    assert first["omega1"] == pytest.approx(0.9072 * p["roots"][0]["omega1"], rel=1e-3)
+    planar = fishturn.steady_turns("rigid", "tan2010-exp", body="planar", periodic=True)
+    assert planar == json.loads(cli("roots", "--preset", "tan2010-exp", "--body", "planar", "--periodic", "--json"))
+    assert all("u" in r["periodic"] for r in planar["roots"] if r["periodic"] is not None)
+
+
+def test_a_periodic_sweep_equals_the_cli():
+    t = fishturn.sweep(
+        "rigid", "tan2010-sim", vary={"theta_b": np.radians([10.0, 20.0, 30.0])}, periodic=True, mass=0.3, inertia=1e-3
+    )
+    lines = cli("sweep", "--vary", "theta_b=10deg:30deg:10deg", "--periodic", "--mass", "0.3", "--inertia", "1e-3")
+    rows = [line.split(",") for line in lines.strip().splitlines()]
+    header, rows = rows[0], rows[1:]
+    k = header.index("periodic_omega1")
+    assert [float(r[k]) for r in rows] == list(t["periodic_omega1"])
+    assert [r[header.index("periodic_stability")] for r in rows] == list(t["periodic_stability"])
+    assert t["periodic_reason"].dtype.kind == "U"
+
+
+def test_periodic_design_and_fit_equal_the_cli():
+    p = fishturn.design(
+        "rigid", "tan2010-exp", target={"R": -0.3}, free={"theta_b": (0.2, 0.7)}, points=64, periodic=True, mass=0.3,
+        inertia=1e-3,
+    )
+    c = json.loads(cli("design", "--preset", "tan2010-exp", "--target", "R=-0.3", "--free", "theta_b=0.2:0.7",
+                       "--points", "64", "--periodic", "--mass", "0.3", "--inertia", "1e-3", "--json"))
+    assert p == c["report"] and p["designs"]
+    assert all(d["periodic"]["R"] == pytest.approx(-0.3, rel=1e-9) for d in p["designs"])
+    data = str(ROOT / "docs" / "calibration" / "few-turns.csv")
+    f = fishturn.fit(data, "Cd", "rigid", "tan2010-exp", starts=2, periodic=True, mass=0.3, inertia=1e-3)
+    g = json.loads(cli("fit", "--preset", "tan2010-exp", "--data", data, "--free", "Cd", "--starts", "2", "--periodic",
+                       "--mass", "0.3", "--inertia", "1e-3", "--json"))
+    assert f["estimates"] == g["fit"]["estimates"]
+    assert all(r["periodic"] is not None for r in f["rows"])
+
+
+@pytest.mark.parametrize(
+    "call,words",
+    [
+        (lambda: fishturn.steady_turns(periodic=True), ["mass", "inertia"]),
+        (lambda: fishturn.steady_turns(mass=0.3, inertia=1e-3), ["periodic=True"]),
+        (lambda: fishturn.steady_turns(periodic=True, mass=-1.0, inertia=1e-3), ["mass", "positive"]),
+        (lambda: fishturn.steady_turns(body="planar", periodic=True, mass=0.3, inertia=1e-3), ["planar", "M"]),
+        (lambda: fishturn.steady_turns(periodic=True, mass=0.3, inertia=1e-3, periodic_accuracy=1e-20), ["accuracy"]),
+        (lambda: fishturn.steady_turns(periodic=True, mass=0.3, inertia=1e-3, drag="cubic"), ["drag"]),
+    ],
+)
+def test_bad_periodic_input_raises_value_error_naming_it(call, words):
+    with pytest.raises(ValueError) as e:
+        call()
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))
