@@ -93,62 +93,82 @@ fn multiplier_moduli(p: &PeriodicTurn) -> Vec<f64> {
     p.multipliers.iter().map(|m| m[0].hypot(m[1])).collect()
 }
 
+/// The independent beat map's residual at the periodic turn of root `i` of `case`
+/// (the reference's forces, RK4 at `n` and `2n` steps, Richardson) relative to the
+/// state's scale, and the moduli of its Floquet multipliers, ours and the
+/// independent map's (central differences of step `delta` of the state's scale,
+/// RK4 at `n_fd`, nalgebra's eigenvalues).
+fn against_the_independent_map(case: &Case, i: usize, n: usize, n_fd: usize, delta: f64) -> (f64, Vec<f64>, Vec<f64>) {
+    let g = case.model.gait;
+    let k = g.parameters.len();
+    let (body, tail) = reference_rigid(g, &case.values[..k]);
+    let beat = 1.0 / body.f;
+    let p = case.exact().turn(&case.roots[i], i, &accurate(1e-12)).unwrap();
+    let ours = multiplier_moduli(&p);
+    match case.model.body_of(&case.values) {
+        None => {
+            let fish = case.body.unwrap();
+            let acc =
+                |t: f64, y: [f64; 2]| reference_accelerations_with(&tail, &body, fish, Drag::Square, t, y[0], y[1]);
+            let y0 = [p.start[0], p.start[1]];
+            let end = beat_map(&acc, y0, beat, n);
+            let scale = [p.v.abs(), p.omega1.abs()];
+            let residual = (0..2).map(|j| (end[j] - y0[j]).abs() / scale[j]).fold(0.0, f64::max);
+            let phi = monodromy(&acc, y0, beat, n_fd, scale.map(|s| delta * s));
+            (residual, ours, moduli(&phi))
+        }
+        Some(b) => {
+            let fish = Body { mass: b.mass, inertia: b.inertia };
+            let lateral =
+                Lateral { area: b.s_lat, c_lat: b.c_lat, c_l: b.c_l, added: [b.m_x, b.m_z, b.j_a], c_m: b.c_m };
+            let acc = |t: f64, y: [f64; 3]| reference_accelerations_slipping(&tail, &body, fish, lateral, t, y);
+            let y0 = [p.start[0], p.start[1], p.start[2]];
+            let end = beat_map(&acc, y0, beat, n);
+            let speed = p.v.hypot(p.u.unwrap());
+            let scale = [speed, speed, p.omega1.abs()];
+            let residual = (0..3).map(|j| (end[j] - y0[j]).abs() / scale[j]).fold(0.0, f64::max);
+            let phi = monodromy(&acc, y0, beat, n_fd, scale.map(|s| delta * s));
+            (residual, ours, moduli(&phi))
+        }
+    }
+}
+
+/// Holds a periodic turn to the independent beat map: residual within 1e-9 of the
+/// state's scale, multipliers within `tol`.
+fn hold(case: &Case, i: usize, n: usize, n_fd: usize, delta: f64, tol: f64) {
+    let (residual, ours, reference) = against_the_independent_map(case, i, n, n_fd, delta);
+    println!("{} root {i}: residual {residual:.1e}, |mu| {ours:?} vs {reference:?}", case.model.body.as_str());
+    assert!(residual <= 1e-9, "root {i}: the independent beat map moves the orbit by {residual:.1e}");
+    for (a, b) in ours.iter().zip(&reference) {
+        assert!((a - b).abs() <= tol * b.max(1.0), "root {i}: multipliers {ours:?} vs {reference:?}");
+    }
+}
+
 /// The orbit is a fixed point of an independent beat map: the reference's
 /// inertial-frame forces (no generated coefficients, no tabulated forcing), the
 /// body's equations written out by hand, classical Runge–Kutta with Richardson
-/// extrapolation — for a stable and an unstable turn of the paper's body (v² drag)
-/// and of the planar body. The beat map's residual is within 1e-9 of the state's
-/// scale, and its Floquet multipliers (finite differences of that map, nalgebra's
-/// eigenvalues) agree to 1e-5.
+/// extrapolation — an unstable turn of the paper's body (v² drag, tan2010-sim) and
+/// the stable turn of the planar body (tan2010-exp): the residual within 1e-9 of the
+/// state's scale, the Floquet multipliers (finite differences of that map) within
+/// 1e-5. The exhaustive tier checks every root of both bodies at both robots.
 #[test]
 fn the_periodic_turns_are_fixed_points_of_an_independent_beat_map() {
-    let (model, values, roots) = paper("tan2010-sim");
-    let g = model.gait;
-    let (body, tail) = reference_rigid(g, &values);
     let fish = Body { mass: 0.3, inertia: 1e-3 };
-    let ex = exact(&model, &values, Some(fish));
-    let beat = 1.0 / body.f;
-    let acc = |t: f64, y: [f64; 2]| reference_accelerations_with(&tail, &body, fish, Drag::Square, t, y[0], y[1]);
-    for (i, root) in roots.iter().enumerate() {
-        let p = ex.turn(root, i, &accurate(1e-12)).unwrap();
-        let y0 = [p.start[0], p.start[1]];
-        let end = beat_map(&acc, y0, beat, 400);
-        let scale = [p.v.abs(), p.omega1.abs()];
-        let residual = (0..2).map(|j| (end[j] - y0[j]).abs() / scale[j]).fold(0.0, f64::max);
-        let phi = monodromy(&acc, y0, beat, 400, [1e-6 * scale[0], 1e-6 * scale[1]]);
-        let (reference, ours) = (moduli(&phi), multiplier_moduli(&p));
-        println!("paper root {i} ({:?}): residual {residual:.1e}, |mu| {ours:?} vs {reference:?}", p.stability);
-        assert!(residual <= 1e-9, "root {i}: the independent beat map moves the orbit by {residual:.1e}");
-        for (a, b) in ours.iter().zip(&reference) {
-            assert!((a - b).abs() <= 1e-5 * b.max(1.0), "root {i}: multipliers {ours:?} vs {reference:?}");
-        }
-    }
-    assert_eq!(roots[0].stability, Stability::Stable);
-    assert_eq!(roots[1].stability, Stability::Unstable);
+    let paper = Case::paper("tan2010-sim", fish);
+    assert_eq!(paper.roots[1].stability, Stability::Unstable);
+    hold(&paper, 1, 200, 100, 1e-4, 1e-5);
+    hold(&Case::planar("tan2010-exp"), 0, 200, 100, 1e-4, 1e-5);
+}
 
-    // the planar body: its added masses, lift, Munk moment and yaw damping
-    let (model, values, roots) = planar("tan2010-exp");
-    let n = g.parameters.len();
-    let b = model.body_of(&values).unwrap();
-    let (body, tail) = reference_rigid(g, &values[..n]);
-    let fish = Body { mass: b.mass, inertia: b.inertia };
-    let lateral = Lateral { area: b.s_lat, c_lat: b.c_lat, c_l: b.c_l, added: [b.m_x, b.m_z, b.j_a], c_m: b.c_m };
-    let ex = exact(&model, &values, None);
-    let beat = 1.0 / body.f;
-    let acc = |t: f64, y: [f64; 3]| reference_accelerations_slipping(&tail, &body, fish, lateral, t, y);
-    for (i, root) in roots.iter().enumerate() {
-        let p = ex.turn(root, i, &accurate(1e-12)).unwrap();
-        let y0 = [p.start[0], p.start[1], p.start[2]];
-        let end = beat_map(&acc, y0, beat, 400);
-        let speed = p.v.hypot(p.u.unwrap());
-        let scale = [speed, speed, p.omega1.abs()];
-        let residual = (0..3).map(|j| (end[j] - y0[j]).abs() / scale[j]).fold(0.0, f64::max);
-        let phi = monodromy(&acc, y0, beat, 400, scale.map(|s| 1e-6 * s));
-        let (reference, ours) = (moduli(&phi), multiplier_moduli(&p));
-        println!("planar root {i} ({:?}): residual {residual:.1e}, |mu| {ours:?} vs {reference:?}", p.stability);
-        assert!(residual <= 1e-9, "planar root {i}: the independent beat map moves the orbit by {residual:.1e}");
-        for (a, b) in ours.iter().zip(&reference) {
-            assert!((a - b).abs() <= 1e-5 * b.max(1.0), "planar root {i}: multipliers {ours:?} vs {reference:?}");
+#[test]
+#[ignore = "exhaustive tier: every root of the paper's and the planar body at both robots against the independent beat map (~1 min in release)"]
+fn every_periodic_turn_is_a_fixed_point_of_an_independent_beat_map() {
+    let fish = Body { mass: 0.3, inertia: 1e-3 };
+    for preset in ["tan2010-sim", "tan2010-exp"] {
+        for case in [Case::paper(preset, fish), Case::planar(preset)] {
+            for i in 0..case.roots.len() {
+                hold(&case, i, 400, 400, 1e-6, 1e-5);
+            }
         }
     }
 }

@@ -158,7 +158,18 @@ fn a_periodic_sweep_agrees_with_roots_point_by_point() {
 /// no sideslip.
 #[test]
 fn simulate_compares_with_the_periodic_turn() {
-    let text = run_ok(&["simulate", "--mass", "0.3", "--inertia", "1e-3", "--initial", "root=0", "--duration", "1000", "--json"]);
+    let text = run_ok(&[
+        "simulate",
+        "--mass",
+        "0.3",
+        "--inertia",
+        "1e-3",
+        "--initial",
+        "root=0",
+        "--duration",
+        "1000",
+        "--json",
+    ]);
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let s = &v["summary"];
     let (sim, exact) = (s["mean_omega1"].as_f64().unwrap(), s["periodic"]["omega1"].as_f64().unwrap());
@@ -176,7 +187,10 @@ fn bad_periodic_input_is_refused() {
         (vec!["roots", "--periodic", "--mass", "-1", "--inertia", "1e-3"], vec!["--mass", "positive"]),
         (vec!["roots", "--periodic", "--mass", "0.3", "--inertia", "0"], vec!["--inertia", "positive"]),
         (vec!["roots", "--periodic", "--mass", "nan", "--inertia", "1e-3"], vec!["--mass"]),
-        (vec!["roots", "--body", "planar", "--periodic", "--mass", "0.3", "--inertia", "1e-3"], vec!["--body planar", "M"]),
+        (
+            vec!["roots", "--body", "planar", "--periodic", "--mass", "0.3", "--inertia", "1e-3"],
+            vec!["--body planar", "M"],
+        ),
         (vec!["roots", "--drag", "abs"], vec!["--drag", "--periodic"]),
         (vec!["roots", "--periodic-accuracy", "1e-8"], vec!["--periodic-accuracy", "--periodic"]),
         (

@@ -359,6 +359,10 @@ fn solve_scaled(p: &Quadratic, q: &Quadratic) -> Solution {
     if dp == 1 && dq == 1 {
         return lines(p, q);
     }
+    // a conic through a coordinate axis (a fish's moment at zero bias): in closed form
+    if let Some(sol) = degenerate::through_axis(p, q) {
+        return sol;
+    }
     // 2.–4. the first elimination; R ≡ 0 is a common component that is not the whole
     // conic (not proportional): a line
     let Some(first) = Elimination::new(p, q, false) else {

@@ -52,7 +52,16 @@ fn run(class: Class, first: u64, n: u64) -> Census {
                 census.singular += 1;
             } else {
                 // at once, for a long run to be looked into while it goes on
-                eprintln!("{}: seed {seed} uncertified, not numerically singular", class.name());
+                let cond = case
+                    .simple
+                    .iter()
+                    .chain(case.double.iter())
+                    .map(|w| describe3(&case.eqs, *w).conditioning)
+                    .fold(f64::INFINITY, f64::min);
+                eprintln!(
+                    "{}: seed {seed} uncertified, not numerically singular (conditioning {cond:.1e})",
+                    class.name()
+                );
                 census.lost.push(seed);
             }
         } else if let Err(e) = exact3::check(&case, &sol) {
@@ -72,6 +81,10 @@ fn ceiling(class: Class) -> f64 {
     match class {
         Class::Spread => 0.003,
         Class::Double => 1.0,
+        // three solutions within 7e-15 … 0.5 of their size: the solver alone (which
+        // knows nothing of the line the straight one lies on) separates most but not
+        // all; a fish's steady turns find the straight one on its own (docs/solver.md)
+        Class::Pitchfork => 0.1,
         _ => 0.002,
     }
 }
@@ -111,8 +124,14 @@ fn assert_class(class: Class, first: u64, n: u64) {
 fn no_case_is_certified_wrongly_and_each_class_keeps_its_certification_rate() {
     for class in CLASSES {
         // (the declared degenerate class, the slowest — it goes through every
-        // fallback —, on a quarter; the exhaustive tier runs it in full)
-        assert_class(class, 0, if class == Class::Double { 250 } else { 1_000 });
+        // fallback —, on a quarter, the pitchfork's clusters on a third; the
+        // exhaustive tier runs them in full)
+        let n = match class {
+            Class::Double => 250,
+            Class::Pitchfork => 300,
+            _ => 1_000,
+        };
+        assert_class(class, 0, n);
     }
 }
 
@@ -180,6 +199,9 @@ fn orthant_ceiling(class: Class) -> f64 {
     match class {
         Class::Mixed => 0.01,
         Class::Double => 1.0,
+        // the straight solution on the boundary of every orthant with its pair near
+        // it: 27.6 % on 100 seeds × 8 orthants (2026-12-23), none wrong
+        Class::Pitchfork => 0.35,
         _ => 0.005,
     }
 }
@@ -195,8 +217,13 @@ fn orthant_census(n: u64, first: u64) {
         let start = std::time::Instant::now();
         let (mut solved, mut uncertified) = (0usize, 0usize);
         // (the declared degenerate class on a quarter of the seeds: every fallback
-        // runs in every orthant, and it certifies next to nothing)
-        let n = if class == Class::Double { n.div_ceil(4) } else { n };
+        // runs in every orthant, and it certifies next to nothing; the pitchfork's
+        // clusters too on half)
+        let n = match class {
+            Class::Double => n.div_ceil(4),
+            Class::Pitchfork => n.div_ceil(2),
+            _ => n,
+        };
         for seed in first..first + n {
             let case = exact3::case(class, seed);
             for k in 0..8 {

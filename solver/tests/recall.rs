@@ -57,6 +57,9 @@ proptest! {
 
     #[test]
     fn the_zero_bias_structure(seed in any::<u64>()) { property(Class::Mirror, seed)?; }
+
+    #[test]
+    fn the_zero_bias_structure_with_the_unknowns_swapped(seed in any::<u64>()) { property(Class::Transposed, seed)?; }
 }
 
 /// Every fallback of the certificate is needed somewhere in a fixed range of seeds
@@ -67,7 +70,7 @@ fn every_fallback_is_exercised() {
     let wanted = [Certificate::Exhaustive, Certificate::SecondElimination, Certificate::ExtendedPrecision];
     let mut seen = [0usize; 5];
     for (i, seed) in (1u64 << 40..).take(300_000).enumerate() {
-        let class = if i % 4 == 3 { Class::Mirror } else { Class::Tangent };
+        let class = if i % 4 == 3 { Class::Transposed } else { Class::Tangent };
         let case = exact::case(class, seed);
         let sol = solve(&case.p, &case.q).unwrap();
         exact::check(&case, &sol).unwrap_or_else(|e| panic!("{class:?} seed {seed}: {e}"));

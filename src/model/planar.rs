@@ -30,7 +30,7 @@
 //! saddle if the signs are mixed, marginal if one is zero within `1e-10` of the
 //! largest; the body is known, so there is no `depends_on_inertia`.
 
-use fishturn_solver::planar::{balance3, solve3_scaled_in, Quadric, Verdict3};
+use fishturn_solver::planar::{balance3, describe3, refine3, solve3_scaled_in, Quadric, Verdict3};
 use fishturn_solver::{Certificate, SolveError};
 use serde::Serialize;
 
@@ -221,17 +221,103 @@ fn rank(c: Certificate) -> u8 {
     }
 }
 
+/// A root an orthant's solve reported, in that orthant.
+#[derive(Debug, Clone, Copy)]
+struct Found {
+    x: [f64; 3],
+    residual: f64,
+    conditioning: f64,
+    multiple: bool,
+    signs: [f64; 3],
+}
+
+impl Balance {
+    /// Whether the balances admit straight swimming for every `v`: the tail's mean
+    /// moment and lateral force vanish identically on the line `ω1 = u = 0` (their
+    /// coefficients of `1, v, v²` exactly zero, as at zero bias), where the body's
+    /// terms vanish too.
+    pub fn admits_straight(&self) -> bool {
+        let t = &self.tail;
+        [0, 3, 5].iter().all(|&k| t.yaw[k] == 0.0 && t.sway[k] == 0.0)
+    }
+
+    /// The straight-swimming roots `(0, v, 0)` where [`Balance::admits_straight`]:
+    /// the surge balance alone, a quadratic in `v` on each half-line of `v`'s sign
+    /// (the drag `v|v|`), solved in closed form. Empty where the surge balance
+    /// vanishes identically on the line (a curve of solutions).
+    fn straight_roots(&self, v_matters: bool) -> Vec<[f64; 3]> {
+        let signs: &[f64] = if v_matters { &[1.0, -1.0] } else { &[1.0] };
+        let mut out: Vec<[f64; 3]> = Vec::new();
+        for &sv in signs {
+            let [surge, _, _] = self.system([1.0, sv, 1.0]);
+            let (c, b, a) = (surge.0[0], surge.0[3], surge.0[5]);
+            let roots: Vec<f64> = if a != 0.0 {
+                let disc = b * b - 4.0 * a * c;
+                if disc < 0.0 {
+                    Vec::new()
+                } else {
+                    // without cancellation: the larger root, the other from the product
+                    let q = -0.5 * (b + disc.sqrt().copysign(b));
+                    if q == 0.0 {
+                        vec![0.0]
+                    } else {
+                        vec![q / a, c / q]
+                    }
+                }
+            } else if b != 0.0 {
+                vec![-c / b]
+            } else {
+                Vec::new()
+            };
+            for v in roots {
+                // one Newton step with the residual in double-double: v to rounding
+                let v = {
+                    use twofloat::TwoFloat;
+                    let (tv, ta, tb, tc) = (TwoFloat::from(v), TwoFloat::from(a), TwoFloat::from(b), TwoFloat::from(c));
+                    let q = tc + (tb + ta * tv) * tv;
+                    let d = b + 2.0 * a * v;
+                    if d != 0.0 {
+                        v - (q.hi() + q.lo()) / d
+                    } else {
+                        v
+                    }
+                };
+                if !v_matters || v * sv >= 0.0 {
+                    let p = [0.0, v, 0.0];
+                    if !out.contains(&p) {
+                        out.push(p);
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
 /// Every steady turn of the planar body of `balance`; `bias` and `omega0` as for
 /// [`crate::turns::steady_turns`]. Each orthant of the signs that matter is solved
 /// as three quadrics; a root counts only in its own orthant, where the quadrics are
 /// the true balances. A root on an orthant boundary (a coordinate exactly zero,
 /// as the solver reports one zero within rounding, or within `1e-13` of the root's
 /// size on the wrong side) belongs to both orthants, where both systems agree: it
-/// is kept once. The report is certified when every orthant's solution is.
+/// is kept once — two reports merge only where they are the same point to `1e-12`
+/// of its size, each refined by Newton's method with double-double residuals first
+/// where it lies near a boundary, so that distinct roots however close stay apart.
+///
+/// Where the balances admit straight swimming ([`Balance::admits_straight`]), the
+/// straight roots are found on their own (the surge balance in `v`, exact `ω1 = u =
+/// 0`), whatever the conditioning of the turning roots around them; a reported
+/// point near that line is refined, and taken for the straight root if it converges
+/// to it, for a turning root if it converges off the line inside its orthant, and
+/// dropped if it converges outside (a root of the orthant's system that is not a
+/// steady turn). A point the solver reported as a multiple root stands for a
+/// cluster: if it resolves into fewer distinct roots than two, the cluster cannot
+/// be separated in double precision and the report is not certified. The report
+/// is certified when every orthant's solution is and every cluster is resolved.
 pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result<Report, SolveError> {
     let relevant = balance.relevant();
     let axes: Vec<usize> = (0..3).filter(|&k| relevant[k]).collect();
-    let mut points: Vec<([f64; 3], f64, f64)> = Vec::new();
+    let mut found: Vec<Found> = Vec::new();
     let mut worst_certificate = Certificate::Direct;
     let mut verdict = "isolated";
     let mut at_infinity = 0;
@@ -257,30 +343,128 @@ pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result
         for r in &sol.roots {
             let x = r.point();
             let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-            let inside = axes.iter().all(|&k| x[k] * s[k] >= -1e-13 * size);
-            if !inside {
-                continue;
-            }
-            let residual = r.residual[0].max(r.residual[1]).max(r.residual[2]);
-            let same = |y: &[f64; 3]| (0..3).all(|k| (y[k] - x[k]).abs() <= 1e-9 * size.max(f64::MIN_POSITIVE));
-            match points.iter_mut().find(|p| same(&p.0)) {
-                Some(p) if residual < p.1 => *p = (x, residual, r.conditioning),
-                Some(_) => {}
-                None => points.push((x, residual, r.conditioning)),
+            if axes.iter().all(|&k| x[k] * s[k] >= -1e-13 * size) {
+                let residual = r.residual[0].max(r.residual[1]).max(r.residual[2]);
+                found.push(Found { x, residual, conditioning: r.conditioning, multiple: r.multiple, signs: s });
             }
         }
     }
+    let inside = |x: &[f64; 3], s: &[f64; 3]| {
+        let size = x.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+        axes.iter().all(|&k| x[k] * s[k] >= -1e-13 * size)
+    };
+    let size_of = |x: &[f64; 3]| x.iter().fold(f64::MIN_POSITIVE, |m, c| m.max(c.abs()));
+    let describe = |x: [f64; 3], s: [f64; 3]| {
+        let r = describe3(&balance.system(s), x);
+        (x, r.residual[0].max(r.residual[1]).max(r.residual[2]), r.conditioning)
+    };
+    // (point, residual, conditioning, the signs of the orthant it was found in)
+    let mut points: Vec<([f64; 3], f64, f64, [f64; 3])> = Vec::new();
+    let mut unresolved = false;
+    let straight = balance.admits_straight().then(|| balance.straight_roots(relevant[V]));
+    if let Some(line) = &straight {
+        for &q in line {
+            let s = [1.0, if q[V] < 0.0 { -1.0 } else { 1.0 }, 1.0];
+            let (x, residual, conditioning) = describe(q, s);
+            // (on the line: in every orthant of its v)
+            points.push((x, residual, conditioning, [f64::NAN, s[V], f64::NAN]));
+        }
+    }
+    // the same point to rounding (two reports of a root on an orthant boundary)
+    let same = |a: &[f64; 3], b: &[f64; 3]| {
+        let size = size_of(a).max(size_of(b));
+        (0..3).all(|k| (a[k] - b[k]).abs() <= 4.0 * f64::EPSILON * size)
+    };
+    // the reports of one orthant that fall onto each straight root (more than one: a
+    // cluster that refinement could not separate)
+    let mut onto: Vec<([f64; 3], [f64; 3], usize)> = Vec::new();
+    for f in &found {
+        let size = size_of(&f.x);
+        let near_line = |x: &[f64; 3]| x[W].abs() <= 1e-6 * size && x[U].abs() <= 1e-6 * size;
+        let near_boundary = axes.iter().any(|&k| f.x[k].abs() <= 1e-6 * size);
+        let eqs = balance.system(f.signs);
+        let x = match &straight {
+            Some(line) if near_line(&f.x) => {
+                let y = refine3(&eqs, f.x);
+                let on_line = |x: &[f64; 3]| x[W].abs() <= 1e-15 * size && x[U].abs() <= 1e-15 * size;
+                // the line roots the point may stand for: within its uncertainty, from
+                // its conditioning (the rounding of the coordinates over it)
+                let radius = (1e-15 / f.conditioning.max(1e-300)).min(1e-3) * size;
+                let nearby = line.iter().filter(|q| (0..3).all(|k| (q[k] - f.x[k]).abs() <= radius.max(1e-12 * size)));
+                let mut stands_for = nearby.count();
+                let kept = if on_line(&y) {
+                    let q = line.iter().min_by(|a, b| (a[V] - y[V]).abs().total_cmp(&(b[V] - y[V]).abs()));
+                    if let Some(&q) = q {
+                        match onto.iter_mut().find(|o| o.0 == q && o.1 == f.signs) {
+                            Some(o) => o.2 += 1,
+                            None => onto.push((q, f.signs, 1)),
+                        }
+                    }
+                    None
+                } else if inside(&y, &f.signs) {
+                    stands_for += 1;
+                    Some(y)
+                } else {
+                    None
+                };
+                if f.multiple && stands_for < 2 {
+                    unresolved = true;
+                }
+                match kept {
+                    Some(y) => y,
+                    None => continue,
+                }
+            }
+            _ if near_boundary => {
+                let y = refine3(&eqs, f.x);
+                if inside(&y, &f.signs) && y.iter().all(|c| c.is_finite()) {
+                    y
+                } else {
+                    f.x
+                }
+            }
+            _ => f.x,
+        };
+        let (x, residual, conditioning) =
+            if x == f.x { (f.x, f.residual, f.conditioning) } else { describe(x, f.signs) };
+        // a root on the boundary of two orthants, found in both: the same point to
+        // rounding, or — ill-conditioned — within its uncertainty where both reports
+        // lie on the boundary they share
+        let on_boundary = |y: &[f64; 3], k: usize| y[k].abs() <= 1e-13 * size_of(y);
+        let duplicate = |p: &([f64; 3], f64, f64, [f64; 3])| {
+            if same(&p.0, &x) {
+                return true;
+            }
+            // (the axes the two orthants differ in: both points on that boundary)
+            let mut shared = axes.iter().copied().filter(|&k| p.3[k] != f.signs[k]).peekable();
+            if shared.peek().is_none() {
+                return false;
+            }
+            let radius = (1e-15 / conditioning.min(p.2).max(1e-300)).min(1e-6) * size_of(&x).max(size_of(&p.0));
+            shared.all(|k| on_boundary(&x, k) && on_boundary(&p.0, k))
+                && (0..3).all(|k| (p.0[k] - x[k]).abs() <= radius)
+        };
+        match points.iter_mut().find(|p| duplicate(p)) {
+            Some(p) if residual < p.1 => *p = (x, residual, conditioning, f.signs),
+            Some(_) => {}
+            None => points.push((x, residual, conditioning, f.signs)),
+        }
+    }
+    if onto.iter().any(|o| o.2 > 1) {
+        unresolved = true;
+    }
     let mut roots: Vec<Turn> = points
         .iter()
-        .map(|&(x, residual, conditioning)| turn(balance, x, residual, conditioning, bias, omega0))
+        .map(|&(x, residual, conditioning, _)| turn(balance, x, residual, conditioning, bias, omega0))
         .collect();
     roots.sort_by(|a, b| b.settles().cmp(&a.settles()).then(b.v.total_cmp(&a.v)).then(a.omega1.total_cmp(&b.omega1)));
+    let certified = worst_certificate != Certificate::Uncertified && !unresolved;
     Ok(Report {
         roots,
         verdict,
         at_infinity,
-        certified: worst_certificate != Certificate::Uncertified,
-        certificate: certificate_name(worst_certificate),
+        certified,
+        certificate: if certified { certificate_name(worst_certificate) } else { "uncertified" },
     })
 }
 

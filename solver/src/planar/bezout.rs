@@ -78,7 +78,7 @@ fn eval_precise(e: &Quadric, x: [f64; 3]) -> (f64, f64) {
 /// Newton's method at a real point with residuals in double-double (iterative
 /// refinement): the solution to the precision of its coordinates, however
 /// ill-conditioned the Jacobian, where plain residuals stall at rounding noise.
-fn refine_real(eqs: &System, mut x: [f64; 3]) -> [f64; 3] {
+pub(crate) fn refine_real(eqs: &System, mut x: [f64; 3]) -> [f64; 3] {
     // (up to 64 steps: near a pair of close solutions Newton's method only halves
     // the error until it is within the pair's separation)
     let mut last = f64::INFINITY;

@@ -99,6 +99,15 @@ use crate::{Certificate, SolveError};
 
 pub use polish::describe3;
 
+/// Newton's method from `x` with the residuals in double-double arithmetic
+/// (iterative refinement): the root `x` converges to, to the precision of its
+/// coordinates however ill-conditioned the Jacobian (a point off by rounding from a
+/// root converges to it; a root stays). Where Newton's method does not converge, the
+/// last point before it stopped contracting.
+pub fn refine3(eqs: &[Quadric; 3], x: [f64; 3]) -> [f64; 3] {
+    bezout::refine_real(eqs, x)
+}
+
 /// Index of the coefficient of `x_r x_s` in a [`Quadric`].
 const QUAD: [[usize; 3]; 3] = [[2, 4, 7], [4, 5, 8], [7, 8, 9]];
 /// Index of the coefficient of `x_r`.

@@ -100,18 +100,45 @@ fn conditioning(eqs: &System, x: [f64; 3], residual: [f64; 3]) -> Root3 {
 }
 
 /// A coordinate that is zero within rounding is reported as exactly zero (as for
-/// the conics): only one below `1e-6` of the larger of 1 and the others is tried.
+/// the conics): one below `1e-6` of the larger of 1 and the others is tried, where
+/// the point with it zero is a root to rounding — but only where the coordinate is
+/// rounding noise: below `1e-15` of the others, or sent towards zero (by a factor of
+/// a thousand) by Newton's method with double-double residuals. A root just off the
+/// plane (a mirror pair `1e-10` from the straight solution of a fish near a
+/// pitchfork) keeps its coordinate, where the residual alone would have moved it
+/// onto its neighbour. The small coordinates are tried together first: on the line
+/// where two vanish (straight swimming) neither can be snapped alone, each odd
+/// equation's terms all carrying one of them.
 fn snap_zeros(eqs: &System, mut r: Root3) -> Root3 {
-    for axis in 0..3 {
-        let x = r.point();
-        let others = (0..3).filter(|&k| k != axis).map(|k| x[k].abs()).fold(1.0f64, f64::max);
-        if x[axis] == 0.0 || x[axis].abs() > 1e-6 * others {
+    let x = r.point();
+    let others = |a: usize| (0..3).filter(|&k| k != a).map(|k| x[k].abs()).fold(1.0f64, f64::max);
+    let small: Vec<usize> = (0..3).filter(|&a| x[a] != 0.0 && x[a].abs() <= 1e-6 * others(a)).collect();
+    if small.is_empty() {
+        return r;
+    }
+    let noise = |a: usize| x[a].abs() <= 1e-15 * others(a);
+    let refined = if small.iter().all(|&a| noise(a)) { x } else { super::bezout::refine_real(eqs, x) };
+    let zero = |a: usize| noise(a) || refined[a].abs() <= 1e-3 * x[a].abs();
+    let accept = |r: &Root3, y: [f64; 3]| {
+        let w = worst(&relative_residuals(eqs, y));
+        w <= RESIDUAL_FLOOR && w <= worst(&r.residual).max(RESIDUAL_FLOOR)
+    };
+    if small.len() > 1 && small.iter().all(|&a| zero(a)) {
+        let mut y = x;
+        for &a in &small {
+            y[a] = 0.0;
+        }
+        if accept(&r, y) {
+            return describe3(eqs, y);
+        }
+    }
+    for &axis in &small {
+        if !zero(axis) {
             continue;
         }
-        let mut y = x;
+        let mut y = r.point();
         y[axis] = 0.0;
-        let w = worst(&relative_residuals(eqs, y));
-        if w <= RESIDUAL_FLOOR && w <= worst(&r.residual).max(RESIDUAL_FLOOR) {
+        if accept(&r, y) {
             r = describe3(eqs, y);
         }
     }

@@ -44,11 +44,23 @@ pub enum Class {
     Tangent,
     /// The zero-bias structure: `(0, v1), (0, v2), (w, v3), (−w, v3)`.
     Mirror,
+    /// The zero-bias structure with the unknowns swapped, `(v1, 0), (v2, 0), (v3, w),
+    /// (v3, −w)`: the straight solutions on the `x`-axis, where the closed form for a
+    /// conic through the `y`-axis (a fish's moment at zero bias) does not apply, so
+    /// that the general elimination, with its fallbacks, meets the structure.
+    Transposed,
 }
 
 /// Every class, in order.
-pub const CLASSES: [Class; 6] =
-    [Class::General, Class::Shared, Class::Spread, Class::Coefficients, Class::Tangent, Class::Mirror];
+pub const CLASSES: [Class; 7] = [
+    Class::General,
+    Class::Shared,
+    Class::Spread,
+    Class::Coefficients,
+    Class::Tangent,
+    Class::Mirror,
+    Class::Transposed,
+];
 
 impl Class {
     /// Lower-case name.
@@ -60,6 +72,7 @@ impl Class {
             Class::Coefficients => "coefficients",
             Class::Tangent => "tangent",
             Class::Mirror => "mirror",
+            Class::Transposed => "transposed",
         }
     }
 }
@@ -400,6 +413,11 @@ fn draw(class: Class, rng: &mut ChaCha8Rng) -> Option<Case> {
             let e = if rng.gen_bool(0.5) { -12..=-6 } else { -6..=6 };
             let (v1, v2, v3, w) = (v(rng, e.clone()), v(rng, e.clone()), v(rng, e.clone()), v(rng, e));
             four_point_case(rng, [(0.0, v1), (0.0, v2), (w, v3), (-w, v3)])
+        }
+        Class::Transposed => {
+            let e = if rng.gen_bool(0.5) { -12..=-6 } else { -6..=6 };
+            let (v1, v2, v3, w) = (v(rng, e.clone()), v(rng, e.clone()), v(rng, e.clone()), v(rng, e));
+            four_point_case(rng, [(v1, 0.0), (v2, 0.0), (v3, w), (v3, -w)])
         }
     }
 }

@@ -43,11 +43,23 @@ pub enum Class {
     /// The zero-bias structure: two equations odd in `(x, z)` vanish on the line
     /// `x = z = 0`; six real solutions, two of them on that line, two mirror pairs.
     Mirror,
+    /// The zero-bias structure near a pitchfork of the straight solution: one mirror
+    /// pair `(±s, y0 + d, 0)` close to the solution `(0, y0, 0)` on the line, `s` from
+    /// 2⁻⁴⁷ (7e-15) to 2⁻¹ of `|y0|` and `d` of the order of `s` or `s²/|y0|`.
+    Pitchfork,
 }
 
 /// Every class, in order.
-pub const CLASSES: [Class; 7] =
-    [Class::General, Class::Shared, Class::Spread, Class::Coefficients, Class::Double, Class::Mixed, Class::Mirror];
+pub const CLASSES: [Class; 8] = [
+    Class::General,
+    Class::Shared,
+    Class::Spread,
+    Class::Coefficients,
+    Class::Double,
+    Class::Mixed,
+    Class::Mirror,
+    Class::Pitchfork,
+];
 
 impl Class {
     /// Lower-case name.
@@ -60,6 +72,7 @@ impl Class {
             Class::Double => "double",
             Class::Mixed => "mixed",
             Class::Mirror => "mirror",
+            Class::Pitchfork => "pitchfork",
         }
     }
 }
@@ -252,15 +265,25 @@ fn triangular(rng: &mut ChaCha8Rng, class: Class) -> Option<Case> {
     Some(Case { eqs, simple, double })
 }
 
-/// The zero-bias structure (module documentation of [`Class::Mirror`]).
-fn mirror(rng: &mut ChaCha8Rng) -> Option<Case> {
+/// The zero-bias structure (module documentation of [`Class::Mirror`]); with
+/// `pitchfork`, the pair `(±sa, ya, 0)` close to `(0, y0, 0)` ([`Class::Pitchfork`]).
+fn mirror(rng: &mut ChaCha8Rng, pitchfork: bool) -> Option<Case> {
     let e = -5..=6;
-    let (ya, yb, y0, y1) =
+    let (mut ya, yb, y0, y1) =
         (dyadic(rng, e.clone(), 4), dyadic(rng, e.clone(), 4), dyadic(rng, e.clone(), 4), dyadic(rng, e.clone(), 4));
+    let (mut sa, sb) = (2f64.powi(rng.gen_range(-4..=5)), 2f64.powi(rng.gen_range(-4..=5)));
+    if pitchfork {
+        // |y0| = m 2^e0 with a 4-bit m: the pair at 2^-k of it, shifted along the line
+        // by 2^-k (a pair sheared off the line) or 2^-2k (the pitchfork's normal form)
+        let e0 = y0.abs().log2().floor() as i32;
+        let k = rng.gen_range(1..=47);
+        sa = 2f64.powi(e0 - k);
+        let shift = if rng.gen::<bool>() { k } else { (2 * k).min(47) };
+        ya = add(y0, if rng.gen::<bool>() { 1.0 } else { -1.0 } * 2f64.powi(e0 - shift))?;
+    }
     if [ya, yb, y0, y1].iter().enumerate().any(|(i, a)| [ya, yb, y0, y1][i + 1..].contains(a)) {
         return None;
     }
-    let (sa, sb) = (2f64.powi(rng.gen_range(-4..=5)), 2f64.powi(rng.gen_range(-4..=5)));
     let (c1, d1, c2, d2) = (small(rng), small(rng), small(rng), small(rng));
     if c1 * d2 - c2 * d1 == 0.0 {
         return None;
@@ -356,7 +379,8 @@ pub fn case(class: Class, seed: u64) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x3a3a_0000 ^ (class as u64) << 56);
     loop {
         let c = match class {
-            Class::Mirror => mirror(&mut rng),
+            Class::Mirror => mirror(&mut rng, false),
+            Class::Pitchfork => mirror(&mut rng, true),
             _ => triangular(&mut rng, class),
         };
         if let Some(mut c) = c {
@@ -401,8 +425,9 @@ pub fn check(case: &Case, sol: &Solution3) -> Result<(), String> {
                 } else {
                     let r = s.residual.iter().fold(0.0f64, |m, &v| m.max(v));
                     let tol = stable_error(case, w, r);
-                    // (a zero coordinate may come back as subnormal noise)
-                    (0..3).all(|k| (x[k] - w[k]).abs() <= tol[k].max(1e-300))
+                    // (a zero coordinate may come back as noise far below the rounding of
+                    // the others)
+                    (0..3).all(|k| (x[k] - w[k]).abs() <= tol[k].max(1e-200 * size))
                 }
             })
             .collect();

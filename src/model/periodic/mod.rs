@@ -827,8 +827,12 @@ impl<'a, const N: usize, const A: usize, P: Plant<N>> Branch<'a, N, A, P> {
     }
 
     /// Newton's method on `grid` from `(x, λ)`, from the map `first` there if given.
-    /// Converged when the scaled correction is below `tol_x`; the corrector must
-    /// contract, and on the branch its first correction must stay within the step.
+    /// Converged when the scaled correction is below `tol_x`. On the branch (with
+    /// `plane`) the corrector must contract by half at every step and its first
+    /// correction stay within the step, so that it cannot jump to a neighbouring
+    /// branch; at a fixed `λ` (the landing at a reported orbit, from a point on the
+    /// branch) it may contract more slowly — near a fold the Jacobian is nearly
+    /// singular — but must contract.
     #[allow(clippy::too_many_arguments)]
     fn correct(
         &mut self,
@@ -852,7 +856,8 @@ impl<'a, const N: usize, const A: usize, P: Plant<N>> Branch<'a, N, A, P> {
             };
             let delta = self.newton_step(&m, &x, lambda, plane)?;
             let size = delta.iter().fold(0.0f64, |s, d| s.max(d.abs()));
-            if it > 0 && size > 0.5 * last.max(tol_x) {
+            let rate = if plane.is_some() { 0.5 } else { 0.9 };
+            if it > 0 && size > rate * last.max(tol_x) {
                 return None;
             }
             if plane.is_some() && it == 0 && size > step.max(1e-3) {
@@ -890,7 +895,7 @@ impl<'a, const N: usize, const A: usize, P: Plant<N>> Branch<'a, N, A, P> {
             // (found again on the converged orbit until the kinks stay put)
             let mut rounds = 0;
             loop {
-                c = self.correct(&grid, x, lambda, None, 1e-13, 10, 0.0, first.take())?;
+                c = self.correct(&grid, x, lambda, None, 1e-13, 24, 0.0, first.take())?;
                 x = c.x;
                 if kinks.is_empty() {
                     break;
