@@ -147,9 +147,6 @@ fn exact(case: &exact3::Case, turns: &[Turn]) -> Result<(), String> {
     }
 }
 
-/// The census of the pitchfork class through the fish's steady turns: the straight
-/// solutions found on their own, the pair refined apart. None wrong; the share not
-/// certified counted (clusters that double precision cannot separate).
 /// Below this conditioning (the determinant of the unit gradients) a solution is
 /// numerically singular: within a hundred roundings of a double one (as in the
 /// solver's census).
@@ -157,14 +154,22 @@ const SINGULAR: f64 = 1e-14;
 
 /// The census of the pitchfork class through the fish's steady turns: the straight
 /// solutions found on their own, the pair refined apart. Returns the uncertified
-/// cases: all, and those without a numerically singular solution. None is wrong.
-fn census(first: u64, n: u64) -> (usize, usize) {
-    let (mut uncertified, mut regular, mut wrong) = (0, 0, Vec::new());
+/// cases: all, those without a numerically singular solution, and those that
+/// report a cluster with its count. None is wrong; a certified list has no cluster
+/// (the class has no double solution).
+fn census(first: u64, n: u64) -> (usize, usize, usize) {
+    let (mut uncertified, mut regular, mut clustered, mut wrong) = (0, 0, 0, Vec::new());
     for seed in first..first + n {
         let case = exact3::case(exact3::Class::Pitchfork, seed);
         let balance = as_balance(&case);
         assert!(balance.admits_straight());
         let report = planar::steady_turns(&balance, 0.0, None).unwrap();
+        let clusters: Vec<usize> = report.roots.iter().filter_map(|t| t.cluster).collect();
+        assert!(clusters.iter().all(|&c| c >= 2), "seed {seed}: cluster counts {clusters:?}");
+        if report.certified && !clusters.is_empty() {
+            wrong.push((seed, format!("certified with a cluster {clusters:?}")));
+        }
+        clustered += usize::from(!clusters.is_empty());
         if !report.certified {
             uncertified += 1;
             let worst = case
@@ -179,16 +184,18 @@ fn census(first: u64, n: u64) -> (usize, usize) {
     }
     println!(
         "pitchfork through the steady turns: {n} cases from {first}, {uncertified} uncertified ({regular} without a \
-         numerically singular solution), {} wrong",
+         numerically singular solution, {clustered} with a cluster), {} wrong",
         wrong.len()
     );
     assert!(wrong.is_empty(), "{} of {n} certified wrongly, first {:?}", wrong.len(), &wrong[..wrong.len().min(3)]);
-    (uncertified, regular)
+    (uncertified, regular, clustered)
 }
 
 #[test]
 fn constructed_pitchforks_are_never_certified_wrongly() {
-    let (_, regular) = census(1 << 32, 300);
+    let (_, regular, clustered) = census(1 << 32, 300);
+    // (the clusters double precision does not separate are reported with their count)
+    assert!(clustered > 0, "no cluster reported in 300 pitchforks");
     // the share of clusters not separated that are not numerically singular, held to
     // what was measured (docs/solver.md) with a margin
     assert!(regular as f64 <= 0.15 * 300.0, "{regular} of 300 uncertified without a numerically singular solution");
@@ -199,4 +206,106 @@ fn constructed_pitchforks_are_never_certified_wrongly() {
 fn many_constructed_pitchforks() {
     let n = std::env::var("PITCHFORK_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(20_000);
     census(1 << 33, n);
+}
+
+/// A double root (the balance curves tangent) is listed once with its count, in a
+/// certified list; the table says so.
+#[test]
+fn a_double_root_is_listed_with_its_count() {
+    // v = ω1² and v = 0: tangent at the origin
+    let v = solve_json(&["--a", "0,0,-1,1,0,0", "--A", "0,0,0,1,0,0"]);
+    assert_eq!(v["certified"], true, "{v}");
+    let roots = v["roots"].as_array().unwrap();
+    assert_eq!(roots.len(), 1, "{v}");
+    assert_eq!(roots[0]["cluster"], 2, "{v}");
+    let out = Command::cargo_bin("fishturn")
+        .unwrap()
+        .args(["solve", "--a", "0,0,-1,1,0,0", "--A", "0,0,0,1,0,0"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("is a double root"));
+    // a simple root has none
+    let v = solve_json(&["--a", "0,0,-1,1,0,0", "--A", "-1,0,0,1,0,0"]);
+    assert!(v["roots"].as_array().unwrap().iter().all(|r| r["cluster"].is_null()), "{v}");
+}
+
+/// Through the pitchfork along a family of gait-like balances (the first example's,
+/// the moment's coefficient of ω1 scaled by `1 + x`, `x = ±10⁻ᵏ`, k = 3 … 16): every
+/// list certified, straight swimming in it exactly, the turning roots near it a
+/// mirror pair `(±ω1, v, ±u)` where the pair exists and none where it does
+/// not — and the pair's `|ω1|` linear in `x` across the bifurcation, `c·(x − x*)`
+/// with `c` and `x*` from two members (`x = −10⁻⁴` and `−10⁻¹⁶`), to 1 % at every
+/// other member: what the double-precision lists once merged (at `|x − x*|` below
+/// 1e-9) follows the line through the far ones.
+#[test]
+fn the_pair_is_born_from_straight_swimming_certified_all_the_way() {
+    let f = "--F=0.1457565210852966,0.0,0.009964422010229871,0.0,0.0,-0.22504191796705553,0.0,0.10738029596860617,0.0,0.726462677109452";
+    let l = "--L=0.0,0.0,0.0,0.0,-0.13098748294801615,0.0,0.0,0.0,-0.5738639428986214,0.0";
+    let sets = [
+        "b=0.023236994880135708",
+        "Cd=0.053498109145157915",
+        "rho=1008.8464836527858",
+        "S=0.027714372825054182",
+        "gamma=0.0013582837464011512",
+        "M=0.3103022686956384",
+        "m_x=0.38173339048934557",
+        "m_z=0.01913677611216414",
+        "S_lat=0.016073275840941256",
+        "C_lat=1.482719766991822",
+        "C_L=0.054449080943954946",
+        "C_M=3.2927415802643495e-05",
+    ];
+    let g1 = -0.16843202865683538f64;
+    // x → |ω1| of the pair near straight swimming (None: no pair)
+    let mut members: Vec<(f64, Option<f64>)> = Vec::new();
+    for k in 3..=16 {
+        for x in [10f64.powi(-k), -(10f64.powi(-k))] {
+            let g = format!(
+                "--G=0.0,{},0.0,0.0,-0.012400079434672412,0.0,0.0,0.0,-0.018716421097492084,0.0",
+                g1 * (1.0 + x)
+            );
+            let mut args = vec!["--body", "planar", "--preset", "tan2010-sim", f, g.as_str(), l];
+            for s in &sets {
+                args.extend(["--set", s]);
+            }
+            let v = solve_json(&args);
+            assert_eq!(v["certified"], true, "x = {x:e}: {v}");
+            let roots: Vec<[f64; 3]> = v["roots"].as_array().unwrap().iter().map(point).collect();
+            let straight: Vec<&[f64; 3]> = roots.iter().filter(|r| r[0] == 0.0 && r[2] == 0.0).collect();
+            assert_eq!(straight.len(), 1, "x = {x:e}: {v}");
+            let near: Vec<&[f64; 3]> = roots.iter().filter(|r| r[0] != 0.0 && r[0].abs() < 0.1).collect();
+            let pair = match near.as_slice() {
+                [] => None,
+                [a, b] => {
+                    // (each from its own orthant's solve: mirrored to the pair's conditioning)
+                    let mirrored = (a[0] + b[0]).abs() <= 1e-9 * a[0].abs()
+                        && (a[2] + b[2]).abs() <= 1e-9 * a[2].abs()
+                        && (a[1] - b[1]).abs() <= 1e-12 * a[1].abs();
+                    assert!(mirrored, "x = {x:e}: not a mirror pair: {v}");
+                    assert!((a[1] - straight[0][1]).abs() < 1e-3, "x = {x:e}: {v}");
+                    Some(a[0].abs())
+                }
+                _ => panic!("x = {x:e}: {} turning roots near straight swimming: {v}", near.len()),
+            };
+            members.push((x, pair));
+        }
+    }
+    let at = |x: f64| members.iter().find(|m| m.0 == x).and_then(|m| m.1).expect("a pair there");
+    let (x1, x2) = (-1e-4, -1e-16);
+    let c = (at(x1) - at(x2)) / (x1 - x2);
+    let x_star = x2 - at(x2) / c;
+    assert!(x_star != 0.0 && x_star.abs() < 1e-6, "the bifurcation at x* = {x_star:e}");
+    for &(x, pair) in &members {
+        let predicted = c * (x - x_star);
+        if (x - x_star).abs() < 0.1 * x_star.abs() {
+            continue;
+        }
+        match pair {
+            Some(w) => assert!(
+                predicted > 0.0 && (w - predicted).abs() <= 0.01 * predicted,
+                "x = {x:e}: |ω1| = {w:e}, the line {predicted:e}"
+            ),
+            None => assert!(predicted < 0.0, "x = {x:e}: no pair, the line {predicted:e}"),
+        }
+    }
 }

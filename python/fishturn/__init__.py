@@ -144,8 +144,11 @@ def steady_turns(
     """Every steady turn, as ``fishturn roots --json``: a dict with ``roots`` (a
     list of dicts with ``omega1``, ``v``, ``R``, ``T1``, ``physical``,
     ``direction``, ``stability``, ``residual``, ``crossing``, ``beat_ratio``,
-    ``valid``), ``verdict``, ``at_infinity``, ``certified``, ``certificate``. The
-    turns a fish can settle into (forward, stable, valid) come first.
+    ``valid``, ``cluster``), ``verdict``, ``at_infinity``, ``certified``,
+    ``certificate``. The turns a fish can settle into (forward, stable, valid) come
+    first. ``cluster`` is ``None`` for a simple root, else the count of the cluster
+    the point stands for (a double root, or roots closer together than double
+    precision separates: then ``certified`` is ``False``).
 
     ``body="planar"`` is the free planar body (``--body planar``): each turn also
     has ``u`` (sway, m/s), ``beta`` (drift angle, rad), ``speed`` and the

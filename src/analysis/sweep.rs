@@ -644,6 +644,7 @@ mod tests {
             crossing: 1.0,
             beat_ratio: valid.map(|_| 0.0625),
             valid,
+            cluster: None,
             planar: None,
         };
         let mut w = CsvWriter::default();

@@ -754,6 +754,7 @@ fn comparison_row(theta: f64, id: usize, r: f64, t1: f64) -> Row {
             crossing: 1.0,
             beat_ratio: None,
             valid: None,
+            cluster: None,
             planar: None,
         },
         event: None,

@@ -221,6 +221,18 @@ fn rank(c: Certificate) -> u8 {
     }
 }
 
+/// A point of the list being built: a root, its residual and conditioning, the
+/// signs of the orthant it was found in (NaN where it lies on every orthant's
+/// boundary), and how many roots it stands for (1, or a cluster's count).
+#[derive(Debug, Clone, Copy)]
+struct Listed {
+    x: [f64; 3],
+    residual: f64,
+    conditioning: f64,
+    signs: [f64; 3],
+    cluster: usize,
+}
+
 /// A root an orthant's solve reported, in that orthant.
 #[derive(Debug, Clone, Copy)]
 struct Found {
@@ -300,9 +312,11 @@ impl Balance {
 /// the true balances. A root on an orthant boundary (a coordinate exactly zero,
 /// as the solver reports one zero within rounding, or within `1e-13` of the root's
 /// size on the wrong side) belongs to both orthants, where both systems agree: it
-/// is kept once — two reports merge only where they are the same point to `1e-12`
-/// of its size, each refined by Newton's method with double-double residuals first
-/// where it lies near a boundary, so that distinct roots however close stay apart.
+/// is kept once — two reports merge only where they are the same point to rounding
+/// (4 ulp), or one ill-conditioned root that both report on the boundary their
+/// orthants share, within its uncertainty; each is refined by Newton's method with
+/// double-double residuals first where it lies near a boundary, so that distinct
+/// roots however close stay apart.
 ///
 /// Where the balances admit straight swimming ([`Balance::admits_straight`]), the
 /// straight roots are found on their own (the surge balance in `v`, exact `ω1 = u =
@@ -312,8 +326,9 @@ impl Balance {
 /// dropped if it converges outside (a root of the orthant's system that is not a
 /// steady turn). A point the solver reported as a multiple root stands for a
 /// cluster: if it resolves into fewer distinct roots than two, the cluster cannot
-/// be separated in double precision and the report is not certified. The report
-/// is certified when every orthant's solution is and every cluster is resolved.
+/// be separated in double precision, the point carries its count
+/// ([`Turn::cluster`]) and the report is not certified. The report is certified
+/// when every orthant's solution is and every cluster is resolved.
 pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result<Report, SolveError> {
     let relevant = balance.relevant();
     let axes: Vec<usize> = (0..3).filter(|&k| relevant[k]).collect();
@@ -358,8 +373,7 @@ pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result
         let r = describe3(&balance.system(s), x);
         (x, r.residual[0].max(r.residual[1]).max(r.residual[2]), r.conditioning)
     };
-    // (point, residual, conditioning, the signs of the orthant it was found in)
-    let mut points: Vec<([f64; 3], f64, f64, [f64; 3])> = Vec::new();
+    let mut points: Vec<Listed> = Vec::new();
     let mut unresolved = false;
     let straight = balance.admits_straight().then(|| balance.straight_roots(relevant[V]));
     if let Some(line) = &straight {
@@ -367,7 +381,7 @@ pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result
             let s = [1.0, if q[V] < 0.0 { -1.0 } else { 1.0 }, 1.0];
             let (x, residual, conditioning) = describe(q, s);
             // (on the line: in every orthant of its v)
-            points.push((x, residual, conditioning, [f64::NAN, s[V], f64::NAN]));
+            points.push(Listed { x, residual, conditioning, signs: [f64::NAN, s[V], f64::NAN], cluster: 1 });
         }
     }
     // the same point to rounding (two reports of a root on an orthant boundary)
@@ -378,7 +392,10 @@ pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result
     // the reports of one orthant that fall onto each straight root (more than one: a
     // cluster that refinement could not separate)
     let mut onto: Vec<([f64; 3], [f64; 3], usize)> = Vec::new();
+    // clusters on the line: the straight root that stands for one, and at least how many
+    let mut line_clusters: Vec<([f64; 3], usize)> = Vec::new();
     for f in &found {
+        let mut cluster = if f.multiple { 2 } else { 1 };
         let size = size_of(&f.x);
         let near_line = |x: &[f64; 3]| x[W].abs() <= 1e-6 * size && x[U].abs() <= 1e-6 * size;
         let near_boundary = axes.iter().any(|&k| f.x[k].abs() <= 1e-6 * size);
@@ -392,9 +409,11 @@ pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result
                 let radius = (1e-15 / f.conditioning.max(1e-300)).min(1e-3) * size;
                 let nearby = line.iter().filter(|q| (0..3).all(|k| (q[k] - f.x[k]).abs() <= radius.max(1e-12 * size)));
                 let mut stands_for = nearby.count();
+                let nearest = |y: &[f64; 3]| {
+                    line.iter().min_by(|a, b| (a[V] - y[V]).abs().total_cmp(&(b[V] - y[V]).abs())).copied()
+                };
                 let kept = if on_line(&y) {
-                    let q = line.iter().min_by(|a, b| (a[V] - y[V]).abs().total_cmp(&(b[V] - y[V]).abs()));
-                    if let Some(&q) = q {
+                    if let Some(q) = nearest(&y) {
                         match onto.iter_mut().find(|o| o.0 == q && o.1 == f.signs) {
                             Some(o) => o.2 += 1,
                             None => onto.push((q, f.signs, 1)),
@@ -409,10 +428,19 @@ pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result
                 };
                 if f.multiple && stands_for < 2 {
                     unresolved = true;
+                } else {
+                    // resolved: the roots it stood for are each simple
+                    cluster = 1;
                 }
                 match kept {
                     Some(y) => y,
-                    None => continue,
+                    None => {
+                        // (a cluster the straight root stands for)
+                        if let (true, Some(q)) = (cluster > 1, nearest(&y)) {
+                            line_clusters.push((q, cluster));
+                        }
+                        continue;
+                    }
                 }
             }
             _ if near_boundary => {
@@ -431,31 +459,44 @@ pub fn steady_turns(balance: &Balance, bias: f64, omega0: Option<f64>) -> Result
         // rounding, or — ill-conditioned — within its uncertainty where both reports
         // lie on the boundary they share
         let on_boundary = |y: &[f64; 3], k: usize| y[k].abs() <= 1e-13 * size_of(y);
-        let duplicate = |p: &([f64; 3], f64, f64, [f64; 3])| {
-            if same(&p.0, &x) {
+        let duplicate = |p: &Listed| {
+            if same(&p.x, &x) {
                 return true;
             }
             // (the axes the two orthants differ in: both points on that boundary)
-            let mut shared = axes.iter().copied().filter(|&k| p.3[k] != f.signs[k]).peekable();
+            let mut shared = axes.iter().copied().filter(|&k| p.signs[k] != f.signs[k]).peekable();
             if shared.peek().is_none() {
                 return false;
             }
-            let radius = (1e-15 / conditioning.min(p.2).max(1e-300)).min(1e-6) * size_of(&x).max(size_of(&p.0));
-            shared.all(|k| on_boundary(&x, k) && on_boundary(&p.0, k))
-                && (0..3).all(|k| (p.0[k] - x[k]).abs() <= radius)
+            let radius =
+                (1e-15 / conditioning.min(p.conditioning).max(1e-300)).min(1e-6) * size_of(&x).max(size_of(&p.x));
+            shared.all(|k| on_boundary(&x, k) && on_boundary(&p.x, k))
+                && (0..3).all(|k| (p.x[k] - x[k]).abs() <= radius)
         };
         match points.iter_mut().find(|p| duplicate(p)) {
-            Some(p) if residual < p.1 => *p = (x, residual, conditioning, f.signs),
-            Some(_) => {}
-            None => points.push((x, residual, conditioning, f.signs)),
+            Some(p) if residual < p.residual => {
+                *p = Listed { x, residual, conditioning, signs: f.signs, cluster: p.cluster.max(cluster) }
+            }
+            Some(p) => p.cluster = p.cluster.max(cluster),
+            None => points.push(Listed { x, residual, conditioning, signs: f.signs, cluster }),
         }
     }
-    if onto.iter().any(|o| o.2 > 1) {
+    // two or more reports of one orthant onto one straight root: a cluster of as many
+    for o in onto.iter().filter(|o| o.2 > 1) {
         unresolved = true;
+        line_clusters.push((o.0, o.2));
+    }
+    for (q, n) in line_clusters {
+        if let Some(p) = points.iter_mut().find(|p| p.x == q) {
+            p.cluster = p.cluster.max(n);
+        }
     }
     let mut roots: Vec<Turn> = points
         .iter()
-        .map(|&(x, residual, conditioning, _)| turn(balance, x, residual, conditioning, bias, omega0))
+        .map(|p| Turn {
+            cluster: (p.cluster > 1).then_some(p.cluster),
+            ..turn(balance, p.x, p.residual, p.conditioning, bias, omega0)
+        })
         .collect();
     roots.sort_by(|a, b| b.settles().cmp(&a.settles()).then(b.v.total_cmp(&a.v)).then(a.omega1.total_cmp(&b.omega1)));
     let certified = worst_certificate != Certificate::Uncertified && !unresolved;
@@ -514,6 +555,7 @@ fn turn(balance: &Balance, x: [f64; 3], residual: f64, crossing: f64, bias: f64,
         crossing,
         beat_ratio,
         valid: beat_ratio.map(|r| r <= MAX_BEAT_RATIO),
+        cluster: None,
         planar: Some(PlanarTurn { u, beta: u.atan2(v), speed, eigenvalues }),
     }
 }

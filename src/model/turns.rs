@@ -113,6 +113,13 @@ pub struct Turn {
     /// Whether the turn is slow against the beat, `|ω1|/ω0 ≤` [`MAX_BEAT_RATIO`],
     /// the averaged model's assumption (`None` when the beat is unknown).
     pub valid: Option<bool>,
+    /// Where this point stands for a cluster, its count: the multiplicity with which
+    /// the solver found it (2 or more) — a multiple root, or as many roots closer
+    /// together than double precision separates (or, where the balances only nearly
+    /// touch, none beside a proved one). `None` for a simple root. In a certified
+    /// list a cluster is a proved multiple root; otherwise the list is not
+    /// certified ([`Report::certified`]).
+    pub cluster: Option<usize>,
     /// With the free planar body: its sway, drift angle, speed and eigenvalues
     /// ([`crate::planar`]); `None` for the paper's model (and then not serialised).
     #[serde(flatten)]
@@ -197,7 +204,10 @@ pub fn steady_turns(c: &Coefficients, bias: f64, omega0: Option<f64>) -> Result<
     let mut roots: Vec<Turn> = sol
         .roots
         .iter()
-        .map(|r| turn(c, r.x, r.y, r.residual[0].max(r.residual[1]), r.crossing, bias, omega0))
+        .map(|r| Turn {
+            cluster: r.multiple.then_some(2),
+            ..turn(c, r.x, r.y, r.residual[0].max(r.residual[1]), r.crossing, bias, omega0)
+        })
         .collect();
     // fastest forward first. Not by ω1: a mirror-symmetric gait's straight-swimming
     // roots have ω1 = 0 up to rounding noise, whose sign would decide the order (and a
@@ -245,6 +255,7 @@ fn turn(c: &Coefficients, w1: f64, v: f64, residual: f64, crossing: f64, bias: f
         crossing,
         beat_ratio,
         valid: beat_ratio.map(|r| r <= MAX_BEAT_RATIO),
+        cluster: None,
         planar: None,
     }
 }
@@ -322,6 +333,19 @@ impl Report {
                 "note: the balance equations are degenerate ({}); the roots above are the isolated ones\n",
                 self.verdict
             ));
+        }
+        for t in self.roots.iter().filter(|t| t.cluster.is_some()) {
+            let n = t.cluster.unwrap_or(2);
+            s.push_str(&if self.certified {
+                let what = if n == 2 { "a double root".to_string() } else { format!("a root of multiplicity {n}") };
+                format!("note: the root at omega1 = {:.6e}, v = {:.6e} is {what}\n", t.omega1, t.v)
+            } else {
+                format!(
+                    "warning: the root at omega1 = {:.6e}, v = {:.6e} stands for a cluster of {n} that double \
+                     precision does not separate (a multiple root, or roots closer together than rounding)\n",
+                    t.omega1, t.v
+                )
+            });
         }
         if !self.certified {
             s.push_str(
