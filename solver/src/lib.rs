@@ -98,6 +98,7 @@
 #![warn(missing_docs)]
 
 mod degenerate;
+mod double_double;
 mod elimination;
 mod few;
 pub mod planar;

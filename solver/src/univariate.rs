@@ -207,6 +207,13 @@ pub(crate) fn isolate<const N: usize>(
         f[i] = fi;
         certain[i] = f[i].abs() > threshold * s;
         near[i] = f[i].abs() <= NEAR_DOUBLE * s;
+        // a critical point bounds a monotone piece only as well as it is known: where
+        // c' may vanish anywhere within a radius of it, c must keep its sign there
+        if certain[i] && i > 0 && i < nk - 1 {
+            let limit = 0.5 * (k[i] - k[i - 1]).min(k[i + 1] - k[i]);
+            certain[i] = critical_spread(&d[..n], &ds[..n], threshold, k[i], limit)
+                .is_some_and(|spread| f[i].abs() > threshold * s + spread);
+        }
     }
     iso.unsure = !certain[0] || !certain[nk - 1];
     // a list too short for the knots (near-double critical points multiply with each
@@ -246,6 +253,47 @@ pub(crate) fn isolate<const N: usize>(
     }
     iso.unsure |= iso.simple.lost || iso.clusters.lost || iso.doubtful.lost || iso.critical.lost;
     iso
+}
+
+/// How far a polynomial may move from its value at its computed critical point `e`
+/// while its derivative `d` (rounding scale `ds`) may vanish: the radius `r` about
+/// `e` beyond which `d` has a certain sign on both sides (its uncertainty
+/// `threshold` of `ds` and its own rounding; by doubling, from the Newton estimate),
+/// times a bound on `|d|` over `[e − r, e + r]` (its Taylor coefficients at `e`,
+/// absolutely). A simple critical point is known to rounding and moves the value by
+/// nothing that matters; a near-double one (a pair of close critical points that
+/// rounding merged, or none), by as much as the polynomial's dip between them.
+/// `None` where `d` is not certain within `limit`.
+fn critical_spread(d: &[f64], ds: &[f64], threshold: f64, e: f64, limit: f64) -> Option<f64> {
+    let uncertain = |t: f64| {
+        let (v, s) = horner_with_scale(d, ds, t);
+        let a = d.iter().rev().fold(0.0, |m, x| m * t.abs() + x.abs());
+        (v, threshold * s + 64.0 * f64::EPSILON * a)
+    };
+    let (v0, u0) = uncertain(e);
+    let d2 = horner(d, e).1;
+    let floor = 1e-16 * e.abs().max(1.0);
+    let mut r = if d2 != 0.0 { (v0.abs() + u0) / d2.abs() } else { floor }.max(floor);
+    loop {
+        // (NaN, from an infinite bound, is not within the limit either)
+        if r.is_nan() || r > limit {
+            return None;
+        }
+        let ((vl, ul), (vr, ur)) = (uncertain(e - r), uncertain(e + r));
+        if vl.abs() > ul && vr.abs() > ur {
+            break;
+        }
+        r *= 2.0;
+    }
+    // |d| on the interval: its Taylor coefficients at e (synthetic division), absolutely
+    let mut t = d.to_vec();
+    for k in 0..t.len() {
+        for j in (k..t.len() - 1).rev() {
+            t[j] += e * t[j + 1];
+        }
+    }
+    let bound = t.iter().rev().fold(0.0, |m, x| m * r + x.abs()) + uncertain(e.abs() + r).1;
+    Some(r * bound * (1.0 + 1e-10))
 }
 
 /// Most intervals [`isolate_by_descartes`] examines before it leaves the

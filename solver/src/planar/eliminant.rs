@@ -749,7 +749,7 @@ impl Elimination {
                     row[j] = if k == i { dd(1.0) } else { dd(0.0) };
                 }
                 // (C⁻¹)[j][i] = det(C with column j replaced by e_i) / det C
-                w[j][i] = det(&m) / d;
+                w[j][i] = crate::double_double::div(det(&m), d);
             }
         }
         let part = |idx: &[usize]| -> [Poly<TwoFloat>; 3] {
