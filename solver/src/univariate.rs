@@ -885,6 +885,30 @@ pub(crate) fn max_roots_in(c: &[f64], scale: &[f64], lo: f64, hi: f64, tol: f64)
 mod tests {
     use super::*;
 
+    /// The spread of a critical point: at a pair of critical points `±δ` that
+    /// rounding cannot separate (the derivative `3t² − 3δ²` uncertain about 0), at
+    /// least the polynomial's dip `2δ³` between them; at a simple one, nothing that
+    /// matters; where the derivative is uncertain out to the limit, none.
+    #[test]
+    fn a_merged_pair_of_critical_points_spreads_the_value_by_its_dip() {
+        for delta in [1e-9f64, 1e-7, 1e-5] {
+            // p(t) = t³ − 3δ² t: p(±δ) = ∓2δ³
+            let d = [-3.0 * delta * delta, 0.0, 3.0];
+            // an uncertainty of the derivative's coefficients far above 3δ²
+            let ds = [1.0, 1.0, 3.0];
+            let threshold = 1e3 * 3.0 * delta * delta;
+            let spread = critical_spread(&d, &ds, threshold, 0.0, 1.0).unwrap();
+            assert!(spread >= 2.0 * delta.powi(3), "δ = {delta}: spread {spread:e}");
+            // (and within what the uncertainty allows: r ~ √(threshold), |p'| ~ threshold)
+            assert!(spread <= 100.0 * threshold.powf(1.5), "δ = {delta}: spread {spread:e}");
+        }
+        // a simple critical point of t² + 1
+        let spread = critical_spread(&[0.0, 2.0], &[0.0, 2.0], 1e-12, 0.0, 1.0).unwrap();
+        assert!(spread <= 1e-20, "{spread:e}");
+        // a derivative uncertain everywhere within the limit
+        assert_eq!(critical_spread(&[0.0, 0.0, 1e-20], &[1.0, 1.0, 1.0], 1e-12, 0.0, 1e-3), None);
+    }
+
     /// An eliminant met in the planar solver's tests (degree 8, roots out to ~40):
     /// with a rounding scale far above its coefficients every critical point of every
     /// derivative is a near-double one, and the knots outgrow a list (of 16 here; of

@@ -152,6 +152,21 @@ fn a_million_cases_per_class() {
     }
 }
 
+/// Three constructed pitchforks once certified with roots lost (the straight root
+/// or the pair, three roots within 2e-10 of their size seen as one): the
+/// double-double eliminant's `C⁻¹` was only double-accurate, and its isolation
+/// trusted it to 1e-26 of its scale. Whatever they are certified with now is right.
+#[test]
+fn pitchforks_once_certified_wrongly_are_not() {
+    for seed in [4294988251, 4294993840, 4295016196] {
+        let case = exact3::case(Class::Pitchfork, seed);
+        let sol = solve3(&case.eqs).unwrap();
+        if sol.certified() {
+            exact3::check(&case, &sol).unwrap_or_else(|e| panic!("seed {seed}: {e} [{:?}]", sol.certificate));
+        }
+    }
+}
+
 /// In a sign region the solver returns exactly the roots in it (the boundary
 /// included) wherever both answers are certified, whichever unknowns are restricted.
 #[test]
