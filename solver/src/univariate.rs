@@ -208,8 +208,12 @@ pub(crate) fn isolate<const N: usize>(
         certain[i] = f[i].abs() > threshold * s;
         near[i] = f[i].abs() <= NEAR_DOUBLE * s;
         // a critical point bounds a monotone piece only as well as it is known: where
-        // c' may vanish anywhere within a radius of it, c must keep its sign there
-        if certain[i] && i > 0 && i < nk - 1 {
+        // c' may vanish anywhere within a radius of it, c must keep its sign there.
+        // (In an isolation whose values are far more precise than the knots — the
+        // double-double eliminant's, its knots from its rounding to doubles — a pair of
+        // critical points merged by that rounding hides a dip the values can see; in
+        // double the values are as uncertain as the knots, and the dip within it.)
+        if threshold < PRECISE_VALUES && certain[i] && i > 0 && i < nk - 1 {
             let limit = 0.5 * (k[i] - k[i - 1]).min(k[i + 1] - k[i]);
             certain[i] = critical_spread(&d[..n], &ds[..n], threshold, k[i], limit)
                 .is_some_and(|spread| f[i].abs() > threshold * s + spread);
@@ -255,6 +259,10 @@ pub(crate) fn isolate<const N: usize>(
     iso
 }
 
+/// An isolation's sign threshold below which its values are more precise than its
+/// knots (found in double arithmetic): the double-double eliminants' (`1e-26`).
+const PRECISE_VALUES: f64 = 1e-20;
+
 /// How far a polynomial may move from its value at its computed critical point `e`
 /// while its derivative `d` (rounding scale `ds`) may vanish: the radius `r` about
 /// `e` beyond which `d` has a certain sign on both sides (its uncertainty
@@ -265,6 +273,7 @@ pub(crate) fn isolate<const N: usize>(
 /// rounding merged, or none), by as much as the polynomial's dip between them.
 /// `None` where `d` is not certain within `limit`.
 fn critical_spread(d: &[f64], ds: &[f64], threshold: f64, e: f64, limit: f64) -> Option<f64> {
+    const SPREAD_TERMS: usize = 16;
     let uncertain = |t: f64| {
         let (v, s) = horner_with_scale(d, ds, t);
         let a = d.iter().rev().fold(0.0, |m, x| m * t.abs() + x.abs());
@@ -285,14 +294,20 @@ fn critical_spread(d: &[f64], ds: &[f64], threshold: f64, e: f64, limit: f64) ->
         }
         r *= 2.0;
     }
-    // |d| on the interval: its Taylor coefficients at e (synthetic division), absolutely
-    let mut t = d.to_vec();
-    for k in 0..t.len() {
-        for j in (k..t.len() - 1).rev() {
+    // |d| on the interval: its Taylor coefficients at e (synthetic division, on the
+    // stack: this runs at every knot), absolutely
+    let n = d.len();
+    if n > SPREAD_TERMS {
+        return None;
+    }
+    let mut t = [0.0; SPREAD_TERMS];
+    t[..n].copy_from_slice(d);
+    for k in 0..n {
+        for j in (k..n - 1).rev() {
             t[j] += e * t[j + 1];
         }
     }
-    let bound = t.iter().rev().fold(0.0, |m, x| m * r + x.abs()) + uncertain(e.abs() + r).1;
+    let bound = t[..n].iter().rev().fold(0.0, |m, x| m * r + x.abs()) + uncertain(e.abs() + r).1;
     Some(r * bound * (1.0 + 1e-10))
 }
 
