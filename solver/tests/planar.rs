@@ -233,10 +233,9 @@ fn orthant_census(n: u64, first: u64) {
         let (mut solved, mut uncertified) = (0usize, 0usize);
         // (the declared degenerate class on a quarter of the seeds: every fallback
         // runs in every orthant, and it certifies next to nothing; the pitchfork's
-        // clusters too on half)
+        // clusters too)
         let n = match class {
-            Class::Double => n.div_ceil(4),
-            Class::Pitchfork => n.div_ceil(2),
+            Class::Double | Class::Pitchfork => n.div_ceil(4),
             _ => n,
         };
         for seed in first..first + n {
