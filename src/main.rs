@@ -6,8 +6,8 @@ mod commands;
 
 use clap::{Parser, Subcommand};
 use commands::{
-    design::DesignArgs, fit::FitArgs, follow::FollowArgs, paper::PaperArgs, roots::SolveArgs, simulate::SimulateArgs,
-    sweep::SweepArgs, track::TrackArgs, GaitArgs, RootsArgs, UsageError,
+    design::DesignArgs, fin::FinArgs, fit::FitArgs, follow::FollowArgs, paper::PaperArgs, roots::SolveArgs,
+    simulate::SimulateArgs, sweep::SweepArgs, track::TrackArgs, GaitArgs, RootsArgs, UsageError,
 };
 
 /// Steady turning of tail-actuated robotic fish (Tan et al.'s model), with
@@ -90,6 +90,16 @@ enum Command {
     /// Reproduce the paper's studies (Figs. 4, 5, 8, 9, the rigid-vs-curvature comparison and the averaging study) into a directory.
     #[command(after_help = "Example:\n  fishturn paper --out paper/")]
     Paper(PaperArgs),
+    /// The passive flexible fin on the servo shaft: its periodic shape from its material, thickness and
+    /// size (the body held), the curvature it reaches, its resonance, the shaft torque and power.
+    ///
+    /// An elastic strip clamped on the shaft, loaded by strip theory's added mass and drag, large
+    /// rotations exact; the periodic state is found directly (Galerkin along the fin, Fourier
+    /// collocation over the beat, Newton). Model, discretisation and checks: docs/fin.md.
+    #[command(
+        after_help = "Examples:\n  fishturn fin\n  fishturn fin --set thickness=0.15e-3 --set f=1 --json\n  fishturn fin --out shape.csv --plot fin.svg\n  fishturn fin --vary f=0.2:4:0.05 --plot response.svg"
+    )]
+    Fin(FinArgs),
     /// Enumerate every real root for raw coefficients.
     #[command(
         after_help = "Example:\n  fishturn solve --a 0.0036,0,0.0066,0,-0.0425,-0.68 --A -9.2e-5,-0.0028,8.9e-4,0,-0.038,-0.094"
@@ -130,6 +140,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Fit(args) => commands::fit::run(&args),
         Command::Design(args) => commands::design::run(&args),
         Command::Paper(args) => commands::paper::run(&args.out),
+        Command::Fin(args) => commands::fin::run(&args),
         Command::Gaits => commands::listing::gaits(),
         Command::Presets => commands::listing::presets(),
     }

@@ -56,5 +56,8 @@ pub fn presets() -> anyhow::Result<()> {
             )?;
         }
     }
+    writeln!(out)?;
+    writeln!(out, "fins (fishturn fin --preset NAME; docs/fin.md):")?;
+    super::fin::presets(&mut out)?;
     Ok(())
 }

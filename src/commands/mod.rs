@@ -4,6 +4,7 @@
 
 pub mod coeffs;
 pub mod design;
+pub mod fin;
 pub mod fit;
 pub mod follow;
 pub mod listing;

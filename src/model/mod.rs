@@ -9,6 +9,7 @@
 pub mod baseline;
 pub mod body;
 pub mod coefficients;
+pub mod fin;
 pub mod gait;
 pub mod periodic;
 pub mod planar;

@@ -1,0 +1,1078 @@
+//! The passive flexible fin on the servo shaft (docs/fin.md): an inextensible,
+//! unshearable elastic strip clamped at the end of a rigid shaft that turns as
+//! `θ(t) = θb + θ0·sin ω0t` about a fixed joint, loaded by the water's normal force
+//! of strip theory (added mass and drag), its periodic shape found directly.
+//!
+//! **Model.** Arclength `s ∈ [0, L]` from the fin's root, tangent angle
+//! `φ(s,t) = θ(t) + α(s,t)` with `α(0,t) = 0`; positions in the body frame of the
+//! conventions (`τ(φ) = (sin φ, −cos φ)` down the tail, `n = dτ/dφ = (cos φ, sin φ)`),
+//! `r(s,t) = J + ℓs·τ(θ) + ∫₀ˢ τ(φ) dσ` with no small-deflection approximation.
+//! Loads per length `q = −[m·∂ₜV + ½ρ·C_D·b·|V|V]·n` with `V = ∂ₜr·n`, `m = πρb²/4`;
+//! bending moment `M = EI·(∂ₛα + η·∂ₛ∂ₜα)`; the virtual work
+//! `∫₀ᴸ [(μ∂ₜₜr − q)·δr + M·∂ₛδα] ds = 0` for every `δα` with `δα(0) = 0`.
+//!
+//! **Discretisation.** Galerkin in space: `∂ₛα = Σ_k q_k(t)·P_{k−1}(2s/L − 1)`
+//! (Legendre polynomials, so `α(L)/L = q_1` is the mean curvature and the
+//! bending stiffness is diagonal, `EI·L/(2k − 1)`), the load integrals on an
+//! `n`-point Gauss–Legendre rule with its exact integration matrix for the
+//! integrals from the root. Fourier collocation in time: `q_k` at `M` equispaced
+//! phases of one beat, derivatives by the trigonometric differentiation matrices,
+//! the virtual-work residual zero at every phase, solved by Newton's method on all
+//! `N·M` unknowns at once (continuation in the amplitude `θ0` when the full one
+//! fails), so the periodic state is found without integrating any transient.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::quadrature::{cumulative, gauss_legendre};
+use crate::units::parse_value;
+
+/// A parameter of the fin (`--set NAME=VALUE`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FinParam {
+    /// Identifier.
+    pub name: &'static str,
+    /// SI unit.
+    pub unit: &'static str,
+    /// One line of description.
+    pub description: &'static str,
+    /// What a value must be: positive, or not negative.
+    pub positive: bool,
+}
+
+/// The fin's parameters, in the order of [`FinParams::values`].
+pub const FIN_PARAMETERS: [FinParam; 12] = [
+    FinParam { name: "theta_b", unit: "rad", description: "bias of the shaft angle", positive: false },
+    FinParam { name: "theta_0", unit: "rad", description: "amplitude of the shaft angle", positive: false },
+    FinParam { name: "f", unit: "Hz", description: "beat frequency", positive: true },
+    FinParam { name: "L", unit: "m", description: "fin length (root to tip)", positive: true },
+    FinParam { name: "b", unit: "m", description: "fin span (the depth of the strip)", positive: true },
+    FinParam { name: "E", unit: "Pa", description: "Young's modulus of the fin", positive: true },
+    FinParam { name: "thickness", unit: "m", description: "fin thickness h", positive: true },
+    FinParam { name: "rho_fin", unit: "kg/m^3", description: "density of the fin material", positive: false },
+    FinParam { name: "C_D", unit: "1", description: "normal drag coefficient of the strip", positive: false },
+    FinParam { name: "eta", unit: "s", description: "Kelvin-Voigt time of the material", positive: false },
+    FinParam { name: "shaft", unit: "m", description: "rigid shaft from the joint to the fin's root", positive: false },
+    FinParam { name: "rho", unit: "kg/m^3", description: "density of the water", positive: true },
+];
+
+/// A named fin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FinPreset {
+    /// Name (`--preset`).
+    pub name: &'static str,
+    /// What it is and where its values come from.
+    pub description: &'static str,
+    /// The values, in the order of [`FIN_PARAMETERS`].
+    pub values: [f64; 12],
+}
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// The fins of the paper's section IV on the tan2010-exp servo motion of Fig. 13
+/// (θb = 20°, θ0 = 22.5°, 2 Hz): the transparency film and the carbon foil, both
+/// 5.3 cm × 1.7 cm. Material values are estimates (docs/fin.md gives the sources).
+pub const FIN_PRESETS: [FinPreset; 2] = [
+    FinPreset {
+        name: "film",
+        description: "3M transparency film (polyester, PET): E ≈ 4 GPa, h ≈ 0.1 mm, ρ ≈ 1390 kg/m³ (estimates)",
+        values: [20.0 * DEG, 22.5 * DEG, 2.0, 0.053, 0.017, 4.0e9, 1.0e-4, 1390.0, 2.0, 0.0, 0.0, 1000.0],
+    },
+    FinPreset {
+        name: "carbon",
+        description: "carbon-fibre foil: E ≈ 70 GPa, h ≈ 0.5 mm, ρ ≈ 1550 kg/m³ (estimates)",
+        values: [20.0 * DEG, 22.5 * DEG, 2.0, 0.053, 0.017, 7.0e10, 5.0e-4, 1550.0, 2.0, 0.0, 0.0, 1000.0],
+    },
+];
+
+/// The fin and its servo motion, SI units.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FinParams {
+    /// Bias of the shaft angle (rad).
+    pub theta_b: f64,
+    /// Amplitude of the shaft angle (rad).
+    pub theta_0: f64,
+    /// Beat frequency (Hz).
+    pub f: f64,
+    /// Fin length (m).
+    #[serde(rename = "L")]
+    pub length: f64,
+    /// Fin span (m).
+    pub b: f64,
+    /// Young's modulus (Pa).
+    #[serde(rename = "E")]
+    pub young: f64,
+    /// Thickness (m).
+    pub thickness: f64,
+    /// Density of the fin (kg/m³).
+    pub rho_fin: f64,
+    /// Normal drag coefficient.
+    #[serde(rename = "C_D")]
+    pub drag: f64,
+    /// Kelvin–Voigt time (s).
+    pub eta: f64,
+    /// Rigid shaft length (m).
+    pub shaft: f64,
+    /// Density of the water (kg/m³).
+    pub rho: f64,
+}
+
+/// What is wrong with a fin or why its periodic response was not found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FinError {
+    /// No preset of that name.
+    #[error("unknown fin preset `{name}`; the presets are: {choices}")]
+    UnknownPreset {
+        /// What was asked for.
+        name: String,
+        /// The valid names.
+        choices: String,
+    },
+    /// No parameter of that name.
+    #[error("unknown fin parameter `{name}`; the parameters are: {choices}")]
+    UnknownParameter {
+        /// What was asked for.
+        name: String,
+        /// The valid names.
+        choices: String,
+    },
+    /// A setting is not `KEY=VALUE`.
+    #[error("`{text}` is not KEY=VALUE (for example thickness=0.1e-3)")]
+    NotKeyValue {
+        /// The text.
+        text: String,
+    },
+    /// A value that is not allowed.
+    #[error("`{name}` = {value}: {expected}")]
+    BadValue {
+        /// Parameter.
+        name: String,
+        /// The value (SI), or the text that is not a number.
+        value: String,
+        /// What it must be.
+        expected: String,
+    },
+    /// An accuracy setting out of range.
+    #[error("{0}")]
+    BadAccuracy(String),
+    /// A point of a response curve failed.
+    #[error("{0}")]
+    AtPoint(String),
+    /// Newton's method found no periodic state.
+    #[error("no periodic response found: {0}")]
+    NotConverged(String),
+}
+
+impl FinParams {
+    /// A preset.
+    pub fn preset(name: &str) -> Result<FinParams, FinError> {
+        FIN_PRESETS.iter().find(|p| p.name == name).map(|p| FinParams::from_values(&p.values)).ok_or_else(|| {
+            FinError::UnknownPreset {
+                name: name.into(),
+                choices: FIN_PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+            }
+        })
+    }
+
+    /// From values in the order of [`FIN_PARAMETERS`] (unchecked: see [`FinParams::check`]).
+    pub fn from_values(v: &[f64; 12]) -> FinParams {
+        FinParams {
+            theta_b: v[0],
+            theta_0: v[1],
+            f: v[2],
+            length: v[3],
+            b: v[4],
+            young: v[5],
+            thickness: v[6],
+            rho_fin: v[7],
+            drag: v[8],
+            eta: v[9],
+            shaft: v[10],
+            rho: v[11],
+        }
+    }
+
+    /// The values in the order of [`FIN_PARAMETERS`].
+    pub fn values(&self) -> [f64; 12] {
+        [
+            self.theta_b,
+            self.theta_0,
+            self.f,
+            self.length,
+            self.b,
+            self.young,
+            self.thickness,
+            self.rho_fin,
+            self.drag,
+            self.eta,
+            self.shaft,
+            self.rho,
+        ]
+    }
+
+    /// The index of a parameter by name.
+    pub fn index(name: &str) -> Result<usize, FinError> {
+        FIN_PARAMETERS.iter().position(|p| p.name == name).ok_or_else(|| FinError::UnknownParameter {
+            name: name.into(),
+            choices: FIN_PARAMETERS.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+        })
+    }
+
+    /// Sets parameter `i` to `x`, checking it.
+    pub fn set_value(&mut self, i: usize, x: f64) -> Result<(), FinError> {
+        check_value(i, x)?;
+        let mut v = self.values();
+        v[i] = x;
+        *self = FinParams::from_values(&v);
+        Ok(())
+    }
+
+    /// Applies one `KEY=VALUE` setting (angles may carry `deg`).
+    pub fn set(&mut self, setting: &str) -> Result<(), FinError> {
+        let (key, val) = setting.split_once('=').ok_or_else(|| FinError::NotKeyValue { text: setting.into() })?;
+        let i = FinParams::index(key.trim())?;
+        let x = parse_value(val).map_err(|message| FinError::BadValue {
+            name: key.trim().into(),
+            value: val.trim().into(),
+            expected: message,
+        })?;
+        self.set_value(i, x)
+    }
+
+    /// Checks every value.
+    pub fn check(&self) -> Result<(), FinError> {
+        self.values().iter().enumerate().try_for_each(|(i, &x)| check_value(i, x))
+    }
+
+    /// ω0 = 2πf (rad/s).
+    pub fn omega(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.f
+    }
+
+    /// Mass per length of the fin μ = ρ_fin·b·h (kg/m).
+    pub fn mu(&self) -> f64 {
+        self.rho_fin * self.b * self.thickness
+    }
+
+    /// Bending stiffness EI = E·b·h³/12 (N·m²).
+    pub fn ei(&self) -> f64 {
+        self.young * self.b * self.thickness.powi(3) / 12.0
+    }
+
+    /// Virtual mass per length m = πρb²/4 (kg/m).
+    pub fn added_mass(&self) -> f64 {
+        std::f64::consts::PI * self.rho * self.b * self.b / 4.0
+    }
+}
+
+fn check_value(i: usize, x: f64) -> Result<(), FinError> {
+    let p = &FIN_PARAMETERS[i];
+    let bad =
+        |expected: &str| FinError::BadValue { name: p.name.into(), value: format!("{x}"), expected: expected.into() };
+    if !x.is_finite() {
+        return Err(bad("must be a finite number"));
+    }
+    if p.positive && x <= 0.0 {
+        return Err(bad(&format!("must be positive ({})", p.unit)));
+    }
+    if !p.positive && x < 0.0 && !matches!(p.name, "theta_b") {
+        return Err(bad(&format!("must not be negative ({})", p.unit)));
+    }
+    if matches!(p.name, "theta_b" | "theta_0") && x.abs() > std::f64::consts::PI {
+        return Err(bad("must be within ±180deg"));
+    }
+    Ok(())
+}
+
+/// The discretisation's sizes.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FinAccuracy {
+    /// Legendre modes of the curvature `N`.
+    pub modes: usize,
+    /// Gauss nodes along the fin.
+    pub arc_nodes: usize,
+    /// Collocation phases per beat `M` (even).
+    pub time_nodes: usize,
+}
+
+impl Default for FinAccuracy {
+    fn default() -> Self {
+        FinAccuracy { modes: 8, arc_nodes: 32, time_nodes: 96 }
+    }
+}
+
+impl FinAccuracy {
+    /// Checks the sizes.
+    pub fn check(&self) -> Result<(), FinError> {
+        if !(1..=40).contains(&self.modes) {
+            return Err(FinError::BadAccuracy(format!("modes = {}: expected 1 to 40", self.modes)));
+        }
+        if self.arc_nodes < self.modes + 2 || self.arc_nodes > 400 {
+            return Err(FinError::BadAccuracy(format!(
+                "arc nodes = {}: expected {} (modes + 2) to 400",
+                self.arc_nodes,
+                self.modes + 2
+            )));
+        }
+        if self.time_nodes < 8 || !self.time_nodes.is_multiple_of(2) || self.time_nodes > 1024 {
+            return Err(FinError::BadAccuracy(format!(
+                "time nodes = {}: expected an even number from 8 to 1024",
+                self.time_nodes
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The fixed pieces of the discretisation along the fin.
+#[derive(Debug, Clone)]
+struct Arc {
+    n: usize,
+    nq: usize,
+    /// Gauss weights scaled to `[0, L]`.
+    w: Vec<f64>,
+    /// `C[j][i]` (row-major): `∫₀^{s_j} ℓ_i`, scaled to `[0, L]`.
+    c: Vec<f64>,
+    /// `ψ_k(s_j)` at `j·n + k`.
+    psi: Vec<f64>,
+    /// The stiffness's diagonal `L/(2k − 1)`.
+    stiff: Vec<f64>,
+}
+
+/// Legendre polynomials `P_0 … P_n` at `x`.
+fn legendre_all(n: usize, x: f64) -> Vec<f64> {
+    let mut p = vec![1.0; n + 1];
+    if n >= 1 {
+        p[1] = x;
+    }
+    for k in 2..=n {
+        let kf = k as f64;
+        p[k] = ((2.0 * kf - 1.0) * x * p[k - 1] - (kf - 1.0) * p[k - 2]) / kf;
+    }
+    p
+}
+
+/// `ψ_k(s) = ∫₀ˢ P_{k−1}(2σ/L − 1) dσ`, `k = 1..=n`, at `x = 2s/L − 1`.
+fn psi_at(n: usize, x: f64, length: f64) -> Vec<f64> {
+    let p = legendre_all(n, x);
+    (1..=n)
+        .map(
+            |k| {
+                if k == 1 {
+                    0.5 * length * (x + 1.0)
+                } else {
+                    0.5 * length * (p[k] - p[k - 2]) / (2.0 * k as f64 - 1.0)
+                }
+            },
+        )
+        .collect()
+}
+
+impl Arc {
+    fn new(length: f64, acc: &FinAccuracy) -> Arc {
+        let (n, nq) = (acc.modes, acc.arc_nodes);
+        let rule = gauss_legendre(nq);
+        let w = rule.weight.iter().map(|w| w * length).collect();
+        let c = cumulative(nq).iter().map(|c| c * length).collect();
+        let mut psi = vec![0.0; nq * n];
+        for (j, &xi) in rule.node.iter().enumerate() {
+            psi[j * n..(j + 1) * n].copy_from_slice(&psi_at(n, 2.0 * xi - 1.0, length));
+        }
+        let stiff = (1..=n).map(|k| length / (2.0 * k as f64 - 1.0)).collect();
+        Arc { n, nq, w, c, psi, stiff }
+    }
+
+    /// `out_j = Σ_i C_ji·v_i` for two components.
+    fn integrate_from_root(&self, v: &[[f64; 2]], out: &mut [[f64; 2]]) {
+        for (j, o) in out.iter_mut().enumerate() {
+            let row = &self.c[j * self.nq..(j + 1) * self.nq];
+            let (mut x, mut z) = (0.0, 0.0);
+            for (ci, vi) in row.iter().zip(v) {
+                x += ci * vi[0];
+                z += ci * vi[1];
+            }
+            *o = [x, z];
+        }
+    }
+
+    /// `out_i = Σ_j w_j·C_ji·v_j` (the integral of `v` from `s_i` to the tip's side,
+    /// the adjoint of [`Arc::integrate_from_root`]).
+    fn integrate_adjoint(&self, v: &[[f64; 2]], out: &mut [[f64; 2]]) {
+        out.iter_mut().for_each(|o| *o = [0.0; 2]);
+        for (j, (vj, wj)) in v.iter().zip(&self.w).enumerate() {
+            let row = &self.c[j * self.nq..(j + 1) * self.nq];
+            let (gx, gz) = (wj * vj[0], wj * vj[1]);
+            for (o, ci) in out.iter_mut().zip(row) {
+                o[0] += ci * gx;
+                o[1] += ci * gz;
+            }
+        }
+    }
+}
+
+/// The state of the fin at one phase, and what the loads do there.
+#[derive(Debug, Clone, Default)]
+struct Local {
+    /// The virtual-work residual per mode.
+    residual: Vec<f64>,
+    /// The shaft torque about the joint (N·m).
+    torque: f64,
+    /// The power the water's drag and the material's damping take out (W).
+    dissipation: f64,
+    /// The tip's position (body frame).
+    tip: [f64; 2],
+}
+
+/// Scratch space for [`Model::local`].
+#[derive(Debug, Clone)]
+struct Scratch {
+    n: Vec<[f64; 2]>,
+    tau: Vec<[f64; 2]>,
+    phid: Vec<f64>,
+    a: Vec<[f64; 2]>,
+    b: Vec<[f64; 2]>,
+    rt: Vec<[f64; 2]>,
+    rtt: Vec<[f64; 2]>,
+    g: Vec<[f64; 2]>,
+    big_g: Vec<[f64; 2]>,
+}
+
+impl Scratch {
+    fn new(nq: usize) -> Scratch {
+        let v = vec![[0.0; 2]; nq];
+        Scratch {
+            n: v.clone(),
+            tau: v.clone(),
+            phid: vec![0.0; nq],
+            a: v.clone(),
+            b: v.clone(),
+            rt: v.clone(),
+            rtt: v.clone(),
+            g: v.clone(),
+            big_g: v,
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Model {
+    p: FinParams,
+    arc: Arc,
+    mu: f64,
+    m: f64,
+    ei: f64,
+    drag: f64,
+    /// Fraction of the shaft's amplitude (continuation).
+    amplitude: f64,
+}
+
+impl Model {
+    fn new(p: FinParams, acc: &FinAccuracy) -> Model {
+        Model {
+            arc: Arc::new(p.length, acc),
+            mu: p.mu(),
+            m: p.added_mass(),
+            ei: p.ei(),
+            drag: 0.5 * p.rho * p.drag * p.b,
+            p,
+            amplitude: 1.0,
+        }
+    }
+
+    /// The shaft angle and its first two derivatives at time `t`.
+    fn shaft(&self, t: f64) -> [f64; 3] {
+        let w = self.p.omega();
+        let a = self.amplitude * self.p.theta_0;
+        let (s, c) = (w * t).sin_cos();
+        [self.p.theta_b + a * s, a * w * c, -a * w * w * s]
+    }
+
+    /// The residual, torque and dissipation at one phase from the modal
+    /// coordinates and their rates.
+    fn local(&self, t: f64, q: &[f64], qd: &[f64], qdd: &[f64], ws: &mut Scratch, out: &mut Local) {
+        let arc = &self.arc;
+        let (n, nq) = (arc.n, arc.nq);
+        let [th, thd, thdd] = self.shaft(t);
+        let (sth, cth) = th.sin_cos();
+        let (n_th, tau_th) = ([cth, sth], [sth, -cth]);
+        let ls = self.p.shaft;
+        for j in 0..nq {
+            let psi = &arc.psi[j * n..(j + 1) * n];
+            let (mut al, mut ald, mut aldd) = (0.0, 0.0, 0.0);
+            for k in 0..n {
+                al += psi[k] * q[k];
+                ald += psi[k] * qd[k];
+                aldd += psi[k] * qdd[k];
+            }
+            let (phi, phid, phidd) = (th + al, thd + ald, thdd + aldd);
+            let (s, c) = phi.sin_cos();
+            ws.n[j] = [c, s];
+            ws.tau[j] = [s, -c];
+            ws.phid[j] = phid;
+            ws.a[j] = [c * phid, s * phid];
+            ws.b[j] = [c * phidd - s * phid * phid, s * phidd + c * phid * phid];
+        }
+        arc.integrate_from_root(&ws.a, &mut ws.rt);
+        arc.integrate_from_root(&ws.b, &mut ws.rtt);
+        let mut dissipation = 0.0;
+        for j in 0..nq {
+            let rt = [ws.rt[j][0] + ls * thd * n_th[0], ws.rt[j][1] + ls * thd * n_th[1]];
+            let rtt = [
+                ws.rtt[j][0] + ls * (thdd * n_th[0] - thd * thd * tau_th[0]),
+                ws.rtt[j][1] + ls * (thdd * n_th[1] - thd * thd * tau_th[1]),
+            ];
+            let (nj, tj) = (ws.n[j], ws.tau[j]);
+            let v = rt[0] * nj[0] + rt[1] * nj[1];
+            let vd = rtt[0] * nj[0] + rtt[1] * nj[1] - ws.phid[j] * (rt[0] * tj[0] + rt[1] * tj[1]);
+            let normal = self.m * vd + self.drag * v.abs() * v;
+            ws.g[j] = [self.mu * rtt[0] + normal * nj[0], self.mu * rtt[1] + normal * nj[1]];
+            dissipation += arc.w[j] * self.drag * v.abs() * v * v;
+        }
+        arc.integrate_adjoint(&ws.g, &mut ws.big_g);
+        out.residual.resize(n, 0.0);
+        out.residual.iter_mut().for_each(|r| *r = 0.0);
+        let mut torque = 0.0;
+        for i in 0..nq {
+            let proj = ws.n[i][0] * ws.big_g[i][0] + ws.n[i][1] * ws.big_g[i][1];
+            torque += proj;
+            let psi = &arc.psi[i * n..(i + 1) * n];
+            for (r, p) in out.residual.iter_mut().zip(psi) {
+                *r += p * proj;
+            }
+        }
+        let (mut gx, mut gz) = (0.0, 0.0);
+        for j in 0..nq {
+            gx += arc.w[j] * ws.g[j][0];
+            gz += arc.w[j] * ws.g[j][1];
+        }
+        torque += ls * (n_th[0] * gx + n_th[1] * gz);
+        for k in 0..n {
+            out.residual[k] += self.ei * arc.stiff[k] * (q[k] + self.p.eta * qd[k]);
+            dissipation += self.ei * self.p.eta * arc.stiff[k] * qd[k] * qd[k];
+        }
+        let (mut x, mut z) = (ls * tau_th[0], ls * tau_th[1]);
+        for j in 0..nq {
+            x += arc.w[j] * ws.tau[j][0];
+            z += arc.w[j] * ws.tau[j][1];
+        }
+        out.torque = torque;
+        out.dissipation = dissipation;
+        out.tip = [x, z];
+    }
+}
+
+/// The trigonometric differentiation matrices on `m` equispaced points of
+/// `[0, 2π)` (`m` even; Trefethen, *Spectral Methods in MATLAB*, ch. 3).
+fn differentiation(m: usize) -> (Vec<f64>, Vec<f64>) {
+    let h = 2.0 * std::f64::consts::PI / m as f64;
+    let mut d1 = vec![0.0; m * m];
+    let mut d2 = vec![0.0; m * m];
+    for i in 0..m {
+        for j in 0..m {
+            if i == j {
+                d2[i * m + j] = -std::f64::consts::PI.powi(2) / (3.0 * h * h) - 1.0 / 6.0;
+                continue;
+            }
+            let k = (i as i64 - j as i64).rem_euclid(m as i64) as f64;
+            let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+            let x = 0.5 * k * h;
+            d1[i * m + j] = 0.5 * sign / x.tan();
+            d2[i * m + j] = -0.5 * sign / (x.sin() * x.sin());
+        }
+    }
+    (d1, d2)
+}
+
+/// The fin's periodic response over one beat.
+#[derive(Debug, Clone)]
+pub struct FinResponse {
+    /// The fin and its motion.
+    pub params: FinParams,
+    /// The discretisation.
+    pub accuracy: FinAccuracy,
+    /// The collocation phases' times (s), `M` of them over one beat from θ's zero phase.
+    pub time: Vec<f64>,
+    /// The modal coordinates `q_k(t_i)` at `i·N + k` (1/m).
+    pub modes: Vec<f64>,
+    /// The shaft torque at each phase (N·m), positive in the sense of θ.
+    pub torque: Vec<f64>,
+    /// The tip's position at each phase (body frame, m; `x` lateral).
+    pub tip: Vec<[f64; 2]>,
+    /// The mean power the shaft puts in (W).
+    pub power: f64,
+    /// The mean power drag and damping take out (W).
+    pub dissipation: f64,
+    /// Newton iterations in all (every continuation step included).
+    pub iterations: usize,
+}
+
+/// A periodic signal's bias, fundamental (`bias + amplitude·sin(ω0t + phase)`) and extremes.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Harmonic {
+    /// The mean.
+    pub bias: f64,
+    /// The fundamental's amplitude.
+    pub amplitude: f64,
+    /// The fundamental's phase relative to `sin ω0t` (rad, in (−π, π]).
+    pub phase: f64,
+    /// The largest value over the beat.
+    pub max: f64,
+    /// The smallest value over the beat.
+    pub min: f64,
+}
+
+/// The trigonometric interpolant of `m` equispaced samples over one period.
+#[derive(Debug, Clone)]
+struct Trig {
+    /// `(a_k, b_k)`: `f = a_0 + Σ a_k cos kx + b_k sin kx` (the Nyquist term halved).
+    coef: Vec<(f64, f64)>,
+}
+
+impl Trig {
+    fn new(samples: &[f64]) -> Trig {
+        let m = samples.len();
+        let h = 2.0 * std::f64::consts::PI / m as f64;
+        let coef = (0..=m / 2)
+            .map(|k| {
+                let (mut a, mut b) = (0.0, 0.0);
+                for (i, &f) in samples.iter().enumerate() {
+                    let (s, c) = (k as f64 * i as f64 * h).sin_cos();
+                    a += f * c;
+                    b += f * s;
+                }
+                let scale = if k == 0 || 2 * k == m { 1.0 / m as f64 } else { 2.0 / m as f64 };
+                (a * scale, b * scale)
+            })
+            .collect();
+        Trig { coef }
+    }
+
+    fn eval(&self, x: f64) -> f64 {
+        self.coef
+            .iter()
+            .enumerate()
+            .map(|(k, &(a, b))| {
+                let (s, c) = (k as f64 * x).sin_cos();
+                a * c + b * s
+            })
+            .sum()
+    }
+
+    /// The extreme of `sign·f` over the period, by a fine scan and golden sections.
+    fn extreme(&self, sign: f64) -> f64 {
+        let fine = 16 * self.coef.len().max(4);
+        let h = 2.0 * std::f64::consts::PI / fine as f64;
+        let best =
+            (0..fine).max_by(|&i, &j| (sign * self.eval(i as f64 * h)).total_cmp(&(sign * self.eval(j as f64 * h))));
+        let x0 = best.unwrap_or(0) as f64 * h;
+        let (mut a, mut b) = (x0 - h, x0 + h);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..60 {
+            let (c, d) = (b - g * (b - a), a + g * (b - a));
+            if sign * self.eval(c) > sign * self.eval(d) {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        let (mid, grid) = (self.eval(0.5 * (a + b)), self.eval(x0));
+        if sign * mid >= sign * grid {
+            mid
+        } else {
+            grid
+        }
+    }
+
+    fn harmonic(&self) -> Harmonic {
+        let (a1, b1) = self.coef.get(1).copied().unwrap_or((0.0, 0.0));
+        // a1·cos + b1·sin = A·sin(x + ψ): A cos ψ = b1, A sin ψ = a1
+        let hi = self.extreme(1.0);
+        let lo = self.extreme(-1.0);
+        Harmonic { bias: self.coef[0].0, amplitude: a1.hypot(b1), phase: a1.atan2(b1), max: hi, min: lo }
+    }
+}
+
+impl FinResponse {
+    /// The number of modes `N`.
+    pub fn n_modes(&self) -> usize {
+        self.accuracy.modes
+    }
+
+    /// The mean curvature `κ̄(t) = α(L,t)/L` at each phase (1/m): the first modal coordinate.
+    pub fn mean_curvature(&self) -> Vec<f64> {
+        self.modes.iter().step_by(self.n_modes()).copied().collect()
+    }
+
+    /// The mean curvature's bias, fundamental and extremes (1/m, rad).
+    pub fn curvature(&self) -> Harmonic {
+        Trig::new(&self.mean_curvature()).harmonic()
+    }
+
+    /// The largest |κ̄| over the beat (1/m).
+    pub fn max_curvature(&self) -> f64 {
+        let h = self.curvature();
+        h.max.abs().max(h.min.abs())
+    }
+
+    /// The shaft torque's mean, fundamental and extremes (N·m).
+    pub fn shaft_torque(&self) -> Harmonic {
+        Trig::new(&self.torque).harmonic()
+    }
+
+    /// The tip's lateral position `x` over the beat (m).
+    pub fn tip_lateral(&self) -> Harmonic {
+        Trig::new(&self.tip.iter().map(|t| t[0]).collect::<Vec<_>>()).harmonic()
+    }
+
+    /// The bending angle `α(s, t_i)` at phase `i` (rad).
+    pub fn alpha(&self, i: usize, s: f64) -> f64 {
+        let n = self.n_modes();
+        let psi = psi_at(n, 2.0 * s / self.params.length - 1.0, self.params.length);
+        psi.iter().zip(&self.modes[i * n..(i + 1) * n]).map(|(p, q)| p * q).sum()
+    }
+
+    /// The fin's shape at phase `i` at `points` equispaced arclengths from root to
+    /// tip: `(s, x, z, α)`, positions in the body frame relative to the joint.
+    pub fn shape(&self, i: usize, points: usize) -> Vec<[f64; 4]> {
+        let p = &self.params;
+        let th = p.theta_b + p.theta_0 * (p.omega() * self.time[i]).sin();
+        let rule = gauss_legendre(self.accuracy.arc_nodes);
+        (0..points)
+            .map(|j| {
+                let s = p.length * j as f64 / (points - 1).max(1) as f64;
+                let (mut x, mut z) = (p.shaft * th.sin(), -p.shaft * th.cos());
+                for (xi, w) in rule.node.iter().zip(&rule.weight) {
+                    let phi = th + self.alpha(i, xi * s);
+                    x += w * s * phi.sin();
+                    z -= w * s * phi.cos();
+                }
+                [s, x, z, self.alpha(i, s)]
+            })
+            .collect()
+    }
+}
+
+/// The first `count` natural frequencies (Hz) of the fin linearised about
+/// `α = 0` in still water: lateral mass μ + m per length, no rotary inertia, the
+/// shaft held (a clamped–free Euler–Bernoulli beam in the Galerkin basis).
+pub fn natural_frequencies(p: &FinParams, acc: &FinAccuracy, count: usize) -> Result<Vec<f64>, FinError> {
+    p.check()?;
+    acc.check()?;
+    let arc = Arc::new(p.length, acc);
+    let (n, nq) = (arc.n, arc.nq);
+    // Ψ_k(s_j) = ∫₀^{s_j} ψ_k: the lateral deflection of mode k
+    let mut big_psi = vec![0.0; nq * n];
+    for j in 0..nq {
+        for i in 0..nq {
+            let c = arc.c[j * nq + i];
+            for k in 0..n {
+                big_psi[j * n + k] += c * arc.psi[i * n + k];
+            }
+        }
+    }
+    let lateral = p.mu() + p.added_mass();
+    let mass = DMatrix::from_fn(n, n, |k, l| {
+        lateral * (0..nq).map(|j| arc.w[j] * big_psi[j * n + k] * big_psi[j * n + l]).sum::<f64>()
+    });
+    let chol = mass
+        .cholesky()
+        .ok_or_else(|| FinError::NotConverged("the modal mass matrix is not positive definite".into()))?;
+    let l_inv = chol.l().try_inverse().ok_or_else(|| FinError::NotConverged("singular modal mass".into()))?;
+    let stiff = DMatrix::from_fn(n, n, |k, l| if k == l { p.ei() * arc.stiff[k] } else { 0.0 });
+    let b = &l_inv * stiff * l_inv.transpose();
+    let b = (&b + b.transpose()) * 0.5;
+    let mut w2: Vec<f64> = b.symmetric_eigen().eigenvalues.iter().copied().collect();
+    w2.sort_by(f64::total_cmp);
+    Ok(w2.iter().take(count).map(|&x| x.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect())
+}
+
+/// Options of [`periodic_response_from`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Newton stops when its step is below this relative to the modal coordinates' size.
+    pub step: f64,
+    /// Newton iterations allowed per continuation step.
+    pub iterations: usize,
+}
+
+impl Default for Tolerance {
+    fn default() -> Self {
+        Tolerance { step: 1e-11, iterations: 40 }
+    }
+}
+
+/// The largest tip angle relative to the shaft that is reported (rad): beyond it
+/// the strip's deflection is too large for the continuation to be trusted.
+pub const MAX_TIP_ANGLE: f64 = 1.5;
+
+/// The fin's periodic response at the default discretisation from rest.
+pub fn periodic_response(p: &FinParams) -> Result<FinResponse, FinError> {
+    periodic_response_from(p, &FinAccuracy::default(), None, Tolerance::default())
+}
+
+/// The collocation problem at one amplitude.
+struct Collocation<'a> {
+    model: Model,
+    m: usize,
+    d1: &'a [f64],
+    d2: &'a [f64],
+}
+
+impl Collocation<'_> {
+    fn times(&self) -> Vec<f64> {
+        let period = 1.0 / self.model.p.f;
+        (0..self.m).map(|i| period * i as f64 / self.m as f64).collect()
+    }
+
+    fn rates(&self, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (n, m) = (self.model.arc.n, self.m);
+        let w = self.model.p.omega();
+        let (mut xd, mut xdd) = (vec![0.0; n * m], vec![0.0; n * m]);
+        for i in 0..m {
+            for j in 0..m {
+                let (a, b) = (w * self.d1[i * m + j], w * w * self.d2[i * m + j]);
+                for k in 0..n {
+                    xd[i * n + k] += a * x[j * n + k];
+                    xdd[i * n + k] += b * x[j * n + k];
+                }
+            }
+        }
+        (xd, xdd)
+    }
+
+    fn residual(&self, x: &[f64], locals: &mut [Local]) -> Vec<f64> {
+        let n = self.model.arc.n;
+        let (xd, xdd) = self.rates(x);
+        let mut ws = Scratch::new(self.model.arc.nq);
+        let times = self.times();
+        let mut r = vec![0.0; x.len()];
+        for (i, local) in locals.iter_mut().enumerate() {
+            let sl = i * n..(i + 1) * n;
+            self.model.local(times[i], &x[sl.clone()], &xd[sl.clone()], &xdd[sl.clone()], &mut ws, local);
+            r[sl].copy_from_slice(&local.residual);
+        }
+        r
+    }
+
+    fn jacobian(&self, x: &[f64]) -> DMatrix<f64> {
+        let (n, m) = (self.model.arc.n, self.m);
+        let w = self.model.p.omega();
+        let (xd, xdd) = self.rates(x);
+        let times = self.times();
+        let mut ws = Scratch::new(self.model.arc.nq);
+        let (mut base, mut moved) = (Local::default(), Local::default());
+        let length = self.model.p.length;
+        let mut jac = DMatrix::zeros(n * m, n * m);
+        for i in 0..m {
+            let sl = i * n..(i + 1) * n;
+            let (mut q, mut qd, mut qdd) = (x[sl.clone()].to_vec(), xd[sl.clone()].to_vec(), xdd[sl].to_vec());
+            self.model.local(times[i], &q, &qd, &qdd, &mut ws, &mut base);
+            // the local blocks ∂R/∂q, ∂R/∂q̇, ∂R/∂q̈ by forward differences (R is linear in q̈)
+            let mut blocks = [vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]];
+            for (which, block) in blocks.iter_mut().enumerate() {
+                for l in 0..n {
+                    let v = match which {
+                        0 => &mut q,
+                        1 => &mut qd,
+                        _ => &mut qdd,
+                    };
+                    let scale = [1.0, w, w * w][which] * 1e-3 / length;
+                    let h = [1e-7, 1e-7, 1e-3][which] * v[l].abs().max(scale);
+                    let keep = v[l];
+                    v[l] = keep + h;
+                    let h = v[l] - keep;
+                    self.model.local(times[i], &q, &qd, &qdd, &mut ws, &mut moved);
+                    match which {
+                        0 => q[l] = keep,
+                        1 => qd[l] = keep,
+                        _ => qdd[l] = keep,
+                    }
+                    for k in 0..n {
+                        block[k * n + l] = (moved.residual[k] - base.residual[k]) / h;
+                    }
+                }
+            }
+            for j in 0..m {
+                let (a, b) = (w * self.d1[i * m + j], w * w * self.d2[i * m + j]);
+                for k in 0..n {
+                    for l in 0..n {
+                        let mut v = a * blocks[1][k * n + l] + b * blocks[2][k * n + l];
+                        if i == j {
+                            v += blocks[0][k * n + l];
+                        }
+                        jac[(i * n + k, j * n + l)] = v;
+                    }
+                }
+            }
+        }
+        jac
+    }
+
+    /// Newton's method from `x`; `Ok(iterations)` when the step fell below the tolerance.
+    fn newton(&self, x: &mut [f64], tol: Tolerance) -> Result<usize, String> {
+        let mut locals = vec![Local::default(); self.m];
+        let norm = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut r = self.residual(x, &mut locals);
+        // the factorised Jacobian is kept while the steps it gives contract the
+        // residual fourfold (chord steps); a fresh one otherwise
+        let mut lu = None;
+        for it in 1..=tol.iterations {
+            let fresh = lu.is_none();
+            let factors = lu.get_or_insert_with(|| self.jacobian(x).lu());
+            let rhs = DVector::from_iterator(r.len(), r.iter().map(|v| -v));
+            let step = factors.solve(&rhs).ok_or("the collocation Jacobian is singular")?;
+            if step.iter().any(|v| !v.is_finite()) {
+                return Err("the Newton step is not finite".into());
+            }
+            let size = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let step_size = step.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let small = step_size <= tol.step * size.max(f64::MIN_POSITIVE);
+            let r0 = norm(&r);
+            let mut lambda = 1.0;
+            loop {
+                let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, d)| a + lambda * d).collect();
+                let rt = self.residual(&trial, &mut locals);
+                let nt = norm(&rt);
+                if !fresh && nt > 0.25 * r0 && !small {
+                    // a chord step that does not contract: factorise afresh
+                    lu = None;
+                    break;
+                }
+                if nt < r0 || r0 == 0.0 || lambda < 1e-3 || small {
+                    if nt > 0.1 * r0 {
+                        lu = None;
+                    }
+                    x.copy_from_slice(&trial);
+                    r = rt;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if lambda < 1e-3 {
+                return Err("Newton's method stalled".into());
+            }
+            if lu.is_none() && !fresh {
+                continue;
+            }
+            if small || (size == 0.0 && norm(&r) == 0.0) {
+                return Ok(it);
+            }
+            let tip = (0..self.m).map(|i| x[i * self.model.arc.n].abs()).fold(0.0, f64::max) * self.model.p.length;
+            if tip > 4.0 * MAX_TIP_ANGLE {
+                return Err(format!("the tip turned {tip:.2} rad from the shaft during Newton's method"));
+            }
+        }
+        Err(format!("no convergence in {} Newton iterations", tol.iterations))
+    }
+}
+
+/// The periodic response with a given discretisation, from a start (`modes` of a
+/// response at nearby parameters with the same discretisation, as a continuation
+/// does) or from rest.
+pub fn periodic_response_from(
+    p: &FinParams,
+    acc: &FinAccuracy,
+    start: Option<&[f64]>,
+    tol: Tolerance,
+) -> Result<FinResponse, FinError> {
+    p.check()?;
+    acc.check()?;
+    let (d1, d2) = differentiation(acc.time_nodes);
+    let mut col = Collocation { model: Model::new(*p, acc), m: acc.time_nodes, d1: &d1, d2: &d2 };
+    let len = acc.modes * acc.time_nodes;
+    let mut x = match start {
+        Some(s) if s.len() == len => s.to_vec(),
+        _ => vec![0.0; len],
+    };
+    let mut iterations = 0;
+    let direct = col.newton(&mut x, tol);
+    match direct {
+        Ok(it) => iterations += it,
+        Err(first) => {
+            // continuation in the shaft's amplitude from rest
+            iterations += tol.iterations;
+            x.iter_mut().for_each(|v| *v = 0.0);
+            let (mut at, mut dl) = (0.0f64, 0.25f64);
+            while at < 1.0 {
+                let next = (at + dl).min(1.0);
+                col.model.amplitude = next;
+                let mut trial = x.clone();
+                match col.newton(&mut trial, tol) {
+                    Ok(it) => {
+                        iterations += it;
+                        x = trial;
+                        at = next;
+                        dl = (dl * 1.5).min(0.5);
+                    }
+                    Err(e) => {
+                        dl *= 0.5;
+                        if dl < 1.0 / 256.0 {
+                            let undamped = p.drag == 0.0 && p.eta == 0.0;
+                            let hint = if undamped {
+                                " (no damping: C_D = 0 and eta = 0, so at a resonance there is no periodic state)"
+                            } else {
+                                ""
+                            };
+                            return Err(FinError::NotConverged(format!(
+                                "{first} from rest; continuation in theta_0 stopped at {:.3} of it: {e}{hint}",
+                                at
+                            )));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let mut locals = vec![Local::default(); acc.time_nodes];
+    let r = col.residual(&x, &mut locals);
+    debug_assert!(r.iter().all(|v| v.is_finite()));
+    let tip_angle = (0..acc.time_nodes).map(|i| x[i * acc.modes].abs()).fold(0.0, f64::max) * p.length;
+    if tip_angle > MAX_TIP_ANGLE {
+        let undamped = p.drag == 0.0 && p.eta == 0.0;
+        let hint = if undamped {
+            "; with no damping (C_D = 0 and eta = 0) near a resonance the response grows without bound"
+        } else {
+            ""
+        };
+        return Err(FinError::NotConverged(format!(
+            "the tip turns {tip_angle:.2} rad from the shaft (more than {MAX_TIP_ANGLE} rad): a deflection this large is \
+             not reported (a smaller theta_0, a stiffer fin: E, thickness){hint}"
+        )));
+    }
+    let times = col.times();
+    let omega = p.omega();
+    let m = acc.time_nodes as f64;
+    let power =
+        locals.iter().zip(&times).map(|(l, &t)| l.torque * p.theta_0 * omega * (omega * t).cos()).sum::<f64>() / m;
+    let dissipation = locals.iter().map(|l| l.dissipation).sum::<f64>() / m;
+    Ok(FinResponse {
+        params: *p,
+        accuracy: *acc,
+        time: times,
+        torque: locals.iter().map(|l| l.torque).collect(),
+        tip: locals.iter().map(|l| l.tip).collect(),
+        modes: x,
+        power,
+        dissipation,
+        iterations,
+    })
+}
+
+/// The periodic response at each value of parameter `index`, each from the
+/// previous one's state (continuation along the parameter).
+pub fn response_curve(
+    p: &FinParams,
+    acc: &FinAccuracy,
+    index: usize,
+    values: &[f64],
+) -> Result<Vec<FinResponse>, FinError> {
+    let mut out: Vec<FinResponse> = Vec::with_capacity(values.len());
+    for &v in values {
+        let mut here = *p;
+        here.set_value(index, v)?;
+        let start = out.last().map(|r| r.modes.clone());
+        let r = periodic_response_from(&here, acc, start.as_deref(), Tolerance::default())
+            .map_err(|e| FinError::AtPoint(format!("at {} = {v}: {e}", FIN_PARAMETERS[index].name)))?;
+        out.push(r);
+    }
+    Ok(out)
+}
