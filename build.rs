@@ -33,6 +33,7 @@ fn main() {
     let gaits = build_support::gait_files(&root).unwrap_or_else(|e| fail(&format!("gaits/: {e}")));
     let generated = root.join("generated");
     let mut names = Vec::new();
+    let mut tabulated = Vec::new();
     let mut stale: Vec<String> = Vec::new();
     for g in &gaits {
         let name = g.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
@@ -56,13 +57,18 @@ fn main() {
         println!("cargo:rerun-if-changed={}", rs.display());
         println!("cargo:rerun-if-changed={}", md.display());
         names.push(name);
+        tabulated.push(build_support::is_tabulated(g).unwrap_or_else(|e| fail(&format!("{}: {e}", g.display()))));
     }
     if !stale.is_empty() {
         regenerate(&root, &stale, before);
     }
     println!("cargo:rerun-if-changed={}", generated.join("mod.rs").display());
-    build_support::write_if_changed(&generated.join("mod.rs"), &build_support::registry_source(&names), Some(before))
-        .unwrap_or_else(|e| fail(&e));
+    build_support::write_if_changed(
+        &generated.join("mod.rs"),
+        &build_support::registry_source(&names, &tabulated),
+        Some(before),
+    )
+    .unwrap_or_else(|e| fail(&e));
     let report = if stale.is_empty() {
         "symbolica not started: generated/ is up to date".to_string()
     } else {

@@ -324,5 +324,33 @@ fn campaigns(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, generated, baselines, sweeps, simulations, periodic, closed_loop, sweep_output, campaigns);
+/// The flexible fin (docs/fin.md): its periodic response at the default
+/// discretisation from rest (the film preset, 2 Hz; the target 20 ms), and
+/// a 100-point frequency response continued point to point (0.2–4 Hz; target 0.5 s).
+fn fin(c: &mut Criterion) {
+    use fishturn::fin::{periodic_response, response_curve, FinAccuracy, FinParams};
+    let p = FinParams::preset("film").unwrap();
+    let mut group = c.benchmark_group("fin");
+    group.sample_size(10);
+    group.bench_function("response/film", |b| b.iter(|| periodic_response(black_box(&p)).unwrap().power));
+    let f = FinParams::index("f").unwrap();
+    let values: Vec<f64> = (0..100).map(|k| 0.2 + 3.8 * k as f64 / 99.0).collect();
+    group.bench_function("frequency_response_100/film", |b| {
+        b.iter(|| response_curve(black_box(&p), &FinAccuracy::default(), f, &values).unwrap().len())
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    generated,
+    baselines,
+    sweeps,
+    simulations,
+    periodic,
+    closed_loop,
+    sweep_output,
+    campaigns,
+    fin
+);
 criterion_main!(benches);

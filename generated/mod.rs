@@ -8,6 +8,8 @@ pub mod carangiform;
 pub mod composite;
 /// Generated from `gaits/curvature.toml`.
 pub mod curvature;
+/// Generated from `gaits/fin.toml`.
+pub mod fin;
 /// Generated from `gaits/harmonic.toml`.
 pub mod harmonic;
 /// Generated from `gaits/rigid.toml`.
@@ -17,5 +19,6 @@ pub mod twolink;
 /// Generated from `gaits/wave.toml`.
 pub mod wave;
 
-/// Every built-in gait, in name order.
+/// Every built-in gait whose tangent is an expression, in name order (a tabulated one has no `SPEC`:
+/// its table comes from the run time).
 pub static GAITS: &[crate::gait::GaitSpec] = &[carangiform::SPEC, composite::SPEC, curvature::SPEC, harmonic::SPEC, rigid::SPEC, twolink::SPEC, wave::SPEC];

@@ -33,7 +33,9 @@ pub mod numerics;
 pub use analysis::{batch, design, fit, periodic_sweep, sweep, track, uncertainty};
 pub use control::{follow, map as turn_map};
 pub use io::{data, plot, units};
-pub use model::{baseline, body, coefficients, fin, gait, periodic, planar, simulate, turns, BodyModel, Model};
+pub use model::{
+    baseline, body, coefficients, fin, fin_gait, gait, periodic, planar, simulate, turns, BodyModel, Model,
+};
 pub use numerics::{jet, quadrature, special};
 
 /// Code generated from `gaits/*.toml` (do not edit; see `build.rs`).

@@ -16,8 +16,10 @@ fn every_generated_file_records_the_current_input_hash() {
     let gaits = build_support::gait_files(root()).unwrap();
     assert!(gaits.len() >= 2, "the built-in gaits are missing");
     let mut names = Vec::new();
+    let mut tabulated = Vec::new();
     for g in &gaits {
         let name = g.file_stem().unwrap().to_string_lossy().to_string();
+        tabulated.push(build_support::is_tabulated(g).unwrap());
         let hash = build_support::input_hash(root(), g).unwrap();
         for ext in ["rs", "md"] {
             let path = root().join(format!("generated/{name}.{ext}"));
@@ -34,7 +36,7 @@ fn every_generated_file_records_the_current_input_hash() {
     let registry = std::fs::read_to_string(root().join("generated/mod.rs")).unwrap();
     assert_eq!(
         registry,
-        build_support::registry_source(&names),
+        build_support::registry_source(&names, &tabulated),
         "generated/mod.rs does not list exactly the gait files"
     );
     // and the registry the library was built with has exactly these gaits

@@ -144,7 +144,14 @@ pub struct NestedTail {
     /// The cumulative integrals `(symbol, integrand)` the balance integrands use
     /// (in the order the emitter evaluates them).
     pub integrals: Vec<(String, Atom)>,
+    /// Whether `φ` is tabulated at run time ([`TABULATED`]'s symbols) rather than an
+    /// expression: the emitted functions then read it from the caller's table.
+    pub tabulated: bool,
 }
+
+/// The symbols of a tabulated tangent angle at a tail node and time node: `φ`,
+/// `∂φ/∂s`, `∂²φ/∂s²` (`s` the phase), and `φ` at the tip.
+pub const TABULATED: [&str; 4] = ["tab_phi", "tab_phis", "tab_phiss", "tab_phi_tip"];
 
 /// Result of the derivation for one gait.
 #[derive(Debug, Clone)]
@@ -277,10 +284,19 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
     let shape_texts: Vec<&crate::error::Located<String>> = match &gait.centreline {
         Centreline::ClosedForm(segments) => segments.iter().flat_map(|sg| [&sg.x, &sg.z]).collect(),
         Centreline::Tangent(loc) => vec![loc],
+        Centreline::Tabulated => vec![],
     };
-    let uses_phase = shape_texts
-        .iter()
-        .any(|loc| loc.value.split(|c: char| !c.is_ascii_alphanumeric() && c != '_').any(|w| w == PHASE));
+    let tabulated = gait.centreline == Centreline::Tabulated;
+    if tabulated && !gait.time.is_empty() {
+        return Err(CodegenError::at(
+            &gait.length,
+            "a tabulated tangent angle depends on time through the phase only: no [time] functions".to_string(),
+        ));
+    }
+    let uses_phase = tabulated
+        || shape_texts
+            .iter()
+            .any(|loc| loc.value.split(|c: char| !c.is_ascii_alphanumeric() && c != '_').any(|w| w == PHASE));
     // rate sources: every time function, and s where the centreline uses it
     let mut sources: Vec<Source> =
         time.iter().map(|t| Source { name: t.name.clone(), rate: dot_name(&t.name) }).collect();
@@ -382,11 +398,34 @@ pub fn derive(gait: &Gait) -> Result<Derivation, CodegenError> {
                 // the phase separated from the arc length: sin(s − k a) = sin s cos(k a) − ...
                 let phi = symbols::expand_phase_trig(&phi);
                 let phi1 = d(&phi, ARC, loc)?;
-                let (piece, tail, bw) = nested_tangent(&phi, &phi1, &sources, &c, &length, loc, &mut kinematics)?;
-                bandwidth = Some(bw);
+                let phi_tip = phi.replace(var(ARC).to_pattern()).with(length.to_pattern()).expand();
+                let deriv = |e: &Atom, x: &str| d(e, x, loc);
+                let tangent = Tangent { phi: &phi, phi1: Some(&phi1), phi_tip, deriv: &deriv };
+                let (piece, tail, bw) = nested_tangent(&tangent, &sources, &c, &length, loc, &mut kinematics)?;
+                bandwidth = bw;
                 nested = Some(tail);
                 (vec![piece], true)
             }
+        }
+        Centreline::Tabulated => {
+            let loc = &gait.length;
+            let [phi, phis, phiss, phi_tip] = TABULATED.map(var);
+            // d/ds through the table: φ → ∂φ/∂s → ∂²φ/∂s² (nothing differentiates further)
+            let deriv = |e: &Atom, x: &str| -> Result<Atom, CodegenError> {
+                let mut out = d(e, x, loc)?;
+                if x == PHASE {
+                    out += d(e, TABULATED[0], loc)? * &phis + d(e, TABULATED[1], loc)? * &phiss;
+                    if !d(e, TABULATED[2], loc)?.is_zero() {
+                        return Err(CodegenError::at(loc, "internal: a third phase derivative of a tabulated angle"));
+                    }
+                }
+                Ok(out.expand())
+            };
+            let tangent = Tangent { phi: &phi, phi1: None, phi_tip, deriv: &deriv };
+            let (piece, mut tail, _) = nested_tangent(&tangent, &sources, &c, &length, loc, &mut kinematics)?;
+            tail.tabulated = true;
+            nested = Some(tail);
+            (vec![piece], true)
         }
     };
 
@@ -731,17 +770,27 @@ fn affine_tangent(
     Ok((piece, bandwidth))
 }
 
+/// A tangent angle for [`nested_tangent`]: the angle, `∂φ/∂a` where it is an
+/// expression (for the bandwidths), its value at the tip, and the derivative by a
+/// source.
+struct Tangent<'a> {
+    phi: &'a Atom,
+    phi1: Option<&'a Atom>,
+    phi_tip: Atom,
+    deriv: &'a dyn Fn(&Atom, &str) -> Result<Atom, CodegenError>,
+}
+
 /// The nested path of any other tangent: the integrands in the tail-node symbols
 /// of [`NestedTail`].
 fn nested_tangent(
-    phi: &Atom,
-    phi1: &Atom,
+    tangent: &Tangent<'_>,
     sources: &[Source],
     c: &Atom,
     length: &Atom,
     loc: &crate::error::Located<String>,
     kinematics: &mut Vec<(String, Atom)>,
-) -> Result<(Piece, NestedTail, Bandwidth), CodegenError> {
+) -> Result<(Piece, NestedTail, Option<Bandwidth>), CodegenError> {
+    let (phi, deriv) = (tangent.phi, tangent.deriv);
     let node = |what: &str| var(&node_symbol(what, false));
     let (sin_phi, cos_phi) = (phi.sin(), phi.cos());
     let mut integrals = vec![("tail_ix".to_string(), sin_phi.clone()), ("tail_iz".to_string(), cos_phi.clone())];
@@ -751,7 +800,7 @@ fn nested_tangent(
     let (mut pddx, mut pddz) = (Atom::num(0), Atom::num(0));
     let mut phidot = Atom::num(0);
     for src in sources {
-        let g = d(phi, &src.name, loc)?;
+        let g = deriv(phi, &src.name)?;
         if g.is_zero() {
             continue;
         }
@@ -765,16 +814,18 @@ fn nested_tangent(
             pddz += var(&ddot_name(&src.name)) * node(&uz);
         }
         phidot += var(&src.rate) * &g;
-        let dg = d(&g, ARC, loc)?;
-        let ddg = d(&dg, ARC, loc)?;
-        bw_sources.push((dg, ddg));
+        if tangent.phi1.is_some() {
+            let dg = d(&g, ARC, loc)?;
+            let ddg = d(&dg, ARC, loc)?;
+            bw_sources.push((dg, ddg));
+        }
         with_g.push((src.clone(), g));
     }
     // p̈ = Σ_r r̈ U^(r) + Σ_{r,r'} ṙ ṙ' V^(r r'), V^(r r') = ∫ (∂²φ/∂r∂r' (cos, sin) + ∂φ/∂r ∂φ/∂r' (−sin, cos)):
     // the second-order integrals, used only by the instantaneous force
     for (i, (ri, gi)) in with_g.iter().enumerate() {
         for (rj, gj) in with_g.iter().skip(i) {
-            let h = d(gi, &rj.name, loc)?;
+            let h = deriv(gi, &rj.name)?;
             let prod = gi * gj;
             let (vx, vz) = (format!("vx_{}_{}", ri.name, rj.name), format!("vz_{}_{}", ri.name, rj.name));
             integrals.push((node_symbol(&vx, false), (&h * &cos_phi - &prod * &sin_phi).expand()));
@@ -798,15 +849,19 @@ fn nested_tangent(
     for (src, g) in &with_g {
         time_rate += g * var(&src.rate);
     }
-    let bandwidth =
-        Bandwidth::Nested { time: (time_rate * inv_omega0).expand(), arc: phi1.clone(), sources: bw_sources };
-    let phi_tip = phi.replace(var(ARC).to_pattern()).with(length.to_pattern()).expand();
+    let bandwidth = tangent.phi1.map(|phi1| Bandwidth::Nested {
+        time: (time_rate * inv_omega0).expand(),
+        arc: phi1.clone(),
+        sources: bw_sources,
+    });
+    let phi_tip = tangent.phi_tip.clone();
     kinematics.push(("\\varphi".into(), phi.clone()));
     for (src, g) in &with_g {
         kinematics
             .push((format!("\\partial\\varphi/\\partial {}", crate::symbols::symbol_latex(&src.name, &[])), g.clone()));
     }
-    let tail = NestedTail { phi: phi.clone(), phi_tip, phidot: phidot.expand(), sources: with_g, integrals };
+    let tail =
+        NestedTail { phi: phi.clone(), phi_tip, phidot: phidot.expand(), sources: with_g, integrals, tabulated: false };
     Ok((piece, tail, bandwidth))
 }
 

@@ -90,6 +90,9 @@ pub struct RawCentreline {
     pub z: Option<Spanned<String>>,
     /// Tangent angle phi(a, t), measured like the rigid tail's theta.
     pub tangent: Option<Spanned<String>>,
+    /// A tangent angle tabulated at run time (`tabulated = true`): the emitted
+    /// functions take `phi`, `dphi/ds`, `d²phi/ds²` at the nodes of a caller's rule.
+    pub tabulated: Option<bool>,
 }
 
 /// A gait file as read from disk, before validation.
@@ -190,6 +193,9 @@ pub enum Centreline {
     ClosedForm(Vec<Segment>),
     /// Tangent angle `phi(a, t)`.
     Tangent(Located<String>),
+    /// A tangent angle given at run time at the nodes of a caller's rule (its
+    /// values and phase derivatives), not as an expression.
+    Tabulated,
 }
 
 /// A validated gait description.
@@ -304,40 +310,48 @@ impl Gait {
             line: gait_src.lines().position(|l| l.trim_start().starts_with("[centreline")).map(|i| i + 1),
             message: msg.to_string(),
         };
-        let (length, centreline) = match (&cl.length, &cl.x, &cl.z, &cl.tangent, &cl.segment) {
-            (Some(len), Some(x), Some(z), None, None) => {
-                let seg = Segment {
-                    length: located(gait_path, gait_src, len),
-                    x: located(gait_path, gait_src, x),
-                    z: located(gait_path, gait_src, z),
-                };
-                (seg.length.clone(), Centreline::ClosedForm(vec![seg]))
-            }
-            (Some(len), None, None, Some(t), None) => {
-                (located(gait_path, gait_src, len), Centreline::Tangent(located(gait_path, gait_src, t)))
-            }
-            (None, None, None, None, Some(segs)) if !segs.is_empty() => {
-                let segs: Vec<Segment> = segs
-                    .iter()
-                    .map(|sg| Segment {
-                        length: located(gait_path, gait_src, &sg.length),
-                        x: located(gait_path, gait_src, &sg.x),
-                        z: located(gait_path, gait_src, &sg.z),
-                    })
-                    .collect();
-                let total = segs.iter().map(|sg| format!("({})", sg.length.value)).collect::<Vec<_>>().join(" + ");
-                (
-                    Located { value: total, file: segs[0].length.file.clone(), line: segs[0].length.line },
-                    Centreline::ClosedForm(segs),
-                )
-            }
-            _ => {
-                return Err(centreline_line(
-                    "[centreline] needs `length` with either both `x` and `z` (closed form) or `tangent`, \
+        let tabulated = cl.tabulated.unwrap_or(false);
+        let (length, centreline) =
+            match (&cl.length, &cl.x, &cl.z, &cl.tangent, &cl.segment) {
+                (Some(len), None, None, None, None) if tabulated => {
+                    (located(gait_path, gait_src, len), Centreline::Tabulated)
+                }
+                _ if tabulated => return Err(centreline_line(
+                    "[centreline] with `tabulated = true` takes only `length` (the tangent angle is given at run time)",
+                )),
+                (Some(len), Some(x), Some(z), None, None) => {
+                    let seg = Segment {
+                        length: located(gait_path, gait_src, len),
+                        x: located(gait_path, gait_src, x),
+                        z: located(gait_path, gait_src, z),
+                    };
+                    (seg.length.clone(), Centreline::ClosedForm(vec![seg]))
+                }
+                (Some(len), None, None, Some(t), None) => {
+                    (located(gait_path, gait_src, len), Centreline::Tangent(located(gait_path, gait_src, t)))
+                }
+                (None, None, None, None, Some(segs)) if !segs.is_empty() => {
+                    let segs: Vec<Segment> = segs
+                        .iter()
+                        .map(|sg| Segment {
+                            length: located(gait_path, gait_src, &sg.length),
+                            x: located(gait_path, gait_src, &sg.x),
+                            z: located(gait_path, gait_src, &sg.z),
+                        })
+                        .collect();
+                    let total = segs.iter().map(|sg| format!("({})", sg.length.value)).collect::<Vec<_>>().join(" + ");
+                    (
+                        Located { value: total, file: segs[0].length.file.clone(), line: segs[0].length.line },
+                        Centreline::ClosedForm(segs),
+                    )
+                }
+                _ => {
+                    return Err(centreline_line(
+                        "[centreline] needs `length` with either both `x` and `z` (closed form) or `tangent`, \
                      or a list of [[centreline.segment]] (each with length, x, z) and no `length`",
-                ))
-            }
-        };
+                    ))
+                }
+            };
 
         // Presets: every preset named anywhere gets a full value vector, starting from defaults.
         let mut names: Vec<&String> = common.presets.keys().chain(raw.presets.keys()).collect();

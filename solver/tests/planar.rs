@@ -83,7 +83,8 @@ fn ceiling(class: Class) -> f64 {
         Class::Double => 1.0,
         // three solutions within 7e-15 … 0.5 of their size: the solver alone (which
         // knows nothing of the line the straight one lies on) separates most but not
-        // all; a fish's steady turns find the straight one on its own (docs/solver.md)
+        // all; a fish's steady turns find the straight one on its own (docs/solver.md):
+        // 7.70 % at 10⁵ cases, the quick tier's first 300 at 9.7 %
         Class::Pitchfork => 0.1,
         _ => 0.002,
     }

@@ -691,7 +691,56 @@ impl Trig {
     }
 }
 
+/// The modal coordinates as trigonometric interpolants over the beat: their
+/// values and first two derivatives in the phase `s = ω0 t` at any phase.
+#[derive(Debug, Clone)]
+pub struct ModalInterpolant {
+    modes: Vec<Trig>,
+}
+
+impl ModalInterpolant {
+    /// `q_k`, `∂q_k/∂s`, `∂²q_k/∂s²` at phase `s` (the Nyquist term kept in the
+    /// values and the second derivative, dropped from the first, as the
+    /// collocation's differentiation matrices do).
+    pub fn at(&self, s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let harmonics = self.modes.first().map_or(0, |t| t.coef.len());
+        let trig: Vec<(f64, f64)> = (0..harmonics).map(|h| (h as f64 * s).sin_cos()).collect();
+        let nyquist = harmonics.saturating_sub(1);
+        let mut out = (vec![0.0; self.modes.len()], vec![0.0; self.modes.len()], vec![0.0; self.modes.len()]);
+        for (k, t) in self.modes.iter().enumerate() {
+            let (mut q, mut qs, mut qss) = (0.0, 0.0, 0.0);
+            for (h, (&(a, b), &(sn, cs))) in t.coef.iter().zip(&trig).enumerate() {
+                let hf = h as f64;
+                q += a * cs + b * sn;
+                if h != nyquist || h == 0 {
+                    qs += hf * (b * cs - a * sn);
+                }
+                qss -= hf * hf * (a * cs + b * sn);
+            }
+            out.0[k] = q;
+            out.1[k] = qs;
+            out.2[k] = qss;
+        }
+        out
+    }
+}
+
+/// `ψ_k(σ)`, `k = 1..=n`, for a fin of length `length` (`α(σ) = Σ q_k ψ_k(σ)`).
+pub fn mode_shapes(n: usize, sigma: f64, length: f64) -> Vec<f64> {
+    psi_at(n, 2.0 * sigma / length - 1.0, length)
+}
+
 impl FinResponse {
+    /// The modal coordinates' interpolants over the beat.
+    pub fn interpolant(&self) -> ModalInterpolant {
+        let n = self.n_modes();
+        ModalInterpolant {
+            modes: (0..n)
+                .map(|k| Trig::new(&self.modes.iter().skip(k).step_by(n).copied().collect::<Vec<_>>()))
+                .collect(),
+        }
+    }
+
     /// The number of modes `N`.
     pub fn n_modes(&self) -> usize {
         self.accuracy.modes

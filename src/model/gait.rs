@@ -283,9 +283,16 @@ impl GaitSpec {
     }
 }
 
-/// The built-in gaits.
+/// The built-in gaits, in name order: the generated ones and the gait `fin`, whose
+/// tabulated angle the run time supplies ([`crate::fin_gait`]).
 pub fn gaits() -> &'static [GaitSpec] {
-    crate::generated::GAITS
+    static ALL: std::sync::LazyLock<Vec<GaitSpec>> = std::sync::LazyLock::new(|| {
+        let mut all = crate::generated::GAITS.to_vec();
+        all.push(*crate::fin_gait::SPEC);
+        all.sort_by_key(|g| g.name);
+        all
+    });
+    &ALL
 }
 
 /// Look up a built-in gait by name.

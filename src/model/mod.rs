@@ -10,6 +10,7 @@ pub mod baseline;
 pub mod body;
 pub mod coefficients;
 pub mod fin;
+pub mod fin_gait;
 pub mod gait;
 pub mod periodic;
 pub mod planar;

@@ -42,6 +42,49 @@ pub struct GaussRule<'a> {
     pub panels: usize,
 }
 
+/// A tail whose tangent angle is tabulated at run time (a gait with
+/// `tabulated = true`, such as the flexible fin's): a rule on `[0, 1]` of the
+/// tail's length with its integration matrix, and the angle `φ`, `∂φ/∂s` and
+/// `∂²φ/∂s²` (`s = ω0 t` the phase) at every time node × tail node of the time
+/// rule it is used with (time-major: `[j·n + i]`), and `φ` at the tip per time node.
+#[derive(Debug, Clone, Copy)]
+pub struct TabulatedTail<'a> {
+    /// Nodes in `[0, 1]`.
+    pub node: &'a [f64],
+    /// Weights, summing to 1.
+    pub weight: &'a [f64],
+    /// The integration matrix, column-major: `columns[j·n + i] = ∫_0^{node_i} ℓ_j`
+    /// (ℓ_j the rule's cardinal functions), in fractions of the length.
+    pub columns: &'a [f64],
+    /// `φ` at `[j·n + i]`.
+    pub phi: &'a [f64],
+    /// `∂φ/∂s` at `[j·n + i]`.
+    pub phis: &'a [f64],
+    /// `∂²φ/∂s²` at `[j·n + i]`.
+    pub phiss: &'a [f64],
+    /// `φ` at the tip, per time node.
+    pub phi_tip: &'a [f64],
+}
+
+impl TabulatedTail<'_> {
+    /// The cumulative integrals from the base of `K` integrands at the nodes:
+    /// `out[k][i] = length · Σ_j columns[j·n + i] f[k][j]`, blocks of `n`.
+    #[inline]
+    pub fn cumulate<const K: usize>(&self, f: &[f64], out: &mut [f64], length: f64) {
+        let n = self.node.len();
+        for k in 0..K {
+            let (fk, ok) = (&f[k * n..(k + 1) * n], &mut out[k * n..(k + 1) * n]);
+            ok.fill(0.0);
+            for (j, &fj) in fk.iter().enumerate() {
+                let scaled = length * fj;
+                for (o, &w) in ok.iter_mut().zip(&self.columns[j * n..(j + 1) * n]) {
+                    *o += w * scaled;
+                }
+            }
+        }
+    }
+}
+
 /// An owned periodic rule.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OwnedPeriodicRule {

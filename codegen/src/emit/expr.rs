@@ -539,6 +539,9 @@ pub(super) fn input_lets(dag: &Dag, needed: &[bool], rule: TokenStream) -> (Toke
     if uses("sin_s") {
         time.extend(quote!(let sin_s = #rule.sin[j];));
     }
+    if uses(crate::derive::TABULATED[3]) {
+        time.extend(quote!(let tab_phi_tip = tail.phi_tip[j];));
+    }
     if uses("cos_s") {
         time.extend(quote!(let cos_s = #rule.cos[j];));
     }

@@ -182,7 +182,14 @@ fn sum_function(gait: &Gait, der: &Derivation, spec: &SumSpec<'_>) -> (TokenStre
         ),
         None => (quote!(), time_acc.clone()),
     };
-    let gauss_arg = if needs_gauss { quote!(gauss) } else { quote!(_gauss) };
+    let tabulated = spec.nested.is_some_and(|t| t.tabulated);
+    let tail_arg = if tabulated {
+        quote!(tail: &crate::quadrature::TabulatedTail<'_>)
+    } else if needs_gauss {
+        quote!(gauss: &GaussRule<'_>)
+    } else {
+        quote!(_gauss: &GaussRule<'_>)
+    };
     let (derived_lets, time_inputs) = input_lets(&dag, &needed, quote!(time));
     let (name, doc) = (ident(spec.name), &spec.doc);
     let finish = if const_acc.is_empty() {
@@ -197,7 +204,7 @@ fn sum_function(gait: &Gait, der: &Derivation, spec: &SumSpec<'_>) -> (TokenStre
     let code = quote! {
         #[doc = #doc]
         #[allow(non_snake_case, unused_variables, clippy::all)]
-        pub fn #name(x: &[f64; NPARAMS], time: &PeriodicRule<'_>, #gauss_arg: &GaussRule<'_>) -> [f64; #nout] {
+        pub fn #name(x: &[f64; NPARAMS], time: &PeriodicRule<'_>, #tail_arg) -> [f64; #nout] {
             let [#(#param_idents),*] = *x;
             #derived_lets
             #param_lets
@@ -378,6 +385,30 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             quote!(PresetSpec { name: #n, description: #d, values: &[#(#vals),*] })
         })
         .collect();
+    if der.nested.as_ref().is_some_and(|t| t.tabulated) {
+        let file = quote! {
+            use crate::gait::{ParamSpec, PresetSpec};
+            use crate::quadrature::PeriodicRule;
+
+            /// Number of parameters of this gait.
+            pub const NPARAMS: usize = #nparams_lit;
+            /// Name of this gait.
+            pub const NAME: &str = #name;
+            /// Description of this gait.
+            pub const DESCRIPTION: &str = #desc;
+            /// Parameters of this gait, as declared in its gait file.
+            pub const PARAMETERS: &[ParamSpec] = &[#(#param_specs),*];
+            /// Presets of this gait.
+            pub const PRESETS: &[PresetSpec] = &[#(#preset_specs),*];
+
+            #coefficients_with_fn
+
+            #instantaneous_with_fn
+
+            #planar_with_fn
+        };
+        return unparse(input, file);
+    }
     let file = quote! {
         use crate::gait::{GaitSpec, ParamSpec, PresetSpec};
         use crate::quadrature::{GaussRule, PeriodicRule};
@@ -460,6 +491,11 @@ pub fn emit(input: &EmitInput<'_>) -> String {
 
         #planar_with_fn
     };
+    unparse(input, file)
+}
+
+/// The module's text: the header comment, then the code formatted by prettyplease.
+fn unparse(input: &EmitInput<'_>, file: TokenStream) -> String {
     let syntax: syn::File = match syn::parse2(file.clone()) {
         Ok(f) => f,
         Err(e) => panic!("internal: generated code does not parse: {e}\n{file}"),

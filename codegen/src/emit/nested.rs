@@ -21,6 +21,8 @@ pub(super) struct NestedDag {
     pub(super) cos_phi: usize,
     /// `φ̇` at a prelude node, where the coefficients use it (`tail_phidot`).
     pub(super) phidot: Option<usize>,
+    /// Whether the angle comes from the caller's table.
+    pub(super) tabulated: bool,
 }
 
 impl NestedDag {
@@ -35,6 +37,14 @@ impl NestedDag {
 /// whole tail, and the angle at `a = L`).
 pub(super) fn nested_dag(dag: &mut Dag, tail: &crate::derive::NestedTail, uses_phidot: bool) -> NestedDag {
     dag.input(ARC, "a", Scope::Arc0);
+    if tail.tabulated {
+        // the caller's table: φ and its phase derivatives at a node, φ at the tip
+        let [phi, phis, phiss, tip] = crate::derive::TABULATED;
+        for name in [phi, phis, phiss] {
+            dag.input(name, name, Scope::Node);
+        }
+        dag.input(tip, tip, Scope::Time);
+    }
     let mut names = Vec::new();
     let mut integrands = Vec::new();
     for (name, integrand) in &tail.integrals {
@@ -57,7 +67,7 @@ pub(super) fn nested_dag(dag: &mut Dag, tail: &crate::derive::NestedTail, uses_p
         dag.input("tail_phidot", "tail_phidot", Scope::Arc);
         dag.add_atom(tail.phidot.as_view())
     });
-    NestedDag { names, integrands, sin_phi, cos_phi, phidot }
+    NestedDag { names, integrands, sin_phi, cos_phi, phidot, tabulated: tail.tabulated }
 }
 
 /// The scratch arrays and the body of a time node of a nested tail: the prelude
@@ -112,14 +122,37 @@ pub(super) fn nested_loop(
         }
         None => (quote!(), quote!(), quote!()),
     };
+    // a tabulated angle comes with its own rule (`tail`), an integration matrix
+    // and the angle at its nodes; an expression's tail rule is `gauss`
+    let rule = if tail.tabulated { quote!(tail) } else { quote!(gauss) };
     let mut tip_inputs = TokenStream::new();
     let mut arc_inputs = TokenStream::new();
     for (k, name) in tail.names.iter().enumerate() {
         let kk = Literal::usize_unsuffixed(k);
         let (id, tip) = (ident(name), ident(&format!("{name}_tip")));
         tip_inputs
-            .extend(quote!(let #tip = length * crate::quadrature::dot(gauss.weight, &f[#kk * n..(#kk + 1) * n]);));
+            .extend(quote!(let #tip = length * crate::quadrature::dot(#rule.weight, &f[#kk * n..(#kk + 1) * n]);));
         arc_inputs.extend(quote!(let #id = q[#kk * n + i];));
+    }
+    if tail.tabulated {
+        return tabulated_loop(TabulatedParts {
+            nf,
+            npre,
+            arc0_lets,
+            keep,
+            load,
+            node_lets,
+            tip_lets,
+            arc_lets,
+            stores,
+            sp: em.bare(tail.sin_phi),
+            cp: em.bare(tail.cos_phi),
+            phidot: (phidot_store, phidot_load, phidot_scratch),
+            tip_inputs,
+            arc_inputs,
+            sums: (time_acc.clone(), arc_acc.clone(), dens_to_acc.clone()),
+            nout: nout.clone(),
+        });
     }
     let scratch = quote! {
         // the nested integrals: integrands and cumulative integrals at the tail nodes,
@@ -158,6 +191,99 @@ pub(super) fn nested_loop(
         let mut dens = [0.0f64; #nout];
         for i in 0..n {
             let w = gauss.weight[i];
+            #arc_inputs
+            let tail_sin = sphi[i];
+            let tail_cos = cphi[i];
+            #phidot_load
+            #arc_lets
+            #arc_acc
+        }
+        let wl = wt * length;
+        #dens_to_acc
+    };
+    (scratch, body)
+}
+
+/// The pieces of a nested tail's loops, for [`tabulated_loop`].
+struct TabulatedParts {
+    nf: Literal,
+    npre: Literal,
+    arc0_lets: TokenStream,
+    keep: TokenStream,
+    load: TokenStream,
+    node_lets: TokenStream,
+    tip_lets: TokenStream,
+    arc_lets: TokenStream,
+    stores: Vec<TokenStream>,
+    sp: TokenStream,
+    cp: TokenStream,
+    phidot: (TokenStream, TokenStream, TokenStream),
+    tip_inputs: TokenStream,
+    arc_inputs: TokenStream,
+    sums: (TokenStream, TokenStream, TokenStream),
+    nout: Literal,
+}
+
+/// [`nested_loop`] for a tabulated angle: the caller's rule `tail`
+/// (`quadrature::TabulatedTail`: nodes and weights on [0, 1], its integration
+/// matrix, and `φ`, `∂φ/∂s`, `∂²φ/∂s²` at every time node × tail node) instead of
+/// the composite Gauss rule and an expression of the angle.
+fn tabulated_loop(t: TabulatedParts) -> (TokenStream, TokenStream) {
+    let TabulatedParts {
+        nf,
+        npre,
+        arc0_lets,
+        keep,
+        load,
+        node_lets,
+        tip_lets,
+        arc_lets,
+        stores,
+        sp,
+        cp,
+        phidot: (phidot_store, phidot_load, phidot_scratch),
+        tip_inputs,
+        arc_inputs,
+        sums: (time_acc, arc_acc, dens_to_acc),
+        nout,
+    } = t;
+    let scratch = quote! {
+        // the nested integrals at the table's tail nodes, by its integration matrix
+        let n = tail.node.len();
+        assert_eq!(tail.phi.len(), n * time.phase.len(), "a table of the angle at every time node and tail node");
+        let mut f = vec![0.0f64; #nf * n];
+        let mut q = vec![0.0f64; #nf * n];
+        let mut sphi = vec![0.0f64; n];
+        let mut cphi = vec![0.0f64; n];
+        #phidot_scratch
+        #[allow(unused_mut)]
+        let mut pre = vec![0.0f64; #npre * n];
+        for node in 0..n {
+            let a = length * tail.node[node];
+            #arc0_lets
+            #keep
+        }
+    };
+    let body = quote! {
+        for node in 0..n {
+            let a = length * tail.node[node];
+            let tab_phi = tail.phi[j * n + node];
+            let tab_phis = tail.phis[j * n + node];
+            let tab_phiss = tail.phiss[j * n + node];
+            #load
+            #node_lets
+            #(#stores)*
+            sphi[node] = #sp;
+            cphi[node] = #cp;
+            #phidot_store
+        }
+        tail.cumulate::<#nf>(&f, &mut q, length);
+        #tip_inputs
+        #tip_lets
+        #time_acc
+        let mut dens = [0.0f64; #nout];
+        for i in 0..n {
+            let w = tail.weight[i];
             #arc_inputs
             let tail_sin = sphi[i];
             let tail_cos = cphi[i];

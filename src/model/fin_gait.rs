@@ -1,0 +1,372 @@
+//! The gait `fin`: the tail is the rigid shaft, then the passive fin in the
+//! periodic shape [`crate::fin`] computes from its stiffness (the body held), so
+//! that every command that takes a gait takes `--gait fin`.
+//!
+//! Its balance coefficients are the generator's: `gaits/fin.toml` declares a
+//! tangent angle tabulated at run time, and the symbolic derivation of every
+//! tangent-angle gait emits `generated/fin.rs`, whose functions take the angle
+//! `φ(a, s)` and its phase derivatives at the nodes of a rule ([`Table`]). This
+//! module builds that table — from the fin's response, or from any shape
+//! ([`tabulate`]) — on a rule with a panel boundary where the shaft meets the
+//! fin (where `∂φ/∂a` jumps), and presents the gait as a [`GaitSpec`].
+
+use std::cell::RefCell;
+use std::sync::{Arc as Shared, LazyLock};
+
+use crate::fin::{mode_shapes, periodic_response_from, FinAccuracy, FinError, FinParams, ModalInterpolant, Tolerance};
+use crate::gait::{GaitSpec, ParamSpec, PresetSpec, INSTANT_LEN, PLANAR_LEN};
+use crate::generated::fin as generated;
+use crate::quadrature::{cumulative, gauss_legendre, GaussRule, PeriodicRule, TabulatedTail};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// The gait's own parameters after the common ones (`b`, `c`, `Cd`, `rho`, `S`,
+/// `gamma`, `f`): the fin's length, the shaft's motion, the fin's material.
+const OWN: [ParamSpec; 9] = [
+    ParamSpec { name: "L", unit: "m", default: 0.053, min: 1e-3, max: 1.0, description: "fin length (root to tip)" },
+    ParamSpec {
+        name: "theta_b",
+        unit: "rad",
+        default: 20.0 * DEG,
+        min: -60.0 * DEG,
+        max: 60.0 * DEG,
+        description: "bias of the shaft angle",
+    },
+    ParamSpec {
+        name: "theta_0",
+        unit: "rad",
+        default: 22.5 * DEG,
+        min: 0.0,
+        max: 60.0 * DEG,
+        description: "amplitude of the shaft angle",
+    },
+    ParamSpec {
+        name: "E",
+        unit: "Pa",
+        default: 4.0e9,
+        min: 1e3,
+        max: 1e21,
+        description: "Young's modulus of the fin (1e20: rigid to 1e-9)",
+    },
+    ParamSpec {
+        name: "thickness",
+        unit: "m",
+        default: 1.0e-4,
+        min: 1e-6,
+        max: 0.05,
+        description: "fin thickness h (EI = E b h^3 / 12)",
+    },
+    ParamSpec {
+        name: "rho_fin",
+        unit: "kg/m^3",
+        default: 1390.0,
+        min: 0.0,
+        max: 20000.0,
+        description: "density of the fin material",
+    },
+    ParamSpec {
+        name: "C_D",
+        unit: "1",
+        default: 2.0,
+        min: 0.0,
+        max: 10.0,
+        description: "normal drag coefficient of the strip (the fin's shape only)",
+    },
+    ParamSpec {
+        name: "eta",
+        unit: "s",
+        default: 0.0,
+        min: 0.0,
+        max: 10.0,
+        description: "Kelvin-Voigt time of the fin",
+    },
+    ParamSpec {
+        name: "shaft",
+        unit: "m",
+        default: 0.0,
+        min: 0.0,
+        max: 0.5,
+        description: "rigid shaft from the joint to the fin's root (the tail is shaft + L)",
+    },
+];
+
+/// Index of the gait's `L` (the first after the common parameters).
+const COMMON: usize = generated::NPARAMS - 1;
+
+static PARAMETERS: LazyLock<Vec<ParamSpec>> =
+    LazyLock::new(|| generated::PARAMETERS[..COMMON].iter().copied().chain(OWN).collect());
+
+/// The presets: the common ones with the transparency film of section IV
+/// (`fishturn fin --preset film`; estimates), on the shaft motion of Fig. 13.
+static PRESETS: LazyLock<Vec<PresetSpec>> = LazyLock::new(|| {
+    generated::PRESETS
+        .iter()
+        .map(|p| {
+            let mut values: Vec<f64> = p.values[..COMMON].to_vec();
+            let length = p.values[COMMON];
+            values.extend(OWN.iter().map(|q| q.default));
+            values[COMMON] = length;
+            let description: &'static str = Box::leak(
+                format!(
+                    "{} with the transparency-film fin (E, thickness, density: estimates; docs/fin.md)",
+                    p.description
+                )
+                .into_boxed_str(),
+            );
+            PresetSpec { name: p.name, description, values: Vec::leak(values) }
+        })
+        .collect()
+});
+
+/// The gait `fin` as every command sees it.
+pub static SPEC: LazyLock<GaitSpec> = LazyLock::new(|| GaitSpec {
+    name: generated::NAME,
+    description: "rigid shaft then the passive flexible fin in its periodic shape, computed from its stiffness \
+                  (E, thickness, rho_fin, C_D, eta; the body held; docs/fin.md)",
+    parameters: PARAMETERS.as_slice(),
+    presets: PRESETS.as_slice(),
+    time_nodes: FinAccuracy::default().time_nodes,
+    time_folded: false,
+    arc_nodes: FinAccuracy::default().arc_nodes,
+    nested: true,
+    coefficients: coefficients_dyn,
+    coefficients_with: coefficients_with_dyn,
+    instantaneous_with: instantaneous_with_dyn,
+    planar: planar_dyn,
+    planar_with: planar_with_dyn,
+    bandwidths: None,
+});
+
+/// The fin's parameters at a parameter vector of the gait.
+pub fn fin_params(values: &[f64]) -> FinParams {
+    let v = |name: &str| values[PARAMETERS.iter().position(|p| p.name == name).expect("a parameter of the gait")];
+    FinParams {
+        theta_b: v("theta_b"),
+        theta_0: v("theta_0"),
+        f: v("f"),
+        length: v("L"),
+        b: v("b"),
+        young: v("E"),
+        thickness: v("thickness"),
+        rho_fin: v("rho_fin"),
+        drag: v("C_D"),
+        eta: v("eta"),
+        shaft: v("shaft"),
+        rho: v("rho"),
+    }
+}
+
+/// The fin and its periodic response's modal coordinates over the beat.
+pub type State = (FinParams, ModalInterpolant);
+
+/// The last fin a thread solved, and what came of it.
+type Cached = (FinParams, Result<Shared<State>, FinError>);
+
+/// The fin's periodic response at a parameter vector of the gait, cached per
+/// thread (every coefficient function of one point asks for it).
+pub fn response(values: &[f64]) -> Result<Shared<State>, FinError> {
+    thread_local! {
+        static LAST: RefCell<Option<Cached>> = const { RefCell::new(None) };
+    }
+    let p = fin_params(values);
+    LAST.with(|last| {
+        if let Some((q, r)) = &*last.borrow() {
+            if *q == p {
+                return r.clone();
+            }
+        }
+        let r = periodic_response_from(&p, &FinAccuracy::default(), None, Tolerance::default())
+            .map(|r| Shared::new((p, r.interpolant())));
+        *last.borrow_mut() = Some((p, r.clone()));
+        r
+    })
+}
+
+/// The tail's angle at the nodes of a rule over the beat and along the tail, as
+/// `generated::fin` takes it ([`Table::tail`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Nodes on `[0, 1]` of the tail's length.
+    pub node: Vec<f64>,
+    /// Weights, summing to 1.
+    pub weight: Vec<f64>,
+    /// The rule's integration matrix, column-major, in fractions of the length.
+    pub columns: Vec<f64>,
+    /// `φ`, `∂φ/∂s`, `∂²φ/∂s²` at `[j·n + i]` (time node `j`, tail node `i`).
+    pub phi: Vec<f64>,
+    /// See [`Table::phi`].
+    pub phis: Vec<f64>,
+    /// See [`Table::phi`].
+    pub phiss: Vec<f64>,
+    /// `φ` at the tip per time node.
+    pub phi_tip: Vec<f64>,
+}
+
+impl Table {
+    /// The borrowed form the generated functions take.
+    pub fn tail(&self) -> TabulatedTail<'_> {
+        TabulatedTail {
+            node: &self.node,
+            weight: &self.weight,
+            columns: &self.columns,
+            phi: &self.phi,
+            phis: &self.phis,
+            phiss: &self.phiss,
+            phi_tip: &self.phi_tip,
+        }
+    }
+}
+
+/// A Gauss rule of `m` nodes on each of the shaft `[0, ℓs]` and the fin
+/// `[ℓs, ℓs + L]` (one panel without a shaft), on `[0, 1]` of `ℓs + L`, with its
+/// integration matrix (column-major): `(nodes, weights, columns)`.
+pub fn tail_rule(shaft: f64, fin: f64, m: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let g = gauss_legendre(m);
+    let w = cumulative(m);
+    let total = shaft + fin;
+    let panels: Vec<(f64, f64)> =
+        if shaft > 0.0 { vec![(0.0, shaft / total), (shaft / total, fin / total)] } else { vec![(0.0, 1.0)] };
+    let n = m * panels.len();
+    let (mut node, mut weight, mut columns) = (Vec::with_capacity(n), Vec::with_capacity(n), vec![0.0; n * n]);
+    for (p, &(start, width)) in panels.iter().enumerate() {
+        for i in 0..m {
+            node.push(start + width * g.node[i]);
+            weight.push(width * g.weight[i]);
+        }
+        for i in 0..m {
+            let row = p * m + i;
+            // the panels before: their whole weights
+            for (q, &(_, wq)) in panels.iter().enumerate().take(p) {
+                for j in 0..m {
+                    columns[(q * m + j) * n + row] = wq * g.weight[j];
+                }
+            }
+            for j in 0..m {
+                columns[(p * m + j) * n + row] = width * w[i * m + j];
+            }
+        }
+    }
+    (node, weight, columns)
+}
+
+/// The table of a shaft of length `shaft` at angle `θ(s)` followed by a fin of
+/// length `fin` bent by `α(σ, s)` from the shaft (σ from the fin's root), on
+/// `time`'s phases and [`tail_rule`]`(shaft, fin, m)`: `theta(s)` and
+/// `alpha(σ, s)` give each value with its first two phase derivatives.
+pub fn tabulate(
+    time: &PeriodicRule<'_>,
+    shaft: f64,
+    fin: f64,
+    m: usize,
+    theta: impl Fn(f64) -> [f64; 3],
+    alpha: impl Fn(f64, f64) -> [f64; 3],
+) -> Table {
+    let (node, weight, columns) = tail_rule(shaft, fin, m);
+    let total = shaft + fin;
+    let n = node.len();
+    let nt = time.phase.len();
+    let (mut phi, mut phis, mut phiss) = (vec![0.0; nt * n], vec![0.0; nt * n], vec![0.0; nt * n]);
+    let mut phi_tip = vec![0.0; nt];
+    for (j, &s) in time.phase.iter().enumerate() {
+        let th = theta(s);
+        for (i, &x) in node.iter().enumerate() {
+            let sigma = x * total - shaft;
+            let al = if shaft > 0.0 && i < m { [0.0; 3] } else { alpha(sigma, s) };
+            phi[j * n + i] = th[0] + al[0];
+            phis[j * n + i] = th[1] + al[1];
+            phiss[j * n + i] = th[2] + al[2];
+        }
+        phi_tip[j] = th[0] + alpha(fin, s)[0];
+    }
+    Table { node, weight, columns, phi, phis, phiss, phi_tip }
+}
+
+/// The shaft's angle `θb + θ0 sin s` and its phase derivatives.
+fn shaft_angle(p: &FinParams) -> impl Fn(f64) -> [f64; 3] + '_ {
+    |s: f64| {
+        let (sn, cs) = s.sin_cos();
+        [p.theta_b + p.theta_0 * sn, p.theta_0 * cs, -p.theta_0 * sn]
+    }
+}
+
+/// The table of the fin's periodic response at `values` on `time`, `m` Gauss
+/// nodes per panel; `None` when the response is not found.
+pub fn table(values: &[f64], time: &PeriodicRule<'_>, m: usize) -> Option<(Table, [f64; generated::NPARAMS])> {
+    let state = response(values).ok()?;
+    let (p, modes) = (&state.0, &state.1);
+    let n = FinAccuracy::default().modes;
+    let interpolated: Vec<_> = time.phase.iter().map(|&s| modes.at(s)).collect();
+    let shapes = |sigma: f64| mode_shapes(n, sigma, p.length);
+    // the fin's mode shapes at its nodes, and at the tip
+    let table = tabulate(time, p.shaft, p.length, m, shaft_angle(p), |sigma, s| {
+        let j = time.phase.iter().position(|&x| x == s).expect("a phase of the rule");
+        let (q, qs, qss) = &interpolated[j];
+        let psi = shapes(sigma);
+        let dot = |c: &[f64]| psi.iter().zip(c).map(|(a, b)| a * b).sum::<f64>();
+        [dot(q), dot(qs), dot(qss)]
+    });
+    let mut x = [0.0; generated::NPARAMS];
+    x[..COMMON].copy_from_slice(&values[..COMMON]);
+    x[COMMON] = p.shaft + p.length;
+    Some((table, x))
+}
+
+/// Tail nodes per panel for a caller's Gauss rule (its node count) or the default.
+fn per_panel(gauss: Option<&GaussRule<'_>>) -> usize {
+    gauss.map_or(FinAccuracy::default().arc_nodes, |g| g.node.len().max(2))
+}
+
+/// The 12 balance coefficients at `values` with `time` and `m` nodes per panel
+/// (NaN where the fin has no periodic response).
+pub fn coefficients_with(values: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 12] {
+    match table(values, time, per_panel(Some(gauss))) {
+        Some((t, x)) => generated::coefficients_with(&x, time, &t.tail()),
+        None => [f64::NAN; 12],
+    }
+}
+
+fn default_time() -> crate::quadrature::OwnedPeriodicRule {
+    crate::quadrature::periodic(FinAccuracy::default().time_nodes)
+}
+
+fn coefficients_dyn(values: &[f64]) -> [f64; 12] {
+    let time = default_time();
+    match table(values, &time.as_rule(), per_panel(None)) {
+        Some((t, x)) => generated::coefficients_with(&x, &time.as_rule(), &t.tail()),
+        None => [f64::NAN; 12],
+    }
+}
+
+fn coefficients_with_dyn(values: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 12] {
+    coefficients_with(values, time, gauss)
+}
+
+fn instantaneous_with_dyn(values: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; INSTANT_LEN] {
+    match table(values, time, per_panel(Some(gauss))) {
+        Some((t, x)) => generated::instantaneous_with(&x, time, &t.tail()),
+        None => [f64::NAN; INSTANT_LEN],
+    }
+}
+
+fn planar_dyn(values: &[f64]) -> [f64; PLANAR_LEN] {
+    let time = default_time();
+    match table(values, &time.as_rule(), per_panel(None)) {
+        Some((t, x)) => generated::planar_with(&x, &time.as_rule(), &t.tail()),
+        None => [f64::NAN; PLANAR_LEN],
+    }
+}
+
+fn planar_with_dyn(values: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; PLANAR_LEN] {
+    match table(values, time, per_panel(Some(gauss))) {
+        Some((t, x)) => generated::planar_with(&x, time, &t.tail()),
+        None => [f64::NAN; PLANAR_LEN],
+    }
+}
+
+/// Whether the fin has a periodic response at `values` (the reason if not): the
+/// commands check it before any work, since the coefficient functions can only
+/// return NaN.
+pub fn check(values: &[f64]) -> Result<(), FinError> {
+    fin_params(values).check()?;
+    response(values).map(|_| ())
+}
