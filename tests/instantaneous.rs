@@ -30,6 +30,12 @@ fn the_instantaneous_force_and_moment_average_to_the_steady_balance_for_every_ga
     let mut rng = Stream(0x1257);
     let mut checked = 0;
     for g in gait::gaits() {
+        // the gait fin's tabulated angle has no reference kinematics here: its generated
+        // functions are checked through the same tables against rigid's and composite's
+        // generated paths (tests/fin_gait.rs), its shape in docs/fin.md's checks
+        if g.name == "fin" {
+            continue;
+        }
         let mut points = vec![g.preset("tan2010-sim").unwrap(), g.preset("tan2010-exp").unwrap()];
         for _ in 0..6 {
             // random points of the box, the tail kept below 0.3 m (curled tails far from
@@ -78,7 +84,7 @@ fn the_instantaneous_force_and_moment_average_to_the_steady_balance_for_every_ga
         }
         println!("{}: worst {worst:.1e} of the equation scale", g.name);
     }
-    assert_eq!(checked, 8 * gait::gaits().len());
+    assert_eq!(checked, 8 * (gait::gaits().len() - 1));
 }
 
 /// The reference's independent kinematics of each gait at the parameter vector `v`.
@@ -135,6 +141,12 @@ fn at_phase(s: f64) -> OwnedPeriodicRule {
 #[test]
 fn the_instantaneous_force_and_moment_match_the_inertial_frame_reference_at_every_phase() {
     for g in gait::gaits() {
+        // the gait fin's tabulated angle has no reference kinematics here: its generated
+        // functions are checked through the same tables against rigid's and composite's
+        // generated paths (tests/fin_gait.rs), its shape in docs/fin.md's checks
+        if g.name == "fin" {
+            continue;
+        }
         for preset in ["tan2010-sim", "tan2010-exp"] {
             let v = g.preset(preset).unwrap();
             let p = |k: &str| v[g.index(k).unwrap()];
@@ -181,6 +193,12 @@ fn the_instantaneous_force_and_moment_match_the_inertial_frame_reference_at_ever
 fn the_added_mass_and_sideslip_terms_match_a_free_body_in_the_inertial_frame() {
     let mut rng = Stream(0xadd);
     for g in gait::gaits() {
+        // the gait fin's tabulated angle has no reference kinematics here: its generated
+        // functions are checked through the same tables against rigid's and composite's
+        // generated paths (tests/fin_gait.rs), its shape in docs/fin.md's checks
+        if g.name == "fin" {
+            continue;
+        }
         let v = g.preset("tan2010-sim").unwrap();
         let p = |k: &str| v[g.index(k).unwrap()];
         let body = Body { b: p("b"), c: p("c"), cd: p("Cd"), rho: p("rho"), s: p("S"), gamma: p("gamma"), f: p("f") };

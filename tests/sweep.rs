@@ -140,7 +140,7 @@ fn bad_sweeps_exit_2_and_create_no_file() {
         (vec!["--vary", "theta_b=0:0.5:0.1", "--plot", "fig.pdf"], ".svg or .png"),
         (vec!["--vary", "theta_b=0:0.5:0.1", "--vary", "f=1:2:0.5", "--plot", "fig.svg"], "1-D sweeps"),
         (vec!["--vary", "theta_b=0:0.5:0.1", "--threads", "0"], "--threads"),
-        (vec!["--gait", "eel", "--vary", "theta_b=0:0.5:0.1"], "curvature, harmonic, rigid"),
+        (vec!["--gait", "eel", "--vary", "theta_b=0:0.5:0.1"], "curvature, fin, harmonic, rigid"),
     ] {
         let mut full = vec!["sweep", "--out", o];
         full.extend(args.iter().copied());

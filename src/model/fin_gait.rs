@@ -159,25 +159,38 @@ pub fn fin_params(values: &[f64]) -> FinParams {
 /// The fin and its periodic response's modal coordinates over the beat.
 pub type State = (FinParams, ModalInterpolant);
 
-/// The last fin a thread solved, and what came of it.
-type Cached = (FinParams, Result<Shared<State>, FinError>);
+/// The fins a thread solved last, and what came of each.
+type Cached = Vec<(FinParams, Result<Shared<State>, FinError>)>;
+
+/// How many fins each thread keeps ([`response`]).
+const KEPT: usize = 16;
 
 /// The fin's periodic response at a parameter vector of the gait, cached per
-/// thread (every coefficient function of one point asks for it).
+/// thread (every coefficient function of one point asks for it, and a sweep
+/// comes back to the same fin). The bias `θb` only turns the whole fin (still
+/// water, the body held: docs/fin.md), so fins that differ in it alone share one
+/// response, solved at `θb = 0`.
 pub fn response(values: &[f64]) -> Result<Shared<State>, FinError> {
     thread_local! {
-        static LAST: RefCell<Option<Cached>> = const { RefCell::new(None) };
+        static LAST: RefCell<Cached> = const { RefCell::new(Vec::new()) };
     }
-    let p = fin_params(values);
+    let mut p = fin_params(values);
+    p.check()?;
+    p.theta_b = 0.0;
     LAST.with(|last| {
-        if let Some((q, r)) = &*last.borrow() {
-            if *q == p {
-                return r.clone();
-            }
+        let mut last = last.borrow_mut();
+        if let Some(k) = last.iter().position(|(q, _)| *q == p) {
+            let hit = last.remove(k);
+            let r = hit.1.clone();
+            last.push(hit);
+            return r;
         }
         let r = periodic_response_from(&p, &FinAccuracy::default(), None, Tolerance::default())
             .map(|r| Shared::new((p, r.interpolant())));
-        *last.borrow_mut() = Some((p, r.clone()));
+        if last.len() == KEPT {
+            drop(last.remove(0));
+        }
+        last.push((p, r.clone()));
         r
     })
 }
@@ -293,7 +306,7 @@ fn shaft_angle(p: &FinParams) -> impl Fn(f64) -> [f64; 3] + '_ {
 /// nodes per panel; `None` when the response is not found.
 pub fn table(values: &[f64], time: &PeriodicRule<'_>, m: usize) -> Option<(Table, [f64; generated::NPARAMS])> {
     let state = response(values).ok()?;
-    let (p, modes) = (&state.0, &state.1);
+    let (p, modes) = (&fin_params(values), &state.1);
     let n = FinAccuracy::default().modes;
     let interpolated: Vec<_> = time.phase.iter().map(|&s| modes.at(s)).collect();
     let shapes = |sigma: f64| mode_shapes(n, sigma, p.length);
