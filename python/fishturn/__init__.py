@@ -28,6 +28,7 @@ import numpy as np
 from . import _fishturn
 
 __all__ = [
+    "fin",
     "gaits",
     "coefficients",
     "steady_turns",
@@ -98,6 +99,32 @@ def coefficients(gait: str = "rigid", preset: str = "tan2010-sim", **params: Num
 
 
 Calibration = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+def fin(
+    preset: str = "film",
+    *,
+    vary: Optional[Tuple[str, Sequence[Number]]] = None,
+    modes: Optional[int] = None,
+    arc_nodes: Optional[int] = None,
+    time_nodes: Optional[int] = None,
+    **params: Union[Number, str],
+) -> Any:
+    """The passive flexible fin's periodic response on the servo shaft, the body
+    held (``fishturn fin``; docs/fin.md): a dict with the figures of
+    ``fishturn fin --json`` (``curvature`` {bias, amplitude, phase, max} in 1/m and
+    rad, ``resonance_hz``, ``natural_hz``, ``tip``, ``shaft_torque``, ``power``, ...)
+    and numpy arrays over one beat: ``time``, ``mean_curvature`` (α(L)/L),
+    ``shaft_torque_t``, ``tip_x``, ``tip_z`` and ``modes`` (phases × Legendre modes).
+
+    ``preset`` is ``film`` or ``carbon``; ``params`` override the fin's parameters
+    (``theta_b``, ``theta_0``, ``f``, ``L``, ``b``, ``E``, ``thickness``,
+    ``rho_fin``, ``C_D``, ``eta``, ``shaft``, ``rho``; angles may be strings such as
+    ``"20deg"``). With ``vary=("f", values)`` a list of such dicts, each point
+    continued from the previous (a frequency response). A fin without a periodic
+    response raises ValueError saying why."""
+    sweep_of = None if vary is None else (str(vary[0]), [float(x) for x in vary[1]])
+    return _fishturn.fin(preset, params, modes, arc_nodes, time_nodes, sweep_of)
 
 
 def _calibration(uncertainty: Optional[Calibration]) -> Optional[Tuple[str, str]]:

@@ -73,6 +73,7 @@ fn point(
             set(&model, &mut values, &key, &v)?;
         }
     }
+    model.check_shape(&values).map_err(|e| err(format!("gait {gait} at these parameters: {e}")))?;
     Ok((model, values))
 }
 
@@ -127,6 +128,81 @@ fn calibration(
 }
 
 /// Gaits with parameters, units, defaults, ranges and presets.
+/// The flexible fin's periodic response (`fishturn fin`): the summary as a dict,
+/// with numpy arrays over the beat, or with `vary = (key, values)` one per value,
+/// continued from the previous (a list).
+#[pyfunction]
+#[pyo3(signature = (preset, params=None, modes=None, arc_nodes=None, time_nodes=None, vary=None))]
+fn fin<'py>(
+    py: Python<'py>,
+    preset: &str,
+    params: Option<&Bound<'py, PyDict>>,
+    modes: Option<usize>,
+    arc_nodes: Option<usize>,
+    time_nodes: Option<usize>,
+    vary: Option<(String, Vec<f64>)>,
+) -> PyResult<Py<PyAny>> {
+    use fishturn::fin::{natural_frequencies, periodic_response_from, response_curve, FinAccuracy, FinParams, Tolerance};
+    let mut p = FinParams::preset(preset).map_err(err)?;
+    if let Some(d) = params {
+        for (k, v) in d.iter() {
+            let key: String = k.extract()?;
+            let text = match v.extract::<String>() {
+                Ok(s) => s,
+                Err(_) => {
+                    let x: f64 = v
+                        .extract()
+                        .map_err(|_| err(format!("`{key}`: expected a number or a string such as \"20deg\"")))?;
+                    format!("{x:e}")
+                }
+            };
+            p.set(&format!("{key}={text}")).map_err(err)?;
+        }
+    }
+    let d = FinAccuracy::default();
+    let acc = FinAccuracy {
+        modes: modes.unwrap_or(d.modes),
+        arc_nodes: arc_nodes.unwrap_or(d.arc_nodes),
+        time_nodes: time_nodes.unwrap_or(d.time_nodes),
+    };
+    acc.check().map_err(err)?;
+    let one = |py: Python<'py>, r: &fishturn::fin::FinResponse| -> PyResult<Py<PyAny>> {
+        let natural = natural_frequencies(&r.params, &acc, 2).map_err(err)?;
+        let out = serialise(py, &r.summary(&natural))?;
+        let dict = out.bind(py).cast::<PyDict>()?.clone();
+        dict.set_item("time", PyArray1::from_vec(py, r.time.clone()))?;
+        dict.set_item("mean_curvature", PyArray1::from_vec(py, r.mean_curvature()))?;
+        dict.set_item("shaft_torque_t", PyArray1::from_vec(py, r.torque.clone()))?;
+        dict.set_item("tip_x", PyArray1::from_vec(py, r.tip.iter().map(|t| t[0]).collect()))?;
+        dict.set_item("tip_z", PyArray1::from_vec(py, r.tip.iter().map(|t| t[1]).collect()))?;
+        let n = r.n_modes();
+        let modes = numpy::PyArray2::from_vec2(
+            py,
+            &r.modes.chunks(n).map(<[f64]>::to_vec).collect::<Vec<_>>(),
+        )
+        .map_err(err)?;
+        dict.set_item("modes", modes)?;
+        Ok(out)
+    };
+    match vary {
+        None => {
+            let r = py
+                .detach(|| periodic_response_from(&p, &acc, None, Tolerance::default()))
+                .map_err(err)?;
+            one(py, &r)
+        }
+        Some((key, values)) => {
+            let index = FinParams::index(&key).map_err(err)?;
+            let curve = py.detach(|| response_curve(&p, &acc, index, &values)).map_err(err)?;
+            let out = PyList::empty(py);
+            for r in &curve {
+                out.append(one(py, r)?)?;
+            }
+            Ok(out.into_any().unbind())
+        }
+    }
+}
+
 #[pyfunction]
 fn gaits(py: Python<'_>) -> PyResult<Py<PyAny>> {
     let out = PyList::empty(py);
@@ -1192,6 +1268,7 @@ fn simulate_many<'py>(
 /// The compiled part of the `fishturn` package.
 #[pymodule]
 fn _fishturn(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(fin, m)?)?;
     m.add_function(wrap_pyfunction!(gaits, m)?)?;
     m.add_function(wrap_pyfunction!(bodies, m)?)?;
     m.add_function(wrap_pyfunction!(body_parameters, m)?)?;

@@ -182,25 +182,7 @@ fn half_range(h: &Harmonic) -> f64 {
 }
 
 fn response_json(r: &FinResponse, natural: &[f64]) -> serde_json::Value {
-    let c = r.curvature();
-    let tip = r.tip_lateral();
-    let torque = r.shaft_torque();
-    serde_json::json!({
-        "params": r.params,
-        "EI": r.params.ei(),
-        "mu": r.params.mu(),
-        "m": r.params.added_mass(),
-        "curvature": { "bias": c.bias, "amplitude": c.amplitude, "phase": c.phase, "max": r.max_curvature() },
-        "resonance_hz": natural[0],
-        "natural_hz": natural,
-        "tip": { "x_min": tip.min, "x_max": tip.max, "excursion": half_range(&tip) },
-        "shaft_torque": torque.amplitude,
-        "shaft_torque_max": torque.max.abs().max(torque.min.abs()),
-        "power": r.power,
-        "dissipation": r.dissipation,
-        "accuracy": r.accuracy,
-        "iterations": r.iterations,
-    })
+    serde_json::to_value(r.summary(natural)).unwrap_or(serde_json::Value::Null)
 }
 
 fn response_table(r: &FinResponse, preset: &str, natural: &[f64]) -> String {

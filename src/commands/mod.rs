@@ -207,11 +207,7 @@ pub fn gait_point(args: &PointArgs) -> anyhow::Result<(Model, Vec<f64>)> {
     for s in &args.set {
         model.set(&mut values, s).map_err(|e| usage(format!("--set {s}: {e}")))?;
     }
-    if g.name == fishturn::fin_gait::SPEC.name {
-        // the fin's shape is computed before any work: its coefficients could only be NaN
-        fishturn::fin_gait::check(model.gait_values(&values))
-            .map_err(|e| usage(format!("--gait fin at these parameters: {e}")))?;
-    }
+    model.check_shape(&values).map_err(|e| usage(format!("--gait {} at these parameters: {e}", g.name)))?;
     Ok((model, values))
 }
 

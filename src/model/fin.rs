@@ -691,6 +691,64 @@ impl Trig {
     }
 }
 
+/// What `fishturn fin --json` reports of a response (and Python's `fishturn.fin`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FinSummary {
+    /// The fin and its motion.
+    pub params: FinParams,
+    /// Bending stiffness EI (N·m²).
+    #[serde(rename = "EI")]
+    pub ei: f64,
+    /// Fin mass per length (kg/m).
+    pub mu: f64,
+    /// Virtual mass per length (kg/m).
+    pub m: f64,
+    /// The mean curvature `κ̄ = α(L)/L`: bias, fundamental amplitude and phase to θ, max |κ̄| (1/m, rad).
+    pub curvature: CurvatureSummary,
+    /// The first natural frequency in still water (Hz).
+    pub resonance_hz: f64,
+    /// The first natural frequencies in still water (Hz).
+    pub natural_hz: Vec<f64>,
+    /// The tip's lateral position over the beat (m).
+    pub tip: TipSummary,
+    /// The shaft torque's fundamental amplitude (N·m).
+    pub shaft_torque: f64,
+    /// The largest |shaft torque| over the beat (N·m).
+    pub shaft_torque_max: f64,
+    /// Mean power in at the shaft (W).
+    pub power: f64,
+    /// Mean power out to drag and damping (W).
+    pub dissipation: f64,
+    /// The discretisation.
+    pub accuracy: FinAccuracy,
+    /// Newton iterations.
+    pub iterations: usize,
+}
+
+/// The mean curvature's figures in a [`FinSummary`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct CurvatureSummary {
+    /// Mean over the beat (1/m).
+    pub bias: f64,
+    /// Fundamental amplitude (1/m).
+    pub amplitude: f64,
+    /// Fundamental phase relative to θ (rad).
+    pub phase: f64,
+    /// Largest |κ̄| (1/m).
+    pub max: f64,
+}
+
+/// The tip's figures in a [`FinSummary`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TipSummary {
+    /// Smallest lateral position (m).
+    pub x_min: f64,
+    /// Largest lateral position (m).
+    pub x_max: f64,
+    /// Half the range (m).
+    pub excursion: f64,
+}
+
 /// The modal coordinates as trigonometric interpolants over the beat: their
 /// values and first two derivatives in the phase `s = ω0 t` at any phase.
 #[derive(Debug, Clone)]
@@ -731,6 +789,30 @@ pub fn mode_shapes(n: usize, sigma: f64, length: f64) -> Vec<f64> {
 }
 
 impl FinResponse {
+    /// The figures `fishturn fin` reports, with the natural frequencies (Hz) of
+    /// [`natural_frequencies`].
+    pub fn summary(&self, natural: &[f64]) -> FinSummary {
+        let c = self.curvature();
+        let tip = self.tip_lateral();
+        let torque = self.shaft_torque();
+        FinSummary {
+            params: self.params,
+            ei: self.params.ei(),
+            mu: self.params.mu(),
+            m: self.params.added_mass(),
+            curvature: CurvatureSummary { bias: c.bias, amplitude: c.amplitude, phase: c.phase, max: self.max_curvature() },
+            resonance_hz: natural.first().copied().unwrap_or(f64::NAN),
+            natural_hz: natural.to_vec(),
+            tip: TipSummary { x_min: tip.min, x_max: tip.max, excursion: 0.5 * (tip.max - tip.min) },
+            shaft_torque: torque.amplitude,
+            shaft_torque_max: torque.max.abs().max(torque.min.abs()),
+            power: self.power,
+            dissipation: self.dissipation,
+            accuracy: self.accuracy,
+            iterations: self.iterations,
+        }
+    }
+
     /// The modal coordinates' interpolants over the beat.
     pub fn interpolant(&self) -> ModalInterpolant {
         let n = self.n_modes();

@@ -158,6 +158,16 @@ impl Model {
         Ok(())
     }
 
+    /// Whether the gait's shape exists at `values`: for the gait `fin`, the fin's
+    /// periodic response (its coefficients could only be NaN without it; callers
+    /// check before any work); every other gait's shape is an expression.
+    pub fn check_shape(&self, values: &[f64]) -> Result<(), crate::fin::FinError> {
+        if self.gait.name == crate::fin_gait::SPEC.name {
+            crate::fin_gait::check(self.gait_values(values))?;
+        }
+        Ok(())
+    }
+
     /// The gait's part of a parameter vector.
     pub fn gait_values<'a>(&self, values: &'a [f64]) -> &'a [f64] {
         &values[..self.gait.parameters.len()]

@@ -1,0 +1,64 @@
+"""The flexible fin from Python: the same response as `fishturn fin --json`, arrays
+over the beat, a frequency response, the gait `fin`, and errors as ValueError."""
+
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import fishturn
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def cli(*args):
+    exe = os.environ.get("FISHTURN_BIN") or str(ROOT / "target" / "release" / "fishturn")
+    cmd = [exe] if os.path.exists(exe) else ["cargo", "run", "--release", "--quiet", "--manifest-path", str(ROOT / "Cargo.toml"), "--"]
+    return subprocess.run(cmd + list(args), capture_output=True, text=True, check=True).stdout
+
+
+def test_the_response_is_the_command_lines():
+    r = fishturn.fin("film", thickness=0.12e-3, f=1.5, theta_0="30deg")
+    j = json.loads(cli("fin", "--set", "thickness=0.12e-3", "--set", "f=1.5", "--set", "theta_0=30deg", "--json"))
+    for key in ["bias", "amplitude", "phase", "max"]:
+        assert r["curvature"][key] == j["curvature"][key]
+    for key in ["resonance_hz", "shaft_torque", "power", "dissipation"]:
+        assert r[key] == j[key]
+    assert r["tip"] == j["tip"]
+    m = r["accuracy"]["time_nodes"]
+    assert r["time"].shape == (m,) and r["mean_curvature"].shape == (m,)
+    assert r["modes"].shape == (m, r["accuracy"]["modes"])
+    # the mean curvature is the first mode; its range bounds the maximum
+    assert np.array_equal(r["mean_curvature"], r["modes"][:, 0])
+    assert np.max(np.abs(r["mean_curvature"])) <= r["curvature"]["max"] * (1 + 1e-12)
+    # over a beat the shaft puts in what drag and damping take out
+    assert abs(r["power"] - r["dissipation"]) < 1e-8 * r["power"]
+
+
+def test_a_frequency_response_continues_point_to_point():
+    curve = fishturn.fin("film", vary=("f", [0.5, 1.0, 2.0]))
+    assert [c["params"]["f"] for c in curve] == [0.5, 1.0, 2.0]
+    alone = fishturn.fin("film", f=2.0)
+    assert abs(curve[-1]["curvature"]["amplitude"] - alone["curvature"]["amplitude"]) < 1e-9 * alone["curvature"]["amplitude"]
+
+
+def test_bad_fins_raise_value_errors_naming_the_parameter():
+    for params, name in [({"E": 0}, "`E`"), ({"thickness": -1e-4}, "`thickness`"), ({"stiffness": 1}, "stiffness")]:
+        with pytest.raises(ValueError, match=name):
+            fishturn.fin("film", **params)
+    with pytest.raises(ValueError, match="rubber"):
+        fishturn.fin("rubber")
+    with pytest.raises(ValueError, match="damping"):
+        fishturn.fin("film", C_D=0, f=0.9902393, theta_0="30deg")
+
+
+def test_the_gait_fin_in_python_is_the_command_lines():
+    report = fishturn.steady_turns("fin", "tan2010-exp", thickness=0.15e-3)
+    j = json.loads(cli("roots", "--gait", "fin", "--preset", "tan2010-exp", "--set", "thickness=0.15e-3", "--json"))
+    assert len(report["roots"]) == len(j["roots"])
+    assert report["roots"][0]["omega1"] == j["roots"][0]["omega1"]
+    with pytest.raises(ValueError, match="fin"):
+        fishturn.steady_turns("fin", "tan2010-exp", C_D=0, f=0.99, theta_0="50deg")
