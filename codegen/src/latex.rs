@@ -172,11 +172,19 @@ pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: us
         md.push_str(&format!(
             "\nso that $\\dot x' = {}$ and $\\dot z' = {}$ (the time derivative taken under the integral: the tail is \
              inextensible by construction). $\\sin\\varphi$, $\\cos\\varphi$ and the integrals are at the node $a$ of \
-             the tail integral, or, with $(L)$, at the tip. The generated code evaluates the integrands at the \
-             Gauss–Legendre nodes of the tail and the integrals to every node by the rule's integration matrix \
-             (`quadrature::cumulative`; see `docs/convergence.md`).\n",
+             the tail integral, or, with $(L)$, at the tip. {}\n",
             xdot.join(" + "),
-            zdot.join(" + ")
+            zdot.join(" + "),
+            if tail.tabulated {
+                "The angle is tabulated at run time: the generated functions take $\\varphi$, \
+                 $\\partial\\varphi/\\partial s$ and $\\partial^2\\varphi/\\partial s^2$ at the nodes of the \
+                 caller's rules (`quadrature::TabulatedTail`: nodes, weights and integration matrix along the tail, \
+                 the time rule's phases), and integrate to every node by that matrix."
+            } else {
+                "The generated code evaluates the integrands at the Gauss–Legendre nodes of the tail and the \
+                 integrals to every node by the rule's integration matrix (`quadrature::cumulative`; see \
+                 `docs/convergence.md`)."
+            }
         ));
     } else if der.needs_gauss {
         md.push_str(
@@ -193,22 +201,26 @@ pub fn markdown(gait: &Gait, der: &Derivation, header: &[String], time_nodes: us
             qd = symbol_latex(&dot_name(&rates[0]), &rates)
         ));
     }
-    md.push_str(&format!(
-        "\nQuadrature in the generated code: periodic rule with {time_nodes} nodes over the period{}{}.\n",
-        if der.time_symmetric {
-            " (the time functions depend on $s$ only through $\\sin s$, so $s \\to \\pi - s$ keeps them and \
-             reverses their rates: the terms of odd degree in the rates average to zero and are left out above, \
-             and the even rest is unchanged by the reflection, so the rule is folded onto the half period with \
-             $\\cos s \\ge 0$)"
-        } else {
-            ""
-        },
-        if der.needs_gauss {
-            format!(", {arc_nodes}-point Gauss–Legendre over the tail")
-        } else {
-            ", closed-form integrals over the tail".into()
-        }
-    ));
+    if der.nested.as_ref().is_some_and(|t| t.tabulated) {
+        md.push_str("\nQuadrature: the caller's rules, with the table (`quadrature::TabulatedTail`).\n");
+    } else {
+        md.push_str(&format!(
+            "\nQuadrature in the generated code: periodic rule with {time_nodes} nodes over the period{}{}.\n",
+            if der.time_symmetric {
+                " (the time functions depend on $s$ only through $\\sin s$, so $s \\to \\pi - s$ keeps them and \
+                 reverses their rates: the terms of odd degree in the rates average to zero and are left out above, \
+                 and the even rest is unchanged by the reflection, so the rule is folded onto the half period with \
+                 $\\cos s \\ge 0$)"
+            } else {
+                ""
+            },
+            if der.needs_gauss {
+                format!(", {arc_nodes}-point Gauss–Legendre over the tail")
+            } else {
+                ", closed-form integrals over the tail".into()
+            }
+        ));
+    }
     for (title, letter, list) in
         [("Force balance (eq. 11)", "a", &der.force[..]), ("Moment balance (eq. 14)", "A", &der.moment[..])]
     {

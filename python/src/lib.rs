@@ -142,7 +142,9 @@ fn fin<'py>(
     time_nodes: Option<usize>,
     vary: Option<(String, Vec<f64>)>,
 ) -> PyResult<Py<PyAny>> {
-    use fishturn::fin::{natural_frequencies, periodic_response_from, response_curve, FinAccuracy, FinParams, Tolerance};
+    use fishturn::fin::{
+        natural_frequencies, periodic_response_from, response_curve, FinAccuracy, FinParams, Tolerance,
+    };
     let mut p = FinParams::preset(preset).map_err(err)?;
     if let Some(d) = params {
         for (k, v) in d.iter() {
@@ -176,19 +178,14 @@ fn fin<'py>(
         dict.set_item("tip_x", PyArray1::from_vec(py, r.tip.iter().map(|t| t[0]).collect()))?;
         dict.set_item("tip_z", PyArray1::from_vec(py, r.tip.iter().map(|t| t[1]).collect()))?;
         let n = r.n_modes();
-        let modes = numpy::PyArray2::from_vec2(
-            py,
-            &r.modes.chunks(n).map(<[f64]>::to_vec).collect::<Vec<_>>(),
-        )
-        .map_err(err)?;
+        let modes =
+            numpy::PyArray2::from_vec2(py, &r.modes.chunks(n).map(<[f64]>::to_vec).collect::<Vec<_>>()).map_err(err)?;
         dict.set_item("modes", modes)?;
         Ok(out)
     };
     match vary {
         None => {
-            let r = py
-                .detach(|| periodic_response_from(&p, &acc, None, Tolerance::default()))
-                .map_err(err)?;
+            let r = py.detach(|| periodic_response_from(&p, &acc, None, Tolerance::default())).map_err(err)?;
             one(py, &r)
         }
         Some((key, values)) => {

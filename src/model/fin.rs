@@ -800,7 +800,12 @@ impl FinResponse {
             ei: self.params.ei(),
             mu: self.params.mu(),
             m: self.params.added_mass(),
-            curvature: CurvatureSummary { bias: c.bias, amplitude: c.amplitude, phase: c.phase, max: self.max_curvature() },
+            curvature: CurvatureSummary {
+                bias: c.bias,
+                amplitude: c.amplitude,
+                phase: c.phase,
+                max: self.max_curvature(),
+            },
             resonance_hz: natural.first().copied().unwrap_or(f64::NAN),
             natural_hz: natural.to_vec(),
             tip: TipSummary { x_min: tip.min, x_max: tip.max, excursion: 0.5 * (tip.max - tip.min) },
