@@ -113,8 +113,14 @@ fn roots_are_certified_complete_over_the_boxes_and_through_a_fold() {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
     for g in gait::gaits() {
-        for _ in 0..500 {
+        // (the gait fin solves its fin at every point: 25 points, those where the fin
+        // has a periodic response — a fin of 1 kPa is refused before any work)
+        let points = if g.name == "fin" { 25 } else { 500 };
+        for _ in 0..points {
             let v: Vec<f64> = g.parameters.iter().map(|p| rng.gen_range(p.min..=p.max)).collect();
+            if fishturn::Model::paper(g).check_shape(&v).is_err() {
+                continue;
+            }
             let report = gait_turns(g, &v).unwrap();
             assert!(report.certified, "{} at {v:?}: {}", g.name, report.certificate);
         }

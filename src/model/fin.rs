@@ -582,6 +582,207 @@ fn differentiation(m: usize) -> (Vec<f64>, Vec<f64>) {
     (d1, d2)
 }
 
+/// The local derivatives of the residual at every phase: `d[0]` by `q`, `d[1]` by
+/// `q̇`, `d[2]` by `q̈`, `N × N` row-major per phase.
+#[derive(Debug, Clone)]
+struct Blocks {
+    n: usize,
+    m: usize,
+    d: [Vec<f64>; 3],
+}
+
+/// The linear solve of a Newton step: GMRES on the collocation matrix (applied
+/// from its local blocks), preconditioned by its time average — block-diagonal in
+/// the harmonics, `P̄ + ihω Q̄ − h²ω² S̄` per harmonic `h` — and, should GMRES not
+/// converge, the dense LU factorisation.
+struct Linear {
+    blocks: Blocks,
+    precond: Option<Preconditioner>,
+    dense: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+}
+
+impl Linear {
+    fn new(col: &Collocation<'_>, blocks: Blocks) -> Linear {
+        let precond = Preconditioner::new(&blocks, col.model.p.omega());
+        Linear { blocks, precond, dense: None }
+    }
+
+    /// The step for `rhs`, the linear system solved to `tol` of `rhs` (an inexact
+    /// Newton step far from the solution, a precise one near it).
+    fn solve(&mut self, col: &Collocation<'_>, rhs: &[f64], tol: f64) -> Option<Vec<f64>> {
+        if self.dense.is_none() {
+            if let Some(pc) = &self.precond {
+                if let Some(x) = gmres(|v| col.apply(&self.blocks, v), |v| pc.apply(v), rhs, tol, 60, 600) {
+                    return Some(x);
+                }
+            }
+            self.dense = Some(col.assemble(&self.blocks).lu());
+        }
+        let rhs = DVector::from_column_slice(rhs);
+        self.dense.as_ref()?.solve(&rhs).map(|x| x.iter().copied().collect())
+    }
+}
+
+/// The time-averaged collocation operator, inverted harmonic by harmonic.
+struct Preconditioner {
+    n: usize,
+    m: usize,
+    /// `B_h⁻¹` for `h = 0 ..= M/2`.
+    inverse: Vec<DMatrix<nalgebra::Complex<f64>>>,
+    /// `(cos, sin)(2π h j / M)` at `h·M + j`.
+    table: Vec<(f64, f64)>,
+}
+
+impl Preconditioner {
+    fn new(b: &Blocks, omega: f64) -> Option<Preconditioner> {
+        use nalgebra::Complex;
+        let (n, m) = (b.n, b.m);
+        let mean = |w: usize| {
+            DMatrix::from_fn(n, n, |k, l| (0..m).map(|i| b.d[w][i * n * n + k * n + l]).sum::<f64>() / m as f64)
+        };
+        let (p, q, s) = (mean(0), mean(1), mean(2));
+        let mut inverse = Vec::with_capacity(m / 2 + 1);
+        for h in 0..=m / 2 {
+            let hw = h as f64 * omega;
+            let rate = if 2 * h == m { 0.0 } else { hw };
+            let bh = DMatrix::from_fn(n, n, |k, l| Complex::new(p[(k, l)] - hw * hw * s[(k, l)], rate * q[(k, l)]));
+            inverse.push(bh.try_inverse()?);
+        }
+        let tau = 2.0 * std::f64::consts::PI / m as f64;
+        let table = (0..=m / 2)
+            .flat_map(|h| (0..m).map(move |j| ((h * j % m) as f64 * tau).sin_cos()))
+            .map(|(sn, cs)| (cs, sn))
+            .collect();
+        Some(Preconditioner { n, m, inverse, table })
+    }
+
+    /// `B⁻¹ r`: the discrete Fourier transform of each mode's samples, the
+    /// harmonics' blocks, the inverse transform.
+    fn apply(&self, r: &[f64]) -> Vec<f64> {
+        use nalgebra::Complex;
+        let (n, m) = (self.n, self.m);
+        let mut out = vec![0.0; r.len()];
+        let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+        for h in 0..=m / 2 {
+            let row = &self.table[h * m..(h + 1) * m];
+            re.fill(0.0);
+            im.fill(0.0);
+            for (j, &(cs, sn)) in row.iter().enumerate() {
+                for k in 0..n {
+                    re[k] += cs * r[j * n + k];
+                    im[k] -= sn * r[j * n + k];
+                }
+            }
+            let rh = nalgebra::DVector::<Complex<f64>>::from_iterator(n, (0..n).map(|k| Complex::new(re[k], im[k])));
+            let xh = &self.inverse[h] * rh;
+            let weight = if h == 0 || 2 * h == m { 1.0 } else { 2.0 } / m as f64;
+            let (xr, xi): (Vec<f64>, Vec<f64>) = xh.iter().map(|z| (weight * z.re, weight * z.im)).unzip();
+            for (j, &(cs, sn)) in row.iter().enumerate() {
+                for k in 0..n {
+                    out[j * n + k] += xr[k] * cs - xi[k] * sn;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Restarted GMRES for `A x = b` with right preconditioning `A M⁻¹ u = b`,
+/// `x = M⁻¹ u`, to `‖b − A x‖ ≤ tol·‖b‖`; `None` if it does not get there in
+/// `max_iter` iterations.
+fn gmres(
+    a: impl Fn(&[f64]) -> Vec<f64>,
+    precond: impl Fn(&[f64]) -> Vec<f64>,
+    b: &[f64],
+    tol: f64,
+    restart: usize,
+    max_iter: usize,
+) -> Option<Vec<f64>> {
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
+    let bnorm = norm(b);
+    let len = b.len();
+    let mut x = vec![0.0; len];
+    if bnorm == 0.0 {
+        return Some(x);
+    }
+    let mut done = 0;
+    while done < max_iter {
+        let ax = a(&x);
+        let r: Vec<f64> = b.iter().zip(&ax).map(|(bi, ai)| bi - ai).collect();
+        let beta = norm(&r);
+        if !beta.is_finite() {
+            return None;
+        }
+        if beta <= tol * bnorm {
+            return Some(x);
+        }
+        let mut basis: Vec<Vec<f64>> = vec![r.iter().map(|v| v / beta).collect()];
+        let mut hess: Vec<Vec<f64>> = Vec::new();
+        let (mut cs, mut sn) = (Vec::<f64>::new(), Vec::<f64>::new());
+        let mut g = vec![beta];
+        let mut k = 0;
+        while k < restart && done < max_iter {
+            let z = precond(&basis[k]);
+            let mut w = a(&z);
+            let mut col = vec![0.0; k + 2];
+            for (i, v) in basis.iter().enumerate() {
+                col[i] = dot(&w, v);
+                for (wj, vj) in w.iter_mut().zip(v) {
+                    *wj -= col[i] * vj;
+                }
+            }
+            col[k + 1] = norm(&w);
+            for i in 0..k {
+                let t = cs[i] * col[i] + sn[i] * col[i + 1];
+                col[i + 1] = -sn[i] * col[i] + cs[i] * col[i + 1];
+                col[i] = t;
+            }
+            let rho = col[k].hypot(col[k + 1]);
+            if rho == 0.0 || !rho.is_finite() {
+                return None;
+            }
+            let (c, s) = (col[k] / rho, col[k + 1] / rho);
+            cs.push(c);
+            sn.push(s);
+            col[k] = rho;
+            col[k + 1] = 0.0;
+            g.push(-s * g[k]);
+            g[k] *= c;
+            hess.push(col);
+            let next = w.iter().map(|v| v / rho.max(f64::MIN_POSITIVE)).collect::<Vec<f64>>();
+            let wnorm = norm(&w);
+            basis.push(if wnorm > 0.0 { w.iter().map(|v| v / wnorm).collect() } else { next });
+            k += 1;
+            done += 1;
+            if g[k].abs() <= tol * bnorm {
+                break;
+            }
+        }
+        // the least-squares solution of the Hessenberg system, then x += M⁻¹ V y
+        let mut y = vec![0.0; k];
+        for i in (0..k).rev() {
+            let mut t = g[i];
+            for (j, yj) in y.iter().enumerate().skip(i + 1) {
+                t -= hess[j][i] * yj;
+            }
+            y[i] = t / hess[i][i];
+        }
+        let mut u = vec![0.0; len];
+        for (yi, v) in y.iter().zip(&basis) {
+            for (uj, vj) in u.iter_mut().zip(v) {
+                *uj += yi * vj;
+            }
+        }
+        for (xj, zj) in x.iter_mut().zip(precond(&u)) {
+            *xj += zj;
+        }
+    }
+    let ax = a(&x);
+    let r = norm(&b.iter().zip(&ax).map(|(bi, ai)| bi - ai).collect::<Vec<f64>>());
+    (r <= tol * bnorm).then_some(x)
+}
+
 /// The fin's periodic response over one beat.
 #[derive(Debug, Clone)]
 pub struct FinResponse {
@@ -989,7 +1190,9 @@ impl Collocation<'_> {
         r
     }
 
-    fn jacobian(&self, x: &[f64]) -> DMatrix<f64> {
+    /// The local derivatives at every phase, `∂R/∂q`, `∂R/∂q̇`, `∂R/∂q̈`, by forward
+    /// differences (exact in `q̈`, in which the equations are linear).
+    fn blocks(&self, x: &[f64]) -> Blocks {
         let (n, m) = (self.model.arc.n, self.m);
         let w = self.model.p.omega();
         let (xd, xdd) = self.rates(x);
@@ -997,43 +1200,44 @@ impl Collocation<'_> {
         let mut ws = Scratch::new(self.model.arc.nq);
         let (mut base, mut moved) = (Local::default(), Local::default());
         let length = self.model.p.length;
-        let mut jac = DMatrix::zeros(n * m, n * m);
-        for i in 0..m {
+        let mut out = Blocks { n, m, d: [vec![0.0; m * n * n], vec![0.0; m * n * n], vec![0.0; m * n * n]] };
+        for (i, &t) in times.iter().enumerate() {
             let sl = i * n..(i + 1) * n;
-            let (mut q, mut qd, mut qdd) = (x[sl.clone()].to_vec(), xd[sl.clone()].to_vec(), xdd[sl].to_vec());
-            self.model.local(times[i], &q, &qd, &qdd, &mut ws, &mut base);
-            // the local blocks ∂R/∂q, ∂R/∂q̇, ∂R/∂q̈ by forward differences (R is linear in q̈)
-            let mut blocks = [vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]];
-            for (which, block) in blocks.iter_mut().enumerate() {
+            let mut state = [x[sl.clone()].to_vec(), xd[sl.clone()].to_vec(), xdd[sl].to_vec()];
+            self.model.local(t, &state[0], &state[1], &state[2], &mut ws, &mut base);
+            for which in 0..3 {
                 for l in 0..n {
-                    let v = match which {
-                        0 => &mut q,
-                        1 => &mut qd,
-                        _ => &mut qdd,
-                    };
                     let scale = [1.0, w, w * w][which] * 1e-3 / length;
-                    let h = [1e-7, 1e-7, 1e-3][which] * v[l].abs().max(scale);
-                    let keep = v[l];
-                    v[l] = keep + h;
-                    let h = v[l] - keep;
-                    self.model.local(times[i], &q, &qd, &qdd, &mut ws, &mut moved);
-                    match which {
-                        0 => q[l] = keep,
-                        1 => qd[l] = keep,
-                        _ => qdd[l] = keep,
-                    }
+                    let keep = state[which][l];
+                    let h = [1e-7, 1e-7, 1e-3][which] * keep.abs().max(scale);
+                    state[which][l] = keep + h;
+                    let h = state[which][l] - keep;
+                    self.model.local(t, &state[0], &state[1], &state[2], &mut ws, &mut moved);
+                    state[which][l] = keep;
+                    let block = &mut out.d[which][i * n * n..(i + 1) * n * n];
                     for k in 0..n {
                         block[k * n + l] = (moved.residual[k] - base.residual[k]) / h;
                     }
                 }
             }
+        }
+        out
+    }
+
+    /// The Newton matrix assembled densely from the local derivatives.
+    fn assemble(&self, b: &Blocks) -> DMatrix<f64> {
+        let (n, m) = (self.model.arc.n, self.m);
+        let w = self.model.p.omega();
+        let mut jac = DMatrix::zeros(n * m, n * m);
+        for i in 0..m {
+            let nn = i * n * n;
             for j in 0..m {
-                let (a, b) = (w * self.d1[i * m + j], w * w * self.d2[i * m + j]);
+                let (a, c) = (w * self.d1[i * m + j], w * w * self.d2[i * m + j]);
                 for k in 0..n {
                     for l in 0..n {
-                        let mut v = a * blocks[1][k * n + l] + b * blocks[2][k * n + l];
+                        let mut v = a * b.d[1][nn + k * n + l] + c * b.d[2][nn + k * n + l];
                         if i == j {
-                            v += blocks[0][k * n + l];
+                            v += b.d[0][nn + k * n + l];
                         }
                         jac[(i * n + k, j * n + l)] = v;
                     }
@@ -1043,19 +1247,43 @@ impl Collocation<'_> {
         jac
     }
 
+    /// The Newton matrix times `v`, from the local derivatives.
+    fn apply(&self, b: &Blocks, v: &[f64]) -> Vec<f64> {
+        let n = b.n;
+        let (vd, vdd) = self.rates(v);
+        let mut out = vec![0.0; v.len()];
+        for i in 0..b.m {
+            let nn = i * n * n;
+            for k in 0..n {
+                let mut acc = 0.0;
+                for l in 0..n {
+                    acc += b.d[0][nn + k * n + l] * v[i * n + l]
+                        + b.d[1][nn + k * n + l] * vd[i * n + l]
+                        + b.d[2][nn + k * n + l] * vdd[i * n + l];
+                }
+                out[i * n + k] = acc;
+            }
+        }
+        out
+    }
+
     /// Newton's method from `x`; `Ok(iterations)` when the step fell below the tolerance.
     fn newton(&self, x: &mut [f64], tol: Tolerance) -> Result<usize, String> {
         let mut locals = vec![Local::default(); self.m];
         let norm = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut r = self.residual(x, &mut locals);
-        // the factorised Jacobian is kept while the steps it gives contract the
-        // residual fourfold (chord steps); a fresh one otherwise
-        let mut lu = None;
+        let first = norm(&r);
+        // the Newton matrix is kept while the steps it gives contract the residual
+        // fourfold (chord steps); a fresh one otherwise
+        let mut lu: Option<Linear> = None;
         for it in 1..=tol.iterations {
             let fresh = lu.is_none();
-            let factors = lu.get_or_insert_with(|| self.jacobian(x).lu());
-            let rhs = DVector::from_iterator(r.len(), r.iter().map(|v| -v));
-            let step = factors.solve(&rhs).ok_or("the collocation Jacobian is singular")?;
+            let factors = lu.get_or_insert_with(|| Linear::new(self, self.blocks(x)));
+            let rhs: Vec<f64> = r.iter().map(|v| -v).collect();
+            // the linear solve as precise as the residual is small (1e-4 … 1e-12)
+            let forcing = (1e-2 * norm(&r) / first.max(f64::MIN_POSITIVE)).clamp(1e-12, 1e-4);
+            let step = factors.solve(self, &rhs, forcing).ok_or("the collocation Jacobian is singular")?;
+
             if step.iter().any(|v| !v.is_finite()) {
                 return Err("the Newton step is not finite".into());
             }
@@ -1064,17 +1292,19 @@ impl Collocation<'_> {
             let small = step_size <= tol.step * size.max(f64::MIN_POSITIVE);
             let r0 = norm(&r);
             let mut lambda = 1.0;
+            let mut rejected = false;
             loop {
                 let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, d)| a + lambda * d).collect();
                 let rt = self.residual(&trial, &mut locals);
                 let nt = norm(&rt);
-                if !fresh && nt > 0.25 * r0 && !small {
-                    // a chord step that does not contract: factorise afresh
-                    lu = None;
+                if !fresh && nt > 0.1 * r0 && !small {
+                    // a chord step that does not contract tenfold: a fresh matrix instead
+                    rejected = true;
                     break;
                 }
                 if nt < r0 || r0 == 0.0 || lambda < 1e-3 || small {
-                    if nt > 0.1 * r0 {
+                    if nt > 0.05 * r0 {
+                        // keep a matrix only while it contracts twentyfold
                         lu = None;
                     }
                     x.copy_from_slice(&trial);
@@ -1083,11 +1313,12 @@ impl Collocation<'_> {
                 }
                 lambda *= 0.5;
             }
+            if rejected {
+                lu = None;
+                continue;
+            }
             if lambda < 1e-3 {
                 return Err("Newton's method stalled".into());
-            }
-            if lu.is_none() && !fresh {
-                continue;
             }
             if small || (size == 0.0 && norm(&r) == 0.0) {
                 return Ok(it);
