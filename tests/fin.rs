@@ -208,3 +208,22 @@ fn an_undamped_fin_at_resonance_is_not_reported() {
     assert!(matches!(e, FinError::NotConverged(_)), "{e}");
     assert!(e.to_string().contains("damping"), "{e}");
 }
+
+#[test]
+fn a_large_deflection_is_the_state_continued_from_rest() {
+    // θ0 = 50° on a 0.05 mm film: the tip turns about 1.8 rad from the shaft; the
+    // state reported is the one continued in θ0 from rest, balanced in energy
+    let p = with(&["theta_0=50deg", "thickness=0.05e-3", "C_D=1.2", "f=2"]);
+    let r = periodic_response(&p).unwrap();
+    let tip = r.mean_curvature().iter().fold(0.0f64, |m, k| m.max(k.abs())) * p.length;
+    assert!(tip > fishturn::fin::MAX_TIP_ANGLE, "tip {tip}");
+    assert!((r.power - r.dissipation).abs() < 1e-8 * r.power);
+    let index = FinParams::index("theta_0").unwrap();
+    let steps: Vec<f64> = (1..=10).map(|k| (5.0 * k as f64).to_radians()).collect();
+    let curve = fishturn::fin::response_curve(&p, &FinAccuracy::default(), index, &steps).unwrap();
+    let last = curve.last().unwrap();
+    let scale = r.modes.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (a, b) in r.modes.iter().zip(&last.modes) {
+        assert!((a - b).abs() < 1e-8 * scale, "{a} against {b}");
+    }
+}

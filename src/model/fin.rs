@@ -1137,8 +1137,10 @@ impl Default for Tolerance {
     }
 }
 
-/// The largest tip angle relative to the shaft that is reported (rad): beyond it
-/// the strip's deflection is too large for the continuation to be trusted.
+/// A tip angle relative to the shaft beyond which a deflection counts as large
+/// (rad): a state found from rest with a larger one is taken only from the branch
+/// continued in the amplitude from rest, and an undamped fin's is not reported
+/// (the undamped response near a resonance).
 pub const MAX_TIP_ANGLE: f64 = 1.5;
 
 /// The fin's periodic response at the default discretisation from rest.
@@ -1351,39 +1353,52 @@ pub fn periodic_response_from(
         _ => vec![0.0; len],
     };
     let mut iterations = 0;
+    let n = acc.modes;
+    let tip_of = |x: &[f64]| (0..acc.time_nodes).map(|i| x[i * n].abs()).fold(0.0, f64::max) * p.length;
+    let undamped = p.drag == 0.0 && p.eta == 0.0;
     let direct = col.newton(&mut x, tol);
-    match direct {
-        Ok(it) => iterations += it,
-        Err(first) => {
-            // continuation in the shaft's amplitude from rest
-            iterations += tol.iterations;
-            x.iter_mut().for_each(|v| *v = 0.0);
-            let (mut at, mut dl) = (0.0f64, 0.25f64);
-            while at < 1.0 {
-                let next = (at + dl).min(1.0);
-                col.model.amplitude = next;
-                let mut trial = x.clone();
-                match col.newton(&mut trial, tol) {
-                    Ok(it) => {
-                        iterations += it;
-                        x = trial;
-                        at = next;
-                        dl = (dl * 1.5).min(0.5);
-                    }
-                    Err(e) => {
-                        dl *= 0.5;
-                        if dl < 1.0 / 256.0 {
-                            let undamped = p.drag == 0.0 && p.eta == 0.0;
-                            let hint = if undamped {
-                                " (no damping: C_D = 0 and eta = 0, so at a resonance there is no periodic state)"
-                            } else {
-                                ""
-                            };
-                            return Err(FinError::NotConverged(format!(
-                                "{first} from rest; continuation in theta_0 stopped at {:.3} of it: {e}{hint}",
-                                at
-                            )));
-                        }
+    // a state found from rest with the tip turned far from the shaft is taken only
+    // from the branch continued in the amplitude θ0 from rest (Newton from rest may
+    // land elsewhere when the deflection is large); one continued from a
+    // neighbouring point (`start`) is on its branch already
+    let continue_from_rest = match &direct {
+        Ok(it) => {
+            iterations += it;
+            start.is_none() && tip_of(&x) > MAX_TIP_ANGLE
+        }
+        Err(_) => true,
+    };
+    if continue_from_rest {
+        let first = match &direct {
+            Ok(_) => format!("the tip turned {:.2} rad from the shaft", tip_of(&x)),
+            Err(e) => e.clone(),
+        };
+        x.iter_mut().for_each(|v| *v = 0.0);
+        let (mut at, mut dl) = (0.0f64, 0.25f64);
+        while at < 1.0 {
+            let next = (at + dl).min(1.0);
+            col.model.amplitude = next;
+            let mut trial = x.clone();
+            match col.newton(&mut trial, tol) {
+                Ok(it) => {
+                    iterations += it;
+                    x = trial;
+                    at = next;
+                    dl = (dl * 1.5).min(0.5);
+                }
+                Err(e) => {
+                    dl *= 0.5;
+                    if dl < 1.0 / 256.0 {
+                        let hint = if undamped {
+                            " (no damping: C_D = 0 and eta = 0, so at a resonance there is no periodic state)"
+                        } else {
+                            ""
+                        };
+                        return Err(FinError::NotConverged(format!(
+                            "{first} from rest; continuation in theta_0 stopped at {at:.3} of it (the tip turned \
+                             {:.2} rad from the shaft): {e}{hint}",
+                            tip_of(&x)
+                        )));
                     }
                 }
             }
@@ -1392,17 +1407,11 @@ pub fn periodic_response_from(
     let mut locals = vec![Local::default(); acc.time_nodes];
     let r = col.residual(&x, &mut locals);
     debug_assert!(r.iter().all(|v| v.is_finite()));
-    let tip_angle = (0..acc.time_nodes).map(|i| x[i * acc.modes].abs()).fold(0.0, f64::max) * p.length;
-    if tip_angle > MAX_TIP_ANGLE {
-        let undamped = p.drag == 0.0 && p.eta == 0.0;
-        let hint = if undamped {
-            "; with no damping (C_D = 0 and eta = 0) near a resonance the response grows without bound"
-        } else {
-            ""
-        };
+    let tip_angle = tip_of(&x);
+    if undamped && tip_angle > MAX_TIP_ANGLE {
         return Err(FinError::NotConverged(format!(
-            "the tip turns {tip_angle:.2} rad from the shaft (more than {MAX_TIP_ANGLE} rad): a deflection this large is \
-             not reported (a smaller theta_0, a stiffer fin: E, thickness){hint}"
+            "with no damping (C_D = 0 and eta = 0) the tip turns {tip_angle:.2} rad from the shaft: near a resonance \
+             the undamped response grows until the strip folds, and such a state is not reported (give C_D or eta)"
         )));
     }
     let times = col.times();
