@@ -32,7 +32,7 @@ fn the_instantaneous_force_and_moment_average_to_the_steady_balance_for_every_ga
     for g in gait::gaits() {
         // the gait fin's tabulated angle has no reference kinematics here: its generated
         // functions are checked through the same tables against rigid's and composite's
-        // generated paths (tests/fin_gait.rs), its shape in docs/fin.md's checks
+        // generated paths (tests/fin/gait.rs), its shape in docs/fin.md's checks
         if g.name == "fin" {
             continue;
         }
@@ -143,7 +143,7 @@ fn the_instantaneous_force_and_moment_match_the_inertial_frame_reference_at_ever
     for g in gait::gaits() {
         // the gait fin's tabulated angle has no reference kinematics here: its generated
         // functions are checked through the same tables against rigid's and composite's
-        // generated paths (tests/fin_gait.rs), its shape in docs/fin.md's checks
+        // generated paths (tests/fin/gait.rs), its shape in docs/fin.md's checks
         if g.name == "fin" {
             continue;
         }
@@ -195,7 +195,7 @@ fn the_added_mass_and_sideslip_terms_match_a_free_body_in_the_inertial_frame() {
     for g in gait::gaits() {
         // the gait fin's tabulated angle has no reference kinematics here: its generated
         // functions are checked through the same tables against rigid's and composite's
-        // generated paths (tests/fin_gait.rs), its shape in docs/fin.md's checks
+        // generated paths (tests/fin/gait.rs), its shape in docs/fin.md's checks
         if g.name == "fin" {
             continue;
         }

@@ -4,6 +4,11 @@
 //! solution, not the Galerkin one), the rigid strip's torque in closed form, the
 //! energy balance over a beat, and the discretisation's convergence.
 
+// the command line's `fishturn fin` and the gait `fin`, in this binary (one link
+// instead of three in the quick tier)
+mod cli;
+mod gait;
+
 use fishturn::fin::{
     natural_frequencies, periodic_response, periodic_response_from, FinAccuracy, FinError, FinParams, Tolerance,
 };
