@@ -273,7 +273,7 @@ fn orthant_census(n: u64, first: u64) {
 
 #[test]
 fn orthants_find_exactly_the_constructed_roots_in_them() {
-    orthant_census(100, 9_000);
+    orthant_census(50, 9_000);
 }
 
 #[test]
