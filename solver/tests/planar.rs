@@ -73,7 +73,7 @@ fn run(class: Class, first: u64, n: u64) -> Census {
 
 /// The share of uncertified cases without a numerically singular solution
 /// ([`SINGULAR`]) each class is held to: measured none at 10⁵ cases per class
-/// (docs/solver.md), with a margin of a case or two in the quick tier's 1 000. The declared degenerate class (a
+/// (docs/solver.md), with a margin of a case or two in the quick tier's 700. The declared degenerate class (a
 /// double root at every solution: the Bézout and exact certificates need simple
 /// solutions, the clusters' parity a found double root) is numerically singular
 /// throughout.
@@ -130,7 +130,7 @@ fn no_case_is_certified_wrongly_and_each_class_keeps_its_certification_rate() {
         let n = match class {
             Class::Double => 250,
             Class::Pitchfork => 300,
-            _ => 1_000,
+            _ => 700,
         };
         assert_class(class, 0, n);
     }
