@@ -1270,14 +1270,18 @@ impl Collocation<'_> {
     }
 
     /// Newton's method from `x`; `Ok(iterations)` when the step fell below the tolerance.
-    fn newton(&self, x: &mut [f64], tol: Tolerance) -> Result<usize, String> {
+    /// `warm`: the local derivatives of a nearby state (a neighbouring point of a
+    /// continuation) to start from as a chord matrix; on success, those of the last
+    /// matrix used.
+    fn newton(&self, x: &mut [f64], tol: Tolerance, warm: &mut Option<Blocks>) -> Result<usize, String> {
         let mut locals = vec![Local::default(); self.m];
         let norm = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut r = self.residual(x, &mut locals);
         let first = norm(&r);
         // the Newton matrix is kept while the steps it gives contract the residual
-        // fourfold (chord steps); a fresh one otherwise
-        let mut lu: Option<Linear> = None;
+        // tenfold (chord steps); a fresh one otherwise (a warm one is a chord matrix
+        // from the start)
+        let mut lu: Option<Linear> = warm.take().map(|b| Linear::new(self, b));
         for it in 1..=tol.iterations {
             let fresh = lu.is_none();
             let factors = lu.get_or_insert_with(|| Linear::new(self, self.blocks(x)));
@@ -1323,6 +1327,7 @@ impl Collocation<'_> {
                 return Err("Newton's method stalled".into());
             }
             if small || (size == 0.0 && norm(&r) == 0.0) {
+                *warm = lu.map(|l| l.blocks);
                 return Ok(it);
             }
             let tip = (0..self.m).map(|i| x[i * self.model.arc.n].abs()).fold(0.0, f64::max) * self.model.p.length;
@@ -1343,6 +1348,18 @@ pub fn periodic_response_from(
     start: Option<&[f64]>,
     tol: Tolerance,
 ) -> Result<FinResponse, FinError> {
+    solve(p, acc, start, &mut None, tol)
+}
+
+/// [`periodic_response_from`], starting Newton from a neighbouring state's local
+/// derivatives (`warm`) and leaving the last ones there.
+fn solve(
+    p: &FinParams,
+    acc: &FinAccuracy,
+    start: Option<&[f64]>,
+    warm: &mut Option<Blocks>,
+    tol: Tolerance,
+) -> Result<FinResponse, FinError> {
     p.check()?;
     acc.check()?;
     let (d1, d2) = differentiation(acc.time_nodes);
@@ -1356,7 +1373,7 @@ pub fn periodic_response_from(
     let n = acc.modes;
     let tip_of = |x: &[f64]| (0..acc.time_nodes).map(|i| x[i * n].abs()).fold(0.0, f64::max) * p.length;
     let undamped = p.drag == 0.0 && p.eta == 0.0;
-    let direct = col.newton(&mut x, tol);
+    let direct = col.newton(&mut x, tol, warm);
     // a state found from rest with the tip turned far from the shaft is taken only
     // from the branch continued in the amplitude θ0 from rest (Newton from rest may
     // land elsewhere when the deflection is large); one continued from a
@@ -1379,7 +1396,7 @@ pub fn periodic_response_from(
             let next = (at + dl).min(1.0);
             col.model.amplitude = next;
             let mut trial = x.clone();
-            match col.newton(&mut trial, tol) {
+            match col.newton(&mut trial, tol, warm) {
                 Ok(it) => {
                     iterations += it;
                     x = trial;
@@ -1442,11 +1459,13 @@ pub fn response_curve(
     values: &[f64],
 ) -> Result<Vec<FinResponse>, FinError> {
     let mut out: Vec<FinResponse> = Vec::with_capacity(values.len());
+    // the previous point's state and Newton matrix start the next
+    let mut warm = None;
     for &v in values {
         let mut here = *p;
         here.set_value(index, v)?;
         let start = out.last().map(|r| r.modes.clone());
-        let r = periodic_response_from(&here, acc, start.as_deref(), Tolerance::default())
+        let r = solve(&here, acc, start.as_deref(), &mut warm, Tolerance::default())
             .map_err(|e| FinError::AtPoint(format!("at {} = {v}: {e}", FIN_PARAMETERS[index].name)))?;
         out.push(r);
     }
