@@ -153,3 +153,34 @@ fn the_fin_gait_runs_through_the_commands() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("fin"), "{err}");
 }
+
+#[test]
+fn its_instantaneous_forces_average_to_its_steady_balance() {
+    // the generator's instantaneous path (nothing dropped as an exact derivative,
+    // second phase derivatives of the table used) against its averaged one (exact
+    // derivatives dropped), through the same table of the fin's response
+    use fishturn::gait::INSTANT_TERMS;
+    use fishturn::quadrature::gauss_legendre;
+    for (preset, settings) in [("tan2010-exp", &[][..]), ("tan2010-sim", &["shaft=0.015", "eta=2e-3", "f=1.5"])] {
+        let v = fin_point(preset, settings);
+        let time = periodic(192);
+        let tail = gauss_legendre(32);
+        let steady = fishturn::fin_gait::coefficients_with(&v, &time.as_rule(), &tail.as_rule());
+        let inst = (SPEC.instantaneous_with)(&v, &time.as_rule(), &tail.as_rule());
+        let p = |k: &str| v[SPEC.index(k).unwrap()];
+        let m = std::f64::consts::PI * p("rho") * p("b") * p("b") / 4.0;
+        for eq in 0..2 {
+            let s = &steady[eq * 6..eq * 6 + 6];
+            let scale = s.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            for k in 0..6 {
+                let constant = match (eq, k) {
+                    (0, 5) => -p("Cd") * p("rho") * p("S") / m,
+                    (1, 1) => -2.0 * p("gamma") / m,
+                    _ => 0.0,
+                };
+                let e = (inst[eq * INSTANT_TERMS + k] + constant - s[k]).abs() / scale;
+                assert!(e <= 1e-11, "{preset} {settings:?}: coefficient {eq}/{k}: {e:.1e} of the scale");
+            }
+        }
+    }
+}
