@@ -958,6 +958,11 @@ pub struct ModalInterpolant {
 }
 
 impl ModalInterpolant {
+    /// The number of modes.
+    pub fn modes(&self) -> usize {
+        self.modes.len()
+    }
+
     /// `q_k`, `∂q_k/∂s`, `∂²q_k/∂s²` at phase `s` (the Nyquist term kept in the
     /// values and the second derivative, dropped from the first, as the
     /// collocation's differentiation matrices do).
@@ -1129,13 +1134,27 @@ pub struct Tolerance {
     pub step: f64,
     /// Newton iterations allowed per continuation step.
     pub iterations: usize,
+    /// Whether more modes are taken where the last one is not small ([`MODE_TAIL`]).
+    pub adapt: bool,
 }
 
 impl Default for Tolerance {
     fn default() -> Self {
-        Tolerance { step: 1e-11, iterations: 40 }
+        Tolerance { step: 1e-11, iterations: 40, adapt: true }
     }
 }
+
+/// The share of the largest modal coordinate above which the last one asks for
+/// [`MODE_STEP`] more modes (and four Gauss nodes per mode along the fin): at the
+/// film's default (the last 7.5e-4 of the largest) the figures are within 1e-7 of
+/// the limit; a strip folded to 2.5 rad has 0.065 with eight modes and 4.5e-4 error.
+pub const MODE_TAIL: f64 = 2e-3;
+
+/// Modes added at a time.
+pub const MODE_STEP: usize = 4;
+
+/// The most modes the adaptation goes to.
+pub const MAX_ADAPTED_MODES: usize = 20;
 
 /// A tip angle relative to the shaft beyond which a deflection counts as large
 /// (rad): a state found from rest with a larger one is taken only from the branch
@@ -1430,6 +1449,22 @@ fn solve(
             "with no damping (C_D = 0 and eta = 0) the tip turns {tip_angle:.2} rad from the shaft: near a resonance \
              the undamped response grows until the strip folds, and such a state is not reported (give C_D or eta)"
         )));
+    }
+    // more modes where the curvature's last ones are not small (a strip folded far:
+    // its Legendre coefficients decay slowly), from this state padded with zeros
+    let size = (0..n).map(|k| (0..acc.time_nodes).map(|i| x[i * n + k].abs()).fold(0.0, f64::max));
+    let (largest, last) = size.fold((0.0f64, 0.0f64), |(m, _), v| (m.max(v), v));
+    if tol.adapt && n + MODE_STEP <= MAX_ADAPTED_MODES && last > MODE_TAIL * largest {
+        let finer = FinAccuracy {
+            modes: n + MODE_STEP,
+            arc_nodes: acc.arc_nodes.max(4 * (n + MODE_STEP)),
+            time_nodes: acc.time_nodes,
+        };
+        let padded: Vec<f64> =
+            x.chunks(n).flat_map(|q| q.iter().copied().chain(std::iter::repeat_n(0.0, MODE_STEP))).collect();
+        let mut r = solve(p, &finer, Some(&padded), &mut None, tol)?;
+        r.iterations += iterations;
+        return Ok(r);
     }
     let times = col.times();
     let omega = p.omega();

@@ -307,7 +307,7 @@ fn shaft_angle(p: &FinParams) -> impl Fn(f64) -> [f64; 3] + '_ {
 pub fn table(values: &[f64], time: &PeriodicRule<'_>, m: usize) -> Option<(Table, [f64; generated::NPARAMS])> {
     let state = response(values).ok()?;
     let (p, modes) = (&fin_params(values), &state.1);
-    let n = FinAccuracy::default().modes;
+    let n = modes.modes();
     let interpolated: Vec<_> = time.phase.iter().map(|&s| modes.at(s)).collect();
     let shapes = |sigma: f64| mode_shapes(n, sigma, p.length);
     // the fin's mode shapes at its nodes, and at the tip

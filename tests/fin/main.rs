@@ -178,7 +178,14 @@ fn the_default_discretisation_is_within_1e_5_of_a_finer_one() {
 #[test]
 #[ignore = "exhaustive tier: three fins against a discretisation twice as fine in time (about a minute)"]
 fn the_default_discretisation_is_within_1e_5_of_the_limit() {
-    for settings in [&[][..], &["f=1", "theta_0=40deg"], &["shaft=0.01", "eta=2e-3", "f=3"], &["C_D=1.2", "f=0.5"]] {
+    for settings in [
+        &[][..],
+        &["f=1", "theta_0=40deg"],
+        &["shaft=0.01", "eta=2e-3", "f=3"],
+        &["C_D=1.2", "f=0.5"],
+        // folded to 2.5 rad: the default adapts to more modes
+        &["f=2", "theta_0=50deg", "thickness=0.05e-3", "C_D=1.2", "eta=2e-3", "shaft=0.01"],
+    ] {
         within_1e_5_of_a_finer_discretisation(settings, FinAccuracy { modes: 12, arc_nodes: 48, time_nodes: 192 });
     }
 }
@@ -231,4 +238,20 @@ fn a_large_deflection_is_the_state_continued_from_rest() {
     for (a, b) in r.modes.iter().zip(&last.modes) {
         assert!((a - b).abs() < 1e-8 * scale, "{a} against {b}");
     }
+}
+
+#[test]
+fn a_strip_folded_far_gets_more_modes() {
+    // the last of eight modes is 0.065 of the largest: four more at a time until it is
+    // below fin::MODE_TAIL of it; the film's default keeps its eight
+    let p = with(&["f=2", "theta_0=50deg", "thickness=0.05e-3", "C_D=1.2", "eta=2e-3", "shaft=0.01"]);
+    let r = periodic_response(&p).unwrap();
+    let n = r.n_modes();
+    assert!(n > FinAccuracy::default().modes, "{n} modes");
+    assert!(r.accuracy.arc_nodes >= 4 * n);
+    let size = |k: usize| r.modes.iter().skip(k).step_by(n).fold(0.0f64, |m, x| m.max(x.abs()));
+    let largest = (0..n).map(size).fold(0.0, f64::max);
+    assert!(size(n - 1) <= fishturn::fin::MODE_TAIL * largest);
+    assert!((r.power - r.dissipation).abs() < 1e-8 * r.power);
+    assert_eq!(periodic_response(&film()).unwrap().n_modes(), FinAccuracy::default().modes);
 }
