@@ -58,30 +58,36 @@ impl Vary {
 /// Largest number of points of one swept parameter.
 pub const MAX_STEPS: usize = 100_000_000;
 
+/// Parse `START:STOP:STEP` (each number with an optional `deg`/`rad` suffix) into
+/// `(start, step, count)`, at most `most` points.
+pub fn parse_range(range: &str, most: usize) -> Result<(f64, f64, usize), String> {
+    let parts: Vec<&str> = range.split(':').collect();
+    if parts.len() != 3 {
+        return Err("expected START:STOP:STEP, for example theta_b=0deg:40deg:1deg".into());
+    }
+    let (start, stop, step) = (parse_value(parts[0])?, parse_value(parts[1])?, parse_value(parts[2])?);
+    if step.is_nan() || step <= 0.0 {
+        return Err(format!("the step must be positive, got {step}"));
+    }
+    if stop < start {
+        return Err(format!("STOP ({stop}) is below START ({start})"));
+    }
+    let n = ((stop - start) / step + 1e-9).floor() + 1.0;
+    if n > most as f64 {
+        return Err(format!("{n} steps is more than the {most} allowed"));
+    }
+    Ok((start, step, n as usize))
+}
+
 /// Parse `KEY=START:STOP:STEP` (each number with an optional `deg`/`rad` suffix);
 /// `KEY` any parameter of the model, the planar body's included.
 pub fn parse_vary(g: &Model, text: &str) -> Result<Vary, ParamError> {
-    let bad = |message: String| ParamError::BadNumber { key: text.to_string(), message };
     let (key, range) = text.split_once('=').ok_or_else(|| ParamError::NotKeyValue { text: text.into() })?;
     let key = key.trim();
     let index = g.require(key)?;
-    let parts: Vec<&str> = range.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad("expected START:STOP:STEP, for example theta_b=0deg:40deg:1deg".into()));
-    }
-    let num = |s: &str| parse_value(s).map_err(bad);
-    let (start, stop, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
-    if step <= 0.0 {
-        return Err(bad(format!("the step must be positive, got {step}")));
-    }
-    if stop < start {
-        return Err(bad(format!("STOP ({stop}) is below START ({start})")));
-    }
-    let n = ((stop - start) / step + 1e-9).floor() + 1.0;
-    if n > MAX_STEPS as f64 {
-        return Err(bad(format!("{n} steps is more than the {MAX_STEPS} allowed")));
-    }
-    let vary = Vary { key: key.into(), index, start, step, count: n as usize, values: None };
+    let (start, step, count) =
+        parse_range(range, MAX_STEPS).map_err(|message| ParamError::BadNumber { key: text.to_string(), message })?;
+    let vary = Vary { key: key.into(), index, start, step, count, values: None };
     for x in [vary.value(0), vary.value(vary.count - 1)] {
         g.check(index, x)?;
     }

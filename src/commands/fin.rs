@@ -6,11 +6,10 @@ use std::path::PathBuf;
 
 use clap::Args;
 use fishturn::fin::{
-    natural_frequencies, periodic_response_from, response_curve, FinAccuracy, FinParams, FinResponse, Harmonic,
+    natural_frequencies, periodic_response_from, response_curve, FinAccuracy, FinParams, FinResponse, FinSummary,
     Tolerance, FIN_PARAMETERS, FIN_PRESETS,
 };
 use fishturn::plot::{self, Curve, Panel, Panels};
-use fishturn::units::parse_value;
 
 use super::{fmt_num, output, usage};
 
@@ -59,23 +58,8 @@ fn parse_vary(text: &str, base: &FinParams) -> anyhow::Result<Vary> {
     let (key, range) =
         text.split_once('=').ok_or_else(|| bad("expected KEY=START:STOP:STEP, e.g. f=0.2:4:0.05".into()))?;
     let index = FinParams::index(key.trim()).map_err(|e| bad(e.to_string()))?;
-    let parts: Vec<&str> = range.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad("expected START:STOP:STEP, e.g. f=0.2:4:0.05".into()));
-    }
-    let num = |s: &str| parse_value(s).map_err(&bad);
-    let (start, stop, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
-    if step.is_nan() || step <= 0.0 {
-        return Err(bad(format!("the step must be positive, got {step}")));
-    }
-    if stop < start {
-        return Err(bad(format!("STOP ({stop}) is below START ({start})")));
-    }
-    let n = ((stop - start) / step + 1e-9).floor() + 1.0;
-    if n > 10_000.0 {
-        return Err(bad(format!("{n} points is more than the 10000 allowed")));
-    }
-    let values: Vec<f64> = (0..n as usize).map(|k| start + step * k as f64).collect();
+    let (start, step, count) = fishturn::sweep::parse_range(range, 10_000).map_err(bad)?;
+    let values: Vec<f64> = (0..count).map(|k| start + step * k as f64).collect();
     for &x in [values[0], values[values.len() - 1]].iter() {
         let mut p = *base;
         p.set_value(index, x).map_err(|e| bad(e.to_string()))?;
@@ -110,38 +94,33 @@ pub fn run(args: &FinArgs) -> anyhow::Result<()> {
             }
             let mut out = std::io::stdout().lock();
             if args.json {
-                writeln!(out, "{}", response_json(&r, &natural))?;
+                writeln!(out, "{}", serde_json::to_value(r.summary(&natural))?)?;
             } else {
-                write!(out, "{}", response_table(&r, &args.preset, &natural))?;
+                write!(out, "{}", response_table(&r.summary(&natural), &args.preset))?;
             }
         }
         Some(v) => {
             let curve = response_curve(&p, &acc, v.index, &v.values).map_err(|e| usage(e.to_string()))?;
             let key = FIN_PARAMETERS[v.index].name;
-            let naturals: Vec<Vec<f64>> = curve
+            let summaries: Vec<FinSummary> = curve
                 .iter()
-                .map(|r| natural_frequencies(&r.params, &acc, 2))
+                .map(|r| natural_frequencies(&r.params, &acc, 2).map(|n| r.summary(&n)))
                 .collect::<Result<_, _>>()
                 .map_err(|e| anyhow::anyhow!(e))?;
             if let Some(path) = &args.out {
-                output::write_atomically(path, |tmp| write_curve(key, &v.values, &curve, tmp))?;
+                output::write_atomically(path, |tmp| write_curve(key, &v.values, &summaries, tmp))?;
             }
             if let Some(path) = &args.plot {
-                output::write_atomically(path, |tmp| draw_curve(key, &args.preset, &v.values, &curve, &naturals, tmp))?;
+                output::write_atomically(path, |tmp| draw_curve(key, &args.preset, &v.values, &summaries, tmp))?;
             }
             let mut out = std::io::stdout().lock();
             if args.json {
-                let points: Vec<serde_json::Value> = v
-                    .values
-                    .iter()
-                    .zip(&curve)
-                    .zip(&naturals)
-                    .map(|((x, r), n)| {
-                        let mut j = response_json(r, n);
-                        j["value"] = serde_json::json!(x);
-                        j
-                    })
-                    .collect();
+                let mut points = Vec::with_capacity(summaries.len());
+                for (x, s) in v.values.iter().zip(&summaries) {
+                    let mut j = serde_json::to_value(s)?;
+                    j["value"] = serde_json::json!(x);
+                    points.push(j);
+                }
                 writeln!(out, "{}", serde_json::json!({ "vary": key, "points": points }))?;
             } else {
                 writeln!(
@@ -157,18 +136,17 @@ pub fn run(args: &FinArgs) -> anyhow::Result<()> {
                     "{:>12} {:>14} {:>11} {:>14} {:>12} {:>14} {:>14}",
                     key, "amplitude 1/m", "phase deg", "max |κ̄| 1/m", "tip x ±m", "torque N·m", "power W"
                 )?;
-                for (x, r) in v.values.iter().zip(&curve) {
-                    let c = r.curvature();
+                for (x, s) in v.values.iter().zip(&summaries) {
                     writeln!(
                         out,
                         "{:>12.6} {:>14.6} {:>11.3} {:>14.6} {:>12.6} {:>14.6e} {:>14.6e}",
                         x,
-                        c.amplitude,
-                        c.phase.to_degrees(),
-                        r.max_curvature(),
-                        half_range(&r.tip_lateral()),
-                        r.shaft_torque().amplitude,
-                        r.power
+                        s.curvature.amplitude,
+                        s.curvature.phase.to_degrees(),
+                        s.curvature.max,
+                        s.tip.excursion,
+                        s.shaft_torque,
+                        s.power
                     )?;
                 }
             }
@@ -177,24 +155,14 @@ pub fn run(args: &FinArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn half_range(h: &Harmonic) -> f64 {
-    0.5 * (h.max - h.min)
-}
-
-fn response_json(r: &FinResponse, natural: &[f64]) -> serde_json::Value {
-    serde_json::to_value(r.summary(natural)).unwrap_or(serde_json::Value::Null)
-}
-
-fn response_table(r: &FinResponse, preset: &str, natural: &[f64]) -> String {
-    let p = &r.params;
-    let mut s = format!("fin {preset}:");
+fn response_table(s: &FinSummary, preset: &str) -> String {
+    let p = &s.params;
+    let mut t = format!("fin {preset}:");
     for (q, v) in FIN_PARAMETERS.iter().zip(p.values()) {
-        s.push_str(&format!(" {}={}", q.name, fmt_num(v)));
+        t.push_str(&format!(" {}={}", q.name, fmt_num(v)));
     }
-    let c = r.curvature();
-    let tip = r.tip_lateral();
-    let torque = r.shaft_torque();
-    s.push_str(&format!(
+    let c = &s.curvature;
+    t.push_str(&format!(
         "\n\nEI = {:.6e} N·m², fin mass μ = {:.6e} kg/m, virtual mass m = {:.6e} kg/m\n\
          natural frequencies in still water (shaft held): {:.6} Hz, {:.6} Hz\n\n\
          the periodic response at {} Hz (the body held):\n\
@@ -202,25 +170,25 @@ fn response_table(r: &FinResponse, preset: &str, natural: &[f64]) -> String {
          tip, lateral                 from {:+.6} to {:+.6} m (excursion ±{:.6} m)\n\
          shaft torque                 amplitude {:.6e} N·m, max |T| {:.6e} N·m\n\
          mean power                   {:.6e} W in at the shaft, {:.6e} W out to drag and damping\n",
-        p.ei(),
-        p.mu(),
-        p.added_mass(),
-        natural[0],
-        natural[1],
+        s.ei,
+        s.mu,
+        s.m,
+        s.natural_hz[0],
+        s.natural_hz[1],
         fmt_num(p.f),
         c.bias,
         c.amplitude,
         c.phase.to_degrees(),
-        r.max_curvature(),
-        tip.min,
-        tip.max,
-        half_range(&tip),
-        torque.amplitude,
-        torque.max.abs().max(torque.min.abs()),
-        r.power,
-        r.dissipation
+        c.max,
+        s.tip.x_min,
+        s.tip.x_max,
+        s.tip.excursion,
+        s.shaft_torque,
+        s.shaft_torque_max,
+        s.power,
+        s.dissipation
     ));
-    s
+    t
 }
 
 /// The points along the fin in the shape file and the snapshots.
@@ -238,24 +206,18 @@ fn write_shape(r: &FinResponse, path: &std::path::Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_curve(key: &str, values: &[f64], curve: &[FinResponse], path: &std::path::Path) -> anyhow::Result<()> {
+fn write_curve(key: &str, values: &[f64], curve: &[FinSummary], path: &std::path::Path) -> anyhow::Result<()> {
     let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
     writeln!(
         w,
         "{key},curvature_bias,curvature_amplitude,curvature_phase,curvature_max,tip_excursion,shaft_torque,power"
     )?;
-    for (x, r) in values.iter().zip(curve) {
-        let c = r.curvature();
+    for (x, s) in values.iter().zip(curve) {
+        let c = &s.curvature;
         writeln!(
             w,
             "{x},{},{},{},{},{},{},{}",
-            c.bias,
-            c.amplitude,
-            c.phase,
-            r.max_curvature(),
-            half_range(&r.tip_lateral()),
-            r.shaft_torque().amplitude,
-            r.power
+            c.bias, c.amplitude, c.phase, c.max, s.tip.excursion, s.shaft_torque, s.power
         )?;
     }
     w.flush()?;
@@ -286,12 +248,12 @@ fn draw_curve(
     key: &str,
     preset: &str,
     values: &[f64],
-    curve: &[FinResponse],
-    naturals: &[Vec<f64>],
+    curve: &[FinSummary],
     path: &std::path::Path,
 ) -> anyhow::Result<()> {
-    let pts = |f: &dyn Fn(&FinResponse) -> f64| values.iter().zip(curve).map(|(x, r)| (*x, f(r))).collect::<Vec<_>>();
-    let markers = if key == "f" { vec![(naturals[0][0], "first natural frequency".to_string())] } else { vec![] };
+    let pts = |f: &dyn Fn(&FinSummary) -> f64| values.iter().zip(curve).map(|(x, s)| (*x, f(s))).collect::<Vec<_>>();
+    let markers =
+        if key == "f" { vec![(curve[0].resonance_hz, "first natural frequency".to_string())] } else { vec![] };
     let fig = Panels {
         title: format!("fin {preset}: the mean curvature's response against {key}"),
         x_label: format!("{key} [{}]", FIN_PARAMETERS.iter().find(|p| p.name == key).map_or("", |p| p.unit)),
@@ -302,8 +264,8 @@ fn draw_curve(
                 y_label: "curvature [1/m]".into(),
                 log: false,
                 curves: vec![
-                    Curve { label: "amplitude".into(), colour: 0, points: pts(&|r| r.curvature().amplitude) },
-                    Curve { label: "max |κ̄|".into(), colour: 1, points: pts(&|r| r.max_curvature()) },
+                    Curve { label: "amplitude".into(), colour: 0, points: pts(&|s| s.curvature.amplitude) },
+                    Curve { label: "max |κ̄|".into(), colour: 1, points: pts(&|s| s.curvature.max) },
                 ],
             },
             Panel {
@@ -312,7 +274,7 @@ fn draw_curve(
                 curves: vec![Curve {
                     label: "phase".into(),
                     colour: 0,
-                    points: pts(&|r| r.curvature().phase.to_degrees()),
+                    points: pts(&|s| s.curvature.phase.to_degrees()),
                 }],
             },
         ],

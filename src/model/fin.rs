@@ -35,24 +35,42 @@ pub struct FinParam {
     pub unit: &'static str,
     /// One line of description.
     pub description: &'static str,
-    /// What a value must be: positive, or not negative.
-    pub positive: bool,
+    /// What a value must be.
+    pub bound: Bound,
+}
+
+/// The values a fin parameter may take (every one finite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// An angle within ±180°.
+    Angle,
+    /// An amplitude: from 0 to 180°.
+    Amplitude,
+    /// Greater than zero.
+    Positive,
+    /// Zero or more.
+    NonNegative,
 }
 
 /// The fin's parameters, in the order of [`FinParams::values`].
 pub const FIN_PARAMETERS: [FinParam; 12] = [
-    FinParam { name: "theta_b", unit: "rad", description: "bias of the shaft angle", positive: false },
-    FinParam { name: "theta_0", unit: "rad", description: "amplitude of the shaft angle", positive: false },
-    FinParam { name: "f", unit: "Hz", description: "beat frequency", positive: true },
-    FinParam { name: "L", unit: "m", description: "fin length (root to tip)", positive: true },
-    FinParam { name: "b", unit: "m", description: "fin span (the depth of the strip)", positive: true },
-    FinParam { name: "E", unit: "Pa", description: "Young's modulus of the fin", positive: true },
-    FinParam { name: "thickness", unit: "m", description: "fin thickness h", positive: true },
-    FinParam { name: "rho_fin", unit: "kg/m^3", description: "density of the fin material", positive: false },
-    FinParam { name: "C_D", unit: "1", description: "normal drag coefficient of the strip", positive: false },
-    FinParam { name: "eta", unit: "s", description: "Kelvin-Voigt time of the material", positive: false },
-    FinParam { name: "shaft", unit: "m", description: "rigid shaft from the joint to the fin's root", positive: false },
-    FinParam { name: "rho", unit: "kg/m^3", description: "density of the water", positive: true },
+    FinParam { name: "theta_b", unit: "rad", description: "bias of the shaft angle", bound: Bound::Angle },
+    FinParam { name: "theta_0", unit: "rad", description: "amplitude of the shaft angle", bound: Bound::Amplitude },
+    FinParam { name: "f", unit: "Hz", description: "beat frequency", bound: Bound::Positive },
+    FinParam { name: "L", unit: "m", description: "fin length (root to tip)", bound: Bound::Positive },
+    FinParam { name: "b", unit: "m", description: "fin span (the depth of the strip)", bound: Bound::Positive },
+    FinParam { name: "E", unit: "Pa", description: "Young's modulus of the fin", bound: Bound::Positive },
+    FinParam { name: "thickness", unit: "m", description: "fin thickness h", bound: Bound::Positive },
+    FinParam { name: "rho_fin", unit: "kg/m^3", description: "density of the fin material", bound: Bound::NonNegative },
+    FinParam { name: "C_D", unit: "1", description: "normal drag coefficient of the strip", bound: Bound::NonNegative },
+    FinParam { name: "eta", unit: "s", description: "Kelvin-Voigt time of the material", bound: Bound::NonNegative },
+    FinParam {
+        name: "shaft",
+        unit: "m",
+        description: "rigid shaft from the joint to the fin's root",
+        bound: Bound::NonNegative,
+    },
+    FinParam { name: "rho", unit: "kg/m^3", description: "density of the water", bound: Bound::Positive },
 ];
 
 /// A named fin.
@@ -271,16 +289,14 @@ fn check_value(i: usize, x: f64) -> Result<(), FinError> {
     if !x.is_finite() {
         return Err(bad("must be a finite number"));
     }
-    if p.positive && x <= 0.0 {
-        return Err(bad(&format!("must be positive ({})", p.unit)));
+    let pi = std::f64::consts::PI;
+    match p.bound {
+        Bound::Angle if x.abs() > pi => Err(bad("must be within ±180deg")),
+        Bound::Amplitude if !(0.0..=pi).contains(&x) => Err(bad("must be from 0 to 180deg")),
+        Bound::Positive if x <= 0.0 => Err(bad(&format!("must be positive ({})", p.unit))),
+        Bound::NonNegative if x < 0.0 => Err(bad(&format!("must not be negative ({})", p.unit))),
+        _ => Ok(()),
     }
-    if !p.positive && x < 0.0 && !matches!(p.name, "theta_b") {
-        return Err(bad(&format!("must not be negative ({})", p.unit)));
-    }
-    if matches!(p.name, "theta_b" | "theta_0") && x.abs() > std::f64::consts::PI {
-        return Err(bad("must be within ±180deg"));
-    }
-    Ok(())
 }
 
 /// The discretisation's sizes.
@@ -750,9 +766,9 @@ fn gmres(
             g.push(-s * g[k]);
             g[k] *= c;
             hess.push(col);
-            let next = w.iter().map(|v| v / rho.max(f64::MIN_POSITIVE)).collect::<Vec<f64>>();
+            // (a zero w is a happy breakdown: the residual is zero and the loop ends)
             let wnorm = norm(&w);
-            basis.push(if wnorm > 0.0 { w.iter().map(|v| v / wnorm).collect() } else { next });
+            basis.push(w.iter().map(|v| if wnorm > 0.0 { v / wnorm } else { 0.0 }).collect());
             k += 1;
             done += 1;
             if g[k].abs() <= tol * bnorm {
@@ -1010,7 +1026,7 @@ impl FinResponse {
                 bias: c.bias,
                 amplitude: c.amplitude,
                 phase: c.phase,
-                max: self.max_curvature(),
+                max: c.max.abs().max(c.min.abs()),
             },
             resonance_hz: natural.first().copied().unwrap_or(f64::NAN),
             natural_hz: natural.to_vec(),

@@ -130,12 +130,17 @@ pub static SPEC: LazyLock<GaitSpec> = LazyLock::new(|| GaitSpec {
     arc_nodes: FinAccuracy::default().arc_nodes,
     nested: true,
     coefficients: coefficients_dyn,
-    coefficients_with: coefficients_with_dyn,
+    coefficients_with,
     instantaneous_with: instantaneous_with_dyn,
     planar: planar_dyn,
     planar_with: planar_with_dyn,
     bandwidths: None,
+    shape_check: Some(shape_check),
 });
+
+fn shape_check(values: &[f64]) -> Result<(), String> {
+    check(values).map_err(|e| e.to_string())
+}
 
 /// The fin's parameters at a parameter vector of the gait.
 pub fn fin_params(values: &[f64]) -> FinParams {
@@ -263,16 +268,17 @@ pub fn tail_rule(shaft: f64, fin: f64, m: usize) -> (Vec<f64>, Vec<f64>, Vec<f64
 }
 
 /// The table of a shaft of length `shaft` at angle `θ(s)` followed by a fin of
-/// length `fin` bent by `α(σ, s)` from the shaft (σ from the fin's root), on
-/// `time`'s phases and [`tail_rule`]`(shaft, fin, m)`: `theta(s)` and
-/// `alpha(σ, s)` give each value with its first two phase derivatives.
+/// length `fin` bent by `α` from the shaft, on `time`'s phases and
+/// [`tail_rule`]`(shaft, fin, m)`: `theta(s)` and `alpha(node, σ, j, s)` give each
+/// value with its first two phase derivatives (`σ` from the fin's root, at the
+/// rule's tail node `node` or, with `None`, at the tip; `j` the phase's index).
 pub fn tabulate(
     time: &PeriodicRule<'_>,
     shaft: f64,
     fin: f64,
     m: usize,
     theta: impl Fn(f64) -> [f64; 3],
-    alpha: impl Fn(f64, f64) -> [f64; 3],
+    alpha: impl Fn(Option<usize>, f64, usize, f64) -> [f64; 3],
 ) -> Table {
     let (node, weight, columns) = tail_rule(shaft, fin, m);
     let total = shaft + fin;
@@ -283,13 +289,12 @@ pub fn tabulate(
     for (j, &s) in time.phase.iter().enumerate() {
         let th = theta(s);
         for (i, &x) in node.iter().enumerate() {
-            let sigma = x * total - shaft;
-            let al = if shaft > 0.0 && i < m { [0.0; 3] } else { alpha(sigma, s) };
+            let al = if shaft > 0.0 && i < m { [0.0; 3] } else { alpha(Some(i), x * total - shaft, j, s) };
             phi[j * n + i] = th[0] + al[0];
             phis[j * n + i] = th[1] + al[1];
             phiss[j * n + i] = th[2] + al[2];
         }
-        phi_tip[j] = th[0] + alpha(fin, s)[0];
+        phi_tip[j] = th[0] + alpha(None, fin, j, s)[0];
     }
     Table { node, weight, columns, phi, phis, phiss, phi_tip }
 }
@@ -309,12 +314,14 @@ pub fn table(values: &[f64], time: &PeriodicRule<'_>, m: usize) -> Option<(Table
     let (p, modes) = (&fin_params(values), &state.1);
     let n = modes.modes();
     let interpolated: Vec<_> = time.phase.iter().map(|&s| modes.at(s)).collect();
-    let shapes = |sigma: f64| mode_shapes(n, sigma, p.length);
-    // the fin's mode shapes at its nodes, and at the tip
-    let table = tabulate(time, p.shaft, p.length, m, shaft_angle(p), |sigma, s| {
-        let j = time.phase.iter().position(|&x| x == s).expect("a phase of the rule");
+    // the mode shapes at the rule's nodes (the shaft's unused) and at the tip
+    let (nodes, _, _) = tail_rule(p.shaft, p.length, m);
+    let total = p.shaft + p.length;
+    let shapes: Vec<Vec<f64>> = nodes.iter().map(|x| mode_shapes(n, x * total - p.shaft, p.length)).collect();
+    let tip = mode_shapes(n, p.length, p.length);
+    let table = tabulate(time, p.shaft, p.length, m, shaft_angle(p), |node, _, j, _| {
         let (q, qs, qss) = &interpolated[j];
-        let psi = shapes(sigma);
+        let psi = node.map_or(&tip, |i| &shapes[i]);
         let dot = |c: &[f64]| psi.iter().zip(c).map(|(a, b)| a * b).sum::<f64>();
         [dot(q), dot(qs), dot(qss)]
     });
@@ -324,18 +331,27 @@ pub fn table(values: &[f64], time: &PeriodicRule<'_>, m: usize) -> Option<(Table
     Some((table, x))
 }
 
-/// Tail nodes per panel for a caller's Gauss rule (its node count) or the default.
-fn per_panel(gauss: Option<&GaussRule<'_>>) -> usize {
-    gauss.map_or(FinAccuracy::default().arc_nodes, |g| g.node.len().max(2))
+/// A generated tabulated function (`coefficients_with`, `instantaneous_with`,
+/// `planar_with`) at `values` through the fin's table on `time` and, per panel, as
+/// many Gauss nodes as `gauss` has (the default without one); NaN where the fin has
+/// no periodic response.
+fn through_table<const N: usize>(
+    values: &[f64],
+    time: &PeriodicRule<'_>,
+    gauss: Option<&GaussRule<'_>>,
+    f: fn(&[f64; generated::NPARAMS], &PeriodicRule<'_>, &TabulatedTail<'_>) -> [f64; N],
+) -> [f64; N] {
+    let m = gauss.map_or(FinAccuracy::default().arc_nodes, |g| g.node.len().max(2));
+    match table(values, time, m) {
+        Some((t, x)) => f(&x, time, &t.tail()),
+        None => [f64::NAN; N],
+    }
 }
 
-/// The 12 balance coefficients at `values` with `time` and `m` nodes per panel
-/// (NaN where the fin has no periodic response).
+/// The 12 balance coefficients at `values` with `time` and, per panel, as many
+/// Gauss nodes as `gauss` has (NaN where the fin has no periodic response).
 pub fn coefficients_with(values: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 12] {
-    match table(values, time, per_panel(Some(gauss))) {
-        Some((t, x)) => generated::coefficients_with(&x, time, &t.tail()),
-        None => [f64::NAN; 12],
-    }
+    through_table(values, time, Some(gauss), generated::coefficients_with)
 }
 
 fn default_time() -> crate::quadrature::OwnedPeriodicRule {
@@ -343,43 +359,24 @@ fn default_time() -> crate::quadrature::OwnedPeriodicRule {
 }
 
 fn coefficients_dyn(values: &[f64]) -> [f64; 12] {
-    let time = default_time();
-    match table(values, &time.as_rule(), per_panel(None)) {
-        Some((t, x)) => generated::coefficients_with(&x, &time.as_rule(), &t.tail()),
-        None => [f64::NAN; 12],
-    }
-}
-
-fn coefficients_with_dyn(values: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; 12] {
-    coefficients_with(values, time, gauss)
+    through_table(values, &default_time().as_rule(), None, generated::coefficients_with)
 }
 
 fn instantaneous_with_dyn(values: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; INSTANT_LEN] {
-    match table(values, time, per_panel(Some(gauss))) {
-        Some((t, x)) => generated::instantaneous_with(&x, time, &t.tail()),
-        None => [f64::NAN; INSTANT_LEN],
-    }
+    through_table(values, time, Some(gauss), generated::instantaneous_with)
 }
 
 fn planar_dyn(values: &[f64]) -> [f64; PLANAR_LEN] {
-    let time = default_time();
-    match table(values, &time.as_rule(), per_panel(None)) {
-        Some((t, x)) => generated::planar_with(&x, &time.as_rule(), &t.tail()),
-        None => [f64::NAN; PLANAR_LEN],
-    }
+    through_table(values, &default_time().as_rule(), None, generated::planar_with)
 }
 
 fn planar_with_dyn(values: &[f64], time: &PeriodicRule<'_>, gauss: &GaussRule<'_>) -> [f64; PLANAR_LEN] {
-    match table(values, time, per_panel(Some(gauss))) {
-        Some((t, x)) => generated::planar_with(&x, time, &t.tail()),
-        None => [f64::NAN; PLANAR_LEN],
-    }
+    through_table(values, time, Some(gauss), generated::planar_with)
 }
 
 /// Whether the fin has a periodic response at `values` (the reason if not): the
 /// commands check it before any work, since the coefficient functions can only
 /// return NaN.
 pub fn check(values: &[f64]) -> Result<(), FinError> {
-    fin_params(values).check()?;
     response(values).map(|_| ())
 }

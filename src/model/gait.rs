@@ -103,7 +103,14 @@ pub struct GaitSpec {
     /// For gaits whose rules are sized per parameter point (tangent-angle tails): the
     /// bandwidths `[time, tail]` from which [`GaitSpec::coefficients`] sizes its rules.
     pub bandwidths: Option<BandwidthFn>,
+    /// For gaits whose shape is computed at run time (a tabulated angle, as the fin's):
+    /// whether it exists at a parameter vector, and why not (the coefficient functions
+    /// could only return NaN). `None`: the shape is an expression, always there.
+    pub shape_check: Option<ShapeCheckFn>,
 }
+
+/// [`GaitSpec::shape_check`]: `Err` says why the shape does not exist at the values.
+pub type ShapeCheckFn = fn(&[f64]) -> Result<(), String>;
 
 /// Errors in choosing a gait or its parameters.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -158,14 +158,10 @@ impl Model {
         Ok(())
     }
 
-    /// Whether the gait's shape exists at `values`: for the gait `fin`, the fin's
-    /// periodic response (its coefficients could only be NaN without it; callers
-    /// check before any work); every other gait's shape is an expression.
-    pub fn check_shape(&self, values: &[f64]) -> Result<(), crate::fin::FinError> {
-        if self.gait.name == crate::fin_gait::SPEC.name {
-            crate::fin_gait::check(self.gait_values(values))?;
-        }
-        Ok(())
+    /// Whether the gait's shape exists at `values` ([`GaitSpec::shape_check`]: the
+    /// gait `fin`'s periodic response; callers check before any work).
+    pub fn check_shape(&self, values: &[f64]) -> Result<(), String> {
+        self.gait.shape_check.map_or(Ok(()), |check| check(self.gait_values(values)))
     }
 
     /// The gait's part of a parameter vector.

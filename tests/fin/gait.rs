@@ -71,7 +71,7 @@ fn a_uniform_curvature_through_the_table_is_composite() {
             p("L"),
             32,
             |s| [tb + t0 * s.sin(), t0 * s.cos(), -t0 * s.sin()],
-            |a, s| [(kb + k0 * (s + psi).sin()) * a, k0 * (s + psi).cos() * a, -k0 * (s + psi).sin() * a],
+            |_, a, _, s| [(kb + k0 * (s + psi).sin()) * a, k0 * (s + psi).cos() * a, -k0 * (s + psi).sin() * a],
         );
         let mut tab = [0.0; fishturn::generated::fin::NPARAMS];
         for (k, spec) in fishturn::generated::fin::PARAMETERS.iter().enumerate() {
@@ -98,7 +98,7 @@ fn a_uniform_curvature_through_the_table_is_composite() {
                 p("L"),
                 32,
                 |s| [tb + t0 * s.sin(), t0 * s.cos(), -t0 * s.sin()],
-                |a, s| [(kb + k0 * (s + psi).sin()) * a, k0 * (s + psi).cos() * a, -k0 * (s + psi).sin() * a],
+                |_, a, _, s| [(kb + k0 * (s + psi).sin()) * a, k0 * (s + psi).cos() * a, -k0 * (s + psi).sin() * a],
             );
             let got = fishturn::generated::fin::instantaneous_with(&tab, &one.as_rule(), &table.tail());
             let want = (composite.instantaneous_with)(&x, &one.as_rule(), &composite.tail_rule(&x).as_rule());

@@ -429,6 +429,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             planar: planar_dyn,
             planar_with: planar_with_dyn,
             bandwidths: #bandwidth_field,
+            shape_check: None,
         };
 
         fn planar_dyn(x: &[f64]) -> [f64; #nplanar] {

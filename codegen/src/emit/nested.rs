@@ -134,49 +134,53 @@ pub(super) fn nested_loop(
             .extend(quote!(let #tip = length * crate::quadrature::dot(#rule.weight, &f[#kk * n..(#kk + 1) * n]);));
         arc_inputs.extend(quote!(let #id = q[#kk * n + i];));
     }
-    if tail.tabulated {
-        return tabulated_loop(TabulatedParts {
-            nf,
-            npre,
-            arc0_lets,
-            keep,
-            load,
-            node_lets,
-            tip_lets,
-            arc_lets,
-            stores,
-            sp: em.bare(tail.sin_phi),
-            cp: em.bare(tail.cos_phi),
-            phidot: (phidot_store, phidot_load, phidot_scratch),
-            tip_inputs,
-            arc_inputs,
-            sums: (time_acc.clone(), arc_acc.clone(), dens_to_acc.clone()),
-            nout: nout.clone(),
-        });
-    }
+    // the rule's integration: a composite Gauss rule's panels by the spectral
+    // integration matrix, or the table's own matrix; a table also gives the angle
+    let (setup, pre_attr, reads, cumulate) = if tail.tabulated {
+        (
+            quote!(assert_eq!(tail.phi.len(), n * time.phase.len(), "a table of the angle at every time node and tail node");),
+            quote!(#[allow(unused_mut)]),
+            quote! {
+                let tab_phi = tail.phi[j * n + node];
+                let tab_phis = tail.phis[j * n + node];
+                let tab_phiss = tail.phiss[j * n + node];
+            },
+            quote!(tail.cumulate::<#nf>(&f, &mut q, length);),
+        )
+    } else {
+        (
+            quote! {
+                let panels = gauss.panels.max(1);
+                let m = n / panels;
+                let cumulative = crate::quadrature::cumulative_matrix(m);
+                let panel = length / panels as f64;
+            },
+            quote!(),
+            quote!(),
+            quote!(crate::quadrature::cumulate::<#nf>(&f, &mut q, cumulative, gauss.weight, (m, panels, panel, length));),
+        )
+    };
     let scratch = quote! {
-        // the nested integrals: integrands and cumulative integrals at the tail nodes,
-        // panel by panel (`gauss` is a composite rule of `panels` equal panels)
-        let n = gauss.node.len();
-        let panels = gauss.panels.max(1);
-        let m = n / panels;
-        let cumulative = crate::quadrature::cumulative_matrix(m);
-        let panel = length / panels as f64;
+        // the nested integrals: integrands and cumulative integrals at the tail nodes
+        let n = #rule.node.len();
+        #setup
         let mut f = vec![0.0f64; #nf * n];
         let mut q = vec![0.0f64; #nf * n];
         let mut sphi = vec![0.0f64; n];
         let mut cphi = vec![0.0f64; n];
         #phidot_scratch
+        #pre_attr
         let mut pre = vec![0.0f64; #npre * n];
         for node in 0..n {
-            let a = length * gauss.node[node];
+            let a = length * #rule.node[node];
             #arc0_lets
             #keep
         }
     };
     let body = quote! {
         for node in 0..n {
-            let a = length * gauss.node[node];
+            let a = length * #rule.node[node];
+            #reads
             #load
             #node_lets
             #(#stores)*
@@ -184,106 +188,13 @@ pub(super) fn nested_loop(
             cphi[node] = #cp;
             #phidot_store
         }
-        crate::quadrature::cumulate::<#nf>(&f, &mut q, cumulative, gauss.weight, (m, panels, panel, length));
+        #cumulate
         #tip_inputs
         #tip_lets
         #time_acc
         let mut dens = [0.0f64; #nout];
         for i in 0..n {
-            let w = gauss.weight[i];
-            #arc_inputs
-            let tail_sin = sphi[i];
-            let tail_cos = cphi[i];
-            #phidot_load
-            #arc_lets
-            #arc_acc
-        }
-        let wl = wt * length;
-        #dens_to_acc
-    };
-    (scratch, body)
-}
-
-/// The pieces of a nested tail's loops, for [`tabulated_loop`].
-struct TabulatedParts {
-    nf: Literal,
-    npre: Literal,
-    arc0_lets: TokenStream,
-    keep: TokenStream,
-    load: TokenStream,
-    node_lets: TokenStream,
-    tip_lets: TokenStream,
-    arc_lets: TokenStream,
-    stores: Vec<TokenStream>,
-    sp: TokenStream,
-    cp: TokenStream,
-    phidot: (TokenStream, TokenStream, TokenStream),
-    tip_inputs: TokenStream,
-    arc_inputs: TokenStream,
-    sums: (TokenStream, TokenStream, TokenStream),
-    nout: Literal,
-}
-
-/// [`nested_loop`] for a tabulated angle: the caller's rule `tail`
-/// (`quadrature::TabulatedTail`: nodes and weights on [0, 1], its integration
-/// matrix, and `φ`, `∂φ/∂s`, `∂²φ/∂s²` at every time node × tail node) instead of
-/// the composite Gauss rule and an expression of the angle.
-fn tabulated_loop(t: TabulatedParts) -> (TokenStream, TokenStream) {
-    let TabulatedParts {
-        nf,
-        npre,
-        arc0_lets,
-        keep,
-        load,
-        node_lets,
-        tip_lets,
-        arc_lets,
-        stores,
-        sp,
-        cp,
-        phidot: (phidot_store, phidot_load, phidot_scratch),
-        tip_inputs,
-        arc_inputs,
-        sums: (time_acc, arc_acc, dens_to_acc),
-        nout,
-    } = t;
-    let scratch = quote! {
-        // the nested integrals at the table's tail nodes, by its integration matrix
-        let n = tail.node.len();
-        assert_eq!(tail.phi.len(), n * time.phase.len(), "a table of the angle at every time node and tail node");
-        let mut f = vec![0.0f64; #nf * n];
-        let mut q = vec![0.0f64; #nf * n];
-        let mut sphi = vec![0.0f64; n];
-        let mut cphi = vec![0.0f64; n];
-        #phidot_scratch
-        #[allow(unused_mut)]
-        let mut pre = vec![0.0f64; #npre * n];
-        for node in 0..n {
-            let a = length * tail.node[node];
-            #arc0_lets
-            #keep
-        }
-    };
-    let body = quote! {
-        for node in 0..n {
-            let a = length * tail.node[node];
-            let tab_phi = tail.phi[j * n + node];
-            let tab_phis = tail.phis[j * n + node];
-            let tab_phiss = tail.phiss[j * n + node];
-            #load
-            #node_lets
-            #(#stores)*
-            sphi[node] = #sp;
-            cphi[node] = #cp;
-            #phidot_store
-        }
-        tail.cumulate::<#nf>(&f, &mut q, length);
-        #tip_inputs
-        #tip_lets
-        #time_acc
-        let mut dens = [0.0f64; #nout];
-        for i in 0..n {
-            let w = tail.weight[i];
+            let w = #rule.weight[i];
             #arc_inputs
             let tail_sin = sphi[i];
             let tail_cos = cphi[i];
