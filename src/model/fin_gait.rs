@@ -13,7 +13,9 @@
 use std::cell::RefCell;
 use std::sync::{Arc as Shared, LazyLock};
 
-use crate::fin::{mode_shapes, periodic_response_from, FinAccuracy, FinError, FinParams, ModalInterpolant, Tolerance};
+use crate::fin::{
+    mode_shapes, periodic_response_from, FinAccuracy, FinError, FinParams, ModalInterpolant, Tolerance, FIN_PARAMETERS,
+};
 use crate::gait::{GaitSpec, ParamSpec, PresetSpec, INSTANT_LEN, PLANAR_LEN};
 use crate::generated::fin as generated;
 use crate::quadrature::{cumulative, gauss_legendre, GaussRule, PeriodicRule, TabulatedTail};
@@ -21,80 +23,38 @@ use crate::quadrature::{cumulative, gauss_legendre, GaussRule, PeriodicRule, Tab
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 /// The gait's own parameters after the common ones (`b`, `c`, `Cd`, `rho`, `S`,
-/// `gamma`, `f`): the fin's length, the shaft's motion, the fin's material.
-const OWN: [ParamSpec; 9] = [
-    ParamSpec { name: "L", unit: "m", default: 0.053, min: 1e-3, max: 1.0, description: "fin length (root to tip)" },
-    ParamSpec {
-        name: "theta_b",
-        unit: "rad",
-        default: 20.0 * DEG,
-        min: -60.0 * DEG,
-        max: 60.0 * DEG,
-        description: "bias of the shaft angle",
-    },
-    ParamSpec {
-        name: "theta_0",
-        unit: "rad",
-        default: 22.5 * DEG,
-        min: 0.0,
-        max: 60.0 * DEG,
-        description: "amplitude of the shaft angle",
-    },
-    ParamSpec {
-        name: "E",
-        unit: "Pa",
-        default: 4.0e9,
-        min: 1e3,
-        max: 1e21,
-        description: "Young's modulus of the fin (1e20: rigid to 1e-9)",
-    },
-    ParamSpec {
-        name: "thickness",
-        unit: "m",
-        default: 1.0e-4,
-        min: 1e-6,
-        max: 0.05,
-        description: "fin thickness h (EI = E b h^3 / 12)",
-    },
-    ParamSpec {
-        name: "rho_fin",
-        unit: "kg/m^3",
-        default: 1390.0,
-        min: 0.0,
-        max: 20000.0,
-        description: "density of the fin material",
-    },
-    ParamSpec {
-        name: "C_D",
-        unit: "1",
-        default: 2.0,
-        min: 0.0,
-        max: 10.0,
-        description: "normal drag coefficient of the strip (the fin's shape only)",
-    },
-    ParamSpec {
-        name: "eta",
-        unit: "s",
-        default: 0.0,
-        min: 0.0,
-        max: 10.0,
-        description: "Kelvin-Voigt time of the fin",
-    },
-    ParamSpec {
-        name: "shaft",
-        unit: "m",
-        default: 0.0,
-        min: 0.0,
-        max: 0.5,
-        description: "rigid shaft from the joint to the fin's root (the tail is shaft + L)",
-    },
+/// `gamma`, `f`, which the fin shares): the fin's, as [`FIN_PARAMETERS`] declares
+/// them, with the film preset's values as defaults and the ranges `--set` checks
+/// (a fin of 1e20 Pa is rigid to 1e-9).
+const OWN_RANGES: [(&str, f64, f64); 9] = [
+    ("L", 1e-3, 1.0),
+    ("theta_b", -60.0 * DEG, 60.0 * DEG),
+    ("theta_0", 0.0, 60.0 * DEG),
+    ("E", 1e3, 1e21),
+    ("thickness", 1e-6, 0.05),
+    ("rho_fin", 0.0, 20000.0),
+    ("C_D", 0.0, 10.0),
+    ("eta", 0.0, 10.0),
+    ("shaft", 0.0, 0.5),
 ];
+
+static OWN: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
+    let film = FinParams::preset("film").expect("the film preset").values();
+    OWN_RANGES
+        .iter()
+        .map(|&(name, min, max)| {
+            let i = FinParams::index(name).expect("a fin parameter");
+            let q = &FIN_PARAMETERS[i];
+            ParamSpec { name: q.name, unit: q.unit, default: film[i], min, max, description: q.description }
+        })
+        .collect()
+});
 
 /// Index of the gait's `L` (the first after the common parameters).
 const COMMON: usize = generated::NPARAMS - 1;
 
 static PARAMETERS: LazyLock<Vec<ParamSpec>> =
-    LazyLock::new(|| generated::PARAMETERS[..COMMON].iter().copied().chain(OWN).collect());
+    LazyLock::new(|| generated::PARAMETERS[..COMMON].iter().chain(OWN.iter()).copied().collect());
 
 /// The presets: the common ones with the transparency film of section IV
 /// (`fishturn fin --preset film`; estimates), on the shaft motion of Fig. 13.
