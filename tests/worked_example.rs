@@ -56,7 +56,7 @@ fn the_documented_example_gait_builds_and_is_usable_at_once() {
     .unwrap();
     // the scratch build's own target directories (see the module documentation)
     let target = work.join("target");
-    for d in [".cargo", "src", "codegen", "solver", "gaits", "generated", "assets", "benches", "tests"] {
+    for d in [".cargo", "src", "codegen", "solver", "gaits", "generated", "assets", "benches", "tests", "examples"] {
         copy_tree(&root.join(d), &copy.join(d));
     }
     for gait in ["heave", "anguilliform"] {
