@@ -598,7 +598,7 @@ def design(
     gait: str = "rigid",
     preset: str = "tan2010-sim",
     *,
-    target: Mapping[str, float],
+    target: Optional[Mapping[str, float]] = None,
     free: Union[str, Sequence[str], Mapping[str, Tuple[float, float]]],
     points: int = 801,
     body: str = "paper",
@@ -610,6 +610,8 @@ def design(
     inertia: Optional[float] = None,
     drag: Optional[str] = None,
     periodic_accuracy: Optional[float] = None,
+    minimise: Optional[str] = None,
+    limit: Optional[Mapping[str, float]] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """Every gait that gives a wanted turn (``fishturn design``): ``target`` maps
@@ -628,14 +630,26 @@ def design(
     ``periodic=True`` (``design --periodic``; ``mass``, ``inertia``, ``drag``,
     ``periodic_accuracy`` as for :func:`steady_turns`) designs on the periodic
     turns of the time-domain model: each design's ``turn`` is then the periodic
-    turn's cycle means, with ``periodic`` and the ``averaged`` root beside it."""
+    turn's cycle means, with ``periodic`` and the ``averaged`` root beside it.
+
+    ``limit`` maps outputs of the gait (the gait ``fin``: ``"shaft_torque_max"``,
+    ``"shaft_torque"``, ``"power"``, ``"curvature_max"``) to their largest allowed
+    values (``design --limit``): designs over one move to ``excluded``, and each
+    design gets ``outputs``. ``minimise="T1"`` (the fastest turn) or ``"|R|"`` (the
+    tightest) instead of ``target`` (``design --minimise``) returns the best value
+    of the one free parameter among the turns a fish settles into, within the
+    limits: ``best`` and every ``candidates`` (``at``: ``"minimum"``,
+    ``{"limit": name}``, ``"range_end"`` or ``"branch_end"``)."""
+    if (target is None) == (minimise is None):
+        raise ValueError("design: give target= or minimise=, not both nor neither")
     if isinstance(free, str):
         spec = [(s.strip(), None, None) for s in free.split(",")]
     elif isinstance(free, Mapping):
         spec = [(k, float(lo), float(hi)) for k, (lo, hi) in free.items()]
     else:
         spec = [(s, None, None) for s in free]
-    targets = [(k, float(v)) for k, v in target.items()]
+    targets = [(k, float(v)) for k, v in (target or {}).items()]
+    limits = [(k, float(v)) for k, v in (limit or {}).items()]
     if isinstance(tolerance, str):
         tol = tolerance
     elif isinstance(tolerance, (int, float)):
@@ -644,7 +658,19 @@ def design(
         tol = ",".join(repr(float(t)) for t in tolerance)
     per = _periodic(periodic, mass, inertia, drag, periodic_accuracy)
     return _fishturn.design(
-        gait, preset, targets, spec, int(points), body, body_preset, params, _calibration(uncertainty), tol, per
+        gait,
+        preset,
+        targets,
+        spec,
+        int(points),
+        body,
+        body_preset,
+        params,
+        _calibration(uncertainty),
+        tol,
+        per,
+        limits,
+        minimise,
     )
 
 

@@ -133,6 +133,8 @@ def design(
     uncertainty: Optional[Tuple[str, str]] = None,
     tolerance: str = "5%",
     periodic: Optional[_Periodic] = None,
+    limits: Sequence[Tuple[str, float]] = ...,
+    minimise: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def evaluate(
     gait: str,

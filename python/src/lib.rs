@@ -1034,7 +1034,7 @@ fn track(
 
 /// Inverse design: the CLI's `design`.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, targets, free, points, body, body_preset, params=None, uncertainty=None, tolerance="5%", periodic=None))]
+#[pyo3(signature = (gait, preset, targets, free, points, body, body_preset, params=None, uncertainty=None, tolerance="5%", periodic=None, limits=Vec::new(), minimise=None))]
 #[allow(clippy::too_many_arguments)]
 fn design(
     py: Python<'_>,
@@ -1049,15 +1049,21 @@ fn design(
     uncertainty: Option<(String, String)>,
     tolerance: &str,
     periodic: Option<PeriodicSpec>,
+    limits: Vec<(String, f64)>,
+    minimise: Option<String>,
 ) -> PyResult<Py<PyAny>> {
     if periodic.is_some() && uncertainty.is_some() {
         return Err(err(
             "periodic=True: not with uncertainty= (the delta method's probabilities are the averaged roots')",
         ));
     }
-    use fishturn::design::{Free, Target};
+    use fishturn::design::{Free, Limit, Objective, Target};
     let (model, mut base) = point(gait, preset, body, body_preset, params)?;
     let g = &model;
+    let limits: Vec<Limit> = limits.into_iter().map(|(name, max)| Limit { name, max }).collect();
+    for l in &limits {
+        l.output(g).map_err(|e| err(format!("limit: {e}")))?;
+    }
     let targets = targets
         .into_iter()
         .map(|(k, v)| match k.as_str() {
@@ -1080,14 +1086,38 @@ fn design(
     if !(16..=1_000_000).contains(&points) {
         return Err(err(format!("points: expected 16 to 1000000, got {points}")));
     }
+    if let Some(text) = minimise {
+        let objective = match text.as_str() {
+            "T1" => Objective::T1,
+            "|R|" | "absR" => Objective::AbsR,
+            other => {
+                return Err(err(format!("minimise: `{other}`: expected T1 (the fastest turn) or |R| (the tightest)")))
+            }
+        };
+        if !targets.is_empty() || uncertainty.is_some() {
+            return Err(err("minimise: not with target= or uncertainty="));
+        }
+        let [f] = fr[..] else {
+            return Err(err("minimise: takes one free parameter"));
+        };
+        let setup = periodic_setup(g, &base, periodic)?;
+        let rep = py
+            .detach(|| fishturn::design::optimise(g, &base, f, objective, &limits, points, setup.as_ref()))
+            .map_err(err)?;
+        return serialise(py, &rep);
+    }
     fishturn::design::check_targets(&targets).map_err(|e| err(format!("target: {e}")))?;
     let tol = fishturn::uncertainty::tolerances(tolerance, &targets).map_err(|e| err(format!("tolerance: {e}")))?;
     let source = uncertainty.as_ref().map(|u| u.1.clone()).unwrap_or_default();
     let designed = fr.iter().map(|f| f.index).collect();
     let setup = periodic_setup(g, &base, periodic)?;
     let bound = calibration(g, &mut base, preset, body_preset, params, uncertainty, &[("free", designed)])?;
-    let rep =
-        py.detach(|| fishturn::design::design_with(g, &base, &fr, &targets, points, setup.as_ref())).map_err(err)?;
+    let rep = py
+        .detach(|| {
+            fishturn::design::design_with(g, &base, &fr, &targets, points, setup.as_ref())
+                .and_then(|rep| fishturn::design::apply_limits(g, &base, &fr, rep, &limits))
+        })
+        .map_err(err)?;
     let mut v = serde_json::to_value(&rep).map_err(err)?;
     if let (Some(b), Some(obj)) = (&bound, v.as_object_mut()) {
         let chances = fishturn::uncertainty::DesignChances::of(g, &base, &fr, &rep, &targets, &tol, b);

@@ -62,3 +62,22 @@ def test_the_gait_fin_in_python_is_the_command_lines():
     assert report["roots"][0]["omega1"] == j["roots"][0]["omega1"]
     with pytest.raises(ValueError, match="fin"):
         fishturn.steady_turns("fin", "tan2010-exp", C_D=0, f=0.99, theta_0="50deg")
+
+
+def test_the_fin_to_cut_is_the_command_lines():
+    kw = dict(free={"thickness": (0.1e-3, 0.35e-3)}, points=16, limit={"shaft_torque_max": 1e-3})
+    best = fishturn.design("fin", "tan2010-exp", minimise="T1", **kw)
+    j = json.loads(
+        cli(
+            "design", "--gait", "fin", "--preset", "tan2010-exp", "--minimise", "T1", "--free", "thickness=0.1e-3:0.35e-3",
+            "--points", "16", "--limit", "shaft_torque_max=1e-3", "--json",
+        )
+    )
+    assert best["best"]["design"]["values"] == j["report"]["best"]["design"]["values"]
+    assert best["best"]["at"] == {"limit": "shaft_torque_max"}
+    assert best["best"]["design"]["outputs"]["shaft_torque_max"] <= 1e-3
+    wanted = fishturn.design("fin", "tan2010-exp", target={"T1": 20.0}, **kw)
+    assert wanted["excluded"] and all(d["outputs"]["shaft_torque_max"] > 1e-3 for d in wanted["excluded"])
+    for bad in [dict(minimise="T1", target={"T1": 20.0}), dict(minimise="speed"), dict(minimise="T1", limit={"torque": 1.0})]:
+        with pytest.raises(ValueError):
+            fishturn.design("fin", "tan2010-exp", free="thickness", points=16, **bad)

@@ -23,6 +23,12 @@ pub fn gaits() -> anyhow::Result<()> {
                 p.description
             )?;
         }
+        if !g.outputs.is_empty() {
+            writeln!(out, "  {:<18} {:<8} description (design --limit NAME=MAX)", "output", "unit")?;
+            for o in g.outputs {
+                writeln!(out, "  {:<18} {:<8} {}", o.name, o.unit, o.description)?;
+            }
+        }
         writeln!(out)?;
     }
     Ok(())

@@ -16,7 +16,7 @@ use std::sync::{Arc as Shared, LazyLock};
 use crate::fin::{
     mode_shapes, periodic_response_from, FinAccuracy, FinError, FinParams, ModalInterpolant, Tolerance, FIN_PARAMETERS,
 };
-use crate::gait::{GaitSpec, ParamSpec, PresetSpec, INSTANT_LEN, PLANAR_LEN};
+use crate::gait::{GaitSpec, OutputSpec, ParamSpec, PresetSpec, INSTANT_LEN, PLANAR_LEN};
 use crate::generated::fin as generated;
 use crate::quadrature::{cumulative, gauss_legendre, GaussRule, PeriodicRule, TabulatedTail};
 
@@ -96,6 +96,7 @@ pub static SPEC: LazyLock<GaitSpec> = LazyLock::new(|| GaitSpec {
     planar_with: planar_with_dyn,
     bandwidths: None,
     shape_check: Some(shape_check),
+    outputs: &OUTPUTS,
 });
 
 fn shape_check(values: &[f64]) -> Result<(), String> {
@@ -121,8 +122,65 @@ pub fn fin_params(values: &[f64]) -> FinParams {
     }
 }
 
-/// The fin and its periodic response's modal coordinates over the beat.
-pub type State = (FinParams, ModalInterpolant);
+/// The fin, its periodic response's modal coordinates over the beat, and what the
+/// servo and the fin see of it.
+pub type State = (FinParams, ModalInterpolant, Loads);
+
+/// The figures of a fin's periodic response that [`SPEC`]'s outputs report
+/// (those of `fishturn fin`, [`crate::fin::FinSummary`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Loads {
+    /// The shaft torque's fundamental amplitude (N·m).
+    pub shaft_torque: f64,
+    /// The largest |shaft torque| over the beat (N·m).
+    pub shaft_torque_max: f64,
+    /// Mean power in at the shaft (W).
+    pub power: f64,
+    /// The largest |κ̄| = |α(L)|/L over the beat (1/m).
+    pub curvature_max: f64,
+}
+
+impl Loads {
+    fn of(r: &crate::fin::FinResponse) -> Loads {
+        let torque = r.shaft_torque();
+        Loads {
+            shaft_torque: torque.amplitude,
+            shaft_torque_max: torque.max.abs().max(torque.min.abs()),
+            power: r.power,
+            curvature_max: r.max_curvature(),
+        }
+    }
+}
+
+/// The gait's outputs: the anchored fin's loads at the point (the bias `θb` turns
+/// the whole fin and changes none of them).
+static OUTPUTS: [OutputSpec; 4] = [
+    OutputSpec {
+        name: "shaft_torque_max",
+        unit: "N*m",
+        description: "largest |torque| about the servo axis that drives the fin over the beat (the rigid \
+                      shaft's own water load not included)",
+        value: |v| response(v).ok().map(|s| s.2.shaft_torque_max),
+    },
+    OutputSpec {
+        name: "shaft_torque",
+        unit: "N*m",
+        description: "fundamental amplitude of that torque",
+        value: |v| response(v).ok().map(|s| s.2.shaft_torque),
+    },
+    OutputSpec {
+        name: "power",
+        unit: "W",
+        description: "mean power the servo puts into the fin",
+        value: |v| response(v).ok().map(|s| s.2.power),
+    },
+    OutputSpec {
+        name: "curvature_max",
+        unit: "1/m",
+        description: "largest mean curvature |α(L)|/L of the fin over the beat",
+        value: |v| response(v).ok().map(|s| s.2.curvature_max),
+    },
+];
 
 /// The fins a thread solved last, and what came of each.
 type Cached = Vec<(FinParams, Result<Shared<State>, FinError>)>;
@@ -151,7 +209,7 @@ pub fn response(values: &[f64]) -> Result<Shared<State>, FinError> {
             return r;
         }
         let r = periodic_response_from(&p, &FinAccuracy::default(), None, Tolerance::default())
-            .map(|r| Shared::new((p, r.interpolant())));
+            .map(|r| Shared::new((p, r.interpolant(), Loads::of(&r))));
         if last.len() == KEPT {
             drop(last.remove(0));
         }

@@ -107,10 +107,28 @@ pub struct GaitSpec {
     /// whether it exists at a parameter vector, and why not (the coefficient functions
     /// could only return NaN). `None`: the shape is an expression, always there.
     pub shape_check: Option<ShapeCheckFn>,
+    /// What else the gait computes at a parameter point besides its coefficients (the
+    /// fin's shaft torque, power and curvature): the quantities `design --limit` bounds.
+    /// Empty for the generated gaits.
+    pub outputs: &'static [OutputSpec],
 }
 
 /// [`GaitSpec::shape_check`]: `Err` says why the shape does not exist at the values.
 pub type ShapeCheckFn = fn(&[f64]) -> Result<(), String>;
+
+/// A quantity a gait computes at a parameter point ([`GaitSpec::outputs`]).
+#[derive(Debug, Clone, Copy)]
+pub struct OutputSpec {
+    /// Its name (`--limit NAME=MAX`).
+    pub name: &'static str,
+    /// Its SI unit.
+    pub unit: &'static str,
+    /// One line of description.
+    pub description: &'static str,
+    /// Its value at a parameter vector of the gait (`None` where the gait's shape does
+    /// not exist there).
+    pub value: fn(&[f64]) -> Option<f64>,
+}
 
 /// Errors in choosing a gait or its parameters.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -176,6 +194,11 @@ pub enum ParamError {
 pub use crate::units::parse_value;
 
 impl GaitSpec {
+    /// The output named `name` ([`GaitSpec::outputs`]).
+    pub fn output(&self, name: &str) -> Option<&'static OutputSpec> {
+        self.outputs.iter().find(|o| o.name == name)
+    }
+
     /// The `n`-node time rule for this gait's coefficient functions: folded
     /// ([`crate::quadrature::periodic_folded`]) when the integrands allow it.
     pub fn time_rule(&self, n: usize) -> crate::quadrature::OwnedPeriodicRule {

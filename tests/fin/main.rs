@@ -7,6 +7,7 @@
 // the command line's `fishturn fin` and the gait `fin`, in this binary (one link
 // instead of three in the quick tier)
 mod cli;
+mod design;
 mod gait;
 
 use fishturn::fin::{

@@ -430,6 +430,7 @@ pub fn emit(input: &EmitInput<'_>) -> String {
             planar_with: planar_with_dyn,
             bandwidths: #bandwidth_field,
             shape_check: None,
+            outputs: &[],
         };
 
         fn planar_dyn(x: &[f64]) -> [f64; #nplanar] {

@@ -7,8 +7,15 @@
 //! forward branch, and refining by bisection on that branch — not one local
 //! answer. Method in `docs/calibration.md`.
 
+mod optimum;
+
+pub use optimum::{optimise, Candidate, Objective, OptimumReport, Where};
+
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
+use crate::gait::OutputSpec;
 use crate::model::Model;
 use crate::periodic::{Exact, PeriodicTurn, Setup};
 use crate::sweep::{self, Row, Vary};
@@ -85,6 +92,9 @@ pub struct Design {
     /// Designing on the periodic turns: the averaged root it continues.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub averaged: Option<Turn>,
+    /// With limits ([`apply_limits`]): the limited outputs of the gait at the design.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub outputs: BTreeMap<&'static str, f64>,
 }
 
 /// A turn as a design judges it: the averaged root (which the branch is followed
@@ -101,7 +111,7 @@ struct Judged {
 impl Judged {
     fn design(self, values: Vec<f64>, branch: usize, error: f64) -> Design {
         let averaged = self.periodic.is_some().then_some(self.root);
-        Design { values, turn: self.turn, branch, error, periodic: self.periodic, averaged }
+        Design { values, turn: self.turn, branch, error, periodic: self.periodic, averaged, outputs: BTreeMap::new() }
     }
 }
 
@@ -163,6 +173,10 @@ pub struct DesignReport {
     pub reachable: Option<(f64, f64)>,
     /// Gait points scanned.
     pub scanned: usize,
+    /// With limits ([`apply_limits`]): the designs (and curve points) that give the
+    /// turn but exceed a limit.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub excluded: Vec<Design>,
 }
 
 /// Why a design search cannot run.
@@ -317,7 +331,7 @@ pub fn design_with(
     let scanned = n * lines;
     if free.len() == 1 {
         let designs = per_line.into_iter().flat_map(|(_, d)| d).collect();
-        return Ok(DesignReport { designs, curves: Vec::new(), reachable, scanned });
+        return Ok(DesignReport { designs, curves: Vec::new(), reachable, scanned, excluded: Vec::new() });
     }
     // two free: link the crossings of consecutive lines (same branch, same order along it)
     let mut curves: Vec<Vec<Design>> = Vec::new();
@@ -342,7 +356,7 @@ pub fn design_with(
         open = next_open;
     }
     if targets.len() == 1 {
-        return Ok(DesignReport { designs: Vec::new(), curves, reachable, scanned });
+        return Ok(DesignReport { designs: Vec::new(), curves, reachable, scanned, excluded: Vec::new() });
     }
     // two targets: along each curve of the first, where the second is met
     let second = targets[1];
@@ -366,7 +380,109 @@ pub fn design_with(
             }
         }
     }
-    Ok(DesignReport { designs, curves, reachable, scanned })
+    Ok(DesignReport { designs, curves, reachable, scanned, excluded: Vec::new() })
+}
+
+/// A bound on one of the gait's outputs ([`crate::gait::GaitSpec::outputs`], as the
+/// fin's `shaft_torque_max`): a design must have it at most `max` (`--limit NAME=MAX`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Limit {
+    /// The output's name.
+    pub name: String,
+    /// Its largest allowed value (the output's unit).
+    pub max: f64,
+}
+
+impl Limit {
+    /// The gait's output this limit bounds.
+    pub fn output(&self, gait: &Model) -> Result<&'static OutputSpec, DesignError> {
+        if !self.max.is_finite() {
+            return Err(DesignError::BadTarget(format!("{}={}: expected a finite number", self.name, self.max)));
+        }
+        gait.gait.output(&self.name).ok_or_else(|| {
+            let names: Vec<&str> = gait.gait.outputs.iter().map(|o| o.name).collect();
+            DesignError::Shape(if names.is_empty() {
+                format!("`{}`: the gait {} has no outputs to limit", self.name, gait.gait.name)
+            } else {
+                format!(
+                    "`{}`: not an output of the gait {} (its outputs: {})",
+                    self.name,
+                    gait.gait.name,
+                    names.join(", ")
+                )
+            })
+        })
+    }
+}
+
+/// The limited outputs at the free values `values` (other parameters at `base`),
+/// and whether all are within their limits (`None`: an output is not defined there).
+fn limited(
+    gait: &Model,
+    base: &[f64],
+    free: &[Free],
+    limits: &[(&'static OutputSpec, f64)],
+    values: &[f64],
+) -> Option<(BTreeMap<&'static str, f64>, bool)> {
+    let mut v = base.to_vec();
+    for (f, x) in free.iter().zip(values) {
+        v[f.index] = *x;
+    }
+    let mut out = BTreeMap::new();
+    let mut within = true;
+    for (o, max) in limits {
+        let y = (o.value)(gait.gait_values(&v))?;
+        within &= y <= *max;
+        out.insert(o.name, y);
+    }
+    Some((out, within))
+}
+
+/// Keep the designs of `report` whose gait outputs are within `limits`: each design
+/// gets the limited outputs' values, and those over a limit (or where an output is
+/// not defined) move to [`DesignReport::excluded`]; a curve is cut where its points
+/// are excluded.
+pub fn apply_limits(
+    gait: &Model,
+    base: &[f64],
+    free: &[Free],
+    mut report: DesignReport,
+    limits: &[Limit],
+) -> Result<DesignReport, DesignError> {
+    if limits.is_empty() {
+        return Ok(report);
+    }
+    let specs = limits.iter().map(|l| Ok((l.output(gait)?, l.max))).collect::<Result<Vec<_>, DesignError>>()?;
+    let mut excluded = Vec::new();
+    let mut keep = |mut d: Design| -> Option<Design> {
+        let (outputs, within) = limited(gait, base, free, &specs, &d.values).unwrap_or_default();
+        d.outputs = outputs;
+        if within {
+            Some(d)
+        } else {
+            excluded.push(d);
+            None
+        }
+    };
+    let designs = std::mem::take(&mut report.designs).into_iter().filter_map(&mut keep).collect();
+    let mut curves = Vec::new();
+    for c in std::mem::take(&mut report.curves) {
+        let mut run = Vec::new();
+        for d in c {
+            match keep(d) {
+                Some(d) => run.push(d),
+                None if !run.is_empty() => curves.push(std::mem::take(&mut run)),
+                None => {}
+            }
+        }
+        if !run.is_empty() {
+            curves.push(run);
+        }
+    }
+    report.designs = designs;
+    report.curves = curves;
+    report.excluded = excluded;
+    Ok(report)
 }
 
 fn point(x: f64, y: Option<f64>) -> Vec<f64> {
