@@ -257,6 +257,21 @@ impl Table {
 /// `[ℓs, ℓs + L]` (one panel without a shaft), on `[0, 1]` of `ℓs + L`, with its
 /// integration matrix (column-major): `(nodes, weights, columns)`.
 pub fn tail_rule(shaft: f64, fin: f64, m: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    type Rule = (Vec<f64>, Vec<f64>, Vec<f64>);
+    thread_local! {
+        // the last rule built: a time-domain tabulation asks for the same one at every phase
+        static LAST: RefCell<Option<((u64, u64, usize), Rule)>> = const { RefCell::new(None) };
+    }
+    let key = (shaft.to_bits(), fin.to_bits(), m);
+    if let Some(rule) = LAST.with(|l| l.borrow().as_ref().filter(|(k, _)| *k == key).map(|(_, r)| r.clone())) {
+        return rule;
+    }
+    let rule = build_tail_rule(shaft, fin, m);
+    LAST.with(|l| *l.borrow_mut() = Some((key, rule.clone())));
+    rule
+}
+
+fn build_tail_rule(shaft: f64, fin: f64, m: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let g = gauss_legendre(m);
     let w = cumulative(m);
     let total = shaft + fin;
