@@ -87,7 +87,7 @@ enum Command {
         after_help = "Examples:\n  fishturn design --preset tan2010-exp --target R=-0.3 --free theta_b\n  fishturn design --preset tan2010-exp --target '|R|=0.3' --free theta_b=5deg:40deg,f=0.5:3\n  fishturn design --preset tan2010-exp --target R=-0.3,T1=30 --free theta_b,f --json\n  fishturn design --preset tan2010-exp --target R=-0.3 --free theta_b --uncertainty fit.json --tolerance 2%"
     )]
     Design(DesignArgs),
-    /// Reproduce the paper's studies (Figs. 4, 5, 8, 9, the rigid-vs-curvature comparison and the averaging study) into a directory.
+    /// Reproduce the paper's studies (Figs. 4, 5, 8, 9, the rigid-vs-curvature comparison, the averaging and periodic studies, the planar body, and the flexible fin of Figs. 11-13) into a directory.
     #[command(after_help = "Example:\n  fishturn paper --out paper/")]
     Paper(PaperArgs),
     /// The passive flexible fin on the servo shaft: its periodic shape from its material, thickness and

@@ -258,9 +258,10 @@ impl Table {
 /// integration matrix (column-major): `(nodes, weights, columns)`.
 pub fn tail_rule(shaft: f64, fin: f64, m: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     type Rule = (Vec<f64>, Vec<f64>, Vec<f64>);
+    type Keyed = Option<((u64, u64, usize), Rule)>;
     thread_local! {
         // the last rule built: a time-domain tabulation asks for the same one at every phase
-        static LAST: RefCell<Option<((u64, u64, usize), Rule)>> = const { RefCell::new(None) };
+        static LAST: RefCell<Keyed> = const { RefCell::new(None) };
     }
     let key = (shaft.to_bits(), fin.to_bits(), m);
     if let Some(rule) = LAST.with(|l| l.borrow().as_ref().filter(|(k, _)| *k == key).map(|(_, r)| r.clone())) {

@@ -13,6 +13,8 @@ use fishturn::sweep::{self, Row, Vary};
 
 use super::output;
 
+mod fin;
+
 /// Arguments of `paper`.
 #[derive(Args, Debug)]
 pub struct PaperArgs {
@@ -298,6 +300,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
     for (file, preset, fig) in [("planar_fig4", "tan2010-sim", "Fig. 4"), ("planar_fig8", "tan2010-exp", "Fig. 8")] {
         planar_study(dir, file, preset, fig, &mut summary)?;
     }
+    fin::studies(dir, &mut summary)?;
     summary.push_str(
         "\n## Where this differs from the paper\n\nThe paper reports (section III) that the turning period has a minimum at an \
          intermediate bias for both tails. The lines above say where the period computed from the derived coefficients is \

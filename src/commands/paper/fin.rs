@@ -1,0 +1,651 @@
+//! The flexible-fin experiment of section IV, predicted from the fin's stiffness
+//! (docs/fin.md): the settings of Figs. 11 and 12 (the turn of the film fin and of
+//! the rigid foil against the servo's amplitude and frequency), of Fig. 13 (the
+//! film's largest curvature against frequency, and its resonance), and the map of
+//! the film's advantage over thickness and frequency — on the paper's body (the
+//! averaged balances) and on the free planar body of the tan2010-exp robot (its
+//! exact periodic turn, since that body is light). Nothing is tuned to the paper's
+//! plots: the film's values are the `film` preset's estimates.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Context;
+use fishturn::fin::{self, FinAccuracy};
+use fishturn::gait;
+use fishturn::periodic::{Exact, Options, Setup};
+use fishturn::plot::{self, Curve, Panel, Panels};
+use fishturn::Model;
+use rayon::prelude::*;
+
+use super::{output, write_csv, DEG};
+
+const PRESET: &str = "tan2010-exp";
+
+/// A turn's (R, T1), if the fish settles into one.
+type Pair = Option<(f64, f64)>;
+
+/// One tail's turns at a point: on the paper's body (averaged), on the planar body
+/// (averaged) and the planar body's periodic turn.
+#[derive(Debug, Clone, Copy, Default)]
+struct Turns {
+    paper: Pair,
+    planar: Pair,
+    periodic: Pair,
+}
+
+/// A tail as the studies use it: its gait on both bodies with the preset's values.
+struct Tail {
+    paper: Model,
+    planar: Model,
+    paper_values: Vec<f64>,
+    planar_values: Vec<f64>,
+}
+
+impl Tail {
+    fn new(name: &str) -> anyhow::Result<Tail> {
+        let g = gait::find(name)?;
+        let (paper, planar) = (Model::paper(g), Model::planar(g));
+        let paper_values = paper.point(PRESET, None)?;
+        let planar_values = planar.point(PRESET, None)?;
+        Ok(Tail { paper, planar, paper_values, planar_values })
+    }
+
+    /// The turns with the gait parameters `set` (name, SI value) changed.
+    fn turns(&self, set: &[(&str, f64)]) -> anyhow::Result<Turns> {
+        let with = |base: &[f64]| -> anyhow::Result<Vec<f64>> {
+            let mut v = base.to_vec();
+            for (k, x) in set {
+                v[self.paper.gait.index(k).with_context(|| format!("{}: no {k}", self.paper.gait.name))?] = *x;
+            }
+            self.paper.check_shape(&v).map_err(|e| anyhow::anyhow!("{set:?}: {e}"))?;
+            Ok(v)
+        };
+        let pair = |t: &fishturn::turns::Turn| t.radius.zip(t.period);
+        let paper = self.paper.turns(&with(&self.paper_values)?)?;
+        let v = with(&self.planar_values)?;
+        let planar = self.planar.turns(&v)?;
+        let settled = planar.roots.iter().position(|t| t.settles());
+        let periodic = settled.and_then(|i| {
+            let root = &planar.roots[i];
+            let exact = Exact::new(&self.planar, &v, &Setup::new(None)).ok()?;
+            let p = exact.turn(root, i, &Options::default()).ok()?;
+            let t = p.as_turn(root);
+            t.settles().then(|| pair(&t)).flatten()
+        });
+        Ok(Turns {
+            paper: paper.roots.iter().find(|t| t.settles()).and_then(pair),
+            planar: settled.and_then(|i| pair(&planar.roots[i])),
+            periodic,
+        })
+    }
+}
+
+/// The rigid foil's and the film's turns along one setting.
+struct Setting {
+    /// The swept values (SI).
+    x: Vec<f64>,
+    rigid: Vec<Turns>,
+    film: Vec<Turns>,
+}
+
+fn setting(rigid: &Tail, film: &Tail, key: &str, x: Vec<f64>) -> anyhow::Result<Setting> {
+    let both = |tail: &Tail| -> anyhow::Result<Vec<Turns>> { x.par_iter().map(|&v| tail.turns(&[(key, v)])).collect() };
+    Ok(Setting { rigid: both(rigid)?, film: both(film)?, x })
+}
+
+fn num(x: Option<f64>) -> String {
+    x.map_or(String::new(), |x| format!("{x:e}"))
+}
+
+fn pair_cells(p: Pair) -> String {
+    format!("{},{}", num(p.map(|p| p.0)), num(p.map(|p| p.1)))
+}
+
+/// The CSV and SVG of a setting.
+fn write_setting(
+    dir: &Path,
+    file: &str,
+    title: &str,
+    key: &str,
+    label: &str,
+    scale: f64,
+    s: &Setting,
+) -> anyhow::Result<()> {
+    let header = format!(
+        "{key},R_rigid,T1_rigid,R_film,T1_film,R_rigid_planar,T1_rigid_planar,R_film_planar,T1_film_planar,\
+         R_rigid_periodic,T1_rigid_periodic,R_film_periodic,T1_film_periodic"
+    );
+    let lines = s.x.iter().zip(s.rigid.iter().zip(&s.film)).map(|(x, (r, f))| {
+        format!(
+            "{x:e},{},{},{},{},{},{}",
+            pair_cells(r.paper),
+            pair_cells(f.paper),
+            pair_cells(r.planar),
+            pair_cells(f.planar),
+            pair_cells(r.periodic),
+            pair_cells(f.periodic)
+        )
+    });
+    write_csv(&dir.join(format!("{file}.csv")), &header, lines)?;
+    let curve = |label: &str, colour: usize, turns: &[Turns], pick: fn(&Turns) -> Pair, q: usize| Curve {
+        label: label.into(),
+        colour,
+        points: s
+            .x
+            .iter()
+            .zip(turns)
+            .map(|(x, t)| (x * scale, pick(t).map_or(f64::NAN, |p| if q == 0 { p.0.abs() } else { p.1 })))
+            .collect(),
+    };
+    let panels = [(0, "|R| [m]"), (1, "T1 [s]")]
+        .into_iter()
+        .map(|(q, y_label)| Panel {
+            y_label: y_label.into(),
+            log: false,
+            curves: vec![
+                curve("rigid foil, paper's body (averaged)", 0, &s.rigid, |t| t.paper, q),
+                curve("film fin, paper's body (averaged)", 1, &s.film, |t| t.paper, q),
+                curve("rigid foil, planar body (periodic)", 2, &s.rigid, |t| t.periodic, q),
+                curve("film fin, planar body (periodic)", 3, &s.film, |t| t.periodic, q),
+            ],
+        })
+        .collect();
+    let fig = Panels { title: title.into(), x_label: label.into(), x_log: false, markers: Vec::new(), panels };
+    output::write_atomically(&dir.join(format!("{file}.svg")), |tmp| {
+        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
+    })
+}
+
+/// `start, start + step, …` up to `stop` (within rounding).
+fn steps(start: f64, stop: f64, step: f64) -> Vec<f64> {
+    let (start, step, count) = super::steps(start, stop, step);
+    (0..count).map(|k| start + step * k as f64).collect()
+}
+
+impl Tail {
+    /// The turn on the paper's body alone (the averaged balances).
+    fn paper_turn(&self, set: &[(&str, f64)]) -> anyhow::Result<Pair> {
+        let mut v = self.paper_values.clone();
+        for (k, x) in set {
+            v[self.paper.gait.index(k).with_context(|| format!("{}: no {k}", self.paper.gait.name))?] = *x;
+        }
+        self.paper.check_shape(&v).map_err(|e| anyhow::anyhow!("{set:?}: {e}"))?;
+        Ok(self.paper.turns(&v)?.roots.iter().find(|t| t.settles()).and_then(|t| t.radius.zip(t.period)))
+    }
+}
+
+/// Whether `film` turns faster (smaller T1) and on a smaller circle than `rigid`.
+fn faster_and_tighter(rigid: Pair, film: Pair) -> Option<bool> {
+    let ((rr, tr), (rf, tf)) = (rigid?, film?);
+    Some(tf < tr && rf.abs() < rr.abs())
+}
+
+fn pct(film: f64, rigid: f64) -> String {
+    format!("{:+.0} %", 100.0 * (film - rigid) / rigid)
+}
+
+/// "T1 a s vs b s (±c %), |R| …" of the film against the rigid foil.
+fn versus(rigid: Pair, film: Pair) -> String {
+    match (rigid, film) {
+        (Some((rr, tr)), Some((rf, tf))) => format!(
+            "T1 {tf:.1} s against {tr:.1} s ({}), |R| {:.3} m against {:.3} m ({})",
+            pct(tf, tr),
+            rf.abs(),
+            rr.abs(),
+            pct(rf.abs(), rr.abs())
+        ),
+        _ => "no turn the fish settles into for one of them".into(),
+    }
+}
+
+/// Run the fin studies into `dir`, their findings appended to `summary`.
+pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
+    let rigid = Tail::new("rigid")?;
+    let film = Tail::new("fin")?;
+    let p = fishturn::fin_gait::fin_params(&film.paper_values);
+    let _ = writeln!(
+        summary,
+        "\n## The flexible fin of section IV, predicted (docs/fin.md)\n\nThe film fin (the `film` preset: E = {:.1} GPa, \
+         thickness {:.2} mm, ρ = {:.0} kg/m³, C_D = {}; estimates) and the rigid foil of the same size on the {PRESET} \
+         robot, θb = 20°; on the paper's body (averaged balances) and on the robot's free planar body (its exact periodic \
+         turn). Nothing is tuned to the paper's plots.\n",
+        p.young / 1e9,
+        p.thickness * 1e3,
+        p.rho_fin,
+        p.drag
+    );
+    // Fig. 11: 2 Hz, θ0 from 10° to 50°
+    let fig11 = setting(&rigid, &film, "theta_0", steps(10.0 * DEG, 50.0 * DEG, 2.5 * DEG))?;
+    write_setting(
+        dir,
+        "fin_fig11",
+        "Fig. 11 setting: film fin vs rigid foil, tan2010-exp, 2 Hz, θb = 20°",
+        "theta_0",
+        "servo amplitude θ0 [deg]",
+        1.0 / DEG,
+        &fig11,
+    )?;
+    // Fig. 12: θ0 = 22.5°, f from 0.5 to 3 Hz
+    let fig12 = setting(&rigid, &film, "f", steps(0.5, 3.0, 0.125))?;
+    write_setting(
+        dir,
+        "fin_fig12",
+        "Fig. 12 setting: film fin vs rigid foil, tan2010-exp, θb = 20°, θ0 = 22.5°",
+        "f",
+        "tail beat frequency f [Hz]",
+        1.0,
+        &fig12,
+    )?;
+    // Fig. 13: the film's largest curvature against frequency
+    let fs = steps(0.5, 3.0, 0.125);
+    let acc = FinAccuracy::default();
+    let curve = fin::response_curve(&p, &acc, fin::FinParams::index("f")?, &fs)?;
+    let natural = fin::natural_frequencies(&p, &acc, 2)?;
+    let kappa: Vec<f64> = curve.iter().map(|r| r.max_curvature()).collect();
+    let phase: Vec<f64> = curve.iter().map(|r| r.curvature().phase / DEG).collect();
+    write_csv(
+        &dir.join("fin_fig13.csv"),
+        "f,curvature_max,curvature_amplitude,curvature_phase,shaft_torque_max",
+        fs.iter().zip(&curve).map(|(f, r)| {
+            let (c, t) = (r.curvature(), r.shaft_torque());
+            format!("{f:e},{:e},{:e},{:e},{:e}", r.max_curvature(), c.amplitude, c.phase, t.max.abs().max(t.min.abs()))
+        }),
+    )?;
+    let fig = Panels {
+        title: format!(
+            "Fig. 13 setting: the film's largest mean curvature |α(L)|/L, θb = 20°, θ0 = 22.5° (resonance {:.2} Hz)",
+            natural[0]
+        ),
+        x_label: "tail beat frequency f [Hz]".into(),
+        x_log: false,
+        markers: vec![(natural[0], format!("first resonance {:.2} Hz", natural[0]))],
+        panels: vec![
+            Panel {
+                y_label: "max |κ̄| [1/m]".into(),
+                log: false,
+                curves: vec![Curve {
+                    label: "film fin".into(),
+                    colour: 1,
+                    points: fs.iter().copied().zip(kappa.iter().copied()).collect(),
+                }],
+            },
+            Panel {
+                y_label: "phase of κ̄ to θ [deg]".into(),
+                log: false,
+                curves: vec![Curve {
+                    label: "film fin".into(),
+                    colour: 1,
+                    points: fs.iter().copied().zip(phase.iter().copied()).collect(),
+                }],
+            },
+        ],
+    };
+    output::write_atomically(&dir.join("fin_fig13.svg"), |tmp| {
+        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
+    })?;
+    // the map: the film's advantage over thickness and frequency (paper's body)
+    let hs = steps(0.05e-3, 0.3e-3, 0.025e-3);
+    let map_f = steps(0.5, 3.0, 0.25);
+    let rigid_at: Vec<Pair> =
+        map_f.par_iter().map(|&f| rigid.paper_turn(&[("f", f)])).collect::<anyhow::Result<_>>()?;
+    let jobs: Vec<(usize, usize)> = (0..hs.len()).flat_map(|i| (0..map_f.len()).map(move |j| (i, j))).collect();
+    let film_at: Vec<Pair> = jobs
+        .par_iter()
+        .map(|&(i, j)| film.paper_turn(&[("thickness", hs[i]), ("f", map_f[j])]))
+        .collect::<anyhow::Result<_>>()?;
+    let rel = |i: usize, j: usize, q: usize| -> Option<f64> {
+        let (r, f) = (rigid_at[j]?, film_at[i * map_f.len() + j]?);
+        Some(if q == 0 { (f.0.abs() - r.0.abs()) / r.0.abs() } else { (f.1 - r.1) / r.1 })
+    };
+    write_csv(
+        &dir.join("fin_map.csv"),
+        "thickness,f,R_rigid,T1_rigid,R_film,T1_film,rel_R,rel_T1",
+        jobs.iter().map(|&(i, j)| {
+            format!(
+                "{:e},{:e},{},{},{},{}",
+                hs[i],
+                map_f[j],
+                pair_cells(rigid_at[j]),
+                pair_cells(film_at[i * map_f.len() + j]),
+                num(rel(i, j, 0)),
+                num(rel(i, j, 1))
+            )
+        }),
+    )?;
+    let lines: Vec<usize> = (0..hs.len()).step_by(2).collect();
+    let map_panels = [(1, "film − rigid: ΔT1 / T1 [%]"), (0, "film − rigid: Δ|R| / |R| [%]")]
+        .into_iter()
+        .map(|(q, y_label)| Panel {
+            y_label: y_label.into(),
+            log: false,
+            curves: lines
+                .iter()
+                .enumerate()
+                .map(|(c, &i)| Curve {
+                    label: format!("thickness {:.2} mm", hs[i] * 1e3),
+                    colour: c,
+                    points: map_f
+                        .iter()
+                        .enumerate()
+                        .map(|(j, f)| (*f, rel(i, j, q).map_or(f64::NAN, |x| 100.0 * x)))
+                        .collect(),
+                })
+                .collect(),
+        })
+        .collect();
+    let fig = Panels {
+        title: "The film's advantage over the rigid foil against thickness and frequency (tan2010-exp, θ0 = 22.5°, paper's body)"
+            .into(),
+        x_label: "tail beat frequency f [Hz]".into(),
+        x_log: false,
+        markers: Vec::new(),
+        panels: map_panels,
+    };
+    output::write_atomically(&dir.join("fin_map.svg"), |tmp| {
+        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
+    })?;
+
+    // the figure of the three observations: T1 and |R| against frequency, and the curvature
+    let line = |label: &str, colour: usize, turns: &[Turns], pick: fn(&Turns) -> Pair, q: usize| Curve {
+        label: label.into(),
+        colour,
+        points: fig12
+            .x
+            .iter()
+            .zip(turns)
+            .map(|(x, t)| (*x, pick(t).map_or(f64::NAN, |p| if q == 0 { p.0.abs() } else { p.1 })))
+            .collect(),
+    };
+    let four = |q: usize| {
+        vec![
+            line("rigid foil, paper's body (averaged)", 0, &fig12.rigid, |t| t.paper, q),
+            line("film fin, paper's body (averaged)", 1, &fig12.film, |t| t.paper, q),
+            line("rigid foil, planar body (periodic)", 2, &fig12.rigid, |t| t.periodic, q),
+            line("film fin, planar body (periodic)", 3, &fig12.film, |t| t.periodic, q),
+        ]
+    };
+    let fig = Panels {
+        title:
+            "The paper's observations (i)–(iii), predicted: film fin vs rigid foil, tan2010-exp, θb = 20°, θ0 = 22.5°"
+                .into(),
+        x_label: "tail beat frequency f [Hz]".into(),
+        x_log: false,
+        markers: vec![(2.0, "(i): 2 Hz".into()), (natural[0], format!("film resonance {:.2} Hz", natural[0]))],
+        panels: vec![
+            Panel { y_label: "(i), (ii): T1 [s]".into(), log: true, curves: four(1) },
+            Panel { y_label: "(i): |R| [m]".into(), log: false, curves: four(0) },
+            Panel {
+                y_label: "(iii): film's max |κ̄| [1/m]".into(),
+                log: false,
+                curves: vec![Curve {
+                    label: "film fin (anchored)".into(),
+                    colour: 1,
+                    points: fs.iter().copied().zip(kappa.iter().copied()).collect(),
+                }],
+            },
+        ],
+    };
+    output::write_atomically(&dir.join("fin_observations.svg"), |tmp| {
+        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
+    })?;
+    output::write_atomically(&dir.join("fin_tables.md"), |tmp| {
+        std::fs::write(tmp, tables(&fig11, &fig12, &fs, &curve, natural[0])).context("fin_tables.md")
+    })?;
+    // the three observations, as the model has them
+    let at2 = fig12.x.iter().position(|f| (f - 2.0).abs() < 1e-9).context("2 Hz in the Fig. 12 setting")?;
+    let (r2, f2) = (fig12.rigid[at2], fig12.film[at2]);
+    let holds = |b: Option<bool>| match b {
+        Some(true) => "reproduced",
+        Some(false) => "not reproduced",
+        None => "undecided (no settling turn)",
+    };
+    let _ = writeln!(
+        summary,
+        "- (i) At 2 Hz, θ0 = 22.5° the flexible fin turns faster on a smaller circle: {} on the paper's body ({}); {} on \
+         the planar body's periodic turn ({}). Over the Fig. 11 setting (θ0 10°–50°, `fin_fig11.csv`) the film is faster \
+         and tighter at {} of {} amplitudes on the paper's body.",
+        holds(faster_and_tighter(r2.paper, f2.paper)),
+        versus(r2.paper, f2.paper),
+        holds(faster_and_tighter(r2.periodic, f2.periodic)),
+        versus(r2.periodic, f2.periodic),
+        fig11.rigid.iter().zip(&fig11.film).filter(|(r, f)| faster_and_tighter(r.paper, f.paper) == Some(true)).count(),
+        fig11.x.len()
+    );
+    let above: Vec<usize> = (0..fig12.x.len()).filter(|&k| fig12.x[k] > 2.0 + 1e-9).collect();
+    let longer = |pick: fn(&Turns) -> Pair| {
+        above
+            .iter()
+            .filter(|&&k| matches!((pick(&fig12.rigid[k]), pick(&fig12.film[k])), (Some(r), Some(f)) if f.1 > r.1))
+            .count()
+    };
+    let (lp, lq) = (longer(|t| t.paper), longer(|t| t.periodic));
+    let below = (0..fig12.x.len())
+        .filter(|&k| fig12.x[k] <= 2.0 + 1e-9)
+        .filter(|&k| matches!((fig12.rigid[k].paper, fig12.film[k].paper), (Some(r), Some(f)) if f.1 > r.1))
+        .count();
+    let _ = writeln!(
+        summary,
+        "- (ii) Above 2 Hz the flexible fin's turning period is longer than the rigid foil's: {} on the paper's body (longer \
+         at {lp} of the {} frequencies above 2 Hz, `fin_fig12.csv`), {} on the planar body's periodic turn (longer at {lq}). \
+         On the paper's body it is also longer at {below} of the {} frequencies from 0.5 to 2 Hz{}.",
+        if lp == above.len() { "reproduced" } else { "not reproduced" },
+        above.len(),
+        if lq == above.len() { "reproduced" } else { "not reproduced" },
+        fig12.x.len() - above.len(),
+        if below == fig12.x.len() - above.len() {
+            ": the film is slower at every frequency, so (ii) holds only because (i) does not"
+        } else {
+            ""
+        }
+    );
+    let (imax, kmax) = kappa.iter().enumerate().fold((0, f64::MIN), |a, (i, &k)| if k > a.1 { (i, k) } else { a });
+    // from the largest, the fall to the next local minimum (or the range's end)
+    let imin = (imax..kappa.len()).find(|&i| i + 1 == kappa.len() || kappa[i + 1] > kappa[i]).unwrap_or(imax);
+    let last = kappa.len() - 1;
+    let verdict = if imax == 0 && imin == last {
+        "reproduced over the whole range".to_string()
+    } else if imin > imax {
+        format!("reproduced from {} to {} Hz only", fs[imax], fs[imin])
+    } else {
+        "not reproduced".to_string()
+    };
+    let _ = writeln!(
+        summary,
+        "- (iii) The maximum curvature falls with frequency: {verdict} — the film's max |κ̄| is {:.2} 1/m at {} Hz, largest \
+         ({kmax:.2} 1/m) at {} Hz (its first still-water resonance is {:.2} Hz), {:.2} 1/m at {} Hz ({}){} (`fin_fig13.csv`).",
+        kappa[0],
+        fs[0],
+        fs[imax],
+        natural[0],
+        kappa[imin],
+        fs[imin],
+        pct(kappa[imin], kmax),
+        if imin < last { format!(", and {:.2} 1/m at {} Hz", kappa[last], fs[last]) } else { String::new() }
+    );
+    // what would make (i) and (ii) so: per thickness, the frequency above which the film turns slower
+    let crossover = |i: usize| -> Option<f64> {
+        (0..map_f.len() - 1).find_map(|j| {
+            let (a, b) = (rel(i, j, 1)?, rel(i, j + 1, 1)?);
+            (a < 0.0 && b >= 0.0).then(|| map_f[j] + (map_f[j + 1] - map_f[j]) * a / (a - b))
+        })
+    };
+    let with_thickness = |h: f64| {
+        let mut q = p;
+        q.thickness = h;
+        q
+    };
+    let mut rows = Vec::new();
+    for (i, &h) in hs.iter().enumerate() {
+        let f1 = fin::natural_frequencies(&with_thickness(h), &acc, 1)?[0];
+        rows.push((h, f1, crossover(i)));
+    }
+    let j2 = map_f.iter().position(|f| (f - 2.0).abs() < 1e-9).context("2 Hz in the map")?;
+    // the thickness at which the film's T1 (and |R|) at 2 Hz equals the rigid foil's: bisection
+    // from the map's last bracket (slower below it, faster above)
+    let rigid2 = rigid_at[j2].context("the rigid foil's turn at 2 Hz")?;
+    let equal_at = |q: usize| -> anyhow::Result<Option<f64>> {
+        let sign = |h: f64| -> anyhow::Result<Option<f64>> {
+            Ok(film.paper_turn(&[("thickness", h), ("f", 2.0)])?.map(|f| {
+                if q == 0 {
+                    f.0.abs() - rigid2.0.abs()
+                } else {
+                    f.1 - rigid2.1
+                }
+            }))
+        };
+        let Some(i) = (0..hs.len() - 1)
+            .rev()
+            .find(|&i| matches!((rel(i, j2, q), rel(i + 1, j2, q)), (Some(a), Some(b)) if a > 0.0 && b <= 0.0))
+        else {
+            return Ok(None);
+        };
+        let (mut lo, mut hi) = (hs[i], hs[i + 1]);
+        for _ in 0..14 {
+            let mid = 0.5 * (lo + hi);
+            match sign(mid)? {
+                Some(d) if d > 0.0 => lo = mid,
+                Some(_) => hi = mid,
+                None => break,
+            }
+        }
+        Ok(Some(0.5 * (lo + hi)))
+    };
+    let (h_t, h_r) = (equal_at(1)?, equal_at(0)?);
+    let throughout = |sign: f64| -> String {
+        let v: Vec<String> = (0..hs.len())
+            .filter(|&i| (0..map_f.len()).all(|j| rel(i, j, 1).is_some_and(|x| x * sign > 0.0)))
+            .map(|i| format!("{:.3}", hs[i] * 1e3))
+            .collect();
+        if v.is_empty() {
+            "none".into()
+        } else {
+            format!("{} mm", v.join(", "))
+        }
+    };
+    let _ = writeln!(
+        summary,
+        "- Where the film stops helping (`fin_map.csv`, `fin_map.svg`: film − rigid over thickness 0.05–0.3 mm and \
+         0.5–3 Hz, paper's body; `fin_crossover.csv`): the film turns faster than the rigid foil up to a crossover \
+         frequency (the first at which its T1 exceeds the rigid foil's), which rises with thickness — {} — at {} times \
+         the film's first still-water resonance. Slower at every frequency of the map: {}; faster at every one: {}.",
+        rows.iter()
+            .filter_map(|(h, _, c)| c.map(|c| format!("{:.3} mm: {c:.2} Hz", h * 1e3)))
+            .collect::<Vec<_>>()
+            .join(", "),
+        {
+            let ratios: Vec<f64> = rows.iter().filter_map(|(_, f1, c)| c.map(|c| c / f1)).collect();
+            let (lo, hi) = ratios.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(*r), b.max(*r)));
+            format!("{lo:.2}–{hi:.2}")
+        },
+        throughout(1.0),
+        throughout(-1.0)
+    );
+    let both = match (h_t, h_r) {
+        (Some(ht), Some(hr)) => {
+            // a film just thicker than both: faster and tighter at 2 Hz; is it slower above?
+            let h = 1.02 * ht.max(hr);
+            let at2 = film.paper_turn(&[("thickness", h), ("f", 2.0)])?;
+            let above: Vec<f64> = map_f.iter().copied().filter(|f| *f > 2.0 + 1e-9).collect();
+            let mut slower = Vec::new();
+            for (k, f) in above.iter().enumerate() {
+                let r = rigid_at[j2 + 1 + k];
+                let t = film.paper_turn(&[("thickness", h), ("f", *f)])?;
+                if matches!((r, t), (Some(r), Some(t)) if t.1 > r.1) {
+                    slower.push(format!("{f}"));
+                }
+            }
+            let f1 = fin::natural_frequencies(&with_thickness(h), &acc, 1)?[0];
+            let ei = (h / p.thickness).powi(3);
+            format!(
+                "At 2 Hz the film's T1 equals the rigid foil's at a thickness of {:.4} mm and its |R| at {:.4} mm. A film of \
+                 {:.4} mm (2 % thicker than both; EI {ei:.2} times the preset's, first resonance {f1:.2} Hz; the same EI at \
+                 the preset's {:.2} mm would need E = {:.1} GPa) at 2 Hz: {}{}; its period is longer than the rigid foil's \
+                 at {} of the {} map frequencies above 2 Hz ({} Hz){}.",
+                ht * 1e3,
+                hr * 1e3,
+                h * 1e3,
+                p.thickness * 1e3,
+                p.young * ei / 1e9,
+                versus(rigid_at[j2], at2),
+                if faster_and_tighter(rigid_at[j2], at2) == Some(true) { " — (i)" } else { "" },
+                slower.len(),
+                above.len(),
+                if slower.is_empty() { "none".to_string() } else { slower.join(", ") },
+                if slower.len() == above.len() && faster_and_tighter(rigid_at[j2], at2) == Some(true) {
+                    " — (ii): with this one film the model gives (i) and (ii) together"
+                } else {
+                    ""
+                }
+            )
+        }
+        _ => {
+            "At 2 Hz no thickness of the map makes the film both faster and tighter than the rigid foil after a slower \
+              thinner film: (i) has no bracket here."
+                .to_string()
+        }
+    };
+    let _ = writeln!(summary, "  {both}");
+    output::write_atomically(&dir.join("fin_crossover.csv"), |tmp| {
+        let mut text = String::from("thickness,resonance_hz,crossover_hz\n");
+        for (h, f1, c) in &rows {
+            let _ = writeln!(text, "{h:e},{f1:e},{}", num(*c));
+        }
+        std::fs::write(tmp, text).context("fin_crossover.csv")
+    })?;
+    Ok(())
+}
+
+/// The Markdown tables of the Fig. 11–13 settings (`fin_tables.md`).
+fn tables(fig11: &Setting, fig12: &Setting, fs: &[f64], curve: &[fin::FinResponse], resonance: f64) -> String {
+    let cell = |p: Pair| match p {
+        Some((r, t)) => format!("{r:+.4} | {t:.2}"),
+        None => "— | —".into(),
+    };
+    let setting = |out: &mut String, s: &Setting, head: &str, scale: f64| {
+        let _ = writeln!(
+            out,
+            "| {head} | rigid R [m] | rigid T1 [s] | film R [m] | film T1 [s] | rigid R, periodic [m] | rigid T1, periodic [s] \
+             | film R, periodic [m] | film T1, periodic [s] |\n|---|---|---|---|---|---|---|---|---|"
+        );
+        for (x, (r, f)) in s.x.iter().zip(s.rigid.iter().zip(&s.film)) {
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {} |",
+                super::super::fmt_num((x * scale * 1e9).round() / 1e9),
+                cell(r.paper),
+                cell(f.paper),
+                cell(r.periodic),
+                cell(f.periodic)
+            );
+        }
+    };
+    let mut out = String::from(
+        "# The flexible fin of section IV: the tables\n\nGenerated by `fishturn paper` (the same numbers as `fin_fig11.csv`, \
+         `fin_fig12.csv`, `fin_fig13.csv`). The turn a fish settles into (forward, stable, valid): the averaged balances on \
+         the paper's body, and the exact periodic turn of the tan2010-exp robot's free planar body; R signed as `roots` \
+         prints it; — where there is none. The film is the `film` preset (estimates), the rigid foil the `rigid` gait of \
+         the same size.\n\n## Fig. 11 setting: 2 Hz, θb = 20°\n\n",
+    );
+    setting(&mut out, fig11, "θ0 [deg]", 1.0 / DEG);
+    out.push_str("\n## Fig. 12 setting: θb = 20°, θ0 = 22.5°\n\n");
+    setting(&mut out, fig12, "f [Hz]", 1.0);
+    let _ = writeln!(
+        out,
+        "\n## Fig. 13 setting: the film's curvature, θb = 20°, θ0 = 22.5° (first still-water resonance {resonance:.3} Hz)\n\n\
+         | f [Hz] | max \\|κ̄\\| [1/m] | amplitude [1/m] | phase to θ [deg] | max shaft torque [N·m] |\n|---|---|---|---|---|"
+    );
+    for (f, r) in fs.iter().zip(curve) {
+        let (c, t) = (r.curvature(), r.shaft_torque());
+        let _ = writeln!(
+            out,
+            "| {} | {:.3} | {:.3} | {:+.1} | {:.3e} |",
+            super::super::fmt_num(*f),
+            r.max_curvature(),
+            c.amplitude,
+            c.phase / DEG,
+            t.max.abs().max(t.min.abs())
+        );
+    }
+    out
+}
