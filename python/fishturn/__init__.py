@@ -119,7 +119,7 @@ def fin(
 
     ``preset`` is ``film`` or ``carbon``; ``params`` override the fin's parameters
     (``theta_b``, ``theta_0``, ``f``, ``L``, ``b``, ``E``, ``thickness``,
-    ``rho_fin``, ``C_D``, ``eta``, ``shaft``, ``rho``; angles may be strings such as
+    ``rho_fin``, ``C_D``, ``eta``, ``shaft``, ``rho``, ``C_A``; angles may be strings such as
     ``"20deg"``). With ``vary=("f", values)`` a list of such dicts, each point
     continued from the previous (a frequency response). A fin without a periodic
     response raises ValueError saying why."""

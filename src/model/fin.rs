@@ -53,7 +53,7 @@ pub enum Bound {
 }
 
 /// The fin's parameters, in the order of [`FinParams::values`].
-pub const FIN_PARAMETERS: [FinParam; 12] = [
+pub const FIN_PARAMETERS: [FinParam; NFIN] = [
     FinParam { name: "theta_b", unit: "rad", description: "bias of the shaft angle", bound: Bound::Angle },
     FinParam { name: "theta_0", unit: "rad", description: "amplitude of the shaft angle", bound: Bound::Amplitude },
     FinParam { name: "f", unit: "Hz", description: "beat frequency", bound: Bound::Positive },
@@ -81,7 +81,17 @@ pub const FIN_PARAMETERS: [FinParam; 12] = [
         bound: Bound::NonNegative,
     },
     FinParam { name: "rho", unit: "kg/m^3", description: "density of the water", bound: Bound::Positive },
+    FinParam {
+        name: "C_A",
+        unit: "1",
+        description:
+            "added-mass coefficient: the strip's virtual mass per length is C_A*pi*rho*b^2/4 (1: strip theory)",
+        bound: Bound::Positive,
+    },
 ];
+
+/// How many parameters a fin has ([`FIN_PARAMETERS`]).
+pub const NFIN: usize = 13;
 
 /// A named fin.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,7 +101,7 @@ pub struct FinPreset {
     /// What it is and where its values come from.
     pub description: &'static str,
     /// The values, in the order of [`FIN_PARAMETERS`].
-    pub values: [f64; 12],
+    pub values: [f64; NFIN],
 }
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -103,12 +113,12 @@ pub const FIN_PRESETS: [FinPreset; 2] = [
     FinPreset {
         name: "film",
         description: "3M transparency film (polyester, PET): E ≈ 4 GPa, h ≈ 0.1 mm, ρ ≈ 1390 kg/m³ (estimates)",
-        values: [20.0 * DEG, 22.5 * DEG, 2.0, 0.053, 0.017, 4.0e9, 1.0e-4, 1390.0, 2.0, 0.0, 0.0, 1000.0],
+        values: [20.0 * DEG, 22.5 * DEG, 2.0, 0.053, 0.017, 4.0e9, 1.0e-4, 1390.0, 2.0, 0.0, 0.0, 1000.0, 1.0],
     },
     FinPreset {
         name: "carbon",
         description: "carbon-fibre foil: E ≈ 70 GPa, h ≈ 0.5 mm, ρ ≈ 1550 kg/m³ (estimates)",
-        values: [20.0 * DEG, 22.5 * DEG, 2.0, 0.053, 0.017, 7.0e10, 5.0e-4, 1550.0, 2.0, 0.0, 0.0, 1000.0],
+        values: [20.0 * DEG, 22.5 * DEG, 2.0, 0.053, 0.017, 7.0e10, 5.0e-4, 1550.0, 2.0, 0.0, 0.0, 1000.0, 1.0],
     },
 ];
 
@@ -142,6 +152,11 @@ pub struct FinParams {
     pub shaft: f64,
     /// Density of the water (kg/m³).
     pub rho: f64,
+    /// Added-mass coefficient: the strip's virtual mass per length is `C_A·πρb²/4`
+    /// (1, the default: Lighthill's strip theory; below 1, a three-dimensional
+    /// correction for a fin only a few spans long).
+    #[serde(rename = "C_A")]
+    pub added_mass_coefficient: f64,
 }
 
 /// What is wrong with a fin or why its periodic response was not found.
@@ -202,7 +217,7 @@ impl FinParams {
     }
 
     /// From values in the order of [`FIN_PARAMETERS`] (unchecked: see [`FinParams::check`]).
-    pub fn from_values(v: &[f64; 12]) -> FinParams {
+    pub fn from_values(v: &[f64; NFIN]) -> FinParams {
         FinParams {
             theta_b: v[0],
             theta_0: v[1],
@@ -216,11 +231,12 @@ impl FinParams {
             eta: v[9],
             shaft: v[10],
             rho: v[11],
+            added_mass_coefficient: v[12],
         }
     }
 
     /// The values in the order of [`FIN_PARAMETERS`].
-    pub fn values(&self) -> [f64; 12] {
+    pub fn values(&self) -> [f64; NFIN] {
         [
             self.theta_b,
             self.theta_0,
@@ -234,6 +250,7 @@ impl FinParams {
             self.eta,
             self.shaft,
             self.rho,
+            self.added_mass_coefficient,
         ]
     }
 
@@ -286,9 +303,9 @@ impl FinParams {
         self.young * self.b * self.thickness.powi(3) / 12.0
     }
 
-    /// Virtual mass per length m = πρb²/4 (kg/m).
+    /// Virtual mass per length m = C_A·πρb²/4 (kg/m).
     pub fn added_mass(&self) -> f64 {
-        std::f64::consts::PI * self.rho * self.b * self.b / 4.0
+        self.added_mass_coefficient * std::f64::consts::PI * self.rho * self.b * self.b / 4.0
     }
 }
 

@@ -26,7 +26,7 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 /// `gamma`, `f`, which the fin shares): the fin's, as [`FIN_PARAMETERS`] declares
 /// them, with the film preset's values as defaults and the ranges `--set` checks
 /// (a fin of 1e20 Pa is rigid to 1e-9).
-const OWN_RANGES: [(&str, f64, f64); 9] = [
+const OWN_RANGES: [(&str, f64, f64); 10] = [
     ("L", 1e-3, 1.0),
     ("theta_b", -60.0 * DEG, 60.0 * DEG),
     ("theta_0", 0.0, 60.0 * DEG),
@@ -36,6 +36,7 @@ const OWN_RANGES: [(&str, f64, f64); 9] = [
     ("C_D", 0.0, 10.0),
     ("eta", 0.0, 10.0),
     ("shaft", 0.0, 0.5),
+    ("C_A", 0.01, 2.0),
 ];
 
 static OWN: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
@@ -52,6 +53,9 @@ static OWN: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
 
 /// Index of the gait's `L` (the first after the common parameters).
 const COMMON: usize = generated::NPARAMS - 1;
+
+/// Index of the span `b` among the generated parameters.
+const SPAN: usize = 0;
 
 static PARAMETERS: LazyLock<Vec<ParamSpec>> =
     LazyLock::new(|| generated::PARAMETERS[..COMMON].iter().chain(OWN.iter()).copied().collect());
@@ -119,6 +123,7 @@ pub fn fin_params(values: &[f64]) -> FinParams {
         eta: v("eta"),
         shaft: v("shaft"),
         rho: v("rho"),
+        added_mass_coefficient: v("C_A"),
     }
 }
 
@@ -362,6 +367,9 @@ pub fn table(values: &[f64], time: &PeriodicRule<'_>, m: usize) -> Option<(Table
     let mut x = [0.0; generated::NPARAMS];
     x[..COMMON].copy_from_slice(&values[..COMMON]);
     x[COMMON] = p.shaft + p.length;
+    // the added-mass coefficient acts on the tail's reactive force too: the generated
+    // functions see the strip's virtual mass πρb²/4 through `b` alone, so `b·√C_A`
+    x[SPAN] *= p.added_mass_coefficient.sqrt();
     Some((table, x))
 }
 

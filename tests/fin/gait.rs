@@ -25,14 +25,19 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn a_fin_as_stiff_as_1e20_pa_is_the_rigid_tail() {
     let rigid = gait::find("rigid").unwrap();
-    for (preset, settings) in
-        [("tan2010-exp", &["E=1e20"][..]), ("tan2010-sim", &["E=1e20", "theta_b=35deg", "theta_0=15deg", "f=1.5"])]
-    {
+    // (with an added-mass coefficient the tail's virtual mass is C_A·πρb²/4: the rigid
+    // tail of span b·√C_A)
+    for (preset, settings) in [
+        ("tan2010-exp", &["E=1e20"][..]),
+        ("tan2010-sim", &["E=1e20", "theta_b=35deg", "theta_0=15deg", "f=1.5"]),
+        ("tan2010-exp", &["E=1e20", "C_A=0.49"]),
+    ] {
         let v = fin_point(preset, settings);
         let mut r = rigid.preset(preset).unwrap();
         for name in ["b", "c", "Cd", "rho", "S", "gamma", "f", "L", "theta_b", "theta_0"] {
             r[rigid.index(name).unwrap()] = v[SPEC.index(name).unwrap()];
         }
+        r[rigid.index("b").unwrap()] *= v[SPEC.index("C_A").unwrap()].sqrt();
         let (cf, cr) = ((SPEC.coefficients)(&v), coefficients(rigid, &r));
         let (cf, cr): (Vec<f64>, Vec<f64>) = (cf.to_vec(), cr.a.iter().chain(&cr.big_a).copied().collect());
         assert!(distance(&cf, &cr) < 1e-9, "{preset} {settings:?}: {cf:?} against {cr:?}");

@@ -29,15 +29,20 @@ fn with(settings: &[&str]) -> FinParams {
     p
 }
 
-/// βL of a natural frequency: ω² (μ + m) = EI β⁴.
+/// βL of a natural frequency: ω² (μ + m) = EI β⁴, m = C_A·πρb²/4 and μ = ρ_fin·b·h
+/// from their definitions.
 fn beta_l(p: &FinParams, hz: f64) -> f64 {
     let w = 2.0 * std::f64::consts::PI * hz;
-    (w * w * (p.mu() + p.added_mass()) / p.ei()).powf(0.25) * p.length
+    let m = p.added_mass_coefficient * std::f64::consts::PI * p.rho * p.b * p.b / 4.0;
+    let (mu, ei) = (p.rho_fin * p.b * p.thickness, p.young * p.b * p.thickness.powi(3) / 12.0);
+    (w * w * (mu + m) / ei).powf(0.25) * p.length
 }
 
 #[test]
 fn the_first_two_natural_frequencies_are_the_clamped_free_beams() {
-    for p in [film(), FinParams::preset("carbon").unwrap(), with(&["shaft=0.02", "L=0.08", "b=0.03"])] {
+    for p in
+        [film(), FinParams::preset("carbon").unwrap(), with(&["shaft=0.02", "L=0.08", "b=0.03"]), with(&["C_A=0.6"])]
+    {
         let f = natural_frequencies(&p, &FINE, 2).unwrap();
         // the roots of 1 + cos βL cosh βL = 0
         for (got, want) in

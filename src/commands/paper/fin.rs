@@ -593,7 +593,73 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
         }
         std::fs::write(tmp, text).context("fin_crossover.csv")
     })?;
+    added_mass(dir, summary, &rigid, &film, &map_f)
+}
+
+/// A physics switch, measured: the strip's added mass reduced by a factor `C_A` (a
+/// three-dimensional correction for a fin only three spans long) for the film and
+/// the rigid foil alike (the rigid tail of span b·√C_A), at the Fig. 12 setting.
+fn added_mass(dir: &Path, summary: &mut String, rigid: &Tail, film: &Tail, fs: &[f64]) -> anyhow::Result<()> {
+    const FACTORS: [f64; 3] = [1.0, 0.8, 0.6];
+    let b = rigid.paper_values[rigid.paper.gait.index("b").context("b")?];
+    let jobs: Vec<(usize, usize)> = (0..FACTORS.len()).flat_map(|c| (0..fs.len()).map(move |j| (c, j))).collect();
+    let turns: Vec<(Pair, Pair)> = jobs
+        .par_iter()
+        .map(|&(c, j)| -> anyhow::Result<(Pair, Pair)> {
+            let ca = FACTORS[c];
+            Ok((
+                rigid.paper_turn(&[("f", fs[j]), ("b", b * ca.sqrt())])?,
+                film.paper_turn(&[("f", fs[j]), ("C_A", ca)])?,
+            ))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let p = fishturn::fin_gait::fin_params(&film.paper_values);
+    let acc = FinAccuracy::default();
+    let mut lines = Vec::new();
+    let mut said = Vec::new();
+    for (c, &ca) in FACTORS.iter().enumerate() {
+        let mut q = p;
+        q.added_mass_coefficient = ca;
+        let f1 = fin::natural_frequencies(&q, &acc, 1)?[0];
+        let at = |j: usize| turns[c * fs.len() + j];
+        let rel = |j: usize| -> Option<f64> {
+            let (r, f) = at(j);
+            Some((f?.1 - r?.1) / r?.1)
+        };
+        let cross = (0..fs.len() - 1).find_map(|j| {
+            let (a, b) = (rel(j)?, rel(j + 1)?);
+            (a < 0.0 && b >= 0.0).then(|| fs[j] + (fs[j + 1] - fs[j]) * a / (a - b))
+        });
+        for (j, f) in fs.iter().enumerate() {
+            let (r, m) = at(j);
+            lines.push(format!("{ca:e},{f:e},{},{}", pair_cells(r), pair_cells(m)));
+        }
+        let j2 = fs.iter().position(|f| (f - 2.0).abs() < 1e-9).context("2 Hz")?;
+        let (r2, m2) = at(j2);
+        said.push(format!(
+            "C_A = {ca}: resonance {f1:.2} Hz, crossover {}, at 2 Hz {} ({})",
+            cross.map_or("none in 0.5–3 Hz".to_string(), |c| format!("{c:.2} Hz")),
+            versus(r2, m2),
+            holds_i(faster_and_tighter(r2, m2))
+        ));
+    }
+    write_csv(&dir.join("fin_added_mass.csv"), "C_A,f,R_rigid,T1_rigid,R_film,T1_film", lines.into_iter())?;
+    let _ = writeln!(
+        summary,
+        "- A physics switch, measured — the strip's added mass times C_A (a three-dimensional correction for a fin about \
+         three spans long; the rigid foil's reactive force scaled alike; the preset film, θ0 = 22.5°, paper's body, \
+         `fin_added_mass.csv`): {}.",
+        said.join("; ")
+    );
     Ok(())
+}
+
+fn holds_i(b: Option<bool>) -> &'static str {
+    match b {
+        Some(true) => "(i) holds",
+        Some(false) => "(i) does not hold",
+        None => "no settling turn",
+    }
 }
 
 /// The Markdown tables of the Fig. 11–13 settings (`fin_tables.md`).
