@@ -207,37 +207,42 @@ fn adaptive_rules_are_converged_over_the_declared_parameter_box() {
         let own = g.parameters.len() - BODY;
         let corners = 1usize << own;
         let mut rng = Stream(0x5eed ^ g.name.len() as u64);
-        let mut worst = (0.0f64, vec![]);
-        for k in 0..corners + 64 {
-            let v: Vec<f64> = g
-                .parameters
-                .iter()
-                .enumerate()
-                .map(|(i, p)| {
-                    let u = if k < corners && i >= BODY { ((k >> (i - BODY)) & 1) as f64 } else { rng.next() };
-                    p.min + u * (p.max - p.min)
-                })
-                .collect();
-            let (nt, na) = g.rule_sizes(&v);
-            let nested = g.nested.then(|| nested_size((g.bandwidths.unwrap())(&v)[1]));
+        // the points first (the random stream in order), then checked in parallel
+        let points: Vec<Vec<f64>> = (0..corners + 64)
+            .map(|k| {
+                g.parameters
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| {
+                        let u = if k < corners && i >= BODY { ((k >> (i - BODY)) & 1) as f64 } else { rng.next() };
+                        p.min + u * (p.max - p.min)
+                    })
+                    .collect()
+            })
+            .collect();
+        let ratio = |v: &Vec<f64>| -> f64 {
+            let (nt, na) = g.rule_sizes(v);
+            let nested = g.nested.then(|| nested_size((g.bandwidths.unwrap())(v)[1]));
             let with = |k: usize| {
                 let t = g.time_rule(k * nt + 8 * k);
                 let a = match nested {
                     Some((m, panels)) => composite_gauss_legendre((m + 8).min(40), k * panels),
                     None => gauss_legendre(k * na + 4 * k),
                 };
-                (g.coefficients_with)(&v, &t.as_rule(), &a.as_rule())
+                (g.coefficients_with)(v, &t.as_rule(), &a.as_rule())
             };
             let refs = [with(2), with(3), with(4)];
             // where the integrands cancel heavily, rounding alone moves the sums by
             // more than 1e-14: the spread of three converged references measures that floor
             let floor = err(&refs[0], &refs[1]).max(err(&refs[0], &refs[2])).max(err(&refs[1], &refs[2]));
-            let e = err(&(g.coefficients)(&v), &refs[2]);
+            let e = err(&(g.coefficients)(v), &refs[2]);
             let tolerance = 1e-14f64.max(10.0 * floor);
-            if e / tolerance > worst.0 {
-                worst = (e / tolerance, v.clone());
-            }
-        }
+            e / tolerance
+        };
+        use rayon::prelude::*;
+        let ratios: Vec<f64> = points.par_iter().map(ratio).collect();
+        let worst =
+            ratios.iter().zip(&points).fold((0.0f64, vec![]), |w, (r, v)| if *r > w.0 { (*r, v.clone()) } else { w });
         println!(
             "gait {}: {corners} corners and 64 random points, worst error of the adaptive rules {:.2} of the tolerance at {:?}",
             g.name, worst.0, worst.1

@@ -159,18 +159,33 @@ fn bad_sweeps_exit_2_and_create_no_file() {
     assert!(String::from_utf8_lossy(&res.stderr).contains("--out"));
 }
 
+/// On the committed `docs/paper`, which `tests/figures.rs` regenerates byte for byte
+/// with `fishturn paper` (running the studies once in the quick tier, not twice).
 #[test]
 fn paper_writes_every_promised_file_and_fig4_radius_decreases() {
-    let d = tmpdir("paper");
-    let summary = ok(&["paper", "--out", d.to_str().unwrap()]);
-    for f in ["fig4", "fig5", "fig8", "fig9", "comparison", "averaging", "planar_fig4", "planar_fig8"] {
+    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/paper");
+    let summary = std::fs::read_to_string(d.join("summary.md")).unwrap();
+    for f in [
+        "fig4",
+        "fig5",
+        "fig8",
+        "fig9",
+        "comparison",
+        "averaging",
+        "planar_fig4",
+        "planar_fig8",
+        "fin_fig11",
+        "fin_fig12",
+        "fin_fig13",
+        "fin_map",
+    ] {
         let csv = std::fs::read_to_string(d.join(format!("{f}.csv"))).unwrap();
         assert!(csv.lines().count() > 10, "{f}.csv");
         let svg = std::fs::read_to_string(d.join(format!("{f}.svg"))).unwrap();
         assert!(svg.contains("<svg"), "{f}.svg");
     }
-    assert_eq!(std::fs::read_to_string(d.join("summary.md")).unwrap(), summary);
     assert!(summary.contains("Fig. 4") && summary.contains("differs from the paper"));
+    assert!(summary.contains("(i) At 2 Hz") && summary.contains("(iii) The maximum curvature"), "{summary}");
     // the spinning forward branch of the robot's tail is named as outside the model
     assert!(summary.contains("Outside the averaged model: forward branch"), "{summary}");
     // the averaging study: simulated cycle means a few percent from the averaged roots

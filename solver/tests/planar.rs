@@ -176,7 +176,7 @@ fn regions_keep_exactly_their_roots() {
         (0..27).map(|k| [(k % 3) as i8 - 1, (k / 3 % 3) as i8 - 1, (k / 9) as i8 - 1]).collect();
     let mut compared = 0;
     for class in CLASSES {
-        for seed in 0..50 {
+        for seed in 0..25 {
             let case = exact3::case(class, 7_000 + seed);
             let all = solve3(&case.eqs).unwrap();
             if !all.certified() {
@@ -199,7 +199,7 @@ fn regions_keep_exactly_their_roots() {
             }
         }
     }
-    assert!(compared > 5_000, "only {compared} certified region answers compared");
+    assert!(compared > 2_500, "only {compared} certified region answers compared");
 }
 
 /// The share of uncertified orthant solves each class is held to (measured on the

@@ -9,6 +9,7 @@
 
 use std::collections::BTreeMap;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{limited, scan, Design, DesignError, Free, Judge, Judged, Limit, Scanned};
@@ -134,7 +135,8 @@ pub fn optimise(
     let mut over_limit = 0;
     let mut found: Vec<(f64, Judged, Where, usize)> = Vec::new();
     for (&branch, list) in &by {
-        let feasible: Vec<bool> = list.iter().map(|r| within(r.x)).collect();
+        // (the gait's outputs may be costly, as the fin's response: in parallel)
+        let feasible: Vec<bool> = list.par_iter().map(|r| within(r.x)).collect();
         over_limit += feasible.iter().filter(|f| !**f).count();
         let q = |r: &Scanned| objective.of(&r.turn).unwrap_or(f64::INFINITY);
         for (i, r) in list.iter().enumerate() {
@@ -228,39 +230,57 @@ fn golden(judge: &Judge<'_>, objective: Objective, a: &Scanned, m: &Scanned, b: 
 }
 
 /// Where a limit cuts the branch between the scan rows `inside` (within every
-/// limit) and `outside` (over one): bisection on the limited outputs alone, then the
-/// turn there; with the name of the limit that binds.
+/// limit) and `outside` (over one): the root of the largest relative excess over
+/// the limits by the Illinois method (regula falsi that halves a stale end's value)
+/// on the limited outputs alone, kept on the inside, to 1e-12 of the limit; then the
+/// turn there, with the name of the limit that binds.
 fn cut(
     judge: &Judge<'_>,
     limits: &[(&'static OutputSpec, f64)],
     inside: &Scanned,
     outside: &Scanned,
 ) -> Option<(f64, Judged, &'static str)> {
-    let over = |x: f64| -> Option<Option<&'static str>> {
+    // the largest relative excess over the limits and the limit it is of
+    let excess = |x: f64| -> Option<(f64, &'static str)> {
         let v = judge.at_values(&[x]);
-        let mut worst: Option<(&'static str, f64)> = None;
+        let mut worst: Option<(f64, &'static str)> = None;
         for (o, max) in limits {
             let y = (o.value)(judge.gait.gait_values(&v))?;
-            let excess = (y - max) / max.abs().max(f64::MIN_POSITIVE);
-            if y > *max && worst.is_none_or(|w| excess > w.1) {
-                worst = Some((o.name, excess));
+            let e = (y - max) / max.abs().max(f64::MIN_POSITIVE);
+            if worst.is_none_or(|w| e > w.0) {
+                worst = Some((e, o.name));
             }
         }
-        Some(worst.map(|w| w.0))
+        worst
     };
     let (mut a, mut b) = (inside.x, outside.x);
-    let mut name = over(b)??;
-    for _ in 0..200 {
-        let mid = 0.5 * (a + b);
-        if mid == a || mid == b || (b - a).abs() <= 1e-12 * a.abs().max(b.abs()) {
+    let (mut fa, _) = excess(a)?;
+    let (mut fb, mut name) = excess(b)?;
+    if fa > 0.0 || fb <= 0.0 {
+        return None;
+    }
+    // (`fa`, `fb` the weighted ends of the secant, `ea` the excess itself at `a`)
+    let mut ea = fa;
+    let mut side = 0;
+    for _ in 0..100 {
+        if ea >= -1e-12 || (b - a).abs() <= 1e-14 * a.abs().max(b.abs()) {
             break;
         }
-        match over(mid)? {
-            None => a = mid,
-            Some(n) => {
-                b = mid;
-                name = n;
+        let x = b - fb * (b - a) / (fb - fa);
+        let x = if x.is_finite() && (x - a) * (x - b) < 0.0 { x } else { 0.5 * (a + b) };
+        let (fx, n) = excess(x)?;
+        if fx <= 0.0 {
+            (a, fa, ea) = (x, fx, fx);
+            if side == -1 {
+                fb *= 0.5;
             }
+            side = -1;
+        } else {
+            (b, fb, name) = (x, fx, n);
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
         }
     }
     let pa = Probe { x: inside.x, judged: inside.judged(), q: 0.0 };

@@ -511,7 +511,8 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
         }
         Ok(Some(0.5 * (lo + hi)))
     };
-    let (h_t, h_r) = (equal_at(1)?, equal_at(0)?);
+    let (h_t, h_r) = rayon::join(|| equal_at(1), || equal_at(0));
+    let (h_t, h_r) = (h_t?, h_r?);
     let throughout = |sign: f64| -> String {
         let v: Vec<String> = (0..hs.len())
             .filter(|&i| (0..map_f.len()).all(|j| rel(i, j, 1).is_some_and(|x| x * sign > 0.0)))
@@ -547,14 +548,16 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
             let h = 1.02 * ht.max(hr);
             let at2 = film.paper_turn(&[("thickness", h), ("f", 2.0)])?;
             let above: Vec<f64> = map_f.iter().copied().filter(|f| *f > 2.0 + 1e-9).collect();
-            let mut slower = Vec::new();
-            for (k, f) in above.iter().enumerate() {
-                let r = rigid_at[j2 + 1 + k];
-                let t = film.paper_turn(&[("thickness", h), ("f", *f)])?;
-                if matches!((r, t), (Some(r), Some(t)) if t.1 > r.1) {
-                    slower.push(format!("{f}"));
-                }
-            }
+            let films: Vec<Pair> = above
+                .par_iter()
+                .map(|f| film.paper_turn(&[("thickness", h), ("f", *f)]))
+                .collect::<anyhow::Result<_>>()?;
+            let slower: Vec<String> = above
+                .iter()
+                .enumerate()
+                .filter(|&(k, _)| matches!((rigid_at[j2 + 1 + k], films[k]), (Some(r), Some(t)) if t.1 > r.1))
+                .map(|(_, f)| format!("{f}"))
+                .collect();
             let f1 = fin::natural_frequencies(&with_thickness(h), &acc, 1)?[0];
             let ei = (h / p.thickness).powi(3);
             format!(
