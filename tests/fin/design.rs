@@ -18,6 +18,13 @@ fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_str(&out).unwrap()
 }
 
+/// `design --gait fin` on the tan2010-exp robot over [`RANGE`] with 16 scan points
+/// and `extra`, as JSON.
+fn design(extra: &[&str]) -> serde_json::Value {
+    let head = ["design", "--gait", "fin", "--preset", "tan2010-exp", "--free", RANGE, "--points", "16", "--json"];
+    json(&head.iter().copied().chain(extra.iter().copied()).collect::<Vec<_>>())
+}
+
 /// The forward stable turn of `roots --gait fin` at `thickness`: (R, T1).
 fn settled(thickness: f64) -> (f64, f64) {
     let set = format!("thickness={thickness:e}");
@@ -33,20 +40,7 @@ fn settled(thickness: f64) -> (f64, f64) {
 
 #[test]
 fn a_designed_thickness_put_back_into_roots_gives_the_target() {
-    let v = json(&[
-        "design",
-        "--gait",
-        "fin",
-        "--preset",
-        "tan2010-exp",
-        "--target",
-        "T1=40",
-        "--free",
-        RANGE,
-        "--points",
-        "16",
-        "--json",
-    ]);
+    let v = design(&["--target", "T1=40"]);
     let designs = v["report"]["designs"].as_array().unwrap();
     assert_eq!(designs.len(), 1, "{v}");
     let h = designs[0]["values"][0].as_f64().unwrap();
@@ -56,20 +50,7 @@ fn a_designed_thickness_put_back_into_roots_gives_the_target() {
 
 #[test]
 fn the_fastest_turn_minimised_is_the_smallest_of_a_scan_and_a_local_minimum() {
-    let v = json(&[
-        "design",
-        "--gait",
-        "fin",
-        "--preset",
-        "tan2010-exp",
-        "--minimise",
-        "T1",
-        "--free",
-        RANGE,
-        "--points",
-        "16",
-        "--json",
-    ]);
+    let v = design(&["--minimise", "T1"]);
     let best = &v["report"]["best"];
     assert_eq!(best["at"], "minimum", "{v}");
     let (h, t1) = (best["design"]["values"][0].as_f64().unwrap(), best["objective"].as_f64().unwrap());
@@ -100,22 +81,7 @@ fn the_fastest_turn_minimised_is_the_smallest_of_a_scan_and_a_local_minimum() {
 #[test]
 fn a_servo_torque_limit_cuts_where_the_fin_reaches_it() {
     let limit = 1e-3;
-    let v = json(&[
-        "design",
-        "--gait",
-        "fin",
-        "--preset",
-        "tan2010-exp",
-        "--minimise",
-        "T1",
-        "--free",
-        RANGE,
-        "--points",
-        "16",
-        "--limit",
-        &format!("shaft_torque_max={limit}"),
-        "--json",
-    ]);
+    let v = design(&["--minimise", "T1", "--limit", &format!("shaft_torque_max={limit}")]);
     let best = &v["report"]["best"];
     assert_eq!(best["at"]["limit"], "shaft_torque_max", "{v}");
     let h = best["design"]["values"][0].as_f64().unwrap();
@@ -141,22 +107,7 @@ fn a_servo_torque_limit_cuts_where_the_fin_reaches_it() {
     let direct = fin["shaft_torque_max"].as_f64().unwrap();
     assert!((direct - torque).abs() <= 1e-9 * limit, "fin: {direct}, design: {torque}");
     // and the same target design sets aside what is over the limit
-    let v = json(&[
-        "design",
-        "--gait",
-        "fin",
-        "--preset",
-        "tan2010-exp",
-        "--target",
-        "T1=20",
-        "--free",
-        RANGE,
-        "--points",
-        "16",
-        "--limit",
-        &format!("shaft_torque_max={limit}"),
-        "--json",
-    ]);
+    let v = design(&["--target", "T1=20", "--limit", &format!("shaft_torque_max={limit}")]);
     let (kept, aside) = (v["report"]["designs"].as_array().unwrap(), v["report"]["excluded"].as_array().unwrap());
     assert!(!aside.is_empty(), "{v}");
     for d in kept {

@@ -51,19 +51,21 @@ impl Tail {
         Ok(Tail { paper, planar, paper_values, planar_values })
     }
 
+    /// `base` with the gait parameters `set` (name, SI value) changed, its shape checked.
+    fn with(&self, base: &[f64], set: &[(&str, f64)]) -> anyhow::Result<Vec<f64>> {
+        let mut v = base.to_vec();
+        for (k, x) in set {
+            v[self.paper.gait.index(k).with_context(|| format!("{}: no {k}", self.paper.gait.name))?] = *x;
+        }
+        self.paper.check_shape(&v).map_err(|e| anyhow::anyhow!("{set:?}: {e}"))?;
+        Ok(v)
+    }
+
     /// The turns with the gait parameters `set` (name, SI value) changed.
     fn turns(&self, set: &[(&str, f64)]) -> anyhow::Result<Turns> {
-        let with = |base: &[f64]| -> anyhow::Result<Vec<f64>> {
-            let mut v = base.to_vec();
-            for (k, x) in set {
-                v[self.paper.gait.index(k).with_context(|| format!("{}: no {k}", self.paper.gait.name))?] = *x;
-            }
-            self.paper.check_shape(&v).map_err(|e| anyhow::anyhow!("{set:?}: {e}"))?;
-            Ok(v)
-        };
         let pair = |t: &fishturn::turns::Turn| t.radius.zip(t.period);
-        let paper = self.paper.turns(&with(&self.paper_values)?)?;
-        let v = with(&self.planar_values)?;
+        let paper = self.paper.turns(&self.with(&self.paper_values, set)?)?;
+        let v = self.with(&self.planar_values, set)?;
         let planar = self.planar.turns(&v)?;
         let settled = planar.roots.iter().position(|t| t.settles());
         let periodic = settled.and_then(|i| {
@@ -128,7 +130,19 @@ fn write_setting(
         )
     });
     write_csv(&dir.join(format!("{file}.csv")), &header, lines)?;
-    let curve = |label: &str, colour: usize, turns: &[Turns], pick: fn(&Turns) -> Pair, q: usize| Curve {
+    let panels = [(0, "|R| [m]"), (1, "T1 [s]")]
+        .into_iter()
+        .map(|(q, y_label)| Panel { y_label: y_label.into(), log: false, curves: four_curves(s, scale, q) })
+        .collect();
+    let fig = Panels { title: title.into(), x_label: label.into(), x_log: false, markers: Vec::new(), panels };
+    draw(dir, &format!("{file}.svg"), &fig)
+}
+
+/// The four curves of a setting's |R| (`q` = 0) or T1 (`q` = 1) panel: the rigid
+/// foil and the film, averaged on the paper's body and periodic on the planar body,
+/// the swept values times `scale`.
+fn four_curves(s: &Setting, scale: f64, q: usize) -> Vec<Curve> {
+    let curve = |label: &str, colour: usize, turns: &[Turns], pick: fn(&Turns) -> Pair| Curve {
         label: label.into(),
         colour,
         points: s
@@ -138,23 +152,22 @@ fn write_setting(
             .map(|(x, t)| (x * scale, pick(t).map_or(f64::NAN, |p| if q == 0 { p.0.abs() } else { p.1 })))
             .collect(),
     };
-    let panels = [(0, "|R| [m]"), (1, "T1 [s]")]
-        .into_iter()
-        .map(|(q, y_label)| Panel {
-            y_label: y_label.into(),
-            log: false,
-            curves: vec![
-                curve("rigid foil, paper's body (averaged)", 0, &s.rigid, |t| t.paper, q),
-                curve("film fin, paper's body (averaged)", 1, &s.film, |t| t.paper, q),
-                curve("rigid foil, planar body (periodic)", 2, &s.rigid, |t| t.periodic, q),
-                curve("film fin, planar body (periodic)", 3, &s.film, |t| t.periodic, q),
-            ],
-        })
-        .collect();
-    let fig = Panels { title: title.into(), x_label: label.into(), x_log: false, markers: Vec::new(), panels };
-    output::write_atomically(&dir.join(format!("{file}.svg")), |tmp| {
-        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
-    })
+    vec![
+        curve("rigid foil, paper's body (averaged)", 0, &s.rigid, |t| t.paper),
+        curve("film fin, paper's body (averaged)", 1, &s.film, |t| t.paper),
+        curve("rigid foil, planar body (periodic)", 2, &s.rigid, |t| t.periodic),
+        curve("film fin, planar body (periodic)", 3, &s.film, |t| t.periodic),
+    ]
+}
+
+/// A stacked-panel figure written to `dir/file` (atomically).
+fn draw(dir: &Path, file: &str, fig: &Panels) -> anyhow::Result<()> {
+    output::write_atomically(&dir.join(file), |tmp| plot::draw_panels(fig, tmp).map_err(|e| anyhow::anyhow!(e)))
+}
+
+/// The film's curve of `ys` against the frequencies `fs`.
+fn film_curve(label: &str, fs: &[f64], ys: &[f64]) -> Curve {
+    Curve { label: label.into(), colour: 1, points: fs.iter().copied().zip(ys.iter().copied()).collect() }
 }
 
 /// `start, start + step, …` up to `stop` (within rounding).
@@ -166,11 +179,7 @@ fn steps(start: f64, stop: f64, step: f64) -> Vec<f64> {
 impl Tail {
     /// The turn on the paper's body alone (the averaged balances).
     fn paper_turn(&self, set: &[(&str, f64)]) -> anyhow::Result<Pair> {
-        let mut v = self.paper_values.clone();
-        for (k, x) in set {
-            v[self.paper.gait.index(k).with_context(|| format!("{}: no {k}", self.paper.gait.name))?] = *x;
-        }
-        self.paper.check_shape(&v).map_err(|e| anyhow::anyhow!("{set:?}: {e}"))?;
+        let v = self.with(&self.paper_values, set)?;
         Ok(self.paper.turns(&v)?.roots.iter().find(|t| t.settles()).and_then(|t| t.radius.zip(t.period)))
     }
 }
@@ -261,29 +270,15 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
         x_log: false,
         markers: vec![(natural[0], format!("first resonance {:.2} Hz", natural[0]))],
         panels: vec![
-            Panel {
-                y_label: "max |κ̄| [1/m]".into(),
-                log: false,
-                curves: vec![Curve {
-                    label: "film fin".into(),
-                    colour: 1,
-                    points: fs.iter().copied().zip(kappa.iter().copied()).collect(),
-                }],
-            },
+            Panel { y_label: "max |κ̄| [1/m]".into(), log: false, curves: vec![film_curve("film fin", &fs, &kappa)] },
             Panel {
                 y_label: "phase of κ̄ to θ [deg]".into(),
                 log: false,
-                curves: vec![Curve {
-                    label: "film fin".into(),
-                    colour: 1,
-                    points: fs.iter().copied().zip(phase.iter().copied()).collect(),
-                }],
+                curves: vec![film_curve("film fin", &fs, &phase)],
             },
         ],
     };
-    output::write_atomically(&dir.join("fin_fig13.svg"), |tmp| {
-        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
-    })?;
+    draw(dir, "fin_fig13.svg", &fig)?;
     // the map: the film's advantage over thickness and frequency (paper's body)
     let hs = steps(0.05e-3, 0.3e-3, 0.025e-3);
     let map_f = steps(0.5, 3.0, 0.25);
@@ -342,29 +337,9 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
         markers: Vec::new(),
         panels: map_panels,
     };
-    output::write_atomically(&dir.join("fin_map.svg"), |tmp| {
-        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
-    })?;
+    draw(dir, "fin_map.svg", &fig)?;
 
     // the figure of the three observations: T1 and |R| against frequency, and the curvature
-    let line = |label: &str, colour: usize, turns: &[Turns], pick: fn(&Turns) -> Pair, q: usize| Curve {
-        label: label.into(),
-        colour,
-        points: fig12
-            .x
-            .iter()
-            .zip(turns)
-            .map(|(x, t)| (*x, pick(t).map_or(f64::NAN, |p| if q == 0 { p.0.abs() } else { p.1 })))
-            .collect(),
-    };
-    let four = |q: usize| {
-        vec![
-            line("rigid foil, paper's body (averaged)", 0, &fig12.rigid, |t| t.paper, q),
-            line("film fin, paper's body (averaged)", 1, &fig12.film, |t| t.paper, q),
-            line("rigid foil, planar body (periodic)", 2, &fig12.rigid, |t| t.periodic, q),
-            line("film fin, planar body (periodic)", 3, &fig12.film, |t| t.periodic, q),
-        ]
-    };
     let fig = Panels {
         title:
             "The paper's observations (i)–(iii), predicted: film fin vs rigid foil, tan2010-exp, θb = 20°, θ0 = 22.5°"
@@ -373,22 +348,16 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
         x_log: false,
         markers: vec![(2.0, "(i): 2 Hz".into()), (natural[0], format!("film resonance {:.2} Hz", natural[0]))],
         panels: vec![
-            Panel { y_label: "(i), (ii): T1 [s]".into(), log: true, curves: four(1) },
-            Panel { y_label: "(i): |R| [m]".into(), log: false, curves: four(0) },
+            Panel { y_label: "(i), (ii): T1 [s]".into(), log: true, curves: four_curves(&fig12, 1.0, 1) },
+            Panel { y_label: "(i): |R| [m]".into(), log: false, curves: four_curves(&fig12, 1.0, 0) },
             Panel {
                 y_label: "(iii): film's max |κ̄| [1/m]".into(),
                 log: false,
-                curves: vec![Curve {
-                    label: "film fin (anchored)".into(),
-                    colour: 1,
-                    points: fs.iter().copied().zip(kappa.iter().copied()).collect(),
-                }],
+                curves: vec![film_curve("film fin (anchored)", &fs, &kappa)],
             },
         ],
     };
-    output::write_atomically(&dir.join("fin_observations.svg"), |tmp| {
-        plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
-    })?;
+    draw(dir, "fin_observations.svg", &fig)?;
     output::write_atomically(&dir.join("fin_tables.md"), |tmp| {
         std::fs::write(tmp, tables(&fig11, &fig12, &fs, &curve, natural[0])).context("fin_tables.md")
     })?;
