@@ -180,7 +180,11 @@ pub fn optimise(
         })
         .collect();
     candidates.sort_by(|a, b| a.objective.total_cmp(&b.objective));
-    candidates.dedup_by(|a, b| (a.design.values[0] - b.design.values[0]).abs() <= 1e-12 * (free.hi - free.lo));
+    // the same place found twice (an end of the range that is also where a limit cuts)
+    candidates.dedup_by(|a, b| {
+        a.design.branch == b.design.branch
+            && (a.design.values[0] - b.design.values[0]).abs() <= 1e-12 * (free.hi - free.lo)
+    });
     Ok(OptimumReport { objective, best: candidates.first().cloned(), candidates, scanned: n, over_limit })
 }
 
@@ -208,11 +212,14 @@ fn golden(judge: &Judge<'_>, objective: Objective, a: &Scanned, m: &Scanned, b: 
         // probe the larger side of the bracket
         let left = (mid.x - lo.x).abs() > (hi.x - mid.x).abs();
         let x = if left { mid.x - ratio * (mid.x - lo.x) } else { mid.x + ratio * (hi.x - mid.x) };
-        let judged = if left { between(judge, &lo, &mid, x)? } else { between(judge, &mid, &hi, x)? };
-        let p = Probe { x, q: objective.of(&judged.turn)?, judged };
-        if !p.judged.turn.settles() {
-            return None;
-        }
+        let Some(judged) = (if left { between(judge, &lo, &mid, x) } else { between(judge, &mid, &hi, x) }) else {
+            break;
+        };
+        let Some(q) = objective.of(&judged.turn).filter(|_| judged.turn.settles()) else {
+            // the branch stops settling inside the bracket: the best point so far
+            break;
+        };
+        let p = Probe { x, q, judged };
         if p.q < mid.q {
             if left {
                 hi = mid;
