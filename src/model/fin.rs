@@ -1059,7 +1059,7 @@ impl FinResponse {
             natural_hz: natural.to_vec(),
             tip: TipSummary { x_min: tip.min, x_max: tip.max, excursion: 0.5 * (tip.max - tip.min) },
             shaft_torque: torque.amplitude,
-            shaft_torque_max: torque.max.abs().max(torque.min.abs()),
+            shaft_torque_max: self.shaft_torque_max(),
             power: self.power,
             dissipation: self.dissipation,
             accuracy: self.accuracy,
@@ -1101,6 +1101,12 @@ impl FinResponse {
     /// The shaft torque's mean, fundamental and extremes (N·m).
     pub fn shaft_torque(&self) -> Harmonic {
         Trig::new(&self.torque).harmonic()
+    }
+
+    /// The largest |shaft torque| over the beat (N·m).
+    pub fn shaft_torque_max(&self) -> f64 {
+        let t = self.shaft_torque();
+        t.max.abs().max(t.min.abs())
     }
 
     /// The tip's lateral position `x` over the beat (m).

@@ -147,10 +147,9 @@ pub struct Loads {
 
 impl Loads {
     fn of(r: &crate::fin::FinResponse) -> Loads {
-        let torque = r.shaft_torque();
         Loads {
-            shaft_torque: torque.amplitude,
-            shaft_torque_max: torque.max.abs().max(torque.min.abs()),
+            shaft_torque: r.shaft_torque().amplitude,
+            shaft_torque_max: r.shaft_torque_max(),
             power: r.power,
             curvature_max: r.max_curvature(),
         }

@@ -160,6 +160,16 @@ fn four_curves(s: &Setting, scale: f64, q: usize) -> Vec<Curve> {
     ]
 }
 
+/// The first frequency of `fs` at which the film's relative T1 difference `rel(j)`
+/// turns from negative (faster than the rigid foil) to non-negative, interpolated
+/// linearly between the grid points: the crossover.
+fn first_crossing(fs: &[f64], rel: impl Fn(usize) -> Option<f64>) -> Option<f64> {
+    (0..fs.len().saturating_sub(1)).find_map(|j| {
+        let (a, b) = (rel(j)?, rel(j + 1)?);
+        (a < 0.0 && b >= 0.0).then(|| fs[j] + (fs[j + 1] - fs[j]) * a / (a - b))
+    })
+}
+
 /// A stacked-panel figure written to `dir/file` (atomically).
 fn draw(dir: &Path, file: &str, fig: &Panels) -> anyhow::Result<()> {
     output::write_atomically(&dir.join(file), |tmp| plot::draw_panels(fig, tmp).map_err(|e| anyhow::anyhow!(e)))
@@ -257,8 +267,8 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
         &dir.join("fin_fig13.csv"),
         "f,curvature_max,curvature_amplitude,curvature_phase,shaft_torque_max",
         fs.iter().zip(&curve).map(|(f, r)| {
-            let (c, t) = (r.curvature(), r.shaft_torque());
-            format!("{f:e},{:e},{:e},{:e},{:e}", r.max_curvature(), c.amplitude, c.phase, t.max.abs().max(t.min.abs()))
+            let c = r.curvature();
+            format!("{f:e},{:e},{:e},{:e},{:e}", r.max_curvature(), c.amplitude, c.phase, r.shaft_torque_max())
         }),
     )?;
     let fig = Panels {
@@ -433,12 +443,7 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
         if imin < last { format!(", and {:.2} 1/m at {} Hz", kappa[last], fs[last]) } else { String::new() }
     );
     // what would make (i) and (ii) so: per thickness, the frequency above which the film turns slower
-    let crossover = |i: usize| -> Option<f64> {
-        (0..map_f.len() - 1).find_map(|j| {
-            let (a, b) = (rel(i, j, 1)?, rel(i, j + 1, 1)?);
-            (a < 0.0 && b >= 0.0).then(|| map_f[j] + (map_f[j + 1] - map_f[j]) * a / (a - b))
-        })
-    };
+    let crossover = |i: usize| first_crossing(&map_f, |j| rel(i, j, 1));
     let with_thickness = |h: f64| {
         let mut q = p;
         q.thickness = h;
@@ -598,10 +603,7 @@ fn added_mass(dir: &Path, summary: &mut String, rigid: &Tail, film: &Tail, fs: &
             let (r, f) = at(j);
             Some((f?.1 - r?.1) / r?.1)
         };
-        let cross = (0..fs.len() - 1).find_map(|j| {
-            let (a, b) = (rel(j)?, rel(j + 1)?);
-            (a < 0.0 && b >= 0.0).then(|| fs[j] + (fs[j + 1] - fs[j]) * a / (a - b))
-        });
+        let cross = first_crossing(fs, rel);
         for (j, f) in fs.iter().enumerate() {
             let (r, m) = at(j);
             lines.push(format!("{ca:e},{f:e},{},{}", pair_cells(r), pair_cells(m)));
@@ -674,7 +676,7 @@ fn tables(fig11: &Setting, fig12: &Setting, fs: &[f64], curve: &[fin::FinRespons
          | f [Hz] | max \\|κ̄\\| [1/m] | amplitude [1/m] | phase to θ [deg] | max shaft torque [N·m] |\n|---|---|---|---|---|"
     );
     for (f, r) in fs.iter().zip(curve) {
-        let (c, t) = (r.curvature(), r.shaft_torque());
+        let c = r.curvature();
         let _ = writeln!(
             out,
             "| {} | {:.3} | {:.3} | {:+.1} | {:.3e} |",
@@ -682,7 +684,7 @@ fn tables(fig11: &Setting, fig12: &Setting, fs: &[f64], curve: &[fin::FinRespons
             r.max_curvature(),
             c.amplitude,
             c.phase / DEG,
-            t.max.abs().max(t.min.abs())
+            r.shaft_torque_max()
         );
     }
     out
