@@ -363,13 +363,20 @@ pub fn table(values: &[f64], time: &PeriodicRule<'_>, m: usize) -> Option<(Table
         let dot = |c: &[f64]| psi.iter().zip(c).map(|(a, b)| a * b).sum::<f64>();
         [dot(q), dot(qs), dot(qss)]
     });
+    Some((table, generated_values(values)))
+}
+
+/// The generated functions' parameters at a point of the gait: the common ones,
+/// the tail's length `ℓs + L`, and the span `b·√C_A`.
+pub(crate) fn generated_values(values: &[f64]) -> [f64; generated::NPARAMS] {
+    let p = fin_params(values);
     let mut x = [0.0; generated::NPARAMS];
     x[..COMMON].copy_from_slice(&values[..COMMON]);
     x[COMMON] = p.shaft + p.length;
     // the added-mass coefficient acts on the tail's reactive force too: the generated
     // functions see the strip's virtual mass πρb²/4 through `b` alone, so `b·√C_A`
     x[SPAN] *= p.added_mass_coefficient.sqrt();
-    Some((table, x))
+    x
 }
 
 /// A generated tabulated function (`coefficients_with`, `instantaneous_with`,
@@ -384,9 +391,23 @@ fn through_table<const N: usize>(
 ) -> [f64; N] {
     let m = gauss.map_or(FinAccuracy::default().arc_nodes, |g| g.node.len().max(2));
     match table(values, time, m) {
-        Some((t, x)) => f(&x, time, &t.tail()),
+        Some((t, x)) => normalised(values, f(&x, time, &t.tail())),
         None => [f64::NAN; N],
     }
+}
+
+/// The generated functions' outputs at [`generated_values`] in the paper's
+/// normalisation of this gait: they come divided by `m′/2`, `m′ = C_A·πρb²/4`
+/// the virtual mass of the span `b·√C_A`, and every other part of fishturn (the
+/// body's terms of the planar balance, the time-domain model) divides by `m/2`,
+/// `m = πρb²/4` of the gait's `b`: so times `C_A` (the steady turns of the paper's
+/// balance, homogeneous in its coefficients, are the same either way).
+pub(crate) fn normalised<const N: usize>(values: &[f64], mut out: [f64; N]) -> [f64; N] {
+    let ca = fin_params(values).added_mass_coefficient;
+    if ca != 1.0 {
+        out.iter_mut().for_each(|c| *c *= ca);
+    }
+    out
 }
 
 /// The 12 balance coefficients at `values` with `time` and, per panel, as many

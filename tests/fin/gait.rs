@@ -39,10 +39,23 @@ fn a_fin_as_stiff_as_1e20_pa_is_the_rigid_tail() {
         }
         r[rigid.index("b").unwrap()] *= v[SPEC.index("C_A").unwrap()].sqrt();
         let (cf, cr) = ((SPEC.coefficients)(&v), coefficients(rigid, &r));
-        let (cf, cr): (Vec<f64>, Vec<f64>) = (cf.to_vec(), cr.a.iter().chain(&cr.big_a).copied().collect());
+        // (the gait's normalisation divides by m/2 of its own b: C_A times the rigid tail's)
+        let ca = v[SPEC.index("C_A").unwrap()];
+        let (cf, cr): (Vec<f64>, Vec<f64>) =
+            (cf.to_vec(), cr.a.iter().chain(&cr.big_a).map(|c| c * ca).collect());
         assert!(distance(&cf, &cr) < 1e-9, "{preset} {settings:?}: {cf:?} against {cr:?}");
-        let planar = distance(&(SPEC.planar)(&v), &(rigid.planar)(&r));
+        let planar_r: Vec<f64> = (rigid.planar)(&r).iter().map(|c| c * ca).collect();
+        let planar = distance(&(SPEC.planar)(&v), &planar_r);
         assert!(planar < 1e-9, "{preset}: planar averages {planar:e} apart");
+        // the planar body's steady turns: its own terms and the tail's in one normalisation
+        let body = fishturn::body::preset("tan2010-exp").unwrap().body;
+        let planar_f = fishturn::planar::gait_turns(&SPEC, &v, &body).unwrap().roots;
+        let planar_r = fishturn::planar::gait_turns(rigid, &r, &body).unwrap().roots;
+        assert_eq!(planar_f.len(), planar_r.len(), "{preset} {settings:?}: planar roots");
+        for (a, b) in planar_f.iter().zip(&planar_r) {
+            assert!((a.omega1 - b.omega1).abs() < 1e-8 * b.omega1.abs().max(1e-3), "planar {a:?} against {b:?}");
+            assert!((a.v - b.v).abs() < 1e-8 * b.v.abs().max(1e-3), "planar {a:?} against {b:?}");
+        }
         let roots_f = fishturn::turns::gait_turns(&SPEC, &v).unwrap().roots;
         let roots_r = fishturn::turns::gait_turns(rigid, &r).unwrap().roots;
         assert_eq!(roots_f.len(), roots_r.len());
