@@ -34,9 +34,9 @@ pub use analysis::{batch, design, fit, periodic_sweep, sweep, track, uncertainty
 pub use control::{follow, map as turn_map};
 pub use io::{data, plot, units};
 pub use model::{
-    baseline, body, coefficients, fin, fin_gait, gait, periodic, planar, simulate, turns, BodyModel, Model,
+    baseline, body, coefficients, fin, fin_gait, fin_swim, gait, periodic, planar, simulate, turns, BodyModel, Model,
 };
-pub use numerics::{jet, quadrature, special};
+pub use numerics::{jet, quadrature, radau, special};
 
 /// Code generated from `gaits/*.toml` (do not edit; see `build.rs`).
 #[path = "../generated/mod.rs"]

@@ -465,10 +465,29 @@ struct Local {
     tip: [f64; 2],
 }
 
+/// The motion of the body the fin's joint is on, in the body frame x′–z′
+/// (docs/fin.md, "The free-swimming fin"): O′ moves at `(u, v)` and turns at `ω1`;
+/// the joint is at `(0, −c)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Frame {
+    /// `c`, from O′ to the joint (m).
+    pub offset: f64,
+    /// `(u, v)` (m/s).
+    pub velocity: [f64; 2],
+    /// `(u̇, v̇)` (m/s²).
+    pub acceleration: [f64; 2],
+    /// `ω1` (rad/s).
+    pub omega: f64,
+    /// `ω̇1` (rad/s²).
+    pub omega_dot: f64,
+}
+
 /// Scratch space for [`Model::local`].
 #[derive(Debug, Clone)]
 struct Scratch {
     n: Vec<[f64; 2]>,
+    r: Vec<[f64; 2]>,
+    bk: Vec<[f64; 2]>,
     tau: Vec<[f64; 2]>,
     phid: Vec<f64>,
     a: Vec<[f64; 2]>,
@@ -484,6 +503,8 @@ impl Scratch {
         let v = vec![[0.0; 2]; nq];
         Scratch {
             n: v.clone(),
+            r: v.clone(),
+            bk: Vec::new(),
             tau: v.clone(),
             phid: vec![0.0; nq],
             a: v.clone(),
@@ -532,6 +553,22 @@ impl Model {
     /// The residual, torque and dissipation at one phase from the modal
     /// coordinates and their rates.
     fn local(&self, t: f64, q: &[f64], qd: &[f64], qdd: &[f64], ws: &mut Scratch, out: &mut Local) {
+        self.local_in(t, q, qd, qdd, None, ws, out)
+    }
+
+    /// [`Model::local`] on a body that moves ([`Frame`]; `None`: held): the fin's
+    /// velocity through the water and its acceleration take the body's.
+    #[allow(clippy::too_many_arguments)]
+    fn local_in(
+        &self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        frame: Option<&Frame>,
+        ws: &mut Scratch,
+        out: &mut Local,
+    ) {
         let arc = &self.arc;
         let (n, nq) = (arc.n, arc.nq);
         let [th, thd, thdd] = self.shaft(t);
@@ -556,16 +593,41 @@ impl Model {
         }
         arc.integrate_from_root(&ws.a, &mut ws.rt);
         arc.integrate_from_root(&ws.b, &mut ws.rtt);
+        if let Some(fr) = frame {
+            // the points' positions from O′: (0, −c) + ℓs·τ(θ) + ∫τ(φ)
+            arc.integrate_from_root(&ws.tau, &mut ws.r);
+            for r in ws.r.iter_mut() {
+                *r = [r[0] + ls * tau_th[0], r[1] - fr.offset + ls * tau_th[1]];
+            }
+        }
         let mut dissipation = 0.0;
         for j in 0..nq {
-            let rt = [ws.rt[j][0] + ls * thd * n_th[0], ws.rt[j][1] + ls * thd * n_th[1]];
-            let rtt = [
+            let mut rt = [ws.rt[j][0] + ls * thd * n_th[0], ws.rt[j][1] + ls * thd * n_th[1]];
+            let mut rtt = [
                 ws.rtt[j][0] + ls * (thdd * n_th[0] - thd * thd * tau_th[0]),
                 ws.rtt[j][1] + ls * (thdd * n_th[1] - thd * thd * tau_th[1]),
             ];
             let (nj, tj) = (ws.n[j], ws.tau[j]);
+            let mut spin = ws.phid[j];
+            if let Some(fr) = frame {
+                // body-frame components, J(x, z) = (−z, x): the velocity through the
+                // water V = ṙ + ω1·J·p + U and the acceleration
+                // A = r̈ + 2ω1·J·ṙ + ω̇1·J·p − ω1²·p + U̇ + ω1·J·U
+                let p = ws.r[j];
+                let (w, wd) = (fr.omega, fr.omega_dot);
+                let [u, v] = fr.velocity;
+                let [ud, vd] = fr.acceleration;
+                let acc = [
+                    rtt[0] - 2.0 * w * rt[1] - wd * p[1] - w * w * p[0] + ud - w * v,
+                    rtt[1] + 2.0 * w * rt[0] + wd * p[0] - w * w * p[1] + vd + w * u,
+                ];
+                rt = [rt[0] - w * p[1] + u, rt[1] + w * p[0] + v];
+                rtt = acc;
+                // the normal turns at φ̇ + ω1 through the water
+                spin += w;
+            }
             let v = rt[0] * nj[0] + rt[1] * nj[1];
-            let vd = rtt[0] * nj[0] + rtt[1] * nj[1] - ws.phid[j] * (rt[0] * tj[0] + rt[1] * tj[1]);
+            let vd = rtt[0] * nj[0] + rtt[1] * nj[1] - spin * (rt[0] * tj[0] + rt[1] * tj[1]);
             let normal = self.m * vd + self.drag * v.abs() * v;
             ws.g[j] = [self.mu * rtt[0] + normal * nj[0], self.mu * rtt[1] + normal * nj[1]];
             dissipation += arc.w[j] * self.drag * v.abs() * v * v;
@@ -600,6 +662,109 @@ impl Model {
         out.torque = torque;
         out.dissipation = dissipation;
         out.tip = [x, z];
+    }
+}
+
+/// The fin's equations at one instant, for a time-domain model that integrates
+/// them ([`crate::fin_swim`]): the virtual-work residual per mode of given modal
+/// coordinates, rates and accelerations, on a held or a moving body.
+#[derive(Debug, Clone)]
+pub(crate) struct Dynamics {
+    model: Model,
+    ws: Scratch,
+    out: Local,
+}
+
+impl Dynamics {
+    /// The fin `p` in the discretisation `acc`.
+    pub(crate) fn new(p: FinParams, acc: &FinAccuracy) -> Dynamics {
+        let model = Model::new(p, acc);
+        let ws = Scratch::new(model.arc.nq);
+        Dynamics { model, ws, out: Local::default() }
+    }
+
+    /// The number of modes.
+    pub(crate) fn modes(&self) -> usize {
+        self.model.arc.n
+    }
+
+    /// The residual's derivatives in the accelerations at the state of the last
+    /// [`Dynamics::residual`] (in which it is affine): `∂R_k/∂q̈_l` at `k·n + l`
+    /// and `∂R_k/∂(u̇, v̇, ω̇1)` at `k·3 + j` (zero on a held body, `frame = None`).
+    ///
+    /// `q̈_l` moves every point by `∂r̈/∂q̈_l = ∫₀ˢ ψ_l n dσ` (the shaft's angle is
+    /// prescribed), the body's accelerations by `(1, 0)`, `(0, 1)` and `J·p`; each
+    /// loads the strip with `μ·δA + m·(δA·n)·n` (the normal drag and the rest of
+    /// `∂ₜV` do not depend on them), projected as the residual is.
+    pub(crate) fn acceleration_columns(&mut self, frame: Option<&Frame>) -> (Vec<f64>, Vec<f64>) {
+        let model = &self.model;
+        let arc = &model.arc;
+        let (n, nq) = (arc.n, arc.nq);
+        let ws = &mut self.ws;
+        let (mu, m) = (model.mu, model.m);
+        // B_k(s_j) = ∫₀^{s_j} ψ_k n: the displacement of mode k's acceleration, which
+        // is also the residual's projection (R_k = ∫ g·B_k), so that the columns are
+        // the quadratic forms ∫ μ B_k·δA + m (B_k·n)(δA·n)
+        let bk = &mut ws.bk;
+        bk.resize(n * nq, [0.0; 2]);
+        for k in 0..n {
+            for j in 0..nq {
+                let p = arc.psi[j * n + k];
+                ws.b[j] = [p * ws.n[j][0], p * ws.n[j][1]];
+            }
+            arc.integrate_from_root(&ws.b, &mut ws.rtt);
+            bk[k * nq..(k + 1) * nq].copy_from_slice(&ws.rtt);
+        }
+        let mut mqq = vec![0.0; n * n];
+        let mut mqb = vec![0.0; n * 3];
+        let mut bn = vec![0.0; n * nq];
+        for k in 0..n {
+            for j in 0..nq {
+                let (b, nj) = (bk[k * nq + j], ws.n[j]);
+                bn[k * nq + j] = b[0] * nj[0] + b[1] * nj[1];
+            }
+        }
+        for k in 0..n {
+            for l in k..n {
+                let mut x = 0.0;
+                for j in 0..nq {
+                    let (a, b) = (bk[k * nq + j], bk[l * nq + j]);
+                    x += arc.w[j] * (mu * (a[0] * b[0] + a[1] * b[1]) + m * bn[k * nq + j] * bn[l * nq + j]);
+                }
+                mqq[k * n + l] = x;
+                mqq[l * n + k] = x;
+            }
+        }
+        if frame.is_some() {
+            for k in 0..n {
+                let mut x = [0.0; 3];
+                for j in 0..nq {
+                    let (a, nj, p) = (bk[k * nq + j], ws.n[j], ws.r[j]);
+                    let wn = m * bn[k * nq + j];
+                    // δA = (1, 0), (0, 1), J·p = (−p_z, p_x)
+                    let dirs = [[1.0, 0.0], [0.0, 1.0], [-p[1], p[0]]];
+                    for (xi, d) in x.iter_mut().zip(dirs) {
+                        *xi += arc.w[j] * (mu * (a[0] * d[0] + a[1] * d[1]) + wn * (d[0] * nj[0] + d[1] * nj[1]));
+                    }
+                }
+                mqb[k * 3..k * 3 + 3].copy_from_slice(&x);
+            }
+        }
+        (mqq, mqb)
+    }
+
+    /// The residual per mode at time `t` (the shaft's phase `ω0 t`), and the shaft
+    /// torque (N·m).
+    pub(crate) fn residual(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        frame: Option<&Frame>,
+    ) -> (&[f64], f64) {
+        self.model.local_in(t, q, qd, qdd, frame, &mut self.ws, &mut self.out);
+        (&self.out.residual, self.out.torque)
     }
 }
 
@@ -862,6 +1027,13 @@ pub struct Harmonic {
     pub max: f64,
     /// The smallest value over the beat.
     pub min: f64,
+}
+
+/// The bias, fundamental and extremes of a periodic signal from `m` (even)
+/// equispaced samples over one period from phase 0, as `fishturn fin` reports
+/// them.
+pub fn harmonic_of(samples: &[f64]) -> Harmonic {
+    Trig::new(samples).harmonic()
 }
 
 /// The trigonometric interpolant of `m` equispaced samples over one period.

@@ -11,6 +11,7 @@ pub mod body;
 pub mod coefficients;
 pub mod fin;
 pub mod fin_gait;
+pub mod fin_swim;
 pub mod gait;
 pub mod periodic;
 pub mod planar;

@@ -792,6 +792,23 @@ impl<const N: usize> Step<N> {
         Step { t, h, r }
     }
 
+    /// The step from `t` of length `h` whose dense output is the cubic through
+    /// `y[0]`, `y[1]`, `y[2]`, `y[3]` at the fractions `0, c1, c2, 1` of it (the
+    /// collocation polynomial of an implicit Runge–Kutta step).
+    pub(crate) fn from_cubic(t: f64, h: f64, y: &[State<N>; 4], (c1, c2): (f64, f64)) -> Step<N> {
+        // p(θ) = r0 + θ r1 + θ(1−θ)(r2 + θ r3) spans the cubics
+        let mut r = [[0.0; N]; 5];
+        for i in 0..N {
+            r[0][i] = y[0][i];
+            r[1][i] = y[3][i] - y[0][i];
+            let d = |c: f64, p: f64| (p - y[0][i] - c * r[1][i]) / (c * (1.0 - c));
+            let (d1, d2) = (d(c1, y[1][i]), d(c2, y[2][i]));
+            r[3][i] = (d1 - d2) / (c1 - c2);
+            r[2][i] = d1 - c1 * r[3][i];
+        }
+        Step { t, h, r }
+    }
+
     /// The state at `t` in `[self.t, self.t + self.h]`.
     pub fn at(&self, t: f64) -> State<N> {
         let th = ((t - self.t) / self.h).clamp(0.0, 1.0);
@@ -1201,7 +1218,7 @@ pub fn simulate_segments(g: &GaitSpec, segs: &[Segment], opts: &Options) -> Resu
 
 /// What the integration of one run left: samples, beat boundaries, the steps of
 /// the last whole beat (or of the beat reached), counts.
-struct Run<const N: usize> {
+pub(crate) struct Run<const N: usize> {
     samples: Vec<(f64, State<N>)>,
     boundaries: Vec<(f64, State<N>)>,
     reached: (f64, State<N>),
@@ -1221,6 +1238,26 @@ fn run<const N: usize>(
     y0: State<N>,
     scales: &[State<N>],
 ) -> Run<N> {
+    run_with(opts, segs, fi, y0, |k, y, end, beat, step, boundary| {
+        integrate(|t, y| rate(k, t, y), y, end, beat, (opts.tolerance, scales[k]), step, boundary)
+    })
+}
+
+/// [`run`] with any integrator of the stretches.
+pub(crate) fn run_with<const N: usize>(
+    opts: &Options,
+    segs: &[Segment],
+    fi: usize,
+    y0: State<N>,
+    mut stretch: impl FnMut(
+        usize,
+        State<N>,
+        f64,
+        f64,
+        &mut dyn FnMut(&Step<N>),
+        &mut dyn FnMut(usize, f64, &State<N>),
+    ) -> (Counts, Option<f64>),
+) -> Run<N> {
     let n_samples = (opts.duration / opts.sample * (1.0 + 1e-12)).floor() as usize + 1;
     let mut samples = Vec::with_capacity(n_samples);
     // the steps of the beat in progress and of the last whole beat
@@ -1237,13 +1274,12 @@ fn run<const N: usize>(
         // a stretch ends exactly on its last beat boundary (the next one's start)
         let end_here = seg.beats.map_or(opts.duration - start, |m| m as f64 * beat);
         let mut next_boundary = 1usize;
-        let (c, b) = integrate(
-            |t, y| rate(k, t, y),
+        let (c, b) = stretch(
+            k,
             y,
             end_here,
             beat,
-            (opts.tolerance, scales[k]),
-            |st| {
+            &mut |st| {
                 let end = start + (st.t + st.h);
                 while samples.len() < n_samples {
                     let ts = samples.len() as f64 * opts.sample;
@@ -1261,7 +1297,7 @@ fn run<const N: usize>(
                     next_boundary += 1;
                 }
             },
-            |_, t, y| boundaries.push((start + t, *y)),
+            &mut |_, t, y| boundaries.push((start + t, *y)),
         );
         counts.steps += c.steps;
         counts.rejected += c.rejected;
@@ -1286,7 +1322,7 @@ fn run<const N: usize>(
 }
 
 /// The summary of a run (`N = 6` without sideslip, `8` with it).
-fn finish<const N: usize>(
+pub(crate) fn finish<const N: usize>(
     g: &GaitSpec,
     values: &[f64],
     opts: &Options,

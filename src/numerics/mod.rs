@@ -6,4 +6,5 @@
 pub mod eigen3;
 pub mod jet;
 pub mod quadrature;
+pub mod radau;
 pub mod special;

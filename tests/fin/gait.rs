@@ -41,8 +41,7 @@ fn a_fin_as_stiff_as_1e20_pa_is_the_rigid_tail() {
         let (cf, cr) = ((SPEC.coefficients)(&v), coefficients(rigid, &r));
         // (the gait's normalisation divides by m/2 of its own b: C_A times the rigid tail's)
         let ca = v[SPEC.index("C_A").unwrap()];
-        let (cf, cr): (Vec<f64>, Vec<f64>) =
-            (cf.to_vec(), cr.a.iter().chain(&cr.big_a).map(|c| c * ca).collect());
+        let (cf, cr): (Vec<f64>, Vec<f64>) = (cf.to_vec(), cr.a.iter().chain(&cr.big_a).map(|c| c * ca).collect());
         assert!(distance(&cf, &cr) < 1e-9, "{preset} {settings:?}: {cf:?} against {cr:?}");
         let planar_r: Vec<f64> = (rigid.planar)(&r).iter().map(|c| c * ca).collect();
         let planar = distance(&(SPEC.planar)(&v), &planar_r);

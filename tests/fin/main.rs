@@ -9,6 +9,7 @@
 mod cli;
 mod design;
 mod gait;
+mod swim;
 
 use fishturn::fin::{
     natural_frequencies, periodic_response, periodic_response_from, FinAccuracy, FinError, FinParams, Tolerance,

@@ -1,0 +1,676 @@
+//! The free-swimming fin in the time domain (docs/fin.md, "The free-swimming
+//! fin"): the fin's own dynamics ([`crate::fin`]'s virtual work, its loads from
+//! its velocity through the water) integrated together with the free body of
+//! [`crate::simulate`], instead of the shape the fin has on a held body.
+//!
+//! * Fin: the modal coordinates `q` of [`crate::fin`] and their rates, in the body
+//!   frame. A point of the fin at `p = (0, −c) + r` from O′ moves through the
+//!   water at `V = ṙ + ω1·J·p + U` (`U = (u, v)` the velocity of O′, `J` the
+//!   quarter turn `(x, z) ↦ (−z, x)`) with the acceleration
+//!   `A = r̈ + 2ω1·J·ṙ + ω̇1·J·p − ω1²·p + U̇ + ω1·J·U`; its normal turns at
+//!   `φ̇ + ω1`, so `∂ₜ(V·n) = A·n − (φ̇ + ω1)·V·τ`. The loads and the virtual work
+//!   are the anchored fin's with these in place of `ṙ`, `r̈`.
+//! * Body: the equations of [`crate::simulate`] (without or with sideslip), the
+//!   tail's force and moment the generated Lighthill functions of the gait `fin`
+//!   at the fin's *current* shape (the same derivation as every gait, fed at one
+//!   phase with `φ` and its time derivatives at the tail's nodes).
+//! * The accelerations `(q̈, v̇, ω̇1[, u̇])` enter both linearly: they are solved
+//!   together at every evaluation. The fin is stiff (its higher modes, and any fin
+//!   at large `E`), so the system is integrated by Radau IIA
+//!   ([`crate::radau`]), steps landing on every beat boundary.
+//!
+//! The fin starts in the periodic state it has on the held body at the shaft's
+//! phase 0 (`fishturn fin`'s), the body from the options' initial state.
+
+use nalgebra::{DMatrix, DVector};
+
+use serde::Serialize;
+
+use crate::fin::{
+    harmonic_of, mode_shapes, periodic_response_from, Dynamics, FinAccuracy, FinError, Frame, Harmonic, Tolerance,
+};
+use crate::fin_gait::{fin_params, generated_values, tail_rule, SPEC};
+use crate::gait::{GaitSpec, INSTANT_LEN};
+use crate::generated::fin as generated;
+use crate::quadrature::TabulatedTail;
+use crate::radau::{self, Tolerances};
+use crate::simulate::{
+    at_phase, finish, run_with, without_sideslip, Counts, Model, Options, OptionsError, Segment, Simulation, SlipModel,
+    State, Step,
+};
+
+/// Why a free-swimming fin cannot be simulated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SwimError {
+    /// The options ([`Options::check`]).
+    Options(OptionsError),
+    /// The fin of a stretch (its index) has no periodic response on the held body
+    /// to start from.
+    Fin(usize, FinError),
+    /// Steps per beat outside [`STEPS_PER_BEAT`].
+    Steps(usize),
+}
+
+impl std::fmt::Display for SwimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SwimError::Options(e) => e.fmt(f),
+            SwimError::Fin(0, e) => write!(f, "the fin: {e}"),
+            SwimError::Fin(k, e) => write!(f, "the fin of stretch {k} of the schedule: {e}"),
+            SwimError::Steps(k) => {
+                write!(f, "{k} steps per beat: expected {} to {}", STEPS_PER_BEAT.0, STEPS_PER_BEAT.1)
+            }
+        }
+    }
+}
+
+impl std::error::Error for SwimError {}
+
+/// The right-hand side of the free-swimming fin and its body at one point of the
+/// gait `fin`.
+#[derive(Debug, Clone)]
+pub struct FreeFin {
+    fin: Dynamics,
+    n: usize,
+    omega0: f64,
+    theta: (f64, f64),
+    offset: f64,
+    /// Water's density.
+    rho: f64,
+    /// `C_A` (the generated functions' normalisation, [`crate::fin_gait::normalised`]).
+    added_mass_coefficient: f64,
+    x: [f64; generated::NPARAMS],
+    node: Vec<f64>,
+    weight: Vec<f64>,
+    columns: Vec<f64>,
+    /// The tail nodes on the shaft (the first ones).
+    shaft_nodes: usize,
+    /// `ψ_k` at the fin's tail nodes, `(i − shaft_nodes)·n + k`, and at the tip.
+    shapes: Vec<f64>,
+    tip: Vec<f64>,
+    /// The body without sideslip (with it, `slip`'s own projection).
+    plain: Model,
+    slip: Option<SlipModel>,
+    /// The fin's state on the held body at phase 0: `(q, q̇)`.
+    start: (Vec<f64>, Vec<f64>),
+    /// The mean curvature of the fin's periodic motion on the held body
+    /// (`fishturn fin`'s), and its number of phases.
+    held: (Harmonic, usize),
+    /// Scratch: the table at one phase.
+    phi: Vec<f64>,
+    phis: Vec<f64>,
+    phiss: Vec<f64>,
+    phi_tip: f64,
+}
+
+impl FreeFin {
+    /// The model at the gait `fin`'s `values` on the body of `opts` (its mass,
+    /// inertia, drag law and sideslip).
+    pub fn new(values: &[f64], opts: &Options) -> Result<FreeFin, FinError> {
+        let g: &GaitSpec = &SPEC;
+        let p = fin_params(values);
+        p.check()?;
+        let response = periodic_response_from(&p, &FinAccuracy::default(), None, Tolerance::default())?;
+        let acc = response.accuracy;
+        let fin = Dynamics::new(p, &acc);
+        let n = fin.modes();
+        let held = (response.curvature(), acc.time_nodes);
+        let (q0, qs0, _) = response.interpolant().at(0.0);
+        let omega0 = p.omega();
+        let start = (q0, qs0.iter().map(|x| x * omega0).collect());
+        let m = g.arc_nodes;
+        let (node, weight, columns) = tail_rule(p.shaft, p.length, m);
+        let shaft_nodes = if p.shaft > 0.0 { m } else { 0 };
+        let total = p.shaft + p.length;
+        let shapes =
+            node[shaft_nodes..].iter().flat_map(|x| mode_shapes(n, x * total - p.shaft, p.length)).collect::<Vec<_>>();
+        let tip = mode_shapes(n, p.length, p.length);
+        let (plain, slip) = match opts.sideslip {
+            None => (Model::new(g, values, opts.body, opts.drag), None),
+            Some(s) => {
+                let sm = SlipModel::new(g, values, opts.body, opts.drag, s);
+                (sm.plain.clone(), Some(sm))
+            }
+        };
+        let offset = values[g.index("c").expect("a common parameter")];
+        let nodes = node.len();
+        Ok(FreeFin {
+            fin,
+            n,
+            omega0,
+            theta: (p.theta_b, p.theta_0),
+            offset,
+            added_mass_coefficient: p.added_mass_coefficient,
+            rho: p.rho,
+            x: generated_values(values),
+            node,
+            weight,
+            columns,
+            shaft_nodes,
+            shapes,
+            tip,
+            plain,
+            slip,
+            start,
+            held,
+            phi: vec![0.0; nodes],
+            phis: vec![0.0; nodes],
+            phiss: vec![0.0; nodes],
+            phi_tip: 0.0,
+        })
+    }
+
+    /// The number of the fin's modes.
+    pub fn modes(&self) -> usize {
+        self.n
+    }
+
+    /// The fin's state `(q, q̇)` on the held body at the shaft's phase 0.
+    pub fn held_start(&self) -> (&[f64], &[f64]) {
+        (&self.start.0, &self.start.1)
+    }
+
+    /// The body model without sideslip (the anchored fin's forcing, for the
+    /// summary's classes).
+    pub fn plain(&self) -> &Model {
+        &self.plain
+    }
+
+    /// The body's state's length: 6 without sideslip, 8 with it.
+    pub fn body_len(&self) -> usize {
+        if self.slip.is_some() {
+            8
+        } else {
+            6
+        }
+    }
+
+    /// The tail's instantaneous coefficients at phase `s` from the table.
+    fn tail_coefficients(&self, s: f64) -> [f64; INSTANT_LEN] {
+        let m = self.phi.len();
+        let tip = self.phi_tip;
+        let tail = TabulatedTail {
+            node: &self.node,
+            weight: &self.weight,
+            columns: &self.columns,
+            phi: &self.phi[..m],
+            phis: &self.phis[..m],
+            phiss: &self.phiss[..m],
+            phi_tip: std::slice::from_ref(&tip),
+        };
+        let c = generated::instantaneous_with(&self.x, &at_phase(s).as_rule(), &tail);
+        c.map(|x| x * self.added_mass_coefficient)
+    }
+
+    /// The body's equations at the coefficients `c` and velocities `(u, v, ω1)`:
+    /// the right-hand side and the tail's added mass, in the unknowns
+    /// `(v̇, ω̇1)` or, with sideslip, `(u̇, v̇, ω̇1)`.
+    fn body_forces(&self, c: &[f64; INSTANT_LEN], (u, v, w1): (f64, f64, f64)) -> (Vec<f64>, Vec<Vec<f64>>) {
+        match &self.slip {
+            None => {
+                let (r, mt) = self.plain.forces(&without_sideslip(c), v, w1);
+                (r.to_vec(), mt.iter().map(|row| row.to_vec()).collect())
+            }
+            Some(sm) => {
+                let (r, mt) = sm.forces(c, [u, v, w1]);
+                (r.to_vec(), mt.iter().map(|row| row.to_vec()).collect())
+            }
+        }
+    }
+
+    /// The table at one phase: `φ` and its phase derivatives at the tail's nodes
+    /// from the shaft's angle `th` (with its first two time derivatives) and the
+    /// fin's `q`, `q̇`, without the fin's accelerations.
+    fn fill_table(&mut self, th: [f64; 3], q: &[f64], qd: &[f64]) {
+        let n = self.n;
+        let w0 = self.omega0;
+        for i in 0..self.phi.len() {
+            let (mut al, mut ald) = (0.0, 0.0);
+            if i >= self.shaft_nodes {
+                let psi = &self.shapes[(i - self.shaft_nodes) * n..(i - self.shaft_nodes + 1) * n];
+                for k in 0..n {
+                    al += psi[k] * q[k];
+                    ald += psi[k] * qd[k];
+                }
+            }
+            self.phi[i] = th[0] + al;
+            self.phis[i] = (th[1] + ald) / w0;
+            self.phiss[i] = th[2] / (w0 * w0);
+        }
+        self.phi_tip = th[0] + self.tip.iter().zip(q).map(|(p, q)| p * q).sum::<f64>();
+    }
+
+    /// The tail's force `(F_x, F_z)` and moment `τ` about O′ (N, N·m) per unit
+    /// `q̈_l`, at the table's shape: Lighthill's reactive force `−m·d/dt(w·i_n)`
+    /// has `q̈` only in `∂ₜw`, through `∂ₜₜp′ = ∫₀ᵃ ψ_l n dσ`, so the column is
+    /// `−m ∫ (∂ₜₜp′·n) n da` and its moment (the end terms have no accelerations).
+    /// The same derivation as the generated functions', by hand; checked against
+    /// them (the unit tests).
+    fn force_columns(&self) -> Vec<[f64; 3]> {
+        let n = self.n;
+        let nn = self.node.len();
+        let total = self.x[generated::NPARAMS - 1];
+        let m = std::f64::consts::PI * self.rho * self.x[0] * self.x[0] / 4.0;
+        let normal: Vec<[f64; 2]> = self
+            .phi
+            .iter()
+            .map(|p| {
+                let (s, c) = p.sin_cos();
+                [c, s]
+            })
+            .collect();
+        // p′ at the nodes: (0, −c) + ∫ τ(φ)
+        let col = |i: usize, j: usize| self.columns[i * nn + j] * total;
+        let pos: Vec<[f64; 2]> = (0..nn)
+            .map(|j| {
+                let (mut x, mut z) = (0.0, -self.offset);
+                for (i, ni) in normal.iter().enumerate() {
+                    let c = col(i, j);
+                    x += c * ni[1];
+                    z -= c * ni[0];
+                }
+                [x, z]
+            })
+            .collect();
+        let mut out = vec![[0.0; 3]; n];
+        let mut b = vec![[0.0; 2]; n];
+        for j in 0..nn {
+            // B_l(a_j) = ∫₀^{a_j} ψ_l n (zero on the shaft)
+            b.iter_mut().for_each(|x| *x = [0.0; 2]);
+            for (k, psi) in self.shapes.chunks(n).enumerate() {
+                let i = self.shaft_nodes + k;
+                let c = col(i, j);
+                if c == 0.0 {
+                    continue;
+                }
+                let ni = normal[i];
+                let (cx, cz) = (c * ni[0], c * ni[1]);
+                for (bl, p) in b.iter_mut().zip(psi) {
+                    bl[0] += p * cx;
+                    bl[1] += p * cz;
+                }
+            }
+            let nj = normal[j];
+            let wj = -m * self.weight[j] * total;
+            for (o, bl) in out.iter_mut().zip(&b) {
+                let w = wj * (bl[0] * nj[0] + bl[1] * nj[1]);
+                let (gx, gz) = (w * nj[0], w * nj[1]);
+                o[0] += gx;
+                o[1] += gz;
+                o[2] += pos[j][0] * gz - pos[j][1] * gx;
+            }
+        }
+        out
+    }
+
+    /// [`FreeFin::force_columns`] from the generated functions instead, by
+    /// differences of the table's `φ̈` (exact up to rounding: the force is affine
+    /// in it), in the same units.
+    #[cfg(test)]
+    fn force_columns_generated(&mut self, s: f64) -> Vec<[f64; 3]> {
+        let n = self.n;
+        let hq = 1e6 * self.omega0 * self.omega0 / self.x[generated::NPARAMS - 1];
+        let base = self.phiss.clone();
+        let c0 = self.tail_coefficients(s);
+        // m/2 of the gait's b (the generated span is b·√C_A)
+        let hm = 0.5 * std::f64::consts::PI * self.rho * self.x[0] * self.x[0] / self.added_mass_coefficient / 4.0;
+        let f = |c: &[f64; INSTANT_LEN]| {
+            let k = crate::gait::INSTANT_TERMS;
+            // the constant monomials of F_x, F and τ (φ̈ multiplies no body velocity)
+            [hm * c[2 * k], hm * c[0], hm * c[k]]
+        };
+        let f0 = f(&c0);
+        (0..n)
+            .map(|l| {
+                let w2 = self.omega0 * self.omega0;
+                for (k, psi) in self.shapes.chunks(n).enumerate() {
+                    let i = self.shaft_nodes + k;
+                    self.phiss[i] = base[i] + psi[l] * hq / w2;
+                }
+                let fl = f(&self.tail_coefficients(s));
+                self.phiss.copy_from_slice(&base);
+                [(fl[0] - f0[0]) / hq, (fl[1] - f0[1]) / hq, (fl[2] - f0[2]) / hq]
+            })
+            .collect()
+    }
+
+    /// The rate of the state `y` at time `t`: the body's state as
+    /// [`crate::simulate`] has it (`(x, z, ψ, v, ω1, ∫v)`, with sideslip
+    /// `(x, z, ψ, v, ω1, ∫v, u, ∫u)`), then `q`, then `q̇`. `None` where the
+    /// accelerations' system is singular or the state not finite.
+    pub fn rate(&mut self, t: f64, y: &[f64]) -> Option<Vec<f64>> {
+        let n = self.n;
+        let off = self.body_len();
+        let slip = self.slip.is_some();
+        let nb = if slip { 3 } else { 2 };
+        let (u, v, w1) = (if slip { y[6] } else { 0.0 }, y[3], y[4]);
+        let (q, qd) = (&y[off..off + n], &y[off + n..off + 2 * n]);
+        let s = self.omega0 * t;
+        let (sn, cs) = s.sin_cos();
+        let (tb, t0) = self.theta;
+        // the shaft's angle and its time derivatives
+        let w0 = self.omega0;
+        let th = [tb + t0 * sn, t0 * w0 * cs, -t0 * w0 * w0 * sn];
+        // the fin: its residual at zero accelerations, and its columns in q̈ and
+        // in the body's accelerations (the equations are affine in both)
+        let frame = Frame { offset: self.offset, velocity: [u, v], acceleration: [0.0; 2], omega: w1, omega_dot: 0.0 };
+        let zero = vec![0.0; n];
+        let r0 = self.fin.residual(t, q, qd, &zero, Some(&frame)).0.to_vec();
+        let (mqq, mqb) = self.fin.acceleration_columns(Some(&frame));
+        let size = n + nb;
+        let mut a = DMatrix::<f64>::zeros(size, size);
+        let mut b = DVector::<f64>::zeros(size);
+        let body_acc = |j: usize| if slip { j } else { j + 1 };
+        for k in 0..n {
+            for l in 0..n {
+                a[(k, l)] = mqq[k * n + l];
+            }
+            for j in 0..nb {
+                a[(k, n + j)] = mqb[k * 3 + body_acc(j)];
+            }
+            b[k] = -r0[k];
+        }
+        // the body: the tail's Lighthill force at the fin's current shape, in the
+        // phase derivatives the generated functions take
+        self.fill_table(th, q, qd);
+        let c0 = self.tail_coefficients(s);
+        let (f0, mt) = self.body_forces(&c0, (u, v, w1));
+        let mass: Vec<f64> = match &self.slip {
+            None => vec![self.plain.body().mass, self.plain.body().inertia],
+            Some(sm) => sm.body_mass().to_vec(),
+        };
+        for i in 0..nb {
+            for j in 0..nb {
+                a[(n + i, n + j)] = if i == j { mass[i] } else { 0.0 } - mt[i][j];
+            }
+            b[n + i] = f0[i];
+        }
+        // the force's columns in q̈ (φ̈ = θ̈ + Σψ_l q̈_l enters it linearly)
+        let g = self.force_columns();
+        for (l, col) in g.iter().enumerate() {
+            for i in 0..nb {
+                a[(n + i, l)] = -col[if slip { i } else { i + 1 }];
+            }
+        }
+        let acc = a.lu().solve(&b)?;
+        let (sp, cp) = y[2].sin_cos();
+        let mut out = vec![0.0; off + 2 * n];
+        if slip {
+            let (ud, vd, wd) = (acc[n], acc[n + 1], acc[n + 2]);
+            out[..8].copy_from_slice(&[-v * sp + u * cp, v * cp + u * sp, w1, vd, wd, v, ud, u]);
+        } else {
+            let (vd, wd) = (acc[n], acc[n + 1]);
+            out[..6].copy_from_slice(&[-v * sp, v * cp, w1, vd, wd, v]);
+        }
+        out[off..off + n].copy_from_slice(qd);
+        for k in 0..n {
+            out[off + n + k] = acc[k];
+        }
+        out.iter().all(|x| x.is_finite()).then_some(out)
+    }
+}
+
+/// Steps of the Radau IIA integrator per beat by default: the cycle means
+/// within about 1e-7 relative of the step-converged ones (docs/fin.md's table).
+pub const DEFAULT_STEPS_PER_BEAT: usize = 128;
+
+/// Fewest and most steps per beat.
+pub const STEPS_PER_BEAT: (usize, usize) = (16, 8192);
+
+/// A run of the free-swimming fin: the body's motion as every simulation has it,
+/// and what the fin did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeSwim {
+    /// The body's trajectory, beat means and summary (its nearest steady turn the
+    /// gait `fin`'s, the fin's shape on the held body).
+    pub simulation: Simulation,
+    /// The fin.
+    pub fin: FinMotion,
+}
+
+/// What the free fin did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FinMotion {
+    /// Integrator steps per beat.
+    pub steps_per_beat: usize,
+    /// Modes of the fin's discretisation (the held fin's, adapted as `fishturn
+    /// fin` adapts them).
+    pub modes: usize,
+    /// The mean curvature `κ̄ = α(L)/L` over the last whole beat (or what was
+    /// reached): bias, fundamental amplitude and phase to θ, extremes (1/m, rad).
+    pub curvature: Harmonic,
+    /// The same on the held body (`fishturn fin`), the shape the gait `fin`
+    /// prescribes.
+    pub held_curvature: Harmonic,
+    /// `κ̄` at each trajectory sample (1/m).
+    #[serde(skip)]
+    pub samples: Vec<f64>,
+}
+
+/// Simulate the gait `fin` with the fin free through the stretches of a
+/// schedule (as [`crate::simulate::simulate_segments`]), `steps` equal Radau
+/// IIA steps per beat: the fin's state carries over from stretch to stretch. The
+/// summary's nearest steady turn is the gait `fin`'s (the fin's shape on the held
+/// body), so that its relative differences are the cost of that assumption
+/// together with the averaging's.
+pub fn simulate_segments(segs: &[Segment], opts: &Options, steps: usize) -> Result<FreeSwim, SwimError> {
+    let g: &GaitSpec = &SPEC;
+    let fi = g.index("f").expect("a common parameter");
+    opts.check(segs[0].values[fi]).map_err(SwimError::Options)?;
+    if !(STEPS_PER_BEAT.0..=STEPS_PER_BEAT.1).contains(&steps) {
+        return Err(SwimError::Steps(steps));
+    }
+    for s in &segs[1..] {
+        let f = s.values[fi];
+        if !(f.is_finite() && f > 0.0) {
+            return Err(SwimError::Options(OptionsError::NotPositive("the frequency f", f)));
+        }
+    }
+    let mut models = Vec::with_capacity(segs.len());
+    for (k, s) in segs.iter().enumerate() {
+        models.push(FreeFin::new(&s.values, opts).map_err(|e| SwimError::Fin(k, e))?);
+    }
+    let (v0, w0) = opts.initial;
+    Ok(match opts.sideslip {
+        None => run_free::<6>(g, segs, opts, &mut models, [0.0, 0.0, 0.0, v0, w0, 0.0], steps),
+        Some(slip) => {
+            run_free::<8>(g, segs, opts, &mut models, [0.0, 0.0, 0.0, v0, w0, 0.0, slip.initial_u, 0.0], steps)
+        }
+    })
+}
+
+/// The error scales of a stretch's state: the body's as [`crate::simulate`]
+/// takes them, the fin's `θ0/L` (at least `0.1/L`) for `q` and `ω0` times that
+/// for `q̇`.
+fn scales(values: &[f64], body: usize, n: usize) -> Vec<f64> {
+    let g: &GaitSpec = &SPEC;
+    let f = values[g.index("f").expect("a common parameter")];
+    let ell = values[g.index("c").expect("a common parameter")].max(1e-3);
+    let p = fin_params(values);
+    let qs = p.theta_0.max(0.1) / p.length;
+    let mut out = vec![ell, ell, 1.0, ell * f, f, ell, ell * f, ell];
+    out.truncate(body);
+    out.extend(std::iter::repeat_n(qs, n));
+    out.extend(std::iter::repeat_n(qs * p.omega(), n));
+    out
+}
+
+fn run_free<const N: usize>(
+    g: &GaitSpec,
+    segs: &[Segment],
+    opts: &Options,
+    models: &mut [FreeFin],
+    y0: State<N>,
+    steps: usize,
+) -> FreeSwim {
+    let fi = g.index("f").expect("a common parameter");
+    let n_samples = (opts.duration / opts.sample * (1.0 + 1e-12)).floor() as usize + 1;
+    // the fin's state at the end of the stretch before
+    let mut carry: Option<(Vec<f64>, Vec<f64>)> = None;
+    let [c1, c2, _] = radau::NODES;
+    let mut curvature = vec![models[0].start.0[0]];
+    // the steps of the beat in progress and of the last whole one (run time)
+    let (mut current, mut previous): (Vec<radau::Step>, Vec<radau::Step>) = (Vec::new(), Vec::new());
+    let mut last_beat_start = 0.0;
+    let run = run_with(opts, segs, fi, y0, |k, yb, end, beat, step, boundary| {
+        let model = &mut models[k];
+        let n = model.modes();
+        let start = segs[k].start;
+        let (q, qd) = match carry.take() {
+            // a schedule that changes the modes' number starts the fin afresh
+            Some((q, qd)) if q.len() == n => (q, qd),
+            _ => (model.start.0.clone(), model.start.1.clone()),
+        };
+        let mut y: Vec<f64> = yb.to_vec();
+        y.extend(&q);
+        y.extend(&qd);
+        let sc = scales(&segs[k].values, N, n);
+        let tol = Tolerances {
+            relative: opts.tolerance,
+            absolute: sc.iter().map(|s| s * opts.tolerance).collect(),
+            min_step: 1e-10 * beat,
+            first_step: beat / steps as f64,
+            fixed_steps: Some(steps),
+        };
+        let body = |y: &DVector<f64>| -> State<N> { std::array::from_fn(|i| y[i]) };
+        let mut last_full: Option<DVector<f64>> = None;
+        let mut next_boundary = 1usize;
+        let (counts, stop) = radau::integrate(
+            |t, y| model.rate(t, y.as_slice()).map(DVector::from_vec),
+            DVector::from_vec(y),
+            end,
+            beat,
+            &tol,
+            |st| {
+                let ys = [body(&st.y[0]), body(&st.y[1]), body(&st.y[2]), body(&st.y[3])];
+                step(&Step::from_cubic(st.t, st.h, &ys, (c1, c2)));
+                let t_end = start + st.t + st.h;
+                while curvature.len() < n_samples {
+                    let ts = curvature.len() as f64 * opts.sample;
+                    if ts > t_end * (1.0 + 1e-14) {
+                        break;
+                    }
+                    curvature.push(st.at(ts - start)[N]);
+                }
+                current.push(radau::Step { t: start + st.t, ..st.clone() });
+                if st.t + st.h == next_boundary as f64 * beat {
+                    std::mem::swap(&mut current, &mut previous);
+                    current.clear();
+                    last_beat_start = start + (next_boundary - 1) as f64 * beat;
+                    next_boundary += 1;
+                }
+            },
+            |i, t, y| {
+                last_full = Some(y.clone());
+                boundary(i, t, &body(y));
+            },
+        );
+        if let Some(y) = last_full {
+            carry = Some((y.rows(N, n).iter().copied().collect(), y.rows(N + n, n).iter().copied().collect()));
+        }
+        let c = Counts { steps: counts.steps, rejected: counts.rejected, evaluations: counts.evaluations };
+        (c, stop.map(|radau::Stop::Failed(t)| t))
+    });
+    let last = segs.last().expect("at least one stretch");
+    let model = models.last().expect("a model per stretch");
+    // κ̄ over the last whole beat (or the steps reached), at the held fin's phases
+    let (beat_steps, t0) = if previous.is_empty() { (&current, 0.0) } else { (&previous, last_beat_start) };
+    let beat = 1.0 / last.values[fi];
+    let mut i = 0;
+    let phases = model.held.1;
+    let beat_curvature: Vec<f64> = (0..phases)
+        .map(|j| {
+            let t = t0 + beat * j as f64 / phases as f64;
+            while i + 1 < beat_steps.len() && beat_steps[i].t + beat_steps[i].h < t {
+                i += 1;
+            }
+            beat_steps.get(i).map_or(f64::NAN, |s| s.at(t)[N])
+        })
+        .collect();
+    while curvature.len() < n_samples {
+        curvature.push(*curvature.last().expect("the first sample"));
+    }
+    let fin = FinMotion {
+        steps_per_beat: steps,
+        modes: model.modes(),
+        curvature: harmonic_of(&beat_curvature),
+        held_curvature: model.held.0,
+        samples: curvature,
+    };
+    FreeSwim { simulation: finish(g, &last.values, opts, model.plain(), run, segs), fin }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::{Body, Drag};
+
+    #[test]
+    fn the_force_columns_by_hand_are_the_generated_functions() {
+        let g: &GaitSpec = &SPEC;
+        for settings in [&["f=2", "theta_b=20deg"][..], &["shaft=0.01", "C_A=0.7", "theta_0=40deg"]] {
+            let mut v = g.preset("tan2010-exp").unwrap();
+            for s in settings {
+                g.set(&mut v, s).unwrap();
+            }
+            let opts = Options {
+                body: Body { mass: 0.1, inertia: 1e-4 },
+                initial: (0.0, 0.0),
+                duration: 1.0,
+                sample: 0.1,
+                drag: Drag::Abs,
+                tolerance: 1e-10,
+                sideslip: None,
+            };
+            let mut m = FreeFin::new(&v, &opts).unwrap();
+            let (q, qd) = (m.start.0.clone(), m.start.1.clone());
+            for phase in [0.3f64, 2.0, 4.5] {
+                let (tb, t0, w0) = (m.theta.0, m.theta.1, m.omega0);
+                let th = [tb + t0 * phase.sin(), t0 * phase.cos() * w0, -t0 * phase.sin() * w0 * w0];
+                m.fill_table(th, &q, &qd);
+                let by_hand = m.force_columns();
+                let generated = m.force_columns_generated(phase);
+                let scale = generated.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+                assert!(scale > 0.0);
+                for (a, b) in by_hand.iter().zip(&generated) {
+                    for k in 0..3 {
+                        assert!((a[k] - b[k]).abs() < 1e-9 * scale, "{settings:?} phase {phase}: {a:?} against {b:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_fin_acceleration_columns_are_the_residual_s_differences() {
+        let g: &GaitSpec = &SPEC;
+        let v = g.preset("tan2010-exp").unwrap();
+        let p = fin_params(&v);
+        let mut fin = Dynamics::new(p, &FinAccuracy::default());
+        let n = fin.modes();
+        let q: Vec<f64> = (0..n).map(|k| 3.0 / (1.0 + k as f64)).collect();
+        let qd: Vec<f64> = (0..n).map(|k| 20.0 * (k as f64 - 2.0)).collect();
+        let zero = vec![0.0; n];
+        let frame = Frame { offset: 0.047, velocity: [0.01, 0.05], acceleration: [0.0; 2], omega: 0.7, omega_dot: 0.0 };
+        let r0 = fin.residual(0.1, &q, &qd, &zero, Some(&frame)).0.to_vec();
+        let (mqq, mqb) = fin.acceleration_columns(Some(&frame));
+        let scale = mqq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let h = 1e3;
+        for l in 0..n + 3 {
+            let mut qdd = zero.clone();
+            let mut fr = frame;
+            match l.checked_sub(n) {
+                None => qdd[l] = h,
+                Some(0) => fr.acceleration[0] = h,
+                Some(1) => fr.acceleration[1] = h,
+                Some(_) => fr.omega_dot = h,
+            }
+            let r = fin.residual(0.1, &q, &qd, &qdd, Some(&fr)).0;
+            for k in 0..n {
+                let fd = (r[k] - r0[k]) / h;
+                let col = if l < n { mqq[k * n + l] } else { mqb[k * 3 + l - n] };
+                assert!((fd - col).abs() < 1e-9 * scale.max(col.abs()), "column {l}, mode {k}: {col} against {fd}");
+            }
+        }
+    }
+}

@@ -1,0 +1,118 @@
+//! The free-swimming fin (`fishturn::fin_swim`, `simulate --gait fin`) in its
+//! limits: a fin of 1e20 Pa swims as `simulate --gait rigid` (the generated rigid
+//! tail's closed-form path, integrated by Dormand–Prince: another method on
+//! another path), and a fin on a held body beats as `fishturn fin` (the periodic
+//! state found by Fourier collocation, not by integrating).
+
+use fishturn::fin_gait::{fin_params, SPEC};
+use fishturn::fin_swim::{simulate_segments, SwimError};
+use fishturn::gait;
+use fishturn::simulate::{self, Body, Drag, Options, Segment, Sideslip};
+
+fn fin_point(preset: &str, settings: &[&str]) -> Vec<f64> {
+    let mut v = SPEC.preset(preset).unwrap();
+    for s in settings {
+        SPEC.set(&mut v, s).unwrap();
+    }
+    v
+}
+
+fn options(body: Body, duration: f64, sideslip: Option<Sideslip>) -> Options {
+    Options { body, initial: (0.0, 0.0), duration, sample: 0.01, drag: Drag::Abs, tolerance: 1e-10, sideslip }
+}
+
+fn default_nodes() -> usize {
+    fishturn::fin::FinAccuracy::default().time_nodes
+}
+
+fn one(values: &[f64]) -> Vec<Segment> {
+    vec![Segment { start: 0.0, beats: None, values: values.to_vec() }]
+}
+
+#[test]
+fn a_fin_as_stiff_as_1e20_pa_swims_as_the_rigid_tail() {
+    let rigid = gait::find("rigid").unwrap();
+    let planar = fishturn::body::preset("tan2010-exp").unwrap().body;
+    let body = Body { mass: planar.mass, inertia: planar.inertia };
+    for (settings, sideslip) in [
+        (&["E=1e20", "f=2", "theta_b=20deg", "theta_0=22.5deg"][..], None),
+        (&["E=1e20", "f=1.5", "theta_b=-10deg", "theta_0=30deg"][..], Some(Sideslip::of(&planar, 0.0))),
+    ] {
+        let v = fin_point("tan2010-exp", settings);
+        let mut r = rigid.preset("tan2010-exp").unwrap();
+        for name in ["b", "c", "Cd", "rho", "S", "gamma", "f", "L", "theta_b", "theta_0"] {
+            r[rigid.index(name).unwrap()] = v[SPEC.index(name).unwrap()];
+        }
+        let f = v[SPEC.index("f").unwrap()];
+        let o = options(body, 4.0 / f, sideslip);
+        let reference = simulate::simulate(rigid, &r, &o).unwrap();
+        let free = simulate_segments(&one(&v), &o, 256).unwrap().simulation;
+        assert_eq!(free.samples.len(), reference.samples.len());
+        let c = v[SPEC.index("c").unwrap()];
+        let mut worst = 0.0f64;
+        for (a, b) in free.samples.iter().zip(&reference.samples) {
+            let u = (a.u.unwrap_or(0.0) - b.u.unwrap_or(0.0)).abs() / (c * f);
+            let d = [
+                (a.x - b.x).abs() / c,
+                (a.z - b.z).abs() / c,
+                (a.heading - b.heading).abs(),
+                (a.v - b.v).abs() / (c * f),
+                (a.omega1 - b.omega1).abs() / f,
+                u,
+            ];
+            worst = d.into_iter().fold(worst, f64::max);
+        }
+        assert!(worst < 1e-8, "{settings:?}: {worst:e} of scale from the rigid tail's run");
+        let (sa, sb) = (&free.summary, &reference.summary);
+        assert!((sa.mean_omega1 - sb.mean_omega1).abs() < 1e-8 * f, "{sa:?} against {sb:?}");
+    }
+}
+
+#[test]
+fn a_fin_on_a_held_body_beats_as_fishturn_fin() {
+    let held = Body { mass: 1e12, inertia: 1e12 };
+    for settings in [
+        &["f=2", "theta_b=20deg", "theta_0=22.5deg"][..],
+        &["f=1", "theta_0=40deg", "shaft=0.01", "eta=0.002"],
+        &["f=2.5", "thickness=0.0002", "C_D=1.2"],
+    ] {
+        let v = fin_point("tan2010-exp", settings);
+        let p = fin_params(&v);
+        let f = p.f;
+        // samples at the collocation's phases, where its values are its own
+        let mut o = options(held, 3.0 / f, None);
+        o.sample = 1.0 / (f * default_nodes() as f64);
+        let run = simulate_segments(&one(&v), &o, 256).unwrap();
+        let default = fishturn::fin::periodic_response(&p).unwrap();
+        let response = default;
+        let modes = response.interpolant();
+        let amplitude = response.curvature().amplitude;
+        let mut worst = 0.0f64;
+        for (s, k) in run.simulation.samples.iter().zip(&run.fin.samples) {
+            let phase = std::f64::consts::TAU * f * s.t;
+            worst = worst.max((k - modes.at(phase).0[0]).abs() / amplitude);
+        }
+        // fishturn fin to its own accuracy: its 96 phases are 1.6e-6, 2.2e-6 and
+        // 4.1e-6 of the amplitude from those of 384 at these settings, its amplitude
+        // 1.1e-6 at the last (its convergence in time is algebraic where the drag
+        // changes sign); the run's figures are converged in its steps to 1e-9
+        assert!(worst < 5e-6, "{settings:?}: κ̄ {worst:e} of its amplitude from fishturn fin's");
+        let (a, b) = (run.fin.curvature, run.fin.held_curvature);
+        assert_eq!(b, response.curvature(), "the held curvature is fishturn fin's");
+        for (x, y) in [(a.amplitude, b.amplitude), (a.bias, b.bias), (a.max, b.max), (a.min, b.min)] {
+            assert!((x - y).abs() < 2e-6 * b.amplitude, "{settings:?}: {a:?} against {b:?}");
+        }
+        assert!((a.phase - b.phase).abs() < 2e-6, "{settings:?}: {a:?} against {b:?}");
+        // the body did not move
+        assert!(run.simulation.samples.iter().all(|s| s.v.abs() < 1e-9 && s.omega1.abs() < 1e-9));
+    }
+}
+
+#[test]
+fn steps_per_beat_out_of_range_are_refused() {
+    let v = fin_point("tan2010-exp", &[]);
+    let o = options(Body { mass: 0.1, inertia: 1e-4 }, 1.0, None);
+    for steps in [0, 15, 8193] {
+        assert_eq!(simulate_segments(&one(&v), &o, steps).unwrap_err(), SwimError::Steps(steps));
+    }
+}
