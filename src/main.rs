@@ -139,7 +139,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Track(args) => commands::track::run(&args),
         Command::Fit(args) => commands::fit::run(&args),
         Command::Design(args) => commands::design::run(&args),
-        Command::Paper(args) => commands::paper::run(&args.out),
+        Command::Paper(args) => commands::paper::run(&args),
         Command::Fin(args) => commands::fin::run(&args),
         Command::Gaits => commands::listing::gaits(),
         Command::Presets => commands::listing::presets(),

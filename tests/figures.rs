@@ -11,13 +11,15 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The argument lists of the script's `fishturn` lines.
-fn commands() -> Vec<Vec<String>> {
+/// The argument lists of the script's `fishturn` lines: those of the quick tier,
+/// or (`exhaustive`) those marked `# exhaustive tier`, which take minutes.
+fn commands(exhaustive: bool) -> Vec<Vec<String>> {
     let script = std::fs::read_to_string(root().join("docs/figures/regenerate.sh")).unwrap();
     script
         .lines()
         .filter_map(|l| l.trim().strip_prefix("fishturn "))
-        .map(|rest| rest.split_whitespace().map(str::to_string).collect())
+        .filter(|rest| rest.contains("# exhaustive tier") == exhaustive)
+        .map(|rest| rest.split('#').next().unwrap().split_whitespace().map(str::to_string).collect())
         .collect()
 }
 
@@ -38,8 +40,21 @@ fn files(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn every_figure_is_what_its_command_produces() {
-    let cmds = commands();
-    assert!(cmds.len() >= 3, "docs/figures/regenerate.sh has {} fishturn lines", cmds.len());
+    let compared = compare(commands(false));
+    assert!(compared >= 10, "{compared} files compared");
+}
+
+#[test]
+#[ignore = "exhaustive tier: the script's lines marked so (the free-swimming fin's study, minutes)"]
+fn every_slow_figure_is_what_its_command_produces() {
+    let compared = compare(commands(true));
+    assert!(compared >= 3, "{compared} files compared");
+}
+
+/// Runs each command with its outputs in a scratch directory and compares every
+/// file it writes with the committed one; the number compared.
+fn compare(cmds: Vec<Vec<String>>) -> usize {
+    assert!(!cmds.is_empty(), "docs/figures/regenerate.sh has no such fishturn lines");
     let scratch = tempfile::tempdir().unwrap();
     let mut compared = 0;
     for args in cmds {
@@ -79,5 +94,5 @@ fn every_figure_is_what_its_command_produces() {
             }
         }
     }
-    assert!(compared >= 10, "{compared} files compared");
+    compared
 }

@@ -5,7 +5,8 @@
 set -eu
 cd "$(dirname "$0")/../.."
 fishturn() { cargo run --release --quiet -- "$@" > /dev/null; }
-fishturn paper --out docs/paper
+fishturn paper --out docs/paper --plot docs/figures/fin-observations.svg
+fishturn paper --free-fin --out docs/paper  # exhaustive tier: the free-swimming fin's study (minutes)
 fishturn simulate --mass 0.3 --inertia 1e-3 --initial root=0 --duration 120 --plot docs/figures/simulate.svg
 fishturn sweep --preset tan2010-exp --vary theta_b=0deg:40deg:0.25deg --plot docs/figures/sweep-tan2010-exp.svg
 fishturn follow --preset tan2010-exp --mass 0.3 --inertia 1e-3 --heading 90 --duration 30 --plot docs/figures/follow-heading.svg

@@ -284,6 +284,8 @@ def simulate(
     body: str = "paper",
     body_preset: Optional[str] = None,
     schedule: Any = None,
+    anchored_fin: bool = False,
+    fin_steps: Optional[int] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """The time-domain model (``fishturn simulate``). ``body="planar"``: the free
@@ -304,7 +306,13 @@ def simulate(
     Returns ``t``, ``x``, ``z``, ``heading``, ``v``, ``omega1`` (with ``sideslip``
     also ``u``; with a schedule each scheduled parameter, as in effect at each
     sample; numpy arrays), ``summary`` (a dict as ``simulate --json``'s) and, with a
-    schedule, ``segments`` (each stretch's ``start``, ``beats`` and ``values``)."""
+    schedule, ``segments`` (each stretch's ``start``, ``beats`` and ``values``).
+
+    With ``gait="fin"`` the fin's own dynamics are integrated with the free body
+    (``fin_steps`` Radau IIA steps per beat, default 128): the result also has
+    ``curvature`` (the fin's mean curvature at each sample, 1/m) and the summary a
+    ``fin`` dict; ``anchored_fin=True`` prescribes the fin's shape on the held body
+    instead (``simulate --anchored-fin``)."""
     root: Optional[int] = None
     v0 = w0 = u0 = 0.0
     keys = {"v", "omega1", "u"} if sideslip is not None or body == "planar" else {"v", "omega1"}
@@ -338,7 +346,8 @@ def simulate(
         schedule_columns = _columns(schedule)
     return _fishturn.simulate(
         gait, preset, as_float(mass), as_float(inertia), v0, w0, u0, root, duration, sample, drag, tolerance, lateral,
-        body, body_preset, params, schedule_path, schedule_columns,
+        body, body_preset, params, schedule_path, schedule_columns, bool(anchored_fin),
+        None if fin_steps is None else int(fin_steps),
     )
 
 

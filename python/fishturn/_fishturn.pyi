@@ -62,6 +62,8 @@ def simulate(
     params: Optional[Mapping[str, Any]] = None,
     schedule_path: Optional[str] = None,
     schedule_columns: Optional[List[Tuple[str, List[str]]]] = None,
+    anchored_fin: bool = False,
+    fin_steps: Optional[int] = None,
 ) -> Dict[str, Any]: ...
 def follow(
     gait: str,

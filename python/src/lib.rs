@@ -633,7 +633,7 @@ fn periodic_setup(
 
 /// The time-domain model: the trajectory's columns and the summary.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, schedule_path=None, schedule_columns=None))]
+#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, schedule_path=None, schedule_columns=None, anchored_fin=false, fin_steps=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -655,8 +655,22 @@ fn simulate<'py>(
     params: Option<&Bound<'py, PyDict>>,
     schedule_path: Option<std::path::PathBuf>,
     schedule_columns: Option<Vec<(String, Vec<String>)>>,
+    anchored_fin: bool,
+    fin_steps: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use fishturn::simulate::{Body, Options, Sideslip};
+    let is_fin = gait == fishturn::fin_gait::SPEC.name;
+    if !is_fin && (anchored_fin || fin_steps.is_some()) {
+        return Err(err(format!("anchored_fin, fin_steps: only with gait='fin' (this run's gait is {gait})")));
+    }
+    if anchored_fin && fin_steps.is_some() {
+        return Err(err("fin_steps: the anchored fin has no dynamics of its own to integrate (drop anchored_fin)"));
+    }
+    let steps = fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
+    let (lo, hi) = fishturn::fin_swim::STEPS_PER_BEAT;
+    if !(lo..=hi).contains(&steps) {
+        return Err(err(format!("fin_steps={steps}: expected {lo} to {hi} steps per beat")));
+    }
     let (model, all_values) = point(gait, preset, body, body_preset, params)?;
     let g = model.gait;
     let values = model.gait_values(&all_values).to_vec();
@@ -701,8 +715,16 @@ fn simulate<'py>(
         None => Vec::new(),
     };
     let segs = fishturn::simulate::segments(g, &values, &changes, opts.duration).map_err(err)?;
-    let sim = py.detach(|| fishturn::simulate::simulate_segments(g, &segs, &opts)).map_err(err)?;
+    let (sim, fin) = if is_fin && !anchored_fin {
+        let run = py.detach(|| fishturn::fin_swim::simulate_segments(&segs, &opts, steps)).map_err(err)?;
+        (run.simulation, Some(run.fin))
+    } else {
+        (py.detach(|| fishturn::simulate::simulate_segments(g, &segs, &opts)).map_err(err)?, None)
+    };
     let d = PyDict::new(py);
+    if let Some(f) = &fin {
+        d.set_item("curvature", PyArray1::from_vec(py, f.samples.clone()))?;
+    }
     let col = |get: fn(&fishturn::simulate::Sample) -> f64| sim.samples.iter().map(get).collect::<Vec<f64>>();
     d.set_item("t", PyArray1::from_vec(py, col(|s| s.t)))?;
     d.set_item("x", PyArray1::from_vec(py, col(|s| s.x)))?;
@@ -728,6 +750,17 @@ fn simulate<'py>(
                 obj.insert("periodic".into(), serde_json::Value::Null);
                 obj.insert("periodic_reason".into(), "no averaged root".into());
             }
+        }
+        if is_fin {
+            // as `simulate --json`'s summary has it
+            let mut f = match &fin {
+                Some(f) => serde_json::to_value(f).map_err(err)?,
+                None => serde_json::json!({}),
+            };
+            if let Some(o) = f.as_object_mut() {
+                o.insert("free".into(), fin.is_some().into());
+            }
+            obj.insert("fin".into(), f);
         }
     }
     d.set_item("summary", to_py(py, &summary)?)?;

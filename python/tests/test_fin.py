@@ -81,3 +81,17 @@ def test_the_fin_to_cut_is_the_command_lines():
     for bad in [dict(minimise="T1", target={"T1": 20.0}), dict(minimise="speed"), dict(minimise="T1", limit={"torque": 1.0})]:
         with pytest.raises(ValueError):
             fishturn.design("fin", "tan2010-exp", free="thickness", points=16, **bad)
+
+
+def test_the_free_fin_simulated_from_python_is_the_command_lines():
+    run = fishturn.simulate("fin", "tan2010-exp", body="planar", duration=2.0)
+    j = json.loads(cli("simulate", "--gait", "fin", "--preset", "tan2010-exp", "--body", "planar", "--duration", "2", "--json"))
+    assert run["summary"]["fin"]["free"] is True
+    assert run["summary"]["fin"]["curvature"] == j["summary"]["fin"]["curvature"]
+    assert run["summary"]["mean_omega1"] == j["summary"]["mean_omega1"]
+    assert run["curvature"].shape == run["t"].shape
+    anchored = fishturn.simulate("fin", "tan2010-exp", body="planar", duration=2.0, anchored_fin=True)
+    assert anchored["summary"]["fin"]["free"] is False and "curvature" not in anchored
+    for bad in [dict(gait="rigid", anchored_fin=True), dict(gait="fin", fin_steps=8), dict(gait="fin", fin_steps=64, anchored_fin=True)]:
+        with pytest.raises(ValueError, match="fin"):
+            fishturn.simulate(preset="tan2010-exp", body="planar", duration=1.0, **bad)

@@ -80,6 +80,15 @@ pub struct SimulateArgs {
     /// the next beat boundary.
     #[arg(long, value_name = "T:KEY=VALUE", allow_hyphen_values = true)]
     pub step: Vec<String>,
+    /// With --gait fin: prescribe the fin's periodic shape on the held body (the gait's
+    /// steady-turn assumption, as every other gait's shape is prescribed) instead of integrating
+    /// the fin's own dynamics with the free body.
+    #[arg(long)]
+    pub anchored_fin: bool,
+    /// With --gait fin: equal Radau IIA steps per beat of the free fin (16 to 8192; docs/fin.md's
+    /// table of their convergence).
+    #[arg(long, value_name = "N")]
+    pub fin_steps: Option<usize>,
     /// Print the summary as one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -294,6 +303,23 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         },
     };
     opts.check(f).map_err(|e| usage(e.to_string()))?;
+    let free_fin = g.name == fishturn::fin_gait::SPEC.name && !args.anchored_fin;
+    if g.name != fishturn::fin_gait::SPEC.name {
+        for (flag, given) in [("--anchored-fin", args.anchored_fin), ("--fin-steps", args.fin_steps.is_some())] {
+            if given {
+                return Err(usage(format!("{flag}: only with --gait fin (this run's gait is {})", g.name)));
+            }
+        }
+    } else if args.anchored_fin && args.fin_steps.is_some() {
+        return Err(usage(
+            "--fin-steps: the anchored fin has no dynamics of its own to integrate (drop --anchored-fin)",
+        ));
+    }
+    let fin_steps = args.fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
+    let (lo, hi) = fishturn::fin_swim::STEPS_PER_BEAT;
+    if !(lo..=hi).contains(&fin_steps) {
+        return Err(usage(format!("--fin-steps {fin_steps}: expected {lo} to {hi} steps per beat")));
+    }
     let changes = changes(g, args)?;
     let segs = simulate::segments(g, &values, &changes, duration).map_err(|e| usage(e.to_string()))?;
     let scheduled = simulate::scheduled_parameters(&changes);
@@ -302,14 +328,19 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         Some(p) => Some(output::Sink::open(Some(p)).map_err(|e| usage(format!("--out {}: {e:#}", p.display())))?),
         None => None,
     };
-    let sim = simulate::simulate_segments(g, &segs, &opts).map_err(|e| usage(e.to_string()))?;
+    let (sim, fin) = if free_fin {
+        let run = fishturn::fin_swim::simulate_segments(&segs, &opts, fin_steps).map_err(|e| usage(e.to_string()))?;
+        (run.simulation, Some(run.fin))
+    } else {
+        (simulate::simulate_segments(g, &segs, &opts).map_err(|e| usage(e.to_string()))?, None)
+    };
     // the periodic turn of the nearest averaged root, with this body and drag
     let last_values = &segs.last().expect("at least one stretch").values;
     let periodic = fishturn::periodic::of_simulation(g, last_values, &opts, &sim.summary);
     let columns: Vec<(&str, usize)> = scheduled.iter().map(|&k| (g.parameters[k].name, k)).collect();
     if let (Some(sink), Some(p)) = (sink.as_mut(), &args.out) {
         let jsonl = p.extension().and_then(|e| e.to_str()) == Some("jsonl");
-        write_trajectory(sink, &sim, &columns, jsonl).context("writing the trajectory")?;
+        write_trajectory(sink, &sim, fin.as_ref(), &columns, jsonl).context("writing the trajectory")?;
     }
     if let Some(p) = &args.plot {
         let circle = sim.summary.nearest.and_then(|n| {
@@ -357,6 +388,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             "schedule": schedule_json(&columns, &sim),
         });
         if let Some(obj) = v.get_mut("summary").and_then(|s| s.as_object_mut()) {
+            if g.name == fishturn::fin_gait::SPEC.name {
+                obj.insert("fin".into(), fin_json(fin.as_ref()));
+            }
             match &periodic {
                 Some(o) => fishturn::periodic::insert(obj, o),
                 None => {
@@ -368,6 +402,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         writeln!(out, "{v}")?;
     } else {
         write!(out, "{}", summary_table(g.name, args, opts.body, initial, &sim, periodic.as_ref()))?;
+        if let Some(fin) = &fin {
+            write!(out, "{}", fin_table(fin))?;
+        }
         if !columns.is_empty() {
             write!(out, "{}", schedule_table(&columns, &sim))?;
         }
@@ -375,31 +412,74 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The free fin's part of the summary (`null` with `--anchored-fin`).
+fn fin_json(fin: Option<&fishturn::fin_swim::FinMotion>) -> serde_json::Value {
+    match fin {
+        Some(f) => serde_json::json!({
+            "free": true,
+            "steps_per_beat": f.steps_per_beat,
+            "modes": f.modes,
+            "curvature": f.curvature,
+            "held_curvature": f.held_curvature,
+        }),
+        None => serde_json::json!({ "free": false }),
+    }
+}
+
+/// The free fin's lines of the table.
+fn fin_table(f: &fishturn::fin_swim::FinMotion) -> String {
+    let (a, b) = (&f.curvature, &f.held_curvature);
+    format!(
+        "free fin ({} modes, {} Radau IIA steps per beat): mean curvature over the last beat amplitude {:.6e} 1/m, \
+         phase {:+.4} deg, bias {:+.4e} 1/m, max {:.6e} 1/m; on the held body (the gait's shape, `fishturn fin`) \
+         {:.6e} 1/m, {:+.4} deg, {:+.4e} 1/m, {:.6e} 1/m\n",
+        f.modes,
+        f.steps_per_beat,
+        a.amplitude,
+        a.phase.to_degrees(),
+        a.bias,
+        a.max.max(-a.min),
+        b.amplitude,
+        b.phase.to_degrees(),
+        b.bias,
+        b.max.max(-b.min)
+    )
+}
+
 /// The trajectory, with the scheduled gait parameters in effect at each sample
-/// as columns of their own.
+/// as columns of their own (and the free fin's mean curvature).
 fn write_trajectory(
     sink: &mut output::Sink,
     sim: &Simulation,
+    fin: Option<&fishturn::fin_swim::FinMotion>,
     columns: &[(&str, usize)],
     jsonl: bool,
 ) -> anyhow::Result<()> {
     let mut line = String::new();
     let slip = sim.summary.sideslip.is_some();
     if !jsonl {
-        let mut header = format!("t,x,z,heading,v,omega1{}", if slip { ",u" } else { "" });
+        let mut header = format!(
+            "t,x,z,heading,v,omega1{}{}",
+            if slip { ",u" } else { "" },
+            if fin.is_some() { ",curvature" } else { "" }
+        );
         for (name, _) in columns {
             let _ = write!(header, ",{name}");
         }
         writeln!(sink, "{header}")?;
     }
-    for s in &sim.samples {
+    for (i, s) in sim.samples.iter().enumerate() {
         line.clear();
-        if jsonl && columns.is_empty() {
+        let curvature = fin.and_then(|f| f.samples.get(i).copied());
+        if jsonl && columns.is_empty() && curvature.is_none() {
             line = serde_json::to_string(s)?;
         } else if jsonl {
             // the sample's fields and the scheduled parameters (in serde_json's key order)
             let mut v = serde_json::to_value(s)?;
             if let Some(obj) = v.as_object_mut() {
+                if let Some(k) = curvature {
+                    obj.insert("curvature".into(), serde_json::json!(k));
+                }
                 let values = sim.values_at(s.t);
                 for &(name, k) in columns {
                     obj.insert(name.to_string(), serde_json::json!(values[k]));
@@ -410,6 +490,9 @@ fn write_trajectory(
             let _ = write!(line, "{:e},{:e},{:e},{:e},{:e},{:e}", s.t, s.x, s.z, s.heading, s.v, s.omega1);
             if let Some(u) = s.u {
                 let _ = write!(line, ",{u:e}");
+            }
+            if let Some(k) = curvature {
+                let _ = write!(line, ",{k:e}");
             }
             let values = sim.values_at(s.t);
             for &(_, k) in columns {

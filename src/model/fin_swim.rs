@@ -160,6 +160,11 @@ impl FreeFin {
         })
     }
 
+    /// The beat frequency `f` (Hz).
+    pub fn f(&self) -> f64 {
+        self.omega0 / std::f64::consts::TAU
+    }
+
     /// The number of the fin's modes.
     pub fn modes(&self) -> usize {
         self.n
@@ -598,6 +603,277 @@ fn run_free<const N: usize>(
         samples: curvature,
     };
     FreeSwim { simulation: finish(g, &last.values, opts, model.plain(), run, segs), fin }
+}
+
+/// The periodic turn of the free-swimming fin: the beat-periodic state of the
+/// body's velocities and the fin's modal state together.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FreeTurn {
+    /// Cycle mean of the turn rate: the heading's change over a beat over the beat (rad/s).
+    pub omega1: f64,
+    /// Cycle mean of the speed along the heading (m/s).
+    pub v: f64,
+    /// Cycle mean of the sway velocity (m/s; with sideslip).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub u: Option<f64>,
+    /// Signed radius of the circle through the beat-start positions (m), signed as
+    /// `v/ω1`; `None` when straight.
+    #[serde(rename = "R")]
+    pub radius: Option<f64>,
+    /// `2π/|mean ω1|` (s); `None` when straight.
+    #[serde(rename = "T1")]
+    pub period: Option<f64>,
+    /// The fin's mean curvature over the beat.
+    pub curvature: Harmonic,
+    /// The same on the held body.
+    pub held_curvature: Harmonic,
+    /// The beat map's Floquet multipliers `(re, im)`, largest modulus first (the
+    /// heading and position, on which the motion does not depend, left out).
+    pub multipliers: Vec<[f64; 2]>,
+    /// Every multiplier inside the unit circle.
+    pub stable: bool,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Beats integrated in all (the Jacobians' included).
+    pub beats: usize,
+    /// The beat map's last residual relative to the scales: the body's velocities'
+    /// (below [`BODY_TOLERANCE`]) and the fin's modal state's (below [`FIN_TOLERANCE`]).
+    pub residual: [f64; 2],
+}
+
+/// The largest residual of the body's velocities over one beat, relative to `c·f`
+/// and `f`, at which the free fin's periodic turn counts as found.
+pub const BODY_TOLERANCE: f64 = 1e-9;
+
+/// The same of the fin's modal state, relative to `θ0/L` and `ω0·θ0/L`.
+pub const FIN_TOLERANCE: f64 = 1e-4;
+
+/// The beat map of the periodic state `s` (the body's velocities, then `q`,
+/// `q̇`): the state after one beat from `s` at phase 0, and the heading's,
+/// distance's and sway's changes over it with the displacement of O′.
+fn beat_map<const N: usize>(
+    model: &mut FreeFin,
+    s: &[f64],
+    steps: usize,
+    last: Option<&mut Vec<radau::Step>>,
+) -> Option<(Vec<f64>, [f64; 5])> {
+    let beat = 1.0 / model.f();
+    let n = model.modes();
+    let slip = N == 8;
+    let mut y = vec![0.0; N + 2 * n];
+    y[3] = s[0];
+    y[4] = s[1];
+    let nb = if slip { 3 } else { 2 };
+    if slip {
+        y[6] = s[2];
+    }
+    y[N..].copy_from_slice(&s[nb..]);
+    let tol = Tolerances {
+        relative: 1e-10,
+        absolute: vec![1e-10; y.len()],
+        min_step: 1e-10 * beat,
+        first_step: beat / steps as f64,
+        fixed_steps: Some(steps),
+    };
+    let mut end = None;
+    let mut keep = last;
+    let (_, stop) = radau::integrate(
+        |t, y| model.rate(t, y.as_slice()).map(DVector::from_vec),
+        DVector::from_vec(y),
+        beat,
+        beat,
+        &tol,
+        |st| {
+            if let Some(k) = keep.as_deref_mut() {
+                k.push(st.clone());
+            }
+        },
+        |_, _, y| end = Some(y.clone()),
+    );
+    if stop.is_some() {
+        return None;
+    }
+    let y = end?;
+    let mut out = vec![y[3], y[4]];
+    if slip {
+        out.push(y[6]);
+    }
+    out.extend(y.rows(N, 2 * n).iter());
+    let moved = [y[2], y[5], if slip { y[7] } else { 0.0 }, y[0], y[1]];
+    Some((out, moved))
+}
+
+/// Why the free fin's periodic turn was not found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TurnError {
+    /// The fin has no periodic response on the held body to start from.
+    Fin(FinError),
+    /// Newton's method did not converge (why).
+    NotConverged(String),
+}
+
+impl std::fmt::Display for TurnError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TurnError::Fin(e) => write!(f, "the fin: {e}"),
+            TurnError::NotConverged(why) => write!(f, "the free fin's periodic turn: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for TurnError {}
+
+/// The periodic turn of the free-swimming fin at the gait `fin`'s `values` on the
+/// body of `opts` (its mass, inertia, drag law and sideslip; its initial state and
+/// duration unused), by Newton's method on the beat map from the body's velocities
+/// `start = (v, ω1, u)` (e.g. a periodic turn of the anchored fin) with the fin's
+/// held state, `steps` Radau IIA steps per beat; the Jacobian by differences, its
+/// columns in parallel, kept while Newton converges fast.
+pub fn periodic_turn(
+    values: &[f64],
+    opts: &Options,
+    start: (f64, f64, f64),
+    steps: usize,
+) -> Result<FreeTurn, TurnError> {
+    let model = FreeFin::new(values, opts).map_err(TurnError::Fin)?;
+    match opts.sideslip {
+        None => shoot::<6>(model, start, steps),
+        Some(_) => shoot::<8>(model, start, steps),
+    }
+}
+
+fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usize) -> Result<FreeTurn, TurnError> {
+    use rayon::prelude::*;
+    let slip = N == 8;
+    let n = model.modes();
+    let mut s = vec![start.0, start.1];
+    if slip {
+        s.push(start.2);
+    }
+    s.extend(&model.start.0);
+    s.extend(&model.start.1);
+    let dim = s.len();
+    let nb = dim - 2 * n;
+    let f = model.f();
+    let ell = model.offset.max(1e-3);
+    let qs = model.theta.1.max(0.1) / model.x[generated::NPARAMS - 1];
+    let scale: Vec<f64> = (0..dim)
+        .map(|i| match i {
+            i if i < nb => {
+                if i == 1 {
+                    f
+                } else {
+                    ell * f
+                }
+            }
+            i if i < nb + n => qs,
+            _ => qs * model.omega0,
+        })
+        .collect();
+    let fail = |why: &str| TurnError::NotConverged(why.to_string());
+    let mut beats = 0usize;
+    let mut jacobian: Option<DMatrix<f64>> = None;
+    let mut last_norm = f64::INFINITY;
+    for iteration in 1..=30 {
+        let (p, _) =
+            beat_map::<N>(&mut model, &s, steps, None).ok_or_else(|| fail("a beat could not be integrated"))?;
+        beats += 1;
+        let residual = DVector::from_iterator(dim, p.iter().zip(&s).map(|(a, b)| a - b));
+        let scaled = |range: std::ops::Range<usize>| range.map(|i| (residual[i] / scale[i]).abs()).fold(0.0, f64::max);
+        let (body, fin) = (scaled(0..nb), scaled(nb..dim));
+        let norm = body.max(fin);
+        // the beat map is smooth to about 1e-5 of the scales in the fin's fast modes
+        // (the equations' accelerations are solved from large cancelling terms), far
+        // less in the body's velocities, which decide the turn
+        if body < BODY_TOLERANCE && fin < FIN_TOLERANCE {
+            let j = jacobian.as_ref().expect("a Jacobian before the first step");
+            return Ok(finish_turn::<N>(&mut model, &s, j, steps, iteration, beats, (body, fin)));
+        }
+        if jacobian.is_none() || (norm > 0.25 * last_norm && norm > 1e3 * FIN_TOLERANCE) {
+            // the monodromy of the beat map by forward differences
+            let cols: Vec<Option<Vec<f64>>> = (0..dim)
+                .into_par_iter()
+                .map(|c| {
+                    let mut m = model.clone();
+                    let mut sp = s.clone();
+                    let h = 1e-6 * scale[c];
+                    sp[c] += h;
+                    beat_map::<N>(&mut m, &sp, steps, None)
+                        .map(|(pc, _)| pc.iter().zip(&p).map(|(a, b)| (a - b) / h).collect())
+                })
+                .collect();
+            beats += dim;
+            let mut j = DMatrix::zeros(dim, dim);
+            for (c, col) in cols.into_iter().enumerate() {
+                let col = col.ok_or_else(|| fail("a perturbed beat could not be integrated"))?;
+                for r in 0..dim {
+                    j[(r, c)] = col[r];
+                }
+            }
+            jacobian = Some(j);
+        }
+        last_norm = norm;
+        let j = jacobian.as_ref().expect("a Jacobian");
+        let a = j - DMatrix::<f64>::identity(dim, dim);
+        let step = a.lu().solve(&(-residual)).ok_or_else(|| fail("the beat map's Newton matrix is singular"))?;
+        for (x, d) in s.iter_mut().zip(step.iter()) {
+            *x += d;
+        }
+        if !s.iter().all(|x| x.is_finite()) {
+            return Err(fail("Newton's iterate left every bounded state"));
+        }
+    }
+    Err(fail("no convergence in 30 Newton iterations (the beat map's fixed point to 1e-9 of the body's scales)"))
+}
+
+fn finish_turn<const N: usize>(
+    model: &mut FreeFin,
+    s: &[f64],
+    j: &DMatrix<f64>,
+    steps: usize,
+    iterations: usize,
+    beats: usize,
+    (body, fin): (f64, f64),
+) -> FreeTurn {
+    let f = model.f();
+    let beat = 1.0 / f;
+    let mut steps_kept = Vec::new();
+    let (_, moved) = beat_map::<N>(model, s, steps, Some(&mut steps_kept)).expect("the converged beat integrates");
+    let [dpsi, dist, du, dx, dz] = moved;
+    let (omega1, v) = (dpsi * f, dist * f);
+    let u = (N == 8).then_some(du * f);
+    // the circle through the beat-start positions: chord over twice the half-turn's sine
+    let chord = dx.hypot(dz);
+    let turning = dpsi != 0.0 && (v / omega1).abs() <= crate::turns::STRAIGHT_RADIUS;
+    let radius = turning.then(|| (chord / (2.0 * (0.5 * dpsi).sin()).abs()) * (v / omega1).signum());
+    let phases = model.held.1;
+    let mut i = 0;
+    let samples: Vec<f64> = (0..phases)
+        .map(|k| {
+            let t = beat * k as f64 / phases as f64;
+            while i + 1 < steps_kept.len() && steps_kept[i].t + steps_kept[i].h < t {
+                i += 1;
+            }
+            steps_kept[i].at(t)[N]
+        })
+        .collect();
+    let mut multipliers: Vec<[f64; 2]> = j.complex_eigenvalues().iter().map(|z| [z.re, z.im]).collect();
+    multipliers.sort_by(|a, b| b[0].hypot(b[1]).total_cmp(&a[0].hypot(a[1])));
+    let stable = multipliers.first().is_some_and(|m| m[0].hypot(m[1]) < 1.0);
+    FreeTurn {
+        omega1,
+        v,
+        u,
+        radius,
+        period: turning.then(|| std::f64::consts::TAU / omega1.abs()),
+        curvature: harmonic_of(&samples),
+        held_curvature: model.held.0,
+        multipliers,
+        stable,
+        iterations,
+        beats: beats + 1,
+        residual: [body, fin],
+    }
 }
 
 #[cfg(test)]

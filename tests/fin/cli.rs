@@ -110,3 +110,53 @@ fn bad_input_exits_2_naming_what_is_wrong_and_writes_nothing() {
     let out = fishturn().args(["fin", "--out", "/no/such/dir/shape.csv"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn simulate_gait_fin_integrates_the_free_fin_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let args =
+        ["simulate", "--gait", "fin", "--preset", "tan2010-exp", "--body", "planar", "--duration", "2", "--json"];
+    let mut with_out: Vec<&str> = args.to_vec();
+    let csv_arg = csv.display().to_string();
+    with_out.extend(["--out", &csv_arg]);
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&with_out)).unwrap();
+    let fin = &v["summary"]["fin"];
+    assert_eq!(fin["free"], true);
+    assert_eq!(fin["steps_per_beat"].as_u64().unwrap() as usize, fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
+    // the held curvature is fishturn fin's at the gait's default point
+    let p = fishturn::fin_gait::fin_params(&fishturn::fin_gait::SPEC.preset("tan2010-exp").unwrap());
+    let held = periodic_response(&p).unwrap().curvature();
+    assert_eq!(fin["held_curvature"]["amplitude"].as_f64().unwrap(), held.amplitude);
+    assert!(fin["curvature"]["amplitude"].as_f64().unwrap() > 0.0);
+    // the trajectory carries the free fin's curvature
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.lines().next().unwrap().ends_with(",u,curvature"), "{}", text.lines().next().unwrap());
+    // with --anchored-fin the shape is prescribed: no fin dynamics, another run
+    let mut anchored: Vec<&str> = args.to_vec();
+    anchored.push("--anchored-fin");
+    let a: serde_json::Value = serde_json::from_str(&run_ok(&anchored)).unwrap();
+    assert_eq!(a["summary"]["fin"]["free"], false);
+    assert_ne!(a["summary"]["mean_omega1"], v["summary"]["mean_omega1"]);
+}
+
+#[test]
+fn simulate_s_fin_flags_are_checked_before_any_work() {
+    for (args, needle) in [
+        (
+            &["simulate", "--mass", "0.1", "--inertia", "1e-4", "--anchored-fin"][..],
+            "--anchored-fin: only with --gait fin",
+        ),
+        (&["simulate", "--mass", "0.1", "--inertia", "1e-4", "--fin-steps", "64"], "--fin-steps: only with --gait fin"),
+        (&["simulate", "--gait", "fin", "--body", "planar", "--fin-steps", "8"], "--fin-steps 8: expected 16 to 8192"),
+        (
+            &["simulate", "--gait", "fin", "--body", "planar", "--fin-steps", "64", "--anchored-fin"],
+            "--fin-steps: the anchored fin",
+        ),
+    ] {
+        let out = fishturn().args(args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

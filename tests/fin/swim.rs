@@ -116,3 +116,51 @@ fn steps_per_beat_out_of_range_are_refused() {
         assert_eq!(simulate_segments(&one(&v), &o, steps).unwrap_err(), SwimError::Steps(steps));
     }
 }
+
+/// The robot's planar body, the film at 2 Hz, θb = 20°, θ0 = 22.5°: the gait's
+/// values, the options and the averaged root to start from.
+fn robot() -> (Vec<f64>, Options, (f64, f64, f64)) {
+    let v = fin_point("tan2010-exp", &["f=2", "theta_b=20deg", "theta_0=22.5deg"]);
+    let planar = fishturn::body::preset("tan2010-exp").unwrap().body;
+    let body = Body { mass: planar.mass, inertia: planar.inertia };
+    let r = fishturn::planar::gait_turns(&SPEC, &v, &planar).unwrap().roots[0];
+    let o = options(body, 1.0, Some(Sideslip::of(&planar, 0.0)));
+    (v, o, (r.v, r.omega1, r.planar.map_or(0.0, |p| p.u)))
+}
+
+#[test]
+#[ignore = "exhaustive tier: 200 beats of the free fin (about 15 s)"]
+fn the_periodic_turn_is_where_a_long_run_settles() {
+    let (v, o, start) = robot();
+    let turn = fishturn::fin_swim::periodic_turn(&v, &o, start, 128).unwrap();
+    assert!(turn.stable, "{turn:?}");
+    let mut long = o;
+    long.duration = 100.0;
+    long.initial = (start.0, start.1);
+    long.sideslip = long.sideslip.map(|s| Sideslip { initial_u: start.2, ..s });
+    let sim = simulate_segments(&one(&v), &long, 128).unwrap().simulation.summary;
+    assert!(sim.settled, "{sim:?}");
+    for (a, b) in
+        [(turn.omega1, sim.mean_omega1), (turn.v, sim.mean_v), (turn.u.unwrap(), sim.sideslip.unwrap().mean_u)]
+    {
+        assert!((a - b).abs() < 1e-6 * b.abs(), "periodic {a} against the run's cycle means {b}");
+    }
+}
+
+#[test]
+#[ignore = "exhaustive tier: the periodic turn at 32 to 1024 steps per beat (about a minute)"]
+fn the_free_fin_s_turn_converges_in_the_steps_per_beat() {
+    let (v, o, start) = robot();
+    let fine = fishturn::fin_swim::periodic_turn(&v, &o, start, 1024).unwrap();
+    for steps in [32, 64, 128, 256, 512] {
+        let t = fishturn::fin_swim::periodic_turn(&v, &o, start, steps).unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        let (dw, dv, dk) =
+            (rel(t.omega1, fine.omega1), rel(t.v, fine.v), rel(t.curvature.amplitude, fine.curvature.amplitude));
+        eprintln!("| {steps} | {dw:.1e} | {dv:.1e} | {dk:.1e} |");
+        if steps == fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT {
+            // the default's figures within 1e-6 of the step-converged ones (docs/fin.md)
+            assert!(dw.max(dv).max(dk) < 1e-6, "{steps} steps: {dw:e} {dv:e} {dk:e}");
+        }
+    }
+}

@@ -219,7 +219,7 @@ fn versus(rigid: Pair, film: Pair) -> String {
 }
 
 /// Run the fin studies into `dir`, their findings appended to `summary`.
-pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
+pub(super) fn studies(dir: &Path, summary: &mut String, observations: Option<&Path>) -> anyhow::Result<()> {
     let rigid = Tail::new("rigid")?;
     let film = Tail::new("fin")?;
     let p = fishturn::fin_gait::fin_params(&film.paper_values);
@@ -367,7 +367,10 @@ pub(super) fn studies(dir: &Path, summary: &mut String) -> anyhow::Result<()> {
             },
         ],
     };
-    draw(dir, "fin_observations.svg", &fig)?;
+    match observations {
+        Some(p) => output::write_atomically(p, |tmp| plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e)))?,
+        None => draw(dir, "fin_observations.svg", &fig)?,
+    }
     output::write_atomically(&dir.join("fin_tables.md"), |tmp| {
         std::fs::write(tmp, tables(&fig11, &fig12, &fs, &curve, natural[0])).context("fin_tables.md")
     })?;

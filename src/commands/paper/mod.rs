@@ -14,6 +14,7 @@ use fishturn::sweep::{self, Row, Vary};
 use super::output;
 
 mod fin;
+mod free_fin;
 
 /// Arguments of `paper`.
 #[derive(Args, Debug)]
@@ -21,6 +22,14 @@ pub struct PaperArgs {
     /// Directory for the figures, tables and summary (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: std::path::PathBuf,
+    /// Write only the study of the free-swimming fin (the cost of the anchored-fin
+    /// assumption at the Fig. 11 and 12 settings; minutes): fin_free.csv, .md, .svg.
+    #[arg(long)]
+    pub free_fin: bool,
+    /// Draw the figure of the paper's observations (i)–(iii) on the flexible fin to
+    /// FILE.svg or FILE.png instead of DIR/fin_observations.svg.
+    #[arg(long, value_name = "FILE", conflicts_with = "free_fin")]
+    pub plot: Option<std::path::PathBuf>,
 }
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -145,7 +154,14 @@ fn describe(out: &mut String, name: &str, x_label: &str, x_scale: f64, fw: &[(f6
 }
 
 /// Run every study into `dir`.
-pub fn run(dir: &Path) -> anyhow::Result<()> {
+pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
+    let dir = args.out.as_path();
+    if args.free_fin {
+        return free_fin::run(dir);
+    }
+    if let Some(p) = &args.plot {
+        output::check_figure_path("--plot", p)?;
+    }
     std::fs::create_dir_all(dir).with_context(|| format!("--out {}: cannot create the directory", dir.display()))?;
     let bias = steps(0.0, 40.0 * DEG, 0.5 * DEG);
     let l = 0.08;
@@ -300,7 +316,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
     for (file, preset, fig) in [("planar_fig4", "tan2010-sim", "Fig. 4"), ("planar_fig8", "tan2010-exp", "Fig. 8")] {
         planar_study(dir, file, preset, fig, &mut summary)?;
     }
-    fin::studies(dir, &mut summary)?;
+    fin::studies(dir, &mut summary, args.plot.as_deref())?;
     summary.push_str(
         "\n## Where this differs from the paper\n\nThe paper reports (section III) that the turning period has a minimum at an \
          intermediate bias for both tails. The lines above say where the period computed from the derived coefficients is \
