@@ -637,7 +637,8 @@ pub struct FreeTurn {
     /// Beats integrated in all (the Jacobians' included).
     pub beats: usize,
     /// The beat map's last residual relative to the scales: the body's velocities'
-    /// (below [`BODY_TOLERANCE`]) and the fin's modal state's (below [`FIN_TOLERANCE`]).
+    /// (below [`BODY_TOLERANCE`], or [`STALL_TOLERANCE`] where Newton stalls) and the
+    /// fin's modal state's (below [`FIN_TOLERANCE`]).
     pub residual: [f64; 2],
 }
 
@@ -647,6 +648,14 @@ pub const BODY_TOLERANCE: f64 = 1e-9;
 
 /// The same of the fin's modal state, relative to `θ0/L` and `ω0·θ0/L`.
 pub const FIN_TOLERANCE: f64 = 1e-4;
+
+/// Where Newton's iterates stop improving before [`BODY_TOLERANCE`] (the beat
+/// map's smoothness at large deflections), the largest body residual at which the
+/// best iterate is taken (and its residual reported).
+pub const STALL_TOLERANCE: f64 = 1e-7;
+
+/// Newton iterations allowed.
+const MAX_ITERATIONS: usize = 30;
 
 /// The beat map of the periodic state `s` (the body's velocities, then `q`,
 /// `q̇`): the state after one beat from `s` at phase 0, and the heading's,
@@ -774,7 +783,9 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
     let mut beats = 0usize;
     let mut jacobian: Option<DMatrix<f64>> = None;
     let mut last_norm = f64::INFINITY;
-    for iteration in 1..=30 {
+    let mut best: Option<(f64, f64, Vec<f64>)> = None;
+    let mut stalled = 0usize;
+    for iteration in 1..=MAX_ITERATIONS {
         let (p, _) =
             beat_map::<N>(&mut model, &s, steps, None).ok_or_else(|| fail("a beat could not be integrated"))?;
         beats += 1;
@@ -785,11 +796,32 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
         // the beat map is smooth to about 1e-5 of the scales in the fin's fast modes
         // (the equations' accelerations are solved from large cancelling terms), far
         // less in the body's velocities, which decide the turn
-        if body < BODY_TOLERANCE && fin < FIN_TOLERANCE {
-            let j = jacobian.as_ref().expect("a Jacobian before the first step");
+        if let Some(j) = jacobian.as_ref().filter(|_| body < BODY_TOLERANCE && fin < FIN_TOLERANCE) {
             return Ok(finish_turn::<N>(&mut model, &s, j, steps, iteration, beats, (body, fin)));
         }
-        if jacobian.is_none() || (norm > 0.25 * last_norm && norm > 1e3 * FIN_TOLERANCE) {
+        // the best iterate so far, and how long since it last halved
+        if fin < FIN_TOLERANCE && best.as_ref().is_none_or(|(b, ..)| body < *b) {
+            let halved = best.as_ref().is_none_or(|(b, ..)| body < 0.5 * *b);
+            best = Some((body, fin, s.clone()));
+            if halved {
+                stalled = 0;
+            }
+        }
+        if best.is_some() {
+            stalled += 1;
+        }
+        // a fixed point the beat map's smoothness does not let Newton reach to
+        // BODY_TOLERANCE (large deflections): the best iterate, if it is within
+        // STALL_TOLERANCE, with its residual reported
+        if stalled > 4 || iteration == MAX_ITERATIONS {
+            if let (Some((b, f, sb)), Some(j)) = (best.take(), jacobian.as_ref()) {
+                if b < STALL_TOLERANCE {
+                    return Ok(finish_turn::<N>(&mut model, &sb, j, steps, iteration, beats, (b, f)));
+                }
+            }
+            break;
+        }
+        if jacobian.is_none() || (norm > 0.25 * last_norm && norm > 0.1) {
             // the monodromy of the beat map by forward differences
             let cols: Vec<Option<Vec<f64>>> = (0..dim)
                 .into_par_iter()
@@ -823,7 +855,10 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
             return Err(fail("Newton's iterate left every bounded state"));
         }
     }
-    Err(fail("no convergence in 30 Newton iterations (the beat map's fixed point to 1e-9 of the body's scales)"))
+    Err(fail(&format!(
+        "no convergence in {MAX_ITERATIONS} Newton iterations (the beat map's fixed point to {STALL_TOLERANCE:e} of the \
+         body's scales at worst)"
+    )))
 }
 
 fn finish_turn<const N: usize>(

@@ -92,8 +92,14 @@ fn cell(p: Pair, k: usize) -> String {
     p.map_or(String::new(), |p| format!("{:e}", if k == 0 { p.0 } else { p.1 }))
 }
 
+/// The free fin's (R, T1) where it swims forward on a stable periodic turn.
 fn free_pair(t: &Result<FreeTurn, String>) -> Pair {
     t.as_ref().ok().filter(|t| t.stable && t.v > 0.0).and_then(|t| t.radius.zip(t.period))
+}
+
+/// The free fin's (R, T1) whatever its direction and stability.
+fn any_pair(t: &Result<FreeTurn, String>) -> Pair {
+    t.as_ref().ok().and_then(|t| t.radius.zip(t.period))
 }
 
 fn pct(a: Option<f64>, b: Option<f64>) -> String {
@@ -125,13 +131,14 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
     write_csv(
         &dir.join("fin_free.csv"),
         "setting,x,R_rigid_periodic,T1_rigid_periodic,R_film_anchored,T1_film_anchored,R_film_free,T1_film_free,\
-         free_stable,free_multiplier,curvature_bias_free,curvature_amplitude_free,curvature_amplitude_held,free_reason",
+         free_v,free_u,free_stable,free_multiplier,free_residual,curvature_bias_free,curvature_amplitude_free,\
+         curvature_amplitude_held,free_reason",
         [("fig11_theta_0_deg", p11, 1.0 / DEG), ("fig12_f_hz", p12, 1.0)].into_iter().flat_map(|(name, ps, scale)| {
             ps.iter().map(move |p| {
-                let (fr, ft) = (free_pair(&p.free).map(|x| x.0), free_pair(&p.free).map(|x| x.1));
+                let (fr, ft) = (any_pair(&p.free).map(|x| x.0), any_pair(&p.free).map(|x| x.1));
                 let t = p.free.as_ref().ok();
                 format!(
-                    "{name},{:e},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    "{name},{:e},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                     p.x * scale,
                     cell(p.rigid, 0),
                     cell(p.rigid, 1),
@@ -139,8 +146,11 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
                     cell(p.anchored, 1),
                     fr.map_or(String::new(), |x| format!("{x:e}")),
                     ft.map_or(String::new(), |x| format!("{x:e}")),
+                    t.map_or(String::new(), |t| format!("{:e}", t.v)),
+                    t.and_then(|t| t.u).map_or(String::new(), |u| format!("{u:e}")),
                     t.map_or(String::new(), |t| t.stable.to_string()),
                     t.and_then(|t| t.multipliers.first()).map_or(String::new(), |m| format!("{:e}", m[0].hypot(m[1]))),
+                    t.map_or(String::new(), |t| format!("{:e}", t.residual[0])),
                     t.map_or(String::new(), |t| format!("{:e}", t.curvature.bias)),
                     t.map_or(String::new(), |t| format!("{:e}", t.curvature.amplitude)),
                     t.map_or(String::new(), |t| format!("{:e}", t.held_curvature.amplitude)),
@@ -184,6 +194,20 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
                 p.free.as_ref().ok().map_or("—".to_string(), |t| format!("{:+.3}", t.curvature.bias)),
             );
         }
+        for p in ps.iter().filter(|p| free_pair(&p.free).is_none()) {
+            let why = match &p.free {
+                Ok(t) => format!(
+                    "a periodic turn with mean v = {:+.2e} m/s, u = {:+.2e} m/s, ω1 = {:+.4} rad/s ({}): not a forward turn \
+                     a fish settles into",
+                    t.v,
+                    t.u.unwrap_or(0.0),
+                    t.omega1,
+                    if t.stable { "stable" } else { "unstable" }
+                ),
+                Err(e) => e.clone(),
+            };
+            let _ = writeln!(md, "\nAt {head} = {:.4} the free film has {why} (`fin_free.csv`).", p.x * scale);
+        }
         md.push('\n');
     }
     let two_hz = &p11[1];
@@ -199,7 +223,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
     };
     let _ = writeln!(
         md,
-        "At 2 Hz, θ0 = 20°, the free fin's T1 is {} of the anchored fin's ({} against {} s) and its |R| {}; observation \
+        "At 2 Hz, θ0 = 20°, the free fin's T1 differs by {} from the anchored fin's ({} against {} s) and its |R| by {}; observation \
          (i) — the film faster on a smaller circle than the rigid foil (T1 {} s) — {} with the anchored fin and {} \
          with the free one.",
         pct(fr.map(|x| x.1), a.map(|x| x.1)),
