@@ -171,7 +171,7 @@ fn first_crossing(fs: &[f64], rel: impl Fn(usize) -> Option<f64>) -> Option<f64>
 }
 
 /// A stacked-panel figure written to `dir/file` (atomically).
-fn draw(dir: &Path, file: &str, fig: &Panels) -> anyhow::Result<()> {
+pub(super) fn draw(dir: &Path, file: &str, fig: &Panels) -> anyhow::Result<()> {
     output::write_atomically(&dir.join(file), |tmp| plot::draw_panels(fig, tmp).map_err(|e| anyhow::anyhow!(e)))
 }
 

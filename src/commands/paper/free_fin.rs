@@ -64,7 +64,6 @@ fn point(rigid: &Model, film: &Model, set: &[(&str, f64)], x: f64) -> anyhow::Re
     let v = values(film, set)?;
     let (anchored, root) = periodic(film, &v)?;
     let body = film.body_of(&v).context("the planar body")?;
-    let g = film.gait;
     let opts = simulate::Options {
         body: Body { mass: body.mass, inertia: body.inertia },
         initial: (0.0, 0.0),
@@ -84,7 +83,6 @@ fn point(rigid: &Model, film: &Model, set: &[(&str, f64)], x: f64) -> anyhow::Re
         )
         .map_err(|e| e.to_string()),
     };
-    let _ = g;
     Ok(Point { x, rigid: rigid_pair, anchored, free })
 }
 
@@ -268,9 +266,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             markers: vec![],
             panels: vec![Panel { y_label: "T1 [s]".into(), log: false, curves: curves(ps, scale) }],
         };
-        output::write_atomically(&dir.join(file), |tmp| {
-            fishturn::plot::draw_panels(&fig, tmp).map_err(|e| anyhow::anyhow!(e))
-        })?;
+        super::fin::draw(dir, file, &fig)?;
     }
     Ok(())
 }
