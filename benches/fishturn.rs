@@ -325,14 +325,31 @@ fn campaigns(c: &mut Criterion) {
 }
 
 /// The flexible fin (docs/fin.md): its periodic response at the default
-/// discretisation from rest (the film preset, 2 Hz; the target 20 ms), and
-/// a 100-point frequency response continued point to point (0.2–4 Hz; target 0.5 s).
+/// discretisation from rest (the film preset, 2 Hz; the target 20 ms), a
+/// gait point of `fin` (the response, the coefficients, the certified roots on the
+/// tan2010-exp robot; target 25 ms), and a 100-point frequency response continued
+/// point to point (0.2–4 Hz; target 0.5 s).
 fn fin(c: &mut Criterion) {
     use fishturn::fin::{periodic_response, response_curve, FinAccuracy, FinParams};
     let p = FinParams::preset("film").unwrap();
     let mut group = c.benchmark_group("fin");
     group.sample_size(10);
     group.bench_function("response/film", |b| b.iter(|| periodic_response(black_box(&p)).unwrap().power));
+    let g = gait::find("fin").unwrap();
+    let model = fishturn::Model::paper(g);
+    let mut v = model.point("tan2010-exp", None).unwrap();
+    let theta_0 = model.index("theta_0").unwrap();
+    let base = v[theta_0];
+    let mut k = 0u64;
+    group.bench_function("gait_point/film", |b| {
+        b.iter(|| {
+            // a new amplitude each time (by 1e-9 of it): the gait caches each
+            // thread's last fins
+            k += 1;
+            v[theta_0] = base * (1.0 + 1e-9 * (k % 1_000_000) as f64);
+            model.turns(black_box(&v)).unwrap().roots.len()
+        })
+    });
     let f = FinParams::index("f").unwrap();
     let values: Vec<f64> = (0..100).map(|k| 0.2 + 3.8 * k as f64 / 99.0).collect();
     group.bench_function("frequency_response_100/film", |b| {

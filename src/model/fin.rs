@@ -375,6 +375,9 @@ struct Arc {
     w: Vec<f64>,
     /// `C[j][i]` (row-major): `∫₀^{s_j} ℓ_i`, scaled to `[0, L]`.
     c: Vec<f64>,
+    /// `C` and `Cᵀ` as matrices, for products with many columns at once.
+    cm: DMatrix<f64>,
+    cmt: DMatrix<f64>,
     /// `ψ_k(s_j)` at `j·n + k`.
     psi: Vec<f64>,
     /// The stiffness's diagonal `L/(2k − 1)`.
@@ -410,18 +413,44 @@ fn psi_at(n: usize, x: f64, length: f64) -> Vec<f64> {
         .collect()
 }
 
+/// Tables computed once per size (at most one per size the accuracy allows).
+type SizeCache<T> = std::sync::Mutex<Vec<(usize, &'static T)>>;
+
+/// The entry of `cache` for `size`, made by `make` the first time.
+fn cached<T>(cache: &'static SizeCache<T>, size: usize, make: impl FnOnce() -> T) -> &'static T {
+    let mut entries = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(&(_, r)) = entries.iter().find(|(m, _)| *m == size) {
+        return r;
+    }
+    let r: &'static T = Box::leak(Box::new(make()));
+    entries.push((size, r));
+    r
+}
+
+/// The Gauss–Legendre rule on `[0, 1]` with `nq` nodes and its integration matrix
+/// ([`cumulative`]): nodes, weights, matrix.
+fn arc_rule(nq: usize) -> &'static (Vec<f64>, Vec<f64>, Vec<f64>) {
+    static RULES: SizeCache<(Vec<f64>, Vec<f64>, Vec<f64>)> = std::sync::Mutex::new(Vec::new());
+    cached(&RULES, nq, || {
+        let g = gauss_legendre(nq);
+        (g.node, g.weight, cumulative(nq))
+    })
+}
+
 impl Arc {
     fn new(length: f64, acc: &FinAccuracy) -> Arc {
         let (n, nq) = (acc.modes, acc.arc_nodes);
-        let rule = gauss_legendre(nq);
-        let w = rule.weight.iter().map(|w| w * length).collect();
-        let c = cumulative(nq).iter().map(|c| c * length).collect();
+        let (node, weight, cumul) = arc_rule(nq);
+        let w = weight.iter().map(|w| w * length).collect();
+        let c: Vec<f64> = cumul.iter().map(|c| c * length).collect();
         let mut psi = vec![0.0; nq * n];
-        for (j, &xi) in rule.node.iter().enumerate() {
+        for (j, &xi) in node.iter().enumerate() {
             psi[j * n..(j + 1) * n].copy_from_slice(&psi_at(n, 2.0 * xi - 1.0, length));
         }
         let stiff = (1..=n).map(|k| length / (2.0 * k as f64 - 1.0)).collect();
-        Arc { n, nq, w, c, psi, stiff }
+        let cm = DMatrix::from_row_slice(nq, nq, &c);
+        let cmt = cm.transpose();
+        Arc { n, nq, w, c, cm, cmt, psi, stiff }
     }
 
     /// `out_j = Σ_i C_ji·v_i` for two components.
@@ -496,6 +525,14 @@ struct Scratch {
     rtt: Vec<[f64; 2]>,
     g: Vec<[f64; 2]>,
     big_g: Vec<[f64; 2]>,
+    /// The second rates of the tangent angle `φ̈`.
+    phidd: Vec<f64>,
+    /// The points' velocity `ṙ` and acceleration `r̈` with the shaft's (and the
+    /// body's) parts, the normal velocity `V` and the normal load `m·V̇ + d|V|V`.
+    vel: Vec<[f64; 2]>,
+    acc: Vec<[f64; 2]>,
+    normal_velocity: Vec<f64>,
+    normal_load: Vec<f64>,
 }
 
 impl Scratch {
@@ -512,7 +549,12 @@ impl Scratch {
             rt: v.clone(),
             rtt: v.clone(),
             g: v.clone(),
-            big_g: v,
+            big_g: v.clone(),
+            phidd: vec![0.0; nq],
+            vel: v.clone(),
+            acc: v,
+            normal_velocity: vec![0.0; nq],
+            normal_load: vec![0.0; nq],
         }
     }
 }
@@ -552,6 +594,7 @@ impl Model {
 
     /// The residual, torque and dissipation at one phase from the modal
     /// coordinates and their rates.
+    #[cfg(test)]
     fn local(&self, t: f64, q: &[f64], qd: &[f64], qdd: &[f64], ws: &mut Scratch, out: &mut Local) {
         self.local_in(t, q, qd, qdd, None, ws, out)
     }
@@ -570,11 +613,24 @@ impl Model {
         out: &mut Local,
     ) {
         let arc = &self.arc;
+        self.kinematics(t, q, qd, qdd, ws);
+        arc.integrate_from_root(&ws.a, &mut ws.rt);
+        arc.integrate_from_root(&ws.b, &mut ws.rtt);
+        if frame.is_some() {
+            arc.integrate_from_root(&ws.tau, &mut ws.r);
+        }
+        self.loads(t, frame, ws, out);
+        arc.integrate_adjoint(&ws.g, &mut ws.big_g);
+        self.project(t, q, qd, ws, out);
+    }
+
+    /// The first stage of [`Model::local_in`]: the tangent angle and its rates at
+    /// the nodes, the normal and the tangent, and what is integrated from the root
+    /// for the velocity (`a = n φ̇`) and the acceleration (`b = n φ̈ − τ φ̇²`).
+    fn kinematics(&self, t: f64, q: &[f64], qd: &[f64], qdd: &[f64], ws: &mut Scratch) {
+        let arc = &self.arc;
         let (n, nq) = (arc.n, arc.nq);
         let [th, thd, thdd] = self.shaft(t);
-        let (sth, cth) = th.sin_cos();
-        let (n_th, tau_th) = ([cth, sth], [sth, -cth]);
-        let ls = self.p.shaft;
         for j in 0..nq {
             let psi = &arc.psi[j * n..(j + 1) * n];
             let (mut al, mut ald, mut aldd) = (0.0, 0.0, 0.0);
@@ -588,14 +644,24 @@ impl Model {
             ws.n[j] = [c, s];
             ws.tau[j] = [s, -c];
             ws.phid[j] = phid;
+            ws.phidd[j] = phidd;
             ws.a[j] = [c * phid, s * phid];
             ws.b[j] = [c * phidd - s * phid * phid, s * phidd + c * phid * phid];
         }
-        arc.integrate_from_root(&ws.a, &mut ws.rt);
-        arc.integrate_from_root(&ws.b, &mut ws.rtt);
+    }
+
+    /// The second stage, after `ws.rt = ∫a`, `ws.rtt = ∫b` (and on a moving body
+    /// `ws.r = ∫τ`): the points' velocity and acceleration through the water, the
+    /// load per length `g` and the power the drag takes out.
+    fn loads(&self, t: f64, frame: Option<&Frame>, ws: &mut Scratch, out: &mut Local) {
+        let arc = &self.arc;
+        let nq = arc.nq;
+        let [th, thd, thdd] = self.shaft(t);
+        let (sth, cth) = th.sin_cos();
+        let (n_th, tau_th) = ([cth, sth], [sth, -cth]);
+        let ls = self.p.shaft;
         if let Some(fr) = frame {
             // the points' positions from O′: (0, −c) + ℓs·τ(θ) + ∫τ(φ)
-            arc.integrate_from_root(&ws.tau, &mut ws.r);
             for r in ws.r.iter_mut() {
                 *r = [r[0] + ls * tau_th[0], r[1] - fr.offset + ls * tau_th[1]];
             }
@@ -629,10 +695,22 @@ impl Model {
             let v = rt[0] * nj[0] + rt[1] * nj[1];
             let vd = rtt[0] * nj[0] + rtt[1] * nj[1] - spin * (rt[0] * tj[0] + rt[1] * tj[1]);
             let normal = self.m * vd + self.drag * v.abs() * v;
+            (ws.vel[j], ws.acc[j], ws.normal_velocity[j], ws.normal_load[j]) = (rt, rtt, v, normal);
             ws.g[j] = [self.mu * rtt[0] + normal * nj[0], self.mu * rtt[1] + normal * nj[1]];
             dissipation += arc.w[j] * self.drag * v.abs() * v * v;
         }
-        arc.integrate_adjoint(&ws.g, &mut ws.big_g);
+        out.dissipation = dissipation;
+    }
+
+    /// The last stage, after `ws.big_g`, the load integrated from the tip: the
+    /// residual per mode, the shaft torque, the material's dissipation and the tip.
+    fn project(&self, t: f64, q: &[f64], qd: &[f64], ws: &Scratch, out: &mut Local) {
+        let arc = &self.arc;
+        let (n, nq) = (arc.n, arc.nq);
+        let th = self.shaft(t)[0];
+        let (sth, cth) = th.sin_cos();
+        let (n_th, tau_th) = ([cth, sth], [sth, -cth]);
+        let ls = self.p.shaft;
         out.residual.resize(n, 0.0);
         out.residual.iter_mut().for_each(|r| *r = 0.0);
         let mut torque = 0.0;
@@ -650,6 +728,7 @@ impl Model {
             gz += arc.w[j] * ws.g[j][1];
         }
         torque += ls * (n_th[0] * gx + n_th[1] * gz);
+        let mut dissipation = out.dissipation;
         for k in 0..n {
             out.residual[k] += self.ei * arc.stiff[k] * (q[k] + self.p.eta * qd[k]);
             dissipation += self.ei * self.p.eta * arc.stiff[k] * qd[k] * qd[k];
@@ -662,6 +741,119 @@ impl Model {
         out.torque = torque;
         out.dissipation = dissipation;
         out.tip = [x, z];
+    }
+}
+
+impl Model {
+    /// The residual's derivatives at one phase of a held body, `∂R_k/∂q_l`,
+    /// `∂R_k/∂q̇_l` and `∂R_k/∂q̈_l` at `k·n + l` of `d[0]`, `d[1]`, `d[2]`, exactly
+    /// (the derivative of the discrete residual of [`Model::local`]).
+    ///
+    /// A mode's coordinate `q_l` turns every point by `δφ = ψ_l` (its rate `q̇_l`:
+    /// `δφ̇ = ψ_l`, its acceleration `q̈_l`: `δφ̈ = ψ_l`), with `δn = −τ δφ`,
+    /// `δτ = n δφ`. The strip's `δa = δ(n φ̇)` and `δb = δ(n φ̈ − τ φ̇²)` are integrated
+    /// from the root for `δṙ`, `δr̈` (all directions in one matrix product), then
+    /// `δV = δṙ·n − (ṙ·τ) δφ`, `δV̇ = δr̈·n − (r̈·τ) δφ − (ṙ·τ) δφ̇ − φ̇ (δṙ·τ + V δφ)`,
+    /// `δg = μ δr̈ + (m δV̇ + 2d|V| δV) n − N τ δφ`, and
+    /// `δR_k = ∫ δg·B_k − ∫ ψ_k δφ τ·G` with `B_k = ∫₀ˢ ψ_k n` and `G` the load
+    /// integrated from the tip.
+    ///
+    /// `ws` holds the evaluation of [`Model::local_in`] (held) at the state.
+    /// `work` holds the products' matrices between calls (their structural zeros
+    /// stay zero).
+    fn derivatives(&self, ws: &Scratch, work: &mut [DMatrix<f64>; 3], d: [&mut [f64]; 3]) {
+        let arc = &self.arc;
+        let (n, nq) = (arc.n, arc.nq);
+        let (mu, m, drag) = (self.mu, self.m, self.drag);
+        // columns (x, z) per mode l: B_l = C(ψ_l n), which is δṙ of q̇_l and δr̈ of q̈_l;
+        // E_l = C(−τ φ̇ ψ_l), δṙ of q_l and half δr̈ of q̇_l; F_l = C((−τ φ̈ − n φ̇²) ψ_l),
+        // δr̈ of q_l
+        let [src, left, right] = work;
+        if src.shape() != (nq, 6 * n) {
+            *src = DMatrix::zeros(nq, 6 * n);
+            *left = DMatrix::zeros(4 * nq, n);
+            *right = DMatrix::zeros(4 * nq, 3 * n);
+        }
+        {
+            let src = src.as_mut_slice();
+            for j in 0..nq {
+                let (nj, tj) = (ws.n[j], ws.tau[j]);
+                let (pd, pdd) = (ws.phid[j], ws.phidd[j]);
+                let e = [-tj[0] * pd, -tj[1] * pd];
+                let f = [-tj[0] * pdd - nj[0] * pd * pd, -tj[1] * pdd - nj[1] * pd * pd];
+                for l in 0..n {
+                    let p = arc.psi[j * n + l];
+                    let cols = [nj[0], nj[1], e[0], e[1], f[0], f[1]];
+                    for (i, v) in cols.into_iter().enumerate() {
+                        src[(2 * n * (i / 2) + 2 * l + i % 2) * nq + j] = v * p;
+                    }
+                }
+            }
+        }
+        let int = &arc.cm * &*src;
+        let int = int.as_slice();
+        // column c of the product, pair (x, z) of mode l, at node j
+        let at =
+            |c: usize, l: usize, j: usize| [int[(2 * n * c + 2 * l) * nq + j], int[(2 * n * c + 2 * l + 1) * nq + j]];
+        // every block as one product `Lᵀ·R` over the nodes, L = [B_x; B_z; B·n; ψ]
+        // (4nq × n) and R's columns the directions: q_l at 2l and q̇_l at 2l + 1 (their
+        // w·δg against B; q_l also −τ·G·ψ_l against ψ), q̈_l at 2n + l (μ w B_l
+        // against B, m w B_l·n against B·n)
+        let rows = 4 * nq;
+        let (left, right) = (left.as_mut_slice(), right.as_mut_slice());
+        for j in 0..nq {
+            let (nj, tj) = (ws.n[j], ws.tau[j]);
+            let (rt, rtt) = (ws.vel[j], ws.acc[j]);
+            let (v, load, w, pd) = (ws.normal_velocity[j], ws.normal_load[j], arc.w[j], ws.phid[j]);
+            let rt_tau = rt[0] * tj[0] + rt[1] * tj[1];
+            let rtt_tau = rtt[0] * tj[0] + rtt[1] * tj[1];
+            let tg = tj[0] * ws.big_g[j][0] + tj[1] * ws.big_g[j][1];
+            let damping = 2.0 * drag * v.abs();
+            let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+            // w·δg from δr̈, δV, δV̇ and δφ
+            let load_of = |drtt: [f64; 2], dv: f64, dvd: f64, dphi: f64| {
+                let dn = m * dvd + damping * dv;
+                [
+                    w * (mu * drtt[0] + dn * nj[0] - load * tj[0] * dphi),
+                    w * (mu * drtt[1] + dn * nj[1] - load * tj[1] * dphi),
+                ]
+            };
+            for l in 0..n {
+                let p = arc.psi[j * n + l];
+                let (b, e, f) = (at(0, l, j), at(1, l, j), at(2, l, j));
+                let bn = dot(b, nj);
+                let col = |c: usize| c * rows;
+                (left[l * rows + j], left[l * rows + nq + j]) = (b[0], b[1]);
+                (left[l * rows + 2 * nq + j], left[l * rows + 3 * nq + j]) = (bn, p);
+                right[col(2 * n + l) + j] = mu * w * b[0];
+                right[col(2 * n + l) + nq + j] = mu * w * b[1];
+                right[col(2 * n + l) + 2 * nq + j] = m * w * bn;
+                right[col(2 * l) + 3 * nq + j] = -tg * p;
+                // q_l: δφ = ψ_l, δṙ = E_l, δr̈ = F_l
+                let dv = dot(e, nj) - rt_tau * p;
+                let dvd = dot(f, nj) - rtt_tau * p - pd * (dot(e, tj) + v * p);
+                let g = load_of(f, dv, dvd, p);
+                (right[col(2 * l) + j], right[col(2 * l) + nq + j]) = (g[0], g[1]);
+                // q̇_l: δφ̇ = ψ_l, δṙ = B_l, δr̈ = 2 E_l
+                let dvd = 2.0 * dot(e, nj) - rt_tau * p - pd * dot(b, tj);
+                let g = load_of([2.0 * e[0], 2.0 * e[1]], bn, dvd, 0.0);
+                (right[col(2 * l + 1) + j], right[col(2 * l + 1) + nq + j]) = (g[0], g[1]);
+            }
+        }
+        let (left, right) = (&work[1], &work[2]);
+        let all = left.transpose() * right;
+        let [dq, dqd, dqdd] = d;
+        for k in 0..n {
+            for l in 0..n {
+                dq[k * n + l] = all[(k, 2 * l)];
+                dqd[k * n + l] = all[(k, 2 * l + 1)];
+                dqdd[k * n + l] = all[(k, 2 * n + l)];
+            }
+        }
+        for k in 0..n {
+            dq[k * n + k] += self.ei * arc.stiff[k];
+            dqd[k * n + k] += self.ei * self.p.eta * arc.stiff[k];
+        }
     }
 }
 
@@ -705,15 +897,15 @@ impl Dynamics {
         // B_k(s_j) = ∫₀^{s_j} ψ_k n: the displacement of mode k's acceleration, which
         // is also the residual's projection (R_k = ∫ g·B_k), so that the columns are
         // the quadratic forms ∫ μ B_k·δA + m (B_k·n)(δA·n)
+        // (all modes in one matrix product: ψ_k n's components at columns 2k, 2k + 1)
+        let src = DMatrix::from_fn(nq, 2 * n, |j, c| arc.psi[j * n + c / 2] * ws.n[j][c % 2]);
+        let int = &arc.cm * src;
         let bk = &mut ws.bk;
         bk.resize(n * nq, [0.0; 2]);
         for k in 0..n {
             for j in 0..nq {
-                let p = arc.psi[j * n + k];
-                ws.b[j] = [p * ws.n[j][0], p * ws.n[j][1]];
+                bk[k * nq + j] = [int[(j, 2 * k)], int[(j, 2 * k + 1)]];
             }
-            arc.integrate_from_root(&ws.b, &mut ws.rtt);
-            bk[k * nq..(k + 1) * nq].copy_from_slice(&ws.rtt);
         }
         let mut mqq = vec![0.0; n * n];
         let mut mqb = vec![0.0; n * 3];
@@ -770,7 +962,12 @@ impl Dynamics {
 
 /// The trigonometric differentiation matrices on `m` equispaced points of
 /// `[0, 2π)` (`m` even; Trefethen, *Spectral Methods in MATLAB*, ch. 3).
-fn differentiation(m: usize) -> (Vec<f64>, Vec<f64>) {
+fn differentiation(m: usize) -> &'static (Vec<f64>, Vec<f64>) {
+    static TABLES: SizeCache<(Vec<f64>, Vec<f64>)> = std::sync::Mutex::new(Vec::new());
+    cached(&TABLES, m, || differentiation_matrices(m))
+}
+
+fn differentiation_matrices(m: usize) -> (Vec<f64>, Vec<f64>) {
     let h = 2.0 * std::f64::consts::PI / m as f64;
     let mut d1 = vec![0.0; m * m];
     let mut d2 = vec![0.0; m * m];
@@ -820,7 +1017,8 @@ impl Linear {
     fn solve(&mut self, col: &Collocation<'_>, rhs: &[f64], tol: f64) -> Option<Vec<f64>> {
         if self.dense.is_none() {
             if let Some(pc) = &self.precond {
-                if let Some(x) = gmres(|v| col.apply(&self.blocks, v), |v| pc.apply(v), rhs, tol, 60, 600) {
+                if let Some(x) = gmres(|v| col.apply(&self.blocks, v), |v| pc.apply(&col.fourier, v), rhs, tol, 60, 600)
+                {
                     return Some(x);
                 }
             }
@@ -831,14 +1029,45 @@ impl Linear {
     }
 }
 
+/// The real discrete Fourier transform on `M` phases and its inverse, as matrices
+/// for products with an `N × M` matrix of modes (a column per phase); `H = M/2 + 1`
+/// harmonics.
+struct Fourier {
+    /// `M × 2H`: `cos(2π h j / M)` at `(j, h)` and `−sin(2π h j / M)` at `(j, H + h)`.
+    forward: DMatrix<f64>,
+    /// `2H × M`: `w_h·cos` at `(h, j)` and `−w_h·sin` at `(H + h, j)`, `w_h = 2/M`
+    /// but `1/M` for `h = 0` and `M/2`.
+    backward: DMatrix<f64>,
+}
+
+impl Fourier {
+    fn new(m: usize) -> Fourier {
+        let tau = 2.0 * std::f64::consts::PI / m as f64;
+        let table: Vec<(f64, f64)> = (0..m).map(|k| (k as f64 * tau).sin_cos()).collect();
+        let harmonics = m / 2 + 1;
+        // cos at h < H, −sin at H + h
+        let entry = |c: usize, j: usize| {
+            let (sin, cos) = table[(c % harmonics) * j % m];
+            if c < harmonics {
+                cos
+            } else {
+                -sin
+            }
+        };
+        let weight = |h: usize| if h == 0 || 2 * h == m { 1.0 } else { 2.0 } / m as f64;
+        Fourier {
+            forward: DMatrix::from_fn(m, 2 * harmonics, |j, c| entry(c, j)),
+            backward: DMatrix::from_fn(2 * harmonics, m, |c, j| weight(c % harmonics) * entry(c, j)),
+        }
+    }
+}
+
 /// The time-averaged collocation operator, inverted harmonic by harmonic.
 struct Preconditioner {
     n: usize,
     m: usize,
     /// `B_h⁻¹` for `h = 0 ..= M/2`.
     inverse: Vec<DMatrix<nalgebra::Complex<f64>>>,
-    /// `(cos, sin)(2π h j / M)` at `h·M + j`.
-    table: Vec<(f64, f64)>,
 }
 
 impl Preconditioner {
@@ -856,42 +1085,31 @@ impl Preconditioner {
             let bh = DMatrix::from_fn(n, n, |k, l| Complex::new(p[(k, l)] - hw * hw * s[(k, l)], rate * q[(k, l)]));
             inverse.push(bh.try_inverse()?);
         }
-        let tau = 2.0 * std::f64::consts::PI / m as f64;
-        let table = (0..=m / 2)
-            .flat_map(|h| (0..m).map(move |j| ((h * j % m) as f64 * tau).sin_cos()))
-            .map(|(sn, cs)| (cs, sn))
-            .collect();
-        Some(Preconditioner { n, m, inverse, table })
+        Some(Preconditioner { n, m, inverse })
     }
 
     /// `B⁻¹ r`: the discrete Fourier transform of each mode's samples, the
     /// harmonics' blocks, the inverse transform.
-    fn apply(&self, r: &[f64]) -> Vec<f64> {
+    fn apply(&self, fourier: &Fourier, r: &[f64]) -> Vec<f64> {
         use nalgebra::Complex;
         let (n, m) = (self.n, self.m);
-        let mut out = vec![0.0; r.len()];
-        let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
-        for h in 0..=m / 2 {
-            let row = &self.table[h * m..(h + 1) * m];
-            re.fill(0.0);
-            im.fill(0.0);
-            for (j, &(cs, sn)) in row.iter().enumerate() {
-                for k in 0..n {
-                    re[k] += cs * r[j * n + k];
-                    im[k] -= sn * r[j * n + k];
-                }
-            }
-            let rh = nalgebra::DVector::<Complex<f64>>::from_iterator(n, (0..n).map(|k| Complex::new(re[k], im[k])));
+        // a column per phase; the transform's columns are the harmonics' real and
+        // imaginary parts
+        let r = DMatrix::from_column_slice(n, m, r);
+        let harmonics = m / 2 + 1;
+        let spectrum = &r * &fourier.forward;
+        let mut x = DMatrix::zeros(n, 2 * harmonics);
+        for h in 0..harmonics {
+            let rh = DVector::<Complex<f64>>::from_iterator(
+                n,
+                (0..n).map(|k| Complex::new(spectrum[(k, h)], spectrum[(k, harmonics + h)])),
+            );
             let xh = &self.inverse[h] * rh;
-            let weight = if h == 0 || 2 * h == m { 1.0 } else { 2.0 } / m as f64;
-            let (xr, xi): (Vec<f64>, Vec<f64>) = xh.iter().map(|z| (weight * z.re, weight * z.im)).unzip();
-            for (j, &(cs, sn)) in row.iter().enumerate() {
-                for k in 0..n {
-                    out[j * n + k] += xr[k] * cs - xi[k] * sn;
-                }
+            for k in 0..n {
+                (x[(k, h)], x[(k, harmonics + h)]) = (xh[k].re, xh[k].im);
             }
         }
-        out
+        (x * &fourier.backward).data.into()
     }
 }
 
@@ -1351,7 +1569,9 @@ pub fn natural_frequencies(p: &FinParams, acc: &FinAccuracy, count: usize) -> Re
 /// Options of [`periodic_response_from`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerance {
-    /// Newton stops when its step is below this relative to the modal coordinates' size.
+    /// Newton stops when its step, or the error a step leaves as estimated from the
+    /// contraction of the last two, is below this relative to the modal
+    /// coordinates' size.
     pub step: f64,
     /// Newton iterations allowed per continuation step.
     pub iterations: usize,
@@ -1394,47 +1614,106 @@ struct Collocation<'a> {
     m: usize,
     d1: &'a [f64],
     d2: &'a [f64],
+    /// `[ω·D1ᵀ ω²·D2ᵀ]`: the product of an `N × M` matrix of modes (a column per
+    /// phase) with it holds their rates and second rates side by side.
+    rate: DMatrix<f64>,
+    fourier: Fourier,
+    /// Scratch space per phase.
+    scratch: std::cell::RefCell<Vec<Scratch>>,
 }
 
-impl Collocation<'_> {
+impl<'a> Collocation<'a> {
+    fn new(model: Model, m: usize, d1: &'a [f64], d2: &'a [f64]) -> Collocation<'a> {
+        let w = model.p.omega();
+        let rate =
+            DMatrix::from_fn(m, 2 * m, |j, c| if c < m { w * d1[c * m + j] } else { w * w * d2[(c - m) * m + j] });
+        let scratch = std::cell::RefCell::new(vec![Scratch::new(model.arc.nq); m]);
+        Collocation { model, m, d1, d2, rate, fourier: Fourier::new(m), scratch }
+    }
+
     fn times(&self) -> Vec<f64> {
         let period = 1.0 / self.model.p.f;
         (0..self.m).map(|i| period * i as f64 / self.m as f64).collect()
     }
 
     fn rates(&self, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let (n, m) = (self.model.arc.n, self.m);
-        let w = self.model.p.omega();
-        let (mut xd, mut xdd) = (vec![0.0; n * m], vec![0.0; n * m]);
-        for i in 0..m {
-            for j in 0..m {
-                let (a, b) = (w * self.d1[i * m + j], w * w * self.d2[i * m + j]);
-                for k in 0..n {
-                    xd[i * n + k] += a * x[j * n + k];
-                    xdd[i * n + k] += b * x[j * n + k];
-                }
+        let x = DMatrix::from_column_slice(self.model.arc.n, self.m, x);
+        let mut both: Vec<f64> = (&x * &self.rate).data.into();
+        let second = both.split_off(x.len());
+        (both, second)
+    }
+
+    /// [`Model::local`] at every phase, into `self.scratch` and `locals`, the
+    /// integrals along the fin of all phases taken as one matrix product each.
+    fn evaluate(&self, x: &[f64], xd: &[f64], xdd: &[f64], locals: &mut [Local]) {
+        let model = &self.model;
+        let (n, nq, m) = (model.arc.n, model.arc.nq, self.m);
+        let times = self.times();
+        let mut wss = self.scratch.borrow_mut();
+        let mut src = DMatrix::<f64>::zeros(nq, 4 * m);
+        for (i, ws) in wss.iter_mut().enumerate() {
+            let sl = i * n..(i + 1) * n;
+            model.kinematics(times[i], &x[sl.clone()], &xd[sl.clone()], &xdd[sl], ws);
+            for j in 0..nq {
+                (src[(j, 4 * i)], src[(j, 4 * i + 1)]) = (ws.a[j][0], ws.a[j][1]);
+                (src[(j, 4 * i + 2)], src[(j, 4 * i + 3)]) = (ws.b[j][0], ws.b[j][1]);
             }
         }
-        (xd, xdd)
+        let int = &model.arc.cm * &src;
+        let mut loads = DMatrix::<f64>::zeros(nq, 2 * m);
+        for (i, (ws, local)) in wss.iter_mut().zip(locals.iter_mut()).enumerate() {
+            for j in 0..nq {
+                ws.rt[j] = [int[(j, 4 * i)], int[(j, 4 * i + 1)]];
+                ws.rtt[j] = [int[(j, 4 * i + 2)], int[(j, 4 * i + 3)]];
+            }
+            model.loads(times[i], None, ws, local);
+            for j in 0..nq {
+                let w = model.arc.w[j];
+                (loads[(j, 2 * i)], loads[(j, 2 * i + 1)]) = (w * ws.g[j][0], w * ws.g[j][1]);
+            }
+        }
+        let big_g = &model.arc.cmt * &loads;
+        for (i, (ws, local)) in wss.iter_mut().zip(locals.iter_mut()).enumerate() {
+            for j in 0..nq {
+                ws.big_g[j] = [big_g[(j, 2 * i)], big_g[(j, 2 * i + 1)]];
+            }
+            let sl = i * n..(i + 1) * n;
+            model.project(times[i], &x[sl.clone()], &xd[sl], ws, local);
+        }
     }
 
     fn residual(&self, x: &[f64], locals: &mut [Local]) -> Vec<f64> {
         let n = self.model.arc.n;
         let (xd, xdd) = self.rates(x);
-        let mut ws = Scratch::new(self.model.arc.nq);
-        let times = self.times();
+        self.evaluate(x, &xd, &xdd, locals);
         let mut r = vec![0.0; x.len()];
-        for (i, local) in locals.iter_mut().enumerate() {
-            let sl = i * n..(i + 1) * n;
-            self.model.local(times[i], &x[sl.clone()], &xd[sl.clone()], &xdd[sl.clone()], &mut ws, local);
-            r[sl].copy_from_slice(&local.residual);
+        for (i, local) in locals.iter().enumerate() {
+            r[i * n..(i + 1) * n].copy_from_slice(&local.residual);
         }
         r
     }
 
-    /// The local derivatives at every phase, `∂R/∂q`, `∂R/∂q̇`, `∂R/∂q̈`, by forward
-    /// differences (exact in `q̈`, in which the equations are linear).
+    /// The local derivatives at every phase, `∂R/∂q`, `∂R/∂q̇`, `∂R/∂q̈`
+    /// ([`Model::derivatives`]).
     fn blocks(&self, x: &[f64]) -> Blocks {
+        let (n, m) = (self.model.arc.n, self.m);
+        let (xd, xdd) = self.rates(x);
+        let mut locals = vec![Local::default(); m];
+        self.evaluate(x, &xd, &xdd, &mut locals);
+        let mut out = Blocks { n, m, d: [vec![0.0; m * n * n], vec![0.0; m * n * n], vec![0.0; m * n * n]] };
+        let [d0, d1, d2] = &mut out.d;
+        let mut work = [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)];
+        for (i, ws) in self.scratch.borrow().iter().enumerate() {
+            let nn = i * n * n..(i + 1) * n * n;
+            self.model.derivatives(ws, &mut work, [&mut d0[nn.clone()], &mut d1[nn.clone()], &mut d2[nn]]);
+        }
+        out
+    }
+
+    /// [`Collocation::blocks`] by forward differences of the residual (the check of
+    /// the exact derivatives).
+    #[cfg(test)]
+    fn blocks_by_differences(&self, x: &[f64]) -> Blocks {
         let (n, m) = (self.model.arc.n, self.m);
         let w = self.model.p.omega();
         let (xd, xdd) = self.rates(x);
@@ -1446,19 +1725,19 @@ impl Collocation<'_> {
         for (i, &t) in times.iter().enumerate() {
             let sl = i * n..(i + 1) * n;
             let mut state = [x[sl.clone()].to_vec(), xd[sl.clone()].to_vec(), xdd[sl].to_vec()];
-            self.model.local(t, &state[0], &state[1], &state[2], &mut ws, &mut base);
             for which in 0..3 {
                 for l in 0..n {
                     let scale = [1.0, w, w * w][which] * 1e-3 / length;
                     let keep = state[which][l];
-                    let h = [1e-7, 1e-7, 1e-3][which] * keep.abs().max(scale);
+                    let h = 1e-4 * keep.abs().max(scale);
                     state[which][l] = keep + h;
-                    let h = state[which][l] - keep;
                     self.model.local(t, &state[0], &state[1], &state[2], &mut ws, &mut moved);
+                    state[which][l] = keep - h;
+                    self.model.local(t, &state[0], &state[1], &state[2], &mut ws, &mut base);
                     state[which][l] = keep;
                     let block = &mut out.d[which][i * n * n..(i + 1) * n * n];
                     for k in 0..n {
-                        block[k * n + l] = (moved.residual[k] - base.residual[k]) / h;
+                        block[k * n + l] = (moved.residual[k] - base.residual[k]) / (2.0 * h);
                     }
                 }
             }
@@ -1494,16 +1773,16 @@ impl Collocation<'_> {
         let n = b.n;
         let (vd, vdd) = self.rates(v);
         let mut out = vec![0.0; v.len()];
-        for i in 0..b.m {
-            let nn = i * n * n;
-            for k in 0..n {
+        let phases = out.chunks_exact_mut(n).zip(v.chunks_exact(n).zip(vd.chunks_exact(n).zip(vdd.chunks_exact(n))));
+        let blocks = b.d[0].chunks_exact(n * n).zip(b.d[1].chunks_exact(n * n).zip(b.d[2].chunks_exact(n * n)));
+        for ((o, (x, (xd, xdd))), (p, (q, s))) in phases.zip(blocks) {
+            let rows = p.chunks_exact(n).zip(q.chunks_exact(n).zip(s.chunks_exact(n)));
+            for (ok, (pk, (qk, sk))) in o.iter_mut().zip(rows) {
                 let mut acc = 0.0;
                 for l in 0..n {
-                    acc += b.d[0][nn + k * n + l] * v[i * n + l]
-                        + b.d[1][nn + k * n + l] * vd[i * n + l]
-                        + b.d[2][nn + k * n + l] * vdd[i * n + l];
+                    acc += pk[l] * x[l] + qk[l] * xd[l] + sk[l] * xdd[l];
                 }
-                out[i * n + k] = acc;
+                *ok = acc;
             }
         }
         out
@@ -1511,17 +1790,25 @@ impl Collocation<'_> {
 
     /// Newton's method from `x`; `Ok(iterations)` when the step fell below the tolerance.
     /// `warm`: the local derivatives of a nearby state (a neighbouring point of a
-    /// continuation) to start from as a chord matrix; on success, those of the last
-    /// matrix used.
-    fn newton(&self, x: &mut [f64], tol: Tolerance, warm: &mut Option<Blocks>) -> Result<usize, String> {
-        let mut locals = vec![Local::default(); self.m];
+    /// continuation) to start from as a chord matrix (with its own preconditioner);
+    /// on success, those of the last matrix used. On success `locals` hold the
+    /// phases' evaluation at the returned state.
+    fn newton(
+        &self,
+        x: &mut [f64],
+        tol: Tolerance,
+        warm: &mut Option<Blocks>,
+        locals: &mut [Local],
+    ) -> Result<usize, String> {
         let norm = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let mut r = self.residual(x, &mut locals);
+        let mut r = self.residual(x, locals);
         let first = norm(&r);
         // the Newton matrix is kept while the steps it gives contract the residual
         // tenfold (chord steps); a fresh one otherwise (a warm one is a chord matrix
         // from the start)
-        let mut lu: Option<Linear> = warm.take().map(|b| Linear::new(self, b));
+        let n = self.model.arc.n;
+        let mut lu: Option<Linear> = warm.take().filter(|b| b.n == n && b.m == self.m).map(|b| Linear::new(self, b));
+        let mut previous_step = None;
         for it in 1..=tol.iterations {
             let fresh = lu.is_none();
             let factors = lu.get_or_insert_with(|| Linear::new(self, self.blocks(x)));
@@ -1536,12 +1823,16 @@ impl Collocation<'_> {
             let size = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let step_size = step.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let small = step_size <= tol.step * size.max(f64::MIN_POSITIVE);
+            // the error left after a full step, from the contraction of the last two
+            // (Hairer and Wanner's estimate ρ/(1 − ρ)·‖Δ‖ for a contracting iteration)
+            let contraction = previous_step.map(|p: f64| step_size / p).filter(|&rho| rho < 0.5);
+            let settled = contraction.is_some_and(|rho| rho / (1.0 - rho) * step_size <= tol.step * size);
             let r0 = norm(&r);
             let mut lambda = 1.0;
             let mut rejected = false;
             loop {
                 let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, d)| a + lambda * d).collect();
-                let rt = self.residual(&trial, &mut locals);
+                let rt = self.residual(&trial, locals);
                 let nt = norm(&rt);
                 if !fresh && nt > 0.1 * r0 && !small {
                     // a chord step that does not contract tenfold: a fresh matrix instead
@@ -1563,10 +1854,12 @@ impl Collocation<'_> {
                 lu = None;
                 continue;
             }
+            // (the contraction is of accepted steps)
+            previous_step = Some(step_size);
             if lambda < 1e-3 {
                 return Err("Newton's method stalled".into());
             }
-            if small || (size == 0.0 && norm(&r) == 0.0) {
+            if small || (settled && lambda == 1.0) || (size == 0.0 && norm(&r) == 0.0) {
                 *warm = lu.map(|l| l.blocks);
                 return Ok(it);
             }
@@ -1603,7 +1896,7 @@ fn solve(
     p.check()?;
     acc.check()?;
     let (d1, d2) = differentiation(acc.time_nodes);
-    let mut col = Collocation { model: Model::new(*p, acc), m: acc.time_nodes, d1: &d1, d2: &d2 };
+    let mut col = Collocation::new(Model::new(*p, acc), acc.time_nodes, d1, d2);
     let len = acc.modes * acc.time_nodes;
     let mut x = match start {
         Some(s) if s.len() == len => s.to_vec(),
@@ -1613,7 +1906,8 @@ fn solve(
     let n = acc.modes;
     let tip_of = |x: &[f64]| (0..acc.time_nodes).map(|i| x[i * n].abs()).fold(0.0, f64::max) * p.length;
     let undamped = p.drag == 0.0 && p.eta == 0.0;
-    let direct = col.newton(&mut x, tol, warm);
+    let mut locals = vec![Local::default(); acc.time_nodes];
+    let direct = col.newton(&mut x, tol, warm, &mut locals);
     // a state found from rest with the tip turned far from the shaft is taken only
     // from the branch continued in the amplitude θ0 from rest (Newton from rest may
     // land elsewhere when the deflection is large); one continued from a
@@ -1636,7 +1930,7 @@ fn solve(
             let next = (at + dl).min(1.0);
             col.model.amplitude = next;
             let mut trial = x.clone();
-            match col.newton(&mut trial, tol, warm) {
+            match col.newton(&mut trial, tol, warm, &mut locals) {
                 Ok(it) => {
                     iterations += it;
                     x = trial;
@@ -1661,9 +1955,8 @@ fn solve(
             }
         }
     }
-    let mut locals = vec![Local::default(); acc.time_nodes];
-    let r = col.residual(&x, &mut locals);
-    debug_assert!(r.iter().all(|v| v.is_finite()));
+    // (the last Newton iteration evaluated the phases at `x`)
+    debug_assert!(locals.iter().all(|l| l.residual.iter().all(|v| v.is_finite())));
     let tip_angle = tip_of(&x);
     if undamped && tip_angle > MAX_TIP_ANGLE {
         return Err(FinError::NotConverged(format!(
@@ -1706,8 +1999,22 @@ fn solve(
     })
 }
 
+/// The start of a continuation step to `v` from the responses `done` at `at`: the
+/// Lagrange extrapolation of the last three states (two, one) that share a
+/// discretisation, at distinct parameter values.
+fn predict(done: &[FinResponse], at: &[f64], v: f64) -> Option<Vec<f64>> {
+    let last = done.last()?;
+    let usable = done.iter().rev().zip(at.iter().rev()).take(3).take_while(|(r, _)| r.accuracy == last.accuracy);
+    let (states, xs): (Vec<&[f64]>, Vec<f64>) = usable.map(|(r, &x)| (r.modes.as_slice(), x)).unzip();
+    let distinct = (0..xs.len()).all(|a| (0..a).all(|b| xs[a] != xs[b]));
+    let k = if distinct { xs.len() } else { 1 };
+    let weight = |a: usize| (0..k).filter(|&b| b != a).map(|b| (v - xs[b]) / (xs[a] - xs[b])).product::<f64>();
+    let weights: Vec<f64> = (0..k).map(weight).collect();
+    Some((0..last.modes.len()).map(|j| (0..k).map(|a| weights[a] * states[a][j]).sum()).collect())
+}
+
 /// The periodic response at each value of parameter `index`, each from the
-/// previous one's state (continuation along the parameter).
+/// previous ones' states (continuation along the parameter).
 pub fn response_curve(
     p: &FinParams,
     acc: &FinAccuracy,
@@ -1715,15 +2022,49 @@ pub fn response_curve(
     values: &[f64],
 ) -> Result<Vec<FinResponse>, FinError> {
     let mut out: Vec<FinResponse> = Vec::with_capacity(values.len());
-    // the previous point's state and Newton matrix start the next
-    let mut warm = None;
-    for &v in values {
+    // the previous points' states start the next, in their discretisation (a point
+    // that needed more modes keeps them for the rest), extrapolated. Each point
+    // takes a fresh Newton matrix: the neighbour's, as a chord matrix, contracts
+    // only about twentyfold, and a fresh one after it cost more (measured: 5 %
+    // more instructions over the benchmark's 100 points)
+    for (i, &v) in values.iter().enumerate() {
         let mut here = *p;
         here.set_value(index, v)?;
-        let start = out.last().map(|r| r.modes.clone());
-        let r = solve(&here, acc, start.as_deref(), &mut warm, Tolerance::default())
+        let start = predict(&out, &values[..i], v);
+        let acc = out.last().map_or(*acc, |r| r.accuracy);
+        let r = solve(&here, &acc, start.as_deref(), &mut None, Tolerance::default())
             .map_err(|e| FinError::AtPoint(format!("at {} = {v}: {e}", FIN_PARAMETERS[index].name)))?;
         out.push(r);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The exact local derivatives equal central differences of the residual at a
+    /// deflected state (the film at 2 Hz with a shaft and material damping, its
+    /// periodic response: drag of both signs along the fin).
+    #[test]
+    fn derivatives_match_differences() {
+        let mut p = FinParams::preset("film").unwrap();
+        p.set("shaft=0.01").unwrap();
+        p.set("eta=0.002").unwrap();
+        let acc = FinAccuracy { modes: 6, arc_nodes: 24, time_nodes: 16 };
+        let r = periodic_response_from(&p, &acc, None, Tolerance::default()).unwrap();
+        // (the modes the response adapted to)
+        let acc = r.accuracy;
+        let (d1, d2) = differentiation(acc.time_nodes);
+        let col = Collocation::new(Model::new(p, &acc), acc.time_nodes, d1, d2);
+        // away from the periodic state too, where the rates are not its own
+        let x: Vec<f64> = r.modes.iter().enumerate().map(|(i, v)| v * (1.0 + 0.3 * (i as f64).sin())).collect();
+        let (exact, diff) = (col.blocks(&x), col.blocks_by_differences(&x));
+        for w in 0..3 {
+            let scale = diff.d[w].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let err = exact.d[w].iter().zip(&diff.d[w]).fold(0.0f64, |a, (e, d)| a.max((e - d).abs()));
+            // (central differences: about 2e-8 of rounding at this step)
+            assert!(err <= 1e-6 * scale, "block {w}: {err:e} of {scale:e}");
+        }
+    }
 }
