@@ -781,7 +781,11 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
         .collect();
     let fail = |why: &str| TurnError::NotConverged(why.to_string());
     let mut beats = 0usize;
+    // the monodromy by differences (the Floquet multipliers) and as updated
+    // along the steps (Newton's)
     let mut jacobian: Option<DMatrix<f64>> = None;
+    let mut broyden: Option<DMatrix<f64>> = None;
+    let mut last_step: Option<(DVector<f64>, DVector<f64>)> = None;
     let mut last_norm = f64::INFINITY;
     let mut best: Option<(f64, f64, Vec<f64>)> = None;
     let mut stalled = 0usize;
@@ -821,7 +825,23 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
             }
             break;
         }
-        if jacobian.is_none() || (norm > 0.25 * last_norm && norm > 0.1) {
+        // Broyden's update of the monodromy from the last step (scaled), which
+        // keeps the chord steps quadratic-like away from where it was taken
+        if let (Some(b), Some((ds, r_old))) = (broyden.as_mut(), last_step.as_ref()) {
+            let w = |i: usize| 1.0 / (scale[i] * scale[i]);
+            let dr = &residual - r_old;
+            let pred = &*b * ds - ds;
+            let den: f64 = (0..dim).map(|i| ds[i] * ds[i] * w(i)).sum();
+            if den > 0.0 {
+                for r in 0..dim {
+                    let e = (dr[r] - pred[r]) / den;
+                    for c in 0..dim {
+                        b[(r, c)] += e * ds[c] * w(c);
+                    }
+                }
+            }
+        }
+        if jacobian.is_none() || norm > 0.5 * last_norm {
             // the monodromy of the beat map by forward differences
             let cols: Vec<Option<Vec<f64>>> = (0..dim)
                 .into_par_iter()
@@ -842,12 +862,14 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
                     j[(r, c)] = col[r];
                 }
             }
+            broyden = Some(j.clone());
             jacobian = Some(j);
         }
         last_norm = norm;
-        let j = jacobian.as_ref().expect("a Jacobian");
+        let j = broyden.as_ref().expect("a Jacobian");
         let a = j - DMatrix::<f64>::identity(dim, dim);
-        let step = a.lu().solve(&(-residual)).ok_or_else(|| fail("the beat map's Newton matrix is singular"))?;
+        let step = a.lu().solve(&(-&residual)).ok_or_else(|| fail("the beat map's Newton matrix is singular"))?;
+        last_step = Some((step.clone(), residual));
         for (x, d) in s.iter_mut().zip(step.iter()) {
             *x += d;
         }

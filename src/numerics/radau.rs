@@ -71,7 +71,9 @@ pub struct Tolerances {
     /// The first step tried.
     pub first_step: f64,
     /// `Some(k)`: `k` equal steps per period, no error control (a step whose
-    /// Newton iteration fails is halved until it converges). For stiff systems
+    /// Newton iteration fails is halved until it converges; corrections that
+    /// stall below 1e-9 of the state's scale, the right-hand side's rounding,
+    /// count as converged, so that the steps do not depend on it). For stiff systems
     /// whose fast oscillations are to be damped, not followed: an L-stable step
     /// much longer than their periods removes them (`|R(iωh)| → 0`).
     pub fixed_steps: Option<usize>,
@@ -158,6 +160,10 @@ pub fn integrate(
     // Newton's stopping test in units of the tolerance: RADAU5's, but never below
     // 1e-12 of the state's scale (the right-hand side is not more accurate)
     let fnewt = (10.0 * f64::EPSILON / tol.relative).max(0.03f64.min(tol.relative.sqrt())).max(1e-12 / tol.relative);
+    // the right-hand side's rounding, in the same units: its accelerations are
+    // solved from cancelling terms (measured for the free fin at 50° deflections:
+    // stalled corrections of 1e-11 to 1.5e-10 of the state's scale)
+    let floor = 1e-9 / tol.relative;
     let Some(mut f0) = f(t, &y) else { return (counts, Some(Stop::Failed(0.0))) };
     counts.evaluations += 1;
     let mut jac: Option<DMatrix<f64>> = None;
@@ -219,6 +225,7 @@ pub fn integrate(
         let mut previous_norm = f64::INFINITY;
         let mut rate: f64 = 1.0;
         let mut slow = false;
+        let mut last_correction = f64::INFINITY;
         for iteration in 0..8 {
             let mut fz = Vec::with_capacity(3);
             for (i, c) in NODES.iter().enumerate() {
@@ -229,6 +236,7 @@ pub fn integrate(
             }
             counts.evaluations += fz.len() as u64;
             if fz.len() < 3 {
+                last_correction = f64::INFINITY;
                 break;
             }
             // residual −Z + h(A ⊗ I)F
@@ -247,6 +255,7 @@ pub fn integrate(
                 dn = dn.max(norm(&d, &sc));
                 *zr += d;
             }
+            last_correction = dn;
             if iteration > 0 {
                 rate = dn / previous_norm;
                 if rate >= 0.99 {
@@ -263,6 +272,14 @@ pub fn integrate(
                 break;
             }
         }
+        // with fixed steps, corrections that stop contracting (or contract
+        // slowly) within the right-hand side's rounding are converged as far as
+        // it lets them be: halving the step would not help, its rounding being
+        // the same, and would make the step sequence, and so the map over a
+        // period, depend on rounding
+        if !converged && fixed.is_some() && last_correction <= floor {
+            converged = true;
+        }
         if !converged {
             counts.rejected += 1;
             rejected_last = true;
@@ -276,82 +293,75 @@ pub fn integrate(
             continue;
         }
         let y1 = &y + &z[2];
-        if let Some(hf) = fixed {
-            let Some(f1) = f(t1, &y1).filter(|_| y1.iter().all(|x| x.is_finite())) else {
-                return (counts, Some(Stop::Failed(t)));
-            };
-            counts.evaluations += 1;
-            let st = Step { t, h: t1 - t, y: [y.clone(), &y + &z[0], &y + &z[1], y1.clone()] };
-            step(&st);
-            counts.steps += 1;
-            t = t1;
-            y = y1;
-            f0 = f1;
-            if lands && next_boundary == beat_index as f64 * period {
-                boundary(beat_index, t, &y);
-                beat_index += 1;
-            }
-            // back towards the fixed step after a halving
-            h = (2.0 * hh).min(hf);
-            last = Some(st);
-            if slow {
-                jac = None;
-            }
-            continue;
-        }
-        // the embedded estimate, filtered by (I − hγ₀J)⁻¹
-        let mut diff = &f0 * (hh * g0);
-        for (jz, zj) in z.iter().enumerate() {
-            diff.axpy(e[jz], zj, 1.0);
-        }
-        let filter = (DMatrix::<f64>::identity(n, n) - j * (hh * g0)).lu();
-        let est = filter.solve(&diff).unwrap_or_else(|| diff.clone());
-        let mut err = norm(&est, &scale(&y, &y1));
-        // after a rejection (and at the first step) RADAU5's second estimate, with
-        // f at y₀ + est: a stiff component's transient, which the L-stable step
-        // damps, no longer counts as error
-        if err >= 1.0 && (rejected_last || counts.steps == 0) {
-            if let Some(fe) = f(t, &(&y + &est)) {
-                counts.evaluations += 1;
-                let mut diff2 = fe * (hh * g0);
+        // the next step's length: back towards the fixed step after a halving,
+        // or as the embedded error estimate proposes
+        let next_h = match fixed {
+            Some(hf) => (2.0 * hh).min(hf),
+            None => {
+                // the embedded estimate, filtered by (I − hγ₀J)⁻¹
+                let mut diff = &f0 * (hh * g0);
                 for (jz, zj) in z.iter().enumerate() {
-                    diff2.axpy(e[jz], zj, 1.0);
+                    diff.axpy(e[jz], zj, 1.0);
                 }
-                if let Some(est2) = filter.solve(&diff2) {
-                    err = norm(&est2, &scale(&y, &y1));
+                let filter = (DMatrix::<f64>::identity(n, n) - j * (hh * g0)).lu();
+                let est = filter.solve(&diff).unwrap_or_else(|| diff.clone());
+                let mut err = norm(&est, &scale(&y, &y1));
+                // after a rejection (and at the first step) RADAU5's second
+                // estimate, with f at y₀ + est: a stiff component's transient,
+                // which the L-stable step damps, no longer counts as error
+                if err >= 1.0 && (rejected_last || counts.steps == 0) {
+                    if let Some(fe) = f(t, &(&y + &est)) {
+                        counts.evaluations += 1;
+                        let mut diff2 = fe * (hh * g0);
+                        for (jz, zj) in z.iter().enumerate() {
+                            diff2.axpy(e[jz], zj, 1.0);
+                        }
+                        if let Some(est2) = filter.solve(&diff2) {
+                            err = norm(&est2, &scale(&y, &y1));
+                        }
+                    }
+                }
+                let fac = (0.9 * err.max(1e-10).powf(-0.25)).clamp(0.2, 5.0);
+                if !(err <= 1.0 && y1.iter().all(|x| x.is_finite())) {
+                    counts.rejected += 1;
+                    rejected_last = true;
+                    h = hh * fac.min(0.5);
+                    continue;
+                }
+                let proposal = hh * fac;
+                if lands {
+                    h.min(proposal.max(hh))
+                } else {
+                    proposal
                 }
             }
-        }
-        let fac = (0.9 * err.max(1e-10).powf(-0.25)).clamp(0.2, 5.0);
-        if err <= 1.0 && y1.iter().all(|x| x.is_finite()) {
-            let Some(f1) = f(t1, &y1) else {
-                counts.rejected += 1;
-                h = hh * 0.5;
-                continue;
-            };
-            counts.evaluations += 1;
-            let st = Step { t, h: t1 - t, y: [y.clone(), &y + &z[0], &y + &z[1], y1.clone()] };
-            step(&st);
-            counts.steps += 1;
-            t = t1;
-            y = y1;
-            f0 = f1;
-            if lands && next_boundary == beat_index as f64 * period {
-                boundary(beat_index, t, &y);
-                beat_index += 1;
+        };
+        // accept the step
+        let Some(f1) = f(t1, &y1).filter(|_| y1.iter().all(|x| x.is_finite())) else {
+            if fixed.is_some() {
+                return (counts, Some(Stop::Failed(t)));
             }
-            let proposal = hh * fac;
-            h = if lands { h.min(proposal.max(hh)) } else { proposal };
-            last = Some(st);
-            rejected_last = false;
-            // a Jacobian that made Newton slow is renewed
-            if slow {
-                jac = None;
-            }
-        } else {
             counts.rejected += 1;
-            rejected_last = true;
-            h = hh * fac.min(0.5);
+            h = hh * 0.5;
+            continue;
+        };
+        counts.evaluations += 1;
+        let st = Step { t, h: t1 - t, y: [y.clone(), &y + &z[0], &y + &z[1], y1.clone()] };
+        step(&st);
+        counts.steps += 1;
+        t = t1;
+        y = y1;
+        f0 = f1;
+        if lands && next_boundary == beat_index as f64 * period {
+            boundary(beat_index, t, &y);
+            beat_index += 1;
+        }
+        h = next_h;
+        last = Some(st);
+        rejected_last = false;
+        // a Jacobian that made Newton slow is renewed
+        if slow {
+            jac = None;
         }
     }
     (counts, None)
@@ -380,6 +390,27 @@ mod tests {
         }
         let z: Vec<f64> = NODES.iter().map(|c| c.powi(4)).collect();
         assert!((e[0] * z[0] + e[1] * z[1] + e[2] * z[2]).abs() > 1e-3, "order 3, not 4");
+    }
+
+    #[test]
+    fn fixed_steps_are_not_halved_for_a_right_hand_side_s_rounding() {
+        // y′ = −y with a deterministic noise of 1.5e-8 relative on f (a hash of
+        // y's bits; the free fin's accelerations carry about 1e-10 of their
+        // scale at large deflections): the corrections stall within it, which is
+        // converged, not a failure
+        let noisy = |_: f64, y: &DVector<f64>| {
+            let bits = y[0].to_bits().wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            let noise = ((bits >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 3e-8;
+            Some(DVector::from_element(1, -y[0] * (1.0 + noise)))
+        };
+        let mut t = tol(1, 1e-10);
+        t.fixed_steps = Some(64);
+        let mut end = 0.0;
+        let (counts, stop) =
+            integrate(noisy, DVector::from_element(1, 1.0), 1.0, 1.0, &t, |_| {}, |_, _, y| end = y[0]);
+        assert_eq!(stop, None);
+        assert_eq!((counts.steps, counts.rejected), (64, 0), "{counts:?}");
+        assert!((end - (-1f64).exp()).abs() < 1e-9, "{end}");
     }
 
     #[test]
