@@ -1029,36 +1029,81 @@ impl Linear {
     }
 }
 
-/// The real discrete Fourier transform on `M` phases and its inverse, as matrices
-/// for products with an `N × M` matrix of modes (a column per phase); `H = M/2 + 1`
-/// harmonics.
+/// The real discrete Fourier transform on `M` phases (`M` even; `realfft`), for
+/// an `N × M` matrix of modes stored a column per phase: the modes' spectra, their
+/// time derivatives (the trigonometric interpolant's, as
+/// [`differentiation_matrices`]), and back.
 struct Fourier {
-    /// `M × 2H`: `cos(2π h j / M)` at `(j, h)` and `−sin(2π h j / M)` at `(j, H + h)`.
-    forward: DMatrix<f64>,
-    /// `2H × M`: `w_h·cos` at `(h, j)` and `−w_h·sin` at `(H + h, j)`, `w_h = 2/M`
-    /// but `1/M` for `h = 0` and `M/2`.
-    backward: DMatrix<f64>,
+    m: usize,
+    forward: std::sync::Arc<dyn realfft::RealToComplex<f64>>,
+    backward: std::sync::Arc<dyn realfft::ComplexToReal<f64>>,
 }
+
+type Spectrum = Vec<nalgebra::Complex<f64>>;
 
 impl Fourier {
     fn new(m: usize) -> Fourier {
-        let tau = 2.0 * std::f64::consts::PI / m as f64;
-        let table: Vec<(f64, f64)> = (0..m).map(|k| (k as f64 * tau).sin_cos()).collect();
-        let harmonics = m / 2 + 1;
-        // cos at h < H, −sin at H + h
-        let entry = |c: usize, j: usize| {
-            let (sin, cos) = table[(c % harmonics) * j % m];
-            if c < harmonics {
-                cos
-            } else {
-                -sin
-            }
-        };
-        let weight = |h: usize| if h == 0 || 2 * h == m { 1.0 } else { 2.0 } / m as f64;
-        Fourier {
-            forward: DMatrix::from_fn(m, 2 * harmonics, |j, c| entry(c, j)),
-            backward: DMatrix::from_fn(2 * harmonics, m, |c, j| weight(c % harmonics) * entry(c, j)),
+        thread_local! {
+            static PLANNER: std::cell::RefCell<realfft::RealFftPlanner<f64>> =
+                std::cell::RefCell::new(realfft::RealFftPlanner::new());
         }
+        PLANNER.with_borrow_mut(|p| Fourier { m, forward: p.plan_fft_forward(m), backward: p.plan_fft_inverse(m) })
+    }
+
+    /// The harmonics `h = 0 ..= M/2` of each of the `n` modes of `x`,
+    /// `Σ_j x_j e^{−2πihj/M}`, mode by mode (`M/2 + 1` each).
+    fn spectra(&self, n: usize, x: &[f64]) -> Spectrum {
+        let (m, harmonics) = (self.m, self.m / 2 + 1);
+        let mut out = vec![nalgebra::Complex::new(0.0, 0.0); n * harmonics];
+        let mut row = vec![0.0; m];
+        let mut scratch = self.forward.make_scratch_vec();
+        for (k, spectrum) in out.chunks_exact_mut(harmonics).enumerate() {
+            for (i, v) in row.iter_mut().enumerate() {
+                *v = x[i * n + k];
+            }
+            self.forward.process_with_scratch(&mut row, spectrum, &mut scratch).expect("the transform's sizes");
+        }
+        out
+    }
+
+    /// The samples (a column per phase) of the `n` modes with the harmonics
+    /// `spectrum` ([`Fourier::spectra`]'s inverse; the imaginary parts at
+    /// `h = 0` and `M/2` do not enter).
+    fn samples(&self, n: usize, spectrum: &mut [nalgebra::Complex<f64>]) -> Vec<f64> {
+        let (m, harmonics) = (self.m, self.m / 2 + 1);
+        let mut out = vec![0.0; n * m];
+        let mut row = vec![0.0; m];
+        let mut scratch = self.backward.make_scratch_vec();
+        let scale = 1.0 / m as f64;
+        for (k, sp) in spectrum.chunks_exact_mut(harmonics).enumerate() {
+            sp[0].im = 0.0;
+            sp[harmonics - 1].im = 0.0;
+            self.backward.process_with_scratch(sp, &mut row, &mut scratch).expect("the transform's sizes");
+            for (i, v) in row.iter().enumerate() {
+                out[i * n + k] = v * scale;
+            }
+        }
+        out
+    }
+
+    /// The first and second time derivatives of the `n` modes of `x` at the
+    /// angular frequency `omega`: `ihω` and `−h²ω²` on the harmonics, the first
+    /// without the `M/2` harmonic (as the differentiation matrices).
+    fn rates(&self, n: usize, x: &[f64], omega: f64) -> (Vec<f64>, Vec<f64>) {
+        let harmonics = self.m / 2 + 1;
+        let mut first = self.spectra(n, x);
+        let mut second = first.clone();
+        for (k, (a, b)) in first.iter_mut().zip(second.iter_mut()).enumerate() {
+            let h = k % harmonics;
+            let hw = h as f64 * omega;
+            *a = if h + 1 == harmonics {
+                nalgebra::Complex::new(0.0, 0.0)
+            } else {
+                nalgebra::Complex::new(-hw * a.im, hw * a.re)
+            };
+            *b *= -hw * hw;
+        }
+        (self.samples(n, &mut first), self.samples(n, &mut second))
     }
 }
 
@@ -1091,25 +1136,19 @@ impl Preconditioner {
     /// `B⁻¹ r`: the discrete Fourier transform of each mode's samples, the
     /// harmonics' blocks, the inverse transform.
     fn apply(&self, fourier: &Fourier, r: &[f64]) -> Vec<f64> {
-        use nalgebra::Complex;
-        let (n, m) = (self.n, self.m);
-        // a column per phase; the transform's columns are the harmonics' real and
-        // imaginary parts
-        let r = DMatrix::from_column_slice(n, m, r);
-        let harmonics = m / 2 + 1;
-        let spectrum = &r * &fourier.forward;
-        let mut x = DMatrix::zeros(n, 2 * harmonics);
-        for h in 0..harmonics {
-            let rh = DVector::<Complex<f64>>::from_iterator(
-                n,
-                (0..n).map(|k| Complex::new(spectrum[(k, h)], spectrum[(k, harmonics + h)])),
-            );
-            let xh = &self.inverse[h] * rh;
+        let (n, harmonics) = (self.n, self.m / 2 + 1);
+        let mut spectrum = fourier.spectra(n, r);
+        let mut rh = DVector::<nalgebra::Complex<f64>>::zeros(n);
+        for (h, inverse) in self.inverse.iter().enumerate() {
             for k in 0..n {
-                (x[(k, h)], x[(k, harmonics + h)]) = (xh[k].re, xh[k].im);
+                rh[k] = spectrum[k * harmonics + h];
+            }
+            let xh = inverse * &rh;
+            for k in 0..n {
+                spectrum[k * harmonics + h] = xh[k];
             }
         }
-        (x * &fourier.backward).data.into()
+        fourier.samples(n, &mut spectrum)
     }
 }
 
@@ -1614,9 +1653,7 @@ struct Collocation<'a> {
     m: usize,
     d1: &'a [f64],
     d2: &'a [f64],
-    /// `[ω·D1ᵀ ω²·D2ᵀ]`: the product of an `N × M` matrix of modes (a column per
-    /// phase) with it holds their rates and second rates side by side.
-    rate: DMatrix<f64>,
+    /// The transform on the `M` phases (the modes' rates, the preconditioner).
     fourier: Fourier,
     /// Scratch space per phase.
     scratch: std::cell::RefCell<Vec<Scratch>>,
@@ -1624,11 +1661,8 @@ struct Collocation<'a> {
 
 impl<'a> Collocation<'a> {
     fn new(model: Model, m: usize, d1: &'a [f64], d2: &'a [f64]) -> Collocation<'a> {
-        let w = model.p.omega();
-        let rate =
-            DMatrix::from_fn(m, 2 * m, |j, c| if c < m { w * d1[c * m + j] } else { w * w * d2[(c - m) * m + j] });
         let scratch = std::cell::RefCell::new(vec![Scratch::new(model.arc.nq); m]);
-        Collocation { model, m, d1, d2, rate, fourier: Fourier::new(m), scratch }
+        Collocation { model, m, d1, d2, fourier: Fourier::new(m), scratch }
     }
 
     fn times(&self) -> Vec<f64> {
@@ -1637,10 +1671,7 @@ impl<'a> Collocation<'a> {
     }
 
     fn rates(&self, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let x = DMatrix::from_column_slice(self.model.arc.n, self.m, x);
-        let mut both: Vec<f64> = (&x * &self.rate).data.into();
-        let second = both.split_off(x.len());
-        (both, second)
+        self.fourier.rates(self.model.arc.n, x, self.model.p.omega())
     }
 
     /// [`Model::local`] at every phase, into `self.scratch` and `locals`, the
@@ -1695,11 +1726,18 @@ impl<'a> Collocation<'a> {
 
     /// The local derivatives at every phase, `∂R/∂q`, `∂R/∂q̇`, `∂R/∂q̈`
     /// ([`Model::derivatives`]).
+    #[cfg(test)]
     fn blocks(&self, x: &[f64]) -> Blocks {
-        let (n, m) = (self.model.arc.n, self.m);
         let (xd, xdd) = self.rates(x);
-        let mut locals = vec![Local::default(); m];
+        let mut locals = vec![Local::default(); self.m];
         self.evaluate(x, &xd, &xdd, &mut locals);
+        self.blocks_of_last_evaluation()
+    }
+
+    /// [`Collocation::blocks`] at the state the last [`Collocation::evaluate`]
+    /// (or [`Collocation::residual`]) was at, from its kinematics and loads.
+    fn blocks_of_last_evaluation(&self) -> Blocks {
+        let (n, m) = (self.model.arc.n, self.m);
         let mut out = Blocks { n, m, d: [vec![0.0; m * n * n], vec![0.0; m * n * n], vec![0.0; m * n * n]] };
         let [d0, d1, d2] = &mut out.d;
         let mut work = [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)];
@@ -1809,9 +1847,14 @@ impl<'a> Collocation<'a> {
         let n = self.model.arc.n;
         let mut lu: Option<Linear> = warm.take().filter(|b| b.n == n && b.m == self.m).map(|b| Linear::new(self, b));
         let mut previous_step = None;
+        // whether the scratch holds the evaluation at `x` (not at a rejected trial)
+        let mut evaluated_at_x = true;
         for it in 1..=tol.iterations {
             let fresh = lu.is_none();
-            let factors = lu.get_or_insert_with(|| Linear::new(self, self.blocks(x)));
+            if fresh && !evaluated_at_x {
+                r = self.residual(x, locals);
+            }
+            let factors = lu.get_or_insert_with(|| Linear::new(self, self.blocks_of_last_evaluation()));
             let rhs: Vec<f64> = r.iter().map(|v| -v).collect();
             // the linear solve as precise as the residual is small (1e-4 … 1e-12)
             let forcing = (1e-2 * norm(&r) / first.max(f64::MIN_POSITIVE)).clamp(1e-12, 1e-4);
@@ -1850,6 +1893,7 @@ impl<'a> Collocation<'a> {
                 }
                 lambda *= 0.5;
             }
+            evaluated_at_x = !rejected;
             if rejected {
                 lu = None;
                 continue;
@@ -2042,6 +2086,40 @@ pub fn response_curve(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The transform's rates are the differentiation matrices' (which the dense
+    /// Newton matrix uses), and its spectra the DFT's sums, on random modes.
+    #[test]
+    fn the_transform_s_rates_are_the_differentiation_matrices() {
+        for (n, m, omega) in [(3usize, 96usize, 4.0 * std::f64::consts::PI), (5, 24, 1.3)] {
+            let x: Vec<f64> = (0..n * m).map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0).collect();
+            let fourier = Fourier::new(m);
+            let (xd, xdd) = fourier.rates(n, &x, omega);
+            let (d1, d2) = differentiation_matrices(m);
+            let scale = omega * omega * m as f64 * m as f64;
+            for k in 0..n {
+                for i in 0..m {
+                    let (mut a, mut b) = (0.0, 0.0);
+                    for j in 0..m {
+                        a += omega * d1[i * m + j] * x[j * n + k];
+                        b += omega * omega * d2[i * m + j] * x[j * n + k];
+                    }
+                    assert!((xd[i * n + k] - a).abs() < 1e-12 * scale, "{n} {m}: {} against {a}", xd[i * n + k]);
+                    assert!((xdd[i * n + k] - b).abs() < 1e-12 * scale, "{n} {m}: {} against {b}", xdd[i * n + k]);
+                }
+            }
+            let mut spectrum = fourier.spectra(n, &x);
+            for (k, h) in [(0, 1), (n - 1, m / 2), (n / 2, 3)] {
+                let sum = (0..m).fold(nalgebra::Complex::new(0.0, 0.0), |acc, j| {
+                    let phase = -2.0 * std::f64::consts::PI * (h * j) as f64 / m as f64;
+                    acc + nalgebra::Complex::new(phase.cos(), phase.sin()) * x[j * n + k]
+                });
+                assert!((spectrum[k * (m / 2 + 1) + h] - sum).norm() < 1e-12 * m as f64, "{k} {h}");
+            }
+            let back = fourier.samples(n, &mut spectrum);
+            assert!(back.iter().zip(&x).all(|(a, b)| (a - b).abs() < 1e-13), "round trip");
+        }
+    }
 
     /// The exact local derivatives equal central differences of the residual at a
     /// deflected state (the film at 2 Hz with a shaft and material damping, its
