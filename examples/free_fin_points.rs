@@ -1,8 +1,8 @@
 //! The free-fin study's points one at a time (`paper --free-fin`, docs/fin.md):
 //! each point's periodic turn of the free fin, its time, Newton iterations and
 //! beats. `free_fin_points [INDEX]` (0–4: Fig. 11's θ0 = 10–50°, 5–10: Fig. 12's
-//! f = 0.5–3 Hz); `RAYON_NUM_THREADS=1` for one thread. A diagnostic: θ0 = 50° is
-//! where the beat map's Newton stalls and the study spends its time.
+//! f = 0.5–3 Hz); `RAYON_NUM_THREADS=1` for one thread. A diagnostic: θ0 = 50°,
+//! the largest deflection, is the dearest point (9 s on one thread, one-off).
 
 use fishturn::fin_swim;
 use fishturn::gait;
