@@ -752,7 +752,6 @@ pub fn periodic_turn(
 }
 
 fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usize) -> Result<FreeTurn, TurnError> {
-    use rayon::prelude::*;
     let slip = N == 8;
     let n = model.modes();
     let mut s = vec![start.0, start.1];
@@ -781,8 +780,7 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
         .collect();
     let fail = |why: &str| TurnError::NotConverged(why.to_string());
     let mut beats = 0usize;
-    // the monodromy by differences (the Floquet multipliers) and as updated
-    // along the steps (Newton's)
+    // the monodromy by differences and as updated along the steps (Newton's)
     let mut jacobian: Option<DMatrix<f64>> = None;
     let mut broyden: Option<DMatrix<f64>> = None;
     let mut last_step: Option<(DVector<f64>, DVector<f64>)> = None;
@@ -800,8 +798,11 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
         // the beat map is smooth to about 1e-5 of the scales in the fin's fast modes
         // (the equations' accelerations are solved from large cancelling terms), far
         // less in the body's velocities, which decide the turn
-        if let Some(j) = jacobian.as_ref().filter(|_| body < BODY_TOLERANCE && fin < FIN_TOLERANCE) {
-            return Ok(finish_turn::<N>(&mut model, &s, j, steps, iteration, beats, (body, fin)));
+        if jacobian.is_some() && body < BODY_TOLERANCE && fin < FIN_TOLERANCE {
+            // the Floquet multipliers from the monodromy at the orbit itself
+            let j = monodromy::<N>(&model, &s, &p, &scale, steps)?;
+            beats += dim;
+            return Ok(finish_turn::<N>(&mut model, &s, &j, steps, iteration, beats, (body, fin)));
         }
         // the best iterate so far, and how long since it last halved
         if fin < FIN_TOLERANCE && best.as_ref().is_none_or(|(b, ..)| body < *b) {
@@ -842,26 +843,8 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
             }
         }
         if jacobian.is_none() || norm > 0.5 * last_norm {
-            // the monodromy of the beat map by forward differences
-            let cols: Vec<Option<Vec<f64>>> = (0..dim)
-                .into_par_iter()
-                .map(|c| {
-                    let mut m = model.clone();
-                    let mut sp = s.clone();
-                    let h = 1e-6 * scale[c];
-                    sp[c] += h;
-                    beat_map::<N>(&mut m, &sp, steps, None)
-                        .map(|(pc, _)| pc.iter().zip(&p).map(|(a, b)| (a - b) / h).collect())
-                })
-                .collect();
+            let j = monodromy::<N>(&model, &s, &p, &scale, steps)?;
             beats += dim;
-            let mut j = DMatrix::zeros(dim, dim);
-            for (c, col) in cols.into_iter().enumerate() {
-                let col = col.ok_or_else(|| fail("a perturbed beat could not be integrated"))?;
-                for r in 0..dim {
-                    j[(r, c)] = col[r];
-                }
-            }
             broyden = Some(j.clone());
             jacobian = Some(j);
         }
@@ -881,6 +864,37 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
         "no convergence in {MAX_ITERATIONS} Newton iterations (the beat map's fixed point to {STALL_TOLERANCE:e} of the \
          body's scales at worst)"
     )))
+}
+
+/// The monodromy of the beat map at `s` (`p` its image) by forward differences,
+/// the columns in parallel: `dim` beats.
+fn monodromy<const N: usize>(
+    model: &FreeFin,
+    s: &[f64],
+    p: &[f64],
+    scale: &[f64],
+    steps: usize,
+) -> Result<DMatrix<f64>, TurnError> {
+    use rayon::prelude::*;
+    let dim = s.len();
+    let cols: Vec<Option<Vec<f64>>> = (0..dim)
+        .into_par_iter()
+        .map(|c| {
+            let mut m = model.clone();
+            let mut sp = s.to_vec();
+            let h = 1e-6 * scale[c];
+            sp[c] += h;
+            beat_map::<N>(&mut m, &sp, steps, None).map(|(pc, _)| pc.iter().zip(p).map(|(a, b)| (a - b) / h).collect())
+        })
+        .collect();
+    let mut j = DMatrix::zeros(dim, dim);
+    for (c, col) in cols.into_iter().enumerate() {
+        let col = col.ok_or_else(|| TurnError::NotConverged("a perturbed beat could not be integrated".into()))?;
+        for r in 0..dim {
+            j[(r, c)] = col[r];
+        }
+    }
+    Ok(j)
 }
 
 fn finish_turn<const N: usize>(
