@@ -1925,18 +1925,6 @@ pub fn periodic_response_from(
     start: Option<&[f64]>,
     tol: Tolerance,
 ) -> Result<FinResponse, FinError> {
-    solve(p, acc, start, &mut None, tol)
-}
-
-/// [`periodic_response_from`], starting Newton from a neighbouring state's local
-/// derivatives (`warm`) and leaving the last ones there.
-fn solve(
-    p: &FinParams,
-    acc: &FinAccuracy,
-    start: Option<&[f64]>,
-    warm: &mut Option<Blocks>,
-    tol: Tolerance,
-) -> Result<FinResponse, FinError> {
     p.check()?;
     acc.check()?;
     let (d1, d2) = differentiation(acc.time_nodes);
@@ -1951,6 +1939,8 @@ fn solve(
     let tip_of = |x: &[f64]| (0..acc.time_nodes).map(|i| x[i * n].abs()).fold(0.0, f64::max) * p.length;
     let undamped = p.drag == 0.0 && p.eta == 0.0;
     let mut locals = vec![Local::default(); acc.time_nodes];
+    // the local derivatives each continuation step in the amplitude leaves for the next
+    let warm = &mut None;
     let direct = col.newton(&mut x, tol, warm, &mut locals);
     // a state found from rest with the tip turned far from the shaft is taken only
     // from the branch continued in the amplitude θ0 from rest (Newton from rest may
@@ -2020,7 +2010,7 @@ fn solve(
         };
         let padded: Vec<f64> =
             x.chunks(n).flat_map(|q| q.iter().copied().chain(std::iter::repeat_n(0.0, MODE_STEP))).collect();
-        let mut r = solve(p, &finer, Some(&padded), &mut None, tol)?;
+        let mut r = periodic_response_from(p, &finer, Some(&padded), tol)?;
         r.iterations += iterations;
         return Ok(r);
     }
@@ -2076,7 +2066,7 @@ pub fn response_curve(
         here.set_value(index, v)?;
         let start = predict(&out, &values[..i], v);
         let acc = out.last().map_or(*acc, |r| r.accuracy);
-        let r = solve(&here, &acc, start.as_deref(), &mut None, Tolerance::default())
+        let r = periodic_response_from(&here, &acc, start.as_deref(), Tolerance::default())
             .map_err(|e| FinError::AtPoint(format!("at {} = {v}: {e}", FIN_PARAMETERS[index].name)))?;
         out.push(r);
     }

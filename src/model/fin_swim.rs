@@ -780,8 +780,8 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
         .collect();
     let fail = |why: &str| TurnError::NotConverged(why.to_string());
     let mut beats = 0usize;
-    // the monodromy by differences and as updated along the steps (Newton's)
-    let mut jacobian: Option<DMatrix<f64>> = None;
+    // the monodromy, by differences and updated along the steps (Newton's); the
+    // Floquet multipliers come from one by differences at the orbit found
     let mut broyden: Option<DMatrix<f64>> = None;
     let mut last_step: Option<(DVector<f64>, DVector<f64>)> = None;
     let mut last_norm = f64::INFINITY;
@@ -798,8 +798,7 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
         // the beat map is smooth to about 1e-5 of the scales in the fin's fast modes
         // (the equations' accelerations are solved from large cancelling terms), far
         // less in the body's velocities, which decide the turn
-        if jacobian.is_some() && body < BODY_TOLERANCE && fin < FIN_TOLERANCE {
-            // the Floquet multipliers from the monodromy at the orbit itself
+        if broyden.is_some() && body < BODY_TOLERANCE && fin < FIN_TOLERANCE {
             let j = monodromy::<N>(&model, &s, &p, &scale, steps)?;
             beats += dim;
             return Ok(finish_turn::<N>(&mut model, &s, &j, steps, iteration, beats, (body, fin)));
@@ -819,10 +818,12 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
         // BODY_TOLERANCE (large deflections): the best iterate, if it is within
         // STALL_TOLERANCE, with its residual reported
         if stalled > 4 || iteration == MAX_ITERATIONS {
-            if let (Some((b, f, sb)), Some(j)) = (best.take(), jacobian.as_ref()) {
-                if b < STALL_TOLERANCE {
-                    return Ok(finish_turn::<N>(&mut model, &sb, j, steps, iteration, beats, (b, f)));
-                }
+            if let Some((b, f, sb)) = best.take().filter(|(b, ..)| *b < STALL_TOLERANCE) {
+                let (pb, _) = beat_map::<N>(&mut model, &sb, steps, None)
+                    .ok_or_else(|| fail("a beat could not be integrated"))?;
+                let j = monodromy::<N>(&model, &sb, &pb, &scale, steps)?;
+                beats += dim + 1;
+                return Ok(finish_turn::<N>(&mut model, &sb, &j, steps, iteration, beats, (b, f)));
             }
             break;
         }
@@ -842,11 +843,9 @@ fn shoot<const N: usize>(mut model: FreeFin, start: (f64, f64, f64), steps: usiz
                 }
             }
         }
-        if jacobian.is_none() || norm > 0.5 * last_norm {
-            let j = monodromy::<N>(&model, &s, &p, &scale, steps)?;
+        if broyden.is_none() || norm > 0.5 * last_norm {
+            broyden = Some(monodromy::<N>(&model, &s, &p, &scale, steps)?);
             beats += dim;
-            broyden = Some(j.clone());
-            jacobian = Some(j);
         }
         last_norm = norm;
         let j = broyden.as_ref().expect("a Jacobian");
