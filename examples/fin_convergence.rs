@@ -3,6 +3,9 @@
 //! for the film preset with any `--set`-style settings given as arguments.
 //!
 //! `cargo run --release --example fin_convergence -- f=1 theta_0=40deg`
+//!
+//! `FIN_GRID="10,16,192;10,24,192"` (N,nodes,M;…) replaces the sizes, e.g. to refine
+//! one direction at a time.
 
 use fishturn::fin::{periodic_response_from, FinAccuracy, FinParams, Tolerance};
 
@@ -16,7 +19,17 @@ fn main() {
     }
     println!("| N | nodes | M | amplitude [1/m] | phase [rad] | max abs [1/m] | torque [N·m] | power [W] | tip range [m] | s |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
-    for (n, q, m) in [(6, 16, 32), (8, 24, 64), (8, 32, 96), (10, 32, 128), (12, 48, 192), (14, 64, 256)] {
+    let grid: Vec<(usize, usize, usize)> = match std::env::var("FIN_GRID") {
+        Ok(g) => g
+            .split(';')
+            .map(|t| {
+                let v: Vec<usize> = t.split(',').map(|x| x.trim().parse().expect("FIN_GRID: n,q,m;…")).collect();
+                (v[0], v[1], v[2])
+            })
+            .collect(),
+        Err(_) => vec![(6, 16, 32), (8, 16, 64), (8, 24, 96), (10, 32, 128), (12, 48, 192), (14, 64, 256)],
+    };
+    for (n, q, m) in grid {
         let acc = FinAccuracy { modes: n, arc_nodes: q, time_nodes: m };
         let start = std::time::Instant::now();
         match periodic_response_from(&p, &acc, None, Tolerance::default()) {

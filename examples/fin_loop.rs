@@ -13,7 +13,7 @@
 
 use std::process::ExitCode;
 
-use fishturn::fin::{periodic_response, FinParams};
+use fishturn::fin::{periodic_response_from, FinParams, Tolerance};
 
 fn main() -> ExitCode {
     let n = match std::env::args().nth(1).map(|s| s.parse::<usize>()) {
@@ -24,12 +24,24 @@ fn main() -> ExitCode {
         }
     };
     let p = FinParams::preset("film").expect("the film preset is built in");
+    // FIN_ACC=N,nodes,M: another discretisation than the default
+    let acc = match std::env::var("FIN_ACC") {
+        Ok(a) => {
+            let v: Vec<usize> = a.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+            if v.len() != 3 {
+                eprintln!("FIN_ACC: expected N,nodes,M");
+                return ExitCode::from(2);
+            }
+            fishturn::fin::FinAccuracy { modes: v[0], arc_nodes: v[1], time_nodes: v[2] }
+        }
+        Err(_) => fishturn::fin::FinAccuracy::default(),
+    };
     if std::env::args().nth(2).as_deref() == Some("curve") {
         let f = FinParams::index("f").expect("f is a fin parameter");
         let values: Vec<f64> = (0..100).map(|k| 0.2 + 3.8 * k as f64 / 99.0).collect();
         let start = std::time::Instant::now();
         for _ in 0..n {
-            match fishturn::fin::response_curve(&p, &fishturn::fin::FinAccuracy::default(), f, &values) {
+            match fishturn::fin::response_curve(&p, &acc, f, &values) {
                 Ok(c) => {
                     let its: Vec<usize> = c.iter().map(|r| r.iterations).collect();
                     let modes: Vec<usize> = c.iter().map(|r| r.accuracy.modes).collect();
@@ -47,7 +59,7 @@ fn main() -> ExitCode {
     let start = std::time::Instant::now();
     let mut iterations = 0;
     for _ in 0..n {
-        match periodic_response(std::hint::black_box(&p)) {
+        match periodic_response_from(std::hint::black_box(&p), &acc, None, Tolerance::default()) {
             Ok(r) => iterations += r.iterations,
             Err(e) => {
                 eprintln!("error: {e}");

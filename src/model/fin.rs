@@ -23,6 +23,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::numerics::sign_split::SignSplit;
 use crate::quadrature::{cumulative, gauss_legendre};
 use crate::units::parse_value;
 
@@ -339,7 +340,7 @@ pub struct FinAccuracy {
 
 impl Default for FinAccuracy {
     fn default() -> Self {
-        FinAccuracy { modes: 8, arc_nodes: 32, time_nodes: 96 }
+        FinAccuracy { modes: 8, arc_nodes: 24, time_nodes: 96 }
     }
 }
 
@@ -382,6 +383,8 @@ struct Arc {
     psi: Vec<f64>,
     /// The stiffness's diagonal `L/(2k − 1)`.
     stiff: Vec<f64>,
+    /// The rule's weights split at the zeros of the normal velocity (the drag's).
+    split: &'static SignSplit,
 }
 
 /// Legendre polynomials `P_0 … P_n` at `x`.
@@ -427,20 +430,23 @@ fn cached<T>(cache: &'static SizeCache<T>, size: usize, make: impl FnOnce() -> T
     r
 }
 
-/// The Gauss–Legendre rule on `[0, 1]` with `nq` nodes and its integration matrix
-/// ([`cumulative`]): nodes, weights, matrix.
-fn arc_rule(nq: usize) -> &'static (Vec<f64>, Vec<f64>, Vec<f64>) {
-    static RULES: SizeCache<(Vec<f64>, Vec<f64>, Vec<f64>)> = std::sync::Mutex::new(Vec::new());
+/// A Gauss–Legendre rule on `[0, 1]`: nodes, weights, integration matrix
+/// ([`cumulative`]) and the split for the drag ([`SignSplit`]).
+type ArcRule = (Vec<f64>, Vec<f64>, Vec<f64>, SignSplit);
+
+/// The Gauss–Legendre rule on `[0, 1]` with `nq` nodes and what goes with it.
+fn arc_rule(nq: usize) -> &'static ArcRule {
+    static RULES: SizeCache<ArcRule> = std::sync::Mutex::new(Vec::new());
     cached(&RULES, nq, || {
         let g = gauss_legendre(nq);
-        (g.node, g.weight, cumulative(nq))
+        (g.node, g.weight, cumulative(nq), SignSplit::new(nq))
     })
 }
 
 impl Arc {
     fn new(length: f64, acc: &FinAccuracy) -> Arc {
         let (n, nq) = (acc.modes, acc.arc_nodes);
-        let (node, weight, cumul) = arc_rule(nq);
+        let (node, weight, cumul, split) = arc_rule(nq);
         let w = weight.iter().map(|w| w * length).collect();
         let c: Vec<f64> = cumul.iter().map(|c| c * length).collect();
         let mut psi = vec![0.0; nq * n];
@@ -450,7 +456,7 @@ impl Arc {
         let stiff = (1..=n).map(|k| length / (2.0 * k as f64 - 1.0)).collect();
         let cm = DMatrix::from_row_slice(nq, nq, &c);
         let cmt = cm.transpose();
-        Arc { n, nq, w, c, cm, cmt, psi, stiff }
+        Arc { n, nq, w, c, cm, cmt, psi, stiff, split }
     }
 
     /// `out_j = Σ_i C_ji·v_i` for two components.
@@ -533,6 +539,10 @@ struct Scratch {
     acc: Vec<[f64; 2]>,
     normal_velocity: Vec<f64>,
     normal_load: Vec<f64>,
+    /// The drag's sign factors `σ_j` (`d·σ_j·V_j²` for `d|V|V`: the rule split at the
+    /// zeros of `V`, [`SignSplit`]) and their scratch.
+    sign: Vec<f64>,
+    split_work: Vec<f64>,
 }
 
 impl Scratch {
@@ -555,6 +565,8 @@ impl Scratch {
             acc: v,
             normal_velocity: vec![0.0; nq],
             normal_load: vec![0.0; nq],
+            sign: vec![0.0; nq],
+            split_work: Vec::new(),
         }
     }
 }
@@ -694,10 +706,18 @@ impl Model {
             }
             let v = rt[0] * nj[0] + rt[1] * nj[1];
             let vd = rtt[0] * nj[0] + rtt[1] * nj[1] - spin * (rt[0] * tj[0] + rt[1] * tj[1]);
-            let normal = self.m * vd + self.drag * v.abs() * v;
-            (ws.vel[j], ws.acc[j], ws.normal_velocity[j], ws.normal_load[j]) = (rt, rtt, v, normal);
+            // (V̇ for now: the drag's factors need V at every node)
+            (ws.vel[j], ws.acc[j], ws.normal_velocity[j], ws.normal_load[j]) = (rt, rtt, v, vd);
+        }
+        // d|V|V = σ·d·V², the rule split where V changes sign along the fin
+        arc.split.factors(&ws.normal_velocity, &mut ws.sign, &mut ws.split_work);
+        for j in 0..nq {
+            let (v, nj, rtt) = (ws.normal_velocity[j], ws.n[j], ws.acc[j]);
+            let drag = self.drag * ws.sign[j] * v * v;
+            let normal = self.m * ws.normal_load[j] + drag;
+            ws.normal_load[j] = normal;
             ws.g[j] = [self.mu * rtt[0] + normal * nj[0], self.mu * rtt[1] + normal * nj[1]];
-            dissipation += arc.w[j] * self.drag * v.abs() * v * v;
+            dissipation += arc.w[j] * drag * v;
         }
         out.dissipation = dissipation;
     }
@@ -808,7 +828,8 @@ impl Model {
             let rt_tau = rt[0] * tj[0] + rt[1] * tj[1];
             let rtt_tau = rtt[0] * tj[0] + rtt[1] * tj[1];
             let tg = tj[0] * ws.big_g[j][0] + tj[1] * ws.big_g[j][1];
-            let damping = 2.0 * drag * v.abs();
+            // (the zeros' motion does not enter: the split's integrand V² is zero there)
+            let damping = 2.0 * drag * ws.sign[j] * v;
             let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
             // w·δg from δr̈, δV, δV̇ and δφ
             let load_of = |drtt: [f64; 2], dv: f64, dvd: f64, dphi: f64| {

@@ -82,6 +82,10 @@ static PRESETS: LazyLock<Vec<PresetSpec>> = LazyLock::new(|| {
         .collect()
 });
 
+/// Gauss nodes per panel of the tail's rule for the Lighthill coefficients (the
+/// shaft's panel and the fin's; docs/fin.md, "The gait `fin`").
+const TAIL_NODES: usize = 32;
+
 /// The gait `fin` as every command sees it.
 pub static SPEC: LazyLock<GaitSpec> = LazyLock::new(|| GaitSpec {
     name: generated::NAME,
@@ -91,7 +95,7 @@ pub static SPEC: LazyLock<GaitSpec> = LazyLock::new(|| GaitSpec {
     presets: PRESETS.as_slice(),
     time_nodes: FinAccuracy::default().time_nodes,
     time_folded: false,
-    arc_nodes: FinAccuracy::default().arc_nodes,
+    arc_nodes: TAIL_NODES,
     nested: true,
     coefficients: coefficients_dyn,
     coefficients_with,
@@ -389,7 +393,7 @@ fn through_table<const N: usize>(
     gauss: Option<&GaussRule<'_>>,
     f: fn(&[f64; generated::NPARAMS], &PeriodicRule<'_>, &TabulatedTail<'_>) -> [f64; N],
 ) -> [f64; N] {
-    let m = gauss.map_or(FinAccuracy::default().arc_nodes, |g| g.node.len().max(2));
+    let m = gauss.map_or(TAIL_NODES, |g| g.node.len().max(2));
     match table(values, time, m) {
         Some((t, x)) => normalised(values, f(&x, time, &t.tail())),
         None => [f64::NAN; N],

@@ -7,4 +7,5 @@ pub mod eigen3;
 pub mod jet;
 pub mod quadrature;
 pub mod radau;
+pub mod sign_split;
 pub mod special;

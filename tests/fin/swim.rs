@@ -97,6 +97,32 @@ fn a_fin_on_a_held_body_beats_as_fishturn_fin() {
         // 1.1e-6 at the last (its convergence in time is algebraic where the drag
         // changes sign); the run's figures are converged in its steps to 1e-9
         assert!(worst < 5e-6, "{settings:?}: κ̄ {worst:e} of its amplitude from fishturn fin's");
+        // the same model: against fishturn fin in the run's discretisation along the
+        // fin (its modes and nodes) with 192 phases (1.5e-7 from 384 at the film's
+        // default, docs/fin.md), the run is the periodic state to 1e-6
+        let acc = fishturn::fin::FinAccuracy { time_nodes: 192, ..response.accuracy };
+        let fine = fishturn::fin::periodic_response_from(&p, &acc, None, fishturn::fin::Tolerance::default()).unwrap();
+        assert_eq!(fine.accuracy, acc, "{settings:?}: the same modes");
+        let fine_modes = fine.interpolant();
+        let mut worst = [0.0f64; 3];
+        for (s, k) in run.simulation.samples.iter().zip(&run.fin.samples) {
+            let phase = std::f64::consts::TAU * f * s.t;
+            let beat = ((s.t * f) as usize).min(2);
+            worst[beat] = worst[beat].max((k - fine_modes.at(phase).0[0]).abs() / amplitude);
+        }
+        // (the first beat starts from the 96 phases' state, 1.7e-6 off at the film's
+        // default, and decays: the last beat's)
+        let worst = worst[2];
+        assert!(worst < 1e-6, "{settings:?}: κ̄ {worst:e} of its amplitude from fishturn fin's at 192 phases");
+        let (a, b) = (run.fin.curvature, fine.curvature());
+        for (x, y) in [(a.amplitude, b.amplitude), (a.bias, b.bias)] {
+            assert!((x - y).abs() < 1e-6 * b.amplitude, "{settings:?}: {a:?} against 192 phases' {b:?}");
+        }
+        // (the run's extremes come from the interpolant of its last beat's steps)
+        for (x, y) in [(a.max, b.max), (a.min, b.min)] {
+            assert!((x - y).abs() < 2e-6 * b.amplitude, "{settings:?}: {a:?} against 192 phases' {b:?}");
+        }
+        assert!((a.phase - b.phase).abs() < 1e-6, "{settings:?}: {a:?} against 192 phases' {b:?}");
         let (a, b) = (run.fin.curvature, run.fin.held_curvature);
         assert_eq!(b, response.curvature(), "the held curvature is fishturn fin's");
         for (x, y) in [(a.amplitude, b.amplitude), (a.bias, b.bias), (a.max, b.max), (a.min, b.min)] {
