@@ -1325,11 +1325,13 @@ impl Trig {
     fn new(samples: &[f64]) -> Trig {
         let m = samples.len();
         let h = 2.0 * std::f64::consts::PI / m as f64;
+        // cos and sin of k·i·h are those of ((k·i) mod m)·h: one table
+        let table: Vec<(f64, f64)> = (0..m).map(|j| (j as f64 * h).sin_cos()).collect();
         let coef = (0..=m / 2)
             .map(|k| {
                 let (mut a, mut b) = (0.0, 0.0);
                 for (i, &f) in samples.iter().enumerate() {
-                    let (s, c) = (k as f64 * i as f64 * h).sin_cos();
+                    let (s, c) = table[(k * i) % m];
                     a += f * c;
                     b += f * s;
                 }
@@ -1340,23 +1342,26 @@ impl Trig {
         Trig { coef }
     }
 
+    /// `f(x)`, the harmonics' cosines and sines by the angle-addition recurrence
+    /// from one `sin_cos` (its rounding grows as `k·ε`: 1e-14 at the harmonics used).
     fn eval(&self, x: f64) -> f64 {
-        self.coef
-            .iter()
-            .enumerate()
-            .map(|(k, &(a, b))| {
-                let (s, c) = (k as f64 * x).sin_cos();
-                a * c + b * s
-            })
-            .sum()
+        let (s1, c1) = x.sin_cos();
+        let (mut s, mut c) = (0.0, 1.0);
+        let mut sum = 0.0;
+        for &(a, b) in &self.coef {
+            sum += a * c + b * s;
+            (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
+        }
+        sum
     }
 
-    /// The extreme of `sign·f` over the period, by a fine scan and golden sections.
+    /// The extreme of `sign·f` over the period, by a fine scan (each point once)
+    /// and golden sections.
     fn extreme(&self, sign: f64) -> f64 {
         let fine = 16 * self.coef.len().max(4);
         let h = 2.0 * std::f64::consts::PI / fine as f64;
         let best =
-            (0..fine).max_by(|&i, &j| (sign * self.eval(i as f64 * h)).total_cmp(&(sign * self.eval(j as f64 * h))));
+            (0..fine).map(|i| (i, sign * self.eval(i as f64 * h))).max_by(|a, b| a.1.total_cmp(&b.1)).map(|(i, _)| i);
         let x0 = best.unwrap_or(0) as f64 * h;
         let (mut a, mut b) = (x0 - h, x0 + h);
         let g = 0.5 * (5f64.sqrt() - 1.0);
