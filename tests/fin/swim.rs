@@ -155,7 +155,7 @@ fn robot() -> (Vec<f64>, Options, (f64, f64, f64)) {
 }
 
 #[test]
-#[ignore = "exhaustive tier: 200 beats of the free fin (about 15 s)"]
+#[ignore = "exhaustive tier: 200 beats of the free fin (about 15 s), the multipliers against their decay"]
 fn the_periodic_turn_is_where_a_long_run_settles() {
     let (v, o, start) = robot();
     let turn = fishturn::fin_swim::periodic_turn(&v, &o, start, 128).unwrap();
@@ -164,8 +164,43 @@ fn the_periodic_turn_is_where_a_long_run_settles() {
     long.duration = 100.0;
     long.initial = (start.0, start.1);
     long.sideslip = long.sideslip.map(|s| Sideslip { initial_u: start.2, ..s });
-    let sim = simulate_segments(&one(&v), &long, 128).unwrap().simulation.summary;
+    // samples at the beat starts
+    let f = fin_params(&v).f;
+    long.sample = 1.0 / f;
+    let run = simulate_segments(&one(&v), &long, 128).unwrap().simulation;
+    let sim = run.summary;
     assert!(sim.settled, "{sim:?}");
+    // the Floquet multipliers against the run's decay onto the turn (Prony's
+    // method): once the faster modes have died out, the change of ω1 from beat start
+    // to beat start, c_k, is that of the largest pair λ, λ̄ alone, so that
+    // c_{k+2} = 2 Re λ · c_{k+1} − |λ|² c_k; the two coefficients by least squares
+    // from beat 60 (from beat 40 a slower part is still there: 0.8562 ± 0.0134i) to
+    // where c_k nears rounding. Measured: 0.85664 ± 0.01444i against the beat map's
+    // 0.85666 ± 0.01447i
+    let starts: Vec<f64> = run.samples.iter().map(|s| s.omega1).collect();
+    let change: Vec<f64> = starts.windows(2).map(|w| w[1] - w[0]).collect();
+    let floor = 1e-9 * turn.omega1.abs();
+    let end = change.iter().skip(60).position(|c| c.abs() < floor).map_or(change.len(), |p| p + 60);
+    assert!(end >= 90, "beats to fit: {change:?}");
+    let (mut m, mut r) = ([[0.0f64; 2]; 2], [0.0f64; 2]);
+    for k in 60..end - 2 {
+        let (x, y, z) = (change[k + 1], change[k], change[k + 2]);
+        m[0][0] += x * x;
+        m[0][1] += x * y;
+        m[1][1] += y * y;
+        r[0] += x * z;
+        r[1] += y * z;
+    }
+    let det = m[0][0] * m[1][1] - m[0][1] * m[0][1];
+    let (a, b) = ((r[0] * m[1][1] - r[1] * m[0][1]) / det, (m[0][0] * r[1] - m[0][1] * r[0]) / det);
+    // z² − a z − b = 0
+    let disc = 0.25 * a * a + b;
+    let fitted = if disc < 0.0 { [0.5 * a, (-disc).sqrt()] } else { [0.5 * a + disc.sqrt(), 0.0] };
+    let largest = turn.multipliers[0];
+    assert!(
+        (fitted[0] - largest[0]).hypot(fitted[1] - largest[1].abs()) < 5e-4,
+        "the run's decay {fitted:?} against the largest multiplier {largest:?}"
+    );
     for (a, b) in
         [(turn.omega1, sim.mean_omega1), (turn.v, sim.mean_v), (turn.u.unwrap(), sim.sideslip.unwrap().mean_u)]
     {
