@@ -184,6 +184,9 @@ fn paper_writes_every_promised_file_and_fig4_radius_decreases() {
         let svg = std::fs::read_to_string(d.join(format!("{f}.svg"))).unwrap();
         assert!(svg.contains("<svg"), "{f}.svg");
     }
+    let svg = std::fs::read_to_string(d.join("fin_map_periodic.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("periodic turn"), "fin_map_periodic.svg");
+    assert!(summary.contains("In the exact periodic turn of the planar body"), "{summary}");
     assert!(summary.contains("Fig. 4") && summary.contains("differs from the paper"));
     assert!(summary.contains("(i) At 2 Hz") && summary.contains("(iii) The maximum curvature"), "{summary}");
     // the spinning forward branch of the robot's tail is named as outside the model

@@ -242,4 +242,26 @@ fn the_paper_fin_tables_are_the_roots_commands() {
             "{gait}, periodic"
         );
     }
+    // the thickness map's point of the preset (0.1 mm, 2 Hz) is fig12's, averaged and periodic
+    let map = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/paper/fin_map.csv")).unwrap();
+    let map_header: Vec<&str> = map.lines().next().unwrap().split(',').collect();
+    let point: Vec<f64> = map
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect::<Vec<f64>>())
+        .find(|r| (r[0] - 1e-4).abs() < 1e-12 && r[1] == 2.0)
+        .expect("the map's 0.1 mm, 2 Hz point");
+    let at = |name: &str| point[map_header.iter().position(|h| *h == name).unwrap()];
+    for (m, f) in [
+        ("R_film", "R_film"),
+        ("T1_film", "T1_film"),
+        ("R_rigid", "R_rigid"),
+        ("R_film_periodic", "R_film_periodic"),
+        ("T1_film_periodic", "T1_film_periodic"),
+        ("T1_rigid_periodic", "T1_rigid_periodic"),
+    ] {
+        assert_eq!(at(m), col(f), "fin_map.csv's {m} against fin_fig12.csv's {f}");
+    }
+    let (r, t) = (at("T1_rigid_periodic"), at("T1_film_periodic"));
+    assert_eq!(at("rel_T1_periodic"), (t - r) / r);
 }

@@ -292,62 +292,89 @@ pub(super) fn studies(dir: &Path, summary: &mut String, observations: Option<&Pa
     // the map: the film's advantage over thickness and frequency (paper's body)
     let hs = steps(0.05e-3, 0.3e-3, 0.025e-3);
     let map_f = steps(0.5, 3.0, 0.25);
-    let rigid_at: Vec<Pair> =
-        map_f.par_iter().map(|&f| rigid.paper_turn(&[("f", f)])).collect::<anyhow::Result<_>>()?;
+    // every map point on both bodies: the averaged turn of the paper's body (the
+    // map's first columns) and the exact periodic turn of the planar body
+    let rigid_turns: Vec<Turns> = map_f.par_iter().map(|&f| rigid.turns(&[("f", f)])).collect::<anyhow::Result<_>>()?;
     let jobs: Vec<(usize, usize)> = (0..hs.len()).flat_map(|i| (0..map_f.len()).map(move |j| (i, j))).collect();
-    let film_at: Vec<Pair> = jobs
+    let film_turns: Vec<Turns> = jobs
         .par_iter()
-        .map(|&(i, j)| film.paper_turn(&[("thickness", hs[i]), ("f", map_f[j])]))
+        .map(|&(i, j)| film.turns(&[("thickness", hs[i]), ("f", map_f[j])]))
         .collect::<anyhow::Result<_>>()?;
-    let rel = |i: usize, j: usize, q: usize| -> Option<f64> {
-        let (r, f) = (rigid_at[j]?, film_at[i * map_f.len() + j]?);
+    let rigid_at: Vec<Pair> = rigid_turns.iter().map(|t| t.paper).collect();
+    let film_at: Vec<Pair> = film_turns.iter().map(|t| t.paper).collect();
+    let relative = |r: Pair, f: Pair, q: usize| -> Option<f64> {
+        let (r, f) = (r?, f?);
         Some(if q == 0 { (f.0.abs() - r.0.abs()) / r.0.abs() } else { (f.1 - r.1) / r.1 })
     };
+    let rel = |i: usize, j: usize, q: usize| relative(rigid_at[j], film_at[i * map_f.len() + j], q);
+    let rel_periodic =
+        |i: usize, j: usize, q: usize| relative(rigid_turns[j].periodic, film_turns[i * map_f.len() + j].periodic, q);
     write_csv(
         &dir.join("fin_map.csv"),
-        "thickness,f,R_rigid,T1_rigid,R_film,T1_film,rel_R,rel_T1",
+        "thickness,f,R_rigid,T1_rigid,R_film,T1_film,rel_R,rel_T1,\
+         R_rigid_periodic,T1_rigid_periodic,R_film_periodic,T1_film_periodic,rel_R_periodic,rel_T1_periodic",
         jobs.iter().map(|&(i, j)| {
             format!(
-                "{:e},{:e},{},{},{},{}",
+                "{:e},{:e},{},{},{},{},{},{},{},{}",
                 hs[i],
                 map_f[j],
                 pair_cells(rigid_at[j]),
                 pair_cells(film_at[i * map_f.len() + j]),
                 num(rel(i, j, 0)),
-                num(rel(i, j, 1))
+                num(rel(i, j, 1)),
+                pair_cells(rigid_turns[j].periodic),
+                pair_cells(film_turns[i * map_f.len() + j].periodic),
+                num(rel_periodic(i, j, 0)),
+                num(rel_periodic(i, j, 1))
             )
         }),
     )?;
     let lines: Vec<usize> = (0..hs.len()).step_by(2).collect();
-    let map_panels = [(1, "film − rigid: ΔT1 / T1 [%]"), (0, "film − rigid: Δ|R| / |R| [%]")]
-        .into_iter()
-        .map(|(q, y_label)| Panel {
-            y_label: y_label.into(),
-            log: false,
-            curves: lines
-                .iter()
-                .enumerate()
-                .map(|(c, &i)| Curve {
-                    label: format!("thickness {:.2} mm", hs[i] * 1e3),
-                    colour: c,
-                    points: map_f
-                        .iter()
-                        .enumerate()
-                        .map(|(j, f)| (*f, rel(i, j, q).map_or(f64::NAN, |x| 100.0 * x)))
-                        .collect(),
-                })
-                .collect(),
-        })
-        .collect();
-    let fig = Panels {
-        title: "The film's advantage over the rigid foil against thickness and frequency (tan2010-exp, θ0 = 22.5°, paper's body)"
-            .into(),
-        x_label: "tail beat frequency f [Hz]".into(),
-        x_log: false,
-        markers: Vec::new(),
-        panels: map_panels,
+    let map_figure = |rel: &dyn Fn(usize, usize, usize) -> Option<f64>, title: &str| {
+        let panels = [(1, "film − rigid: ΔT1 / T1 [%]"), (0, "film − rigid: Δ|R| / |R| [%]")]
+            .into_iter()
+            .map(|(q, y_label)| Panel {
+                y_label: y_label.into(),
+                log: false,
+                curves: lines
+                    .iter()
+                    .enumerate()
+                    .map(|(c, &i)| Curve {
+                        label: format!("thickness {:.2} mm", hs[i] * 1e3),
+                        colour: c,
+                        points: map_f
+                            .iter()
+                            .enumerate()
+                            .map(|(j, f)| (*f, rel(i, j, q).map_or(f64::NAN, |x| 100.0 * x)))
+                            .collect(),
+                    })
+                    .collect(),
+            })
+            .collect();
+        Panels {
+            title: title.into(),
+            x_label: "tail beat frequency f [Hz]".into(),
+            x_log: false,
+            markers: Vec::new(),
+            panels,
+        }
     };
-    draw(dir, "fin_map.svg", &fig)?;
+    draw(
+        dir,
+        "fin_map.svg",
+        &map_figure(
+            &rel,
+            "The film's advantage over the rigid foil against thickness and frequency (tan2010-exp, θ0 = 22.5°, paper's body)",
+        ),
+    )?;
+    draw(
+        dir,
+        "fin_map_periodic.svg",
+        &map_figure(
+            &rel_periodic,
+            "The same map in the exact periodic turn of the planar body (tan2010-exp, θ0 = 22.5°, anchored fin)",
+        ),
+    )?;
 
     // the figure of the three observations: T1 and |R| against frequency, and the curvature
     let fig = Panels {
@@ -490,7 +517,7 @@ pub(super) fn studies(dir: &Path, summary: &mut String, observations: Option<&Pa
     };
     let (h_t, h_r) = rayon::join(|| equal_at(1), || equal_at(0));
     let (h_t, h_r) = (h_t?, h_r?);
-    let throughout = |sign: f64| -> String {
+    let throughout_in = |rel: &dyn Fn(usize, usize, usize) -> Option<f64>, sign: f64| -> String {
         let v: Vec<String> = (0..hs.len())
             .filter(|&i| (0..map_f.len()).all(|j| rel(i, j, 1).is_some_and(|x| x * sign > 0.0)))
             .map(|i| format!("{:.3}", hs[i] * 1e3))
@@ -501,6 +528,7 @@ pub(super) fn studies(dir: &Path, summary: &mut String, observations: Option<&Pa
             format!("{} mm", v.join(", "))
         }
     };
+    let throughout = |sign: f64| throughout_in(&rel, sign);
     let _ = writeln!(
         summary,
         "- Where the film stops helping (`fin_map.csv`, `fin_map.svg`: film − rigid over thickness 0.05–0.3 mm and \
@@ -518,6 +546,25 @@ pub(super) fn studies(dir: &Path, summary: &mut String, observations: Option<&Pa
         },
         throughout(1.0),
         throughout(-1.0)
+    );
+    let crossover_periodic = |i: usize| first_crossing(&map_f, |j| rel_periodic(i, j, 1));
+    let periodic_rows: Vec<(f64, Option<f64>)> = (0..hs.len()).map(|i| (hs[i], crossover_periodic(i))).collect();
+    let _ = writeln!(
+        summary,
+        "  In the exact periodic turn of the planar body (the map's `_periodic` columns, `fin_map_periodic.svg`; the \
+         anchored fin's shape), the crossover frequencies are {}. Slower at every frequency of the map: {}; faster \
+         at every one: {}.",
+        {
+            let v: Vec<String> =
+                periodic_rows.iter().filter_map(|(h, c)| c.map(|c| format!("{:.3} mm: {c:.2} Hz", h * 1e3))).collect();
+            if v.is_empty() {
+                "none within the map".to_string()
+            } else {
+                v.join(", ")
+            }
+        },
+        throughout_in(&rel_periodic, 1.0),
+        throughout_in(&rel_periodic, -1.0)
     );
     let both = match (h_t, h_r) {
         (Some(ht), Some(hr)) => {
@@ -567,9 +614,9 @@ pub(super) fn studies(dir: &Path, summary: &mut String, observations: Option<&Pa
     };
     let _ = writeln!(summary, "  {both}");
     output::write_atomically(&dir.join("fin_crossover.csv"), |tmp| {
-        let mut text = String::from("thickness,resonance_hz,crossover_hz\n");
-        for (h, f1, c) in &rows {
-            let _ = writeln!(text, "{h:e},{f1:e},{}", num(*c));
+        let mut text = String::from("thickness,resonance_hz,crossover_hz,crossover_hz_periodic\n");
+        for ((h, f1, c), (_, cp)) in rows.iter().zip(&periodic_rows) {
+            let _ = writeln!(text, "{h:e},{f1:e},{},{}", num(*c), num(*cp));
         }
         std::fs::write(tmp, text).context("fin_crossover.csv")
     })?;
