@@ -712,6 +712,7 @@ def evaluate(
     body: str = "paper",
     body_preset: Optional[str] = None,
     threads: Optional[int] = None,
+    periodic: bool = False,
     **params: Number,
 ) -> Dict[str, np.ndarray]:
     """The steady turn a fish settles into at many gait points at once.
@@ -724,9 +725,15 @@ def evaluate(
     ``v``, ``R``, ``T1``, ``u``, ``beta``, ``speed`` (NaN where none). Every value is
     checked against its range first (``ValueError`` naming the row and parameter);
     rows run in parallel (``threads``, default all cores) with the GIL released.
+
+    With ``periodic=True`` (the planar body only: ``body="planar"``) each row's turn
+    is also continued to the exact periodic turn of the time-domain model, which a
+    light body settles into (``fishturn roots --body planar --periodic``): arrays
+    ``periodic_found``, ``omega1_periodic``, ``v_periodic``, ``R_periodic``,
+    ``T1_periodic`` (NaN where it is not found or does not settle).
     """
     names, m = _sample_matrix(samples)
-    return _fishturn.evaluate(gait, preset, body, body_preset, names, m, params, threads)
+    return _fishturn.evaluate(gait, preset, body, body_preset, names, m, params, threads, periodic)
 
 
 def simulate_many(

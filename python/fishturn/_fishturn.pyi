@@ -147,6 +147,7 @@ def evaluate(
     values: np.ndarray,
     params: Optional[Mapping[str, Any]] = None,
     threads: Optional[int] = None,
+    periodic: bool = False,
 ) -> Dict[str, np.ndarray]: ...
 def simulate_many(
     gait: str,

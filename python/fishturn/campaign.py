@@ -108,7 +108,7 @@ def _partition(task: Dict[str, Any], start: int, stop: int, rows: Optional[np.nd
     if task["kind"] == "simulate":
         cols = _simulate_many(*args, task["options"], task["params"], task["threads"])
     else:
-        cols = _fishturn.evaluate(*args, task["params"], task["threads"])
+        cols = _fishturn.evaluate(*args, task["params"], task["threads"], task.get("periodic", False))
     frame: Dict[str, Any] = {"run": np.arange(start, stop, dtype=np.int64)}
     for k, name in enumerate(names):
         frame[name] = rows[:, k]
@@ -300,15 +300,20 @@ def evaluate(
     path: Optional[Union[str, "os.PathLike[str]"]] = None,
     progress: bool = False,
     threads: Optional[int] = None,
+    periodic: bool = False,
     **params: Number,
 ):
     """:func:`fishturn.evaluate` over a cluster: the turn a fish settles into at
     every row of ``samples`` (a dict of equal-length arrays or a DataFrame). A Dask
     DataFrame with ``run`` (the row), the sampled parameters and ``found``,
     ``settling``, ``certified``, ``omega1``, ``v``, ``R``, ``T1``, ``u``, ``beta``,
-    ``speed``."""
+    ``speed``; with ``periodic=True`` (planar body) also the exact periodic turn's
+    ``periodic_found``, ``omega1_periodic``, ``v_periodic``, ``R_periodic``,
+    ``T1_periodic``."""
     names, rows = _sample_matrix(samples)
-    task = _task("steady", gait, preset, body, body_preset, names, params, threads)
+    if periodic and body != "planar":
+        raise ValueError('periodic=True: the planar body only (body="planar")')
+    task = _task("steady", gait, preset, body, body_preset, names, params, threads, periodic=bool(periodic))
     _check_first(task, rows)
     return _run(task, rows.shape[0], rows, client=client, chunk=chunk, path=path, progress=progress)
 

@@ -1226,9 +1226,10 @@ fn put_columns<T, X: numpy::Element>(d: &Bound<'_, PyDict>, rows: &[T], cols: &[
     Ok(())
 }
 
-/// The turn a fish settles into at every row of a sample matrix (`batch::steady`).
+/// The turn a fish settles into at every row of a sample matrix (`batch::steady`;
+/// with `periodic`, also its exact periodic turn, `batch::steady_periodic`).
 #[pyfunction]
-#[pyo3(signature = (gait, preset, body, body_preset, columns, values, params=None, threads=None))]
+#[pyo3(signature = (gait, preset, body, body_preset, columns, values, params=None, threads=None, periodic=false))]
 #[allow(clippy::too_many_arguments)]
 fn evaluate<'py>(
     py: Python<'py>,
@@ -1240,14 +1241,35 @@ fn evaluate<'py>(
     values: numpy::PyReadonlyArray2<'py, f64>,
     params: Option<&Bound<'py, PyDict>>,
     threads: Option<usize>,
+    periodic: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use fishturn::batch::{steady, Samples};
+    use fishturn::batch::{steady, steady_periodic, Samples};
     let (model, base) = point(gait, preset, body, body_preset, params)?;
+    if periodic && !model.is_planar() {
+        return Err(err("periodic=True: the planar body only (body=\"planar\")"));
+    }
     let (idx, flat) = samples_of(&model, &columns, &values)?;
     let samples = Samples { columns: &idx, values: &flat };
     samples.check(&model).map_err(|e| err(format!("samples: {e}")))?;
-    let out = py.detach(|| in_pool(threads, || steady(&model, &base, &samples)))?.map_err(err)?;
     let d = PyDict::new(py);
+    let out = if periodic {
+        let both = py.detach(|| in_pool(threads, || steady_periodic(&model, &base, &samples)))?.map_err(err)?;
+        let exact: Vec<fishturn::batch::Periodic> = both.iter().map(|b| b.1).collect();
+        put_columns(&d, &exact, &[("periodic_found", |s| s.found)])?;
+        put_columns(
+            &d,
+            &exact,
+            &[
+                ("omega1_periodic", |s| s.omega1),
+                ("v_periodic", |s| s.v),
+                ("R_periodic", |s| s.radius),
+                ("T1_periodic", |s| s.period),
+            ],
+        )?;
+        both.into_iter().map(|b| b.0).collect()
+    } else {
+        py.detach(|| in_pool(threads, || steady(&model, &base, &samples)))?.map_err(err)?
+    };
     put_columns(&d, &out, &[("found", |s| s.found)])?;
     put_columns(&d, &out, &[("settling", |s| s.settling as i64)])?;
     put_columns(&d, &out, &[("certified", |s| s.certified)])?;

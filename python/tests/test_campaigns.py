@@ -286,3 +286,28 @@ def test_sensitivity_on_a_cluster_equals_one_process(client):
     c = fishturn.sensitivity("rigid", "tan2010-exp", bounds=bounds, output="settling_time", n=16, **s)
     d = fishturn.sensitivity("rigid", "tan2010-exp", bounds=bounds, output="settling_time", n=16, client=client, chunk=20, **s)
     assert c["ST"].tobytes() == d["ST"].tobytes() and c["missing"] == d["missing"]
+
+
+def test_the_periodic_turns_of_a_campaign_are_the_cli_s(client):
+    # each row's settling turn continued to the exact periodic turn of the planar
+    # body: the same as `fishturn roots --body planar --periodic`, serially and on
+    # the cluster
+    fs = np.array([1.0, 2.0, 3.0])
+    direct = fishturn.evaluate("rigid", "tan2010-exp", samples={"f": fs}, body="planar", periodic=True)
+    for k, f in enumerate(fs):
+        out = json.loads(cli("roots", "--gait", "rigid", "--preset", "tan2010-exp", "--body", "planar", "--set", f"f={f}", "--periodic", "--json"))
+        first = out["roots"][0]["periodic"]
+        assert direct["periodic_found"][k] and first["stability"] == "stable"
+        assert direct["T1_periodic"][k] == first["T1"] and direct["R_periodic"][k] == first["R"]
+        assert direct["omega1_periodic"][k] == first["omega1"] and direct["v_periodic"][k] == first["v"]
+    # and the averaged columns are the plain evaluate's
+    plain = fishturn.evaluate("rigid", "tan2010-exp", samples={"f": fs}, body="planar")
+    for key, col in plain.items():
+        assert np.array_equal(col, direct[key]), key
+    serial = campaign.evaluate("rigid", "tan2010-exp", samples={"f": fs}, body="planar", periodic=True, client="serial").compute()
+    same(serial, campaign.evaluate("rigid", "tan2010-exp", samples={"f": fs}, body="planar", periodic=True, client=client, chunk=1).compute())
+    assert np.array_equal(serial["T1_periodic"].to_numpy(), direct["T1_periodic"])
+    with pytest.raises(ValueError, match="planar body only"):
+        fishturn.evaluate("rigid", "tan2010-exp", samples={"f": fs}, periodic=True)
+    with pytest.raises(ValueError, match="planar body only"):
+        campaign.evaluate("rigid", "tan2010-exp", samples={"f": fs}, periodic=True, client="serial")

@@ -104,6 +104,29 @@ impl Steady {
     };
 }
 
+/// The settling steady turn of `report` and its index among the roots.
+fn settling(report: &crate::turns::Report) -> (Steady, Option<usize>) {
+    let settling = report.roots.iter().filter(|t| t.settles()).count();
+    match report.roots.first().filter(|t| t.settles()) {
+        None => (Steady { certified: report.certified, ..Steady::NONE }, None),
+        Some(t) => (
+            Steady {
+                found: true,
+                settling,
+                certified: report.certified,
+                omega1: t.omega1,
+                v: t.v,
+                radius: t.radius.unwrap_or(f64::NAN),
+                period: t.period.unwrap_or(f64::NAN),
+                u: t.planar.map_or(0.0, |p| p.u),
+                beta: t.planar.map_or(0.0, |p| p.beta),
+                speed: t.planar.map_or(t.v.abs(), |p| p.speed),
+            },
+            Some(0),
+        ),
+    }
+}
+
 /// The settling steady turn at every row of `samples` (around `base`).
 pub fn steady(model: &Model, base: &[f64], samples: &Samples<'_>) -> Result<Vec<Steady>, BatchError> {
     samples.check(model)?;
@@ -111,23 +134,69 @@ pub fn steady(model: &Model, base: &[f64], samples: &Samples<'_>) -> Result<Vec<
         .into_par_iter()
         .map_init(Vec::new, |v, r| {
             samples.apply(base, r, v);
-            let Ok(rep) = model.turns(v) else { return Steady::NONE };
-            let settling = rep.roots.iter().filter(|t| t.settles()).count();
-            match rep.roots.first().filter(|t| t.settles()) {
-                None => Steady { certified: rep.certified, ..Steady::NONE },
-                Some(t) => Steady {
-                    found: true,
-                    settling,
-                    certified: rep.certified,
-                    omega1: t.omega1,
-                    v: t.v,
-                    radius: t.radius.unwrap_or(f64::NAN),
-                    period: t.period.unwrap_or(f64::NAN),
-                    u: t.planar.map_or(0.0, |p| p.u),
-                    beta: t.planar.map_or(0.0, |p| p.beta),
-                    speed: t.planar.map_or(t.v.abs(), |p| p.speed),
-                },
-            }
+            model.turns(v).map_or(Steady::NONE, |rep| settling(&rep).0)
+        })
+        .collect())
+}
+
+/// The exact periodic turn of the time-domain model ([`crate::periodic`]) into which
+/// a row's settling steady turn is continued, on the planar body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Periodic {
+    /// Whether the periodic turn was found, and the fish settles into it (stable,
+    /// forward): NaN everywhere otherwise.
+    pub found: bool,
+    /// Cycle mean of the turn rate (rad/s).
+    pub omega1: f64,
+    /// Cycle mean of the surge speed (m/s).
+    pub v: f64,
+    /// Signed radius (m; NaN when straight).
+    #[serde(rename = "R")]
+    pub radius: f64,
+    /// Period (s; NaN when straight).
+    #[serde(rename = "T1")]
+    pub period: f64,
+}
+
+impl Periodic {
+    const NONE: Periodic = Periodic { found: false, omega1: f64::NAN, v: f64::NAN, radius: f64::NAN, period: f64::NAN };
+}
+
+/// [`steady`] with each row's settling turn continued to its exact periodic turn
+/// (the planar body only; the continuation's default accuracy): what the light
+/// bodies of the presets settle into, for campaigns on the time-domain model.
+pub fn steady_periodic(
+    model: &Model,
+    base: &[f64],
+    samples: &Samples<'_>,
+) -> Result<Vec<(Steady, Periodic)>, BatchError> {
+    if !model.is_planar() {
+        return Err(BatchError("periodic turns: the planar body only (body = \"planar\")".into()));
+    }
+    samples.check(model)?;
+    let setup = crate::periodic::Setup::new(None);
+    let opts = crate::periodic::Options::default();
+    Ok((0..samples.rows())
+        .into_par_iter()
+        .map_init(Vec::new, |v, r| {
+            samples.apply(base, r, v);
+            let Ok(rep) = model.turns(v) else { return (Steady::NONE, Periodic::NONE) };
+            let (steady, index) = settling(&rep);
+            let periodic = index
+                .and_then(|i| {
+                    let root = &rep.roots[i];
+                    let exact = crate::periodic::Exact::new(model, v, &setup).ok()?;
+                    let t = exact.turn(root, i, &opts).ok()?.as_turn(root);
+                    t.settles().then_some(Periodic {
+                        found: true,
+                        omega1: t.omega1,
+                        v: t.v,
+                        radius: t.radius.unwrap_or(f64::NAN),
+                        period: t.period.unwrap_or(f64::NAN),
+                    })
+                })
+                .unwrap_or(Periodic::NONE);
+            (steady, periodic)
         })
         .collect())
 }

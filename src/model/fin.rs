@@ -15,7 +15,8 @@
 //! (Legendre polynomials, so `α(L)/L = q_1` is the mean curvature and the
 //! bending stiffness is diagonal, `EI·L/(2k − 1)`), the load integrals on an
 //! `n`-point Gauss–Legendre rule with its exact integration matrix for the
-//! integrals from the root. Fourier collocation in time: `q_k` at `M` equispaced
+//! integrals from the root, the drag's `|V|V = sign(V)·V²` with the rule's weights
+//! split at the zeros of `V` along the fin ([`SignSplit`]). Fourier collocation in time: `q_k` at `M` equispaced
 //! phases of one beat, derivatives by the trigonometric differentiation matrices,
 //! the virtual-work residual zero at every phase, solved by Newton's method on all
 //! `N·M` unknowns at once (continuation in the amplitude `θ0` when the full one
@@ -534,7 +535,8 @@ struct Scratch {
     /// The second rates of the tangent angle `φ̈`.
     phidd: Vec<f64>,
     /// The points' velocity `ṙ` and acceleration `r̈` with the shaft's (and the
-    /// body's) parts, the normal velocity `V` and the normal load `m·V̇ + d|V|V`.
+    /// body's) parts, the normal velocity `V` and the normal load `m·V̇ + d·σ·V²`
+    /// (`d|V|V` with the split rule's factor `σ`).
     vel: Vec<[f64; 2]>,
     acc: Vec<[f64; 2]>,
     normal_velocity: Vec<f64>,
