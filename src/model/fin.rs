@@ -1268,8 +1268,16 @@ fn gmres(
     }
     let ax = a(&x);
     let r = norm(&b.iter().zip(&ax).map(|(bi, ai)| bi - ai).collect::<Vec<f64>>());
-    (r <= tol * bnorm).then_some(x)
+    // (the last Newton steps ask for 1e-12, which rounding may not allow where the
+    // harmonics reach far, M of several hundred: measured 2.5e-12 after 600
+    // iterations at M = 288; 1e-10 still makes a Newton step exact to its
+    // tolerance, and the dense LU took 100 times longer)
+    (r <= tol.max(GMRES_FLOOR) * bnorm).then_some(x)
 }
+
+/// The relative residual a GMRES solve that used all its iterations is still
+/// taken at ([`gmres`]).
+const GMRES_FLOOR: f64 = 1e-10;
 
 /// The fin's periodic response over one beat.
 #[derive(Debug, Clone)]
