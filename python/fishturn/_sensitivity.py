@@ -17,6 +17,8 @@ Number = Union[float, int, str]
 
 #: Outputs of the steady turn (the one a fish settles into, :func:`fishturn.evaluate`).
 STEADY_OUTPUTS = ("R", "|R|", "T1", "omega1", "v", "u", "beta", "speed")
+#: Outputs of the exact periodic turn (``periodic=True``, the planar body).
+PERIODIC_OUTPUTS = ("R", "|R|", "T1", "omega1", "v")
 #: Outputs of a time-domain run (:func:`fishturn.simulate_many`).
 SIMULATE_OUTPUTS = ("settling_time", "mean_omega1", "mean_v", "sim_R", "sim_T1", "mean_beta")
 
@@ -168,6 +170,7 @@ def sensitivity(
     client: Any = "serial",
     chunk: Optional[int] = None,
     threads: Optional[int] = None,
+    periodic: bool = False,
     **params: Number,
 ) -> Dict[str, Any]:
     """Sobol' indices of one output of fishturn over the parameters in ``bounds``
@@ -183,6 +186,11 @@ def sensitivity(
     settles into (or whose run blows up, or never settles) has no output: it is
     counted in ``missing``, never silently dropped.
 
+    ``periodic=True`` (with ``body="planar"``): the steady-turn output of the exact
+    periodic turn the light body settles into (:func:`fishturn.evaluate`'s
+    ``periodic=True``; ``"R"``, ``"|R|"``, ``"T1"``, ``"omega1"``, ``"v"``), a
+    sample without one counted in ``missing``.
+
     ``client``: ``"serial"`` (default: this process, all cores), or anything
     :mod:`fishturn.campaign` takes (``None`` for a ``LocalCluster``, a scheduler
     address, a ``dask.distributed.Client``) to spread the evaluations over a Dask
@@ -194,6 +202,11 @@ def sensitivity(
         raise ValueError(f"output: unknown `{output}`; expected one of {', '.join(STEADY_OUTPUTS + SIMULATE_OUTPUTS)}")
     if output in ("u", "beta", "speed") and body != "planar":
         raise ValueError(f"output={output!r}: the sway and drift angle need body=\"planar\"")
+    if periodic:
+        if body != "planar":
+            raise ValueError("periodic=True: the exact periodic turn is the planar body's: give body=\"planar\"")
+        if output not in PERIODIC_OUTPUTS:
+            raise ValueError(f"output={output!r} with periodic=True: expected one of {', '.join(PERIODIC_OUTPUTS)}")
     b = _bounds_si(gait, preset, body, bounds)
     names = list(b)
     simulate = output in SIMULATE_OUTPUTS
@@ -211,7 +224,10 @@ def sensitivity(
                     sideslip=sideslip, drag=drag, body=body, body_preset=body_preset, threads=threads, **params,
                 )
             else:
-                cols = evaluate(gait, preset, samples=samples, body=body, body_preset=body_preset, threads=threads, **params)
+                cols = evaluate(
+                    gait, preset, samples=samples, body=body, body_preset=body_preset, threads=threads,
+                    periodic=periodic, **params,
+                )
         else:
             from . import campaign
 
@@ -223,18 +239,26 @@ def sensitivity(
             else:
                 frame = campaign.evaluate(
                     gait, preset, samples=samples, body=body, body_preset=body_preset, client=client,
-                    chunk=chunk or 4096, **params,
+                    chunk=chunk or 4096, periodic=periodic, **params,
                 ).compute()
             cols = {c: frame[c].to_numpy() for c in frame.columns}
-        return _output(cols, output)
+        return _output(cols, output, periodic)
 
     out = sobol(func, b, n, seed=seed, conf_level=conf_level)
     out["output"] = output
+    out["periodic"] = periodic
     return out
 
 
-def _output(cols: Mapping[str, np.ndarray], output: str) -> np.ndarray:
+def _output(cols: Mapping[str, np.ndarray], output: str, periodic: bool = False) -> np.ndarray:
     """One output column, NaN where a row has none."""
+    if periodic:
+        key = "R" if output == "|R|" else output
+        y = np.array(cols[f"{key}_periodic"], dtype=np.float64)
+        if output == "|R|":
+            y = np.abs(y)
+        y[~np.asarray(cols["periodic_found"], dtype=bool)] = np.nan
+        return y
     if output in SIMULATE_OUTPUTS:
         key = {"sim_R": "R", "sim_T1": "T1", "mean_beta": "beta"}.get(output, output)
         y = np.asarray(cols[key], dtype=np.float64).copy()

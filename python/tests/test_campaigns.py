@@ -168,6 +168,31 @@ def test_sensitivity_of_a_simulated_summary():
     assert np.all(r["ST"] > 0.05)
 
 
+def test_sensitivity_of_the_exact_periodic_turn_is_sobol_on_its_column():
+    bounds = {"theta_b": ("10deg", "30deg"), "f": (1.0, 3.0)}
+    kw = dict(bounds=bounds, output="|R|", n=16, seed=2, body="planar")
+    r = fishturn.sensitivity("rigid", "tan2010-exp", periodic=True, **kw)
+    assert r["periodic"] is True and r["output"] == "|R|"
+
+    def column(x):
+        c = fishturn.evaluate("rigid", "tan2010-exp", samples={"theta_b": x[:, 0], "f": x[:, 1]}, body="planar", periodic=True)
+        y = np.abs(c["R_periodic"])
+        y[~c["periodic_found"]] = np.nan
+        return y
+
+    si = {k: (fishturn._angle(a), fishturn._angle(b)) for k, (a, b) in bounds.items()}
+    direct = fishturn.sobol(column, si, n=16, seed=2)
+    for key in ("S1", "ST"):
+        assert r[key].tobytes() == direct[key].tobytes(), key
+    # the averaged turn's indices are another computation
+    averaged = fishturn.sensitivity("rigid", "tan2010-exp", **kw)
+    assert averaged["periodic"] is False and averaged["ST"].tobytes() != r["ST"].tobytes()
+    with pytest.raises(ValueError, match="planar"):
+        fishturn.sensitivity("rigid", "tan2010-exp", bounds=bounds, n=16, periodic=True)
+    with pytest.raises(ValueError, match="periodic=True"):
+        fishturn.sensitivity("rigid", "tan2010-exp", bounds=bounds, n=16, periodic=True, body="planar", output="beta")
+
+
 def test_sensitivity_refuses_bad_bounds_naming_the_parameter():
     with pytest.raises(ValueError, match=r"bounds\['f'\].*empty"):
         fishturn.sensitivity("rigid", "tan2010-exp", bounds={"f": (2, 2)})

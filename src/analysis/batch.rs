@@ -104,8 +104,9 @@ impl Steady {
     };
 }
 
-/// The settling steady turn of `report` and its index among the roots.
-fn settling(report: &crate::turns::Report) -> (Steady, Option<usize>) {
+/// The settling steady turn of `report` and the root it comes from: the roots are
+/// ordered with the turns a fish settles into first, the fastest leading.
+fn settling(report: &crate::turns::Report) -> (Steady, Option<&crate::turns::Turn>) {
     let settling = report.roots.iter().filter(|t| t.settles()).count();
     match report.roots.first().filter(|t| t.settles()) {
         None => (Steady { certified: report.certified, ..Steady::NONE }, None),
@@ -122,7 +123,7 @@ fn settling(report: &crate::turns::Report) -> (Steady, Option<usize>) {
                 beta: t.planar.map_or(0.0, |p| p.beta),
                 speed: t.planar.map_or(t.v.abs(), |p| p.speed),
             },
-            Some(0),
+            Some(t),
         ),
     }
 }
@@ -181,12 +182,12 @@ pub fn steady_periodic(
         .map_init(Vec::new, |v, r| {
             samples.apply(base, r, v);
             let Ok(rep) = model.turns(v) else { return (Steady::NONE, Periodic::NONE) };
-            let (steady, index) = settling(&rep);
-            let periodic = index
-                .and_then(|i| {
-                    let root = &rep.roots[i];
+            let (steady, root) = settling(&rep);
+            let periodic = root
+                .and_then(|root| {
                     let exact = crate::periodic::Exact::new(model, v, &setup).ok()?;
-                    let t = exact.turn(root, i, &opts).ok()?.as_turn(root);
+                    // the settling root leads the list: index 0
+                    let t = exact.turn(root, 0, &opts).ok()?.as_turn(root);
                     t.settles().then_some(Periodic {
                         found: true,
                         omega1: t.omega1,
