@@ -286,6 +286,7 @@ def simulate(
     schedule: Any = None,
     anchored_fin: bool = False,
     fin_steps: Optional[int] = None,
+    fin_loads: Optional[str] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """The time-domain model (``fishturn simulate``). ``body="planar"``: the free
@@ -311,8 +312,10 @@ def simulate(
     With ``gait="fin"`` the fin's own dynamics are integrated with the free body
     (``fin_steps`` Radau IIA steps per beat, default 128): the result also has
     ``curvature`` (the fin's mean curvature at each sample, 1/m) and the summary a
-    ``fin`` dict; ``anchored_fin=True`` prescribes the fin's shape on the held body
-    instead (``simulate --anchored-fin``)."""
+    ``fin`` dict; ``fin_loads="lighthill"`` loads the fin by Lighthill's force as
+    the body is (``"strip"``, the default: the strip's normal load and drag, as the
+    held fin; ``simulate --fin-loads``); ``anchored_fin=True`` prescribes the fin's
+    shape on the held body instead (``simulate --anchored-fin``)."""
     root: Optional[int] = None
     v0 = w0 = u0 = 0.0
     keys = {"v", "omega1", "u"} if sideslip is not None or body == "planar" else {"v", "omega1"}
@@ -347,7 +350,7 @@ def simulate(
     return _fishturn.simulate(
         gait, preset, as_float(mass), as_float(inertia), v0, w0, u0, root, duration, sample, drag, tolerance, lateral,
         body, body_preset, params, schedule_path, schedule_columns, bool(anchored_fin),
-        None if fin_steps is None else int(fin_steps),
+        None if fin_steps is None else int(fin_steps), fin_loads,
     )
 
 
@@ -381,6 +384,9 @@ def follow(
     sideslip: Optional[Mapping[str, float]] = None,
     body: str = "paper",
     body_preset: Optional[str] = None,
+    anchored_fin: bool = False,
+    fin_steps: Optional[int] = None,
+    fin_loads: Optional[str] = None,
     **params: Number,
 ) -> Dict[str, Any]:
     """A closed-loop run (``fishturn follow``): a controller sets the gait
@@ -401,6 +407,9 @@ def follow(
     twice the gait's ``f``). The plant is :func:`simulate`'s model: the
     same ``mass``, ``inertia``, ``sideslip``, ``body`` … ``initial`` =
     ``{"v":…, "omega1":…, "u":…}`` (default: straight swimming at the map's speed).
+    With ``gait="fin"`` the fin is free, as in :func:`simulate` (``fin_steps``
+    Radau IIA steps per beat, default 128, ``fin_loads``; its state carries from
+    beat to beat), unless ``anchored_fin=True`` prescribes its shape on the held body.
 
     Returns the trajectory (``t``, ``x``, ``z``, ``heading``, ``v``, ``omega1``,
     ``u`` with sideslip, the actuated parameter, ``f`` with ``speed``,
@@ -459,7 +468,7 @@ def follow(
         None if map_params is None else dict(map_params), as_float(lookahead), as_float(acceptance), float(band), init,
         as_float(duration), as_float(sample), drag, as_float(tolerance), lateral, body, body_preset, params,
         as_float(speed), None if frequency_limits is None else (float(frequency_limits[0]), float(frequency_limits[1])),
-        map,
+        map, bool(anchored_fin), None if fin_steps is None else int(fin_steps), fin_loads,
     )
 
 

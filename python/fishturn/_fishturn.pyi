@@ -64,6 +64,7 @@ def simulate(
     schedule_columns: Optional[List[Tuple[str, List[str]]]] = None,
     anchored_fin: bool = False,
     fin_steps: Optional[int] = None,
+    fin_loads: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def follow(
     gait: str,
@@ -91,6 +92,9 @@ def follow(
     speed: Optional[float] = None,
     frequency_limits: Optional[Tuple[float, float]] = None,
     map_model: Optional[str] = None,
+    anchored_fin: bool = False,
+    fin_steps: Optional[int] = None,
+    fin_loads: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def fit(
     gait: str,

@@ -633,7 +633,7 @@ fn periodic_setup(
 
 /// The time-domain model: the trajectory's columns and the summary.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, schedule_path=None, schedule_columns=None, anchored_fin=false, fin_steps=None))]
+#[pyo3(signature = (gait, preset, mass, inertia, v0, omega1_0, u0, root, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, schedule_path=None, schedule_columns=None, anchored_fin=false, fin_steps=None, fin_loads=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -657,20 +657,10 @@ fn simulate<'py>(
     schedule_columns: Option<Vec<(String, Vec<String>)>>,
     anchored_fin: bool,
     fin_steps: Option<usize>,
+    fin_loads: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use fishturn::simulate::{Body, Options, Sideslip};
-    let is_fin = gait == fishturn::fin_gait::SPEC.name;
-    if !is_fin && (anchored_fin || fin_steps.is_some()) {
-        return Err(err(format!("anchored_fin, fin_steps: only with gait='fin' (this run's gait is {gait})")));
-    }
-    if anchored_fin && fin_steps.is_some() {
-        return Err(err("fin_steps: the anchored fin has no dynamics of its own to integrate (drop anchored_fin)"));
-    }
-    let steps = fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
-    let (lo, hi) = fishturn::fin_swim::STEPS_PER_BEAT;
-    if !(lo..=hi).contains(&steps) {
-        return Err(err(format!("fin_steps={steps}: expected {lo} to {hi} steps per beat")));
-    }
+    let free_fin = free_fin_steps(gait, anchored_fin, fin_steps, fin_loads)?;
     let (model, all_values) = point(gait, preset, body, body_preset, params)?;
     let g = model.gait;
     let values = model.gait_values(&all_values).to_vec();
@@ -715,8 +705,8 @@ fn simulate<'py>(
         None => Vec::new(),
     };
     let segs = fishturn::simulate::segments(g, &values, &changes, opts.duration).map_err(err)?;
-    let (sim, fin) = if is_fin && !anchored_fin {
-        let run = py.detach(|| fishturn::fin_swim::simulate_segments(&segs, &opts, steps)).map_err(err)?;
+    let (sim, fin) = if let Some((steps, loads)) = free_fin {
+        let run = py.detach(|| fishturn::fin_swim::simulate_segments(&segs, &opts, steps, loads)).map_err(err)?;
         (run.simulation, Some(run.fin))
     } else {
         (py.detach(|| fishturn::simulate::simulate_segments(g, &segs, &opts)).map_err(err)?, None)
@@ -751,7 +741,7 @@ fn simulate<'py>(
                 obj.insert("periodic_reason".into(), "no averaged root".into());
             }
         }
-        if is_fin {
+        if gait == fishturn::fin_gait::SPEC.name {
             // as `simulate --json`'s summary has it
             let mut f = match &fin {
                 Some(f) => serde_json::to_value(f).map_err(err)?,
@@ -770,9 +760,51 @@ fn simulate<'py>(
     Ok(d)
 }
 
+/// `anchored_fin`, `fin_steps` and `fin_loads` of `simulate` and `follow`: with
+/// the gait `fin` and without `anchored_fin`, the free fin's Radau IIA steps per
+/// beat and its loads.
+fn free_fin_steps(
+    gait: &str,
+    anchored_fin: bool,
+    fin_steps: Option<usize>,
+    fin_loads: Option<&str>,
+) -> PyResult<Option<(usize, fishturn::fin_swim::FinLoads)>> {
+    if gait != fishturn::fin_gait::SPEC.name {
+        if anchored_fin || fin_steps.is_some() || fin_loads.is_some() {
+            return Err(err(format!(
+                "anchored_fin, fin_steps, fin_loads: only with gait='fin' (this run's gait is {gait})"
+            )));
+        }
+        return Ok(None);
+    }
+    if anchored_fin {
+        for (name, given) in [("fin_steps", fin_steps.is_some()), ("fin_loads", fin_loads.is_some())] {
+            if given {
+                return Err(err(format!(
+                    "{name}: the anchored fin has no dynamics of its own to integrate (drop anchored_fin)"
+                )));
+            }
+        }
+        return Ok(None);
+    }
+    let loads = match fin_loads {
+        None => fishturn::fin_swim::FinLoads::Strip,
+        Some(name) => fishturn::fin_swim::FinLoads::parse(name).ok_or_else(|| {
+            let names: Vec<&str> = fishturn::fin_swim::FinLoads::ALL.iter().map(|(n, _)| *n).collect();
+            err(format!("fin_loads={name:?}: expected one of {}", names.join(", ")))
+        })?,
+    };
+    let steps = fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
+    let (lo, hi) = fishturn::fin_swim::STEPS_PER_BEAT;
+    if !(lo..=hi).contains(&steps) {
+        return Err(err(format!("fin_steps={steps}: expected {lo} to {hi} steps per beat")));
+    }
+    Ok(Some((steps, loads)))
+}
+
 /// A closed-loop run (`fishturn follow`): trajectory columns, beats, summary, controller.
 #[pyfunction]
-#[pyo3(signature = (gait, preset, mass, inertia, task, actuate, limits, feedforward, gains, map_params, lookahead, acceptance, band, initial, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, speed=None, frequency_limits=None, map_model=None))]
+#[pyo3(signature = (gait, preset, mass, inertia, task, actuate, limits, feedforward, gains, map_params, lookahead, acceptance, band, initial, duration, sample, drag, tolerance, sideslip, body, body_preset, params=None, speed=None, frequency_limits=None, map_model=None, anchored_fin=false, fin_steps=None, fin_loads=None))]
 #[allow(clippy::too_many_arguments)]
 fn follow<'py>(
     py: Python<'py>,
@@ -801,9 +833,13 @@ fn follow<'py>(
     speed: Option<f64>,
     frequency_limits: Option<(f64, f64)>,
     map_model: Option<&str>,
+    anchored_fin: bool,
+    fin_steps: Option<usize>,
+    fin_loads: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use fishturn::follow::{self as fl, FollowOptions, Gains, SpeedHold, Task};
     use fishturn::simulate::{Body, Options, Sideslip};
+    let free_fin = free_fin_steps(gait, anchored_fin, fin_steps, fin_loads)?;
     let (model, all_values) = point(gait, preset, body, body_preset, params)?;
     let g = model.gait;
     let values = model.gait_values(&all_values).to_vec();
@@ -878,7 +914,12 @@ fn follow<'py>(
         None => sideslip.map(|(area, coefficient)| Sideslip { area, coefficient, initial_u: u0, ..Default::default() }),
     };
     plant.duration = duration.unwrap_or_else(|| fl::default_duration(&opts.task, &d, 1.0 / f));
-    let run = py.detach(|| fl::follow(g, &values, &plant, &opts)).map_err(err)?;
+    let run = py
+        .detach(|| match free_fin {
+            None => fl::follow(g, &values, &plant, &opts),
+            Some((steps, loads)) => fl::follow_free_fin(&values, &plant, &opts, steps, loads),
+        })
+        .map_err(err)?;
     let out = PyDict::new(py);
     let col = |get: fn(&fl::Sample) -> f64| run.samples.iter().map(get).collect::<Vec<f64>>();
     out.set_item("t", PyArray1::from_vec(py, col(|s| s.t)))?;

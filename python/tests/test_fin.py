@@ -92,6 +92,39 @@ def test_the_free_fin_simulated_from_python_is_the_command_lines():
     assert run["curvature"].shape == run["t"].shape
     anchored = fishturn.simulate("fin", "tan2010-exp", body="planar", duration=2.0, anchored_fin=True)
     assert anchored["summary"]["fin"]["free"] is False and "curvature" not in anchored
-    for bad in [dict(gait="rigid", anchored_fin=True), dict(gait="fin", fin_steps=8), dict(gait="fin", fin_steps=64, anchored_fin=True)]:
+    # Lighthill's loads on the free fin, as --fin-loads lighthill
+    light = fishturn.simulate("fin", "tan2010-exp", body="planar", duration=2.0, fin_loads="lighthill")
+    jl = json.loads(cli("simulate", "--gait", "fin", "--preset", "tan2010-exp", "--body", "planar", "--duration", "2",
+                        "--fin-loads", "lighthill", "--json"))
+    assert run["summary"]["fin"]["loads"] == "strip" and light["summary"]["fin"]["loads"] == "lighthill"
+    assert light["summary"]["mean_omega1"] == jl["summary"]["mean_omega1"] != run["summary"]["mean_omega1"]
+    for bad in [dict(gait="rigid", anchored_fin=True), dict(gait="fin", fin_steps=8), dict(gait="fin", fin_steps=64, anchored_fin=True),
+                dict(gait="rigid", fin_loads="lighthill"), dict(gait="fin", fin_loads="convective"),
+                dict(gait="fin", fin_loads="lighthill", anchored_fin=True)]:
         with pytest.raises(ValueError, match="fin"):
             fishturn.simulate(preset="tan2010-exp", body="planar", duration=1.0, **bad)
+
+
+def test_the_free_fin_steered_from_python_is_the_command_lines():
+    run = fishturn.follow("fin", "tan2010-exp", body="planar", heading=90, duration=2.0)
+    j = json.loads(
+        cli("follow", "--gait", "fin", "--preset", "tan2010-exp", "--body", "planar", "--heading", "90",
+            "--duration", "2", "--json")
+    )
+    assert j["fin"] == {"free": True, "steps_per_beat": 128, "loads": "strip"}
+    assert run["summary"]["final_error"] == j["summary"]["final_error"]
+    assert run["summary"]["command_range"] == j["summary"]["command_range"]
+    anchored = fishturn.follow("fin", "tan2010-exp", body="planar", heading=90, duration=2.0, anchored_fin=True)
+    assert anchored["summary"]["final_error"] != run["summary"]["final_error"]
+    light = fishturn.follow("fin", "tan2010-exp", body="planar", heading=90, duration=2.0, fin_loads="lighthill")
+    jl = json.loads(
+        cli("follow", "--gait", "fin", "--preset", "tan2010-exp", "--body", "planar", "--heading", "90",
+            "--duration", "2", "--fin-loads", "lighthill", "--json")
+    )
+    assert jl["fin"]["loads"] == "lighthill"
+    assert light["summary"]["final_error"] == jl["summary"]["final_error"] != run["summary"]["final_error"]
+    for bad in [dict(gait="rigid", anchored_fin=True), dict(gait="fin", fin_steps=8), dict(gait="fin", fin_steps=64, anchored_fin=True),
+                dict(gait="rigid", fin_loads="lighthill"), dict(gait="fin", fin_loads="convective"),
+                dict(gait="fin", fin_loads="lighthill", anchored_fin=True)]:
+        with pytest.raises(ValueError, match="fin"):
+            fishturn.follow(preset="tan2010-exp", body="planar", heading=90, duration=1.0, **bad)

@@ -10,7 +10,7 @@ use clap::Args;
 use fishturn::follow::{self as fl, FollowOptions, Gains, SpeedHold, Task};
 use fishturn::simulate::{Body, Drag, Options, Sideslip, DEFAULT_TOLERANCE};
 
-use super::simulate::{body_of_flags, parse_pairs, parse_sideslip, DragArg};
+use super::simulate::{body_of_flags, free_fin_steps, parse_pairs, parse_sideslip, DragArg, FinLoadsArg};
 use super::{gait_point, output, usage, PointArgs};
 
 /// Arguments of `follow`.
@@ -111,6 +111,17 @@ pub struct FollowArgs {
     /// parameter against time, to FILE.svg or FILE.png.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// With --gait fin: prescribe the fin's periodic shape on the held body (the gait's
+    /// steady-turn assumption) instead of integrating the fin's own dynamics with the free body.
+    #[arg(long)]
+    pub anchored_fin: bool,
+    /// With --gait fin: equal Radau IIA steps per beat of the free fin (16 to 8192).
+    #[arg(long, value_name = "N")]
+    pub fin_steps: Option<usize>,
+    /// With --gait fin: how the free fin is loaded (docs/fin.md, "Lighthill's loads on the free
+    /// fin"); default strip.
+    #[arg(long, value_enum, value_name = "LOADS")]
+    pub fin_loads: Option<FinLoadsArg>,
     /// Print the summary as one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -146,6 +157,7 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
     let fi = g.index("f").expect("a common parameter");
     let beat = 1.0 / values[fi];
     // everything that can be checked is checked before any work
+    let free_fin = free_fin_steps(g, args.anchored_fin, args.fin_steps, args.fin_loads)?;
     let (mass, inertia) = body_of_flags(planar, args.mass, args.inertia, args.sideslip.is_some(), args.tolerance)?;
     let actuate = g.index(&args.actuate).ok_or_else(|| {
         usage(format!(
@@ -362,7 +374,11 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
         Some(p) => Some(output::Sink::open(Some(p)).map_err(|e| usage(format!("--out {}: {e:#}", p.display())))?),
         None => None,
     };
-    let run = fl::follow(g, &values, &plant, &opts).map_err(|e| match (&e, &waypoint_rows) {
+    let run = match free_fin {
+        None => fl::follow(g, &values, &plant, &opts),
+        Some((steps, loads)) => fl::follow_free_fin(&values, &plant, &opts, steps, loads),
+    };
+    let run = run.map_err(|e| match (&e, &waypoint_rows) {
         // a waypoint too close: its file, line and column
         (fl::FollowError::TooClose { index, .. }, Some((table, cx))) => {
             usage(format!("--waypoints: {}", table.error_at(*index, *cx, e.to_string())))
@@ -413,6 +429,12 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
             "limits": [limits.0, limits.1],
             "initial": { "v": v0, "omega1": w0, "u": slip.then_some(u0) },
             "sideslip": plant.sideslip.is_some(),
+            "fin": (g.name == fishturn::fin_gait::SPEC.name)
+                .then(|| serde_json::json!({
+                    "free": free_fin.is_some(),
+                    "steps_per_beat": free_fin.map(|f| f.0),
+                    "loads": free_fin.map(|f| f.1),
+                })),
             "controller": {
                 "feedforward": run.design.feedforward,
                 "gains": run.design.gains,
@@ -476,8 +498,17 @@ fn task_json(task: &Task) -> serde_json::Value {
 }
 
 fn plant_text(args: &FollowArgs, plant: &Options) -> String {
+    let fin = if args.point.gait != fishturn::fin_gait::SPEC.name {
+        String::new()
+    } else if args.anchored_fin {
+        ", the fin's shape on the held body".to_string()
+    } else {
+        let steps = args.fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
+        let loads = if args.fin_loads == Some(FinLoadsArg::Lighthill) { ", Lighthill's loads" } else { "" };
+        format!(", the fin free ({steps} Radau IIA steps per beat{loads})")
+    };
     format!(
-        "M = {} kg, J = {} kg·m²{}",
+        "M = {} kg, J = {} kg·m²{}{fin}",
         plant.body.mass,
         plant.body.inertia,
         if args.point.body == "planar" {

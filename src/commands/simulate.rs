@@ -20,6 +20,25 @@ pub enum DragArg {
     Square,
 }
 
+/// The free fin's loads of `--fin-loads`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FinLoadsArg {
+    /// The strip's normal reactive load and drag, as `fishturn fin` loads the held fin.
+    Strip,
+    /// Lighthill's force as the body feels it (its tangential part and the trailing edge's
+    /// force), the drag kept.
+    Lighthill,
+}
+
+impl From<FinLoadsArg> for fishturn::fin_swim::FinLoads {
+    fn from(l: FinLoadsArg) -> Self {
+        match l {
+            FinLoadsArg::Strip => fishturn::fin_swim::FinLoads::Strip,
+            FinLoadsArg::Lighthill => fishturn::fin_swim::FinLoads::Lighthill,
+        }
+    }
+}
+
 impl From<DragArg> for Drag {
     fn from(d: DragArg) -> Drag {
         match d {
@@ -89,9 +108,50 @@ pub struct SimulateArgs {
     /// table of their convergence).
     #[arg(long, value_name = "N")]
     pub fin_steps: Option<usize>,
+    /// With --gait fin: how the free fin is loaded (docs/fin.md, "Lighthill's loads on the free
+    /// fin"); default strip.
+    #[arg(long, value_enum, value_name = "LOADS")]
+    pub fin_loads: Option<FinLoadsArg>,
     /// Print the summary as one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--anchored-fin`, `--fin-steps` and `--fin-loads` (of `simulate` and `follow`):
+/// with the gait `fin` and without `--anchored-fin`, the free fin's Radau IIA steps
+/// per beat and its loads.
+pub(super) fn free_fin_steps(
+    g: &fishturn::gait::GaitSpec,
+    anchored: bool,
+    steps: Option<usize>,
+    loads: Option<FinLoadsArg>,
+) -> anyhow::Result<Option<(usize, fishturn::fin_swim::FinLoads)>> {
+    if g.name != fishturn::fin_gait::SPEC.name {
+        for (flag, given) in
+            [("--anchored-fin", anchored), ("--fin-steps", steps.is_some()), ("--fin-loads", loads.is_some())]
+        {
+            if given {
+                return Err(usage(format!("{flag}: only with --gait fin (this run's gait is {})", g.name)));
+            }
+        }
+        return Ok(None);
+    }
+    if anchored {
+        for (flag, given) in [("--fin-steps", steps.is_some()), ("--fin-loads", loads.is_some())] {
+            if given {
+                return Err(usage(format!(
+                    "{flag}: the anchored fin has no dynamics of its own to integrate (drop --anchored-fin)"
+                )));
+            }
+        }
+        return Ok(None);
+    }
+    let steps = steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
+    let (lo, hi) = fishturn::fin_swim::STEPS_PER_BEAT;
+    if !(lo..=hi).contains(&steps) {
+        return Err(usage(format!("--fin-steps {steps}: expected {lo} to {hi} steps per beat")));
+    }
+    Ok(Some((steps, loads.map_or(fishturn::fin_swim::FinLoads::Strip, Into::into))))
 }
 
 /// `--step T:KEY=VALUE[,KEY=VALUE...]`: a change of gait parameters.
@@ -303,23 +363,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         },
     };
     opts.check(f).map_err(|e| usage(e.to_string()))?;
-    let free_fin = g.name == fishturn::fin_gait::SPEC.name && !args.anchored_fin;
-    if g.name != fishturn::fin_gait::SPEC.name {
-        for (flag, given) in [("--anchored-fin", args.anchored_fin), ("--fin-steps", args.fin_steps.is_some())] {
-            if given {
-                return Err(usage(format!("{flag}: only with --gait fin (this run's gait is {})", g.name)));
-            }
-        }
-    } else if args.anchored_fin && args.fin_steps.is_some() {
-        return Err(usage(
-            "--fin-steps: the anchored fin has no dynamics of its own to integrate (drop --anchored-fin)",
-        ));
-    }
-    let fin_steps = args.fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
-    let (lo, hi) = fishturn::fin_swim::STEPS_PER_BEAT;
-    if !(lo..=hi).contains(&fin_steps) {
-        return Err(usage(format!("--fin-steps {fin_steps}: expected {lo} to {hi} steps per beat")));
-    }
+    let free_fin = free_fin_steps(g, args.anchored_fin, args.fin_steps, args.fin_loads)?;
     let changes = changes(g, args)?;
     let segs = simulate::segments(g, &values, &changes, duration).map_err(|e| usage(e.to_string()))?;
     let scheduled = simulate::scheduled_parameters(&changes);
@@ -328,8 +372,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         Some(p) => Some(output::Sink::open(Some(p)).map_err(|e| usage(format!("--out {}: {e:#}", p.display())))?),
         None => None,
     };
-    let (sim, fin) = if free_fin {
-        let run = fishturn::fin_swim::simulate_segments(&segs, &opts, fin_steps).map_err(|e| usage(e.to_string()))?;
+    let (sim, fin) = if let Some((fin_steps, loads)) = free_fin {
+        let run =
+            fishturn::fin_swim::simulate_segments(&segs, &opts, fin_steps, loads).map_err(|e| usage(e.to_string()))?;
         (run.simulation, Some(run.fin))
     } else {
         (simulate::simulate_segments(g, &segs, &opts).map_err(|e| usage(e.to_string()))?, None)
@@ -418,6 +463,7 @@ fn fin_json(fin: Option<&fishturn::fin_swim::FinMotion>) -> serde_json::Value {
         Some(f) => serde_json::json!({
             "free": true,
             "steps_per_beat": f.steps_per_beat,
+            "loads": f.loads,
             "modes": f.modes,
             "curvature": f.curvature,
             "held_curvature": f.held_curvature,
@@ -430,11 +476,12 @@ fn fin_json(fin: Option<&fishturn::fin_swim::FinMotion>) -> serde_json::Value {
 fn fin_table(f: &fishturn::fin_swim::FinMotion) -> String {
     let (a, b) = (&f.curvature, &f.held_curvature);
     format!(
-        "free fin ({} modes, {} Radau IIA steps per beat): mean curvature over the last beat amplitude {:.6e} 1/m, \
+        "free fin ({} modes, {} Radau IIA steps per beat{}): mean curvature over the last beat amplitude {:.6e} 1/m, \
          phase {:+.4} deg, bias {:+.4e} 1/m, max {:.6e} 1/m; on the held body (the gait's shape, `fishturn fin`) \
          {:.6e} 1/m, {:+.4} deg, {:+.4e} 1/m, {:.6e} 1/m\n",
         f.modes,
         f.steps_per_beat,
+        if f.loads == fishturn::fin_swim::FinLoads::Lighthill { ", Lighthill's loads" } else { "" },
         a.amplitude,
         a.phase.to_degrees(),
         a.bias,

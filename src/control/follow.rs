@@ -25,8 +25,9 @@ use std::f64::consts::{PI, TAU};
 use serde::Serialize;
 
 use super::map::{MapError, SpeedMap, TurnMap};
+use crate::fin_swim::{integrate_beat, FinLoads, FreeFin, STEPS_PER_BEAT};
 use crate::gait::GaitSpec;
-use crate::simulate::{integrate, Counts, Model, Options, OptionsError, SlipModel, State};
+use crate::simulate::{integrate, Counts, Model, Options, OptionsError, SlipModel, State, Step};
 
 /// What the controller is asked to do.
 #[derive(Debug, Clone, PartialEq)]
@@ -687,8 +688,111 @@ impl Reference {
 
 /// Run gait `g` at `values` in closed loop: `plant` is the time-domain model
 /// (body, initial state, duration, sampling, drag law, tolerance, sideslip), the
-/// initial heading 0 at the origin.
+/// initial heading 0 at the origin. With the gait `fin` the fin's shape is the one
+/// it has on a held body (the gait's steady-turn assumption);
+/// [`follow_free_fin`] integrates its own dynamics instead.
 pub fn follow(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOptions) -> Result<Follow, FollowError> {
+    let d = prepare(g, values, plant, opts)?;
+    let fi = g.index("f").expect("a common parameter");
+    let ci = g.index("c").expect("a common parameter");
+    let (v0, w0) = plant.initial;
+    Ok(match plant.sideslip {
+        None => {
+            let scale = |vals: &[f64]| {
+                let (f, ell) = (vals[fi], vals[ci].max(1e-3));
+                [ell, ell, 1.0, ell * f, f, ell]
+            };
+            let beat = |vals: &[f64], y: &State<6>, (span, h): (f64, f64), step: &mut dyn FnMut(&Step<6>)| {
+                let model = Model::new(g, vals, plant.body, plant.drag);
+                integrate(|t, y| model.rate(t, y), *y, span, h, (plant.tolerance, scale(vals)), step, |_, _, _| {})
+            };
+            closed_loop(g, values, plant, opts, d, [0.0, 0.0, 0.0, v0, w0, 0.0], beat)
+        }
+        Some(slip) => {
+            let scale = |vals: &[f64]| {
+                let (f, ell) = (vals[fi], vals[ci].max(1e-3));
+                [ell, ell, 1.0, ell * f, f, ell, ell * f, ell]
+            };
+            let beat = |vals: &[f64], y: &State<8>, (span, h): (f64, f64), step: &mut dyn FnMut(&Step<8>)| {
+                let model = SlipModel::new(g, vals, plant.body, plant.drag, slip);
+                integrate(|t, y| model.rate(t, y), *y, span, h, (plant.tolerance, scale(vals)), step, |_, _, _| {})
+            };
+            closed_loop(g, values, plant, opts, d, [0.0, 0.0, 0.0, v0, w0, 0.0, slip.initial_u, 0.0], beat)
+        }
+    })
+}
+
+/// [`follow`] of the gait `fin` at `values` with the fin free: its own dynamics
+/// integrated together with the body's ([`crate::fin_swim`]), `steps` equal
+/// Radau IIA steps per beat, the fin loaded by `loads`. The fin starts in its periodic state on the held
+/// body; its modal state carries from beat to beat while the controller changes
+/// the command, in the discretisation of the start. The controller's map is the
+/// gait's, built on the anchored fin as for every gait.
+pub fn follow_free_fin(
+    values: &[f64],
+    plant: &Options,
+    opts: &FollowOptions,
+    steps: usize,
+    loads: FinLoads,
+) -> Result<Follow, FollowError> {
+    let g: &GaitSpec = &crate::fin_gait::SPEC;
+    if !(STEPS_PER_BEAT.0..=STEPS_PER_BEAT.1).contains(&steps) {
+        return Err(FollowError::Task(format!(
+            "{steps} steps per beat: expected {} to {}",
+            STEPS_PER_BEAT.0, STEPS_PER_BEAT.1
+        )));
+    }
+    let d = prepare(g, values, plant, opts)?;
+    // every command the controller may set is a fin that exists
+    for limit in [opts.limits.0, opts.limits.1] {
+        let mut vals = values.to_vec();
+        vals[opts.actuate] = limit;
+        crate::fin_gait::fin_params(&vals)
+            .check()
+            .map_err(|e| FollowError::Task(format!("the fin at {} = {limit}: {e}", g.parameters[opts.actuate].name)))?;
+    }
+    let first = FreeFin::new(values, plant).map_err(|e| FollowError::Task(format!("the fin: {e}")))?.with_loads(loads);
+    let (v0, w0) = plant.initial;
+    Ok(match plant.sideslip {
+        None => closed_loop(g, values, plant, opts, d, [0.0, 0.0, 0.0, v0, w0, 0.0], free_beat(first, plant, steps)),
+        Some(slip) => closed_loop(
+            g,
+            values,
+            plant,
+            opts,
+            d,
+            [0.0, 0.0, 0.0, v0, w0, 0.0, slip.initial_u, 0.0],
+            free_beat(first, plant, steps),
+        ),
+    })
+}
+
+/// The beats of the free fin: the model retargeted to each beat's values (kept
+/// while they do not change), the fin's state carried across.
+#[allow(clippy::type_complexity)]
+fn free_beat<const N: usize>(
+    first: FreeFin,
+    plant: &Options,
+    steps: usize,
+) -> impl FnMut(&[f64], &State<N>, (f64, f64), &mut dyn FnMut(&Step<N>)) -> (Counts, Option<f64>) + '_ {
+    let held = first.held_start();
+    let mut fin = (held.0.to_vec(), held.1.to_vec());
+    let mut model: Option<(Vec<f64>, FreeFin)> = None;
+    move |vals, y, times, step| {
+        if model.as_ref().is_none_or(|(v, _)| v.as_slice() != vals) {
+            match first.retarget(vals, plant) {
+                Ok(m) => model = Some((vals.to_vec(), m)),
+                // the limits were checked up front: a fin that cannot be built ends the run
+                Err(_) => return (Counts::default(), Some(0.0)),
+            }
+        }
+        let (_, m) = model.as_mut().expect("a model for this beat");
+        integrate_beat(m, vals, y, &mut fin, times, plant.tolerance, steps, step)
+    }
+}
+
+/// The checks and the controller's design common to both plants.
+fn prepare(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOptions) -> Result<Design, FollowError> {
     let fi = g.index("f").expect("a common parameter");
     plant.check(values[fi])?;
     g.check(opts.actuate, opts.limits.0).map_err(|e| FollowError::Task(format!("the lower limit: {e}")))?;
@@ -704,46 +808,7 @@ pub fn follow(g: &GaitSpec, values: &[f64], plant: &Options, opts: &FollowOption
             return Err(FollowError::Task("the frequency's limits must be positive".into()));
         }
     }
-    let ci = g.index("c").expect("a common parameter");
-    let (v0, w0) = plant.initial;
-    Ok(match plant.sideslip {
-        None => {
-            let y0 = [0.0, 0.0, 0.0, v0, w0, 0.0];
-            let scale = |vals: &[f64]| {
-                let (f, ell) = (vals[fi], vals[ci].max(1e-3));
-                [ell, ell, 1.0, ell * f, f, ell]
-            };
-            closed_loop(
-                g,
-                values,
-                plant,
-                opts,
-                d,
-                y0,
-                |vals| Model::new(g, vals, plant.body, plant.drag),
-                |m, t, y| m.rate(t, y),
-                scale,
-            )
-        }
-        Some(slip) => {
-            let y0 = [0.0, 0.0, 0.0, v0, w0, 0.0, slip.initial_u, 0.0];
-            let scale = |vals: &[f64]| {
-                let (f, ell) = (vals[fi], vals[ci].max(1e-3));
-                [ell, ell, 1.0, ell * f, f, ell, ell * f, ell]
-            };
-            closed_loop(
-                g,
-                values,
-                plant,
-                opts,
-                d,
-                y0,
-                |vals| SlipModel::new(g, vals, plant.body, plant.drag, slip),
-                |m, t, y| m.rate(t, y),
-                scale,
-            )
-        }
-    })
+    Ok(d)
 }
 
 /// A path's geometry at the fish: the path's direction, the side the heading
@@ -793,17 +858,17 @@ fn leg_guide(from: (f64, f64), to: (f64, f64), p: (f64, f64)) -> (Guide, f64, f6
     (Guide { path: alpha, sense: 1.0, rate: 0.0, cross_track: e }, px * tx + pz * tz, length)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn closed_loop<const N: usize, M>(
+/// The closed loop over the plant `beat`: it integrates one beat (or its first
+/// `span`) of length `h` at the beat's values from a state, showing every step to
+/// `step`; its counts and the time it failed at, if it did.
+fn closed_loop<const N: usize>(
     g: &GaitSpec,
     values: &[f64],
     plant: &Options,
     opts: &FollowOptions,
     d: Design,
     y0: State<N>,
-    build: impl Fn(&[f64]) -> M,
-    rate: impl Fn(&M, f64, &State<N>) -> State<N>,
-    scale: impl Fn(&[f64]) -> State<N>,
+    mut beat_of: impl FnMut(&[f64], &State<N>, (f64, f64), &mut dyn FnMut(&Step<N>)) -> (Counts, Option<f64>),
 ) -> Follow {
     let fi = g.index("f").expect("a common parameter");
     let slip = N == 8;
@@ -1005,7 +1070,6 @@ fn closed_loop<const N: usize, M>(
         before = Some((t, y, reference_now));
         vals[opts.actuate] = command;
         vals[fi] = f_cmd;
-        let model = build(&vals);
         let span = h.min(plant.duration - t);
         let start = t;
         let mut reached = y;
@@ -1026,30 +1090,22 @@ fn closed_loop<const N: usize, M>(
             }
         }
         let mut heading_integral = 0.0;
-        let (c, b) = integrate(
-            |tt, yy| rate(&model, tt, yy),
-            y,
-            span,
-            h,
-            (plant.tolerance, scale(&vals)),
-            |st| {
-                let end = start + st.t + st.h;
-                while samples.len() < n_samples {
-                    let ts = samples.len() as f64 * plant.sample;
-                    if ts > end * (1.0 + 1e-14) || (!last_beat && ts >= beat_end * (1.0 - 1e-14)) {
-                        break;
-                    }
-                    let s = st.at(ts - start);
-                    let cross = cross_of(&s);
-                    push_sample(&mut samples, ts, &s, &beat, cross);
+        let (c, b) = beat_of(&vals, &y, (span, h), &mut |st: &Step<N>| {
+            let end = start + st.t + st.h;
+            while samples.len() < n_samples {
+                let ts = samples.len() as f64 * plant.sample;
+                if ts > end * (1.0 + 1e-14) || (!last_beat && ts >= beat_end * (1.0 - 1e-14)) {
+                    break;
                 }
-                reached = st.at(st.t + st.h);
-                // ∫ψ dt over the step by 3-point Gauss–Legendre on the continuous extension
-                let (c, r) = (st.t + 0.5 * st.h, 0.5 * st.h * (0.6f64).sqrt());
-                heading_integral += st.h / 18.0 * (5.0 * st.at(c - r)[2] + 8.0 * st.at(c)[2] + 5.0 * st.at(c + r)[2]);
-            },
-            |_, _, _| {},
-        );
+                let s = st.at(ts - start);
+                let cross = cross_of(&s);
+                push_sample(&mut samples, ts, &s, &beat, cross);
+            }
+            reached = st.at(st.t + st.h);
+            // ∫ψ dt over the step by 3-point Gauss–Legendre on the continuous extension
+            let (c, r) = (st.t + 0.5 * st.h, 0.5 * st.h * (0.6f64).sqrt());
+            heading_integral += st.h / 18.0 * (5.0 * st.at(c - r)[2] + 8.0 * st.at(c)[2] + 5.0 * st.at(c + r)[2]);
+        });
         counts.steps += c.steps;
         counts.rejected += c.rejected;
         counts.evaluations += c.evaluations;

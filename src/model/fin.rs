@@ -516,6 +516,11 @@ pub(crate) struct Frame {
     pub omega: f64,
     /// `ω̇1` (rad/s²).
     pub omega_dot: f64,
+    /// The fin loaded as the body is, by Lighthill's force (the paper's eqs. 1–2):
+    /// `−m·d/dt(w n)` whole, its tangential part `m·w·(φ̇ + ω1)·τ` included, and the
+    /// trailing edge's `m·(u w n − ½ w² τ)` (`u = V·τ`, `w = V·n` at the tip),
+    /// instead of the strip's normal load alone (docs/fin.md, "Lighthill's loads").
+    pub lighthill: bool,
 }
 
 /// Scratch space for [`Model::local`].
@@ -545,6 +550,8 @@ struct Scratch {
     /// zeros of `V`, [`SignSplit`]) and their scratch.
     sign: Vec<f64>,
     split_work: Vec<f64>,
+    /// The trailing edge's force on the fin (Lighthill's loads; zero otherwise).
+    tip_force: [f64; 2],
 }
 
 impl Scratch {
@@ -569,6 +576,7 @@ impl Scratch {
             normal_load: vec![0.0; nq],
             sign: vec![0.0; nq],
             split_work: Vec::new(),
+            tip_force: [0.0; 2],
         }
     }
 }
@@ -635,6 +643,17 @@ impl Model {
         }
         self.loads(t, frame, ws, out);
         arc.integrate_adjoint(&ws.g, &mut ws.big_g);
+        ws.tip_force = [0.0; 2];
+        if let Some(fr) = frame.filter(|f| f.lighthill) {
+            // the trailing edge's force: a point load at s = L, which adds −F·w_i to
+            // the load integrated from the tip at every node (w_i = ∫ ℓ_i)
+            let f = self.trailing_edge(t, q[0], fr, ws);
+            for (g, w) in ws.big_g.iter_mut().zip(&arc.w) {
+                g[0] -= w * f[0];
+                g[1] -= w * f[1];
+            }
+            ws.tip_force = f;
+        }
         self.project(t, q, qd, ws, out);
     }
 
@@ -662,6 +681,33 @@ impl Model {
             ws.a[j] = [c * phid, s * phid];
             ws.b[j] = [c * phidd - s * phid * phid, s * phidd + c * phid * phid];
         }
+    }
+
+    /// Lighthill's trailing-edge force `m·(u w n − ½ w² τ)` at the tip on a moving
+    /// body (`q1` the first modal coordinate: `α(L) = L·q1`, the other modes vanish
+    /// at the tip), after [`Model::loads`]: the tip's velocity through the water
+    /// from `∫ n φ̇` and its position from `∫ τ` over the whole fin.
+    fn trailing_edge(&self, t: f64, q1: f64, fr: &Frame, ws: &Scratch) -> [f64; 2] {
+        let arc = &self.arc;
+        let [th, thd, _] = self.shaft(t);
+        let (sth, cth) = th.sin_cos();
+        let ls = self.p.shaft;
+        let (mut vx, mut vz) = (ls * thd * cth, ls * thd * sth);
+        let (mut px, mut pz) = (ls * sth, -fr.offset - ls * cth);
+        for j in 0..arc.nq {
+            vx += arc.w[j] * ws.a[j][0];
+            vz += arc.w[j] * ws.a[j][1];
+            px += arc.w[j] * ws.tau[j][0];
+            pz += arc.w[j] * ws.tau[j][1];
+        }
+        let w = fr.omega;
+        let [u0, v0] = fr.velocity;
+        let vel = [vx - w * pz + u0, vz + w * px + v0];
+        let (s, c) = (th + self.p.length * q1).sin_cos();
+        let (n, tau) = ([c, s], [s, -c]);
+        let (ut, wn) = (vel[0] * tau[0] + vel[1] * tau[1], vel[0] * n[0] + vel[1] * n[1]);
+        let m = self.m;
+        [m * (ut * wn * n[0] - 0.5 * wn * wn * tau[0]), m * (ut * wn * n[1] - 0.5 * wn * wn * tau[1])]
     }
 
     /// The second stage, after `ws.rt = ∫a`, `ws.rtt = ∫b` (and on a moving body
@@ -713,12 +759,21 @@ impl Model {
         }
         // d|V|V = σ·d·V², the rule split where V changes sign along the fin
         arc.split.factors(&ws.normal_velocity, &mut ws.sign, &mut ws.split_work);
+        let lighthill = frame.is_some_and(|f| f.lighthill);
         for j in 0..nq {
             let (v, nj, rtt) = (ws.normal_velocity[j], ws.n[j], ws.acc[j]);
             let drag = self.drag * ws.sign[j] * v * v;
             let normal = self.m * ws.normal_load[j] + drag;
             ws.normal_load[j] = normal;
             ws.g[j] = [self.mu * rtt[0] + normal * nj[0], self.mu * rtt[1] + normal * nj[1]];
+            if lighthill {
+                // −m·w·∂ₜn = m·w·(φ̇ + ω1)·τ is a load: g = μA − q takes it with a minus
+                let spin = ws.phid[j] + frame.map_or(0.0, |f| f.omega);
+                let tj = ws.tau[j];
+                let k = self.m * v * spin;
+                ws.g[j][0] -= k * tj[0];
+                ws.g[j][1] -= k * tj[1];
+            }
             dissipation += arc.w[j] * drag * v;
         }
         out.dissipation = dissipation;
@@ -744,7 +799,8 @@ impl Model {
                 *r += p * proj;
             }
         }
-        let (mut gx, mut gz) = (0.0, 0.0);
+        // (the trailing edge's force moves with the fin's root on the shaft's link)
+        let (mut gx, mut gz) = (-ws.tip_force[0], -ws.tip_force[1]);
         for j in 0..nq {
             gx += arc.w[j] * ws.g[j][0];
             gz += arc.w[j] * ws.g[j][1];

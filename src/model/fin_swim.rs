@@ -66,11 +66,45 @@ impl std::fmt::Display for SwimError {
 
 impl std::error::Error for SwimError {}
 
+/// How the free fin is loaded by the water.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FinLoads {
+    /// The strip's normal reactive load `−m·∂ₜw·n` and its drag, as `fishturn fin`
+    /// loads the held fin (the default).
+    #[default]
+    Strip,
+    /// Lighthill's force, as the body feels it (the paper's eqs. 1–2): the reactive
+    /// force `−m·d/dt(w n)` whole, its tangential part `m·w·(φ̇ + ω1)·τ` included,
+    /// and the trailing edge's concentrated force `m·(u w n − ½ w² τ)`; the drag
+    /// kept. The switch measures what the loads' convective terms do to the free
+    /// fin (docs/fin.md, "Lighthill's loads on the free fin").
+    Lighthill,
+}
+
+impl FinLoads {
+    /// Every value, by name.
+    pub const ALL: [(&'static str, FinLoads); 2] = [("strip", FinLoads::Strip), ("lighthill", FinLoads::Lighthill)];
+
+    /// The value named `name` (`strip`, `lighthill`).
+    pub fn parse(name: &str) -> Option<FinLoads> {
+        FinLoads::ALL.iter().find(|(n, _)| *n == name).map(|&(_, l)| l)
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        FinLoads::ALL.iter().find(|(_, l)| *l == self).map_or("strip", |&(n, _)| n)
+    }
+}
+
 /// The right-hand side of the free-swimming fin and its body at one point of the
 /// gait `fin`.
 #[derive(Debug, Clone)]
 pub struct FreeFin {
     fin: Dynamics,
+    /// The fin's discretisation (the held fin's, adapted as `fishturn fin`
+    /// adapts it).
+    accuracy: FinAccuracy,
     n: usize,
     omega0: f64,
     theta: (f64, f64),
@@ -101,23 +135,62 @@ pub struct FreeFin {
     phis: Vec<f64>,
     phiss: Vec<f64>,
     phi_tip: f64,
+    /// The fin loaded by Lighthill's force as the body is ([`FinLoads::Lighthill`]).
+    lighthill: bool,
 }
 
 impl FreeFin {
     /// The model at the gait `fin`'s `values` on the body of `opts` (its mass,
     /// inertia, drag law and sideslip).
     pub fn new(values: &[f64], opts: &Options) -> Result<FreeFin, FinError> {
-        let g: &GaitSpec = &SPEC;
         let p = fin_params(values);
         p.check()?;
         let response = periodic_response_from(&p, &FinAccuracy::default(), None, Tolerance::default())?;
         let acc = response.accuracy;
-        let fin = Dynamics::new(p, &acc);
-        let n = fin.modes();
         let held = (response.curvature(), acc.time_nodes);
         let (q0, qs0, _) = response.interpolant().at(0.0);
+        let start = (q0, qs0.iter().map(|x| x * p.omega()).collect());
+        Ok(FreeFin::build(values, opts, acc, start, held))
+    }
+
+    /// The model at other `values` of the gait `fin` (a controller's new command,
+    /// [`crate::follow`]) in this model's discretisation, so that the fin's modal
+    /// state carries over; its held start and curvature stay this model's.
+    pub fn retarget(&self, values: &[f64], opts: &Options) -> Result<FreeFin, FinError> {
+        fin_params(values).check()?;
+        Ok(FreeFin {
+            lighthill: self.lighthill,
+            ..FreeFin::build(values, opts, self.accuracy, self.start.clone(), self.held)
+        })
+    }
+
+    /// The model with the fin loaded by `loads` ([`FinLoads`]; the strip's by
+    /// default).
+    pub fn with_loads(self, loads: FinLoads) -> FreeFin {
+        FreeFin { lighthill: loads == FinLoads::Lighthill, ..self }
+    }
+
+    /// How the fin is loaded ([`FreeFin::with_loads`]).
+    pub fn loads(&self) -> FinLoads {
+        if self.lighthill {
+            FinLoads::Lighthill
+        } else {
+            FinLoads::Strip
+        }
+    }
+
+    fn build(
+        values: &[f64],
+        opts: &Options,
+        acc: FinAccuracy,
+        start: (Vec<f64>, Vec<f64>),
+        held: (Harmonic, usize),
+    ) -> FreeFin {
+        let g: &GaitSpec = &SPEC;
+        let p = fin_params(values);
+        let fin = Dynamics::new(p, &acc);
+        let n = fin.modes();
         let omega0 = p.omega();
-        let start = (q0, qs0.iter().map(|x| x * omega0).collect());
         let m = g.arc_nodes;
         let (node, weight, columns) = tail_rule(p.shaft, p.length, m);
         let shaft_nodes = if p.shaft > 0.0 { m } else { 0 };
@@ -134,8 +207,9 @@ impl FreeFin {
         };
         let offset = values[g.index("c").expect("a common parameter")];
         let nodes = node.len();
-        Ok(FreeFin {
+        FreeFin {
             fin,
+            accuracy: acc,
             n,
             omega0,
             theta: (p.theta_b, p.theta_0),
@@ -157,7 +231,8 @@ impl FreeFin {
             phis: vec![0.0; nodes],
             phiss: vec![0.0; nodes],
             phi_tip: 0.0,
-        })
+            lighthill: false,
+        }
     }
 
     /// The beat frequency `f` (Hz).
@@ -358,7 +433,14 @@ impl FreeFin {
         let th = [tb + t0 * sn, t0 * w0 * cs, -t0 * w0 * w0 * sn];
         // the fin: its residual at zero accelerations, and its columns in q̈ and
         // in the body's accelerations (the equations are affine in both)
-        let frame = Frame { offset: self.offset, velocity: [u, v], acceleration: [0.0; 2], omega: w1, omega_dot: 0.0 };
+        let frame = Frame {
+            offset: self.offset,
+            velocity: [u, v],
+            acceleration: [0.0; 2],
+            omega: w1,
+            omega_dot: 0.0,
+            lighthill: self.lighthill,
+        };
         let zero = vec![0.0; n];
         let r0 = self.fin.residual(t, q, qd, &zero, Some(&frame)).0.to_vec();
         let (mqq, mqb) = self.fin.acceleration_columns(Some(&frame));
@@ -438,6 +520,8 @@ pub struct FreeSwim {
 pub struct FinMotion {
     /// Integrator steps per beat.
     pub steps_per_beat: usize,
+    /// How the fin was loaded.
+    pub loads: FinLoads,
     /// Modes of the fin's discretisation (the held fin's, adapted as `fishturn
     /// fin` adapts them).
     pub modes: usize,
@@ -457,8 +541,13 @@ pub struct FinMotion {
 /// IIA steps per beat: the fin's state carries over from stretch to stretch. The
 /// summary's nearest steady turn is the gait `fin`'s (the fin's shape on the held
 /// body), so that its relative differences are the cost of that assumption
-/// together with the averaging's.
-pub fn simulate_segments(segs: &[Segment], opts: &Options, steps: usize) -> Result<FreeSwim, SwimError> {
+/// together with the averaging's. The fin is loaded by `loads`.
+pub fn simulate_segments(
+    segs: &[Segment],
+    opts: &Options,
+    steps: usize,
+    loads: FinLoads,
+) -> Result<FreeSwim, SwimError> {
     let g: &GaitSpec = &SPEC;
     let fi = g.index("f").expect("a common parameter");
     opts.check(segs[0].values[fi]).map_err(SwimError::Options)?;
@@ -473,7 +562,7 @@ pub fn simulate_segments(segs: &[Segment], opts: &Options, steps: usize) -> Resu
     }
     let mut models = Vec::with_capacity(segs.len());
     for (k, s) in segs.iter().enumerate() {
-        models.push(FreeFin::new(&s.values, opts).map_err(|e| SwimError::Fin(k, e))?);
+        models.push(FreeFin::new(&s.values, opts).map_err(|e| SwimError::Fin(k, e))?.with_loads(loads));
     }
     let (v0, w0) = opts.initial;
     Ok(match opts.sideslip {
@@ -498,6 +587,64 @@ fn scales(values: &[f64], body: usize, n: usize) -> Vec<f64> {
     out.extend(std::iter::repeat_n(qs, n));
     out.extend(std::iter::repeat_n(qs * p.omega(), n));
     out
+}
+
+/// The integrator's tolerances for a stretch at `values`: the error scales of
+/// [`scales`], `steps` equal steps per beat.
+fn tolerances(values: &[f64], body: usize, n: usize, tolerance: f64, beat: f64, steps: usize) -> Tolerances {
+    Tolerances {
+        relative: tolerance,
+        absolute: scales(values, body, n).iter().map(|s| s * tolerance).collect(),
+        min_step: 1e-10 * beat,
+        first_step: beat / steps as f64,
+        fixed_steps: Some(steps),
+    }
+}
+
+/// One beat (or its first `span`) of the free fin `model` at `values` and its
+/// body, from the body's state `y` and the fin's `(q, q̇)` in `fin`, by `steps`
+/// equal Radau IIA steps per beat of length `beat`; the shaft at phase 0 at the
+/// start. `step` sees the body's motion over every step; `fin` is left at the
+/// state reached. The counts, and the time the integration failed at, if it did.
+/// A closed loop ([`crate::follow`]) calls it once per beat, the model
+/// [`FreeFin::retarget`]ed to each beat's command.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_beat<const N: usize>(
+    model: &mut FreeFin,
+    values: &[f64],
+    y: &State<N>,
+    fin: &mut (Vec<f64>, Vec<f64>),
+    (span, beat): (f64, f64),
+    tolerance: f64,
+    steps: usize,
+    step: &mut dyn FnMut(&Step<N>),
+) -> (Counts, Option<f64>) {
+    let n = model.modes();
+    let mut y0: Vec<f64> = y.to_vec();
+    y0.extend(&fin.0);
+    y0.extend(&fin.1);
+    let tol = tolerances(values, N, n, tolerance, beat, steps);
+    let body = |y: &DVector<f64>| -> State<N> { std::array::from_fn(|i| y[i]) };
+    let [c1, c2, _] = radau::NODES;
+    let mut end: Option<DVector<f64>> = None;
+    let (counts, stop) = radau::integrate(
+        |t, y| model.rate(t, y.as_slice()).map(DVector::from_vec),
+        DVector::from_vec(y0),
+        span,
+        beat,
+        &tol,
+        |st| {
+            let ys = [body(&st.y[0]), body(&st.y[1]), body(&st.y[2]), body(&st.y[3])];
+            step(&Step::from_cubic(st.t, st.h, &ys, (c1, c2)));
+            end = Some(st.y[3].clone());
+        },
+        |_, _, _| {},
+    );
+    if let Some(y) = end {
+        *fin = (y.rows(N, n).iter().copied().collect(), y.rows(N + n, n).iter().copied().collect());
+    }
+    let c = Counts { steps: counts.steps, rejected: counts.rejected, evaluations: counts.evaluations };
+    (c, stop.map(|radau::Stop::Failed(t)| t))
 }
 
 fn run_free<const N: usize>(
@@ -529,14 +676,7 @@ fn run_free<const N: usize>(
         let mut y: Vec<f64> = yb.to_vec();
         y.extend(&q);
         y.extend(&qd);
-        let sc = scales(&segs[k].values, N, n);
-        let tol = Tolerances {
-            relative: opts.tolerance,
-            absolute: sc.iter().map(|s| s * opts.tolerance).collect(),
-            min_step: 1e-10 * beat,
-            first_step: beat / steps as f64,
-            fixed_steps: Some(steps),
-        };
+        let tol = tolerances(&segs[k].values, N, n, opts.tolerance, beat, steps);
         let body = |y: &DVector<f64>| -> State<N> { std::array::from_fn(|i| y[i]) };
         let mut last_full: Option<DVector<f64>> = None;
         let mut next_boundary = 1usize;
@@ -597,6 +737,7 @@ fn run_free<const N: usize>(
     }
     let fin = FinMotion {
         steps_per_beat: steps,
+        loads: models[0].loads(),
         modes: model.modes(),
         curvature: harmonic_of(&beat_curvature),
         held_curvature: model.held.0,
@@ -744,8 +885,12 @@ pub fn periodic_turn(
     start: (f64, f64, f64),
     steps: usize,
 ) -> Result<FreeTurn, TurnError> {
-    let model = FreeFin::new(values, opts).map_err(TurnError::Fin)?;
-    match opts.sideslip {
+    periodic_turn_of(FreeFin::new(values, opts).map_err(TurnError::Fin)?, start, steps)
+}
+
+/// [`periodic_turn`] of a model made already (e.g. [`FreeFin::with_loads`]).
+pub fn periodic_turn_of(model: FreeFin, start: (f64, f64, f64), steps: usize) -> Result<FreeTurn, TurnError> {
+    match model.slip {
         None => shoot::<6>(model, start, steps),
         Some(_) => shoot::<8>(model, start, steps),
     }
@@ -951,6 +1096,19 @@ mod tests {
     use super::*;
     use crate::simulate::{Body, Drag};
 
+    /// A light body's one-second run: the options these tests build their fins with.
+    fn light_body() -> Options {
+        Options {
+            body: Body { mass: 0.1, inertia: 1e-4 },
+            initial: (0.0, 0.0),
+            duration: 1.0,
+            sample: 0.1,
+            drag: Drag::Abs,
+            tolerance: 1e-10,
+            sideslip: None,
+        }
+    }
+
     #[test]
     fn the_force_columns_by_hand_are_the_generated_functions() {
         let g: &GaitSpec = &SPEC;
@@ -959,15 +1117,7 @@ mod tests {
             for s in settings {
                 g.set(&mut v, s).unwrap();
             }
-            let opts = Options {
-                body: Body { mass: 0.1, inertia: 1e-4 },
-                initial: (0.0, 0.0),
-                duration: 1.0,
-                sample: 0.1,
-                drag: Drag::Abs,
-                tolerance: 1e-10,
-                sideslip: None,
-            };
+            let opts = light_body();
             let mut m = FreeFin::new(&v, &opts).unwrap();
             let (q, qd) = (m.start.0.clone(), m.start.1.clone());
             for phase in [0.3f64, 2.0, 4.5] {
@@ -997,26 +1147,93 @@ mod tests {
         let q: Vec<f64> = (0..n).map(|k| 3.0 / (1.0 + k as f64)).collect();
         let qd: Vec<f64> = (0..n).map(|k| 20.0 * (k as f64 - 2.0)).collect();
         let zero = vec![0.0; n];
-        let frame = Frame { offset: 0.047, velocity: [0.01, 0.05], acceleration: [0.0; 2], omega: 0.7, omega_dot: 0.0 };
-        let r0 = fin.residual(0.1, &q, &qd, &zero, Some(&frame)).0.to_vec();
-        let (mqq, mqb) = fin.acceleration_columns(Some(&frame));
-        let scale = mqq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        let h = 1e3;
-        for l in 0..n + 3 {
-            let mut qdd = zero.clone();
-            let mut fr = frame;
-            match l.checked_sub(n) {
-                None => qdd[l] = h,
-                Some(0) => fr.acceleration[0] = h,
-                Some(1) => fr.acceleration[1] = h,
-                Some(_) => fr.omega_dot = h,
+        for lighthill in [false, true] {
+            let frame = Frame {
+                offset: 0.047,
+                velocity: [0.01, 0.05],
+                acceleration: [0.0; 2],
+                omega: 0.7,
+                omega_dot: 0.0,
+                lighthill,
+            };
+            let r0 = fin.residual(0.1, &q, &qd, &zero, Some(&frame)).0.to_vec();
+            let (mqq, mqb) = fin.acceleration_columns(Some(&frame));
+            let scale = mqq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let h = 1e3;
+            for l in 0..n + 3 {
+                let mut qdd = zero.clone();
+                let mut fr = frame;
+                match l.checked_sub(n) {
+                    None => qdd[l] = h,
+                    Some(0) => fr.acceleration[0] = h,
+                    Some(1) => fr.acceleration[1] = h,
+                    Some(_) => fr.omega_dot = h,
+                }
+                let r = fin.residual(0.1, &q, &qd, &qdd, Some(&fr)).0;
+                for k in 0..n {
+                    let fd = (r[k] - r0[k]) / h;
+                    let col = if l < n { mqq[k * n + l] } else { mqb[k * 3 + l - n] };
+                    assert!((fd - col).abs() < 1e-9 * scale.max(col.abs()), "column {l}, mode {k}: {col} against {fd}");
+                }
             }
-            let r = fin.residual(0.1, &q, &qd, &qdd, Some(&fr)).0;
-            for k in 0..n {
-                let fd = (r[k] - r0[k]) / h;
-                let col = if l < n { mqq[k * n + l] } else { mqb[k * 3 + l - n] };
-                assert!((fd - col).abs() < 1e-9 * scale.max(col.abs()), "column {l}, mode {k}: {col} against {fd}");
+        }
+    }
+
+    #[test]
+    fn the_fin_s_lighthill_loads_have_the_generated_functions_moment_about_the_joint() {
+        // with no drag, no fin mass and no shaft link, the servo's torque under
+        // Lighthill's loads is minus their moment about the joint, which the
+        // generated functions (the symbolic derivation on the tail's own rule) give
+        // independently of the fin's quadrature; the strip's loads miss the
+        // tangential and trailing-edge parts
+        let g: &GaitSpec = &SPEC;
+        let mut vals = g.preset("tan2010-exp").unwrap();
+        for s in ["shaft=0", "rho_fin=0", "C_D=0", "theta_b=20deg", "theta_0=30deg", "E=2e9"] {
+            g.set(&mut vals, s).unwrap();
+        }
+        let opts = light_body();
+        let mut m = FreeFin::new(&vals, &opts).unwrap();
+        let n = m.modes();
+        let w0 = m.omega0;
+        let nk = crate::gait::INSTANT_TERMS;
+        for (t, (u, v, w1), (ud, vd, wd)) in
+            [(0.13, (0.012, 0.07, 0.9), (0.3, -0.2, 1.5)), (0.31, (-0.02, 0.11, -0.4), (-0.1, 0.4, -2.0))]
+        {
+            let s = w0 * t;
+            let (tb, t0) = m.theta;
+            let th = [tb + t0 * s.sin(), t0 * w0 * s.cos(), -t0 * w0 * w0 * s.sin()];
+            let q: Vec<f64> = m.start.0.iter().enumerate().map(|(k, x)| 1.3 * x + 0.2 / (1.0 + k as f64)).collect();
+            let qd: Vec<f64> = m.start.1.iter().enumerate().map(|(k, x)| 0.7 * x - 3.0 * k as f64).collect();
+            let qdd: Vec<f64> = (0..n).map(|k| 400.0 * (1.0 - k as f64)).collect();
+            // the generated functions at this state, the fin's q̈ in the table's φ̈
+            m.fill_table(th, &q, &qd);
+            for (k, psi) in m.shapes.chunks(n).enumerate() {
+                let i = m.shaft_nodes + k;
+                m.phiss[i] += psi.iter().zip(&qdd).map(|(p, a)| p * a).sum::<f64>() / (w0 * w0);
             }
+            let c = m.tail_coefficients(s);
+            let hm = 0.5 * std::f64::consts::PI * m.rho * m.x[0] * m.x[0] / m.added_mass_coefficient / 4.0;
+            let mono = [1.0, w1, w1 * w1, v, w1 * v, v * v, vd, wd, u, w1 * u, v * u, u * u, ud];
+            let sum = |b: usize| hm * (0..nk).map(|k| c[b * nk + k] * mono[k]).sum::<f64>();
+            let (tau, fx) = (sum(1), sum(2));
+            let joint = tau - m.offset * fx;
+            let mut torque = |lighthill: bool| {
+                let frame = Frame {
+                    offset: m.offset,
+                    velocity: [u, v],
+                    acceleration: [ud, vd],
+                    omega: w1,
+                    omega_dot: wd,
+                    lighthill,
+                };
+                m.fin.residual(t, &q, &qd, &qdd, Some(&frame)).1
+            };
+            let (on, off) = (torque(true), torque(false));
+            assert!(
+                (on + joint).abs() < 1e-10 * joint.abs(),
+                "t = {t}: the fin's {on:e} against the generated {joint:e}"
+            );
+            assert!((off + joint).abs() > 1e-3 * joint.abs(), "t = {t}: the strip's {off:e} against {joint:e}");
         }
     }
 }

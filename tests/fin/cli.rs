@@ -138,25 +138,98 @@ fn simulate_gait_fin_integrates_the_free_fin_and_says_so() {
     let a: serde_json::Value = serde_json::from_str(&run_ok(&anchored)).unwrap();
     assert_eq!(a["summary"]["fin"]["free"], false);
     assert_ne!(a["summary"]["mean_omega1"], v["summary"]["mean_omega1"]);
+    // with --fin-loads lighthill the free fin is loaded as the body is: another run, said so
+    assert_eq!(fin["loads"], "strip");
+    let mut lighthill: Vec<&str> = args.to_vec();
+    lighthill.extend(["--fin-loads", "lighthill"]);
+    let l: serde_json::Value = serde_json::from_str(&run_ok(&lighthill)).unwrap();
+    assert_eq!(l["summary"]["fin"]["loads"], "lighthill");
+    assert_ne!(l["summary"]["mean_omega1"], v["summary"]["mean_omega1"]);
+    lighthill.pop();
+    lighthill.push("strip");
+    let s: serde_json::Value = serde_json::from_str(&run_ok(&lighthill)).unwrap();
+    assert_eq!(s["summary"], v["summary"], "--fin-loads strip is the default");
+    let table: Vec<&str> =
+        args.iter().copied().filter(|a| *a != "--json").chain(["--fin-loads", "lighthill"]).collect();
+    let table = run_ok(&table);
+    assert!(table.contains("Radau IIA steps per beat, Lighthill's loads)"), "{table}");
 }
 
 #[test]
-fn simulate_s_fin_flags_are_checked_before_any_work() {
-    for (args, needle) in [
-        (
-            &["simulate", "--mass", "0.1", "--inertia", "1e-4", "--anchored-fin"][..],
-            "--anchored-fin: only with --gait fin",
-        ),
-        (&["simulate", "--mass", "0.1", "--inertia", "1e-4", "--fin-steps", "64"], "--fin-steps: only with --gait fin"),
-        (&["simulate", "--gait", "fin", "--body", "planar", "--fin-steps", "8"], "--fin-steps 8: expected 16 to 8192"),
-        (
-            &["simulate", "--gait", "fin", "--body", "planar", "--fin-steps", "64", "--anchored-fin"],
-            "--fin-steps: the anchored fin",
-        ),
-    ] {
-        let out = fishturn().args(args).output().unwrap();
-        assert_eq!(out.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
+fn follow_gait_fin_steers_the_free_fin_and_says_so() {
+    let args = [
+        "follow",
+        "--gait",
+        "fin",
+        "--preset",
+        "tan2010-exp",
+        "--body",
+        "planar",
+        "--heading",
+        "90",
+        "--duration",
+        "2",
+        "--json",
+    ];
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&args)).unwrap();
+    assert_eq!(v["fin"]["free"], true);
+    assert_eq!(v["fin"]["steps_per_beat"].as_u64().unwrap() as usize, fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
+    assert_eq!(v["fin"]["loads"], "strip");
+    let mut lighthill: Vec<&str> = args.to_vec();
+    lighthill.extend(["--fin-loads", "lighthill"]);
+    let l: serde_json::Value = serde_json::from_str(&run_ok(&lighthill)).unwrap();
+    assert_eq!(l["fin"]["loads"], "lighthill");
+    assert_ne!(l["summary"]["final_error"], v["summary"]["final_error"]);
+    let mut anchored: Vec<&str> = args.to_vec();
+    anchored.push("--anchored-fin");
+    let a: serde_json::Value = serde_json::from_str(&run_ok(&anchored)).unwrap();
+    assert_eq!(a["fin"]["free"], false);
+    assert_ne!(a["summary"]["final_error"], v["summary"]["final_error"]);
+    // other gaits have no fin
+    let rigid: Vec<&str> = args.iter().map(|&a| if a == "fin" { "rigid" } else { a }).collect();
+    let r: serde_json::Value = serde_json::from_str(&run_ok(&rigid)).unwrap();
+    assert!(r["fin"].is_null());
+}
+
+#[test]
+fn simulate_s_and_follow_s_fin_flags_are_checked_before_any_work() {
+    for command in ["simulate", "follow"] {
+        for (args, needle) in [
+            (
+                &["simulate", "--mass", "0.1", "--inertia", "1e-4", "--anchored-fin"][..],
+                "--anchored-fin: only with --gait fin",
+            ),
+            (
+                &["simulate", "--mass", "0.1", "--inertia", "1e-4", "--fin-steps", "64"],
+                "--fin-steps: only with --gait fin",
+            ),
+            (
+                &["simulate", "--gait", "fin", "--body", "planar", "--fin-steps", "8"],
+                "--fin-steps 8: expected 16 to 8192",
+            ),
+            (
+                &["simulate", "--gait", "fin", "--body", "planar", "--fin-steps", "64", "--anchored-fin"],
+                "--fin-steps: the anchored fin",
+            ),
+            (
+                &["simulate", "--mass", "0.1", "--inertia", "1e-4", "--fin-loads", "lighthill"],
+                "--fin-loads: only with --gait fin",
+            ),
+            (
+                &["simulate", "--gait", "fin", "--body", "planar", "--fin-loads", "lighthill", "--anchored-fin"],
+                "--fin-loads: the anchored fin",
+            ),
+            (&["simulate", "--gait", "fin", "--body", "planar", "--fin-loads", "convective"], "--fin-loads"),
+        ] {
+            let mut args: Vec<&str> = args.to_vec();
+            args[0] = command;
+            if command == "follow" {
+                args.extend(["--heading", "90"]);
+            }
+            let out = fishturn().args(&args).output().unwrap();
+            assert_eq!(out.status.code(), Some(2), "{args:?}");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains(needle), "{args:?}: {err}");
+        }
     }
 }

@@ -8,6 +8,7 @@
 // instead of three in the quick tier)
 mod cli;
 mod design;
+mod follow;
 mod gait;
 mod swim;
 
@@ -15,6 +16,15 @@ use fishturn::fin::{
     natural_frequencies, periodic_response, periodic_response_from, FinAccuracy, FinError, FinParams, Tolerance,
 };
 use nalgebra::{Complex, DMatrix, DVector};
+
+/// The largest difference of two runs' states `[x, z, heading, v, omega1, u]`,
+/// in units of the fin's offset `c` and the frequency `f` (`tests/fin/follow.rs`,
+/// `tests/fin/swim.rs`).
+fn worst_gap(a: &[[f64; 6]], b: &[[f64; 6]], c: f64, f: f64) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = [c, c, 1.0, c * f, f, c * f];
+    a.iter().zip(b).flat_map(|(a, b)| (0..6).map(move |i| (a[i] - b[i]).abs() / scale[i])).fold(0.0, f64::max)
+}
 
 const FINE: FinAccuracy = FinAccuracy { modes: 16, arc_nodes: 40, time_nodes: 16 };
 

@@ -5,7 +5,7 @@
 //! state found by Fourier collocation, not by integrating).
 
 use fishturn::fin_gait::{fin_params, SPEC};
-use fishturn::fin_swim::{simulate_segments, SwimError};
+use fishturn::fin_swim::{simulate_segments, FinLoads, SwimError};
 use fishturn::gait;
 use fishturn::simulate::{self, Body, Drag, Options, Segment, Sideslip};
 
@@ -46,25 +46,18 @@ fn a_fin_as_stiff_as_1e20_pa_swims_as_the_rigid_tail() {
         let f = v[SPEC.index("f").unwrap()];
         let o = options(body, 4.0 / f, sideslip);
         let reference = simulate::simulate(rigid, &r, &o).unwrap();
-        let free = simulate_segments(&one(&v), &o, 256).unwrap().simulation;
-        assert_eq!(free.samples.len(), reference.samples.len());
-        let c = v[SPEC.index("c").unwrap()];
-        let mut worst = 0.0f64;
-        for (a, b) in free.samples.iter().zip(&reference.samples) {
-            let u = (a.u.unwrap_or(0.0) - b.u.unwrap_or(0.0)).abs() / (c * f);
-            let d = [
-                (a.x - b.x).abs() / c,
-                (a.z - b.z).abs() / c,
-                (a.heading - b.heading).abs(),
-                (a.v - b.v).abs() / (c * f),
-                (a.omega1 - b.omega1).abs() / f,
-                u,
-            ];
-            worst = d.into_iter().fold(worst, f64::max);
+        // a rigid fin's shape is the shaft's whatever loads it
+        for loads in [FinLoads::Strip, FinLoads::Lighthill] {
+            let free = simulate_segments(&one(&v), &o, 256, loads).unwrap().simulation;
+            let c = v[SPEC.index("c").unwrap()];
+            let states = |s: &[simulate::Sample]| -> Vec<[f64; 6]> {
+                s.iter().map(|s| [s.x, s.z, s.heading, s.v, s.omega1, s.u.unwrap_or(0.0)]).collect()
+            };
+            let worst = super::worst_gap(&states(&free.samples), &states(&reference.samples), c, f);
+            assert!(worst < 1e-8, "{settings:?}, {loads:?}: {worst:e} of scale from the rigid tail's run");
+            let (sa, sb) = (&free.summary, &reference.summary);
+            assert!((sa.mean_omega1 - sb.mean_omega1).abs() < 1e-8 * f, "{sa:?} against {sb:?}");
         }
-        assert!(worst < 1e-8, "{settings:?}: {worst:e} of scale from the rigid tail's run");
-        let (sa, sb) = (&free.summary, &reference.summary);
-        assert!((sa.mean_omega1 - sb.mean_omega1).abs() < 1e-8 * f, "{sa:?} against {sb:?}");
     }
 }
 
@@ -82,7 +75,7 @@ fn a_fin_on_a_held_body_beats_as_fishturn_fin() {
         // samples at the collocation's phases, where its values are its own
         let mut o = options(held, 3.0 / f, None);
         o.sample = 1.0 / (f * default_nodes() as f64);
-        let run = simulate_segments(&one(&v), &o, 256).unwrap();
+        let run = simulate_segments(&one(&v), &o, 256, FinLoads::Strip).unwrap();
         let default = fishturn::fin::periodic_response(&p).unwrap();
         let response = default;
         let modes = response.interpolant();
@@ -139,7 +132,7 @@ fn steps_per_beat_out_of_range_are_refused() {
     let v = fin_point("tan2010-exp", &[]);
     let o = options(Body { mass: 0.1, inertia: 1e-4 }, 1.0, None);
     for steps in [0, 15, 8193] {
-        assert_eq!(simulate_segments(&one(&v), &o, steps).unwrap_err(), SwimError::Steps(steps));
+        assert_eq!(simulate_segments(&one(&v), &o, steps, FinLoads::Strip).unwrap_err(), SwimError::Steps(steps));
     }
 }
 
@@ -167,7 +160,7 @@ fn the_periodic_turn_is_where_a_long_run_settles() {
     // samples at the beat starts
     let f = fin_params(&v).f;
     long.sample = 1.0 / f;
-    let run = simulate_segments(&one(&v), &long, 128).unwrap().simulation;
+    let run = simulate_segments(&one(&v), &long, 128, FinLoads::Strip).unwrap().simulation;
     let sim = run.summary;
     assert!(sim.settled, "{sim:?}");
     // the Floquet multipliers against the run's decay onto the turn (Prony's
@@ -201,6 +194,29 @@ fn the_periodic_turn_is_where_a_long_run_settles() {
         (fitted[0] - largest[0]).hypot(fitted[1] - largest[1].abs()) < 5e-4,
         "the run's decay {fitted:?} against the largest multiplier {largest:?}"
     );
+    for (a, b) in
+        [(turn.omega1, sim.mean_omega1), (turn.v, sim.mean_v), (turn.u.unwrap(), sim.sideslip.unwrap().mean_u)]
+    {
+        assert!((a - b).abs() < 1e-6 * b.abs(), "periodic {a} against the run's cycle means {b}");
+    }
+}
+
+#[test]
+#[ignore = "exhaustive tier: 200 beats of the free fin with Lighthill's loads (about 15 s)"]
+fn with_lighthill_s_loads_the_periodic_turn_is_where_a_long_run_settles() {
+    let (v, o, start) = robot();
+    let model = fishturn::fin_swim::FreeFin::new(&v, &o).unwrap().with_loads(FinLoads::Lighthill);
+    let turn = fishturn::fin_swim::periodic_turn_of(model, start, 128).unwrap();
+    assert!(turn.stable, "{turn:?}");
+    let strip = fishturn::fin_swim::periodic_turn(&v, &o, start, 128).unwrap();
+    assert!((turn.omega1 - strip.omega1).abs() > 1e-3 * strip.omega1.abs(), "{turn:?} against {strip:?}");
+    let mut long = o;
+    long.duration = 100.0;
+    long.initial = (start.0, start.1);
+    long.sideslip = long.sideslip.map(|s| Sideslip { initial_u: start.2, ..s });
+    long.sample = 1.0 / fin_params(&v).f;
+    let sim = simulate_segments(&one(&v), &long, 128, FinLoads::Lighthill).unwrap().simulation.summary;
+    assert!(sim.settled, "{sim:?}");
     for (a, b) in
         [(turn.omega1, sim.mean_omega1), (turn.v, sim.mean_v), (turn.u.unwrap(), sim.sideslip.unwrap().mean_u)]
     {

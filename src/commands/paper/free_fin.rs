@@ -3,7 +3,9 @@
 //! free planar body with the film fin integrated as a dynamic body of its own
 //! (`fishturn::fin_swim`, Newton on the beat map), beside the same body's periodic
 //! turn with the fin's shape prescribed from the held body (the gait `fin`, as the
-//! averaging study has it) and with the rigid foil. Written by
+//! averaging study has it) and with the rigid foil; and the free fin's periodic
+//! turn with Lighthill's loads on the fin ([`fin_swim::FinLoads`]), the
+//! convective terms' cost. Written by
 //! `fishturn paper --free-fin --out DIR`: each point is a few seconds, so the
 //! study is its own (docs/figures/regenerate.sh; checked in the exhaustive tier).
 
@@ -27,12 +29,14 @@ const PRESET: &str = "tan2010-exp";
 type Pair = Option<(f64, f64)>;
 
 /// One point of a setting: the rigid foil's and the anchored film's periodic
-/// turns, the free film's periodic turn.
+/// turns, the free film's periodic turn, and the free film's with Lighthill's
+/// loads on the fin ([`fin_swim::FinLoads::Lighthill`]).
 struct Point {
     x: f64,
     rigid: Pair,
     anchored: Pair,
     free: Result<FreeTurn, String>,
+    lighthill: Result<FreeTurn, String>,
 }
 
 /// The gait's planar-body values at the preset with `set` changed.
@@ -73,17 +77,19 @@ fn point(rigid: &Model, film: &Model, set: &[(&str, f64)], x: f64) -> anyhow::Re
         tolerance: simulate::DEFAULT_TOLERANCE,
         sideslip: Some(Sideslip::of(&body, 0.0)),
     };
-    let free = match root {
-        None => Err("no averaged root to start from".to_string()),
-        Some(r) => fin_swim::periodic_turn(
-            film.gait_values(&v),
-            &opts,
-            (r.v, r.omega1, r.planar.map_or(0.0, |p| p.u)),
-            fin_swim::DEFAULT_STEPS_PER_BEAT,
-        )
-        .map_err(|e| e.to_string()),
+    let Some(r) = root else {
+        let none = || Err("no averaged root to start from".to_string());
+        return Ok(Point { x, rigid: rigid_pair, anchored, free: none(), lighthill: none() });
     };
-    Ok(Point { x, rigid: rigid_pair, anchored, free })
+    let model = fin_swim::FreeFin::new(film.gait_values(&v), &opts).map_err(|e| anyhow::anyhow!("{set:?}: {e}"))?;
+    let steps = fin_swim::DEFAULT_STEPS_PER_BEAT;
+    let start = (r.v, r.omega1, r.planar.map_or(0.0, |p| p.u));
+    let free = fin_swim::periodic_turn_of(model.clone(), start, steps).map_err(|e| e.to_string());
+    // Lighthill's loads on the fin, from the strip-loaded free turn where there is one
+    let from = free.as_ref().map_or(start, |t| (t.v, t.omega1, t.u.unwrap_or(0.0)));
+    let lighthill = fin_swim::periodic_turn_of(model.with_loads(fin_swim::FinLoads::Lighthill), from, steps)
+        .map_err(|e| e.to_string());
+    Ok(Point { x, rigid: rigid_pair, anchored, free, lighthill })
 }
 
 fn cell(p: Pair, k: usize) -> String {
@@ -130,13 +136,16 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
         &dir.join("fin_free.csv"),
         "setting,x,R_rigid_periodic,T1_rigid_periodic,R_film_anchored,T1_film_anchored,R_film_free,T1_film_free,\
          free_v,free_u,free_stable,free_multiplier,free_residual,curvature_bias_free,curvature_amplitude_free,\
-         curvature_amplitude_held,free_reason",
+         curvature_amplitude_held,free_reason,R_film_free_lighthill,T1_film_free_lighthill,lighthill_v,lighthill_u,\
+         lighthill_stable,lighthill_multiplier,curvature_bias_lighthill,curvature_amplitude_lighthill,lighthill_reason",
         [("fig11_theta_0_deg", p11, 1.0 / DEG), ("fig12_f_hz", p12, 1.0)].into_iter().flat_map(|(name, ps, scale)| {
             ps.iter().map(move |p| {
                 let (fr, ft) = (any_pair(&p.free).map(|x| x.0), any_pair(&p.free).map(|x| x.1));
                 let t = p.free.as_ref().ok();
+                let l = p.lighthill.as_ref().ok();
+                let opt = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x:e}"));
                 format!(
-                    "{name},{:e},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    "{name},{:e},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                     p.x * scale,
                     cell(p.rigid, 0),
                     cell(p.rigid, 1),
@@ -153,6 +162,15 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
                     t.map_or(String::new(), |t| format!("{:e}", t.curvature.amplitude)),
                     t.map_or(String::new(), |t| format!("{:e}", t.held_curvature.amplitude)),
                     p.free.as_ref().err().map_or(String::new(), |e| e.replace(',', ";")),
+                    opt(any_pair(&p.lighthill).map(|x| x.0)),
+                    opt(any_pair(&p.lighthill).map(|x| x.1)),
+                    opt(l.map(|t| t.v)),
+                    opt(l.and_then(|t| t.u)),
+                    l.map_or(String::new(), |t| t.stable.to_string()),
+                    opt(l.and_then(|t| t.multipliers.first()).map(|m| m[0].hypot(m[1]))),
+                    opt(l.map(|t| t.curvature.bias)),
+                    opt(l.map(|t| t.curvature.amplitude)),
+                    p.lighthill.as_ref().err().map_or(String::new(), |e| e.replace(',', ";")),
                 )
             })
         }),
@@ -208,6 +226,59 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
         }
         md.push('\n');
     }
+    let _ = writeln!(
+        md,
+        "## Lighthill's loads on the free fin\n\nThe free fin above is loaded as `fishturn fin` loads the held one: the \
+         strip's normal reactive load `−m·∂ₜw·n` and its drag. The body feels Lighthill's force from the same motion \
+         (the paper's eqs. 1–2): `−m·d/dt(w n)` whole, with its tangential part `m·w·(φ̇ + ω1)·τ`, and the trailing \
+         edge's concentrated force. Here the fin is loaded by Lighthill's force too (drag kept), everything else \
+         unchanged: the difference is what the loads' convective terms do to the free-swimming fin.\n"
+    );
+    for (title, head, ps, scale) in
+        [("Fig. 11 setting (2 Hz)", "θ0 [deg]", p11, 1.0 / DEG), ("Fig. 12 setting (θ0 = 22.5°)", "f [Hz]", p12, 1.0)]
+    {
+        let _ = writeln!(
+            md,
+            "### {title}\n\n| {head} | rigid T1 [s] | free film T1 [s], strip loads | free film T1 [s], Lighthill's \
+             loads | Lighthill vs strip T1 | free film R [m], strip | free film R [m], Lighthill | Lighthill vs strip \
+             R | curvature bias [1/m], strip | curvature bias [1/m], Lighthill |\n|---|---|---|---|---|---|---|---|---|---|"
+        );
+        for p in ps {
+            let (free, light) = (free_pair(&p.free), free_pair(&p.lighthill));
+            let f = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.4}"));
+            let bias = |t: &Result<FreeTurn, String>| {
+                t.as_ref().ok().map_or("—".to_string(), |t| format!("{:+.3}", t.curvature.bias))
+            };
+            let _ = writeln!(
+                md,
+                "| {:.4} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                p.x * scale,
+                f(p.rigid.map(|x| x.1)),
+                f(free.map(|x| x.1)),
+                f(light.map(|x| x.1)),
+                pct(light.map(|x| x.1), free.map(|x| x.1)),
+                f(free.map(|x| x.0)),
+                f(light.map(|x| x.0)),
+                pct(light.map(|x| x.0.abs()), free.map(|x| x.0.abs())),
+                bias(&p.free),
+                bias(&p.lighthill),
+            );
+        }
+        for p in ps.iter().filter(|p| free_pair(&p.lighthill).is_none()) {
+            let why = match &p.lighthill {
+                Ok(t) => format!(
+                    "a periodic turn with mean v = {:+.2e} m/s, u = {:+.2e} m/s, ω1 = {:+.4} rad/s ({})",
+                    t.v,
+                    t.u.unwrap_or(0.0),
+                    t.omega1,
+                    if t.stable { "stable" } else { "unstable" }
+                ),
+                Err(e) => e.clone(),
+            };
+            let _ = writeln!(md, "\nAt {head} = {:.4} the free film with Lighthill's loads has {why}.", p.x * scale);
+        }
+        md.push('\n');
+    }
     let two_hz = &p11[1];
     let (r, a, fr) = (two_hz.rigid, two_hz.anchored, free_pair(&two_hz.free));
     let faster = |film: Pair| -> Option<bool> {
@@ -223,7 +294,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
         md,
         "At 2 Hz, θ0 = 20°, the free fin's T1 differs by {} from the anchored fin's ({} against {} s) and its |R| by {}; observation \
          (i) — the film faster on a smaller circle than the rigid foil (T1 {} s) — {} with the anchored fin and {} \
-         with the free one.",
+         with the free one.\n",
         pct(fr.map(|x| x.1), a.map(|x| x.1)),
         fr.map_or("—".into(), |x| format!("{:.2}", x.1)),
         a.map_or("—".into(), |x| format!("{:.2}", x.1)),
@@ -231,6 +302,17 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
         r.map_or("—".into(), |x| format!("{:.2}", x.1)),
         word(faster(a)),
         word(faster(fr)),
+    );
+    let light = free_pair(&two_hz.lighthill);
+    let _ = writeln!(
+        md,
+        "At 2 Hz, θ0 = 20°, with Lighthill's loads on the fin the free fin's T1 differs by {} from the strip-loaded \
+         free fin's ({} against {} s) and its |R| by {}; observation (i) {} with them.",
+        pct(light.map(|x| x.1), fr.map(|x| x.1)),
+        light.map_or("—".into(), |x| format!("{:.2}", x.1)),
+        fr.map_or("—".into(), |x| format!("{:.2}", x.1)),
+        pct(light.map(|x| x.0.abs()), fr.map(|x| x.0.abs())),
+        word(faster(light)),
     );
     let mut sink = output::Sink::open(Some(&dir.join("fin_free.md")))?;
     use std::io::Write as _;
@@ -247,6 +329,7 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             c("rigid foil (periodic)", 2, &|p| p.rigid),
             c("film fin, anchored (periodic)", 3, &|p| p.anchored),
             c("film fin, free (periodic)", 4, &|p| free_pair(&p.free)),
+            c("film fin, free, Lighthill's loads (periodic)", 5, &|p| free_pair(&p.lighthill)),
         ]
     };
     for (file, title, x_label, ps, scale) in [
