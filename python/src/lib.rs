@@ -762,43 +762,46 @@ fn simulate<'py>(
 
 /// `anchored_fin`, `fin_steps` and `fin_loads` of `simulate` and `follow`: with
 /// the gait `fin` and without `anchored_fin`, the free fin's Radau IIA steps per
-/// beat and its loads.
+/// beat and its loads; the arguments checked together as the command line's flags
+/// (`fishturn::fin_swim::free_fin_options`).
 fn free_fin_steps(
     gait: &str,
     anchored_fin: bool,
     fin_steps: Option<usize>,
     fin_loads: Option<&str>,
 ) -> PyResult<Option<(usize, fishturn::fin_swim::FinLoads)>> {
-    if gait != fishturn::fin_gait::SPEC.name {
-        if anchored_fin || fin_steps.is_some() || fin_loads.is_some() {
+    use fishturn::fin_swim::{free_fin_options, FinLoads, FinOption, FinOptionError, STEPS_PER_BEAT};
+    let name = |o: FinOption| match o {
+        FinOption::Anchored => "anchored_fin",
+        FinOption::Steps => "fin_steps",
+        FinOption::Loads => "fin_loads",
+    };
+    let (steps, loads) = match free_fin_options(gait, anchored_fin, fin_steps, fin_loads) {
+        Ok(None) => return Ok(None),
+        Ok(Some(free)) => free,
+        Err(FinOptionError::NotTheFin(o)) => {
+            return Err(err(format!("{}: only with gait='fin' (this run's gait is {gait})", name(o))))
+        }
+        Err(FinOptionError::Anchored(o)) => {
             return Err(err(format!(
-                "anchored_fin, fin_steps, fin_loads: only with gait='fin' (this run's gait is {gait})"
-            )));
+                "{}: the anchored fin has no dynamics of its own to integrate (drop anchored_fin)",
+                name(o)
+            )))
         }
-        return Ok(None);
-    }
-    if anchored_fin {
-        for (name, given) in [("fin_steps", fin_steps.is_some()), ("fin_loads", fin_loads.is_some())] {
-            if given {
-                return Err(err(format!(
-                    "{name}: the anchored fin has no dynamics of its own to integrate (drop anchored_fin)"
-                )));
-            }
+        Err(FinOptionError::Steps(n)) => {
+            return Err(err(format!(
+                "fin_steps={n}: expected {} to {} steps per beat",
+                STEPS_PER_BEAT.0, STEPS_PER_BEAT.1
+            )))
         }
-        return Ok(None);
-    }
-    let loads = match fin_loads {
-        None => fishturn::fin_swim::FinLoads::Strip,
-        Some(name) => fishturn::fin_swim::FinLoads::parse(name).ok_or_else(|| {
-            let names: Vec<&str> = fishturn::fin_swim::FinLoads::ALL.iter().map(|(n, _)| *n).collect();
-            err(format!("fin_loads={name:?}: expected one of {}", names.join(", ")))
+    };
+    let loads = match loads {
+        None => FinLoads::Strip,
+        Some(text) => FinLoads::parse(text).ok_or_else(|| {
+            let names: Vec<&str> = FinLoads::ALL.iter().map(|(n, _)| *n).collect();
+            err(format!("fin_loads={text:?}: expected one of {}", names.join(", ")))
         })?,
     };
-    let steps = fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
-    let (lo, hi) = fishturn::fin_swim::STEPS_PER_BEAT;
-    if !(lo..=hi).contains(&steps) {
-        return Err(err(format!("fin_steps={steps}: expected {lo} to {hi} steps per beat")));
-    }
     Ok(Some((steps, loads)))
 }
 

@@ -83,6 +83,17 @@ def test_the_fin_to_cut_is_the_command_lines():
             fishturn.design("fin", "tan2010-exp", free="thickness", points=16, **bad)
 
 
+# simulate's and follow's fin arguments that do not go together, and what the error names
+BAD_FIN_ARGUMENTS = [
+    (dict(gait="rigid", anchored_fin=True), r"anchored_fin: only with gait='fin' \(this run's gait is rigid\)"),
+    (dict(gait="rigid", fin_loads="lighthill"), "fin_loads: only with gait='fin'"),
+    (dict(gait="fin", fin_steps=8), "fin_steps=8: expected 16 to 8192 steps per beat"),
+    (dict(gait="fin", fin_steps=64, anchored_fin=True), r"fin_steps: the anchored fin .*\(drop anchored_fin\)"),
+    (dict(gait="fin", fin_loads="lighthill", anchored_fin=True), "fin_loads: the anchored fin"),
+    (dict(gait="fin", fin_loads="convective"), "fin_loads=\"convective\": expected one of strip, lighthill"),
+]
+
+
 def test_the_free_fin_simulated_from_python_is_the_command_lines():
     run = fishturn.simulate("fin", "tan2010-exp", body="planar", duration=2.0)
     j = json.loads(cli("simulate", "--gait", "fin", "--preset", "tan2010-exp", "--body", "planar", "--duration", "2", "--json"))
@@ -98,10 +109,8 @@ def test_the_free_fin_simulated_from_python_is_the_command_lines():
                         "--fin-loads", "lighthill", "--json"))
     assert run["summary"]["fin"]["loads"] == "strip" and light["summary"]["fin"]["loads"] == "lighthill"
     assert light["summary"]["mean_omega1"] == jl["summary"]["mean_omega1"] != run["summary"]["mean_omega1"]
-    for bad in [dict(gait="rigid", anchored_fin=True), dict(gait="fin", fin_steps=8), dict(gait="fin", fin_steps=64, anchored_fin=True),
-                dict(gait="rigid", fin_loads="lighthill"), dict(gait="fin", fin_loads="convective"),
-                dict(gait="fin", fin_loads="lighthill", anchored_fin=True)]:
-        with pytest.raises(ValueError, match="fin"):
+    for bad, needle in BAD_FIN_ARGUMENTS:
+        with pytest.raises(ValueError, match=needle):
             fishturn.simulate(preset="tan2010-exp", body="planar", duration=1.0, **bad)
 
 
@@ -123,8 +132,6 @@ def test_the_free_fin_steered_from_python_is_the_command_lines():
     )
     assert jl["fin"]["loads"] == "lighthill"
     assert light["summary"]["final_error"] == jl["summary"]["final_error"] != run["summary"]["final_error"]
-    for bad in [dict(gait="rigid", anchored_fin=True), dict(gait="fin", fin_steps=8), dict(gait="fin", fin_steps=64, anchored_fin=True),
-                dict(gait="rigid", fin_loads="lighthill"), dict(gait="fin", fin_loads="convective"),
-                dict(gait="fin", fin_loads="lighthill", anchored_fin=True)]:
-        with pytest.raises(ValueError, match="fin"):
+    for bad, needle in BAD_FIN_ARGUMENTS:
+        with pytest.raises(ValueError, match=needle):
             fishturn.follow(preset="tan2010-exp", body="planar", heading=90, duration=1.0, **bad)

@@ -10,7 +10,7 @@ use clap::Args;
 use fishturn::follow::{self as fl, FollowOptions, Gains, SpeedHold, Task};
 use fishturn::simulate::{Body, Drag, Options, Sideslip, DEFAULT_TOLERANCE};
 
-use super::simulate::{body_of_flags, free_fin_steps, parse_pairs, parse_sideslip, DragArg, FinLoadsArg};
+use super::simulate::{body_of_flags, parse_pairs, parse_sideslip, DragArg, FinArgs};
 use super::{gait_point, output, usage, PointArgs};
 
 /// Arguments of `follow`.
@@ -111,17 +111,8 @@ pub struct FollowArgs {
     /// parameter against time, to FILE.svg or FILE.png.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
-    /// With --gait fin: prescribe the fin's periodic shape on the held body (the gait's
-    /// steady-turn assumption) instead of integrating the fin's own dynamics with the free body.
-    #[arg(long)]
-    pub anchored_fin: bool,
-    /// With --gait fin: equal Radau IIA steps per beat of the free fin (16 to 8192).
-    #[arg(long, value_name = "N")]
-    pub fin_steps: Option<usize>,
-    /// With --gait fin: how the free fin is loaded (docs/fin.md, "Lighthill's loads on the free
-    /// fin"); default strip.
-    #[arg(long, value_enum, value_name = "LOADS")]
-    pub fin_loads: Option<FinLoadsArg>,
+    #[command(flatten)]
+    pub fin: FinArgs,
     /// Print the summary as one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -157,7 +148,7 @@ pub fn run(args: &FollowArgs) -> anyhow::Result<()> {
     let fi = g.index("f").expect("a common parameter");
     let beat = 1.0 / values[fi];
     // everything that can be checked is checked before any work
-    let free_fin = free_fin_steps(g, args.anchored_fin, args.fin_steps, args.fin_loads)?;
+    let free_fin = args.fin.free_fin(g)?;
     let (mass, inertia) = body_of_flags(planar, args.mass, args.inertia, args.sideslip.is_some(), args.tolerance)?;
     let actuate = g.index(&args.actuate).ok_or_else(|| {
         usage(format!(
@@ -498,15 +489,7 @@ fn task_json(task: &Task) -> serde_json::Value {
 }
 
 fn plant_text(args: &FollowArgs, plant: &Options) -> String {
-    let fin = if args.point.gait != fishturn::fin_gait::SPEC.name {
-        String::new()
-    } else if args.anchored_fin {
-        ", the fin's shape on the held body".to_string()
-    } else {
-        let steps = args.fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
-        let loads = if args.fin_loads == Some(FinLoadsArg::Lighthill) { ", Lighthill's loads" } else { "" };
-        format!(", the fin free ({steps} Radau IIA steps per beat{loads})")
-    };
+    let fin = args.fin.describe(&args.point.gait);
     format!(
         "M = {} kg, J = {} kg·m²{}{fin}",
         plant.body.mass,

@@ -99,6 +99,16 @@ pub struct SimulateArgs {
     /// the next beat boundary.
     #[arg(long, value_name = "T:KEY=VALUE", allow_hyphen_values = true)]
     pub step: Vec<String>,
+    #[command(flatten)]
+    pub fin: FinArgs,
+    /// Print the summary as one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The fin's flags of `simulate` and `follow`.
+#[derive(Args, Debug, Default)]
+pub struct FinArgs {
     /// With --gait fin: prescribe the fin's periodic shape on the held body (the gait's
     /// steady-turn assumption, as every other gait's shape is prescribed) instead of integrating
     /// the fin's own dynamics with the free body.
@@ -112,46 +122,52 @@ pub struct SimulateArgs {
     /// fin"); default strip.
     #[arg(long, value_enum, value_name = "LOADS")]
     pub fin_loads: Option<FinLoadsArg>,
-    /// Print the summary as one JSON object instead of a table.
-    #[arg(long)]
-    pub json: bool,
 }
 
-/// `--anchored-fin`, `--fin-steps` and `--fin-loads` (of `simulate` and `follow`):
-/// with the gait `fin` and without `--anchored-fin`, the free fin's Radau IIA steps
-/// per beat and its loads.
-pub(super) fn free_fin_steps(
-    g: &fishturn::gait::GaitSpec,
-    anchored: bool,
-    steps: Option<usize>,
-    loads: Option<FinLoadsArg>,
-) -> anyhow::Result<Option<(usize, fishturn::fin_swim::FinLoads)>> {
-    if g.name != fishturn::fin_gait::SPEC.name {
-        for (flag, given) in
-            [("--anchored-fin", anchored), ("--fin-steps", steps.is_some()), ("--fin-loads", loads.is_some())]
-        {
-            if given {
-                return Err(usage(format!("{flag}: only with --gait fin (this run's gait is {})", g.name)));
+impl FinArgs {
+    /// With the gait `fin` and without `--anchored-fin`, the free fin's Radau IIA
+    /// steps per beat and its loads; the flags checked together
+    /// ([`fishturn::fin_swim::free_fin_options`]).
+    pub fn free_fin(
+        &self,
+        g: &fishturn::gait::GaitSpec,
+    ) -> anyhow::Result<Option<(usize, fishturn::fin_swim::FinLoads)>> {
+        use fishturn::fin_swim::{free_fin_options, FinOption, FinOptionError, STEPS_PER_BEAT};
+        let flag = |o: FinOption| match o {
+            FinOption::Anchored => "--anchored-fin",
+            FinOption::Steps => "--fin-steps",
+            FinOption::Loads => "--fin-loads",
+        };
+        match free_fin_options(g.name, self.anchored_fin, self.fin_steps, self.fin_loads) {
+            Ok(free) => {
+                Ok(free.map(|(steps, loads)| (steps, loads.map_or(fishturn::fin_swim::FinLoads::Strip, Into::into))))
             }
-        }
-        return Ok(None);
-    }
-    if anchored {
-        for (flag, given) in [("--fin-steps", steps.is_some()), ("--fin-loads", loads.is_some())] {
-            if given {
-                return Err(usage(format!(
-                    "{flag}: the anchored fin has no dynamics of its own to integrate (drop --anchored-fin)"
-                )));
+            Err(FinOptionError::NotTheFin(o)) => {
+                Err(usage(format!("{}: only with --gait fin (this run's gait is {})", flag(o), g.name)))
             }
+            Err(FinOptionError::Anchored(o)) => Err(usage(format!(
+                "{}: the anchored fin has no dynamics of its own to integrate (drop --anchored-fin)",
+                flag(o)
+            ))),
+            Err(FinOptionError::Steps(n)) => Err(usage(format!(
+                "--fin-steps {n}: expected {} to {} steps per beat",
+                STEPS_PER_BEAT.0, STEPS_PER_BEAT.1
+            ))),
         }
-        return Ok(None);
     }
-    let steps = steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
-    let (lo, hi) = fishturn::fin_swim::STEPS_PER_BEAT;
-    if !(lo..=hi).contains(&steps) {
-        return Err(usage(format!("--fin-steps {steps}: expected {lo} to {hi} steps per beat")));
+
+    /// How the plant's fin is described in a run's table: empty for another gait.
+    pub fn describe(&self, gait: &str) -> String {
+        if gait != fishturn::fin_gait::SPEC.name {
+            String::new()
+        } else if self.anchored_fin {
+            ", the fin's shape on the held body".to_string()
+        } else {
+            let steps = self.fin_steps.unwrap_or(fishturn::fin_swim::DEFAULT_STEPS_PER_BEAT);
+            let loads = if self.fin_loads == Some(FinLoadsArg::Lighthill) { ", Lighthill's loads" } else { "" };
+            format!(", the fin free ({steps} Radau IIA steps per beat{loads})")
+        }
     }
-    Ok(Some((steps, loads.map_or(fishturn::fin_swim::FinLoads::Strip, Into::into))))
 }
 
 /// `--step T:KEY=VALUE[,KEY=VALUE...]`: a change of gait parameters.
@@ -363,7 +379,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         },
     };
     opts.check(f).map_err(|e| usage(e.to_string()))?;
-    let free_fin = free_fin_steps(g, args.anchored_fin, args.fin_steps, args.fin_loads)?;
+    let free_fin = args.fin.free_fin(g)?;
     let changes = changes(g, args)?;
     let segs = simulate::segments(g, &values, &changes, duration).map_err(|e| usage(e.to_string()))?;
     let scheduled = simulate::scheduled_parameters(&changes);

@@ -504,6 +504,64 @@ pub const DEFAULT_STEPS_PER_BEAT: usize = 128;
 /// Fewest and most steps per beat.
 pub const STEPS_PER_BEAT: (usize, usize) = (16, 8192);
 
+/// One of the fin's run options of `simulate` and `follow`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FinOption {
+    /// Prescribe the held fin's shape instead of integrating the fin.
+    Anchored,
+    /// The free fin's steps per beat.
+    Steps,
+    /// The free fin's loads.
+    Loads,
+}
+
+/// Why a run's fin options do not go together ([`free_fin_options`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FinOptionError {
+    /// A fin option on a run whose gait is not the fin.
+    NotTheFin(FinOption),
+    /// Steps or loads with the anchored fin, which has no dynamics of its own.
+    Anchored(FinOption),
+    /// Steps per beat outside [`STEPS_PER_BEAT`].
+    Steps(usize),
+}
+
+/// The free fin a run of gait `gait` asks for, its options checked together:
+/// `Some((steps per beat, loads as given))` when the gait is the fin and the fin
+/// is not anchored (steps default to [`DEFAULT_STEPS_PER_BEAT`]), `None` when
+/// nothing is to be integrated. The loads are passed through untouched (`L` is
+/// the caller's spelling of them, parsed or not), so that each front end reports
+/// a conflict before its own parse error.
+///
+/// The order of the checks: a fin option on another gait, then steps or loads
+/// with the anchored fin, then the range of the steps.
+pub fn free_fin_options<L>(
+    gait: &str,
+    anchored: bool,
+    steps: Option<usize>,
+    loads: Option<L>,
+) -> Result<Option<(usize, Option<L>)>, FinOptionError> {
+    let given =
+        [(FinOption::Anchored, anchored), (FinOption::Steps, steps.is_some()), (FinOption::Loads, loads.is_some())];
+    if gait != SPEC.name {
+        return match given.iter().find(|(_, g)| *g) {
+            Some(&(option, _)) => Err(FinOptionError::NotTheFin(option)),
+            None => Ok(None),
+        };
+    }
+    if anchored {
+        return match given[1..].iter().find(|(_, g)| *g) {
+            Some(&(option, _)) => Err(FinOptionError::Anchored(option)),
+            None => Ok(None),
+        };
+    }
+    let steps = steps.unwrap_or(DEFAULT_STEPS_PER_BEAT);
+    if !(STEPS_PER_BEAT.0..=STEPS_PER_BEAT.1).contains(&steps) {
+        return Err(FinOptionError::Steps(steps));
+    }
+    Ok(Some((steps, loads)))
+}
+
 /// A run of the free-swimming fin: the body's motion as every simulation has it,
 /// and what the fin did.
 #[derive(Debug, Clone, PartialEq)]
@@ -1095,6 +1153,30 @@ fn finish_turn<const N: usize>(
 mod tests {
     use super::*;
     use crate::simulate::{Body, Drag};
+
+    #[test]
+    fn the_fin_s_run_options_are_checked_together_in_order() {
+        use FinOption::*;
+        use FinOptionError as E;
+        fn free(anchored: bool, steps: Option<usize>, loads: Option<&str>) -> Result<Option<(usize, Option<&str>)>, E> {
+            free_fin_options(SPEC.name, anchored, steps, loads)
+        }
+        // another gait: nothing to integrate, and any fin option is the first conflict
+        assert_eq!(free_fin_options::<&str>("rigid", false, None, None), Ok(None));
+        assert_eq!(free_fin_options("rigid", true, Some(64), Some("x")), Err(E::NotTheFin(Anchored)));
+        assert_eq!(free_fin_options("rigid", false, Some(64), Some("x")), Err(E::NotTheFin(Steps)));
+        assert_eq!(free_fin_options("rigid", false, None, Some("x")), Err(E::NotTheFin(Loads)));
+        // the anchored fin takes neither steps nor loads
+        assert_eq!(free(true, None, None), Ok(None));
+        assert_eq!(free(true, Some(64), Some("x")), Err(E::Anchored(Steps)));
+        assert_eq!(free(true, None, Some("x")), Err(E::Anchored(Loads)));
+        // the free fin: the default steps, the range's ends in, beyond them out; loads as given
+        assert_eq!(free(false, None, None), Ok(Some((DEFAULT_STEPS_PER_BEAT, None))));
+        assert_eq!(free(false, Some(STEPS_PER_BEAT.0), Some("x")), Ok(Some((STEPS_PER_BEAT.0, Some("x")))));
+        assert_eq!(free(false, Some(STEPS_PER_BEAT.1), None), Ok(Some((STEPS_PER_BEAT.1, None))));
+        assert_eq!(free(false, Some(STEPS_PER_BEAT.0 - 1), None), Err(E::Steps(STEPS_PER_BEAT.0 - 1)));
+        assert_eq!(free(false, Some(STEPS_PER_BEAT.1 + 1), Some("x")), Err(E::Steps(STEPS_PER_BEAT.1 + 1)));
+    }
 
     /// A light body's one-second run: the options these tests build their fins with.
     fn light_body() -> Options {
