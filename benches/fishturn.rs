@@ -229,7 +229,7 @@ fn periodic(c: &mut Criterion) {
 /// kg·m², the trajectory sampled every 1/8 beat: a 90° heading change and the
 /// 2-m square of waypoints, repeated around (the target: 100 ms).
 fn closed_loop(c: &mut Criterion) {
-    use fishturn::follow::{follow, FollowOptions, Task, DEFAULT_BAND};
+    use fishturn::follow::{follow, FollowOptions, Task};
     use fishturn::simulate::{Body, Drag, Options, DEFAULT_TOLERANCE};
     let g = gait::find("rigid").unwrap();
     let mut v = g.preset("tan2010-exp").unwrap();
@@ -251,19 +251,7 @@ fn closed_loop(c: &mut Criterion) {
     for (label, task) in
         [("rigid_heading", Task::Heading(std::f64::consts::FRAC_PI_2)), ("rigid_square", Task::Waypoints(square))]
     {
-        let opts = FollowOptions {
-            task,
-            actuate: i,
-            limits: (p.min, p.max),
-            feedforward: true,
-            gains: None,
-            map_values: None,
-            lookahead: None,
-            acceptance: None,
-            band: DEFAULT_BAND,
-            speed: None,
-            map_body: None,
-        };
+        let opts = FollowOptions::new(task, i, (p.min, p.max));
         group.bench_function(label, |b| b.iter(|| follow(g, black_box(&v), &plant, &opts).unwrap().summary.beats));
     }
     group.finish();

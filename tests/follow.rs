@@ -3,7 +3,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use fishturn::follow::{follow, Follow, FollowOptions, Gains, SpeedHold, Task, DEFAULT_BAND};
+use fishturn::follow::{follow, Follow, FollowOptions, Gains, SpeedHold, Task};
 use fishturn::gait::GaitSpec;
 use fishturn::simulate::{self, Body, Drag, Options, Segment, Sideslip, DEFAULT_TOLERANCE};
 
@@ -34,19 +34,7 @@ fn plant(duration: f64, sideslip: bool) -> Options {
 fn options(task: Task, feedforward: bool) -> FollowOptions {
     let (g, _, i) = setup();
     let p = &g.parameters[i];
-    FollowOptions {
-        task,
-        actuate: i,
-        limits: (p.min, p.max),
-        feedforward,
-        gains: None,
-        map_values: None,
-        lookahead: None,
-        acceptance: None,
-        band: DEFAULT_BAND,
-        speed: None,
-        map_body: None,
-    }
+    FollowOptions { feedforward, ..FollowOptions::new(task, i, (p.min, p.max)) }
 }
 
 fn run(task: Task, feedforward: bool, duration: f64, sideslip: bool) -> Follow {

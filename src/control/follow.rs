@@ -25,7 +25,7 @@ use std::f64::consts::{PI, TAU};
 use serde::Serialize;
 
 use super::map::{MapError, SpeedMap, TurnMap};
-use crate::fin_swim::{integrate_beat, FinLoads, FreeFin, STEPS_PER_BEAT};
+use crate::fin_swim::{integrate_beat, FinLoads, FreeFin, SwimError, STEPS_PER_BEAT};
 use crate::gait::GaitSpec;
 use crate::simulate::{integrate, Counts, Model, Options, OptionsError, SlipModel, State, Step};
 
@@ -119,6 +119,29 @@ pub struct FollowOptions {
     /// the paper's model); the gains then use its mass and inertia with its
     /// added mass `m_z` and added inertia `J_a`.
     pub map_body: Option<crate::body::Body>,
+}
+
+impl FollowOptions {
+    /// A controller for `task` that sets the parameter `actuate` within `limits`,
+    /// the rest by default: the map's feedforward on, the designed gains, the map
+    /// and gains built with the plant's values on the paper's model, the default
+    /// look-ahead, acceptance radius and settling band ([`DEFAULT_BAND`]), the
+    /// frequency left the gait's.
+    pub fn new(task: Task, actuate: usize, limits: (f64, f64)) -> FollowOptions {
+        FollowOptions {
+            task,
+            actuate,
+            limits,
+            feedforward: true,
+            gains: None,
+            map_values: None,
+            lookahead: None,
+            acceptance: None,
+            band: DEFAULT_BAND,
+            speed: None,
+            map_body: None,
+        }
+    }
 }
 
 /// A speed held by the beat frequency.
@@ -737,10 +760,7 @@ pub fn follow_free_fin(
 ) -> Result<Follow, FollowError> {
     let g: &GaitSpec = &crate::fin_gait::SPEC;
     if !(STEPS_PER_BEAT.0..=STEPS_PER_BEAT.1).contains(&steps) {
-        return Err(FollowError::Task(format!(
-            "{steps} steps per beat: expected {} to {}",
-            STEPS_PER_BEAT.0, STEPS_PER_BEAT.1
-        )));
+        return Err(FollowError::Task(SwimError::Steps(steps).to_string()));
     }
     let d = prepare(g, values, plant, opts)?;
     // every command the controller may set is a fin that exists

@@ -135,8 +135,8 @@ pub struct FreeFin {
     phis: Vec<f64>,
     phiss: Vec<f64>,
     phi_tip: f64,
-    /// The fin loaded by Lighthill's force as the body is ([`FinLoads::Lighthill`]).
-    lighthill: bool,
+    /// How the fin is loaded.
+    loads: FinLoads,
 }
 
 impl FreeFin {
@@ -158,25 +158,18 @@ impl FreeFin {
     /// state carries over; its held start and curvature stay this model's.
     pub fn retarget(&self, values: &[f64], opts: &Options) -> Result<FreeFin, FinError> {
         fin_params(values).check()?;
-        Ok(FreeFin {
-            lighthill: self.lighthill,
-            ..FreeFin::build(values, opts, self.accuracy, self.start.clone(), self.held)
-        })
+        Ok(FreeFin { loads: self.loads, ..FreeFin::build(values, opts, self.accuracy, self.start.clone(), self.held) })
     }
 
     /// The model with the fin loaded by `loads` ([`FinLoads`]; the strip's by
     /// default).
     pub fn with_loads(self, loads: FinLoads) -> FreeFin {
-        FreeFin { lighthill: loads == FinLoads::Lighthill, ..self }
+        FreeFin { loads, ..self }
     }
 
     /// How the fin is loaded ([`FreeFin::with_loads`]).
     pub fn loads(&self) -> FinLoads {
-        if self.lighthill {
-            FinLoads::Lighthill
-        } else {
-            FinLoads::Strip
-        }
+        self.loads
     }
 
     fn build(
@@ -231,7 +224,7 @@ impl FreeFin {
             phis: vec![0.0; nodes],
             phiss: vec![0.0; nodes],
             phi_tip: 0.0,
-            lighthill: false,
+            loads: FinLoads::Strip,
         }
     }
 
@@ -439,7 +432,7 @@ impl FreeFin {
             acceleration: [0.0; 2],
             omega: w1,
             omega_dot: 0.0,
-            lighthill: self.lighthill,
+            lighthill: self.loads == FinLoads::Lighthill,
         };
         let zero = vec![0.0; n];
         let r0 = self.fin.residual(t, q, qd, &zero, Some(&frame)).0.to_vec();
@@ -677,6 +670,25 @@ pub fn integrate_beat<const N: usize>(
     steps: usize,
     step: &mut dyn FnMut(&Step<N>),
 ) -> (Counts, Option<f64>) {
+    integrate_free(model, values, y, fin, (span, beat), tolerance, steps, |_, st| step(st), |_, _, _| {})
+}
+
+/// [`integrate_beat`] over `span` (any number of beats), `step` shown the
+/// integrator's step (the fin's modes in it) with the body's, `boundary` the
+/// index, time and body's state of every beat boundary reached: the one
+/// integration of the free fin that `simulate` and `follow` share.
+#[allow(clippy::too_many_arguments)]
+fn integrate_free<const N: usize>(
+    model: &mut FreeFin,
+    values: &[f64],
+    y: &State<N>,
+    fin: &mut (Vec<f64>, Vec<f64>),
+    (span, beat): (f64, f64),
+    tolerance: f64,
+    steps: usize,
+    mut step: impl FnMut(&radau::Step, &Step<N>),
+    mut boundary: impl FnMut(usize, f64, &State<N>),
+) -> (Counts, Option<f64>) {
     let n = model.modes();
     let mut y0: Vec<f64> = y.to_vec();
     y0.extend(&fin.0);
@@ -693,10 +705,10 @@ pub fn integrate_beat<const N: usize>(
         &tol,
         |st| {
             let ys = [body(&st.y[0]), body(&st.y[1]), body(&st.y[2]), body(&st.y[3])];
-            step(&Step::from_cubic(st.t, st.h, &ys, (c1, c2)));
+            step(st, &Step::from_cubic(st.t, st.h, &ys, (c1, c2)));
             end = Some(st.y[3].clone());
         },
-        |_, _, _| {},
+        |i, t, y| boundary(i, t, &body(y)),
     );
     if let Some(y) = end {
         *fin = (y.rows(N, n).iter().copied().collect(), y.rows(N + n, n).iter().copied().collect());
@@ -717,7 +729,6 @@ fn run_free<const N: usize>(
     let n_samples = (opts.duration / opts.sample * (1.0 + 1e-12)).floor() as usize + 1;
     // the fin's state at the end of the stretch before
     let mut carry: Option<(Vec<f64>, Vec<f64>)> = None;
-    let [c1, c2, _] = radau::NODES;
     let mut curvature = vec![models[0].start.0[0]];
     // the steps of the beat in progress and of the last whole one (run time)
     let (mut current, mut previous): (Vec<radau::Step>, Vec<radau::Step>) = (Vec::new(), Vec::new());
@@ -726,27 +737,22 @@ fn run_free<const N: usize>(
         let model = &mut models[k];
         let n = model.modes();
         let start = segs[k].start;
-        let (q, qd) = match carry.take() {
+        let mut fin = match carry.take() {
             // a schedule that changes the modes' number starts the fin afresh
-            Some((q, qd)) if q.len() == n => (q, qd),
-            _ => (model.start.0.clone(), model.start.1.clone()),
+            Some(fin) if fin.0.len() == n => fin,
+            _ => model.start.clone(),
         };
-        let mut y: Vec<f64> = yb.to_vec();
-        y.extend(&q);
-        y.extend(&qd);
-        let tol = tolerances(&segs[k].values, N, n, opts.tolerance, beat, steps);
-        let body = |y: &DVector<f64>| -> State<N> { std::array::from_fn(|i| y[i]) };
-        let mut last_full: Option<DVector<f64>> = None;
         let mut next_boundary = 1usize;
-        let (counts, stop) = radau::integrate(
-            |t, y| model.rate(t, y.as_slice()).map(DVector::from_vec),
-            DVector::from_vec(y),
-            end,
-            beat,
-            &tol,
-            |st| {
-                let ys = [body(&st.y[0]), body(&st.y[1]), body(&st.y[2]), body(&st.y[3])];
-                step(&Step::from_cubic(st.t, st.h, &ys, (c1, c2)));
+        let run = integrate_free(
+            model,
+            &segs[k].values,
+            &yb,
+            &mut fin,
+            (end, beat),
+            opts.tolerance,
+            steps,
+            |st, body_step| {
+                step(body_step);
                 let t_end = start + st.t + st.h;
                 while curvature.len() < n_samples {
                     let ts = curvature.len() as f64 * opts.sample;
@@ -763,16 +769,10 @@ fn run_free<const N: usize>(
                     next_boundary += 1;
                 }
             },
-            |i, t, y| {
-                last_full = Some(y.clone());
-                boundary(i, t, &body(y));
-            },
+            |i, t, y| boundary(i, t, y),
         );
-        if let Some(y) = last_full {
-            carry = Some((y.rows(N, n).iter().copied().collect(), y.rows(N + n, n).iter().copied().collect()));
-        }
-        let c = Counts { steps: counts.steps, rejected: counts.rejected, evaluations: counts.evaluations };
-        (c, stop.map(|radau::Stop::Failed(t)| t))
+        carry = Some(fin);
+        run
     });
     let last = segs.last().expect("at least one stretch");
     let model = models.last().expect("a model per stretch");

@@ -8,7 +8,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use fishturn::fin_gait::SPEC;
 use fishturn::fin_swim::{simulate_segments, FinLoads, FreeFin, DEFAULT_STEPS_PER_BEAT};
-use fishturn::follow::{follow, follow_free_fin, Follow, FollowOptions, Task, DEFAULT_BAND};
+use fishturn::follow::{follow, follow_free_fin, Follow, FollowOptions, Task};
 use fishturn::gait::GaitSpec;
 use fishturn::simulate::{Body, Drag, Options, Segment, Sideslip, DEFAULT_TOLERANCE};
 
@@ -28,19 +28,7 @@ fn plant(duration: f64, v0: f64) -> Options {
 
 fn options(g: &GaitSpec, task: Task) -> FollowOptions {
     let i = g.index("theta_b").unwrap();
-    FollowOptions {
-        task,
-        actuate: i,
-        limits: (-40f64.to_radians(), 40f64.to_radians()),
-        feedforward: true,
-        gains: None,
-        map_values: None,
-        lookahead: None,
-        acceptance: None,
-        band: DEFAULT_BAND,
-        speed: None,
-        map_body: None,
-    }
+    FollowOptions::new(task, i, (-40f64.to_radians(), 40f64.to_radians()))
 }
 
 fn film(settings: &[&str]) -> Vec<f64> {

@@ -92,6 +92,22 @@ fn point(rigid: &Model, film: &Model, set: &[(&str, f64)], x: f64) -> anyhow::Re
     Ok(Point { x, rigid: rigid_pair, anchored, free, lighthill })
 }
 
+/// Why a free film's point has no forward turn a fish settles into: the turn
+/// Newton found instead, or the error.
+fn no_turn(t: &Result<FreeTurn, String>) -> String {
+    match t {
+        Ok(t) => format!(
+            "a periodic turn with mean v = {:+.2e} m/s, u = {:+.2e} m/s, ω1 = {:+.4} rad/s ({}): not a forward turn \
+             a fish settles into",
+            t.v,
+            t.u.unwrap_or(0.0),
+            t.omega1,
+            if t.stable { "stable" } else { "unstable" }
+        ),
+        Err(e) => e.clone(),
+    }
+}
+
 fn cell(p: Pair, k: usize) -> String {
     p.map_or(String::new(), |p| format!("{:e}", if k == 0 { p.0 } else { p.1 }))
 }
@@ -211,18 +227,12 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             );
         }
         for p in ps.iter().filter(|p| free_pair(&p.free).is_none()) {
-            let why = match &p.free {
-                Ok(t) => format!(
-                    "a periodic turn with mean v = {:+.2e} m/s, u = {:+.2e} m/s, ω1 = {:+.4} rad/s ({}): not a forward turn \
-                     a fish settles into",
-                    t.v,
-                    t.u.unwrap_or(0.0),
-                    t.omega1,
-                    if t.stable { "stable" } else { "unstable" }
-                ),
-                Err(e) => e.clone(),
-            };
-            let _ = writeln!(md, "\nAt {head} = {:.4} the free film has {why} (`fin_free.csv`).", p.x * scale);
+            let _ = writeln!(
+                md,
+                "\nAt {head} = {:.4} the free film has {} (`fin_free.csv`).",
+                p.x * scale,
+                no_turn(&p.free)
+            );
         }
         md.push('\n');
     }
@@ -265,17 +275,12 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
             );
         }
         for p in ps.iter().filter(|p| free_pair(&p.lighthill).is_none()) {
-            let why = match &p.lighthill {
-                Ok(t) => format!(
-                    "a periodic turn with mean v = {:+.2e} m/s, u = {:+.2e} m/s, ω1 = {:+.4} rad/s ({})",
-                    t.v,
-                    t.u.unwrap_or(0.0),
-                    t.omega1,
-                    if t.stable { "stable" } else { "unstable" }
-                ),
-                Err(e) => e.clone(),
-            };
-            let _ = writeln!(md, "\nAt {head} = {:.4} the free film with Lighthill's loads has {why}.", p.x * scale);
+            let _ = writeln!(
+                md,
+                "\nAt {head} = {:.4} the free film with Lighthill's loads has {} (`fin_free.csv`).",
+                p.x * scale,
+                no_turn(&p.lighthill)
+            );
         }
         md.push('\n');
     }
